@@ -1,0 +1,60 @@
+cmake_minimum_required(VERSION 3.22)
+project(oat VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Observability-Aware Trajectories: planning and closed-loop evaluation")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(OAT_BUILD_TESTS "Build the unit tests" ON)
+option(OAT_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(OAT_WERROR "Treat compiler warnings as errors" OFF)
+option(OAT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+
+# Warnings and sanitizers apply to our own targets only, through this interface target.
+add_library(oat_build_flags INTERFACE)
+target_compile_options(oat_build_flags INTERFACE -Wall -Wextra -Wpedantic
+                       $<$<BOOL:${OAT_WERROR}>:-Werror>)
+if(OAT_SANITIZE)
+  target_compile_options(oat_build_flags INTERFACE -fsanitize=address,undefined
+                         -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_link_options(oat_build_flags INTERFACE -fsanitize=address,undefined)
+endif()
+install(TARGETS oat_build_flags EXPORT oatTargets)
+
+if(OAT_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+if(OAT_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(OatHelpers)
+
+add_subdirectory(oat)
+add_subdirectory(apps/oat)
+
+# Installable package: find_package(oat) then link oat::trajectory etc.
+install(EXPORT oatTargets NAMESPACE oat:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/oat)
+configure_package_config_file(cmake/oatConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/oatConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/oat)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/oatConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/oatConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/oatConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/oat)

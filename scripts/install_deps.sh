@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package OAT needs to build, test, benchmark and plot.
+# Idempotent: safe to run again; apt-get skips what is already installed.
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config git clang-format
+  libeigen3-dev            # linear algebra, autodiff (unsupported/AutoDiff)
+  coinor-libipopt-dev      # nonlinear programming (planning)
+  libmujoco-dev            # rigid-body physics (sim)
+  libyaml-cpp-dev          # configuration and trajectory files
+  libcli11-dev             # command-line parsing
+  libspdlog-dev libfmt-dev # logging
+  libgtest-dev libgmock-dev googletest # unit tests
+  libbenchmark-dev         # Google Benchmark
+  libtbb-dev               # parallel experiment runner
+  python3-matplotlib python3-numpy # figures
+  parallel                 # GNU parallel, for sharded experiments
+)
+
+if [ "$(id -u)" -ne 0 ]; then
+  echo "install_deps.sh: run as root (or with sudo)" >&2
+  exit 1
+fi
+
+export DEBIAN_FRONTEND=noninteractive
+apt-get update
+apt-get install -y --no-install-recommends "${packages[@]}"
