@@ -1,4 +1,5 @@
 # Modules, in dependency order (DESIGN.md §2): each may use only those above it.
 add_subdirectory(common)
 add_subdirectory(spline)
-#add_subdirectory(trajectory)
+add_subdirectory(trajectory)
+add_subdirectory(config)

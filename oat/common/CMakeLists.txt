@@ -1,3 +1,9 @@
-oat_module(common SOURCES file_io.cc DEPS Eigen3::Eigen)
+oat_module(common SOURCES file_io.cc yaml.cc DEPS Eigen3::Eigen yaml-cpp)
 
-oat_test(common_test SOURCES so3_test.cc file_io_test.cc DEPS oat::common)
+# version.h is generated from the project version.
+configure_file(version.h.in ${PROJECT_BINARY_DIR}/include/oat/common/version.h @ONLY)
+target_include_directories(oat_common PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>)
+install(FILES ${PROJECT_BINARY_DIR}/include/oat/common/version.h
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/oat/common)
+
+oat_test(common_test SOURCES so3_test.cc file_io_test.cc yaml_test.cc DEPS oat::common)

@@ -57,7 +57,21 @@ BasisVector SegmentWeights(const BlendingMatrix& M, double u, int derivative, do
     }
     powers /= std::pow(dt, derivative);
   }
-  return M * powers;
+  return M.lazyProduct(powers);
+}
+
+WeightMatrix SegmentWeightsUpTo(const BlendingMatrix& M, double u, int max_derivative, double dt) {
+  const int k = static_cast<int>(M.rows());
+  // P(n, d) = d^d/dt^d of u^n = n!/(n−d)! u^(n−d) / Δt^d.
+  WeightMatrix P = WeightMatrix::Zero(k, max_derivative + 1);
+  double u_power[kMaxSplineOrder];
+  u_power[0] = 1.0;
+  for (int n = 1; n < k; ++n) u_power[n] = u_power[n - 1] * u;
+  double inv_dt_power = 1.0;
+  for (int d = 0; d <= max_derivative && d < k; ++d, inv_dt_power /= dt) {
+    for (int n = d; n < k; ++n) P(n, d) = FallingFactorial(n, d) * u_power[n - d] * inv_dt_power;
+  }
+  return M.lazyProduct(P);
 }
 
 Eigen::MatrixXd DerivativeGramian(const BlendingMatrix& M, int num_control_points, int derivative,

@@ -56,9 +56,15 @@ struct BasisWeights {
 /// derivative spline of one coordinate (for linear constraints on them).
 Eigen::MatrixXd DifferenceMatrix(int num_control_points, int derivative, double dt);
 
+/// Weights of derivatives 0 … D as columns, k × (D + 1).
+using WeightMatrix =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxSplineOrder, kMaxSplineOrder + 1>;
+
 namespace internal {
 /// Weights for segment-local time u ∈ [0, 1] of the d-th derivative, 1/Δt^d included.
 BasisVector SegmentWeights(const BlendingMatrix& M, double u, int derivative, double dt);
+/// Column d: SegmentWeights(M, u, d, dt) for d = 0 … max_derivative (≤ kMaxSplineOrder).
+WeightMatrix SegmentWeightsUpTo(const BlendingMatrix& M, double u, int max_derivative, double dt);
 /// n × n Gram matrix G of the d-th derivative basis: ∫ y_a^(d) y_b^(d) dt = c_aᵀ G c_b.
 Eigen::MatrixXd DerivativeGramian(const BlendingMatrix& M, int num_control_points, int derivative,
                                   double dt);
@@ -122,11 +128,17 @@ class UniformBSpline {
 
   /// Derivatives 0 … max_derivative at t, as columns; the segment is located once.
   Eigen::Matrix<Scalar, Dim, Eigen::Dynamic> EvaluateUpTo(double t, int max_derivative) const {
-    if (max_derivative < 0) ThrowFieldError("max_derivative", max_derivative, "must be >= 0");
+    if (max_derivative < 0 || max_derivative > kMaxSplineOrder) {
+      ThrowFieldError("max_derivative", max_derivative,
+                      "must be in [0, " + std::to_string(kMaxSplineOrder) + "]");
+    }
     const auto [segment, u] = Locate(t);
-    Eigen::Matrix<Scalar, Dim, Eigen::Dynamic> out(Dim, max_derivative + 1);
-    for (int d = 0; d <= max_derivative; ++d) {
-      out.col(d) = Blend({segment, internal::SegmentWeights(blending_, u, d, dt_)});
+    const WeightMatrix W = internal::SegmentWeightsUpTo(blending_, u, max_derivative, dt_);
+    Eigen::Matrix<Scalar, Dim, Eigen::Dynamic> out =
+        Eigen::Matrix<Scalar, Dim, Eigen::Dynamic>::Zero(Dim, max_derivative + 1);
+    for (int j = 0; j < order_; ++j) {
+      const auto c = control_points_.col(segment + j);
+      for (int d = 0; d <= max_derivative; ++d) out.col(d) += Scalar(W(j, d)) * c;
     }
     return out;
   }

@@ -148,6 +148,17 @@ TEST_P(SplineOrderTest, DerivativeSplineEqualsTimeDerivative) {
   }
 }
 
+TEST_P(SplineOrderTest, EvaluateUpToAgreesWithEvaluate) {
+  const Spline s = MakeRandomSpline(GetParam(), GetParam() + 3, 9);
+  for (const double t : SampleTimes(s, 13)) {
+    const Eigen::Matrix<double, kDim, Eigen::Dynamic> all = s.EvaluateUpTo(t, GetParam());
+    ASSERT_EQ(all.cols(), GetParam() + 1);
+    for (int d = 0; d <= GetParam(); ++d) {
+      EXPECT_LT((all.col(d) - s.Evaluate(t, d)).norm(), 1e-12 * (1.0 + all.col(d).norm()));
+    }
+  }
+}
+
 // Gauss–Legendre nodes and weights on [0, 1] by the Golub–Welsch eigenvalue method.
 void GaussLegendre(int n, Eigen::VectorXd* nodes, Eigen::VectorXd* weights) {
   Eigen::MatrixXd J = Eigen::MatrixXd::Zero(n, n);

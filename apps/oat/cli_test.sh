@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# End-to-end test of the oat command line: outputs, run records, exit codes, error messages.
+set -u
+oat="$1"
+source_dir="$2"
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+failures=0
+check() {  # check DESCRIPTION COMMAND...: the command must succeed
+  local what="$1"; shift
+  if ! "$@" >"$dir/out" 2>&1; then echo "FAIL: $what"; cat "$dir/out"; failures=$((failures + 1)); fi
+}
+fails_with() {  # fails_with DESCRIPTION PATTERN COMMAND...: must exit non-zero, print PATTERN
+  local what="$1" pattern="$2"; shift 2
+  if "$@" >"$dir/out" 2>&1; then echo "FAIL: $what: exited 0"; failures=$((failures + 1));
+  elif ! grep -qF -- "$pattern" "$dir/out"; then
+    echo "FAIL: $what: message lacks '$pattern':"; cat "$dir/out"; failures=$((failures + 1)); fi
+}
+
+check "help" "$oat" --help
+check "version" "$oat" --version
+check "random" "$oat" trajectory random --seed 3 -o "$dir/t.yaml"
+check "trajectory file written" test -s "$dir/t.yaml"
+check "run record written" grep -q "seed: 3" "$dir/t.run.yaml"
+check "sample" "$oat" trajectory sample "$dir/t.yaml" --rate 50 -o "$dir/s.csv" --tum "$dir/s.tum"
+check "csv rows" test "$(wc -l < "$dir/s.csv")" -eq 277   # 5.5 s at 50 Hz: 276 samples + header
+check "tum rows" test "$(wc -l < "$dir/s.tum")" -eq 277
+check "same seed, same file" "$oat" trajectory random --seed 3 -o "$dir/t2.yaml"
+check "reproducible" cmp "$dir/t.yaml" "$dir/t2.yaml"
+printf 'random_trajectory:\n  seed: 9\n  limits: {v_max: [1, 1, 1, 1]}\n' > "$dir/cfg.yaml"
+check "config file" "$oat" trajectory random --config "$dir/cfg.yaml" -o "$dir/t3.yaml"
+check "config resolved" grep -q "seed: 9" "$dir/t3.run.yaml"
+
+check "shipped config" "$oat" trajectory random --config "$source_dir/configs/random_trajectory.yaml" \
+  -o "$dir/t4.yaml"
+check "shipped config equals the built-in defaults" \
+  "$oat" trajectory random -o "$dir/t5.yaml"
+check "same trajectory" diff <(grep -v '^  generator' "$dir/t4.yaml") <(grep -v '^  generator' "$dir/t5.yaml")
+
+fails_with "missing file" "nope.yaml" "$oat" trajectory sample "$dir/nope.yaml" -o "$dir/x.csv"
+fails_with "bad rate" "rate = -1" "$oat" trajectory sample "$dir/t.yaml" --rate -1 -o "$dir/x.csv"
+fails_with "wrong type" "--seed" "$oat" trajectory random --seed abc -o "$dir/x.yaml"
+fails_with "infeasible" "v_max" "$oat" trajectory random --v-max 0.01 0.01 0.01 0.01 -o "$dir/x.yaml"
+fails_with "invalid limit" "v_max[z] = -1" "$oat" trajectory random --v-max 1 1 -1 1 -o "$dir/x.yaml"
+printf 'random_trajectory:\n  sede: 9\n' > "$dir/bad.yaml"
+fails_with "unknown config key" "random_trajectory.sede: unknown key" \
+  "$oat" trajectory random --config "$dir/bad.yaml" -o "$dir/x.yaml"
+printf 'order: 5\nknot_spacing: .nan\nt0: 0\ncontrol_points: []\n' > "$dir/nan.yaml"
+fails_with "NaN in trajectory" "knot_spacing = '.nan'" \
+  "$oat" trajectory sample "$dir/nan.yaml" -o "$dir/x.csv"
+check "failed runs wrote nothing" test ! -e "$dir/x.csv" -a ! -e "$dir/x.yaml"
+# A failing run must not clobber an existing result.
+cp "$dir/s.csv" "$dir/keep.csv"
+"$oat" trajectory sample "$dir/nan.yaml" -o "$dir/s.csv" >/dev/null 2>&1
+check "existing result kept" cmp "$dir/s.csv" "$dir/keep.csv"
+
+if [ "$failures" -ne 0 ]; then echo "$failures CLI check(s) failed"; exit 1; fi
+echo "all CLI checks passed"

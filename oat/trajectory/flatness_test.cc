@@ -1,0 +1,164 @@
+#include "oat/trajectory/flatness.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <unsupported/Eigen/AutoDiff>
+
+#include "oat/common/so3.h"
+#include "oat/trajectory/flat_trajectory.h"
+#include "oat/trajectory/test_trajectories.h"
+
+namespace oat {
+namespace {
+
+// Step ∛ε · (time scale) for central differences.
+const double kH = std::cbrt(std::numeric_limits<double>::epsilon()) * 0.5;
+
+std::vector<double> InteriorTimes(const FlatTrajectory<double>& traj, int count) {
+  std::vector<double> times;
+  for (int i = 0; i < count; ++i) {
+    times.push_back(traj.t0() + 0.01 + (i + 0.31) / count * (traj.duration() - 0.02));
+  }
+  return times;
+}
+
+class FlatnessOrderTest : public ::testing::TestWithParam<int> {
+ protected:
+  FlatTrajectory<double> traj_ = oat::testing::WigglyTrajectory(GetParam());
+};
+
+TEST_P(FlatnessOrderTest, RotationRateMatchesAngularVelocity) {
+  for (const double t : InteriorTimes(traj_, 41)) {
+    const FlatState<double> x = traj_.StateAt(t);
+    const Eigen::Matrix3d R_dot =
+        (traj_.StateAt(t + kH).R_WI - traj_.StateAt(t - kH).R_WI) / (2 * kH);
+    EXPECT_LT((R_dot - x.R_WI * Skew(x.omega_I)).norm(), 1e-7 * (1 + x.omega_I.norm()))
+        << "t = " << t;
+  }
+}
+
+TEST_P(FlatnessOrderTest, SpecificForceReproducesAcceleration) {
+  for (const double t : InteriorTimes(traj_, 41)) {
+    const FlatState<double> x = traj_.StateAt(t);
+    // The acceleration by independent differentiation of the sampled positions.
+    const Eigen::Vector3d p_ddot =
+        (traj_.StateAt(t + kH).v_W - traj_.StateAt(t - kH).v_W) / (2 * kH);
+    EXPECT_LT((x.R_WI * x.a_m + GravityW() - p_ddot).norm(), 1e-7 * (1 + p_ddot.norm()));
+    EXPECT_NEAR(x.thrust, x.a_m.norm(), 1e-12);
+  }
+}
+
+TEST_P(FlatnessOrderTest, AngularAccelerationIsTheDerivativeOfAngularVelocity) {
+  for (const double t : InteriorTimes(traj_, 41)) {
+    const FlatState<double> x = traj_.StateAt(t);
+    const Eigen::Vector3d fd =
+        (traj_.StateAt(t + kH).omega_I - traj_.StateAt(t - kH).omega_I) / (2 * kH);
+    EXPECT_LT((fd - x.alpha_I).norm(), 1e-6 * (1 + fd.norm())) << "t = " << t;
+  }
+}
+
+TEST_P(FlatnessOrderTest, AttitudeIsARotationAndQuaternionMatches) {
+  for (const double t : InteriorTimes(traj_, 17)) {
+    const FlatState<double> x = traj_.StateAt(t);
+    EXPECT_LT((x.R_WI.transpose() * x.R_WI - Eigen::Matrix3d::Identity()).norm(), 1e-12);
+    EXPECT_NEAR(x.R_WI.determinant(), 1.0, 1e-12);
+    EXPECT_LT((x.q_WI.toRotationMatrix() - x.R_WI).norm(), 1e-12);
+    // The body x axis points along the heading, projected off the thrust axis.
+    const double yaw = traj_.FlatOutputsAt(t).yaw;
+    EXPECT_NEAR(x.R_WI.col(1).dot(Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0)), 0, 1e-12);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(SplineOrders, FlatnessOrderTest, ::testing::Values(5, 6, 8));
+
+TEST(FlatnessTest, HoverIsLevelWithGravityOnTheAccelerometer) {
+  FlatOutputDerivatives<double> y;
+  y.p = Eigen::Vector3d(1, 2, 3);
+  const FlatState<double> x = FlatnessMap(y);
+  EXPECT_LT((x.R_WI - Eigen::Matrix3d::Identity()).norm(), 1e-15);
+  EXPECT_LT((x.a_m - Eigen::Vector3d(0, 0, 9.81)).norm(), 1e-15);
+  EXPECT_LT(x.omega_I.norm(), 1e-15);
+  EXPECT_LT(x.alpha_I.norm(), 1e-15);
+  EXPECT_NEAR(x.thrust, 9.81, 1e-15);
+}
+
+TEST(FlatnessTest, YawAloneRotatesAboutZ) {
+  FlatOutputDerivatives<double> y;
+  y.yaw = 0.7;
+  y.yaw_rate = -0.4;
+  y.yaw_acceleration = 0.25;
+  const FlatState<double> x = FlatnessMap(y);
+  const Eigen::Matrix3d Rz = Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  EXPECT_LT((x.R_WI - Rz).norm(), 1e-15);
+  EXPECT_LT((x.omega_I - Eigen::Vector3d(0, 0, -0.4)).norm(), 1e-15);
+  EXPECT_LT((x.alpha_I - Eigen::Vector3d(0, 0, 0.25)).norm(), 1e-15);
+}
+
+TEST(FlatnessTest, TiltedYawRateIsExact) {
+  // Constant tilt θ about the heading's y axis (accelerating along x_C), yawing at ψ̇:
+  // the body turns about z_B at ψ̇ / cos θ at ψ = 0 (closed form of the construction).
+  const double theta = 0.5;
+  FlatOutputDerivatives<double> y;
+  y.a = Eigen::Vector3d(kGravity * std::tan(theta), 0, 0);
+  y.yaw_rate = 0.3;
+  const FlatState<double> x = FlatnessMap(y);
+  EXPECT_NEAR(x.omega_I.z(), 0.3 / std::cos(theta), 1e-12);
+  EXPECT_NEAR(x.omega_I.head<2>().norm(), 0.0, 1e-15);
+}
+
+TEST(FlatnessTest, FreeFallIsAnErrorNotNaN) {
+  FlatOutputDerivatives<double> y;
+  y.t = 1.25;
+  y.a = GravityW();
+  try {
+    FlatnessMap(y);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("free fall"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("t = 1.25"));
+  }
+}
+
+TEST(FlatnessTest, ThrustAlongHeadingIsAnError) {
+  FlatOutputDerivatives<double> y;
+  y.a = Eigen::Vector3d(5.0, 0, -kGravity);  // thrust along +x, heading along +x
+  EXPECT_THROW(FlatnessMap(y), Error);
+}
+
+// Autodiff passes through the spline and the flatness map: the derivatives it carries
+// agree with central differences with respect to the control points.
+TEST(FlatnessTest, AutodiffThroughTrajectoryMatchesFiniteDifferences) {
+  using Ad = Eigen::AutoDiffScalar<Eigen::VectorXd>;
+  const FlatTrajectory<double> traj = oat::testing::WigglyTrajectory();
+  const int num_params = 4 * traj.num_control_points();
+  FlatTrajectory<Ad>::ControlPoints c(4, traj.num_control_points());
+  for (int i = 0; i < num_params; ++i) {
+    c.data()[i] = Ad(traj.control_points().data()[i], num_params, i);
+  }
+  const FlatTrajectory<Ad> ad_traj(traj.order(), traj.t0(), traj.knot_spacing(), c);
+  const double t = 2.3;
+  const FlatState<Ad> x = ad_traj.StateAt(t);
+  const double h = 1e-6;
+  for (int param = 0; param < num_params; param += 3) {
+    Eigen::Matrix4Xd plus = traj.control_points(), minus = traj.control_points();
+    plus.data()[param] += h;
+    minus.data()[param] -= h;
+    const FlatState<double> xp = FlatTrajectory<double>(5, traj.t0(), 0.5, plus).StateAt(t);
+    const FlatState<double> xm = FlatTrajectory<double>(5, traj.t0(), 0.5, minus).StateAt(t);
+    for (int a = 0; a < 3; ++a) {
+      const double fd_omega = (xp.omega_I(a) - xm.omega_I(a)) / (2 * h);
+      EXPECT_NEAR(x.omega_I(a).derivatives()(param), fd_omega, 1e-6 * (1 + std::abs(fd_omega)));
+      const double fd_alpha = (xp.alpha_I(a) - xm.alpha_I(a)) / (2 * h);
+      EXPECT_NEAR(x.alpha_I(a).derivatives()(param), fd_alpha, 1e-5 * (1 + std::abs(fd_alpha)));
+      for (int b = 0; b < 3; ++b) {
+        const double fd_R = (xp.R_WI(a, b) - xm.R_WI(a, b)) / (2 * h);
+        EXPECT_NEAR(x.R_WI(a, b).derivatives()(param), fd_R, 1e-6);
+      }
+    }
+    EXPECT_NEAR(x.omega_I(0).value(), traj.StateAt(t).omega_I(0), 1e-12);
+  }
+}
+
+}  // namespace
+}  // namespace oat

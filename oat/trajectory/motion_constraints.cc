@@ -1,0 +1,78 @@
+#include "oat/trajectory/motion_constraints.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace oat {
+namespace {
+constexpr double kInfinityGuard = std::numeric_limits<double>::infinity();
+}  // namespace
+
+const char* FlatAxisName(int axis) {
+  static const char* const kNames[] = {"x", "y", "z", "yaw"};
+  return (axis >= 0 && axis < 4) ? kNames[axis] : "?";
+}
+
+bool MotionLimits::IsValid(std::string* error) const {
+  const auto check = [&](const Eigen::Vector4d& v, const char* name, bool allow_zero) {
+    for (int i = 0; i < 4; ++i) {
+      if (!std::isfinite(v(i)) || v(i) < 0.0 || (!allow_zero && v(i) == 0.0)) {
+        if (error != nullptr) {
+          *error = std::string(name) + "[" + FlatAxisName(i) + "] = " + ToString(v(i)) +
+                   ": must be finite and " + (allow_zero ? ">= 0" : "> 0");
+        }
+        return false;
+      }
+    }
+    return true;
+  };
+  return check(v_max, "v_max", false) && check(a_max, "a_max", false) &&
+         check(epsilon, "epsilon", true);
+}
+
+double ConstraintReport::max_violation() const {
+  return std::max({velocity, acceleration, start, end});
+}
+
+ConstraintReport CheckMotionConstraints(const FlatTrajectory<double>& trajectory,
+                                        const MotionLimits& limits, const Eigen::Vector4d& y_start,
+                                        const Eigen::Vector4d& y_end) {
+  ConstraintReport report;
+  report.velocity = report.acceleration = report.start = report.end = -kInfinityGuard;
+  double worst = -kInfinityGuard;
+  const auto consider = [&](double violation, double* family, const std::string& what) {
+    *family = std::max(*family, violation);
+    if (violation > worst) {
+      worst = violation;
+      report.worst = what;
+    }
+  };
+  const auto& c = trajectory.control_points();
+  const int n = trajectory.num_control_points();
+  const int k = trajectory.order();
+  const double dt = trajectory.knot_spacing();
+  for (int axis = 0; axis < 4; ++axis) {
+    const std::string name = FlatAxisName(axis);
+    for (int i = 1; i < n; ++i) {
+      const double v = std::abs(c(axis, i) - c(axis, i - 1)) / dt;
+      consider(v - limits.v_max(axis), &report.velocity,
+               "velocity[" + name + "] at control point " + std::to_string(i));
+    }
+    for (int i = 2; i < n; ++i) {
+      const double a = std::abs(c(axis, i) - 2.0 * c(axis, i - 1) + c(axis, i - 2)) / (dt * dt);
+      consider(a - limits.a_max(axis), &report.acceleration,
+               "acceleration[" + name + "] at control point " + std::to_string(i));
+    }
+    for (int j = 0; j < std::min(k, n); ++j) {
+      consider(std::abs(c(axis, j) - y_start(axis)) - limits.epsilon(axis), &report.start,
+               "start[" + name + "] at control point " + std::to_string(j));
+      const int e = n - 1 - j;
+      consider(std::abs(c(axis, e) - y_end(axis)) - limits.epsilon(axis), &report.end,
+               "end[" + name + "] at control point " + std::to_string(e));
+    }
+  }
+  return report;
+}
+
+}  // namespace oat

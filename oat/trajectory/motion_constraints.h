@@ -1,0 +1,54 @@
+#pragma once
+
+/// Motion constraints of the planning problem (paper eq. 31; DESIGN.md §4.8), imposed on
+/// the control points so that, by the convex-hull property, they hold along the whole
+/// continuous trajectory:
+///
+///     |Δy_i| / Δt   ≤ v_max  (per axis, every velocity control point),
+///     |Δ²y_i| / Δt² ≤ a_max  (per axis, every acceleration control point),
+///     |y_j − y_start| ≤ ε for the first k control points, |y_j − y_end| ≤ ε for the last k.
+
+#include <Eigen/Core>
+#include <string>
+
+#include "oat/trajectory/flat_trajectory.h"
+
+namespace oat {
+
+struct MotionLimits {
+  /// Per-axis speed limit for x, y, z [m/s] and yaw [rad/s]. The paper does not state its
+  /// limits; these keep the RotorS hummingbird well inside its thrust envelope.
+  Eigen::Vector4d v_max{2.0, 2.0, 1.5, 1.5};
+  /// Per-axis acceleration limit for x, y, z [m/s²] and yaw [rad/s²]; with 4 m/s² on both
+  /// horizontal axes the tilt stays below 30°.
+  Eigen::Vector4d a_max{4.0, 4.0, 3.0, 3.0};
+  /// Half-width ε of the box around y_start (first k control points) and y_end (last k)
+  /// [m, m, m, rad].
+  Eigen::Vector4d epsilon{0.05, 0.05, 0.05, 0.05};
+
+  /// True when every limit is finite and positive (ε may be zero).
+  bool IsValid(std::string* error) const;
+};
+
+/// The largest violation of each constraint family (≤ 0 means satisfied; the value is how
+/// far the worst control point is outside its bound, in the bound's units).
+struct ConstraintReport {
+  double velocity = 0.0;
+  double acceleration = 0.0;
+  double start = 0.0;
+  double end = 0.0;
+  std::string worst;  ///< which constraint is worst, e.g. "velocity[y] at control point 3"
+
+  double max_violation() const;
+  bool Satisfied(double tolerance = 1e-9) const { return max_violation() <= tolerance; }
+};
+
+/// Evaluates every constraint of the header comment on `trajectory`.
+ConstraintReport CheckMotionConstraints(const FlatTrajectory<double>& trajectory,
+                                        const MotionLimits& limits, const Eigen::Vector4d& y_start,
+                                        const Eigen::Vector4d& y_end);
+
+/// Name of flat axis i ("x", "y", "z", "yaw").
+const char* FlatAxisName(int axis);
+
+}  // namespace oat

@@ -1,0 +1,76 @@
+#include "oat/trajectory/sampling.h"
+
+#include <charconv>
+#include <cmath>
+
+namespace oat {
+namespace {
+
+void Append(std::string* out, double value) {
+  char buffer[32];
+  const auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  out->append(buffer, ec == std::errc() ? ptr : buffer);
+}
+
+void AppendRow(std::string* out, std::initializer_list<double> values, char separator) {
+  bool first = true;
+  for (const double v : values) {
+    if (!first) out->push_back(separator);
+    Append(out, v);
+    first = false;
+  }
+  out->push_back('\n');
+}
+
+}  // namespace
+
+std::vector<TrajectorySample> SampleTrajectory(const FlatTrajectory<double>& trajectory,
+                                               double rate_hz) {
+  if (!(std::isfinite(rate_hz) && rate_hz > 0.0)) ThrowFieldError("rate", rate_hz, "must be > 0");
+  const double period = 1.0 / rate_hz;
+  const auto count = static_cast<long>(std::floor(trajectory.duration() * rate_hz + 1e-9)) + 1;
+  if (count > 100'000'000) {
+    ThrowFieldError("rate", rate_hz, "gives more than 1e8 samples over the trajectory");
+  }
+  std::vector<TrajectorySample> samples;
+  samples.reserve(static_cast<size_t>(count));
+  for (long i = 0; i < count; ++i) {
+    const double t = std::min(trajectory.t0() + i * period, trajectory.t_end());
+    TrajectorySample sample{t, trajectory.StateAt(t)};
+    if (!samples.empty() && samples.back().state.q_WI.dot(sample.state.q_WI) < 0.0) {
+      sample.state.q_WI.coeffs() *= -1.0;
+    }
+    samples.push_back(std::move(sample));
+  }
+  return samples;
+}
+
+std::string SamplesToCsv(const std::vector<TrajectorySample>& samples) {
+  std::string out =
+      "t,px,py,pz,qx,qy,qz,qw,vx,vy,vz,ax,ay,az,wx,wy,wz,alphax,alphay,alphaz,amx,amy,amz,"
+      "thrust\n";
+  for (const TrajectorySample& s : samples) {
+    const FlatState<double>& x = s.state;
+    AppendRow(&out, {s.t,           x.p_WI.x(),    x.p_WI.y(),    x.p_WI.z(),    x.q_WI.x(),
+                     x.q_WI.y(),    x.q_WI.z(),    x.q_WI.w(),    x.v_W.x(),     x.v_W.y(),
+                     x.v_W.z(),     x.a_W.x(),     x.a_W.y(),     x.a_W.z(),     x.omega_I.x(),
+                     x.omega_I.y(), x.omega_I.z(), x.alpha_I.x(), x.alpha_I.y(), x.alpha_I.z(),
+                     x.a_m.x(),     x.a_m.y(),     x.a_m.z(),     x.thrust},
+              ',');
+  }
+  return out;
+}
+
+std::string SamplesToTum(const std::vector<TrajectorySample>& samples) {
+  std::string out = "# t px py pz qx qy qz qw\n";
+  for (const TrajectorySample& s : samples) {
+    const FlatState<double>& x = s.state;
+    AppendRow(
+        &out,
+        {s.t, x.p_WI.x(), x.p_WI.y(), x.p_WI.z(), x.q_WI.x(), x.q_WI.y(), x.q_WI.z(), x.q_WI.w()},
+        ' ');
+  }
+  return out;
+}
+
+}  // namespace oat
