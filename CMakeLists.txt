@@ -32,7 +32,6 @@ if(OAT_SANITIZE)
                          -fno-sanitize-recover=all -fno-omit-frame-pointer)
   target_link_options(oat_build_flags INTERFACE -fsanitize=address,undefined)
 endif()
-install(TARGETS oat_build_flags EXPORT oatTargets)
 
 if(OAT_BUILD_TESTS)
   enable_testing()

@@ -26,7 +26,7 @@ function(oat_module name)
   install(TARGETS ${target} EXPORT oatTargets)
   file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
   install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/${rel}
-          FILES_MATCHING PATTERN "*.h")
+          FILES_MATCHING PATTERN "*.h" PATTERN "test_*.h" EXCLUDE)
 endfunction()
 
 # oat_test(NAME SOURCES... DEPS ...): a GoogleTest program registered with CTest.

@@ -3,6 +3,7 @@
 and end marked, and velocity, angular velocity and thrust over time."""
 import argparse
 import csv
+import os
 import sys
 
 import matplotlib
@@ -56,7 +57,11 @@ def main():
     ax.legend(loc="upper left")
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
-    fig.savefig(args.output, dpi=110)
+    # Write next to the target and rename, so a reader never sees a half-written figure.
+    root, ext = os.path.splitext(args.output)
+    tmp = f"{root}.tmp{os.getpid()}{ext}"
+    fig.savefig(tmp, dpi=110)
+    os.replace(tmp, args.output)
     print(f"wrote {args.output}")
 
 

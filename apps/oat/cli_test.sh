@@ -21,7 +21,7 @@ check "help" "$oat" --help
 check "version" "$oat" --version
 check "random" "$oat" trajectory random --seed 3 -o "$dir/t.yaml"
 check "trajectory file written" test -s "$dir/t.yaml"
-check "run record written" grep -q "seed: 3" "$dir/t.run.yaml"
+check "run record written" grep -q "seed: 3" "$dir/t.yaml.run.yaml"
 check "sample" "$oat" trajectory sample "$dir/t.yaml" --rate 50 -o "$dir/s.csv" --tum "$dir/s.tum"
 check "csv rows" test "$(wc -l < "$dir/s.csv")" -eq 277   # 5.5 s at 50 Hz: 276 samples + header
 check "tum rows" test "$(wc -l < "$dir/s.tum")" -eq 277
@@ -29,7 +29,7 @@ check "same seed, same file" "$oat" trajectory random --seed 3 -o "$dir/t2.yaml"
 check "reproducible" cmp "$dir/t.yaml" "$dir/t2.yaml"
 printf 'random_trajectory:\n  seed: 9\n  limits: {v_max: [1, 1, 1, 1]}\n' > "$dir/cfg.yaml"
 check "config file" "$oat" trajectory random --config "$dir/cfg.yaml" -o "$dir/t3.yaml"
-check "config resolved" grep -q "seed: 9" "$dir/t3.run.yaml"
+check "config resolved" grep -q "seed: 9" "$dir/t3.yaml.run.yaml"
 
 check "shipped config" "$oat" trajectory random --config "$source_dir/configs/random_trajectory.yaml" \
   -o "$dir/t4.yaml"
@@ -39,7 +39,12 @@ check "same trajectory" diff <(grep -v '^  generator' "$dir/t4.yaml") <(grep -v 
 
 fails_with "missing file" "nope.yaml" "$oat" trajectory sample "$dir/nope.yaml" -o "$dir/x.csv"
 fails_with "bad rate" "rate = -1" "$oat" trajectory sample "$dir/t.yaml" --rate -1 -o "$dir/x.csv"
-fails_with "wrong type" "--seed" "$oat" trajectory random --seed abc -o "$dir/x.yaml"
+fails_with "wrong type" "--seed = 'abc'" "$oat" trajectory random --seed abc -o "$dir/x.yaml"
+fails_with "negative seed" "--seed = '-1'" "$oat" trajectory random --seed -1 -o "$dir/x.yaml"
+fails_with "huge seed" "--seed" "$oat" trajectory random --seed 18446744073709551616 -o "$dir/x.yaml"
+fails_with "huge rate" "rate = 1e+300" "$oat" trajectory sample "$dir/t.yaml" --rate 1e300 -o "$dir/x.csv"
+check "sample record beside its own result" grep -q "rate: 50" "$dir/s.csv.run.yaml"
+check "generator record kept" grep -q "seed: 3" "$dir/t.yaml.run.yaml"
 fails_with "infeasible" "v_max" "$oat" trajectory random --v-max 0.01 0.01 0.01 0.01 -o "$dir/x.yaml"
 fails_with "invalid limit" "v_max[z] = -1" "$oat" trajectory random --v-max 1 1 -1 1 -o "$dir/x.yaml"
 printf 'random_trajectory:\n  sede: 9\n' > "$dir/bad.yaml"

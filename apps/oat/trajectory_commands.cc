@@ -15,12 +15,19 @@
 namespace oat::cli {
 namespace {
 
+std::string Describe(const Eigen::Vector4d& v) {
+  return ToString(v(0)) + " " + ToString(v(1)) + " " + ToString(v(2)) + " " + ToString(v(3));
+}
+
 // A 4-vector option (x y z yaw) that overrides an Options field only when given.
 struct Vector4Flag {
   std::vector<double> values;
   CLI::Option* option = nullptr;
-  void Add(CLI::App* app, const std::string& name, const std::string& help) {
-    option = app->add_option(name, values, help + " (x y z yaw)")->expected(4);
+  void Add(CLI::App* app, const std::string& name, const std::string& help,
+           const Eigen::Vector4d& default_value) {
+    option = app->add_option(name, values,
+                             help + " (x y z yaw; default " + Describe(default_value) + ")")
+                 ->expected(4);
   }
   void ApplyTo(Eigen::Vector4d* field) const {
     if (option->count() > 0) *field = Eigen::Vector4d(values[0], values[1], values[2], values[3]);
@@ -30,9 +37,10 @@ struct Vector4Flag {
 struct RandomArgs {
   std::string config_path;
   std::string output;
-  std::uint64_t seed = 0;
-  int order = 0, num_control_points = 0;
-  double knot_spacing = 0.0;
+  std::string seed;  // parsed strictly: CLI11 would wrap -1 to 2^64 − 1
+  int order = RandomTrajectoryOptions{}.order;
+  int num_control_points = RandomTrajectoryOptions{}.num_control_points;
+  double knot_spacing = RandomTrajectoryOptions{}.knot_spacing;
   Vector4Flag start, end_min, end_max, excursion, v_max, a_max, epsilon;
   CLI::Option *seed_opt, *order_opt, *num_opt, *spacing_opt;
 };
@@ -42,13 +50,13 @@ void RunRandom(const RandomArgs& args, const Context& context) {
   RandomTrajectoryOptions options;
   if (!args.config_path.empty()) {
     const YAML::Node root = yaml::ParseFile(args.config_path);
-    yaml::CheckKeys(root, args.config_path, {"random_trajectory"});
+    yaml::CheckKeys(root, args.config_path + ":", {"random_trajectory"});
     if (root["random_trajectory"]) {
       options = config::ReadRandomTrajectoryOptions(root["random_trajectory"],
                                                     args.config_path + ": random_trajectory");
     }
   }
-  if (args.seed_opt->count() > 0) options.seed = args.seed;
+  if (args.seed_opt->count() > 0) options.seed = yaml::ReadUint64(YAML::Node(args.seed), "--seed");
   if (args.order_opt->count() > 0) options.order = args.order;
   if (args.num_opt->count() > 0) options.num_control_points = args.num_control_points;
   if (args.spacing_opt->count() > 0) options.knot_spacing = args.knot_spacing;
@@ -110,19 +118,22 @@ void AddTrajectoryCommands(CLI::App& app, const Context& context) {
       ->add_option("--config", r.config_path,
                    "YAML file with a random_trajectory: section (flags override it)")
       ->check(CLI::ExistingFile);
-  r.seed_opt = random->add_option("--seed", r.seed, "Random seed (default 0)");
-  r.order_opt = random->add_option("--order", r.order, "Spline order k (default 5)");
-  r.num_opt = random->add_option("--control-points", r.num_control_points,
-                                 "Number of control points (default 15)");
-  r.spacing_opt =
-      random->add_option("--knot-spacing", r.knot_spacing, "Control point spacing [s] (0.5)");
-  r.start.Add(random, "--start", "Fixed start");
-  r.end_min.Add(random, "--end-min", "Lower corner of the end box");
-  r.end_max.Add(random, "--end-max", "Upper corner of the end box");
-  r.excursion.Add(random, "--excursion", "Half-width of the free control points' perturbation");
-  r.v_max.Add(random, "--v-max", "Per-axis velocity limit");
-  r.a_max.Add(random, "--a-max", "Per-axis acceleration limit");
-  r.epsilon.Add(random, "--epsilon", "Start/end tolerance ε");
+  const RandomTrajectoryOptions defaults;
+  r.seed_opt = random->add_option("--seed", r.seed, "Random seed, 0 … 2^64 − 1 (default 0)");
+  r.order_opt = random->add_option("--order", r.order, "Spline order k")->capture_default_str();
+  r.num_opt =
+      random->add_option("--control-points", r.num_control_points, "Number of control points")
+          ->capture_default_str();
+  r.spacing_opt = random->add_option("--knot-spacing", r.knot_spacing, "Control point spacing [s]")
+                      ->capture_default_str();
+  r.start.Add(random, "--start", "Fixed start", defaults.start);
+  r.end_min.Add(random, "--end-min", "Lower corner of the end box", defaults.end_min);
+  r.end_max.Add(random, "--end-max", "Upper corner of the end box", defaults.end_max);
+  r.excursion.Add(random, "--excursion", "Half-width of the free control points' perturbation",
+                  defaults.excursion);
+  r.v_max.Add(random, "--v-max", "Per-axis velocity limit", defaults.limits.v_max);
+  r.a_max.Add(random, "--a-max", "Per-axis acceleration limit", defaults.limits.a_max);
+  r.epsilon.Add(random, "--epsilon", "Start/end tolerance ε", defaults.limits.epsilon);
   random->callback([random_args, &context] { RunRandom(*random_args, context); });
 
   auto sample_args = std::make_shared<SampleArgs>();
@@ -130,7 +141,7 @@ void AddTrajectoryCommands(CLI::App& app, const Context& context) {
       "sample", "Sample a trajectory to a CSV of (t, state, ideal IMU input)");
   sample->add_option("trajectory", sample_args->input, "Trajectory file (YAML)")->required();
   sample->add_option("-o,--output", sample_args->output, "CSV file to write")->required();
-  sample->add_option("--rate", sample_args->rate, "Sampling rate [Hz] (default 100)");
+  sample->add_option("--rate", sample_args->rate, "Sampling rate [Hz]")->capture_default_str();
   sample->add_option("--tum", sample_args->tum_output,
                      "Also write the poses in TUM format (t px py pz qx qy qz qw)");
   sample->callback([sample_args, &context] { RunSample(*sample_args, context); });

@@ -3,11 +3,13 @@
 /// Errors. Library code throws oat::Error for bad input and failed preconditions; the
 /// message names the offending field and its value. Only main() decides to exit.
 
+#include <charconv>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <type_traits>
 
 namespace oat {
 
@@ -16,9 +18,14 @@ class Error : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Formats any streamable value for an error message, with full double precision.
+/// Formats any streamable value for an error message; a double in its shortest exact form.
 template <typename T>
 std::string ToString(const T& value) {
+  if constexpr (std::is_same_v<T, double>) {
+    char buffer[32];
+    const auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
+    if (ec == std::errc()) return std::string(buffer, ptr);
+  }
   std::ostringstream out;
   out.precision(17);
   out << value;

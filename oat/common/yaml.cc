@@ -47,8 +47,14 @@ void CheckKeys(const YAML::Node& node, std::string_view where,
   if (!node.IsMap()) {
     throw Error(std::string(where.empty() ? "document" : where) + ": expected a map of keys");
   }
+  std::set<std::string> seen;
   for (const auto& entry : node) {
-    const std::string key = entry.first.as<std::string>();
+    if (!entry.first.IsScalar()) {
+      throw Error(std::string(where.empty() ? "document" : where) +
+                  ": map keys must be plain names");
+    }
+    const std::string key = entry.first.Scalar();
+    if (!seen.insert(key).second) throw Error(Field(where, key) + ": duplicate key");
     bool known = false;
     for (const std::string_view a : allowed) known = known || key == a;
     if (!known) {
@@ -67,6 +73,7 @@ YAML::Node Require(const YAML::Node& node, std::string_view key, std::string_vie
 
 std::string Field(std::string_view where, std::string_view key) {
   if (where.empty()) return std::string(key);
+  if (where.back() == ':') return std::string(where) + " " + std::string(key);
   return std::string(where) + "." + std::string(key);
 }
 

@@ -31,7 +31,8 @@ void CheckKeys(const YAML::Node& node, std::string_view where,
 /// node[key], throwing "<where>: missing required key 'key'" if absent.
 YAML::Node Require(const YAML::Node& node, std::string_view key, std::string_view where);
 
-/// Joins a field path: Field("a", "b") == "a.b"; Field("", "b") == "b".
+/// Joins a field path: Field("a", "b") == "a.b"; Field("", "b") == "b"; a file-level
+/// prefix ends in ':' and is kept apart: Field("cfg.yaml:", "b") == "cfg.yaml: b".
 std::string Field(std::string_view where, std::string_view key);
 
 /// Typed scalar readers; `field` is the full field name used in errors. Numbers must be

@@ -51,8 +51,13 @@ TEST(YamlTest, UnknownAndMissingKeysAreErrors) {
                 CheckKeys(root, "traj.yaml", {"order", "spelling"});
               }),
               HasSubstr("traj.yaml.speling: unknown key"));
-  EXPECT_THAT(ErrorOf([&] { Require(root, "t0", "traj.yaml"); }),
-              HasSubstr("traj.yaml.t0: missing required key"));
+  EXPECT_THAT(ErrorOf([&] { Require(root, "t0", "traj.yaml:"); }),
+              HasSubstr("traj.yaml: t0: missing required key"));
+  const YAML::Node duplicate = Parse("order: 5\norder: 4", "t");
+  EXPECT_THAT(ErrorOf([&] { CheckKeys(duplicate, "cfg", {"order"}); }),
+              HasSubstr("cfg.order: duplicate key"));
+  const YAML::Node complex_key = Parse("? [a, b]\n: 1", "t");
+  EXPECT_THAT(ErrorOf([&] { CheckKeys(complex_key, "cfg", {"order"}); }), HasSubstr("plain names"));
 }
 
 TEST(YamlTest, SyntaxErrorsNameTheSourceAndLine) {

@@ -1,18 +1,12 @@
 #include "oat/config/run_record.h"
 
-#include <filesystem>
-
 #include "oat/common/file_io.h"
 #include "oat/common/version.h"
 #include "oat/common/yaml.h"
 
 namespace oat::config {
 
-std::string RunRecordPath(const std::string& result_path) {
-  std::filesystem::path path(result_path);
-  path.replace_extension(".run.yaml");
-  return path.string();
-}
+std::string RunRecordPath(const std::string& result_path) { return result_path + ".run.yaml"; }
 
 void WriteRunRecord(const std::string& result_path, const std::string& command_line,
                     const YAML::Node& resolved_config) {

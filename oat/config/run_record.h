@@ -1,8 +1,9 @@
 #pragma once
 
 /// Every run writes its fully resolved configuration beside its results: for a result file
-/// `out/traj.yaml` the record is `out/traj.run.yaml`, holding the OAT version, the command
-/// line and the resolved options, so the run can be repeated exactly.
+/// `out/traj.yaml` the record is `out/traj.yaml.run.yaml`, holding the OAT version, the
+/// command line and the resolved options, so the run can be repeated exactly. (The whole
+/// file name is kept so that `t.yaml` and `t.csv` never share a record.)
 
 #include <yaml-cpp/yaml.h>
 
@@ -10,8 +11,7 @@
 
 namespace oat::config {
 
-/// The path of the record that belongs beside `result_path` (extension replaced by
-/// ".run.yaml").
+/// The path of the record that belongs beside `result_path`: result_path + ".run.yaml".
 std::string RunRecordPath(const std::string& result_path);
 
 /// Atomically writes the record for `result_path`.

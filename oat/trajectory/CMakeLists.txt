@@ -3,6 +3,6 @@ oat_module(trajectory
   DEPS oat::spline oat::common)
 
 oat_test(trajectory_test
-  SOURCES flatness_test.cc random_trajectory_test.cc sampling_test.cc trajectory_io_test.cc
+  SOURCES flatness_test.cc motion_constraints_test.cc random_trajectory_test.cc sampling_test.cc trajectory_io_test.cc
   DEPS oat::trajectory)
 oat_benchmark(trajectory_benchmark SOURCES flatness_benchmark.cc DEPS oat::trajectory)

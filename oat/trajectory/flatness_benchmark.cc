@@ -21,8 +21,11 @@ BENCHMARK(BM_FlatnessSample);
 void BM_FlatnessMapOnly(benchmark::State& state) {
   const oat::FlatTrajectory<double> traj =
       oat::GenerateRandomTrajectory(oat::RandomTrajectoryOptions{}).trajectory;
-  const oat::FlatOutputDerivatives<double> y = traj.FlatOutputsAt(2.1);
-  for (auto _ : state) benchmark::DoNotOptimize(oat::FlatnessMap(y));
+  oat::FlatOutputDerivatives<double> y = traj.FlatOutputsAt(2.1);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(y);  // the compiler may not treat y as constant
+    benchmark::DoNotOptimize(oat::FlatnessMap(y));
+  }
 }
 BENCHMARK(BM_FlatnessMapOnly);
 

@@ -41,11 +41,14 @@ ConstraintReport CheckMotionConstraints(const FlatTrajectory<double>& trajectory
   ConstraintReport report;
   report.velocity = report.acceleration = report.start = report.end = -kInfinityGuard;
   double worst = -kInfinityGuard;
-  const auto consider = [&](double violation, double* family, const std::string& what) {
+  // The label is built only when a constraint becomes the worst one.
+  const auto consider = [&](double violation, double* family, const char* what, int axis,
+                            int index) {
     *family = std::max(*family, violation);
     if (violation > worst) {
       worst = violation;
-      report.worst = what;
+      report.worst = std::string(what) + "[" + FlatAxisName(axis) + "] at control point " +
+                     std::to_string(index);
     }
   };
   const auto& c = trajectory.control_points();
@@ -53,23 +56,20 @@ ConstraintReport CheckMotionConstraints(const FlatTrajectory<double>& trajectory
   const int k = trajectory.order();
   const double dt = trajectory.knot_spacing();
   for (int axis = 0; axis < 4; ++axis) {
-    const std::string name = FlatAxisName(axis);
     for (int i = 1; i < n; ++i) {
       const double v = std::abs(c(axis, i) - c(axis, i - 1)) / dt;
-      consider(v - limits.v_max(axis), &report.velocity,
-               "velocity[" + name + "] at control point " + std::to_string(i));
+      consider(v - limits.v_max(axis), &report.velocity, "velocity", axis, i);
     }
     for (int i = 2; i < n; ++i) {
       const double a = std::abs(c(axis, i) - 2.0 * c(axis, i - 1) + c(axis, i - 2)) / (dt * dt);
-      consider(a - limits.a_max(axis), &report.acceleration,
-               "acceleration[" + name + "] at control point " + std::to_string(i));
+      consider(a - limits.a_max(axis), &report.acceleration, "acceleration", axis, i);
     }
     for (int j = 0; j < std::min(k, n); ++j) {
-      consider(std::abs(c(axis, j) - y_start(axis)) - limits.epsilon(axis), &report.start,
-               "start[" + name + "] at control point " + std::to_string(j));
+      consider(std::abs(c(axis, j) - y_start(axis)) - limits.epsilon(axis), &report.start, "start",
+               axis, j);
       const int e = n - 1 - j;
-      consider(std::abs(c(axis, e) - y_end(axis)) - limits.epsilon(axis), &report.end,
-               "end[" + name + "] at control point " + std::to_string(e));
+      consider(std::abs(c(axis, e) - y_end(axis)) - limits.epsilon(axis), &report.end, "end", axis,
+               e);
     }
   }
   return report;

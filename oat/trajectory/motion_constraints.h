@@ -20,7 +20,7 @@ struct MotionLimits {
   /// limits; these keep the RotorS hummingbird well inside its thrust envelope.
   Eigen::Vector4d v_max{2.0, 2.0, 1.5, 1.5};
   /// Per-axis acceleration limit for x, y, z [m/s²] and yaw [rad/s²]; with 4 m/s² on both
-  /// horizontal axes the tilt stays below 30°.
+  /// horizontal axes and 3 m/s² vertically the tilt stays below atan(√32 / 6.81) = 40°.
   Eigen::Vector4d a_max{4.0, 4.0, 3.0, 3.0};
   /// Half-width ε of the box around y_start (first k control points) and y_end (last k)
   /// [m, m, m, rad].

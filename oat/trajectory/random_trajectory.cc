@@ -3,6 +3,8 @@
 #include <cmath>
 #include <random>
 
+#include "oat/common/constants.h"
+
 namespace oat {
 namespace {
 
@@ -56,11 +58,17 @@ bool RandomTrajectoryOptions::IsValid(std::string* error) const {
   if (!(shrink > 0.0 && shrink < 1.0)) {
     return FieldError(error, "shrink = " + ToString(shrink) + ": must be in (0, 1)");
   }
-  if (max_attempts < 1) {
-    return FieldError(error, "max_attempts = " + std::to_string(max_attempts) + ": must be >= 1");
+  if (max_attempts < 1 || max_attempts > kMaxRandomAttempts) {
+    return FieldError(error, "max_attempts = " + std::to_string(max_attempts) +
+                                 ": must be in [1, " + std::to_string(kMaxRandomAttempts) + "]");
   }
   std::string limits_error;
   if (!limits.IsValid(&limits_error)) return FieldError(error, "limits." + limits_error);
+  if (limits.a_max(kZ) >= kGravity) {
+    return FieldError(error, "limits.a_max[z] = " + ToString(limits.a_max(kZ)) +
+                                 ": must be below g = 9.81 m/s², or the vehicle could be asked "
+                                 "to fall freely (zero thrust)");
+  }
   return true;
 }
 

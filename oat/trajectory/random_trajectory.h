@@ -21,6 +21,10 @@
 
 namespace oat {
 
+/// Upper bound on RandomTrajectoryOptions::max_attempts, so that an unreachable end box
+/// fails in milliseconds rather than appearing to hang.
+inline constexpr int kMaxRandomAttempts = 10000;
+
 struct RandomTrajectoryOptions {
   /// Seed of the only random stream used.
   std::uint64_t seed = 0;
@@ -41,7 +45,7 @@ struct RandomTrajectoryOptions {
   Eigen::Vector4d excursion{1.0, 1.0, 0.5, 0.5};
   /// Factor applied to the perturbation after each infeasible draw.
   double shrink = 0.85;
-  /// Draws per end (and ends) before giving up.
+  /// Draws per end (and ends) before giving up; at most kMaxRandomAttempts.
   int max_attempts = 100;
   /// v_max, a_max and ε.
   MotionLimits limits;

@@ -103,6 +103,12 @@ TEST(RandomTrajectoryTest, InvalidOptionsNameTheField) {
   o.limits.a_max(3) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THAT(message(o), HasSubstr("limits.a_max[yaw] = nan"));
   o = {};
+  o.limits.a_max(2) = 10.0;
+  EXPECT_THAT(message(o), HasSubstr("limits.a_max[z] = 10"));
+  o = {};
+  o.max_attempts = 2000000000;
+  EXPECT_THAT(message(o), HasSubstr("max_attempts = 2000000000"));
+  o = {};
   o.order = 1;
   EXPECT_THROW(GenerateRandomTrajectory(o), Error);
 }

@@ -28,10 +28,11 @@ std::vector<TrajectorySample> SampleTrajectory(const FlatTrajectory<double>& tra
                                                double rate_hz) {
   if (!(std::isfinite(rate_hz) && rate_hz > 0.0)) ThrowFieldError("rate", rate_hz, "must be > 0");
   const double period = 1.0 / rate_hz;
-  const auto count = static_cast<long>(std::floor(trajectory.duration() * rate_hz + 1e-9)) + 1;
-  if (count > 100'000'000) {
+  const double intervals = std::floor(trajectory.duration() * rate_hz + 1e-9);
+  if (!(intervals < 1e8)) {
     ThrowFieldError("rate", rate_hz, "gives more than 1e8 samples over the trajectory");
   }
+  const auto count = static_cast<long>(intervals) + 1;
   std::vector<TrajectorySample> samples;
   samples.reserve(static_cast<size_t>(count));
   for (long i = 0; i < count; ++i) {

@@ -10,7 +10,8 @@ constexpr const char* kFormat = "oat-trajectory-v1";
 
 FlatTrajectory<double> ParseTrajectoryYaml(const std::string& text, const std::string& source) {
   const YAML::Node root = yaml::Parse(text, source);
-  yaml::CheckKeys(root, source,
+  const std::string where = source + ":";
+  yaml::CheckKeys(root, where,
                   {"format", "order", "knot_spacing", "t0", "control_points", "metadata"});
   if (root["format"]) {
     const std::string format = yaml::ReadString(root["format"], source + ": format");
@@ -18,11 +19,11 @@ FlatTrajectory<double> ParseTrajectoryYaml(const std::string& text, const std::s
       throw Error(source + ": format = '" + format + "': expected '" + kFormat + "'");
     }
   }
-  const int order = yaml::ReadInt(yaml::Require(root, "order", source), source + ": order");
+  const int order = yaml::ReadInt(yaml::Require(root, "order", where), source + ": order");
   const double knot_spacing =
-      yaml::ReadDouble(yaml::Require(root, "knot_spacing", source), source + ": knot_spacing");
-  const double t0 = yaml::ReadDouble(yaml::Require(root, "t0", source), source + ": t0");
-  const YAML::Node points = yaml::Require(root, "control_points", source);
+      yaml::ReadDouble(yaml::Require(root, "knot_spacing", where), source + ": knot_spacing");
+  const double t0 = yaml::ReadDouble(yaml::Require(root, "t0", where), source + ": t0");
+  const YAML::Node points = yaml::Require(root, "control_points", where);
   if (!points.IsSequence()) {
     throw Error(source + ": control_points: expected a sequence of [x, y, z, yaw] rows");
   }

@@ -52,9 +52,9 @@ TEST(TrajectoryIoTest, ParsesAMinimalFile) {
 }
 
 TEST(TrajectoryIoTest, BadFilesGiveErrorsNamingTheField) {
-  EXPECT_THAT(ParseError(std::string(kValid) + "extra: 1\n"), HasSubstr("t.yaml.extra: unknown"));
+  EXPECT_THAT(ParseError(std::string(kValid) + "extra: 1\n"), HasSubstr("t.yaml: extra: unknown"));
   EXPECT_THAT(ParseError("knot_spacing: 0.5\nt0: 0\ncontrol_points: []\n"),
-              HasSubstr("t.yaml.order: missing"));
+              HasSubstr("t.yaml: order: missing"));
   EXPECT_THAT(ParseError("order: five\nknot_spacing: 0.5\nt0: 0\ncontrol_points: []\n"),
               HasSubstr("order = 'five'"));
   EXPECT_THAT(ParseError("order: 2\nknot_spacing: .nan\nt0: 0\ncontrol_points: []\n"),
@@ -69,6 +69,7 @@ TEST(TrajectoryIoTest, BadFilesGiveErrorsNamingTheField) {
   EXPECT_THAT(ParseError("order: 2\nknot_spacing: -0.5\nt0: 0\ncontrol_points: []\n"),
               HasSubstr("knot_spacing = -0.5"));
   EXPECT_THAT(ParseError("[1, 2"), HasSubstr("t.yaml: line"));
+  EXPECT_THAT(ParseError(std::string(kValid) + "order: 3\n"), HasSubstr("order: duplicate key"));
 }
 
 TEST(TrajectoryIoTest, MissingFileNamesThePath) {
