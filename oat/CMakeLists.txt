@@ -2,4 +2,6 @@
 add_subdirectory(common)
 add_subdirectory(spline)
 add_subdirectory(trajectory)
+add_subdirectory(model)
+add_subdirectory(observability)
 add_subdirectory(config)

@@ -1,0 +1,220 @@
+#include "oat/observability/lie_derivatives.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/SVD>
+
+#include "oat/common/so3.h"
+#include "oat/model/linear_model.h"
+#include "oat/model/unicycle_model.h"
+#include "oat/observability/observability_matrix.h"
+#include "oat/observability/test_models.h"
+
+namespace oat {
+namespace {
+
+using Vi = VisualInertialModel;
+using ViState = Eigen::Matrix<double, 23, 1>;
+using ViInput = Eigen::Matrix<double, 6, 1>;
+
+int NumericalRank(const Eigen::MatrixXd& O, double relative_tolerance = 1e-9) {
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(O);
+  const Eigen::VectorXd s = svd.singularValues();
+  int rank = 0;
+  for (int i = 0; i < s.size(); ++i) rank += s(i) > relative_tolerance * s(0);
+  return rank;
+}
+
+// The flow of the VI dynamics with the input held, by RK4 (an oracle independent of the
+// Lie derivative code).
+ViState ViFlow(const ViState& z0, const ViInput& u, double t) {
+  const Vi model;
+  const int steps = 200;
+  const double dt = t / steps;
+  ViState z = z0;
+  for (int i = 0; i < steps; ++i) {
+    const ViState k1 = model.Dynamics<double>(z, u);
+    const ViState k2 = model.Dynamics<double>(ViState(z + 0.5 * dt * k1), u);
+    const ViState k3 = model.Dynamics<double>(ViState(z + 0.5 * dt * k2), u);
+    const ViState k4 = model.Dynamics<double>(ViState(z + dt * k3), u);
+    z += dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+  }
+  return z;
+}
+
+TEST(LieDerivativesTest, ClosedFormAgreesWithGenericTaylorMode) {
+  const Vi model;
+  for (unsigned seed = 0; seed < 5; ++seed) {
+    const ViState z = testing::RandomViState(seed);
+    const ViInput u = testing::RandomViInput(seed);
+    LieMatrix<Vi, double> closed, generic;
+    LieDerivatives(model, z, u, 4, LieMethod::kClosedForm, &closed);
+    LieDerivatives(model, z, u, 4, LieMethod::kGeneric, &generic);
+    EXPECT_LT((closed - generic).cwiseAbs().maxCoeff(), 1e-12) << closed << "\n\n" << generic;
+    for (int r = 0; r <= 4; ++r) {
+      const Eigen::MatrixXd O_closed = ObservabilityMatrix(model, z, u, r, LieMethod::kClosedForm);
+      const Eigen::MatrixXd O_generic = ObservabilityMatrix(model, z, u, r, LieMethod::kGeneric);
+      EXPECT_LT((O_closed - O_generic).cwiseAbs().maxCoeff(), 1e-11) << "order " << r;
+    }
+  }
+}
+
+// L^{i+1}(z) = d/dt L^i(φ_t z) at t = 0: central differences along the RK4 flow.
+TEST(LieDerivativesTest, EachOrderIsTheTimeDerivativeOfThePreviousAlongTheFlow) {
+  const Vi model;
+  const ViState z = testing::RandomViState(7);
+  const ViInput u = testing::RandomViInput(7);
+  const double h = 1e-3;
+  LieMatrix<Vi, double> L, L_plus, L_minus;
+  LieDerivatives(model, z, u, 4, LieMethod::kGeneric, &L);
+  LieDerivatives(model, ViFlow(z, u, h), u, 4, LieMethod::kGeneric, &L_plus);
+  LieDerivatives(model, ViFlow(z, u, -h), u, 4, LieMethod::kGeneric, &L_minus);
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::VectorXd fd = (L_plus.col(i) - L_minus.col(i)) / (2 * h);
+    EXPECT_LT((fd - L.col(i + 1)).norm(), 1e-5 * (1 + L.col(i + 1).norm())) << "order " << i + 1;
+  }
+  EXPECT_LT((L.col(0) - model.Measurement<double>(z)).norm(), 1e-15);
+}
+
+TEST(ObservabilityMatrixTest, OrderOneMatchesHandDerivedBlocks) {
+  const Vi model;
+  const ViState z = testing::RandomViState(3);
+  const ViInput u = testing::RandomViInput(3);
+  const Eigen::MatrixXd O = ObservabilityMatrix(model, z, u, 1);
+  ASSERT_EQ(O.rows(), 14);
+  ASSERT_EQ(O.cols(), 21);
+  const Eigen::Matrix3d R = Eigen::Quaterniond(z.segment<4>(Vi::kQ)).toRotationMatrix();
+  const Eigen::Vector3d p_IC = z.segment<3>(Vi::kPic);
+  const Eigen::Vector3d omega = u.head<3>() - z.segment<3>(Vi::kBg);
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  // L⁰ = p + R p_IC.
+  EXPECT_LT((O.block<3, 3>(0, Vi::kDp) - I).norm(), 1e-14);
+  EXPECT_LT((O.block<3, 3>(0, Vi::kDq) + R * Skew(p_IC)).norm(), 1e-14);
+  EXPECT_LT((O.block<3, 3>(0, Vi::kDpic) - R).norm(), 1e-14);
+  // L¹ = v + R [ω̂]× p_IC: ∂/∂p_IC = R [ω̂]×, ∂/∂v = I, ∂/∂δθ = −R [ω̂ × p_IC]×,
+  // ∂/∂b_g = R [p_IC]×.
+  EXPECT_LT((O.block<3, 3>(7, Vi::kDpic) - R * Skew(omega)).norm(), 1e-14);
+  EXPECT_LT((O.block<3, 3>(7, Vi::kDv) - I).norm(), 1e-14);
+  EXPECT_LT((O.block<3, 3>(7, Vi::kDq) + R * Skew(Eigen::Vector3d(omega.cross(p_IC)))).norm(),
+            1e-14);
+  EXPECT_LT((O.block<3, 3>(7, Vi::kDbg) - R * Skew(p_IC)).norm(), 1e-14);
+  EXPECT_LT((O.block<3, 3>(7, Vi::kDp).norm()), 1e-14);
+}
+
+TEST(ObservabilityMatrixTest, HigherOrdersMatchCentralDifferencesOnTheManifold) {
+  const Vi model;
+  const ViState z = testing::RandomViState(5);
+  const ViInput u = testing::RandomViInput(5);
+  const double h = std::cbrt(std::numeric_limits<double>::epsilon());
+  for (const int order : {2, 3}) {
+    const Eigen::MatrixXd O = ObservabilityMatrix(model, z, u, order);
+    for (int j = 0; j < 21; ++j) {
+      Eigen::Matrix<double, 21, 1> e = Eigen::Matrix<double, 21, 1>::Zero();
+      e(j) = h;
+      LieMatrix<Vi, double> Lp, Lm;
+      LieDerivatives(model, Plus<double, 23, 21>(Vi::kBlocks, z, e), u, order, LieMethod::kGeneric,
+                     &Lp);
+      LieDerivatives(model, Plus<double, 23, 21>(Vi::kBlocks, z, Eigen::Matrix<double, 21, 1>(-e)),
+                     u, order, LieMethod::kGeneric, &Lm);
+      for (int i = 0; i <= order; ++i) {
+        const Eigen::VectorXd fd = (Lp.col(i) - Lm.col(i)) / (2 * h);
+        EXPECT_LT((fd - O.block(7 * i, j, 7, 1)).norm(), 1e-8 * (1 + fd.norm()))
+            << "order " << i << " column " << j;
+      }
+    }
+  }
+}
+
+TEST(ObservabilityMatrixTest, SelectedColumnsAreTheSameColumnsOfTheFullMatrix) {
+  const Vi model;
+  const ViState z = testing::RandomViState(6);
+  const ViInput u = testing::RandomViInput(6);
+  const Eigen::MatrixXd full = ObservabilityMatrix(model, z, u, 2);
+  const std::vector<int> columns = {15, 16, 17, 3};
+  const Eigen::MatrixXd some = ObservabilityMatrix<Vi, double>(model, z, u, 2, columns);
+  for (size_t c = 0; c < columns.size(); ++c) {
+    EXPECT_LT((some.col(c) - full.col(columns[c])).norm(), 1e-15);
+  }
+}
+
+// Without rotation, moving the IMU by −R δ and the camera by δ in the IMU frame leaves the
+// camera pose — and all its derivatives — unchanged: that direction is in O's null space,
+// so the p_IC block is not observable. Any rotation removes it.
+TEST(ObservabilityMatrixTest, WithoutRotationTheCameraOffsetIsUnobservable) {
+  const Vi model;
+  ViState z = testing::RandomViState(8);
+  ViInput u = testing::RandomViInput(8);
+  u.head<3>() = z.segment<3>(Vi::kBg);  // ω̂ = ω_m − b_g = 0
+  const Eigen::Matrix3d R = Eigen::Quaterniond(z.segment<4>(Vi::kQ)).toRotationMatrix();
+  for (const int order : {1, 2, 3, 4}) {
+    const Eigen::MatrixXd O = ObservabilityMatrix(model, z, u, order);
+    for (int axis = 0; axis < 3; ++axis) {
+      Eigen::VectorXd null = Eigen::VectorXd::Zero(21);
+      null.segment<3>(Vi::kDp) = -R.col(axis);
+      null(Vi::kDpic + axis) = 1.0;
+      EXPECT_LT((O * null).norm(), 1e-12) << "order " << order;
+    }
+    EXPECT_LE(NumericalRank(O), 21 - 3);
+  }
+  u = testing::RandomViInput(8);  // rotating
+  const Eigen::MatrixXd O = ObservabilityMatrix(model, z, u, 2);
+  Eigen::VectorXd direction = Eigen::VectorXd::Zero(21);
+  direction.segment<3>(Vi::kDp) = -R.col(0);
+  direction(Vi::kDpic) = 1.0;
+  EXPECT_GT((O * direction).norm(), 1e-3);
+}
+
+TEST(ObservabilityMatrixTest, LinearSystemGivesKalmanMatrixAndRank) {
+  LinearModel<4, 1, 1> lti;
+  // Two decoupled chains; the output sees only the first, so the Kalman rank is 2.
+  lti.A << 0, 1, 0, 0, -2, -0.5, 0, 0, 0, 0, 0, 1, 0, 0, -3, -0.1;
+  lti.B << 0, 1, 0, 1;
+  lti.C << 1, 0, 0, 0;
+  const Eigen::Vector4d z(0.3, -0.2, 1.0, 0.5);
+  const Eigen::Matrix<double, 1, 1> u(0.7);
+  for (const int order : {0, 1, 2, 3, 4}) {
+    const Eigen::MatrixXd O = ObservabilityMatrix(lti, z, u, order);
+    Eigen::MatrixXd kalman(order + 1, 4);
+    Eigen::Matrix4d A_power = Eigen::Matrix4d::Identity();
+    for (int i = 0; i <= order; ++i, A_power = A_power * lti.A) kalman.row(i) = lti.C * A_power;
+    EXPECT_LT((O - kalman).norm(), 1e-12) << "order " << order;
+    EXPECT_EQ(NumericalRank(O), std::min(order + 1, 2));
+    // And the Lie derivatives are C A^i z + C A^{i−1} B u.
+    LieMatrix<LinearModel<4, 1, 1>, double> L;
+    LieDerivatives(lti, z, u, order, LieMethod::kAuto, &L);
+    A_power = Eigen::Matrix4d::Identity();
+    for (int i = 0; i <= order; ++i, A_power = A_power * lti.A) {
+      double expected = (lti.C * A_power * z)(0);
+      if (i > 0) {
+        Eigen::Matrix4d A_prev = Eigen::Matrix4d::Identity();
+        for (int k = 0; k < i - 1; ++k) A_prev = A_prev * lti.A;
+        expected += (lti.C * A_prev * lti.B * u)(0);
+      }
+      EXPECT_NEAR(L(0, i), expected, 1e-12);
+    }
+  }
+}
+
+TEST(ObservabilityMatrixTest, UnicycleHeadingUnobservableWhenStopped) {
+  const UnicycleModel<UnicycleSensor::kPosition> model;
+  const Eigen::Vector3d z(1.0, 2.0, 0.4);
+  const Eigen::MatrixXd moving = ObservabilityMatrix(model, z, Eigen::Vector2d(1.2, 0.3), 2);
+  EXPECT_EQ(NumericalRank(moving), 3);
+  const Eigen::MatrixXd stopped = ObservabilityMatrix(model, z, Eigen::Vector2d(0.0, 0.3), 3);
+  EXPECT_EQ(NumericalRank(stopped), 2);
+  EXPECT_LT((stopped * Eigen::Vector3d::UnitZ()).norm(), 1e-14);
+}
+
+TEST(ObservabilityMatrixTest, UnicycleRangeNeverObservesRotationAboutTheOrigin) {
+  const UnicycleModel<UnicycleSensor::kRange> model;
+  const Eigen::Vector3d z(1.0, 2.0, 0.4);
+  for (const int order : {1, 2, 3, 4}) {
+    const Eigen::MatrixXd O = ObservabilityMatrix(model, z, Eigen::Vector2d(1.2, 0.3), order);
+    const Eigen::Vector3d rotation(-z(1), z(0), 1.0);
+    EXPECT_LT((O * rotation).norm(), 1e-12 * O.norm()) << "order " << order;
+    EXPECT_EQ(NumericalRank(O), 2) << "order " << order;
+  }
+}
+
+}  // namespace
+}  // namespace oat
