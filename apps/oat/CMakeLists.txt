@@ -1,5 +1,6 @@
-add_executable(oat main.cc trajectory_commands.cc)
-target_link_libraries(oat PRIVATE oat::config oat::trajectory CLI11::CLI11 oat_build_flags)
+add_executable(oat main.cc metric_command.cc trajectory_commands.cc)
+target_link_libraries(oat PRIVATE oat::config oat::observability oat::trajectory CLI11::CLI11
+                                  oat_build_flags)
 install(TARGETS oat)
 
 if(OAT_BUILD_TESTS)

@@ -37,6 +37,20 @@ check "shipped config equals the built-in defaults" \
   "$oat" trajectory random -o "$dir/t5.yaml"
 check "same trajectory" diff <(grep -v '^  generator' "$dir/t4.yaml") <(grep -v '^  generator' "$dir/t5.yaml")
 
+# oat metric
+check "metric deterministic" "$oat" metric "$dir/t.yaml"
+check "metric stochastic to JSON" "$oat" metric "$dir/t.yaml" --method stochastic --metric log_det \
+  --select p_IC q_IC --marginal -o "$dir/m.json"
+check "metric JSON written" grep -q '"information"' "$dir/m.json"
+check "metric record" grep -q "method: stochastic" "$dir/m.json.run.yaml"
+check "metric JSON parses" /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert len(d['information'])==21 and len(d['per_window'])==27" "$dir/m.json"
+fails_with "metric bad method" "--method = 'random'" "$oat" metric "$dir/t.yaml" --method random
+fails_with "metric bad block" "unknown block 'p_CI'" "$oat" metric "$dir/t.yaml" --select p_CI
+fails_with "metric bad order" "order = 9" "$oat" metric "$dir/t.yaml" --order 9
+printf 'observability:\n  windw: 0.2\n' > "$dir/obs.yaml"
+fails_with "metric unknown config key" "observability.windw: unknown key" \
+  "$oat" metric "$dir/t.yaml" --config "$dir/obs.yaml"
+
 fails_with "missing file" "nope.yaml" "$oat" trajectory sample "$dir/nope.yaml" -o "$dir/x.csv"
 fails_with "bad rate" "rate = -1" "$oat" trajectory sample "$dir/t.yaml" --rate -1 -o "$dir/x.csv"
 fails_with "wrong type" "--seed = 'abc'" "$oat" trajectory random --seed abc -o "$dir/x.yaml"

@@ -15,5 +15,6 @@ struct Context {
 };
 
 void AddTrajectoryCommands(CLI::App& app, const Context& context);
+void AddMetricCommand(CLI::App& app, const Context& context);
 
 }  // namespace oat::cli

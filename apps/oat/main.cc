@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("oat ") + oat::kVersion);
   app.require_subcommand(1);
   oat::cli::AddTrajectoryCommands(app, context);
+  oat::cli::AddMetricCommand(app, context);
 
   try {
     app.parse(argc, argv);

@@ -37,7 +37,7 @@ TEST(JetTest, ActiveCountLimitsWorkAndConstantsCarryNoDerivatives) {
   EXPECT_EQ(y.n, 3);
   EXPECT_EQ(y.v[1], 5.0);
   EXPECT_EQ(y.v[0], 0.0);
-  for (int i = 3; i < 8; ++i) EXPECT_EQ(y.v[i], 0.0);
+  EXPECT_EQ(y.v[2], 0.0);
 }
 
 TEST(JetTest, NestedJetsGiveMixedSecondDerivatives) {

@@ -9,13 +9,14 @@
 ///
 /// The number of active derivatives `n` is a run-time count up to the capacity N, so one
 /// instantiation serves any selection of up to N directions and costs O(n), not O(N), per
-/// operation; constants have n = 0 and cost nothing extra. Entries at and beyond n are kept
-/// zero. Jets nest (Jet<Jet<double, M>, N>) for mixed second derivatives, and work as Eigen
-/// scalars (matrices, quaternions) through the NumTraits specialisation below.
+/// operation (copies included); constants have n = 0 and cost nothing extra. Jets nest
+/// (Jet<Jet<double, M>, N>) for mixed second derivatives, and work as Eigen scalars (matrices,
+/// quaternions) through the NumTraits specialisation below.
 
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <cmath>
 #include <limits>
 #include <type_traits>
@@ -27,9 +28,9 @@ namespace oat {
 template <typename T, int N>
 struct Jet {
   static_assert(N >= 1, "Jet capacity must be positive");
-  T a = T(0);            ///< value
-  std::array<T, N> v{};  ///< derivatives; v[i] = 0 for i >= n
-  int n = 0;             ///< number of active derivatives
+  T a = T(0);          ///< value
+  std::array<T, N> v;  ///< derivatives; only v[0 … n) are meaningful
+  int n = 0;           ///< number of active derivatives (0 for a constant)
 
   Jet() = default;
   /// A constant (implicit, so that literals mix with jets).
@@ -39,11 +40,24 @@ struct Jet {
   template <typename S = T, std::enable_if_t<!std::is_arithmetic_v<S>, int> = 0>
   explicit Jet(const T& value) : a(value) {}
 
+  // Copies move only the active derivatives: cheap for small n, and never touch the
+  // unused (uninitialised) capacity.
+  Jet(const Jet& o) : a(o.a), n(o.n) {
+    for (int i = 0; i < n; ++i) v[i] = o.v[i];
+  }
+  Jet& operator=(const Jet& o) {
+    a = o.a;
+    n = o.n;
+    for (int i = 0; i < n; ++i) v[i] = o.v[i];
+    return *this;
+  }
+
   /// The variable with index `index` among `count` active ones: value `value`, ∂/∂x_index = 1.
   static Jet Variable(const T& value, int index, int count) {
     Jet j;
     j.a = value;
     j.n = count;
+    for (int i = 0; i < count; ++i) j.v[i] = T(0);
     j.v[index] = T(1);
     return j;
   }
@@ -54,17 +68,30 @@ struct Jet {
   Jet& operator/=(const Jet& o) { return *this = *this / o; }
 };
 
-// Linear combination r = α x + β y of the derivative parts, over the active entries.
+// Invariant: the non-constant jets combined in one computation all have the same active
+// count (they are seeded together); a constant (n = 0) combines with anything.
+
+/// r = value + α x' + β y'.
 template <typename T, int N, typename A, typename B>
 inline Jet<T, N> Combine(const T& value, const A& alpha, const Jet<T, N>& x, const B& beta,
                          const Jet<T, N>& y) {
   Jet<T, N> r;
   r.a = value;
-  r.n = std::max(x.n, y.n);
-  for (int i = 0; i < r.n; ++i) r.v[i] = alpha * x.v[i] + beta * y.v[i];
+  if (x.n == 0) {
+    r.n = y.n;
+    for (int i = 0; i < r.n; ++i) r.v[i] = beta * y.v[i];
+  } else if (y.n == 0) {
+    r.n = x.n;
+    for (int i = 0; i < r.n; ++i) r.v[i] = alpha * x.v[i];
+  } else {
+    assert(x.n == y.n && "jets seeded with different active counts");
+    r.n = x.n;
+    for (int i = 0; i < r.n; ++i) r.v[i] = alpha * x.v[i] + beta * y.v[i];
+  }
   return r;
 }
 
+/// r = value + α x'.
 template <typename T, int N>
 inline Jet<T, N> Scaled(const T& value, const T& alpha, const Jet<T, N>& x) {
   Jet<T, N> r;
@@ -88,25 +115,47 @@ inline Jet<T, N> operator-(const Jet<T, N>& x) {
 }
 template <typename T, int N>
 inline Jet<T, N> operator+(const Jet<T, N>& x, const Jet<T, N>& y) {
+  if (y.n == 0) {
+    Jet<T, N> r = x;
+    r.a = x.a + y.a;
+    return r;
+  }
+  if (x.n == 0) {
+    Jet<T, N> r = y;
+    r.a = x.a + y.a;
+    return r;
+  }
+  assert(x.n == y.n && "jets seeded with different active counts");
   Jet<T, N> r;
   r.a = x.a + y.a;
-  r.n = std::max(x.n, y.n);
+  r.n = x.n;
   for (int i = 0; i < r.n; ++i) r.v[i] = x.v[i] + y.v[i];
   return r;
 }
 template <typename T, int N>
 inline Jet<T, N> operator-(const Jet<T, N>& x, const Jet<T, N>& y) {
+  if (y.n == 0) {
+    Jet<T, N> r = x;
+    r.a = x.a - y.a;
+    return r;
+  }
+  if (x.n == 0) {
+    Jet<T, N> r = -y;
+    r.a = x.a - y.a;
+    return r;
+  }
+  assert(x.n == y.n && "jets seeded with different active counts");
   Jet<T, N> r;
   r.a = x.a - y.a;
-  r.n = std::max(x.n, y.n);
+  r.n = x.n;
   for (int i = 0; i < r.n; ++i) r.v[i] = x.v[i] - y.v[i];
   return r;
 }
 template <typename T, int N>
 inline Jet<T, N> operator*(const Jet<T, N>& x, const Jet<T, N>& y) {
-  if (x.n == 0) return Scaled(x.a * y.a, x.a, y);
-  if (y.n == 0) return Scaled(x.a * y.a, y.a, x);
-  return Combine(x.a * y.a, y.a, x, x.a, y);
+  if (x.n == 0) return Scaled(T(x.a * y.a), x.a, y);
+  if (y.n == 0) return Scaled(T(x.a * y.a), y.a, x);
+  return Combine(T(x.a * y.a), y.a, x, x.a, y);
 }
 template <typename T, int N>
 inline Jet<T, N> operator/(const Jet<T, N>& x, const Jet<T, N>& y) {
@@ -114,7 +163,7 @@ inline Jet<T, N> operator/(const Jet<T, N>& x, const Jet<T, N>& y) {
   const T q = x.a * inv;
   if (y.n == 0) return Scaled(q, inv, x);
   // (x/y)' = (x' − q y') / y
-  return Combine(q, inv, x, -q * inv, y);
+  return Combine(q, inv, x, T(-q * inv), y);
 }
 
 // Mixed operations with plain numbers and with the inner scalar.

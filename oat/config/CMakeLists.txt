@@ -1,3 +1,5 @@
-oat_module(config SOURCES trajectory_config.cc run_record.cc DEPS oat::trajectory oat::common)
+oat_module(config SOURCES observability_config.cc run_record.cc trajectory_config.cc
+           DEPS oat::observability oat::trajectory oat::common)
 
-oat_test(config_test SOURCES trajectory_config_test.cc DEPS oat::config)
+oat_test(config_test SOURCES observability_config_test.cc trajectory_config_test.cc
+         DEPS oat::config)

@@ -26,6 +26,10 @@ enum class LieMethod {
   kClosedForm,  ///< the model's LieDerivatives() (Error if it has none)
 };
 
+/// Largest Taylor-series state the generic path builds (bytes), below Eigen's fixed-size
+/// stack limit.
+inline constexpr size_t kMaxGenericStateBytes = 96 * 1024;
+
 template <typename Model, typename T>
 using LieMatrix = Eigen::Matrix<T, Model::kOutputDim, kMaxLieOrder + 1>;
 
@@ -92,7 +96,14 @@ void LieDerivatives(const Model& model, const Eigen::Matrix<T, Model::kStateDim,
   } else if (method == LieMethod::kClosedForm) {
     throw Error("lie_method = closed_form: this model has no closed-form Lie derivatives");
   }
-  GenericLieDerivatives(model, z, u, order, L);
+  // Taylor series of large (nested-jet) scalars would not fit on the stack.
+  if constexpr (sizeof(Taylor<T, kMaxLieOrder>) * Model::kStateDim <= kMaxGenericStateBytes) {
+    GenericLieDerivatives(model, z, u, order, L);
+  } else {
+    throw Error(
+        "lie_method = generic: not available for nested derivatives (gradients) of this "
+        "model; use its closed form (lie_method = auto)");
+  }
 }
 
 }  // namespace oat

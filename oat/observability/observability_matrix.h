@@ -60,7 +60,9 @@ Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> ObservabilityMatrix(
   Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> O(m * (order + 1), n_cols);
   for (int i = 0; i <= order; ++i) {
     for (int a = 0; a < m; ++a) {
-      for (int c = 0; c < n_cols; ++c) O(i * m + a, c) = L(a, i).v[c];
+      // An output that does not depend on the selected directions is a constant jet.
+      const J& l = L(a, i);
+      for (int c = 0; c < n_cols; ++c) O(i * m + a, c) = l.n > 0 ? l.v[c] : S(0.0);
     }
   }
   return O;

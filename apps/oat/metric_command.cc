@@ -1,0 +1,157 @@
+// oat metric: the observability metric of a trajectory file, and optionally its full
+// information matrix and per-window contributions as JSON (docs/file_formats.md).
+
+#include <charconv>
+#include <cstdio>
+#include <memory>
+
+#include "apps/oat/commands.h"
+#include "oat/common/file_io.h"
+#include "oat/common/yaml.h"
+#include "oat/config/observability_config.h"
+#include "oat/config/run_record.h"
+#include "oat/observability/trajectory_objective.h"
+#include "oat/trajectory/trajectory_io.h"
+
+namespace oat::cli {
+namespace {
+
+struct MetricArgs {
+  std::string input, config_path, output;
+  std::string method, metric, lie_method;
+  std::vector<std::string> selection;
+  bool marginal = false;
+  int order = ObservabilityOptions{}.order;
+  double window = ObservabilityOptions{}.window;
+  std::vector<double> p_IC, q_IC;
+  CLI::Option *order_opt, *window_opt, *marginal_opt, *p_opt, *q_opt;
+};
+
+std::string Number(double x) {
+  if (!std::isfinite(x)) return "null";
+  char buffer[32];
+  const auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof(buffer), x);
+  return std::string(buffer, ec == std::errc() ? ptr : buffer);
+}
+
+std::string Matrix(const Eigen::MatrixXd& M) {
+  std::string out = "[";
+  for (Eigen::Index r = 0; r < M.rows(); ++r) {
+    out += r ? ",\n    [" : "\n    [";
+    for (Eigen::Index c = 0; c < M.cols(); ++c) out += (c ? ", " : "") + Number(M(r, c));
+    out += "]";
+  }
+  return out + "]";
+}
+
+std::string ReportJson(const InformationReport& report, const ObservabilityOptions& options) {
+  std::string out = "{\n";
+  out += "  \"method\": \"" + std::string(InformationMethodName(options.method)) + "\",\n";
+  out += "  \"metric_kind\": \"" + std::string(MetricKindName(options.metric.kind)) + "\",\n";
+  out += std::string("  \"marginal\": ") + (options.metric.marginal ? "true" : "false") + ",\n";
+  out += "  \"metric\": " + Number(report.metric) + ",\n";
+  out +=
+      "  \"state_blocks\": [\"p_WI\", \"q_WI\", \"v_W\", \"b_g\", \"b_a\", \"p_IC\", \"q_IC\"],\n";
+  out += "  \"selection\": [";
+  for (size_t i = 0; i < report.selection.size(); ++i) {
+    out += (i ? ", " : "") + std::to_string(report.selection[i]);
+  }
+  out += "],\n  \"window_starts\": [";
+  for (size_t i = 0; i < report.window_starts.size(); ++i) {
+    out += (i ? ", " : "") + Number(report.window_starts[i]);
+  }
+  out += "],\n  \"information\": " + Matrix(report.information) + ",\n";
+  out += "  \"per_window\": [";
+  for (size_t i = 0; i < report.per_window.size(); ++i) {
+    out += (i ? ",\n  " : "\n  ") + Matrix(report.per_window[i]);
+  }
+  out += "]\n}\n";
+  return out;
+}
+
+void RunMetric(const MetricArgs& args, const Context& context) {
+  ObservabilityOptions options;
+  Extrinsics nominal;
+  if (!args.config_path.empty()) {
+    const YAML::Node root = yaml::ParseFile(args.config_path);
+    const std::string where = args.config_path + ":";
+    yaml::CheckKeys(root, where, {"observability", "nominal_extrinsics"});
+    if (root["observability"]) {
+      options = config::ReadObservabilityOptions(root["observability"],
+                                                 yaml::Field(where, "observability"));
+    }
+    if (root["nominal_extrinsics"]) {
+      nominal = config::ReadExtrinsics(root["nominal_extrinsics"],
+                                       yaml::Field(where, "nominal_extrinsics"));
+    }
+  }
+  if (!args.method.empty()) options.method = ParseInformationMethod(args.method, "--method");
+  if (!args.metric.empty()) options.metric.kind = ParseMetricKind(args.metric, "--metric");
+  if (!args.lie_method.empty()) {
+    options.lie_method = config::ParseLieMethod(args.lie_method, "--lie-method");
+  }
+  if (!args.selection.empty()) options.selection = args.selection;
+  if (args.marginal_opt->count() > 0) options.metric.marginal = true;
+  if (args.order_opt->count() > 0) options.order = args.order;
+  if (args.window_opt->count() > 0) options.window = args.window;
+  if (args.p_opt->count() > 0)
+    nominal.p_IC = Eigen::Vector3d(args.p_IC[0], args.p_IC[1], args.p_IC[2]);
+  if (args.q_opt->count() > 0) {
+    const Eigen::Vector4d q(args.q_IC[0], args.q_IC[1], args.q_IC[2], args.q_IC[3]);
+    if (!(q.norm() > 1e-9)) throw Error("--q-ic: must be a non-zero quaternion (x y z w)");
+    nominal.q_IC = Eigen::Quaterniond(q.normalized());
+  }
+
+  const FlatTrajectory<double> trajectory = ReadTrajectoryFile(args.input);
+  const ObservabilityObjective objective(options, nominal, trajectory);
+  const InformationReport report = objective.Report(trajectory.control_points());
+  std::printf("%s %s%s of [", std::string(InformationMethodName(options.method)).c_str(),
+              std::string(MetricKindName(options.metric.kind)).c_str(),
+              options.metric.marginal ? " (marginal)" : "");
+  for (size_t i = 0; i < options.selection.size(); ++i) {
+    std::printf("%s%s", i ? ", " : "", options.selection[i].c_str());
+  }
+  std::printf("] over %d windows: %.10g\n", objective.num_windows(), report.metric);
+  if (!args.output.empty()) {
+    WriteFileAtomically(args.output, ReportJson(report, options));
+    YAML::Node resolved;
+    resolved["input"] = args.input;
+    resolved["observability"] = config::ToYaml(options);
+    resolved["nominal_extrinsics"] = config::ToYaml(nominal);
+    config::WriteRunRecord(args.output, context.command_line, resolved);
+    std::printf("wrote %s\n", args.output.c_str());
+  }
+}
+
+}  // namespace
+
+void AddMetricCommand(CLI::App& app, const Context& context) {
+  auto args = std::make_shared<MetricArgs>();
+  CLI::App* metric = app.add_subcommand(
+      "metric", "Observability metric of a trajectory (E2LOG or interval information filter)");
+  metric->add_option("trajectory", args->input, "Trajectory file (YAML)")->required();
+  metric
+      ->add_option("--config", args->config_path,
+                   "YAML with observability: and nominal_extrinsics: sections (flags override)")
+      ->check(CLI::ExistingFile);
+  metric->add_option("--method", args->method, "deterministic (default) or stochastic");
+  metric->add_option("--metric", args->metric, "trace (default), min_eig, log_det, inverse_cond");
+  metric->add_option("--select", args->selection,
+                     "Tangent blocks: p_WI q_WI v_W b_g b_a p_IC q_IC (default p_IC)");
+  args->marginal_opt =
+      metric->add_flag("--marginal", args->marginal, "Metric of the marginal (Schur) information");
+  args->order_opt = metric->add_option("--order", args->order, "Lie derivative order r (0-4)")
+                        ->capture_default_str();
+  args->window_opt =
+      metric->add_option("--window", args->window, "Window H [s]")->capture_default_str();
+  metric->add_option("--lie-method", args->lie_method, "auto (default), generic, closed_form");
+  args->p_opt =
+      metric->add_option("--p-ic", args->p_IC, "Nominal p_IC (x y z) [m]; default 0")->expected(3);
+  args->q_opt = metric->add_option("--q-ic", args->q_IC, "Nominal q_IC (x y z w); default identity")
+                    ->expected(4);
+  metric->add_option("-o,--output", args->output,
+                     "Write the information matrix and per-window contributions (JSON)");
+  metric->callback([args, &context] { RunMetric(*args, context); });
+}
+
+}  // namespace oat::cli

@@ -1,0 +1,265 @@
+#include "oat/observability/information.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <random>
+
+#include "oat/model/linear_model.h"
+#include "oat/model/visual_inertial_model.h"
+#include "oat/observability/test_models.h"
+#include "oat/observability/weights.h"
+
+namespace oat {
+namespace {
+
+double Factorial(int n) { return n <= 1 ? 1.0 : n * Factorial(n - 1); }
+
+// Gauss–Legendre on [0, H] by Golub–Welsch.
+void GaussLegendre(int n, double H, Eigen::VectorXd* nodes, Eigen::VectorXd* weights) {
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 1; i < n; ++i) J(i, i - 1) = J(i - 1, i) = i / std::sqrt(4.0 * i * i - 1.0);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(J);
+  *nodes = H * (eig.eigenvalues().array() + 1.0) / 2.0;
+  *weights = H * eig.eigenvectors().row(0).transpose().array().square();
+}
+
+Eigen::MatrixXd RandomMatrix(int rows, int cols, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::MatrixXd M(rows, cols);
+  for (int i = 0; i < M.size(); ++i) M.data()[i] = u(rng);
+  return M;
+}
+
+// ∇h(τ) = Σ_i O_i τ^i / i! from the stacked O (m rows per order).
+Eigen::MatrixXd TruncatedSeries(const Eigen::MatrixXd& O, int m, double tau) {
+  Eigen::MatrixXd g = Eigen::MatrixXd::Zero(m, O.cols());
+  for (int i = 0; i * m < O.rows(); ++i)
+    g += O.middleRows(i * m, m) * std::pow(tau, i) / Factorial(i);
+  return g;
+}
+
+TEST(WeightsTest, E2logWeightIsTheIntegralOfTheTruncatedSeries) {
+  const int m = 3;
+  const Eigen::MatrixXd Lambda = Eigen::Vector3d(1.0, 2.0, 0.5).asDiagonal();
+  for (const int order : {0, 1, 2, 3, 4}) {
+    const Eigen::MatrixXd O = RandomMatrix(m * (order + 1), 5, order);
+    const double H = 0.37;
+    Eigen::VectorXd nodes, weights;
+    GaussLegendre(8, H, &nodes, &weights);  // exact for degree 15 ≥ 2r
+    Eigen::MatrixXd quadrature = Eigen::MatrixXd::Zero(5, 5);
+    for (int q = 0; q < nodes.size(); ++q) {
+      const Eigen::MatrixXd g = TruncatedSeries(O, m, nodes(q));
+      quadrature += weights(q) * g.transpose() * Lambda * g;
+    }
+    const Eigen::MatrixXd W1 = KroneckerWeight(E2logCoefficients(order, H), Lambda);
+    EXPECT_LT((O.transpose() * W1 * O - quadrature).norm(), 1e-13 * quadrature.norm())
+        << "order " << order;
+  }
+}
+
+TEST(WeightsTest, IntervalWeightIsTheSumOverMeasurementTimes) {
+  const int m = 2, order = 3;
+  const Eigen::MatrixXd O = RandomMatrix(m * (order + 1), 4, 9);
+  const std::vector<double> taus = {0.0, 0.05, 0.13};
+  Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(4, 4);
+  for (const double tau : taus) {
+    const Eigen::MatrixXd g = TruncatedSeries(O, m, tau);
+    sum += g.transpose() * g;
+  }
+  const Eigen::MatrixXd W2 =
+      KroneckerWeight(IntervalCoefficients(order, taus), Eigen::MatrixXd::Identity(m, m));
+  EXPECT_LT((O.transpose() * W2 * O - sum).norm(), 1e-13 * sum.norm());
+}
+
+TEST(WeightsTest, WindowsAndMeasurementOffsets) {
+  const std::vector<double> starts = WindowStarts(1.0, 5.5, 0.2);
+  ASSERT_EQ(starts.size(), 27u);  // ⌊5.5 / 0.2⌋
+  EXPECT_DOUBLE_EQ(starts[26], 1.0 + 26 * 0.2);
+  EXPECT_EQ(WindowStarts(0.0, 1.0, 0.2).size(), 5u);  // T = NH exactly keeps its last window
+  const std::vector<double> taus = MeasurementOffsets(0.0, 10.0, 0.4, 0.2);
+  ASSERT_EQ(taus.size(), 2u);
+  EXPECT_NEAR(taus[0], 0.0, 1e-12);
+  EXPECT_NEAR(taus[1], 0.1, 1e-12);
+  EXPECT_EQ(MeasurementOffsets(0.0, 10.0, 0.45, 0.2).size(), 2u);  // 0.5 and 0.6
+  EXPECT_THROW(WindowStarts(0.0, 1.0, 0.0), Error);
+  EXPECT_THROW(MeasurementOffsets(0.0, -1.0, 0.0, 0.2), Error);
+}
+
+// E²LOG of an LTI system: O is the same in every window, so A_Ξ is N times the
+// quadrature Gramian of the truncated series C Σ_i A^i τ^i / i!.
+TEST(E2logTest, LinearSystemEqualsTheTruncatedSeriesGramian) {
+  LinearModel<3, 1, 1> lti;
+  lti.A << 0, 1, 0, 0, 0, 1, -1, -2, -3;
+  lti.C << 1, 0, 0;
+  const int order = 3, N = 4;
+  const double H = 0.2;
+  std::vector<Eigen::Vector3d> z(N, Eigen::Vector3d(0.1, 0.2, 0.3));
+  std::vector<Eigen::Matrix<double, 1, 1>> u(N, Eigen::Matrix<double, 1, 1>(0.5));
+  const Eigen::MatrixXd W1 =
+      KroneckerWeight(E2logCoefficients(order, H), Eigen::MatrixXd::Ones(1, 1));
+  std::vector<Eigen::MatrixXd> per_window;
+  const Eigen::MatrixXd A = E2logInformation(lti, z, u, order, W1, &per_window);
+  Eigen::VectorXd nodes, weights;
+  GaussLegendre(8, H, &nodes, &weights);
+  Eigen::Matrix3d gramian = Eigen::Matrix3d::Zero();
+  for (int q = 0; q < nodes.size(); ++q) {
+    Eigen::Matrix<double, 1, 3> g = Eigen::Matrix<double, 1, 3>::Zero();
+    Eigen::Matrix3d A_power = Eigen::Matrix3d::Identity();
+    for (int i = 0; i <= order; ++i, A_power = A_power * lti.A) {
+      g += lti.C * A_power * std::pow(nodes(q), i) / Factorial(i);
+    }
+    gramian += weights(q) * g.transpose() * g;
+  }
+  EXPECT_LT((A - N * gramian).norm(), 1e-12 * gramian.norm());
+  EXPECT_EQ(per_window.size(), static_cast<size_t>(N));
+}
+
+// A small random stochastic problem with known G and Q^{1/2}.
+struct Problem {
+  std::vector<StochasticWindow> windows;
+  std::vector<Eigen::MatrixXd> G_Qhalf;  // G Q_c^{1/2} per window
+  Eigen::MatrixXd P0;
+  double H = 0.2;
+};
+
+Problem RandomProblem(int n, int q, int m, int order, int num_windows, unsigned seed) {
+  Problem p;
+  p.P0 = RandomMatrix(n, n, seed);
+  p.P0 = p.P0 * p.P0.transpose() + 0.5 * Eigen::MatrixXd::Identity(n, n);
+  for (int w = 0; w < num_windows; ++w) {
+    StochasticWindow win;
+    win.Phi = Eigen::MatrixXd::Identity(n, n) + 0.2 * RandomMatrix(n, n, seed + 10 * w + 1);
+    const Eigen::MatrixXd GQ = RandomMatrix(n, q, seed + 10 * w + 2);
+    p.G_Qhalf.push_back(GQ);
+    win.noise = GQ * GQ.transpose();
+    win.O = RandomMatrix(m * (order + 1), n, seed + 10 * w + 3);
+    win.W2 =
+        KroneckerWeight(IntervalCoefficients(order, {0.0, 0.1}), Eigen::MatrixXd::Identity(m, m));
+    p.windows.push_back(win);
+  }
+  return p;
+}
+
+// The paper's form: information over [e; w] is blkdiag(B_n, I) + E_nᵀ Oᵀ W2 O E_n with
+// E_n = [I, √H Φ G Q^{1/2}]; e_{n+1} = Φ E_n [e; w], so B_{n+1} = (Φ E Λ⁻¹ Eᵀ Φᵀ)⁻¹.
+TEST(StochasticTest, RecursionEqualsBruteForceJointForm) {
+  const int n = 5, q = 3;
+  const Problem p = RandomProblem(n, q, 2, 2, 4, 21);
+  std::vector<Eigen::MatrixXd> history;
+  const Eigen::MatrixXd B = StochasticInformation(p.windows, p.P0, p.H, &history);
+  Eigen::MatrixXd B_n = p.P0.inverse();
+  for (size_t w = 0; w < p.windows.size(); ++w) {
+    const StochasticWindow& win = p.windows[w];
+    Eigen::MatrixXd E(n, n + q);
+    E << Eigen::MatrixXd::Identity(n, n), std::sqrt(p.H) * win.Phi * p.G_Qhalf[w];
+    Eigen::MatrixXd joint = Eigen::MatrixXd::Zero(n + q, n + q);
+    joint.topLeftCorner(n, n) = B_n;
+    joint.bottomRightCorner(q, q).setIdentity();
+    joint += E.transpose() * win.O.transpose() * win.W2 * win.O * E;
+    const Eigen::MatrixXd cov_next =
+        win.Phi * E * joint.inverse() * E.transpose() * win.Phi.transpose();
+    B_n = cov_next.inverse();
+    EXPECT_LT((history[w] - B_n).norm(), 1e-9 * B_n.norm()) << "window " << w;
+  }
+  EXPECT_LT((B - B_n).norm(), 1e-9 * B_n.norm());
+  // Symmetric positive definite.
+  EXPECT_LT((B - B.transpose()).norm(), 1e-12 * B.norm());
+  EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(B).eigenvalues().minCoeff(), 0.0);
+}
+
+// An LTI system with the measurement Jacobian at τ_k taken as the truncated series: a
+// Kalman filter in covariance form with sequential Joseph-form updates gives the same
+// information as the interval recursion.
+TEST(StochasticTest, LinearSystemMatchesAnIndependentKalmanFilter) {
+  LinearModel<3, 1, 1, 1> lti;
+  lti.A << 0, 1, 0, 0, 0, 1, -1, -2, -3;
+  lti.C << 1, 0, 0;
+  lti.G << 0, 0, 1;
+  const int order = 2, num_windows = 6, steps = 40;
+  const double H = 0.2, dt = H / steps, q_c = 0.3;
+  const Eigen::Vector3d z(0.1, 0.2, 0.3);
+  const Eigen::Matrix<double, 1, 1> u(0.5);
+  const std::vector<double> taus = {0.0, 0.1};
+  const Eigen::MatrixXd O = ObservabilityMatrix(lti, z, u, order);
+  Eigen::Matrix3d Phi = Eigen::Matrix3d::Identity();
+  for (int k = 0; k < steps; ++k) Phi = (Eigen::Matrix3d::Identity() + dt * lti.A) * Phi;
+  const Eigen::Matrix3d S = lti.G * q_c * lti.G.transpose();
+  std::vector<StochasticWindow> windows(num_windows);
+  for (auto& w : windows) {
+    w.Phi = Phi;
+    w.noise = S;
+    w.O = O;
+    w.W2 = KroneckerWeight(IntervalCoefficients(order, taus), Eigen::MatrixXd::Ones(1, 1));
+  }
+  const Eigen::Matrix3d P0 = Eigen::Vector3d(0.5, 0.2, 0.1).asDiagonal();
+  // Same Φ from the generic helper.
+  std::vector<Eigen::Vector3d> zs(steps, z);
+  std::vector<Eigen::Matrix<double, 1, 1>> us(steps, u);
+  EXPECT_LT((WindowTransition(lti, zs, us, dt) - Phi).norm(), 1e-14);
+
+  const Eigen::MatrixXd B = StochasticInformation(windows, P0, H);
+  Eigen::Matrix3d P = P0;
+  for (int n = 0; n < num_windows; ++n) {
+    P += H * Phi * S * Phi.transpose();
+    for (const double tau : taus) {
+      const Eigen::Matrix<double, 1, 3> Hk = TruncatedSeries(O, 1, tau);
+      const double s = (Hk * P * Hk.transpose())(0) + 1.0;
+      const Eigen::Vector3d K = P * Hk.transpose() / s;
+      const Eigen::Matrix3d I_KH = Eigen::Matrix3d::Identity() - K * Hk;
+      P = I_KH * P * I_KH.transpose() + K * K.transpose();
+    }
+    P = Phi * P * Phi.transpose();
+  }
+  const Eigen::Matrix3d B_kalman = P.inverse();
+  EXPECT_LT((B - B_kalman).norm(), 1e-9 * B_kalman.norm());
+}
+
+// The adjoint against central differences of a scalar of B_Ξ (here ⟨B̄, B_Ξ⟩ for a fixed
+// random symmetric B̄).
+TEST(StochasticTest, AdjointMatchesCentralDifferences) {
+  const Problem p = RandomProblem(4, 2, 2, 1, 3, 33);
+  Eigen::MatrixXd B_bar = RandomMatrix(4, 4, 99);
+  B_bar = 0.5 * (B_bar + B_bar.transpose());
+  const auto J = [&](const std::vector<StochasticWindow>& windows) {
+    return (B_bar.array() * StochasticInformation(windows, p.P0, p.H).array()).sum();
+  };
+  const StochasticAdjoint adjoint = StochasticInformationAdjoint(p.windows, p.P0, p.H, B_bar);
+  const double h = 1e-6;
+  for (size_t w = 0; w < p.windows.size(); ++w) {
+    for (const int which : {0, 1, 2}) {
+      const Eigen::MatrixXd& analytic = which == 0   ? adjoint.Phi[w]
+                                        : which == 1 ? adjoint.noise[w]
+                                                     : adjoint.O[w];
+      const Eigen::Index rows = analytic.rows(), cols = analytic.cols();
+      for (Eigen::Index r = 0; r < rows; ++r) {
+        for (Eigen::Index c = 0; c < cols; ++c) {
+          std::vector<StochasticWindow> plus = p.windows, minus = p.windows;
+          auto entry = [&](StochasticWindow& win) -> double& {
+            return which == 0 ? win.Phi(r, c) : which == 1 ? win.noise(r, c) : win.O(r, c);
+          };
+          entry(plus[w]) += h;
+          entry(minus[w]) -= h;
+          const double fd = (J(plus) - J(minus)) / (2 * h);
+          EXPECT_NEAR(analytic(r, c), fd, 1e-6 * (1 + std::abs(fd)))
+              << "window " << w << " matrix " << which << " (" << r << ", " << c << ")";
+        }
+      }
+    }
+  }
+}
+
+TEST(StochasticTest, BadInputsAreErrors) {
+  Problem p = RandomProblem(3, 2, 1, 1, 2, 5);
+  Eigen::MatrixXd bad_P0 = -Eigen::MatrixXd::Identity(3, 3);
+  EXPECT_THROW(StochasticInformation(p.windows, bad_P0, p.H), Error);
+  p.windows[1].Phi(0, 0) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(StochasticInformation(p.windows, p.P0, p.H), Error);
+  p = RandomProblem(3, 2, 1, 1, 2, 5);
+  p.windows[0].O = Eigen::MatrixXd::Zero(2, 4);
+  EXPECT_THROW(StochasticInformation(p.windows, p.P0, p.H), Error);
+}
+
+}  // namespace
+}  // namespace oat

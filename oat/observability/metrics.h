@@ -1,0 +1,78 @@
+#pragma once
+
+/// Scalar metrics of an information matrix (DESIGN.md §4.6), with their gradients.
+///
+/// On a symmetric positive-semidefinite information matrix M (n × n; A_Ξ of E²LOG or B_Ξ
+/// of the stochastic filter) and a selection S of tangent indices (e.g. the three of
+/// p_IC), the metric acts either on
+///   - the sub-block   M_SS                          (the paper: J_obs = tr(M S)), or
+///   - the marginal    M_SS − M_SR M_RR⁻¹ M_RS       (Schur complement, R = the rest),
+///     the information about S once the other states are estimated too.
+/// Kinds, on the selected matrix A (k × k) with eigenvalues λ₁ ≤ … ≤ λ_k:
+///   trace         tr A
+///   min_eig       λ₁
+///   log_det       log det(A + ε I)                 (ε = MetricOptions::log_det_epsilon)
+///   inverse_cond  λ₁ / λ_k
+/// Planning maximises the metric.
+///
+/// A is ordered as the selection (A(p, q) couples selection[p] and selection[q]); the
+/// selection may be in any order and non-contiguous, R is every other index, increasing.
+/// If the selection covers every index the marginal is the sub-block. Only the symmetric
+/// part ½(M + Mᵀ) of M is used.
+///
+/// Gradients are with respect to the full M, returned as a symmetric n × n matrix Ḡ with
+/// dJ = ⟨Ḡ, dM⟩ for symmetric dM, from Ḡ_A = ∂J/∂A:
+///   trace         I
+///   min_eig       v₁ v₁ᵀ
+///   log_det       (A + ε I)⁻¹
+///   inverse_cond  (λ_k v₁ v₁ᵀ − λ₁ v_k v_kᵀ) / λ_k²
+/// scattered into rows and columns S for the sub-block. For the marginal, with
+/// K = M_RR + δ I and F = M_SR K⁻¹, the envelope identity
+/// d(M_SS − M_SR K⁻¹ M_RS) = E dM Eᵀ with E = [I, −F] gives Ḡ = Eᵀ Ḡ_A E; because δ
+/// follows tr(M_RR), where tr(M_RR)/|R| > 1 also Ḡ_RR += (ρ/|R|) ⟨Ḡ_A, F Fᵀ⟩ I
+/// (ρ = marginal_regularization, ∂A/∂δ = F Fᵀ).
+/// min_eig and inverse_cond are not differentiable where the extreme eigenvalue is
+/// repeated; there the gradient of one eigenvector's branch is returned. inverse_cond is
+/// 0, with a zero gradient, where λ_k ≤ 0 (no information; the ratio has no limit there).
+
+#include <Eigen/Core>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace oat {
+
+enum class MetricKind { kTrace, kMinEig, kLogDet, kInverseCond };
+
+/// "trace", "min_eig", "log_det", "inverse_cond".
+std::string_view MetricKindName(MetricKind kind);
+/// Inverse of MetricKindName; throws Error naming `field` and the value otherwise.
+MetricKind ParseMetricKind(std::string_view text, std::string_view field = "metric");
+
+struct MetricOptions {
+  /// Which scalar of the selected information.
+  MetricKind kind = MetricKind::kTrace;
+  /// Act on the Schur-complement (marginal) information instead of the sub-block.
+  bool marginal = false;
+  /// ε in log det(A + ε I), so that a singular selection gives a finite value. Absolute,
+  /// so it should be small against the scale of M's eigenvalues.
+  double log_det_epsilon = 1e-9;
+  /// Relative regularisation of M_RR in the Schur complement: M_RR + δ I with
+  /// δ = marginal_regularization · max(1, tr(M_RR) / |R|), so that states that are
+  /// themselves unobservable do not make the marginal undefined.
+  double marginal_regularization = 1e-10;
+};
+
+/// The selected information matrix A (sub-block or marginal), k × k, in selection order.
+/// Throws Error for the input errors of EvaluateMetric.
+Eigen::MatrixXd SelectedInformation(const Eigen::MatrixXd& M, const std::vector<int>& selection,
+                                    const MetricOptions& options);
+
+/// J(M); if `gradient` is not null, also Ḡ = ∂J/∂M (n × n, symmetric). Throws Error for an
+/// empty, out-of-range or repeated selection, a non-square or non-finite M, a negative
+/// option, a singular M_RR + δ I (marginal), or log_det where A + ε I is not positive
+/// definite.
+double EvaluateMetric(const Eigen::MatrixXd& M, const std::vector<int>& selection,
+                      const MetricOptions& options, Eigen::MatrixXd* gradient = nullptr);
+
+}  // namespace oat

@@ -1,0 +1,524 @@
+#include "oat/observability/trajectory_objective.h"
+
+#include <array>
+#include <cmath>
+
+#include "oat/common/jet.h"
+#include "oat/model/visual_inertial_model.h"
+#include "oat/observability/information.h"
+#include "oat/observability/observability_matrix.h"
+#include "oat/observability/weights.h"
+
+namespace oat {
+namespace {
+
+using Vi = VisualInertialModel;
+using ViState = Eigen::Matrix<double, Vi::kStateDim, 1>;
+using ViInput = Eigen::Matrix<double, Vi::kInputDim, 1>;
+using Mat3 = Eigen::Matrix3d;
+using Vec3 = Eigen::Vector3d;
+
+/// Derivatives with respect to the flat outputs that shape the state and input at one time:
+/// p (0–2), v (3–5), a (6–8), jerk (9–11), ψ (12), ψ̇ (13). The chain to the control points
+/// is linear (the spline weights), so this keeps the jets small whatever the spline order.
+constexpr int kFlatParams = 14;
+using LocalJet = Jet<double, kFlatParams>;
+/// Derivatives with respect to the flat outputs that shape F: a (0–2), jerk (3–5), ψ, ψ̇.
+using FlatJet = Jet<double, 8>;
+
+/// Cached spline weights of one sample time: derivative d of axis a is
+/// Σ_j W(j, d) c(a, first + j).
+struct SampleWeights {
+  int first = 0;
+  WeightMatrix W;
+};
+
+SampleWeights WeightsAt(const FlatTrajectory<double>::Spline& spline, double t, int max_d) {
+  const BasisWeights w0 = spline.Weights(t, 0);
+  SampleWeights s;
+  s.first = w0.first;
+  s.W.resize(spline.order(), max_d + 1);
+  for (int d = 0; d <= max_d; ++d) s.W.col(d) = spline.Weights(t, d).weights;
+  return s;
+}
+
+/// Flat outputs as doubles from cached weights.
+FlatOutputDerivatives<double> FlatOutputs(const Eigen::Matrix4Xd& c, const SampleWeights& s,
+                                          double t) {
+  const int k = static_cast<int>(s.W.rows());
+  const Eigen::Matrix<double, 4, Eigen::Dynamic> d = c.middleCols(s.first, k) * s.W;
+  const auto col = [&](int i) -> Vec3 {
+    return i < d.cols() ? Vec3(d.col(i).head<3>()) : Vec3::Zero();
+  };
+  FlatOutputDerivatives<double> y;
+  y.t = t;
+  y.p = col(0);
+  y.v = col(1);
+  y.a = col(2);
+  y.j = col(3);
+  y.s = col(4);
+  y.yaw = d(kYaw, 0);
+  y.yaw_rate = d.cols() > 1 ? d(kYaw, 1) : 0.0;
+  y.yaw_acceleration = d.cols() > 2 ? d(kYaw, 2) : 0.0;
+  return y;
+}
+
+/// `y` with p, v, a, jerk, ψ, ψ̇ seeded as the 14 LocalJet variables.
+FlatOutputDerivatives<LocalJet> SeededFlatOutputs(const FlatOutputDerivatives<double>& y) {
+  FlatOutputDerivatives<LocalJet> r;
+  r.t = y.t;
+  for (int a = 0; a < 3; ++a) {
+    r.p(a) = LocalJet::Variable(y.p(a), a, kFlatParams);
+    r.v(a) = LocalJet::Variable(y.v(a), 3 + a, kFlatParams);
+    r.a(a) = LocalJet::Variable(y.a(a), 6 + a, kFlatParams);
+    r.j(a) = LocalJet::Variable(y.j(a), 9 + a, kFlatParams);
+    r.s(a) = y.s(a);
+  }
+  r.yaw = LocalJet::Variable(y.yaw, 12, kFlatParams);
+  r.yaw_rate = LocalJet::Variable(y.yaw_rate, 13, kFlatParams);
+  r.yaw_acceleration = y.yaw_acceleration;
+  return r;
+}
+
+/// Adds Σ_p g_p ∂y_p/∂c to `gradient`, for g over the 14 seeded flat outputs.
+void ChainToControlPoints(const std::array<double, kFlatParams>& g, const SampleWeights& s,
+                          double scale, Eigen::Matrix4Xd* gradient) {
+  const int k = static_cast<int>(s.W.rows());
+  for (int j = 0; j < k; ++j) {
+    const int point = s.first + j;
+    for (int a = 0; a < 3; ++a) {
+      double sum = 0.0;
+      for (int d = 0; d < 4 && d < s.W.cols(); ++d) sum += g[3 * d + a] * s.W(j, d);
+      (*gradient)(a, point) += scale * sum;
+    }
+    (*gradient)(kYaw, point) += scale * (g[12] * s.W(j, 0) + g[13] * s.W(j, 1));
+  }
+}
+
+/// The model's state and input at a flat state: zero nominal biases, nominal extrinsics.
+template <typename T>
+void StateAndInput(const FlatState<T>& x, const Extrinsics& e, Eigen::Matrix<T, 23, 1>* z,
+                   Eigen::Matrix<T, 6, 1>* u) {
+  z->template segment<3>(Vi::kP) = x.p_WI;
+  z->template segment<4>(Vi::kQ) = x.q_WI.coeffs();
+  z->template segment<3>(Vi::kV) = x.v_W;
+  for (int i = 0; i < 6; ++i) (*z)(Vi::kBg + i) = T(0.0);
+  for (int i = 0; i < 3; ++i) (*z)(Vi::kPic + i) = T(e.p_IC(i));
+  for (int i = 0; i < 4; ++i) (*z)(Vi::kQic + i) = T(e.q_IC.coeffs()(i));
+  u->template head<3>() = x.omega_I;
+  u->template tail<3>() = x.a_m;
+}
+
+/// Rows p, θ, v of the window transition over columns p, θ, v, b_g, b_a (tangent indices
+/// 0 … 14). The remaining rows are those of the identity and the extrinsic columns are
+/// untouched, because F has no non-zero entry there (visual_inertial_model.h).
+using TransitionBlock = Eigen::Matrix<double, 9, 15>;
+
+/// One step T ← T + Δt F T of the structured product, with F from (R, ω̂, â).
+void TransitionStep(const Mat3& R, const Vec3& omega, const Vec3& accel, double dt,
+                    TransitionBlock* T) {
+  const Mat3 W = Skew(omega);
+  const Mat3 M = R * Skew(accel);
+  const Eigen::Matrix<double, 3, 15> T_theta = T->middleRows<3>(3);
+  const Eigen::Matrix<double, 3, 15> T_v = T->middleRows<3>(6);
+  T->middleRows<3>(0) += dt * T_v;
+  T->middleRows<3>(3) -= dt * (W * T_theta);
+  T->block<3, 3>(3, 9) -= dt * Mat3::Identity();
+  T->middleRows<3>(6) -= dt * (M * T_theta);
+  T->block<3, 3>(6, 12) -= dt * R;
+}
+
+Eigen::MatrixXd FullTransition(const TransitionBlock& T) {
+  Eigen::MatrixXd Phi = Eigen::MatrixXd::Identity(21, 21);
+  Phi.block<9, 15>(0, 0) = T;
+  return Phi;
+}
+
+}  // namespace
+
+std::string_view InformationMethodName(InformationMethod method) {
+  return method == InformationMethod::kDeterministic ? "deterministic" : "stochastic";
+}
+
+InformationMethod ParseInformationMethod(std::string_view text, std::string_view field) {
+  if (text == "deterministic") return InformationMethod::kDeterministic;
+  if (text == "stochastic") return InformationMethod::kStochastic;
+  throw Error(std::string(field) + " = '" + std::string(text) +
+              "': expected deterministic or stochastic");
+}
+
+bool ObservabilityOptions::IsValid(std::string* error) const {
+  const auto fail = [&](const std::string& message) {
+    if (error != nullptr) *error = message;
+    return false;
+  };
+  if (order < 0 || order > kMaxLieOrder) {
+    return fail("order = " + std::to_string(order) + ": must be in [0, 4]");
+  }
+  if (!(std::isfinite(window) && window > 0.0)) {
+    return fail("window = " + ToString(window) + ": must be > 0");
+  }
+  if (selection.empty()) return fail("selection: must name at least one block");
+  for (const std::string& name : selection) {
+    bool known = false;
+    for (const StateBlock& b : Vi::kBlocks) known = known || b.name == name;
+    if (!known) {
+      return fail("selection: unknown block '" + name +
+                  "' (p_WI, q_WI, v_W, b_g, b_a, p_IC, q_IC)");
+    }
+  }
+  if (!(std::isfinite(metric.log_det_epsilon) && metric.log_det_epsilon >= 0.0)) {
+    return fail("metric.log_det_epsilon = " + ToString(metric.log_det_epsilon) + ": must be >= 0");
+  }
+  if (method == InformationMethod::kStochastic) {
+    if (!(std::isfinite(imu_rate) && imu_rate > 0.0)) {
+      return fail("imu_rate = " + ToString(imu_rate) + ": must be > 0");
+    }
+    const double steps = window * imu_rate;
+    if (std::abs(steps - std::round(steps)) > 1e-6 || std::round(steps) < 1) {
+      return fail("imu_rate = " + ToString(imu_rate) + ": window * imu_rate = " + ToString(steps) +
+                  " must be a positive integer");
+    }
+    if (!(std::isfinite(camera_rate) && camera_rate > 0.0)) {
+      return fail("camera_rate = " + ToString(camera_rate) + ": must be > 0");
+    }
+    const double densities[] = {imu_noise.gyro, imu_noise.accel, imu_noise.gyro_bias,
+                                imu_noise.accel_bias};
+    const char* names[] = {"gyro", "accel", "gyro_bias", "accel_bias"};
+    for (int i = 0; i < 4; ++i) {
+      if (!(std::isfinite(densities[i]) && densities[i] >= 0.0)) {
+        return fail(std::string("imu_noise.") + names[i] + " = " + ToString(densities[i]) +
+                    ": must be >= 0");
+      }
+    }
+    const double priors[] = {prior.position,   prior.orientation, prior.velocity, prior.gyro_bias,
+                             prior.accel_bias, prior.p_IC,        prior.q_IC};
+    const char* prior_names[] = {"position",   "orientation", "velocity", "gyro_bias",
+                                 "accel_bias", "p_IC",        "q_IC"};
+    for (int i = 0; i < 7; ++i) {
+      if (!(std::isfinite(priors[i]) && priors[i] > 0.0)) {
+        return fail(std::string("prior.") + prior_names[i] + " = " + ToString(priors[i]) +
+                    ": must be > 0");
+      }
+    }
+  }
+  if (weight_by_measurement_noise &&
+      !(measurement_position_sigma > 0.0 && measurement_orientation_sigma > 0.0 &&
+        std::isfinite(measurement_position_sigma) &&
+        std::isfinite(measurement_orientation_sigma))) {
+    return fail("measurement_position_sigma, measurement_orientation_sigma: must be > 0");
+  }
+  return true;
+}
+
+struct ObservabilityObjective::Impl {
+  ObservabilityOptions options;
+  Extrinsics nominal;
+  int order_k = 0;
+  int num_points = 0;
+  double t0 = 0.0;
+  double knot_spacing = 0.0;
+  std::vector<double> starts;
+  std::vector<SampleWeights> window_weights;            // at t̄_n, derivatives 0 … 4
+  std::vector<std::vector<SampleWeights>> imu_weights;  // at t̄_n + kΔt, derivatives 0 … 3
+  std::vector<Eigen::MatrixXd> W2;                      // per window
+  Eigen::MatrixXd W1;
+  Eigen::MatrixXd noise;  // G Q_c Gᵀ (constant, see header)
+  Eigen::MatrixXd P0;
+  std::vector<int> selection;  // tangent indices
+  double dt = 0.0;             // IMU period
+
+  // The metric's columns of O and where the selection sits among them.
+  std::vector<int> Columns() const {
+    if (options.metric.marginal || options.method == InformationMethod::kStochastic) {
+      return AllColumns(Vi::kTangentDim);
+    }
+    return selection;
+  }
+  std::vector<int> SelectionInColumns() const {
+    if (options.metric.marginal || options.method == InformationMethod::kStochastic) {
+      return selection;
+    }
+    return AllColumns(static_cast<int>(selection.size()));
+  }
+
+  void CheckLayout(const Eigen::Matrix4Xd& c) const {
+    if (c.cols() != num_points) {
+      ThrowFieldError("control_points (count)", c.cols(),
+                      "the objective was built for " + std::to_string(num_points));
+    }
+    if (!c.allFinite()) throw Error("control_points: must be finite numbers");
+  }
+
+  // Window quantities for the value.
+  Eigen::MatrixXd WindowO(const Eigen::Matrix4Xd& c, int n, const std::vector<int>& columns) const {
+    const FlatState<double> x = FlatnessMap(FlatOutputs(c, window_weights[n], starts[n]));
+    ViState z;
+    ViInput u;
+    StateAndInput(x, nominal, &z, &u);
+    return ObservabilityMatrix<Vi, double>(Vi{}, z, u, options.order, columns, options.lie_method);
+  }
+
+  Eigen::Matrix<LocalJet, Eigen::Dynamic, Eigen::Dynamic> WindowOJet(
+      const Eigen::Matrix4Xd& c, int n, const std::vector<int>& columns) const {
+    const FlatState<LocalJet> x =
+        FlatnessMap(SeededFlatOutputs(FlatOutputs(c, window_weights[n], starts[n])));
+    Eigen::Matrix<LocalJet, 23, 1> z;
+    Eigen::Matrix<LocalJet, 6, 1> u;
+    StateAndInput(x, nominal, &z, &u);
+    return ObservabilityMatrix<Vi, LocalJet>(Vi{}, z, u, options.order, columns,
+                                             options.lie_method);
+  }
+
+  // Adds ⟨Ō, dO/dc⟩ for window n to `gradient`.
+  void AccumulateO(const Eigen::Matrix<LocalJet, Eigen::Dynamic, Eigen::Dynamic>& O,
+                   const Eigen::MatrixXd& O_bar, int n, Eigen::Matrix4Xd* gradient) const {
+    std::array<double, kFlatParams> g{};
+    for (Eigen::Index col = 0; col < O.cols(); ++col) {
+      for (Eigen::Index r = 0; r < O.rows(); ++r) {
+        const LocalJet& o = O(r, col);
+        const double w = O_bar(r, col);
+        for (int p = 0; p < o.n; ++p) g[p] += w * o.v[p];
+      }
+    }
+    ChainToControlPoints(g, window_weights[n], 1.0, gradient);
+  }
+
+  TransitionBlock WindowTransition(const Eigen::Matrix4Xd& c, int n,
+                                   std::vector<TransitionBlock>* partials) const {
+    TransitionBlock T = TransitionBlock::Zero();
+    T.leftCols<9>().setIdentity();
+    const std::vector<SampleWeights>& steps = imu_weights[n];
+    if (partials != nullptr) partials->resize(steps.size());
+    for (size_t k = 0; k < steps.size(); ++k) {
+      if (partials != nullptr) (*partials)[k] = T;
+      const FlatState<double> x =
+          FlatnessMap(FlatOutputs(c, steps[k], starts[n] + static_cast<double>(k) * dt));
+      TransitionStep(x.R_WI, x.omega_I, x.a_m, dt, &T);
+    }
+    return T;
+  }
+
+  std::vector<StochasticWindow> StochasticWindows(
+      const Eigen::Matrix4Xd& c, std::vector<std::vector<TransitionBlock>>* partials) const {
+    std::vector<StochasticWindow> windows(starts.size());
+    if (partials != nullptr) partials->resize(starts.size());
+    const std::vector<int> columns = AllColumns(Vi::kTangentDim);
+    for (size_t n = 0; n < starts.size(); ++n) {
+      windows[n].Phi = FullTransition(
+          WindowTransition(c, static_cast<int>(n), partials ? &(*partials)[n] : nullptr));
+      windows[n].noise = noise;
+      windows[n].O = WindowO(c, static_cast<int>(n), columns);
+      windows[n].W2 = W2[n];
+    }
+    return windows;
+  }
+
+  // Reverse through window n's transition product, contracting Φ̄ with dF/dc.
+  void AccumulateTransition(const Eigen::Matrix4Xd& c, int n, const Eigen::MatrixXd& Phi_bar,
+                            const std::vector<TransitionBlock>& partials,
+                            Eigen::Matrix4Xd* gradient) const {
+    // Λ_k = (A_{K−1} ⋯ A_{k+1})ᵀ Φ̄, rows p, θ, v and columns 0 … 14 (all that is read).
+    Eigen::Matrix<double, 9, 15> Lambda = Phi_bar.block<9, 15>(0, 0);
+    const std::vector<SampleWeights>& steps = imu_weights[n];
+    for (size_t kk = steps.size(); kk-- > 0;) {
+      const double t = starts[n] + static_cast<double>(kk) * dt;
+      const SampleWeights& s = steps[kk];
+      // Ā_k = Λ_k R_kᵀ on F's varying blocks; R_k rows θ = partials[k] rows 3 … 5,
+      // R_k rows b_a are identity rows.
+      const Eigen::Matrix<double, 3, 15> R_theta = partials[kk].middleRows<3>(3);
+      const Mat3 A_theta_theta = Lambda.middleRows<3>(3) * R_theta.transpose();
+      const Mat3 A_v_theta = Lambda.middleRows<3>(6) * R_theta.transpose();
+      const Mat3 A_v_ba = Lambda.block<3, 3>(6, 12);
+      // ψ = Δt (⟨Ā_θθ, −[ω]×⟩ + ⟨Ā_vθ, −R[a_m]×⟩ + ⟨Ā_v,ba, −R⟩) as a jet over
+      // (a, j, ψ, ψ̇).
+      FlatOutputDerivatives<double> y = FlatOutputs(c, s, t);
+      FlatOutputDerivatives<FlatJet> yj;
+      yj.t = t;
+      for (int a = 0; a < 3; ++a) {
+        yj.p(a) = y.p(a);
+        yj.v(a) = y.v(a);
+        yj.s(a) = y.s(a);
+        yj.a(a) = FlatJet::Variable(y.a(a), a, 8);
+        yj.j(a) = FlatJet::Variable(y.j(a), 3 + a, 8);
+      }
+      yj.yaw = FlatJet::Variable(y.yaw, 6, 8);
+      yj.yaw_rate = FlatJet::Variable(y.yaw_rate, 7, 8);
+      yj.yaw_acceleration = y.yaw_acceleration;
+      const FlatState<FlatJet> x = FlatnessMap(yj);
+      const Eigen::Matrix<FlatJet, 3, 3> Wj = Skew<FlatJet>(x.omega_I);
+      const Eigen::Matrix<FlatJet, 3, 3> Mj = x.R_WI * Skew<FlatJet>(x.a_m);
+      FlatJet psi(0.0);
+      for (int r = 0; r < 3; ++r) {
+        for (int col = 0; col < 3; ++col) {
+          psi = psi - A_theta_theta(r, col) * Wj(r, col) - A_v_theta(r, col) * Mj(r, col) -
+                A_v_ba(r, col) * x.R_WI(r, col);
+        }
+      }
+      // Chain to the control points (F depends on a, jerk, ψ, ψ̇ only).
+      std::array<double, kFlatParams> g{};
+      for (int a = 0; a < 3; ++a) {
+        g[6 + a] = psi.v[a];
+        g[9 + a] = psi.v[3 + a];
+      }
+      g[12] = psi.v[6];
+      g[13] = psi.v[7];
+      ChainToControlPoints(g, s, dt, gradient);
+      // Λ_{k−1} = A_kᵀ Λ_k with F_k at the double values.
+      const Mat3 R = x.R_WI.unaryExpr([](const FlatJet& e) { return e.a; });
+      const Vec3 omega(x.omega_I(0).a, x.omega_I(1).a, x.omega_I(2).a);
+      const Vec3 accel(x.a_m(0).a, x.a_m(1).a, x.a_m(2).a);
+      const Mat3 W = Skew(omega);
+      const Mat3 M = R * Skew(accel);
+      const Eigen::Matrix<double, 3, 15> L_p = Lambda.middleRows<3>(0);
+      const Eigen::Matrix<double, 3, 15> L_theta = Lambda.middleRows<3>(3);
+      const Eigen::Matrix<double, 3, 15> L_v = Lambda.middleRows<3>(6);
+      Lambda.middleRows<3>(3) += dt * (W * L_theta - M.transpose() * L_v);
+      Lambda.middleRows<3>(6) += dt * L_p;
+    }
+  }
+};
+
+ObservabilityObjective::ObservabilityObjective(ObservabilityOptions options, Extrinsics nominal,
+                                               const FlatTrajectory<double>& layout)
+    : impl_(std::make_unique<Impl>()) {
+  std::string error;
+  if (!options.IsValid(&error)) throw Error("observability options: " + error);
+  Impl& m = *impl_;
+  m.options = std::move(options);
+  m.nominal = nominal;
+  m.nominal.q_IC.normalize();
+  m.order_k = layout.order();
+  m.num_points = layout.num_control_points();
+  m.t0 = layout.t0();
+  m.knot_spacing = layout.knot_spacing();
+  m.starts = WindowStarts(layout.t0(), layout.duration(), m.options.window);
+  if (m.starts.empty()) {
+    throw Error("observability: trajectory duration " + ToString(layout.duration()) +
+                " s is shorter than one window (" + ToString(m.options.window) + " s)");
+  }
+  for (const std::string& name : m.options.selection) {
+    const StateBlock& b = FindBlock(Vi::kBlocks, name);
+    for (int i = 0; i < b.tangent_size; ++i) m.selection.push_back(b.tangent_offset + i);
+  }
+  const auto& spline = layout.spline();
+  for (const double t : m.starts) m.window_weights.push_back(WeightsAt(spline, t, 4));
+
+  Eigen::MatrixXd Lambda = Eigen::MatrixXd::Identity(Vi::kOutputDim, Vi::kOutputDim);
+  if (m.options.weight_by_measurement_noise) {
+    const double sp = m.options.measurement_position_sigma;
+    const double sq = 0.5 * m.options.measurement_orientation_sigma;
+    Lambda.topLeftCorner<3, 3>() /= sp * sp;
+    Lambda.bottomRightCorner<4, 4>() /= sq * sq;
+  }
+  m.W1 = KroneckerWeight(E2logCoefficients(m.options.order, m.options.window), Lambda);
+
+  if (m.options.method == InformationMethod::kStochastic) {
+    m.dt = 1.0 / m.options.imu_rate;
+    const int steps = static_cast<int>(std::round(m.options.window * m.options.imu_rate));
+    m.imu_weights.resize(m.starts.size());
+    for (size_t n = 0; n < m.starts.size(); ++n) {
+      for (int k = 0; k < steps; ++k) {
+        m.imu_weights[n].push_back(WeightsAt(spline, m.starts[n] + k * m.dt, 3));
+      }
+      m.W2.push_back(KroneckerWeight(
+          IntervalCoefficients(m.options.order, MeasurementOffsets(m.t0, m.options.camera_rate,
+                                                                   m.starts[n], m.options.window)),
+          Lambda));
+    }
+    const ImuNoiseDensities& q = m.options.imu_noise;
+    m.noise = Eigen::MatrixXd::Zero(21, 21);
+    m.noise.block<3, 3>(Vi::kDq, Vi::kDq) = q.gyro * q.gyro * Mat3::Identity();
+    m.noise.block<3, 3>(Vi::kDv, Vi::kDv) = q.accel * q.accel * Mat3::Identity();
+    m.noise.block<3, 3>(Vi::kDbg, Vi::kDbg) = q.gyro_bias * q.gyro_bias * Mat3::Identity();
+    m.noise.block<3, 3>(Vi::kDba, Vi::kDba) = q.accel_bias * q.accel_bias * Mat3::Identity();
+    const PriorStdDevs& p = m.options.prior;
+    Eigen::VectorXd sigma(21);
+    sigma << Vec3::Constant(p.position), Vec3::Constant(p.orientation), Vec3::Constant(p.velocity),
+        Vec3::Constant(p.gyro_bias), Vec3::Constant(p.accel_bias), Vec3::Constant(p.p_IC),
+        Vec3::Constant(p.q_IC);
+    m.P0 = sigma.array().square().matrix().asDiagonal();
+  }
+}
+
+ObservabilityObjective::~ObservabilityObjective() = default;
+ObservabilityObjective::ObservabilityObjective(ObservabilityObjective&&) noexcept = default;
+ObservabilityObjective& ObservabilityObjective::operator=(ObservabilityObjective&&) noexcept =
+    default;
+
+const ObservabilityOptions& ObservabilityObjective::options() const { return impl_->options; }
+int ObservabilityObjective::num_windows() const { return static_cast<int>(impl_->starts.size()); }
+
+double ObservabilityObjective::Evaluate(const Eigen::Matrix4Xd& c,
+                                        Eigen::Matrix4Xd* gradient) const {
+  const Impl& m = *impl_;
+  m.CheckLayout(c);
+  const int N = static_cast<int>(m.starts.size());
+  if (gradient != nullptr) *gradient = Eigen::Matrix4Xd::Zero(4, c.cols());
+
+  if (m.options.method == InformationMethod::kDeterministic) {
+    const std::vector<int> columns = m.Columns();
+    const int n_cols = static_cast<int>(columns.size());
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n_cols, n_cols);
+    if (gradient == nullptr) {
+      for (int n = 0; n < N; ++n) {
+        const Eigen::MatrixXd O = m.WindowO(c, n, columns);
+        A.noalias() += O.transpose() * m.W1 * O;
+      }
+      return EvaluateMetric(A, m.SelectionInColumns(), m.options.metric);
+    }
+    std::vector<Eigen::Matrix<LocalJet, Eigen::Dynamic, Eigen::Dynamic>> O_jets(N);
+    std::vector<Eigen::MatrixXd> O_values(N);
+    for (int n = 0; n < N; ++n) {
+      O_jets[n] = m.WindowOJet(c, n, columns);
+      O_values[n] = O_jets[n].unaryExpr([](const LocalJet& e) { return e.a; });
+      A.noalias() += O_values[n].transpose() * m.W1 * O_values[n];
+    }
+    Eigen::MatrixXd G_bar;
+    const double J = EvaluateMetric(A, m.SelectionInColumns(), m.options.metric, &G_bar);
+    for (int n = 0; n < N; ++n) {
+      m.AccumulateO(O_jets[n], 2.0 * m.W1 * O_values[n] * G_bar, n, gradient);
+    }
+    return J;
+  }
+
+  std::vector<std::vector<TransitionBlock>> partials;
+  const std::vector<StochasticWindow> windows =
+      m.StochasticWindows(c, gradient != nullptr ? &partials : nullptr);
+  const Eigen::MatrixXd B = StochasticInformation(windows, m.P0, m.options.window);
+  if (gradient == nullptr) return EvaluateMetric(B, m.selection, m.options.metric);
+  Eigen::MatrixXd B_bar;
+  const double J = EvaluateMetric(B, m.selection, m.options.metric, &B_bar);
+  const StochasticAdjoint adjoint =
+      StochasticInformationAdjoint(windows, m.P0, m.options.window, B_bar);
+  const std::vector<int> columns = AllColumns(Vi::kTangentDim);
+  for (int n = 0; n < N; ++n) {
+    m.AccumulateO(m.WindowOJet(c, n, columns), adjoint.O[n], n, gradient);
+    m.AccumulateTransition(c, n, adjoint.Phi[n], partials[n], gradient);
+  }
+  return J;
+}
+
+InformationReport ObservabilityObjective::Report(const Eigen::Matrix4Xd& c) const {
+  const Impl& m = *impl_;
+  m.CheckLayout(c);
+  InformationReport report;
+  report.window_starts = m.starts;
+  report.selection = m.selection;
+  const std::vector<int> all = AllColumns(Vi::kTangentDim);
+  if (m.options.method == InformationMethod::kDeterministic) {
+    report.information = Eigen::MatrixXd::Zero(21, 21);
+    for (int n = 0; n < static_cast<int>(m.starts.size()); ++n) {
+      const Eigen::MatrixXd O = m.WindowO(c, n, all);
+      report.per_window.push_back(O.transpose() * m.W1 * O);
+      report.information += report.per_window.back();
+    }
+  } else {
+    report.information = StochasticInformation(m.StochasticWindows(c, nullptr), m.P0,
+                                               m.options.window, &report.per_window);
+  }
+  report.metric = EvaluateMetric(report.information, m.selection, m.options.metric);
+  return report;
+}
+
+}  // namespace oat
