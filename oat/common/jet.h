@@ -62,6 +62,10 @@ struct Jet {
     return j;
   }
 
+  /// ∂/∂x_i: v[i] for an active derivative, zero otherwise (also for constants, whose
+  /// storage is left uninitialised). Read derivatives through this unless n is known.
+  T derivative(int i) const { return i < n ? v[i] : T(0); }
+
   Jet& operator+=(const Jet& o) { return *this = *this + o; }
   Jet& operator-=(const Jet& o) { return *this = *this - o; }
   Jet& operator*=(const Jet& o) { return *this = *this * o; }

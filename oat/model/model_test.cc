@@ -162,7 +162,7 @@ void ExpectFIsTheDynamicsJacobian(const Model& model, const Eigen::Matrix<double
   Eigen::Matrix<double, 3, Model::kNoiseDim> G;
   model.ErrorStateJacobians(z, u, &F, &G);
   for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) EXPECT_NEAR(F(r, c), f(r).v[c], 1e-14);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(F(r, c), f(r).derivative(c), 1e-14);
   }
 }
 

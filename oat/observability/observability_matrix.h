@@ -61,8 +61,7 @@ Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> ObservabilityMatrix(
   for (int i = 0; i <= order; ++i) {
     for (int a = 0; a < m; ++a) {
       // An output that does not depend on the selected directions is a constant jet.
-      const J& l = L(a, i);
-      for (int c = 0; c < n_cols; ++c) O(i * m + a, c) = l.n > 0 ? l.v[c] : S(0.0);
+      for (int c = 0; c < n_cols; ++c) O(i * m + a, c) = L(a, i).derivative(c);
     }
   }
   return O;

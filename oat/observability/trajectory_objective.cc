@@ -358,11 +358,11 @@ struct ObservabilityObjective::Impl {
       // Chain to the control points (F depends on a, jerk, ψ, ψ̇ only).
       std::array<double, kFlatParams> g{};
       for (int a = 0; a < 3; ++a) {
-        g[6 + a] = psi.v[a];
-        g[9 + a] = psi.v[3 + a];
+        g[6 + a] = psi.derivative(a);
+        g[9 + a] = psi.derivative(3 + a);
       }
-      g[12] = psi.v[6];
-      g[13] = psi.v[7];
+      g[12] = psi.derivative(6);
+      g[13] = psi.derivative(7);
       ChainToControlPoints(g, s, dt, gradient);
       // Λ_{k−1} = A_kᵀ Λ_k with F_k at the double values.
       const Mat3 R = x.R_WI.unaryExpr([](const FlatJet& e) { return e.a; });
