@@ -3,9 +3,10 @@
 # OAT pipeline available. Results go to ${OAT_OUT:-out}/.
 #
 # Today the pipeline is: generate a random feasible trajectory (paper §VI-A), sample its
-# state and ideal IMU input at 100 Hz, write the trajectory, the samples, TUM poses and a
-# figure. Later stages (metrics, optimisation, simulation, estimation, experiment) extend
-# this script as they land.
+# state and ideal IMU input at 100 Hz, and evaluate its observability of the IMU-camera
+# translation p_IC by E²LOG and by the interval information filter; write the trajectory,
+# samples, TUM poses, a figure and the information matrices. Later stages (optimisation,
+# simulation, estimation, experiment) extend this script as they land.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -21,4 +22,8 @@ oat=build/release/apps/oat/oat
 "$oat" trajectory sample "$out/random_trajectory.yaml" --rate 100 -o "$out/samples.csv" \
   --tum "$out/poses.tum"
 /usr/bin/python3 python/plot_trajectory.py "$out/samples.csv" -o "$out/trajectory.png"
+"$oat" metric "$out/random_trajectory.yaml" --config configs/observability.yaml \
+  -o "$out/information_deterministic.json"
+"$oat" metric "$out/random_trajectory.yaml" --config configs/observability.yaml \
+  --method stochastic -o "$out/information_stochastic.json"
 echo "main job done: results in $out/"

@@ -5,6 +5,7 @@
 #include "oat/common/jet.h"
 #include "oat/model/linear_model.h"
 #include "oat/model/manifold.h"
+#include "oat/model/test_models.h"
 #include "oat/model/unicycle_model.h"
 #include "oat/model/visual_inertial_model.h"
 
@@ -16,25 +17,8 @@ using ViState = Eigen::Matrix<double, 23, 1>;
 using ViInput = Eigen::Matrix<double, 6, 1>;
 using ViTangent = Eigen::Matrix<double, 21, 1>;
 
-ViState RandomViState(unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  ViState z;
-  for (int i = 0; i < 23; ++i) z(i) = u(rng);
-  z.segment<4>(Vi::kQ).normalize();
-  z.segment<4>(Vi::kQic).normalize();
-  z.segment<3>(Vi::kBg) *= 0.1;
-  z.segment<3>(Vi::kBa) *= 0.3;
-  return z;
-}
-
-ViInput RandomViInput(unsigned seed) {
-  std::mt19937 rng(seed + 1000);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  ViInput in;
-  in << u(rng), u(rng), u(rng), 2 * u(rng), 2 * u(rng), 9.81 + u(rng);
-  return in;
-}
+using testing::RandomViInput;
+using testing::RandomViState;
 
 TEST(ManifoldTest, MinusInvertsPlus) {
   const ViState z = RandomViState(1);

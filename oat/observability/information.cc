@@ -74,7 +74,10 @@ Eigen::MatrixXd StochasticInformation(const std::vector<StochasticWindow>& windo
       B = Congruence(lu, Y);
       if (history != nullptr) history->push_back(B);
     }
-    if (!last) P = Symmetrized(w.Phi * SpdInverse(Y, where + ": Y") * w.Phi.transpose());
+    if (!last) {
+      const Eigen::MatrixXd PhiC = w.Phi.lazyProduct(SpdInverse(Y, where + ": Y"));
+      P = Symmetrized(PhiC.lazyProduct(w.Phi.transpose()));
+    }
   }
   return B;
 }

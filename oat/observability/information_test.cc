@@ -6,8 +6,8 @@
 #include <random>
 
 #include "oat/model/linear_model.h"
+#include "oat/model/test_models.h"
 #include "oat/model/visual_inertial_model.h"
-#include "oat/observability/test_models.h"
 #include "oat/observability/weights.h"
 
 namespace oat {

@@ -6,9 +6,9 @@
 
 #include "oat/common/so3.h"
 #include "oat/model/linear_model.h"
+#include "oat/model/test_models.h"
 #include "oat/model/unicycle_model.h"
 #include "oat/observability/observability_matrix.h"
-#include "oat/observability/test_models.h"
 
 namespace oat {
 namespace {

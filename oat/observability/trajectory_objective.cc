@@ -46,20 +46,25 @@ SampleWeights WeightsAt(const FlatTrajectory<double>::Spline& spline, double t, 
 FlatOutputDerivatives<double> FlatOutputs(const Eigen::Matrix4Xd& c, const SampleWeights& s,
                                           double t) {
   const int k = static_cast<int>(s.W.rows());
-  const Eigen::Matrix<double, 4, Eigen::Dynamic> d = c.middleCols(s.first, k) * s.W;
-  const auto col = [&](int i) -> Vec3 {
-    return i < d.cols() ? Vec3(d.col(i).head<3>()) : Vec3::Zero();
-  };
+  const int num_d = static_cast<int>(s.W.cols());
+  double d[4][5] = {};  // [axis][derivative], no heap
+  for (int j = 0; j < k; ++j) {
+    const auto point = c.col(s.first + j);
+    for (int order = 0; order < num_d && order < 5; ++order) {
+      const double w = s.W(j, order);
+      for (int a = 0; a < 4; ++a) d[a][order] += w * point(a);
+    }
+  }
   FlatOutputDerivatives<double> y;
   y.t = t;
-  y.p = col(0);
-  y.v = col(1);
-  y.a = col(2);
-  y.j = col(3);
-  y.s = col(4);
-  y.yaw = d(kYaw, 0);
-  y.yaw_rate = d.cols() > 1 ? d(kYaw, 1) : 0.0;
-  y.yaw_acceleration = d.cols() > 2 ? d(kYaw, 2) : 0.0;
+  y.p = Vec3(d[0][0], d[1][0], d[2][0]);
+  y.v = Vec3(d[0][1], d[1][1], d[2][1]);
+  y.a = Vec3(d[0][2], d[1][2], d[2][2]);
+  y.j = Vec3(d[0][3], d[1][3], d[2][3]);
+  y.s = Vec3(d[0][4], d[1][4], d[2][4]);
+  y.yaw = d[kYaw][0];
+  y.yaw_rate = d[kYaw][1];
+  y.yaw_acceleration = d[kYaw][2];
   return y;
 }
 
@@ -252,7 +257,8 @@ struct ObservabilityObjective::Impl {
 
   // Window quantities for the value.
   Eigen::MatrixXd WindowO(const Eigen::Matrix4Xd& c, int n, const std::vector<int>& columns) const {
-    const FlatState<double> x = FlatnessMap(FlatOutputs(c, window_weights[n], starts[n]));
+    const FlatState<double> x =
+        FlatnessMap(FlatOutputs(c, window_weights[n], starts[n]), AngularAcceleration::kSkip);
     ViState z;
     ViInput u;
     StateAndInput(x, nominal, &z, &u);
@@ -262,7 +268,8 @@ struct ObservabilityObjective::Impl {
   Eigen::Matrix<LocalJet, Eigen::Dynamic, Eigen::Dynamic> WindowOJet(
       const Eigen::Matrix4Xd& c, int n, const std::vector<int>& columns) const {
     const FlatState<LocalJet> x =
-        FlatnessMap(SeededFlatOutputs(FlatOutputs(c, window_weights[n], starts[n])));
+        FlatnessMap(SeededFlatOutputs(FlatOutputs(c, window_weights[n], starts[n])),
+                    AngularAcceleration::kSkip);
     Eigen::Matrix<LocalJet, 23, 1> z;
     Eigen::Matrix<LocalJet, 6, 1> u;
     StateAndInput(x, nominal, &z, &u);
@@ -293,7 +300,8 @@ struct ObservabilityObjective::Impl {
     for (size_t k = 0; k < steps.size(); ++k) {
       if (partials != nullptr) (*partials)[k] = T;
       const FlatState<double> x =
-          FlatnessMap(FlatOutputs(c, steps[k], starts[n] + static_cast<double>(k) * dt));
+          FlatnessMap(FlatOutputs(c, steps[k], starts[n] + static_cast<double>(k) * dt),
+                      AngularAcceleration::kSkip);
       TransitionStep(x.R_WI, x.omega_I, x.a_m, dt, &T);
     }
     return T;
@@ -345,7 +353,7 @@ struct ObservabilityObjective::Impl {
       yj.yaw = FlatJet::Variable(y.yaw, 6, 8);
       yj.yaw_rate = FlatJet::Variable(y.yaw_rate, 7, 8);
       yj.yaw_acceleration = y.yaw_acceleration;
-      const FlatState<FlatJet> x = FlatnessMap(yj);
+      const FlatState<FlatJet> x = FlatnessMap(yj, AngularAcceleration::kSkip);
       const Eigen::Matrix<FlatJet, 3, 3> Wj = Skew<FlatJet>(x.omega_I);
       const Eigen::Matrix<FlatJet, 3, 3> Mj = x.R_WI * Skew<FlatJet>(x.a_m);
       FlatJet psi(0.0);

@@ -124,6 +124,11 @@ struct GradientCase {
   std::vector<std::string> selection;
 };
 
+void PrintTo(const GradientCase& c, std::ostream* os) {
+  *os << InformationMethodName(c.method) << " " << MetricKindName(c.kind)
+      << (c.marginal ? " marginal" : "") << " of " << c.selection.size() << " block(s)";
+}
+
 class ObjectiveGradientTest : public ::testing::TestWithParam<GradientCase> {};
 
 TEST_P(ObjectiveGradientTest, MatchesCentralDifferences) {

@@ -3,15 +3,10 @@
 #include <cmath>
 
 #include "oat/common/error.h"
+#include "oat/common/numeric.h"
 
 namespace oat {
 namespace {
-
-double Factorial(int n) {
-  double f = 1.0;
-  for (int i = 2; i <= n; ++i) f *= i;
-  return f;
-}
 
 void CheckOrder(int order) {
   if (order < 0 || order > 4) ThrowFieldError("order", order, "must be in [0, 4]");

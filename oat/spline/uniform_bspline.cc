@@ -2,14 +2,10 @@
 
 #include <string>
 
+#include "oat/common/numeric.h"
+
 namespace oat {
 namespace {
-
-double Factorial(int n) {
-  double f = 1.0;
-  for (int i = 2; i <= n; ++i) f *= i;
-  return f;
-}
 
 double Binomial(int n, int k) {
   if (k < 0 || k > n) return 0.0;

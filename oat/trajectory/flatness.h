@@ -59,10 +59,16 @@ struct FlatState {
   T thrust;      ///< collective thrust per unit mass c = ‖a_W − g_W‖ [m/s²]
 };
 
+/// Whether FlatnessMap also computes the angular acceleration (it needs the snap and is
+/// the costliest part; the observability models need only attitude and rates).
+enum class AngularAcceleration { kCompute, kSkip };
+
 /// The flatness map of the header comment. Throws Error in free fall (c below
-/// kMinThrustAcceleration) and when the thrust axis is along the heading x_C.
+/// kMinThrustAcceleration) and when the thrust axis is along the heading x_C. With
+/// AngularAcceleration::kSkip, alpha_I is left zero.
 template <typename T>
-FlatState<T> FlatnessMap(const FlatOutputDerivatives<T>& y) {
+FlatState<T> FlatnessMap(const FlatOutputDerivatives<T>& y,
+                         AngularAcceleration angular_acceleration = AngularAcceleration::kCompute) {
   using std::cos;
   using std::sin;
   using Vec3 = Eigen::Matrix<T, 3, 1>;
@@ -104,6 +110,12 @@ FlatState<T> FlatnessMap(const FlatOutputDerivatives<T>& y) {
   const T yb_dot_yc = y_B.dot(y_C);
   const T w_z = (w_x * z_dot_xc + y.yaw_rate * yb_dot_yc) / heading_sine;
   out.omega_I = Vec3(w_x, w_y, w_z);
+  out.a_m = Vec3(T(0), T(0), c);
+  out.thrust = c;
+  if (angular_acceleration == AngularAcceleration::kSkip) {
+    out.alpha_I = Vec3(T(0), T(0), T(0));
+    return out;
+  }
 
   // Angular acceleration: the time derivative of the expressions above.
   const T c_ddot = z_B_dot.dot(y.j) + z_B.dot(y.s);
@@ -120,9 +132,6 @@ FlatState<T> FlatnessMap(const FlatOutputDerivatives<T>& y) {
   const T denominator_dot = x_B_dot.dot(x_C) + x_B.dot(x_C_dot);
   const T a_z = (numerator_dot - w_z * denominator_dot) / heading_sine;
   out.alpha_I = Vec3(a_x, a_y, a_z);
-
-  out.a_m = Vec3(T(0), T(0), c);
-  out.thrust = c;
   return out;
 }
 

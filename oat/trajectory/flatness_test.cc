@@ -72,6 +72,18 @@ TEST_P(FlatnessOrderTest, AttitudeIsARotationAndQuaternionMatches) {
 
 INSTANTIATE_TEST_SUITE_P(SplineOrders, FlatnessOrderTest, ::testing::Values(5, 6, 8));
 
+TEST(FlatnessTest, SkippingAngularAccelerationChangesNothingElse) {
+  const FlatTrajectory<double> traj = oat::testing::WigglyTrajectory();
+  const FlatOutputDerivatives<double> y = traj.FlatOutputsAt(1.7);
+  const FlatState<double> full = FlatnessMap(y);
+  const FlatState<double> fast = FlatnessMap(y, AngularAcceleration::kSkip);
+  EXPECT_EQ(fast.R_WI, full.R_WI);
+  EXPECT_EQ(fast.omega_I, full.omega_I);
+  EXPECT_EQ(fast.a_m, full.a_m);
+  EXPECT_EQ(fast.alpha_I, Eigen::Vector3d::Zero());
+  EXPECT_GT(full.alpha_I.norm(), 0.0);
+}
+
 TEST(FlatnessTest, HoverIsLevelWithGravityOnTheAccelerometer) {
   FlatOutputDerivatives<double> y;
   y.p = Eigen::Vector3d(1, 2, 3);
