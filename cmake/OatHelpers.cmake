@@ -41,18 +41,23 @@ function(oat_test name)
                        PROPERTIES ENVIRONMENT "OAT_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endfunction()
 
-# oat_benchmark(NAME SOURCES... DEPS ...): a Google Benchmark program. CTest runs each one
-# briefly (label "benchmark") so that a broken benchmark is caught; timings come from
-# running the program itself, see docs/benchmarks.md.
+# oat_benchmark(NAME SOURCES... DEPS ... [SMOKE_FILTER regex]): a Google Benchmark program.
+# CTest runs each one briefly (label "benchmark"), restricted to SMOKE_FILTER if given, so
+# that a broken benchmark is caught; timings come from running the program itself, see
+# docs/benchmarks.md.
 function(oat_benchmark name)
   if(NOT OAT_BUILD_BENCHMARKS)
     return()
   endif()
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "SMOKE_FILTER" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} benchmark::benchmark oat_build_flags)
+  if(NOT ARG_SMOKE_FILTER)
+    set(ARG_SMOKE_FILTER ".")
+  endif()
   if(OAT_BUILD_TESTS)
-    add_test(NAME ${name}_smoke COMMAND ${name} --benchmark_min_time=0.001)
+    add_test(NAME ${name}_smoke COMMAND ${name} --benchmark_min_time=0.001
+                                        --benchmark_filter=${ARG_SMOKE_FILTER})
     set_tests_properties(${name}_smoke PROPERTIES LABELS benchmark)
   endif()
 endfunction()

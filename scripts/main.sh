@@ -3,10 +3,11 @@
 # OAT pipeline available. Results go to ${OAT_OUT:-out}/.
 #
 # Today the pipeline is: generate a random feasible trajectory (paper §VI-A), sample its
-# state and ideal IMU input at 100 Hz, and evaluate its observability of the IMU-camera
-# translation p_IC by E²LOG and by the interval information filter; write the trajectory,
-# samples, TUM poses, a figure and the information matrices. Later stages (optimisation,
-# simulation, estimation, experiment) extend this script as they land.
+# state and ideal IMU input at 100 Hz, evaluate its observability of the IMU-camera
+# translation p_IC by E²LOG and by the interval information filter, and plan from it with
+# the paper's three planners (MMA, deterministic, stochastic); write the trajectories,
+# samples, TUM poses, the information matrices and figures. Later stages (simulation,
+# estimation, experiment) extend this script as they land.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -26,4 +27,12 @@ oat=build/release/apps/oat/oat
   -o "$out/information_deterministic.json"
 "$oat" metric "$out/random_trajectory.yaml" --config configs/observability.yaml \
   --method stochastic -o "$out/information_stochastic.json"
+plots=("$out/samples.csv:random")
+for method in mma deterministic stochastic; do
+  "$oat" optimize --method "$method" --init "$out/random_trajectory.yaml" \
+    --config configs/observability.yaml -o "$out/${method}_trajectory.yaml"
+  "$oat" trajectory sample "$out/${method}_trajectory.yaml" --rate 100 -o "$out/${method}_samples.csv"
+  plots+=("$out/${method}_samples.csv:$method")
+done
+/usr/bin/python3 python/plot_trajectories.py "${plots[@]}" -o "$out/planned_trajectories.png"
 echo "main job done: results in $out/"

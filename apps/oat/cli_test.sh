@@ -51,6 +51,19 @@ printf 'observability:\n  windw: 0.2\n' > "$dir/obs.yaml"
 fails_with "metric unknown config key" "observability.windw: unknown key" \
   "$oat" metric "$dir/t.yaml" --config "$dir/obs.yaml"
 
+# oat optimize
+check "optimize mma from a seed" "$oat" optimize --method mma --random-seed 3 -o "$dir/mma.yaml"
+check "optimize deterministic from a file" "$oat" optimize --init "$dir/t.yaml" -o "$dir/det.yaml"
+check "optimize stochastic" "$oat" optimize --method stochastic --init "$dir/t.yaml" \
+  --max-iterations 5 -o "$dir/sto.yaml"
+check "optimized file is read by sample" "$oat" trajectory sample "$dir/det.yaml" -o "$dir/det.csv"
+check "optimized file is read by metric" "$oat" metric "$dir/sto.yaml" --method stochastic
+check "optimize record" grep -q "method: deterministic" "$dir/det.yaml.run.yaml"
+fails_with "optimize needs an init" "exactly one of" "$oat" optimize -o "$dir/x.yaml"
+fails_with "optimize bad method" "--method = 'fast'" "$oat" optimize --method fast --random-seed 1 -o "$dir/x.yaml"
+printf 'planner:\n  limits: {v_max: [0.05, 0.05, 0.05, 0.05]}\n' > "$dir/slow.yaml"
+fails_with "optimize infeasible" "infeasible" "$oat" optimize --init "$dir/t.yaml" --config "$dir/slow.yaml" -o "$dir/x.yaml"
+
 fails_with "missing file" "nope.yaml" "$oat" trajectory sample "$dir/nope.yaml" -o "$dir/x.csv"
 fails_with "bad rate" "rate = -1" "$oat" trajectory sample "$dir/t.yaml" --rate -1 -o "$dir/x.csv"
 fails_with "wrong type" "--seed = 'abc'" "$oat" trajectory random --seed abc -o "$dir/x.yaml"

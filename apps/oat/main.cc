@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   oat::cli::AddTrajectoryCommands(app, context);
   oat::cli::AddMetricCommand(app, context);
+  oat::cli::AddOptimizeCommand(app, context);
 
   try {
     app.parse(argc, argv);

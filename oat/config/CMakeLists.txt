@@ -1,5 +1,7 @@
-oat_module(config SOURCES observability_config.cc run_record.cc trajectory_config.cc
-           DEPS oat::observability oat::trajectory oat::common)
+oat_module(config SOURCES observability_config.cc planning_config.cc run_record.cc
+                          trajectory_config.cc
+           DEPS oat::planning oat::observability oat::trajectory oat::common)
 
-oat_test(config_test SOURCES observability_config_test.cc trajectory_config_test.cc
+oat_test(config_test SOURCES observability_config_test.cc planning_config_test.cc
+                              trajectory_config_test.cc
          DEPS oat::config)

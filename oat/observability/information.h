@@ -11,8 +11,11 @@
 ///     Y_n     = (P⁺_n)⁻¹ + O_nᵀ W2 O_n             (measurements in the window)
 ///     B_{n+1} = Φ_n⁻ᵀ Y_n Φ_n⁻¹,   B_0 = P_0⁻¹,   B_Ξ = B_N.
 /// This is the paper's joint [e; w] update with E_n = [I, √H Φ_n G Q_c^{1/2}] and w
-/// marginalised. It runs in covariance form (P_{n+1} = Φ_n Y_n⁻¹ Φ_nᵀ) with Cholesky and LU
-/// solves; no ill-conditioned matrix is inverted explicitly.
+/// marginalised. It runs in covariance form (P_{n+1} = Φ_n Y_n⁻¹ Φ_nᵀ): the symmetric
+/// positive-definite P⁺_n and Y_n are inverted through their Cholesky factors (an Error if
+/// either is not positive definite), and B_Ξ = Φ⁻ᵀ Y Φ⁻¹ is formed by LU solves with Φ,
+/// so Φ and B_Ξ are never inverted. Y_n can be ill-conditioned when the information is
+/// very large; a Kalman-form update would avoid inverting it (docs/benchmarks.md).
 
 #include <Eigen/Core>
 #include <vector>

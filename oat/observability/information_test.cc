@@ -78,13 +78,18 @@ TEST(WeightsTest, WindowsAndMeasurementOffsets) {
   ASSERT_EQ(starts.size(), 27u);  // ⌊5.5 / 0.2⌋
   EXPECT_DOUBLE_EQ(starts[26], 1.0 + 26 * 0.2);
   EXPECT_EQ(WindowStarts(0.0, 1.0, 0.2).size(), 5u);  // T = NH exactly keeps its last window
-  const std::vector<double> taus = MeasurementOffsets(0.0, 10.0, 0.4, 0.2);
+  const std::vector<double> taus = MeasurementOffsets(10.0, 2, 0.2);  // window [0.4, 0.6)
   ASSERT_EQ(taus.size(), 2u);
   EXPECT_NEAR(taus[0], 0.0, 1e-12);
   EXPECT_NEAR(taus[1], 0.1, 1e-12);
-  EXPECT_EQ(MeasurementOffsets(0.0, 10.0, 0.45, 0.2).size(), 2u);  // 0.5 and 0.6
+  const std::vector<double> one = MeasurementOffsets(10.0, 3, 0.15);  // [0.45, 0.6): 0.5
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_NEAR(one[0], 0.05, 1e-12);
   EXPECT_THROW(WindowStarts(0.0, 1.0, 0.0), Error);
-  EXPECT_THROW(MeasurementOffsets(0.0, -1.0, 0.0, 0.2), Error);
+  EXPECT_THROW(MeasurementOffsets(-1.0, 0, 0.2), Error);
+  EXPECT_THROW(MeasurementOffsets(1e9, 0, 0.2), Error);
+  // Every window of the default layout sees exactly two frames at 10 Hz.
+  for (int n = 0; n < 27; ++n) EXPECT_EQ(MeasurementOffsets(10.0, n, 0.2).size(), 2u) << n;
 }
 
 // E²LOG of an LTI system: O is the same in every window, so A_Ξ is N times the

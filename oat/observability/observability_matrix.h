@@ -46,6 +46,9 @@ Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> ObservabilityMatrix(
     if (columns[c] < 0 || columns[c] >= kN) {
       ThrowFieldError("columns", columns[c], "tangent column out of range");
     }
+    for (int d = 0; d < c; ++d) {
+      if (columns[d] == columns[c]) ThrowFieldError("columns", columns[c], "selected twice");
+    }
     delta(columns[c]) = J::Variable(S(0.0), c, n_cols);
   }
   Eigen::Matrix<J, Model::kStateDim, 1> zj;

@@ -164,6 +164,13 @@ bool ObservabilityOptions::IsValid(std::string* error) const {
     return fail("window = " + ToString(window) + ": must be > 0");
   }
   if (selection.empty()) return fail("selection: must name at least one block");
+  for (size_t i = 0; i < selection.size(); ++i) {
+    for (size_t j = 0; j < i; ++j) {
+      if (selection[i] == selection[j]) {
+        return fail("selection: block '" + selection[i] + "' is named twice");
+      }
+    }
+  }
   for (const std::string& name : selection) {
     bool known = false;
     for (const StateBlock& b : Vi::kBlocks) known = known || b.name == name;
@@ -180,12 +187,16 @@ bool ObservabilityOptions::IsValid(std::string* error) const {
       return fail("imu_rate = " + ToString(imu_rate) + ": must be > 0");
     }
     const double steps = window * imu_rate;
+    if (steps > 1e5) {
+      return fail("imu_rate = " + ToString(imu_rate) + ": more than 1e5 IMU steps per window");
+    }
     if (std::abs(steps - std::round(steps)) > 1e-6 || std::round(steps) < 1) {
       return fail("imu_rate = " + ToString(imu_rate) + ": window * imu_rate = " + ToString(steps) +
                   " must be a positive integer");
     }
-    if (!(std::isfinite(camera_rate) && camera_rate > 0.0)) {
-      return fail("camera_rate = " + ToString(camera_rate) + ": must be > 0");
+    if (!(std::isfinite(camera_rate) && camera_rate > 0.0) || window * camera_rate > 1e5) {
+      return fail("camera_rate = " + ToString(camera_rate) +
+                  ": must be > 0 with at most 1e5 measurements per window");
     }
     const double densities[] = {imu_noise.gyro, imu_noise.accel, imu_noise.gyro_bias,
                                 imu_noise.accel_bias};
@@ -394,6 +405,12 @@ ObservabilityObjective::ObservabilityObjective(ObservabilityOptions options, Ext
   if (!options.IsValid(&error)) throw Error("observability options: " + error);
   Impl& m = *impl_;
   m.options = std::move(options);
+  if (!nominal.p_IC.allFinite() || !nominal.q_IC.coeffs().allFinite() ||
+      !(nominal.q_IC.norm() > 1e-9) || !(nominal.p_IC.norm() < 1e6)) {
+    throw Error("nominal extrinsics: p_IC = (" + ToString(nominal.p_IC.transpose()) +
+                "), q_IC = (" + ToString(nominal.q_IC.coeffs().transpose()) +
+                "): must be finite, with a non-zero quaternion");
+  }
   m.nominal = nominal;
   m.nominal.q_IC.normalize();
   m.order_k = layout.order();
@@ -430,8 +447,9 @@ ObservabilityObjective::ObservabilityObjective(ObservabilityOptions options, Ext
         m.imu_weights[n].push_back(WeightsAt(spline, m.starts[n] + k * m.dt, 3));
       }
       m.W2.push_back(KroneckerWeight(
-          IntervalCoefficients(m.options.order, MeasurementOffsets(m.t0, m.options.camera_rate,
-                                                                   m.starts[n], m.options.window)),
+          IntervalCoefficients(
+              m.options.order,
+              MeasurementOffsets(m.options.camera_rate, static_cast<int>(n), m.options.window)),
           Lambda));
     }
     const ImuNoiseDensities& q = m.options.imu_noise;

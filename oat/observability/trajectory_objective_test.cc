@@ -96,7 +96,8 @@ TEST(TrajectoryObjectiveTest, StochasticEqualsGenericRecursionOfSampledStates) {
     model.ErrorStateJacobians(zs[0], us[0], &F, &G);
     w.noise = G * Qc * G.transpose();
     w.O = ObservabilityMatrix(model, zs[0], us[0], 2, LieMethod::kGeneric);
-    w.W2 = KroneckerWeight(IntervalCoefficients(2, MeasurementOffsets(traj.t0(), 10.0, t, 0.2)),
+    const int n = static_cast<int>(windows.size());
+    w.W2 = KroneckerWeight(IntervalCoefficients(2, MeasurementOffsets(10.0, n, 0.2)),
                            Eigen::MatrixXd::Identity(7, 7));
     windows.push_back(w);
   }
@@ -122,11 +123,14 @@ struct GradientCase {
   MetricKind kind;
   bool marginal;
   std::vector<std::string> selection;
+  int order = 2;
+  bool noise_weighted = false;
 };
 
 void PrintTo(const GradientCase& c, std::ostream* os) {
   *os << InformationMethodName(c.method) << " " << MetricKindName(c.kind)
-      << (c.marginal ? " marginal" : "") << " of " << c.selection.size() << " block(s)";
+      << (c.marginal ? " marginal" : "") << " of " << c.selection.size()
+      << " block(s), r = " << c.order << (c.noise_weighted ? ", R⁻¹-weighted" : "");
 }
 
 class ObjectiveGradientTest : public ::testing::TestWithParam<GradientCase> {};
@@ -139,6 +143,8 @@ TEST_P(ObjectiveGradientTest, MatchesCentralDifferences) {
   options.metric.kind = gc.kind;
   options.metric.marginal = gc.marginal;
   options.selection = gc.selection;
+  options.order = gc.order;
+  options.weight_by_measurement_noise = gc.noise_weighted;
   const ObservabilityObjective objective(options, TestExtrinsics(), traj);
   Eigen::Matrix4Xd gradient;
   const double J = objective.Evaluate(traj.control_points(), &gradient);
@@ -169,7 +175,15 @@ INSTANTIATE_TEST_SUITE_P(
         GradientCase{InformationMethod::kDeterministic, MetricKind::kInverseCond, false, {"p_IC"}},
         GradientCase{InformationMethod::kStochastic, MetricKind::kTrace, false, {"p_IC"}},
         GradientCase{InformationMethod::kStochastic, MetricKind::kLogDet, true, {"p_IC"}},
-        GradientCase{InformationMethod::kStochastic, MetricKind::kMinEig, false, {"p_IC", "b_a"}}));
+        GradientCase{InformationMethod::kStochastic, MetricKind::kMinEig, false, {"p_IC", "b_a"}},
+        GradientCase{InformationMethod::kStochastic, MetricKind::kInverseCond, false, {"p_IC"}},
+        GradientCase{InformationMethod::kDeterministic, MetricKind::kLogDet, true, {"p_IC"}},
+        // r = 1: tr(p_IC) = Σ 3H + ⅔H³|ω|² has a real gradient (from r = 2 on, the |ω|² terms
+        // cancel, see TraceOfTheCameraOffsetIsMotionInvariant).
+        GradientCase{InformationMethod::kDeterministic, MetricKind::kTrace, false, {"p_IC"}, 1},
+        GradientCase{InformationMethod::kDeterministic, MetricKind::kLogDet, true, {"p_IC"}, 4},
+        GradientCase{
+            InformationMethod::kStochastic, MetricKind::kTrace, false, {"p_IC"}, 2, true}));
 
 TEST(TrajectoryObjectiveTest, NoiseWeightingScalesTheOutputs) {
   const FlatTrajectory<double> traj = TestTrajectory();
@@ -183,6 +197,49 @@ TEST(TrajectoryObjectiveTest, NoiseWeightingScalesTheOutputs) {
       ObservabilityObjective(options, TestExtrinsics(), traj).Evaluate(traj.control_points());
   // tr over p_IC comes only from the position outputs, so it scales by 1 / σ_p².
   EXPECT_NEAR(weighted, plain / 0.01, 1e-6 * weighted);
+  // tr over q_IC comes only from the quaternion outputs: it scales by 1 / (σ_θ / 2)².
+  options = {};
+  options.selection = {"q_IC"};
+  const double plain_q =
+      ObservabilityObjective(options, TestExtrinsics(), traj).Evaluate(traj.control_points());
+  options.weight_by_measurement_noise = true;
+  options.measurement_position_sigma = 1e6;
+  options.measurement_orientation_sigma = 0.02;
+  const double weighted_q =
+      ObservabilityObjective(options, TestExtrinsics(), traj).Evaluate(traj.control_points());
+  EXPECT_NEAR(weighted_q, plain_q / (0.01 * 0.01), 1e-6 * weighted_q);
+}
+
+// A property of the paper's deterministic objective worth pinning down: ∂(position output)/∂p_IC
+// along the flow is R(t), orthonormal, so ∫₀ᴴ tr(∇hᵀ∇h) over the p_IC columns is exactly 3H
+// whatever the motion. The truncated series keeps that up to O(H⁵ |ω|⁴) from r = 2 on (the
+// ⅔H³|ω|² of the (1,1) block cancels against the (0,2) blocks): tr(A_Ξ[p_IC]) ≈ 3NH.
+TEST(TrajectoryObjectiveTest, TraceOfTheCameraOffsetIsMotionInvariant) {
+  ObservabilityOptions options;
+  for (std::uint64_t seed = 0; seed < 5; ++seed) {
+    const FlatTrajectory<double> traj = TestTrajectory(seed);
+    const ObservabilityObjective objective(options, TestExtrinsics(), traj);
+    const double J = objective.Evaluate(traj.control_points());
+    EXPECT_NEAR(J, 3.0 * objective.num_windows() * options.window, 1e-3) << "seed " << seed;
+  }
+}
+
+// The window and camera times are relative to t0: shifting the whole trajectory in time
+// (to a Unix-timestamp-sized t0) changes no metric.
+TEST(TrajectoryObjectiveTest, MetricsDoNotDependOnTheStartTime) {
+  const FlatTrajectory<double> traj = TestTrajectory();
+  const FlatTrajectory<double> shifted(traj.order(), 1.7e9, traj.knot_spacing(),
+                                       traj.control_points());
+  for (const InformationMethod method :
+       {InformationMethod::kDeterministic, InformationMethod::kStochastic}) {
+    ObservabilityOptions options;
+    options.method = method;
+    const double a =
+        ObservabilityObjective(options, TestExtrinsics(), traj).Evaluate(traj.control_points());
+    const double b = ObservabilityObjective(options, TestExtrinsics(), shifted)
+                         .Evaluate(shifted.control_points());
+    EXPECT_NEAR(a, b, 1e-6 * a) << InformationMethodName(method);
+  }
 }
 
 TEST(TrajectoryObjectiveTest, BadOptionsNameTheField) {
@@ -208,6 +265,30 @@ TEST(TrajectoryObjectiveTest, BadOptionsNameTheField) {
   o = {};
   o.window = 10.0;
   EXPECT_THAT(error(o), ::testing::HasSubstr("shorter than one window"));
+  o = {};
+  o.selection = {"p_IC", "p_IC"};
+  EXPECT_THAT(error(o), ::testing::HasSubstr("named twice"));
+  o = {};
+  o.method = InformationMethod::kStochastic;
+  o.imu_rate = 1.5e10;
+  EXPECT_THAT(error(o), ::testing::HasSubstr("more than 1e5 IMU steps"));
+  o = {};
+  o.method = InformationMethod::kStochastic;
+  o.camera_rate = 1e8;
+  EXPECT_THAT(error(o), ::testing::HasSubstr("camera_rate = 1e+08"));
+  o = {};
+  EXPECT_THAT(
+      [&] {
+        try {
+          Extrinsics bad;
+          bad.p_IC.x() = std::numeric_limits<double>::quiet_NaN();
+          ObservabilityObjective(ObservabilityOptions{}, bad, traj);
+        } catch (const Error& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      }(),
+      ::testing::HasSubstr("nominal extrinsics"));
   o = {};
   o.method = InformationMethod::kStochastic;
   o.prior.p_IC = 0.0;

@@ -64,15 +64,21 @@ std::vector<double> WindowStarts(double t0, double duration, double window) {
   return starts;
 }
 
-std::vector<double> MeasurementOffsets(double t0, double rate, double window_start, double window) {
+std::vector<double> MeasurementOffsets(double rate, int window_index, double window) {
   CheckPositive("camera_rate", rate);
-  const double tolerance = 1e-9 / rate;
-  // First measurement index at or after the window start.
-  double k = std::ceil((window_start - t0) * rate - 1e-9);
+  CheckPositive("window", window);
+  if (window_index < 0) ThrowFieldError("window_index", window_index, "must be >= 0");
+  if (window * rate > 1e6) {
+    ThrowFieldError("camera_rate", rate, "gives more than 1e6 measurements per window");
+  }
+  const double start = window_index * window;  // t̄_n − t0
+  const double tolerance = 1e-9;               // in measurement periods
+  // Integer measurement indices, the first at or after the window start.
+  auto k = static_cast<long long>(std::ceil(start * rate - tolerance));
   std::vector<double> taus;
-  for (;; k += 1.0) {
-    const double tau = t0 + k / rate - window_start;
-    if (tau >= window - tolerance) break;
+  for (;; ++k) {
+    const double tau = static_cast<double>(k) / rate - start;
+    if (tau * rate >= window * rate - tolerance) break;
     taus.push_back(std::max(tau, 0.0));
   }
   return taus;

@@ -29,7 +29,10 @@ Eigen::MatrixXd KroneckerWeight(const Eigen::MatrixXd& coefficients,
 /// relative tolerance of 1e-9 keeps T = NH from losing its last window to rounding).
 std::vector<double> WindowStarts(double t0, double duration, double window);
 
-/// τ = t − t̄ for the measurement times t = t0 + k / rate that fall in [t̄, t̄ + H).
-std::vector<double> MeasurementOffsets(double t0, double rate, double window_start, double window);
+/// τ = t − t̄_n for the measurement times t = t0 + k / rate (k = 0, 1, …) that fall in
+/// window n, [t̄_n, t̄_n + H) with t̄_n = t0 + nH. Everything is computed relative to t0, so
+/// the result does not depend on how large t0 is. Throws Error for a non-positive rate or
+/// more than 1e6 measurements per window.
+std::vector<double> MeasurementOffsets(double rate, int window_index, double window);
 
 }  // namespace oat

@@ -1,0 +1,123 @@
+// oat optimize: plan a trajectory with one of the paper's planners, from a trajectory file or
+// from the random trajectory of a seed; write a trajectory file every command reads.
+
+#include <cstdio>
+#include <memory>
+
+#include "apps/oat/commands.h"
+#include "oat/common/yaml.h"
+#include "oat/config/observability_config.h"
+#include "oat/config/planning_config.h"
+#include "oat/config/run_record.h"
+#include "oat/config/trajectory_config.h"
+#include "oat/planning/planner.h"
+#include "oat/trajectory/random_trajectory.h"
+#include "oat/trajectory/trajectory_io.h"
+
+namespace oat::cli {
+namespace {
+
+struct OptimizeArgs {
+  std::string method, init, config_path, output;
+  std::string seed;
+  int max_iterations = SolverOptions{}.max_iterations;
+  bool verbose = false;
+  CLI::Option *seed_opt, *iter_opt;
+};
+
+void RunOptimize(const OptimizeArgs& args, const Context& context) {
+  PlannerOptions options;
+  Extrinsics nominal;
+  RandomTrajectoryOptions random;
+  if (!args.config_path.empty()) {
+    const YAML::Node root = yaml::ParseFile(args.config_path);
+    const std::string where = args.config_path + ":";
+    yaml::CheckKeys(root, where,
+                    {"planner", "observability", "nominal_extrinsics", "random_trajectory"});
+    if (root["planner"]) {
+      options = config::ReadPlannerOptions(root["planner"], yaml::Field(where, "planner"));
+    }
+    if (root["observability"]) {
+      options.observability = config::ReadObservabilityOptions(root["observability"],
+                                                               yaml::Field(where, "observability"));
+    }
+    if (root["nominal_extrinsics"]) {
+      nominal = config::ReadExtrinsics(root["nominal_extrinsics"],
+                                       yaml::Field(where, "nominal_extrinsics"));
+    }
+    if (root["random_trajectory"]) {
+      random = config::ReadRandomTrajectoryOptions(root["random_trajectory"],
+                                                   yaml::Field(where, "random_trajectory"));
+    }
+  }
+  if (!args.method.empty()) options.method = ParsePlannerMethod(args.method, "--method");
+  if (args.iter_opt->count() > 0) options.solver.max_iterations = args.max_iterations;
+  if (args.verbose) options.solver.print_level = 5;
+  if (args.init.empty() == (args.seed_opt->count() == 0)) {
+    throw Error("give exactly one of --init FILE and --random-seed S");
+  }
+  FlatTrajectory<double> initial = [&] {
+    if (!args.init.empty()) return ReadTrajectoryFile(args.init);
+    random.seed = yaml::ReadUint64(YAML::Node(args.seed), "--random-seed");
+    random.limits = options.limits;
+    return GenerateRandomTrajectory(random).trajectory;
+  }();
+
+  const PlanResult plan = PlanTrajectory(options, initial, nominal);
+  std::printf("%s: %s\n", std::string(PlannerMethodName(options.method)).c_str(),
+              plan.solver.BriefReport().c_str());
+  std::printf("J_obs %.8g -> %.8g, J_accel %.6g -> %.6g, constraint margin %.3g\n",
+              plan.metric_initial, plan.metric_final, plan.acceleration_initial,
+              plan.acceleration_final, -plan.constraints.max_violation());
+
+  YAML::Node metadata;
+  metadata["generator"] = "oat optimize";
+  metadata["method"] = std::string(PlannerMethodName(options.method));
+  metadata["status"] = std::string(SolverStatusName(plan.solver.status));
+  metadata["ipopt_status"] = plan.solver.ipopt_status;
+  metadata["iterations"] = plan.solver.iterations;
+  metadata["metric_initial"] = yaml::Number(plan.metric_initial);
+  metadata["metric_final"] = yaml::Number(plan.metric_final);
+  metadata["acceleration_cost_initial"] = yaml::Number(plan.acceleration_initial);
+  metadata["acceleration_cost_final"] = yaml::Number(plan.acceleration_final);
+  metadata["max_violation"] = yaml::Number(plan.solver.max_violation);
+  metadata["wall_time"] = yaml::Number(plan.solver.wall_time);
+  WriteTrajectoryFile(args.output, plan.trajectory, metadata);
+  YAML::Node resolved;
+  resolved["init"] = args.init.empty() ? std::string("random seed ") + args.seed : args.init;
+  resolved["planner"] = config::ToYaml(options);
+  resolved["observability"] = config::ToYaml(options.observability);
+  resolved["nominal_extrinsics"] = config::ToYaml(nominal);
+  if (args.init.empty()) resolved["random_trajectory"] = config::ToYaml(random);
+  config::WriteRunRecord(args.output, context.command_line, resolved);
+  std::printf("wrote %s\n", args.output.c_str());
+  if (!plan.solver.Succeeded()) {
+    std::fprintf(
+        stderr, "oat: warning: the solver stopped with status %s; wrote %s\n",
+        std::string(SolverStatusName(plan.solver.status)).c_str(),
+        plan.solver.returned_best_feasible ? "its best feasible iterate" : "its last iterate");
+  }
+}
+
+}  // namespace
+
+void AddOptimizeCommand(CLI::App& app, const Context& context) {
+  auto args = std::make_shared<OptimizeArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "optimize", "Plan a trajectory: deterministic (E2LOG), stochastic or mma planner");
+  cmd->add_option("--method", args->method, "deterministic (default), stochastic or mma");
+  cmd->add_option("--init", args->init, "Initial trajectory file (YAML)")->check(CLI::ExistingFile);
+  args->seed_opt =
+      cmd->add_option("--random-seed", args->seed, "Start from the random trajectory of this seed");
+  cmd->add_option("--config", args->config_path,
+                  "YAML with planner:, observability:, nominal_extrinsics:, random_trajectory:")
+      ->check(CLI::ExistingFile);
+  args->iter_opt =
+      cmd->add_option("--max-iterations", args->max_iterations, "Ipopt iteration limit")
+          ->capture_default_str();
+  cmd->add_flag("-v,--verbose", args->verbose, "Ipopt's per-iteration log");
+  cmd->add_option("-o,--output", args->output, "Trajectory file to write")->required();
+  cmd->callback([args, &context] { RunOptimize(*args, context); });
+}
+
+}  // namespace oat::cli

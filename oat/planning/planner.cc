@@ -1,0 +1,96 @@
+#include "oat/planning/planner.h"
+
+#include <memory>
+
+#include "oat/common/error.h"
+
+namespace oat {
+
+std::string_view PlannerMethodName(PlannerMethod method) {
+  switch (method) {
+    case PlannerMethod::kDeterministic:
+      return "deterministic";
+    case PlannerMethod::kStochastic:
+      return "stochastic";
+    case PlannerMethod::kMinimumAcceleration:
+      return "mma";
+  }
+  return "deterministic";
+}
+
+PlannerMethod ParsePlannerMethod(std::string_view text, std::string_view field) {
+  if (text == "deterministic") return PlannerMethod::kDeterministic;
+  if (text == "stochastic") return PlannerMethod::kStochastic;
+  if (text == "mma") return PlannerMethod::kMinimumAcceleration;
+  throw Error(std::string(field) + " = '" + std::string(text) +
+              "': expected deterministic, stochastic or mma");
+}
+
+bool PlannerOptions::IsValid(std::string* error) const {
+  std::string sub;
+  if (!observability.IsValid(&sub)) {
+    if (error != nullptr) *error = "observability." + sub;
+    return false;
+  }
+  if (!limits.IsValid(&sub)) {
+    if (error != nullptr) *error = "limits." + sub;
+    return false;
+  }
+  if (!solver.IsValid(&sub)) {
+    if (error != nullptr) *error = "solver." + sub;
+    return false;
+  }
+  if (method != PlannerMethod::kMinimumAcceleration &&
+      observability.lie_method == LieMethod::kGeneric) {
+    if (error != nullptr) {
+      *error =
+          "observability.lie_method = generic: the planners need gradients, which use the "
+          "model's closed form; use auto";
+    }
+    return false;
+  }
+  if (!(std::isfinite(acceleration_weight) && acceleration_weight >= 0.0)) {
+    if (error != nullptr)
+      *error = "acceleration_weight = " + ToString(acceleration_weight) + ": must be >= 0";
+    return false;
+  }
+  return true;
+}
+
+PlanResult PlanTrajectory(const PlannerOptions& options, const FlatTrajectory<double>& initial,
+                          const Extrinsics& nominal) {
+  std::string error;
+  if (!options.IsValid(&error)) throw Error("planner options: " + error);
+  ObservabilityOptions obs = options.observability;
+  if (options.method == PlannerMethod::kDeterministic)
+    obs.method = InformationMethod::kDeterministic;
+  if (options.method == PlannerMethod::kStochastic) obs.method = InformationMethod::kStochastic;
+  auto objective = std::make_shared<const ObservabilityObjective>(obs, nominal, initial);
+
+  PlanningCost cost;
+  cost.acceleration_axis_weights = options.acceleration_axis_weights;
+  if (options.method == PlannerMethod::kMinimumAcceleration) {
+    cost.observability_weight = 0.0;
+    cost.acceleration_weight = 1.0;
+  } else {
+    cost.observability_weight = 1.0;
+    cost.acceleration_weight = options.acceleration_weight;
+  }
+  const Eigen::Vector4d start = initial.control_points().col(0);
+  const Eigen::Vector4d end = initial.control_points().col(initial.num_control_points() - 1);
+  const PlanningProblem problem(initial, start, end, options.limits, options.fix_yaw, cost,
+                                cost.observability_weight > 0.0 ? objective : nullptr);
+
+  const Eigen::VectorXd x0 = PlanningProblem::ToVariables(initial.control_points());
+  PlanResult result{problem.ToTrajectory(x0), {}, 0, 0, 0, 0, {}};
+  const Eigen::VectorXd x = SolveWithIpopt(problem, x0, options.solver, &result.solver);
+  result.trajectory = problem.ToTrajectory(x);
+  result.metric_initial = objective->Evaluate(initial.control_points());
+  result.metric_final = objective->Evaluate(result.trajectory.control_points());
+  result.acceleration_initial = problem.AccelerationCost(x0);
+  result.acceleration_final = problem.AccelerationCost(x);
+  result.constraints = CheckMotionConstraints(result.trajectory, options.limits, start, end);
+  return result;
+}
+
+}  // namespace oat

@@ -1,0 +1,63 @@
+#pragma once
+
+/// The planners of the paper (§V-C, §VI): from an initial trajectory, maximise an
+/// observability metric (deterministic E²LOG or the stochastic interval filter) or
+/// minimise the acceleration cost (MMA), or a weighted sum, under the motion constraints.
+///
+///     oat::PlannerOptions options;                     // deterministic, tr(A_Ξ[p_IC])
+///     options.method = oat::PlannerMethod::kStochastic;
+///     const oat::PlanResult plan = oat::PlanTrajectory(options, initial, nominal);
+///     std::puts(plan.solver.BriefReport().c_str());
+
+#include <string>
+#include <string_view>
+
+#include "oat/observability/trajectory_objective.h"
+#include "oat/planning/ipopt_solver.h"
+#include "oat/planning/planning_problem.h"
+#include "oat/trajectory/motion_constraints.h"
+
+namespace oat {
+
+enum class PlannerMethod {
+  kDeterministic,        ///< maximise the E²LOG metric (Preiss et al.)
+  kStochastic,           ///< maximise the interval-filter metric (Frey et al.)
+  kMinimumAcceleration,  ///< minimise J_accel ("MMA")
+};
+std::string_view PlannerMethodName(PlannerMethod method);  // deterministic, stochastic, mma
+PlannerMethod ParsePlannerMethod(std::string_view text, std::string_view field = "method");
+
+struct PlannerOptions {
+  PlannerMethod method = PlannerMethod::kDeterministic;
+  /// Metric, selection, order, window, noise … (its `method` is set from `method` for the
+  /// observability planners; for MMA it is the metric reported before and after).
+  ObservabilityOptions observability;
+  /// Weight of J_accel added to the observability planners' cost (0: pure observability,
+  /// as in the paper). Ignored by MMA, whose cost is J_accel alone.
+  double acceleration_weight = 0.0;
+  /// Diagonal of W3 (x, y, z, yaw).
+  Eigen::Vector4d acceleration_axis_weights = Eigen::Vector4d::Ones();
+  /// v_max, a_max, ε.
+  MotionLimits limits;
+  /// Keep the yaw at the start's value throughout.
+  bool fix_yaw = false;
+  SolverOptions solver;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct PlanResult {
+  FlatTrajectory<double> trajectory;
+  SolverSummary solver;
+  double metric_initial = 0, metric_final = 0;              ///< J_obs (see options)
+  double acceleration_initial = 0, acceleration_final = 0;  ///< J_accel
+  ConstraintReport constraints;                             ///< of the result
+};
+
+/// Plans from `initial` (its first and last control points are the start and end) with
+/// the nominal extrinsics. Throws Error for invalid options or infeasible settings; solver
+/// trouble is in PlanResult::solver.
+PlanResult PlanTrajectory(const PlannerOptions& options, const FlatTrajectory<double>& initial,
+                          const Extrinsics& nominal);
+
+}  // namespace oat

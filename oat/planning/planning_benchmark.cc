@@ -1,0 +1,40 @@
+// DESIGN.md §5 row 4: one full Ipopt optimisation per method from the default random
+// trajectory of seeds 0 … 9. Each benchmark argument is a seed; counters give Ipopt's
+// iterations, the metric before/after (J_obs, the planner's own metric; E²LOG tr(p_IC)
+// for MMA) and J_accel after. Medians over seeds: docs/benchmarks.md.
+#include <benchmark/benchmark.h>
+
+#include "oat/planning/planner.h"
+#include "oat/trajectory/random_trajectory.h"
+
+namespace {
+
+void Plan(benchmark::State& state, oat::PlannerMethod method) {
+  oat::RandomTrajectoryOptions random;
+  random.seed = static_cast<std::uint64_t>(state.range(0));
+  const oat::FlatTrajectory<double> initial = oat::GenerateRandomTrajectory(random).trajectory;
+  oat::PlannerOptions options;
+  options.method = method;
+  oat::Extrinsics nominal;
+  nominal.p_IC = Eigen::Vector3d(0.1, 0.0, 0.0);
+  nominal.q_IC = Eigen::Quaterniond(0.5, -0.5, 0.5, -0.5);
+  oat::PlanResult plan{initial, {}, 0, 0, 0, 0, {}};
+  for (auto _ : state) plan = oat::PlanTrajectory(options, initial, nominal);
+  state.counters["iterations"] = plan.solver.iterations;
+  state.counters["converged"] = plan.solver.Succeeded();
+  state.counters["J_obs_before"] = plan.metric_initial;
+  state.counters["J_obs_after"] = plan.metric_final;
+  state.counters["J_accel_before"] = plan.acceleration_initial;
+  state.counters["J_accel_after"] = plan.acceleration_final;
+}
+
+void BM_PlanDeterministic(benchmark::State& s) { Plan(s, oat::PlannerMethod::kDeterministic); }
+void BM_PlanStochastic(benchmark::State& s) { Plan(s, oat::PlannerMethod::kStochastic); }
+void BM_PlanMma(benchmark::State& s) { Plan(s, oat::PlannerMethod::kMinimumAcceleration); }
+BENCHMARK(BM_PlanMma)->DenseRange(0, 9)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlanDeterministic)->DenseRange(0, 9)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlanStochastic)->DenseRange(0, 9)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
