@@ -5,7 +5,6 @@ start and the goal marked as in the paper's Fig. 3, and their speed over time.
     plot_trajectories.py random.csv:random mma.csv:MMA det.csv:deterministic -o fig.png
 """
 import argparse
-import csv
 import os
 import sys
 
@@ -14,16 +13,13 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from oat_files import read_columns, save_atomically  # noqa: E402
+
 COLOURS = {"random": "tab:red", "deterministic": "tab:blue", "stochastic": "tab:green",
            "mma": "black", "MMA": "black"}
 
 
-def read_columns(path):
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    if not rows:
-        sys.exit(f"plot_trajectories: {path}: no samples")
-    return {key: [float(r[key]) for r in rows] for key in rows[0]}
 
 
 def main():
@@ -58,11 +54,7 @@ def main():
     ax_v.grid(True, alpha=0.3)
     ax_v.legend(fontsize=8)
     fig.tight_layout()
-    root, ext = os.path.splitext(args.output)
-    tmp = f"{root}.tmp{os.getpid()}{ext}"
-    fig.savefig(tmp, dpi=110)
-    os.replace(tmp, args.output)
-    print(f"wrote {args.output}")
+    save_atomically(fig, args.output)
 
 
 if __name__ == "__main__":

@@ -2,7 +2,6 @@
 """Plots a sampled trajectory (the CSV of `oat trajectory sample`): the 3-D path with start
 and end marked, and velocity, angular velocity and thrust over time."""
 import argparse
-import csv
 import os
 import sys
 
@@ -11,13 +10,10 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from oat_files import read_columns, save_atomically  # noqa: E402
 
-def read_columns(path):
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    if not rows:
-        sys.exit(f"plot_trajectory: {path}: no samples")
-    return {key: [float(r[key]) for r in rows] for key in rows[0]}
+
 
 
 def main():
@@ -57,12 +53,7 @@ def main():
     ax.legend(loc="upper left")
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
-    # Write next to the target and rename, so a reader never sees a half-written figure.
-    root, ext = os.path.splitext(args.output)
-    tmp = f"{root}.tmp{os.getpid()}{ext}"
-    fig.savefig(tmp, dpi=110)
-    os.replace(tmp, args.output)
-    print(f"wrote {args.output}")
+    save_atomically(fig, args.output)
 
 
 if __name__ == "__main__":

@@ -76,14 +76,7 @@ void RunMetric(const MetricArgs& args, const Context& context) {
     const YAML::Node root = yaml::ParseFile(args.config_path);
     const std::string where = args.config_path + ":";
     yaml::CheckKeys(root, where, {"observability", "nominal_extrinsics"});
-    if (root["observability"]) {
-      options = config::ReadObservabilityOptions(root["observability"],
-                                                 yaml::Field(where, "observability"));
-    }
-    if (root["nominal_extrinsics"]) {
-      nominal = config::ReadExtrinsics(root["nominal_extrinsics"],
-                                       yaml::Field(where, "nominal_extrinsics"));
-    }
+    config::ReadObservabilitySections(root, where, &options, &nominal);
   }
   if (!args.method.empty()) options.method = ParseInformationMethod(args.method, "--method");
   if (!args.metric.empty()) options.metric.kind = ParseMetricKind(args.metric, "--metric");

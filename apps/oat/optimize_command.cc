@@ -37,14 +37,7 @@ void RunOptimize(const OptimizeArgs& args, const Context& context) {
     if (root["planner"]) {
       options = config::ReadPlannerOptions(root["planner"], yaml::Field(where, "planner"));
     }
-    if (root["observability"]) {
-      options.observability = config::ReadObservabilityOptions(root["observability"],
-                                                               yaml::Field(where, "observability"));
-    }
-    if (root["nominal_extrinsics"]) {
-      nominal = config::ReadExtrinsics(root["nominal_extrinsics"],
-                                       yaml::Field(where, "nominal_extrinsics"));
-    }
+    config::ReadObservabilitySections(root, where, &options.observability, &nominal);
     if (root["random_trajectory"]) {
       random = config::ReadRandomTrajectoryOptions(root["random_trajectory"],
                                                    yaml::Field(where, "random_trajectory"));

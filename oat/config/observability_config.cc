@@ -158,6 +158,18 @@ Extrinsics ReadExtrinsics(const YAML::Node& node, std::string_view where, Extrin
   return e;
 }
 
+void ReadObservabilitySections(const YAML::Node& root, std::string_view where,
+                               ObservabilityOptions* options, Extrinsics* nominal) {
+  if (root["observability"]) {
+    *options = ReadObservabilityOptions(root["observability"], yaml::Field(where, "observability"),
+                                        *options);
+  }
+  if (root["nominal_extrinsics"]) {
+    *nominal = ReadExtrinsics(root["nominal_extrinsics"], yaml::Field(where, "nominal_extrinsics"),
+                              *nominal);
+  }
+}
+
 YAML::Node ToYaml(const Extrinsics& e) {
   YAML::Node node;
   node["p_IC"] = yaml::VectorNode(e.p_IC);

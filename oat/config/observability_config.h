@@ -39,6 +39,11 @@ YAML::Node ToYaml(const ObservabilityOptions& options);
 Extrinsics ReadExtrinsics(const YAML::Node& node, std::string_view where, Extrinsics defaults = {});
 YAML::Node ToYaml(const Extrinsics& extrinsics);
 
+/// Reads the optional `observability:` and `nominal_extrinsics:` sections of a config
+/// file's root map into *options and *nominal (the caller checks the root's keys).
+void ReadObservabilitySections(const YAML::Node& root, std::string_view where,
+                               ObservabilityOptions* options, Extrinsics* nominal);
+
 std::string_view LieMethodName(LieMethod method);
 LieMethod ParseLieMethod(std::string_view text, std::string_view field);
 

@@ -230,10 +230,7 @@ bool ObservabilityOptions::IsValid(std::string* error) const {
 struct ObservabilityObjective::Impl {
   ObservabilityOptions options;
   Extrinsics nominal;
-  int order_k = 0;
   int num_points = 0;
-  double t0 = 0.0;
-  double knot_spacing = 0.0;
   std::vector<double> starts;
   std::vector<SampleWeights> window_weights;            // at t̄_n, derivatives 0 … 4
   std::vector<std::vector<SampleWeights>> imu_weights;  // at t̄_n + kΔt, derivatives 0 … 3
@@ -413,10 +410,7 @@ ObservabilityObjective::ObservabilityObjective(ObservabilityOptions options, Ext
   }
   m.nominal = nominal;
   m.nominal.q_IC.normalize();
-  m.order_k = layout.order();
   m.num_points = layout.num_control_points();
-  m.t0 = layout.t0();
-  m.knot_spacing = layout.knot_spacing();
   m.starts = WindowStarts(layout.t0(), layout.duration(), m.options.window);
   if (m.starts.empty()) {
     throw Error("observability: trajectory duration " + ToString(layout.duration()) +
