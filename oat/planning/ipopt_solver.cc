@@ -308,7 +308,8 @@ Eigen::VectorXd SolveWithIpopt(const PlanningProblem& problem, const Eigen::Vect
   if (!x0.allFinite()) throw Error("initial point: must be finite numbers");
   const auto begin = std::chrono::steady_clock::now();
   SolverSummary s;
-  s.objective_initial = problem.Objective(x0);
+  Eigen::VectorXd g0;  // for the objective scaling
+  s.objective_initial = problem.Objective(x0, options.scale_objective ? &g0 : nullptr);
 
   const bool exact = options.exact_hessian_if_quadratic && problem.IsQuadratic();
   Ipopt::SmartPtr<PlanningTnlp> tnlp =
@@ -339,8 +340,6 @@ Eigen::VectorXd SolveWithIpopt(const PlanningProblem& problem, const Eigen::Vect
     o->SetNumericValue("derivative_test_perturbation", options.derivative_test_perturbation);
   }
   if (options.scale_objective) {
-    Eigen::VectorXd g0;
-    problem.Objective(x0, &g0);
     const double g_max = g0.cwiseAbs().maxCoeff();
     if (std::isfinite(g_max) && g_max > 0.0) {
       o->SetNumericValue("obj_scaling_factor", std::clamp(1.0 / g_max, 1e-8, 1e8));
@@ -361,23 +360,22 @@ Eigen::VectorXd SolveWithIpopt(const PlanningProblem& problem, const Eigen::Vect
   s.evaluations = tnlp->evaluations();
   s.failed_evaluations = tnlp->failed();
   Eigen::VectorXd x = tnlp->final_x().size() == x0.size() ? tnlp->final_x() : x0;
-  const auto finite_objective = [&](const Eigen::VectorXd& v) {
+  // f(v), or NaN where it is not finite or cannot be evaluated.
+  const auto objective = [&](const Eigen::VectorXd& v) {
     try {
-      return std::isfinite(problem.Objective(v));
+      return problem.Objective(v);
     } catch (const Error&) {
-      return false;
+      return std::numeric_limits<double>::quiet_NaN();
     }
   };
   // A converged solution is Ipopt's own (its violation is within Ipopt's tolerances and
   // reported); otherwise the best feasible point seen replaces the last iterate.
-  if (!s.Succeeded() || !finite_objective(x)) {
-    if (tnlp->has_best()) {
-      x = tnlp->best_x();
-      s.returned_best_feasible = true;
-    }
+  s.objective_final = objective(x);
+  if ((!s.Succeeded() || !std::isfinite(s.objective_final)) && tnlp->has_best()) {
+    x = tnlp->best_x();
+    s.returned_best_feasible = true;
+    s.objective_final = objective(x);
   }
-  s.objective_final =
-      finite_objective(x) ? problem.Objective(x) : std::numeric_limits<double>::quiet_NaN();
   s.max_violation = problem.MaxViolation(x);
   s.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   if (summary != nullptr) *summary = s;
