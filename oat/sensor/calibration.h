@@ -1,0 +1,99 @@
+#pragma once
+
+/// The calibration of a sensor rig, as a dataset's calibration.yaml records it: the IMU's
+/// noise figures, the stereo camera's intrinsics and baseline, the pose sensor's noise, and
+/// the IMU–camera extrinsic T_IC twice — the true value (ground truth, which a simulator
+/// knows) and the initial guess an estimator starts from, with its prior standard
+/// deviations. Defaults are those of DESIGN.md §4.9–4.10 (ADIS16448, the paper's camera).
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <string>
+
+namespace oat::sensor {
+
+/// A rigid transform T_AB: p_AB (B's origin in A) and q_AB (rotates B-vectors into A).
+struct RigidTransform {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+
+  /// T_AB · x_B.
+  Eigen::Vector3d operator*(const Eigen::Vector3d& x) const { return q * x + p; }
+  /// T_AB · T_BC.
+  RigidTransform operator*(const RigidTransform& other) const {
+    return {q * other.p + p, (q * other.q).normalized()};
+  }
+  RigidTransform Inverse() const {
+    const Eigen::Quaterniond q_inv = q.conjugate();
+    return {-(q_inv * p), q_inv};
+  }
+};
+
+/// Continuous-time IMU noise (RotorS' ADIS16448 defaults). A sample's white noise has
+/// standard deviation density/√Δt; a bias steps by random_walk·√Δt per sample.
+struct ImuNoise {
+  double gyro_noise_density = 3.39e-4;  ///< σ_g  [rad/s/√Hz]
+  double gyro_random_walk = 3.88e-5;    ///< σ_bg [rad/s²/√Hz]
+  double accel_noise_density = 4e-3;    ///< σ_a  [m/s²/√Hz]
+  double accel_random_walk = 6e-3;      ///< σ_ba [m/s³/√Hz]
+};
+
+/// A pinhole camera without distortion: u = fx x/z + cx, v = fy y/z + cy.
+struct PinholeCamera {
+  int width = 752;   ///< [px]
+  int height = 480;  ///< [px]
+  double fx = 458.654;
+  double fy = 457.296;
+  double cx = 367.215;
+  double cy = 248.375;
+
+  /// Projects a point in the camera frame (z > 0 assumed) to pixels.
+  Eigen::Vector2d Project(const Eigen::Vector3d& p_C) const {
+    return {fx * p_C.x() / p_C.z() + cx, fy * p_C.y() / p_C.z() + cy};
+  }
+  /// The unit-depth ray (x/z, y/z, 1) through a pixel.
+  Eigen::Vector3d Unproject(const Eigen::Vector2d& pixel) const {
+    return {(pixel.x() - cx) / fx, (pixel.y() - cy) / fy, 1.0};
+  }
+  /// Whether a pixel lies inside the image, [0, width) × [0, height).
+  bool Contains(const Eigen::Vector2d& pixel) const {
+    return pixel.x() >= 0.0 && pixel.x() < width && pixel.y() >= 0.0 && pixel.y() < height;
+  }
+};
+
+/// Which exteroceptive sensor a dataset carries.
+enum class SensorMode { kStereo, kPose };
+
+std::string SensorModeName(SensorMode mode);
+/// Parses "stereo" or "pose"; Error naming `field` otherwise.
+SensorMode ParseSensorMode(const std::string& text, const std::string& field);
+
+struct Calibration {
+  SensorMode mode = SensorMode::kStereo;
+
+  double imu_rate = 400.0;  ///< [Hz]
+  ImuNoise imu_noise;
+
+  double camera_rate = 10.0;  ///< [Hz], also the pose sensor's rate
+  PinholeCamera camera;       ///< both cameras share the intrinsics
+  /// The right camera C1 sits at (baseline, 0, 0) in the left camera C0, same orientation.
+  double baseline = 0.11;    ///< [m]
+  double pixel_noise = 1.0;  ///< σ [px] per image coordinate
+
+  double pose_position_noise = 0.01;     ///< pose sensor σ per axis [m]
+  double pose_orientation_noise = 0.01;  ///< pose sensor σ per axis [rad] (right perturbation)
+
+  RigidTransform T_IC_true;      ///< the left camera in I: ground truth
+  RigidTransform T_IC_initial;   ///< the estimator's (and the planner's nominal) initial guess
+  double prior_std_p_IC = 0.05;  ///< σ of the initial guess per axis [m]
+  double prior_std_q_IC = 0.017453292519943295;  ///< σ per axis [rad] (1°)
+
+  /// T_C0C1, the right camera in the left one.
+  RigidTransform T_C0C1() const { return {Eigen::Vector3d(baseline, 0.0, 0.0), {}}; }
+
+  /// Throws Error naming the first invalid field (non-positive rates, noise, image size,
+  /// focal lengths; non-unit quaternions; non-finite values).
+  void Validate() const;
+};
+
+}  // namespace oat::sensor

@@ -1,0 +1,61 @@
+#pragma once
+
+/// Sensor measurements as an estimator receives them, from a simulator or from a real
+/// robot's log, and the ground truth a simulator records beside them. Frames follow
+/// DESIGN.md §3: I is the IMU (body) frame, C0 and C1 the left and right cameras, W the
+/// z-up world frame.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <vector>
+
+namespace oat::sensor {
+
+/// One IMU reading: gyroscope ω_m [rad/s] and accelerometer (specific force) a_m [m/s²],
+/// both in I; a_m = R_WIᵀ (a_W − g_W) + b_a + noise, so a resting IMU reads +9.81 m/s² up.
+struct ImuSample {
+  double t = 0.0;
+  Eigen::Vector3d gyro = Eigen::Vector3d::Zero();
+  Eigen::Vector3d accel = Eigen::Vector3d::Zero();
+};
+
+/// One landmark seen in one camera: its persistent id and its (noisy) pixel.
+struct FeatureObservation {
+  int camera = 0;  ///< 0 = left (C0), 1 = right (C1)
+  std::uint64_t landmark_id = 0;
+  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();  ///< (u, v) [px]
+};
+
+/// All observations of one stereo frame, taken at time t by both cameras.
+struct FeatureFrame {
+  double t = 0.0;
+  std::vector<FeatureObservation> observations;
+};
+
+/// A pose-sensor reading: the left camera's pose in W, p_WC and q_WC (DESIGN.md §4.1's h).
+struct PoseMeasurement {
+  double t = 0.0;
+  Eigen::Vector3d p_WC = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_WC = Eigen::Quaterniond::Identity();
+};
+
+/// The true state of the vehicle at one IMU time.
+struct GroundTruthSample {
+  double t = 0.0;
+  Eigen::Vector3d p_WI = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_WI = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d a_W = Eigen::Vector3d::Zero();      ///< linear acceleration in W
+  Eigen::Vector3d omega_I = Eigen::Vector3d::Zero();  ///< body angular velocity in I
+  Eigen::Vector3d b_g = Eigen::Vector3d::Zero();      ///< true gyroscope bias
+  Eigen::Vector3d b_a = Eigen::Vector3d::Zero();      ///< true accelerometer bias
+};
+
+/// A true landmark position (ground truth; an estimator never reads it).
+struct Landmark {
+  std::uint64_t id = 0;
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();
+};
+
+}  // namespace oat::sensor
