@@ -22,6 +22,7 @@ include(CMakePackageConfigHelpers)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(mujoco REQUIRED)
 
 # Warnings and sanitizers apply to our own targets only, through this interface target.
 add_library(oat_build_flags INTERFACE)

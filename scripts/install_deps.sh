@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev            # linear algebra, autodiff (unsupported/AutoDiff)
   coinor-libipopt-dev      # nonlinear programming (planning)
   libmujoco-dev            # rigid-body physics (sim)
+  libqhull-dev             # Debian's mujoco CMake config names /usr/include/libqhull_r
   libyaml-cpp-dev          # configuration and trajectory files
   libcli11-dev             # command-line parsing
   libspdlog-dev libfmt-dev # logging

@@ -1,5 +1,6 @@
-add_executable(oat main.cc metric_command.cc optimize_command.cc trajectory_commands.cc)
-target_link_libraries(oat PRIVATE oat::config oat::planning oat::observability oat::trajectory CLI11::CLI11
+add_executable(oat main.cc metric_command.cc optimize_command.cc simulate_command.cc
+                   trajectory_commands.cc)
+target_link_libraries(oat PRIVATE oat::config oat::sim oat::sensor oat::planning oat::observability oat::trajectory CLI11::CLI11
                                   oat_build_flags)
 install(TARGETS oat)
 

@@ -86,5 +86,26 @@ cp "$dir/s.csv" "$dir/keep.csv"
 "$oat" trajectory sample "$dir/nan.yaml" -o "$dir/s.csv" >/dev/null 2>&1
 check "existing result kept" cmp "$dir/s.csv" "$dir/keep.csv"
 
+# oat simulate
+check "simulate" "$oat" simulate "$dir/t.yaml" --landmarks 40 --seed 2 -o "$dir/ds"
+for f in calibration.yaml imu.csv features.csv ground_truth.csv landmarks.csv simulation.run.yaml; do
+  check "dataset file $f" test -s "$dir/ds/$f"
+done
+check "dataset imu rows" test "$(wc -l < "$dir/ds/imu.csv")" -eq 2202       # 5.5 s at 400 Hz + header
+check "dataset feature rows" test "$(wc -l < "$dir/ds/features.csv")" -eq 4481  # 56 frames x 40 x 2 + header
+check "simulate record" grep -q "landmarks_per_frame: 40" "$dir/ds/simulation.run.yaml"
+check "simulate again" "$oat" simulate "$dir/t.yaml" --landmarks 40 --seed 2 -o "$dir/ds2"
+check "same seed, same dataset" diff -r -x simulation.run.yaml "$dir/ds" "$dir/ds2"
+check "simulate pose sensor" "$oat" simulate "$dir/t.yaml" --sensor pose -o "$dir/dp"
+check "pose dataset" test "$(wc -l < "$dir/dp/poses.csv")" -eq 57
+check "simulate a planned trajectory" "$oat" simulate "$dir/det.yaml" --landmarks 4 -o "$dir/ddet"
+fails_with "simulate zero landmarks" "landmarks_per_frame = 0" "$oat" simulate "$dir/t.yaml" --landmarks 0 -o "$dir/x"
+fails_with "simulate missing model" "model_file = '$dir/none.xml': file not found" \
+  "$oat" simulate "$dir/t.yaml" --model "$dir/none.xml" -o "$dir/x"
+printf 'simulation:\n  imu: {rate: -5}\n' > "$dir/sim_bad.yaml"
+fails_with "simulate negative rate" "simulation.imu.rate = -5" "$oat" simulate "$dir/t.yaml" --config "$dir/sim_bad.yaml" -o "$dir/x"
+fails_with "simulate bad sensor" "--sensor = 'lidar'" "$oat" simulate "$dir/t.yaml" --sensor lidar -o "$dir/x"
+check "failed runs leave no dataset" test ! -e "$dir/x/calibration.yaml"
+
 if [ "$failures" -ne 0 ]; then echo "$failures CLI check(s) failed"; exit 1; fi
 echo "all CLI checks passed"

@@ -17,5 +17,6 @@ struct Context {
 void AddTrajectoryCommands(CLI::App& app, const Context& context);
 void AddMetricCommand(CLI::App& app, const Context& context);
 void AddOptimizeCommand(CLI::App& app, const Context& context);
+void AddSimulateCommand(CLI::App& app, const Context& context);
 
 }  // namespace oat::cli

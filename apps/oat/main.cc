@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   oat::cli::AddTrajectoryCommands(app, context);
   oat::cli::AddMetricCommand(app, context);
   oat::cli::AddOptimizeCommand(app, context);
+  oat::cli::AddSimulateCommand(app, context);
 
   try {
     app.parse(argc, argv);

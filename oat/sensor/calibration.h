@@ -89,7 +89,9 @@ struct Calibration {
   double prior_std_q_IC = 0.017453292519943295;  ///< σ per axis [rad] (1°)
 
   /// T_C0C1, the right camera in the left one.
-  RigidTransform T_C0C1() const { return {Eigen::Vector3d(baseline, 0.0, 0.0), {}}; }
+  RigidTransform T_C0C1() const {
+    return {Eigen::Vector3d(baseline, 0.0, 0.0), Eigen::Quaterniond::Identity()};
+  }
 
   /// Throws Error naming the first invalid field (non-positive rates, noise, image size,
   /// focal lengths; non-unit quaternions; non-finite values).

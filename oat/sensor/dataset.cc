@@ -232,10 +232,8 @@ void ValidateDataset(const Dataset& d) {
   }
 }
 
-std::string CalibrationToYaml(const Calibration& c, const YAML::Node& metadata) {
+YAML::Node CalibrationSectionsToYaml(const Calibration& c) {
   YAML::Node root;
-  root["format"] = kFormat;
-  root["sensor"] = SensorModeName(c.mode);
   YAML::Node imu;
   imu["rate"] = yaml::Number(c.imu_rate);
   imu["gyro_noise_density"] = yaml::Number(c.imu_noise.gyro_noise_density);
@@ -262,6 +260,76 @@ std::string CalibrationToYaml(const Calibration& c, const YAML::Node& metadata) 
   extrinsics["prior_std_p_IC"] = yaml::Number(c.prior_std_p_IC);
   extrinsics["prior_std_q_IC"] = yaml::Number(c.prior_std_q_IC);
   root["extrinsics"] = extrinsics;
+  return root;
+}
+
+void ReadCalibrationSections(const YAML::Node& root, const std::string& where, bool required,
+                             Calibration* c) {
+  const auto section = [&](const char* key) {
+    return required ? yaml::Require(root, key, where) : root[key];
+  };
+  const auto number = [&](const YAML::Node& node, const std::string& at, const char* key,
+                          double* out) {
+    if (required || node[key])
+      *out = yaml::ReadDouble(yaml::Require(node, key, at), yaml::Field(at, key));
+  };
+  if (const YAML::Node n = section("imu")) {
+    const std::string at = yaml::Field(where, "imu");
+    yaml::CheckKeys(n, at,
+                    {"rate", "gyro_noise_density", "gyro_random_walk", "accel_noise_density",
+                     "accel_random_walk"});
+    number(n, at, "rate", &c->imu_rate);
+    number(n, at, "gyro_noise_density", &c->imu_noise.gyro_noise_density);
+    number(n, at, "gyro_random_walk", &c->imu_noise.gyro_random_walk);
+    number(n, at, "accel_noise_density", &c->imu_noise.accel_noise_density);
+    number(n, at, "accel_random_walk", &c->imu_noise.accel_random_walk);
+  }
+  if (const YAML::Node n = section("camera")) {
+    const std::string at = yaml::Field(where, "camera");
+    yaml::CheckKeys(n, at, {"rate", "width", "height", "intrinsics", "baseline", "pixel_noise"});
+    number(n, at, "rate", &c->camera_rate);
+    if (required || n["width"]) {
+      c->camera.width = yaml::ReadInt(yaml::Require(n, "width", at), yaml::Field(at, "width"));
+    }
+    if (required || n["height"]) {
+      c->camera.height = yaml::ReadInt(yaml::Require(n, "height", at), yaml::Field(at, "height"));
+    }
+    if (required || n["intrinsics"]) {
+      const Eigen::VectorXd k =
+          yaml::ReadVector(yaml::Require(n, "intrinsics", at), yaml::Field(at, "intrinsics"), 4);
+      c->camera.fx = k[0];
+      c->camera.fy = k[1];
+      c->camera.cx = k[2];
+      c->camera.cy = k[3];
+    }
+    number(n, at, "baseline", &c->baseline);
+    number(n, at, "pixel_noise", &c->pixel_noise);
+  }
+  if (const YAML::Node n = section("pose_sensor")) {
+    const std::string at = yaml::Field(where, "pose_sensor");
+    yaml::CheckKeys(n, at, {"position_noise", "orientation_noise"});
+    number(n, at, "position_noise", &c->pose_position_noise);
+    number(n, at, "orientation_noise", &c->pose_orientation_noise);
+  }
+  if (const YAML::Node n = section("extrinsics")) {
+    const std::string at = yaml::Field(where, "extrinsics");
+    yaml::CheckKeys(n, at, {"true", "initial", "prior_std_p_IC", "prior_std_q_IC"});
+    if (required || n["true"])
+      c->T_IC_true = ReadTransform(yaml::Require(n, "true", at), yaml::Field(at, "true"));
+    if (required || n["initial"]) {
+      c->T_IC_initial = ReadTransform(yaml::Require(n, "initial", at), yaml::Field(at, "initial"));
+    }
+    number(n, at, "prior_std_p_IC", &c->prior_std_p_IC);
+    number(n, at, "prior_std_q_IC", &c->prior_std_q_IC);
+  }
+}
+
+std::string CalibrationToYaml(const Calibration& c, const YAML::Node& metadata) {
+  YAML::Node root;
+  root["format"] = kFormat;
+  root["sensor"] = SensorModeName(c.mode);
+  const YAML::Node sections = CalibrationSectionsToYaml(c);
+  for (const char* key : {"imu", "camera", "pose_sensor", "extrinsics"}) root[key] = sections[key];
   if (metadata && !metadata.IsNull()) root["metadata"] = metadata;
   return "# OAT sensor dataset calibration (docs/file_formats.md)\n" + yaml::Emit(root);
 }
@@ -274,67 +342,22 @@ Calibration ParseCalibrationYaml(const std::string& text, const std::string& sou
                   {"format", "sensor", "imu", "camera", "pose_sensor", "extrinsics", "metadata"});
   const std::string format =
       yaml::ReadString(yaml::Require(root, "format", where), yaml::Field(where, "format"));
-  if (format != kFormat)
+  if (format != kFormat) {
     throw Error(source + ": format = '" + format + "': expected '" + kFormat + "'");
+  }
   Calibration c;
   c.mode = ParseSensorMode(
       yaml::ReadString(yaml::Require(root, "sensor", where), yaml::Field(where, "sensor")),
       yaml::Field(where, "sensor"));
-  const auto number = [](const YAML::Node& node, const std::string& at, const char* key,
-                         double* out) {
-    *out = yaml::ReadDouble(yaml::Require(node, key, at), yaml::Field(at, key));
-  };
-  {
-    const std::string at = yaml::Field(where, "imu");
-    const YAML::Node n = yaml::Require(root, "imu", where);
-    yaml::CheckKeys(n, at,
-                    {"rate", "gyro_noise_density", "gyro_random_walk", "accel_noise_density",
-                     "accel_random_walk"});
-    number(n, at, "rate", &c.imu_rate);
-    number(n, at, "gyro_noise_density", &c.imu_noise.gyro_noise_density);
-    number(n, at, "gyro_random_walk", &c.imu_noise.gyro_random_walk);
-    number(n, at, "accel_noise_density", &c.imu_noise.accel_noise_density);
-    number(n, at, "accel_random_walk", &c.imu_noise.accel_random_walk);
-  }
-  {
-    const std::string at = yaml::Field(where, "camera");
-    const YAML::Node n = yaml::Require(root, "camera", where);
-    yaml::CheckKeys(n, at, {"rate", "width", "height", "intrinsics", "baseline", "pixel_noise"});
-    number(n, at, "rate", &c.camera_rate);
-    c.camera.width = yaml::ReadInt(yaml::Require(n, "width", at), yaml::Field(at, "width"));
-    c.camera.height = yaml::ReadInt(yaml::Require(n, "height", at), yaml::Field(at, "height"));
-    const Eigen::VectorXd k =
-        yaml::ReadVector(yaml::Require(n, "intrinsics", at), yaml::Field(at, "intrinsics"), 4);
-    c.camera.fx = k[0];
-    c.camera.fy = k[1];
-    c.camera.cx = k[2];
-    c.camera.cy = k[3];
-    number(n, at, "baseline", &c.baseline);
-    number(n, at, "pixel_noise", &c.pixel_noise);
-  }
-  {
-    const std::string at = yaml::Field(where, "pose_sensor");
-    const YAML::Node n = yaml::Require(root, "pose_sensor", where);
-    yaml::CheckKeys(n, at, {"position_noise", "orientation_noise"});
-    number(n, at, "position_noise", &c.pose_position_noise);
-    number(n, at, "orientation_noise", &c.pose_orientation_noise);
-  }
-  {
-    const std::string at = yaml::Field(where, "extrinsics");
-    const YAML::Node n = yaml::Require(root, "extrinsics", where);
-    yaml::CheckKeys(n, at, {"true", "initial", "prior_std_p_IC", "prior_std_q_IC"});
-    c.T_IC_true = ReadTransform(yaml::Require(n, "true", at), yaml::Field(at, "true"));
-    c.T_IC_initial = ReadTransform(yaml::Require(n, "initial", at), yaml::Field(at, "initial"));
-    number(n, at, "prior_std_p_IC", &c.prior_std_p_IC);
-    number(n, at, "prior_std_q_IC", &c.prior_std_q_IC);
-  }
+  ReadCalibrationSections(root, where, true, &c);
   try {
     c.Validate();
   } catch (const Error& e) {
     throw Error(source + ": " + e.what());
   }
-  if (metadata != nullptr)
+  if (metadata != nullptr) {
     *metadata = root["metadata"] ? YAML::Clone(root["metadata"]) : YAML::Node();
+  }
   return c;
 }
 

@@ -1,0 +1,105 @@
+// oat simulate: fly a trajectory file in the MuJoCo simulation and write the sensor dataset
+// (oat-dataset-v1, docs/file_formats.md) that `oat estimate` reads.
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "apps/oat/commands.h"
+#include "oat/common/yaml.h"
+#include "oat/config/run_record.h"
+#include "oat/config/simulation_config.h"
+#include "oat/sensor/dataset.h"
+#include "oat/sim/simulator.h"
+#include "oat/trajectory/trajectory_io.h"
+
+namespace oat::cli {
+namespace {
+
+struct SimulateArgs {
+  std::string trajectory, config_path, output, sensor, model;
+  int landmarks = 0;
+  std::string seed;
+  CLI::Option *landmarks_opt, *seed_opt;
+};
+
+void RunSimulate(const SimulateArgs& args, const Context& context) {
+  sim::SimulationOptions options;
+  if (!args.config_path.empty()) {
+    const YAML::Node root = yaml::ParseFile(args.config_path);
+    const std::string where = args.config_path + ":";
+    yaml::CheckKeys(root, where, {"simulation"});
+    if (root["simulation"]) {
+      options = config::ReadSimulationOptions(root["simulation"], yaml::Field(where, "simulation"));
+    }
+  }
+  if (args.landmarks_opt->count() > 0) options.camera.landmarks_per_frame = args.landmarks;
+  if (args.seed_opt->count() > 0) options.seed = yaml::ReadUint64(YAML::Node(args.seed), "--seed");
+  if (!args.sensor.empty())
+    options.calibration.mode = sensor::ParseSensorMode(args.sensor, "--sensor");
+  if (!args.model.empty()) options.model_file = args.model;
+
+  const FlatTrajectory<double> trajectory = ReadTrajectoryFile(args.trajectory);
+  sim::SimulationResult result = sim::Simulate(trajectory, options);
+  const sim::TrackingSummary& t = result.tracking;
+  std::printf(
+      "flew %.3g s: tracking RMS %.3g m (max %.3g m), yaw RMS %.3g rad, rotor speeds %.0f-%.0f "
+      "rad/s, %ld saturated steps\n",
+      t.duration, t.rms_position_error, t.max_position_error, t.rms_yaw_error, t.min_rotor_speed,
+      t.max_rotor_speed, t.saturated_steps);
+
+  YAML::Node metadata;
+  metadata["generator"] = "oat simulate";
+  metadata["trajectory"] = args.trajectory;
+  metadata["seed"] = options.seed;
+  if (options.calibration.mode == sensor::SensorMode::kStereo) {
+    metadata["landmarks_per_frame"] = options.camera.landmarks_per_frame;
+  }
+  YAML::Node tracking;
+  tracking["rms_position_error"] = yaml::Number(t.rms_position_error);
+  tracking["max_position_error"] = yaml::Number(t.max_position_error);
+  tracking["rms_yaw_error"] = yaml::Number(t.rms_yaw_error);
+  tracking["max_rotor_speed"] = yaml::Number(t.max_rotor_speed);
+  tracking["saturated_steps"] = t.saturated_steps;
+  metadata["tracking"] = tracking;
+  result.dataset.metadata = metadata;
+  sensor::WriteDataset(args.output, result.dataset);
+
+  YAML::Node resolved;
+  resolved["trajectory"] = args.trajectory;
+  resolved["simulation"] = config::ToYaml(options);
+  const std::string record = (std::filesystem::path(args.output) / "simulation").string();
+  config::WriteRunRecord(record, context.command_line, resolved);
+  std::printf("wrote %s (%zu IMU samples, %zu %s)\n", args.output.c_str(),
+              result.dataset.imu.size(),
+              options.calibration.mode == sensor::SensorMode::kStereo ? result.dataset.frames.size()
+                                                                      : result.dataset.poses.size(),
+              options.calibration.mode == sensor::SensorMode::kStereo ? "stereo frames" : "poses");
+  if (t.saturated_steps > 0) {
+    std::fprintf(stderr, "oat: warning: the motors saturated in %ld physics steps\n",
+                 t.saturated_steps);
+  }
+}
+
+}  // namespace
+
+void AddSimulateCommand(CLI::App& app, const Context& context) {
+  auto args = std::make_shared<SimulateArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "simulate", "Fly a trajectory in the MuJoCo quadrotor simulation and write a sensor dataset");
+  cmd->add_option("trajectory", args->trajectory, "Trajectory file (YAML)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  args->landmarks_opt = cmd->add_option("--landmarks", args->landmarks,
+                                        "Landmarks per frame and camera (default 400)");
+  args->seed_opt =
+      cmd->add_option("--seed", args->seed, "Seed of every sensor-noise stream (default 0)");
+  cmd->add_option("--sensor", args->sensor, "stereo (default) or pose");
+  cmd->add_option("--model", args->model, "MJCF vehicle model (default: the built-in hummingbird)");
+  cmd->add_option("--config", args->config_path, "YAML with a simulation: section")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("-o,--output", args->output, "Dataset folder to write")->required();
+  cmd->callback([args, &context] { RunSimulate(*args, context); });
+}
+
+}  // namespace oat::cli

@@ -1,0 +1,56 @@
+#include "oat/config/simulation_config.h"
+
+#include <gtest/gtest.h>
+
+#include "oat/common/error.h"
+#include "oat/common/yaml.h"
+
+namespace oat::config {
+namespace {
+
+TEST(SimulationConfig, RoundTripsThroughYaml) {
+  sim::SimulationOptions o;
+  o.seed = 17;
+  o.camera.landmarks_per_frame = 40;
+  o.calibration.mode = sensor::SensorMode::kPose;
+  o.calibration.imu_noise.accel_random_walk = 1.0 / 3.0;
+  o.controller.position_gain.x() = 5.5;
+  const sim::SimulationOptions back = ReadSimulationOptions(ToYaml(o), "simulation");
+  EXPECT_EQ(back.seed, 17u);
+  EXPECT_EQ(back.camera.landmarks_per_frame, 40);
+  EXPECT_EQ(back.calibration.mode, sensor::SensorMode::kPose);
+  EXPECT_EQ(back.calibration.imu_noise.accel_random_walk, 1.0 / 3.0);
+  EXPECT_EQ(back.controller.position_gain.x(), 5.5);
+  EXPECT_FALSE(back.initial_extrinsics.has_value());
+  EXPECT_EQ(back.calibration.T_IC_true.q.coeffs(), o.calibration.T_IC_true.q.coeffs());
+}
+
+TEST(SimulationConfig, GivenInitialExtrinsicsAreKept) {
+  const YAML::Node node =
+      yaml::Parse("extrinsics: {initial: {p_IC: [0.12, 0, 0], q_IC: [-0.5, 0.5, -0.5, 0.5]}}", "t");
+  const sim::SimulationOptions o = ReadSimulationOptions(node, "simulation");
+  ASSERT_TRUE(o.initial_extrinsics.has_value());
+  EXPECT_EQ(o.initial_extrinsics->p.x(), 0.12);
+}
+
+void ExpectError(const std::string& text, const std::string& needle) {
+  try {
+    ReadSimulationOptions(yaml::Parse(text, "t"), "cfg.yaml: simulation");
+    FAIL() << text;
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(SimulationConfig, BadValuesNameTheField) {
+  ExpectError("landmarks_per_frame: 0", "landmarks_per_frame = 0");
+  ExpectError("imu: {rate: -1}", "imu.rate = -1");
+  ExpectError("imu: {rtae: 1}", "rtae");
+  ExpectError("sensor: lidar", "sensor = 'lidar'");
+  ExpectError("camera: {pixel_noise: .nan}", "cfg.yaml: simulation.camera.pixel_noise");
+  ExpectError("landmark_per_frame: 4", "landmark_per_frame");
+  ExpectError("controller: {position_gain: [1, 0, 1]}", "controller.position_gain[1] = 0");
+}
+
+}  // namespace
+}  // namespace oat::config

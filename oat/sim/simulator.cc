@@ -1,0 +1,175 @@
+#include "oat/sim/simulator.h"
+
+#include <cmath>
+
+#include "oat/common/error.h"
+#include "oat/common/random.h"
+#include "oat/common/so3.h"
+#include "oat/sim/imu_simulator.h"
+#include "oat/sim/pose_sensor.h"
+#include "oat/sim/vehicle.h"
+
+namespace oat::sim {
+namespace {
+
+/// The number of physics steps in one period of `rate`; Error unless it is a whole number.
+long StepsPerPeriod(const char* field, double rate, double timestep) {
+  CheckPositive(field, rate);
+  const double steps = 1.0 / (rate * timestep);
+  const long whole = std::lround(steps);
+  if (whole < 1 || std::abs(steps - static_cast<double>(whole)) > 1e-6 * steps) {
+    ThrowFieldError(
+        field, rate,
+        "its period must be a whole number of physics steps of " + ToString(timestep) + " s");
+  }
+  return whole;
+}
+
+}  // namespace
+
+sensor::RigidTransform DefaultTrueExtrinsics() {
+  sensor::RigidTransform T;
+  T.p = Eigen::Vector3d(0.1, 0.0, 0.0);
+  T.q = Eigen::Quaterniond(0.5, -0.5, 0.5, -0.5);  // (w, x, y, z): z_C = x_I, x_C = −y_I
+  return T;
+}
+
+sensor::RigidTransform PerturbExtrinsics(const sensor::RigidTransform& truth, double sigma_p,
+                                         double sigma_q, std::uint64_t seed) {
+  CheckNonNegative("extrinsics.prior_std_p_IC", sigma_p);
+  CheckNonNegative("extrinsics.prior_std_q_IC", sigma_q);
+  Random rng(seed);
+  sensor::RigidTransform T;
+  T.p = truth.p + sigma_p * rng.Gaussian<3>();
+  const Eigen::Vector3d dtheta = sigma_q * rng.Gaussian<3>();
+  T.q = (truth.q * QuaternionExp(dtheta)).normalized();
+  return T;
+}
+
+sensor::Calibration SimulationOptions::DefaultCalibration() {
+  sensor::Calibration c;
+  c.T_IC_true = DefaultTrueExtrinsics();
+  c.T_IC_initial = c.T_IC_true;
+  return c;
+}
+
+void SimulationOptions::Validate() const {
+  calibration.Validate();
+  camera.Validate();
+  controller.Validate();
+  for (int i = 0; i < 3; ++i) {
+    CheckFinite("initial_gyro_bias", initial_gyro_bias[i]);
+    CheckFinite("initial_accel_bias", initial_accel_bias[i]);
+  }
+  if (initial_extrinsics) {
+    sensor::Calibration check = calibration;
+    check.T_IC_initial = *initial_extrinsics;
+    check.Validate();
+  }
+}
+
+SimulationResult Simulate(const FlatTrajectory<double>& trajectory,
+                          const SimulationOptions& options) {
+  options.Validate();
+  QuadrotorVehicle vehicle(options.model_file);
+  const VehicleParameters& vehicle_parameters = vehicle.parameters();
+  const LeeController controller(vehicle_parameters, options.controller);
+  const double dt = vehicle_parameters.timestep;
+  const long imu_every = StepsPerPeriod("imu.rate", options.calibration.imu_rate, dt);
+  const long camera_every = StepsPerPeriod("camera.rate", options.calibration.camera_rate, dt);
+
+  SimulationResult result;
+  sensor::Dataset& dataset = result.dataset;
+  dataset.calibration = options.calibration;
+  dataset.calibration.T_IC_initial =
+      options.initial_extrinsics
+          ? *options.initial_extrinsics
+          : PerturbExtrinsics(options.calibration.T_IC_true, options.calibration.prior_std_p_IC,
+                              options.calibration.prior_std_q_IC,
+                              DeriveSeed(options.seed, "extrinsics"));
+
+  ImuSimulator imu(options.calibration.imu_noise, options.calibration.imu_rate,
+                   DeriveSeed(options.seed, "imu"), options.initial_gyro_bias,
+                   options.initial_accel_bias);
+  const bool stereo = options.calibration.mode == sensor::SensorMode::kStereo;
+  std::optional<StereoCameraSimulator> camera;
+  std::optional<PoseSensorSimulator> pose_sensor;
+  if (stereo) {
+    camera.emplace(dataset.calibration, options.camera, DeriveSeed(options.seed, "camera"));
+  } else {
+    pose_sensor.emplace(dataset.calibration, DeriveSeed(options.seed, "pose"));
+  }
+
+  // Start in the plan's state, rotors at the speeds that give its thrust and body torque.
+  const double t0 = trajectory.t0();
+  const FlatState<double> start = trajectory.StateAt(t0);
+  const Eigen::Matrix3d& J = vehicle_parameters.inertia;
+  const Eigen::Vector3d torque0 = start.omega_I.cross(J * start.omega_I) + J * start.alpha_I;
+  vehicle.Reset(start.p_WI, start.q_WI, start.v_W, start.omega_I,
+                vehicle.RotorSpeedsFor(vehicle_parameters.mass * start.thrust, torque0));
+
+  const long steps = std::lround(std::floor(trajectory.duration() / dt + 1e-9));
+  TrackingSummary& tracking = result.tracking;
+  tracking.physics_steps = steps;
+  tracking.duration = static_cast<double>(steps) * dt;
+  tracking.min_rotor_speed = vehicle_parameters.max_rotor_velocity;
+  double sum_p2 = 0.0, sum_yaw2 = 0.0;
+  long samples = 0;
+  for (long k = 0; k <= steps; ++k) {
+    const double t = std::min(t0 + static_cast<double>(k) * dt, trajectory.t_end());
+    const FlatOutputDerivatives<double> y = trajectory.FlatOutputsAt(t);
+    const FlatState<double> desired = FlatnessMap(y);
+    VehicleState state = vehicle.Kinematics();
+    const ControlWrench wrench = controller.Compute(state, desired, y.yaw, vehicle.rotor_speeds());
+    bool saturated = false;
+    const Eigen::Vector4d command =
+        vehicle.RotorSpeedsFor(wrench.thrust, wrench.torque_I, &saturated);
+    saturated = vehicle.Command(command) || saturated;
+    if (saturated && k < steps) ++tracking.saturated_steps;
+    tracking.max_rotor_speed =
+        std::max(tracking.max_rotor_speed, vehicle.rotor_speeds().maxCoeff());
+    tracking.min_rotor_speed =
+        std::min(tracking.min_rotor_speed, vehicle.rotor_speeds().minCoeff());
+
+    if (k % imu_every == 0) {
+      state = vehicle.State();  // with this step's rotor forces, as the IMU feels them
+      sensor::GroundTruthSample truth;
+      truth.t = t;
+      truth.p_WI = state.p_WI;
+      truth.q_WI = state.q_WI;
+      truth.v_W = state.v_W;
+      truth.a_W = state.a_W;
+      truth.omega_I = state.omega_I;
+      truth.b_g = imu.gyro_bias();
+      truth.b_a = imu.accel_bias();
+      if (!dataset.ground_truth.empty() && dataset.ground_truth.back().q_WI.dot(truth.q_WI) < 0.0) {
+        truth.q_WI.coeffs() *= -1.0;
+      }
+      dataset.ground_truth.push_back(truth);
+      dataset.imu.push_back(imu.Measure(t, state.omega_I, state.specific_force_I));
+      const double e_p = (state.p_WI - desired.p_WI).norm();
+      const Eigen::Vector3d x_B = state.q_WI * Eigen::Vector3d::UnitX();
+      const Eigen::Vector3d x_D = desired.R_WI.col(0);
+      const double e_yaw =
+          std::remainder(std::atan2(x_B.y(), x_B.x()) - std::atan2(x_D.y(), x_D.x()), 2.0 * M_PI);
+      sum_p2 += e_p * e_p;
+      sum_yaw2 += e_yaw * e_yaw;
+      tracking.max_position_error = std::max(tracking.max_position_error, e_p);
+      ++samples;
+    }
+    if (k % camera_every == 0) {
+      if (stereo) {
+        dataset.frames.push_back(camera->Observe(t, state.p_WI, state.q_WI));
+      } else {
+        dataset.poses.push_back(pose_sensor->Measure(t, state.p_WI, state.q_WI));
+      }
+    }
+    if (k < steps) vehicle.Step();
+  }
+  tracking.rms_position_error = std::sqrt(sum_p2 / static_cast<double>(samples));
+  tracking.rms_yaw_error = std::sqrt(sum_yaw2 / static_cast<double>(samples));
+  if (stereo) dataset.landmarks = camera->landmarks();
+  return result;
+}
+
+}  // namespace oat::sim

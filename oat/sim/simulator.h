@@ -1,0 +1,85 @@
+#pragma once
+
+/// Closed-loop simulation of a flat-output trajectory (DESIGN.md §4.9; the paper's §VI-A):
+/// the MuJoCo quadrotor flies the plan under the Lee controller, and the IMU, the stereo
+/// camera (or the pose sensor) sample the simulated motion — never the plan. The result is a
+/// sensor dataset an estimator reads as it would a robot's log, plus how well the vehicle
+/// tracked the plan.
+///
+///     oat::sim::SimulationOptions options;
+///     options.camera.landmarks_per_frame = 40;
+///     options.seed = 3;
+///     const oat::sim::SimulationResult result = oat::sim::Simulate(trajectory, options);
+///     oat::sensor::WriteDataset("out/run", result.dataset);
+///
+/// Timing: physics at the model's step (0.5 ms); the controller runs every physics step;
+/// IMU samples and camera frames fall on physics steps t0 + k Δt, so their periods must be
+/// whole numbers of physics steps. Every random stream derives from `seed`.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "oat/sensor/calibration.h"
+#include "oat/sensor/dataset.h"
+#include "oat/sim/controller.h"
+#include "oat/sim/stereo_camera.h"
+#include "oat/trajectory/flat_trajectory.h"
+
+namespace oat::sim {
+
+/// The default true extrinsic: the left camera 10 cm ahead of the IMU, looking along x_I
+/// (z_C = x_I, x_C = −y_I, y_C = −z_I), the same as configs/observability.yaml's nominal.
+sensor::RigidTransform DefaultTrueExtrinsics();
+
+/// The estimator's initial guess: T_IC_true perturbed by a seeded draw,
+/// p = p_true + σ_p n_p, q = q_true ⊗ Exp(σ_q n_q), n ~ N(0, I₃) (DESIGN.md §4.10).
+sensor::RigidTransform PerturbExtrinsics(const sensor::RigidTransform& truth, double sigma_p,
+                                         double sigma_q, std::uint64_t seed);
+
+struct SimulationOptions {
+  /// The MJCF vehicle model; empty for the shipped oat/sim/quadrotor.xml.
+  std::string model_file;
+  /// Rates, noise, intrinsics, the true T_IC and the prior σ of the initial guess. Its
+  /// T_IC_initial is ignored: see initial_extrinsics.
+  sensor::Calibration calibration = DefaultCalibration();
+  /// The initial guess written to the dataset; when empty it is drawn with
+  /// PerturbExtrinsics(T_IC_true, prior σ, DeriveSeed(seed, "extrinsics")).
+  std::optional<sensor::RigidTransform> initial_extrinsics;
+  StereoCameraOptions camera;
+  LeeControllerOptions controller;
+  /// The IMU's biases at t0 (the true biases then follow their random walks).
+  Eigen::Vector3d initial_gyro_bias = Eigen::Vector3d::Zero();
+  Eigen::Vector3d initial_accel_bias = Eigen::Vector3d::Zero();
+  std::uint64_t seed = 0;
+
+  static sensor::Calibration DefaultCalibration();
+  /// Throws Error naming the first invalid field.
+  void Validate() const;
+};
+
+/// How closely the vehicle flew the plan, over the IMU samples.
+struct TrackingSummary {
+  double rms_position_error = 0.0;  ///< [m]
+  double max_position_error = 0.0;  ///< [m]
+  double rms_yaw_error = 0.0;       ///< [rad]
+  double max_rotor_speed = 0.0;     ///< [rad/s]
+  double min_rotor_speed = 0.0;     ///< [rad/s]
+  long saturated_steps = 0;         ///< physics steps in which a rotor command was clamped
+  long physics_steps = 0;
+  double duration = 0.0;  ///< simulated flight time [s]
+};
+
+struct SimulationResult {
+  sensor::Dataset dataset;
+  TrackingSummary tracking;
+};
+
+/// Flies `trajectory` from its t0 to its end. The vehicle starts in the plan's state at t0
+/// (position, attitude, velocity, body rates) with the rotors at the feed-forward speeds, so
+/// plans that do not start at rest are flown too. Throws Error for invalid options, or if
+/// the flatness map fails along the plan.
+SimulationResult Simulate(const FlatTrajectory<double>& trajectory,
+                          const SimulationOptions& options);
+
+}  // namespace oat::sim
