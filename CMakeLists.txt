@@ -23,11 +23,16 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(mujoco REQUIRED)
+find_package(TBB REQUIRED)
 
 # Warnings and sanitizers apply to our own targets only, through this interface target.
 add_library(oat_build_flags INTERFACE)
 target_compile_options(oat_build_flags INTERFACE -Wall -Wextra -Wpedantic
                        $<$<BOOL:${OAT_WERROR}>:-Werror>)
+# GCC 12's -Wrestrict misfires on std::string concatenation at -O3 (GCC bug 105329).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(oat_build_flags INTERFACE -Wno-restrict)
+endif()
 if(OAT_SANITIZE)
   target_compile_options(oat_build_flags INTERFACE -fsanitize=address,undefined
                          -fno-sanitize-recover=all -fno-omit-frame-pointer)

@@ -1,13 +1,11 @@
 #!/usr/bin/env bash
-# The main job on built-in defaults: install dependencies, build, and run the most complete
-# OAT pipeline available. Results go to ${OAT_OUT:-out}/.
-#
-# Today the pipeline is: generate a random feasible trajectory (paper §VI-A), sample its
-# state and ideal IMU input at 100 Hz, evaluate its observability of the IMU-camera
-# translation p_IC by E²LOG and by the interval information filter, and plan from it with
-# the paper's three planners (MMA, deterministic, stochastic); write the trajectories,
-# samples, TUM poses, the information matrices and figures. Later stages (simulation,
-# estimation, experiment) extend this script as they land.
+# The main job on built-in defaults: install dependencies, build, and run the paper's
+# experiment end to end on OAT's built-in short study (two trials of the full protocol:
+# random, MMA, deterministic, stochastic and the two marginal-p_IC planners, each flown in
+# the MuJoCo simulation at 4, 40 and 400 landmarks and estimated by the MSCKF with online
+# IMU-camera calibration). Writes ${OAT_OUT:-out}/experiment/report.md with Table I beside
+# the paper's, the figures, summary.csv and every run's files; a second run resumes.
+# The full protocol is `oat experiment configs/paper.yaml -o out/paper` (about a minute).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -18,21 +16,5 @@ cmake --build build/release --parallel "$(nproc)"
 
 out=${OAT_OUT:-out}
 mkdir -p "$out"
-oat=build/release/apps/oat/oat
-"$oat" trajectory random --seed 0 -o "$out/random_trajectory.yaml"
-"$oat" trajectory sample "$out/random_trajectory.yaml" --rate 100 -o "$out/samples.csv" \
-  --tum "$out/poses.tum"
-/usr/bin/python3 python/plot_trajectory.py "$out/samples.csv" -o "$out/trajectory.png"
-"$oat" metric "$out/random_trajectory.yaml" --config configs/observability.yaml \
-  -o "$out/information_deterministic.json"
-"$oat" metric "$out/random_trajectory.yaml" --config configs/observability.yaml \
-  --method stochastic -o "$out/information_stochastic.json"
-plots=("$out/samples.csv:random")
-for method in mma deterministic stochastic; do
-  "$oat" optimize --method "$method" --init "$out/random_trajectory.yaml" \
-    --config configs/observability.yaml -o "$out/${method}_trajectory.yaml"
-  "$oat" trajectory sample "$out/${method}_trajectory.yaml" --rate 100 -o "$out/${method}_samples.csv"
-  plots+=("$out/${method}_samples.csv:$method")
-done
-/usr/bin/python3 python/plot_trajectories.py "${plots[@]}" -o "$out/planned_trajectories.png"
-echo "main job done: results in $out/"
+build/release/apps/oat/oat experiment -o "$out/experiment"
+echo "main job done: the report is $out/experiment/report.md"

@@ -1,11 +1,23 @@
-add_executable(oat main.cc metric_command.cc optimize_command.cc simulate_command.cc
+add_executable(oat main.cc metric_command.cc optimize_command.cc simulate_command.cc estimate_command.cc
+                   experiment_command.cc
                    trajectory_commands.cc)
-target_link_libraries(oat PRIVATE oat::config oat::sim oat::sensor oat::planning oat::observability oat::trajectory CLI11::CLI11
+target_link_libraries(oat PRIVATE oat::config oat::experiment oat::estimation oat::sim oat::sensor oat::planning oat::observability oat::trajectory CLI11::CLI11
                                   oat_build_flags)
+# The experiment draws its figures with python/experiment_figures.py, from the source tree
+# or, for an installed copy, from share/oat/python.
+target_compile_definitions(oat PRIVATE OAT_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python"
+                                       OAT_INSTALLED_PYTHON_DIR="${CMAKE_INSTALL_FULL_DATADIR}/oat/python")
 install(TARGETS oat)
+install(FILES ${PROJECT_SOURCE_DIR}/python/experiment_figures.py ${PROJECT_SOURCE_DIR}/python/oat_files.py
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/oat/python)
 
 if(OAT_BUILD_TESTS)
   # End-to-end checks of the command line: exit codes, files written, error messages.
   add_test(NAME cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:oat>
                                 ${PROJECT_SOURCE_DIR})
+  # The experiment end to end: files, kill and resume, GNU parallel shards and merge.
+  add_test(NAME experiment_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiment_test.sh
+                                            $<TARGET_FILE:oat>)
+  add_test(NAME experiment_figures_test
+           COMMAND bash ${PROJECT_SOURCE_DIR}/python/experiment_figures_test.sh ${PROJECT_SOURCE_DIR}/python)
 endif()

@@ -107,5 +107,23 @@ fails_with "simulate negative rate" "simulation.imu.rate = -5" "$oat" simulate "
 fails_with "simulate bad sensor" "--sensor = 'lidar'" "$oat" simulate "$dir/t.yaml" --sensor lidar -o "$dir/x"
 check "failed runs leave no dataset" test ! -e "$dir/x/calibration.yaml"
 
+# oat estimate / oat evaluate
+check "estimate" "$oat" estimate "$dir/ds" -o "$dir/est.csv"
+check "estimate rows" test "$(wc -l < "$dir/est.csv")" -eq 57
+check "estimate record" test -s "$dir/est.csv.run.yaml"
+check "evaluate" "$oat" evaluate "$dir/ds" "$dir/est.csv" -o "$dir/err.csv"
+"$oat" evaluate "$dir/ds" "$dir/est.csv" > "$dir/eval.txt" 2>&1
+check "evaluate reports p_IC" grep -q "p_IC final" "$dir/eval.txt"
+check "errors written" test -s "$dir/err.csv"
+check "estimate pose dataset" "$oat" estimate "$dir/dp" -o "$dir/estp.csv"
+check "evaluate pose dataset" "$oat" evaluate "$dir/dp" "$dir/estp.csv"
+fails_with "estimate missing dataset" "not a directory" "$oat" estimate "$dir/nowhere" -o "$dir/x.csv"
+cp -r "$dir/ds" "$dir/ds_nan"
+sed -i '5s/^\([^,]*\),[^,]*,/\1,nan,/' "$dir/ds_nan/imu.csv"
+fails_with "estimate NaN in the IMU" "imu.csv:5: column 'wx' = 'nan'" "$oat" estimate "$dir/ds_nan" -o "$dir/x.csv"
+check "a failed estimate writes nothing" test ! -e "$dir/x.csv"
+printf 'estimator:\n  max_clone: 3\n' > "$dir/est_bad.yaml"
+fails_with "estimate unknown key" "estimator.max_clone: unknown key" "$oat" estimate "$dir/ds" --config "$dir/est_bad.yaml" -o "$dir/x.csv"
+
 if [ "$failures" -ne 0 ]; then echo "$failures CLI check(s) failed"; exit 1; fi
 echo "all CLI checks passed"

@@ -18,5 +18,7 @@ void AddTrajectoryCommands(CLI::App& app, const Context& context);
 void AddMetricCommand(CLI::App& app, const Context& context);
 void AddOptimizeCommand(CLI::App& app, const Context& context);
 void AddSimulateCommand(CLI::App& app, const Context& context);
+void AddEstimateCommands(CLI::App& app, const Context& context);
+void AddExperimentCommand(CLI::App& app, const Context& context);
 
 }  // namespace oat::cli

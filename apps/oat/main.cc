@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
   oat::cli::AddMetricCommand(app, context);
   oat::cli::AddOptimizeCommand(app, context);
   oat::cli::AddSimulateCommand(app, context);
+  oat::cli::AddEstimateCommands(app, context);
+  oat::cli::AddExperimentCommand(app, context);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,131 @@
+// oat estimate: run the MSCKF (stereo datasets) or the pose EKF (pose datasets) over a
+// sensor dataset and write the estimates; oat evaluate: their errors against the dataset's
+// ground truth, and the filter's consistency (NEES).
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "apps/oat/commands.h"
+#include "oat/common/yaml.h"
+#include "oat/config/estimation_config.h"
+#include "oat/config/run_record.h"
+#include "oat/estimation/estimate_io.h"
+#include "oat/estimation/evaluation.h"
+#include "oat/estimation/msckf.h"
+#include "oat/estimation/pose_ekf.h"
+#include "oat/sensor/dataset.h"
+
+namespace oat::cli {
+namespace {
+
+struct EstimateArgs {
+  std::string dataset, output, config_path;
+  bool fixed_extrinsics = false;
+};
+
+struct EvaluateArgs {
+  std::string dataset, estimates, output;
+};
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+void RunEstimate(const EstimateArgs& args, const Context& context) {
+  estimation::MsckfOptions options;
+  if (!args.config_path.empty()) {
+    const YAML::Node root = yaml::ParseFile(args.config_path);
+    const std::string where = args.config_path + ":";
+    yaml::CheckKeys(root, where, {"estimator"});
+    if (root["estimator"]) {
+      options = config::ReadMsckfOptions(root["estimator"], yaml::Field(where, "estimator"));
+    }
+  }
+  if (args.fixed_extrinsics) options.calibrate_extrinsics = false;
+  const sensor::Dataset dataset = sensor::ReadDataset(args.dataset);
+  const estimation::InitialState initial = estimation::InitialStateFromGroundTruth(dataset);
+  std::vector<estimation::EstimateSample> estimates;
+  YAML::Node resolved;
+  resolved["dataset"] = args.dataset;
+  if (dataset.calibration.mode == sensor::SensorMode::kStereo) {
+    estimation::MsckfSummary summary;
+    estimates = estimation::RunMsckf(dataset, options, initial, &summary);
+    std::printf("msckf: %s\n", summary.BriefReport().c_str());
+    for (const std::string& w : summary.warnings)
+      std::fprintf(stderr, "oat: warning: %s\n", w.c_str());
+    resolved["estimator"] = config::ToYaml(options);
+  } else {
+    estimation::PoseEkfOptions pose;
+    pose.calibrate_extrinsics = options.calibrate_extrinsics;
+    pose.prior = options.prior;
+    pose.propagation = options.propagation;
+    estimation::PoseEkfSummary summary;
+    estimates = estimation::RunPoseEkf(dataset, pose, initial, &summary);
+    std::printf("pose ekf: %s\n", summary.BriefReport().c_str());
+    for (const std::string& w : summary.warnings)
+      std::fprintf(stderr, "oat: warning: %s\n", w.c_str());
+    resolved["estimator"] = config::ToYaml(options);
+    resolved["estimator"]["kind"] = "pose_ekf";
+  }
+  estimation::WriteEstimates(args.output, estimates);
+  config::WriteRunRecord(args.output, context.command_line, resolved);
+  if (!estimates.empty()) {
+    const estimation::EstimateSample& last = estimates.back();
+    std::printf("final p_IC [%.4f %.4f %.4f] m (σ %.2g %.2g %.2g)\n", last.p_IC.x(), last.p_IC.y(),
+                last.p_IC.z(), std::sqrt(last.covariance(15, 15)),
+                std::sqrt(last.covariance(16, 16)), std::sqrt(last.covariance(17, 17)));
+  }
+  std::printf("wrote %s (%zu estimates)\n", args.output.c_str(), estimates.size());
+}
+
+void RunEvaluate(const EvaluateArgs& args, const Context& context) {
+  const sensor::Dataset dataset = sensor::ReadDataset(args.dataset);
+  const std::vector<estimation::EstimateSample> estimates =
+      estimation::ReadEstimates(args.estimates);
+  const estimation::Evaluation evaluation = estimation::EvaluateEstimates(estimates, dataset);
+  const estimation::EvaluationSummary& s = evaluation.summary;
+  std::printf("%d estimates against the ground truth of %s\n", s.samples, args.dataset.c_str());
+  std::printf("  IMU position   RMS %.4g m, final %.4g m\n", s.rms_position_error,
+              s.final_position_error);
+  std::printf("  IMU attitude   RMS %.4g deg\n", s.rms_orientation_error * kRadToDeg);
+  std::printf("  p_IC final     [%+.4f %+.4f %+.4f] m, |e| %.4g m; SSE %.4g m^2\n",
+              s.final_p_IC_error.x(), s.final_p_IC_error.y(), s.final_p_IC_error.z(),
+              s.final_p_IC_error_norm, s.sum_squared_p_IC_error);
+  std::printf("  q_IC final     %.4g deg\n", s.final_q_IC_error * kRadToDeg);
+  std::printf("  mean NEES      pose %.3g (6 dof), T_IC %.3g (6 dof)\n", s.mean_nees_pose,
+              s.mean_nees_extrinsics);
+  if (!args.output.empty()) {
+    estimation::WriteErrors(args.output, evaluation);
+    YAML::Node resolved;
+    resolved["dataset"] = args.dataset;
+    resolved["estimates"] = args.estimates;
+    config::WriteRunRecord(args.output, context.command_line, resolved);
+    std::printf("wrote %s\n", args.output.c_str());
+  }
+}
+
+}  // namespace
+
+void AddEstimateCommands(CLI::App& app, const Context& context) {
+  auto est = std::make_shared<EstimateArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "estimate",
+      "Run the MSCKF (stereo) or pose EKF (pose) with online T_IC calibration on a dataset");
+  cmd->add_option("dataset", est->dataset, "Dataset folder (oat simulate -o)")->required();
+  cmd->add_option("--config", est->config_path, "YAML with an estimator: section")
+      ->check(CLI::ExistingFile);
+  cmd->add_flag("--fixed-extrinsics", est->fixed_extrinsics, "Keep T_IC at its initial guess");
+  cmd->add_option("-o,--output", est->output, "Estimates CSV to write")->required();
+  cmd->callback([est, &context] { RunEstimate(*est, context); });
+
+  auto eval = std::make_shared<EvaluateArgs>();
+  CLI::App* ev = app.add_subcommand(
+      "evaluate", "Errors and NEES of estimates against a dataset's ground truth");
+  ev->add_option("dataset", eval->dataset, "Dataset folder with ground_truth.csv")->required();
+  ev->add_option("estimates", eval->estimates, "Estimates CSV (oat estimate -o)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  ev->add_option("-o,--output", eval->output, "Per-estimate errors CSV to write");
+  ev->callback([eval, &context] { RunEvaluate(*eval, context); });
+}
+
+}  // namespace oat::cli

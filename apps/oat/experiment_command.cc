@@ -1,0 +1,224 @@
+// oat experiment: the paper's experiment end to end (DESIGN.md §4.11) — trials × methods ×
+// landmark levels, planned, flown, estimated and evaluated in parallel, resumable and
+// shardable; and `oat experiment merge` to combine shard directories.
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+
+#include "apps/oat/commands.h"
+#include "oat/common/error.h"
+#include "oat/common/file_io.h"
+#include "oat/common/yaml.h"
+#include "oat/config/experiment_config.h"
+#include "oat/config/run_record.h"
+#include "oat/experiment/runner.h"
+
+#ifndef OAT_PYTHON_DIR
+#define OAT_PYTHON_DIR ""
+#endif
+#ifndef OAT_INSTALLED_PYTHON_DIR
+#define OAT_INSTALLED_PYTHON_DIR ""
+#endif
+
+namespace oat::cli {
+namespace fs = std::filesystem;
+namespace {
+
+struct ExperimentArgs {
+  std::string config_path, output, shard = "1/1";
+  int jobs = -1;
+  bool no_figures = false;
+  std::vector<std::string> sources;
+  std::string merge_output;
+  CLI::App* merge = nullptr;
+};
+
+/// The built-in short study of the README's main job: two trials of the full protocol.
+experiment::ExperimentOptions QuickExperiment() {
+  experiment::ExperimentOptions options;
+  options.trials = 2;
+  return options;
+}
+
+std::string Clock(double seconds) {
+  const long s = std::lround(std::max(0.0, seconds));
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%ld:%02ld", s / 60, s % 60);
+  return buffer;
+}
+
+/// A progress bar on stderr: redrawn in place on a terminal, a line per tenth otherwise.
+class ProgressBar {
+ public:
+  ProgressBar() : start_(std::chrono::steady_clock::now()), tty_(isatty(STDERR_FILENO) != 0) {}
+  void operator()(int done, int total) {
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double eta = done > 0 ? elapsed * (total - done) / done : 0.0;
+    const int width = 30;
+    const int filled = total > 0 ? width * done / total : width;
+    std::string bar(static_cast<size_t>(filled), '=');
+    bar.resize(width, ' ');
+    if (tty_) {
+      std::fprintf(stderr, "\r[%s] %d/%d tasks  elapsed %s  ETA %s ", bar.c_str(), done, total,
+                   Clock(elapsed).c_str(), Clock(eta).c_str());
+      if (done == total) std::fprintf(stderr, "\n");
+    } else if (total > 0 && (10 * done / total > last_tenth_ || done == total)) {
+      last_tenth_ = 10 * done / total;
+      std::fprintf(stderr, "[%s] %d/%d tasks  elapsed %s  ETA %s\n", bar.c_str(), done, total,
+                   Clock(elapsed).c_str(), Clock(eta).c_str());
+    }
+    std::fflush(stderr);
+  }
+
+ private:
+  std::chrono::steady_clock::time_point start_;
+  bool tty_;
+  int last_tenth_ = 0;
+};
+
+std::string Quote(const std::string& s) {
+  std::string out = "'";
+  for (const char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+/// Draws the figures with python/experiment_figures.py; a warning, not an error, if Debian's
+/// Python or matplotlib is missing (the numbers are all written already).
+void DrawFigures(const std::string& dir) {
+  std::string script;
+  for (const char* candidate : {OAT_PYTHON_DIR, OAT_INSTALLED_PYTHON_DIR}) {
+    const fs::path path = fs::path(candidate) / "experiment_figures.py";
+    if (candidate[0] != '\0' && fs::exists(path)) {
+      script = path.string();
+      break;
+    }
+  }
+  const std::string command = "/usr/bin/python3 " + Quote(script) + " " + Quote(dir);
+  if (script.empty() || !fs::exists("/usr/bin/python3")) {
+    std::fprintf(stderr,
+                 "oat: warning: figures not drawn (no /usr/bin/python3 or no "
+                 "experiment_figures.py); run python/experiment_figures.py %s\n",
+                 dir.c_str());
+    return;
+  }
+  if (std::system((command + " >/dev/null").c_str()) != 0) {
+    std::fprintf(stderr, "oat: warning: drawing the figures failed: %s\n", command.c_str());
+  } else {
+    std::printf("wrote %s/figures/*.png, *.pdf\n", dir.c_str());
+  }
+}
+
+void PrintTable(const std::string& dir) {
+  std::printf("%s", ReadFile((fs::path(dir) / "table.md").string()).c_str());
+}
+
+void RunExperimentCommand(const ExperimentArgs& args, const Context& context) {
+  if (args.merge->parsed()) return;
+  if (args.output.empty()) throw Error("oat experiment: -o DIR is required");
+  experiment::ExperimentOptions options =
+      args.config_path.empty() ? QuickExperiment()
+                               : config::ReadExperimentOptions(yaml::ParseFile(args.config_path),
+                                                               args.config_path + ":");
+  if (args.jobs >= 0) options.jobs = args.jobs;
+  const experiment::Shard shard = experiment::Shard::Parse(args.shard, "--shard");
+  options.Validate();
+
+  // The study's configuration, without the shard and the job count: every shard of one
+  // study records the same, which `merge` checks.
+  YAML::Node resolved = config::ToYaml(options);
+  resolved["experiment"].remove("jobs");
+  const fs::path dir(args.output);
+  const std::string record = (dir / "experiment").string();
+  if (fs::exists(config::RunRecordPath(record))) {
+    const YAML::Node previous = yaml::ParseFile(config::RunRecordPath(record));
+    if (previous["config"] && yaml::Emit(previous["config"]) != yaml::Emit(resolved)) {
+      throw Error(args.output + " holds a different experiment (" + config::RunRecordPath(record) +
+                  "); resume it with its own configuration or use another directory");
+    }
+  }
+  config::WriteRunRecord(record, context.command_line, resolved);
+
+  const std::vector<experiment::RunSpec> runs = experiment::ShardRuns(options, shard);
+  std::printf(
+      "oat experiment: %zu runs (shard %s of %zu) into %s, %d trials x %zu methods x %zu levels\n",
+      runs.size(), shard.ToString().c_str(), experiment::RunList(options).size(),
+      args.output.c_str(), options.trials, options.methods.size(), options.landmark_levels.size());
+  std::fflush(stdout);
+  ProgressBar bar;
+  const experiment::ExperimentSummary summary =
+      experiment::RunExperiment(options, args.output, shard, resolved, std::ref(bar));
+  std::printf("%d runs: %d done before, %d failed, %d trajectories planned, %.1f s\n", summary.runs,
+              summary.skipped, summary.failed, summary.plans, summary.wall_time);
+  PrintTable(args.output);
+  if (!args.no_figures) DrawFigures(args.output);
+  std::printf("wrote %s/{summary.csv,table.md,report.md}\n", args.output.c_str());
+  if (summary.failed > 0) {
+    std::fprintf(stderr, "oat: warning: %d runs failed; their errors are in %s/runs/*/*.yaml\n",
+                 summary.failed, args.output.c_str());
+  }
+}
+
+void RunMerge(const ExperimentArgs& args, const Context& context) {
+  if (args.sources.empty()) throw Error("oat experiment merge: give the shard directories");
+  YAML::Node config;
+  std::string first, first_text;
+  for (const std::string& source : args.sources) {
+    const std::string path = config::RunRecordPath((fs::path(source) / "experiment").string());
+    if (!fs::exists(path))
+      throw Error("oat experiment merge: " + path + ": not found (not an experiment directory?)");
+    const YAML::Node record = yaml::ParseFile(path);
+    const YAML::Node c = yaml::Require(record, "config", path);
+    if (first.empty()) {
+      config = YAML::Clone(c);
+      first = path;
+      first_text = yaml::Emit(c);
+    } else if (yaml::Emit(c) != first_text) {
+      throw Error("oat experiment merge: " + path + " and " + first + " are different experiments");
+    }
+  }
+  const experiment::ExperimentOptions options =
+      config::ReadExperimentOptions(config, first + ": config:");
+  experiment::MergeExperiments(options, args.sources, args.merge_output);
+  config::WriteRunRecord((fs::path(args.merge_output) / "experiment").string(),
+                         context.command_line, config);
+  int missing = 0;
+  experiment::CollectRuns(options, args.merge_output, &missing);
+  PrintTable(args.merge_output);
+  if (!args.no_figures) DrawFigures(args.merge_output);
+  std::printf("merged %zu directories into %s", args.sources.size(), args.merge_output.c_str());
+  if (missing > 0) std::printf(" (%d runs still missing)", missing);
+  std::printf("\n");
+}
+
+}  // namespace
+
+void AddExperimentCommand(CLI::App& app, const Context& context) {
+  auto args = std::make_shared<ExperimentArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "experiment",
+      "The paper's experiment: trials x methods x landmark levels, planned, flown, estimated;\n"
+      "without CONFIG a built-in two-trial study (configs/paper.yaml is the full protocol)");
+  cmd->add_option("config", args->config_path, "Experiment configuration (YAML)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("-o,--output", args->output,
+                  "Experiment directory (created; resumed if it exists)");
+  cmd->add_option("--shard", args->shard, "Run only slice I of N of the run list, e.g. 2/4")
+      ->capture_default_str();
+  cmd->add_option("-j,--jobs", args->jobs, "Worker threads (default: the config's, 0 = all cores)");
+  cmd->add_flag("--no-figures", args->no_figures, "Do not run python/experiment_figures.py");
+  cmd->require_subcommand(0, 1);
+  args->merge = cmd->add_subcommand("merge", "Combine shard directories into one report");
+  args->merge->add_option("directories", args->sources, "Shard directories")->required();
+  args->merge->add_option("-o,--output", args->merge_output, "Merged directory")->required();
+  args->merge->add_flag("--no-figures", args->no_figures, "Do not draw the figures");
+  args->merge->callback([args, &context] { RunMerge(*args, context); });
+  cmd->callback([args, &context] { RunExperimentCommand(*args, context); });
+}
+
+}  // namespace oat::cli

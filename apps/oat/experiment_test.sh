@@ -1,0 +1,92 @@
+#!/usr/bin/env bash
+# End-to-end test of `oat experiment`: a tiny study writes every promised file; a killed run
+# resumes to the same summary; two shards run with GNU parallel and merged give the same
+# summary as one unsharded run; bad input is rejected.
+set -u
+oat="$1"
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+
+cat > "$dir/tiny.yaml" <<'YAML'
+experiment: {trials: 2, seed: 4, landmarks: [4, 20], jobs: 2}
+methods:
+  - {name: random, label: Random, paper: true, planner: none}
+  - {name: mma, label: Min. Max. Accel., paper: true, planner: {method: mma}}
+  - name: deterministic
+    label: Deterministic
+    paper: true
+    planner: {method: deterministic, solver: {max_iterations: 20}}
+random_trajectory: {num_control_points: 11}
+YAML
+
+# 1. The tiny study, uninterrupted.
+if ! "$oat" experiment "$dir/tiny.yaml" -o "$dir/full" >"$dir/full.log" 2>&1; then
+  fail "tiny experiment"; cat "$dir/full.log"
+fi
+for f in experiment.run.yaml methods.csv summary.csv table.md report.md \
+         trajectories/trial_0/random.yaml trajectories/trial_1/deterministic.csv \
+         runs/trial_0/mma_lm4.csv runs/trial_1/deterministic_lm20.yaml \
+         figures/trajectories.png figures/trajectories.pdf figures/extrinsic_error.png \
+         figures/extrinsic_error.pdf figures/sensitivity.png figures/sensitivity.pdf \
+         figures/final_errors.png figures/final_errors.pdf; do
+  [ -s "$dir/full/$f" ] || fail "tiny experiment did not write $f"
+done
+[ "$(wc -l < "$dir/full/summary.csv")" -eq 13 ] || fail "summary.csv should have 12 runs"
+grep -q ",failed" "$dir/full/summary.csv" && fail "a tiny run failed: $(grep failed "$dir/full/summary.csv")"
+grep -q "| Deterministic |" "$dir/full/table.md" || fail "table.md lacks the deterministic row"
+grep -q "the paper" "$dir/full/report.md" || fail "report.md lacks the paper's table"
+grep -q "tasks" "$dir/full.log" || fail "no progress bar"
+
+# 2. Kill mid-way (SIGKILL once the first run has finished), then resume.
+"$oat" experiment "$dir/tiny.yaml" -o "$dir/killed" --no-figures >"$dir/killed.log" 2>&1 &
+pid=$!
+for _ in $(seq 1 600); do
+  ls "$dir"/killed/runs/trial_*/*.yaml >/dev/null 2>&1 && break
+  sleep 0.02
+done
+kill -9 "$pid" 2>/dev/null
+wait "$pid" 2>/dev/null
+finished=$(ls "$dir"/killed/runs/trial_*/*.yaml 2>/dev/null | wc -l)
+[ "$finished" -lt 12 ] || fail "the kill came too late to test resuming ($finished runs done)"
+find "$dir/killed" -name '*.tmp*' | grep -q . && fail "a killed run left a temporary file"
+if ! "$oat" experiment "$dir/tiny.yaml" -o "$dir/killed" --no-figures >"$dir/resume.log" 2>&1; then
+  fail "resume"; cat "$dir/resume.log"
+fi
+grep -q "done before" "$dir/resume.log" || fail "resume log"
+cmp -s "$dir/full/summary.csv" "$dir/killed/summary.csv" || {
+  fail "resumed summary differs"; diff "$dir/full/summary.csv" "$dir/killed/summary.csv"; }
+
+# 3. Two shards with GNU parallel, then merge.
+parallel --halt now,fail=1 "$oat" experiment "$dir/tiny.yaml" -o "$dir/shard{}" --shard {}/2 \
+  --no-figures -j 1 ::: 1 2 >"$dir/shards.log" 2>&1 || { fail "sharded runs"; cat "$dir/shards.log"; }
+[ "$(grep -c ',ok,' "$dir/shard1/summary.csv")" -lt 12 ] || fail "shard 1 ran every run"
+if ! "$oat" experiment merge "$dir/shard1" "$dir/shard2" -o "$dir/merged" >"$dir/merge.log" 2>&1; then
+  fail "merge"; cat "$dir/merge.log"
+fi
+cmp -s "$dir/full/summary.csv" "$dir/merged/summary.csv" || {
+  fail "merged summary differs"; diff "$dir/full/summary.csv" "$dir/merged/summary.csv"; }
+cmp -s "$dir/full/table.md" "$dir/merged/table.md" || fail "merged table differs"
+[ -s "$dir/merged/figures/sensitivity.png" ] || fail "merge drew no figures"
+
+# 4. Bad input.
+expect_error() {  # expect_error PATTERN ARGS...
+  local pattern="$1"; shift
+  if "$oat" "$@" >"$dir/err" 2>&1; then fail "'$*' exited 0";
+  elif ! grep -qF -- "$pattern" "$dir/err"; then fail "'$*' message lacks '$pattern': $(cat "$dir/err")"; fi
+}
+expect_error "--shard = '3/2'" experiment "$dir/tiny.yaml" -o "$dir/x" --shard 3/2
+printf 'experiment: {trails: 2}\n' > "$dir/bad.yaml"
+expect_error "experiment.trails: unknown key" experiment "$dir/bad.yaml" -o "$dir/x"
+printf 'experiment: {landmarks: [4, 0]}\n' > "$dir/bad2.yaml"
+expect_error "experiment.landmarks = 0" experiment "$dir/bad2.yaml" -o "$dir/x"
+printf 'experiment: {trials: 3, seed: 4, landmarks: [4, 20]}\n' > "$dir/other.yaml"
+expect_error "holds a different experiment" experiment "$dir/other.yaml" -o "$dir/full"
+"$oat" experiment "$dir/other.yaml" -o "$dir/other" --shard 1/12 --no-figures >/dev/null 2>&1 || fail "other study"
+expect_error "are different experiments" experiment merge "$dir/full" "$dir/other" -o "$dir/y"
+expect_error "not found" experiment merge "$dir/full" "$dir/nowhere" -o "$dir/y"
+[ -e "$dir/x/summary.csv" ] && fail "a rejected run wrote results"
+
+if [ "$failures" -ne 0 ]; then echo "$failures experiment check(s) failed"; exit 1; fi
+echo "all experiment checks passed"

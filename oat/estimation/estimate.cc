@@ -1,0 +1,59 @@
+#include "oat/estimation/estimate.h"
+
+#include <algorithm>
+
+#include "oat/common/error.h"
+
+namespace oat::estimation {
+
+sensor::GroundTruthSample InterpolateGroundTruth(
+    const std::vector<sensor::GroundTruthSample>& ground_truth, double t) {
+  if (ground_truth.empty()) throw Error("ground truth: no samples to interpolate");
+  if (!(t >= ground_truth.front().t && t <= ground_truth.back().t)) {
+    throw Error("ground truth: t = " + ToString(t) + " is outside its time range [" +
+                ToString(ground_truth.front().t) + ", " + ToString(ground_truth.back().t) + "]");
+  }
+  // First sample with time > t; the bracket is [it − 1, it].
+  const auto it =
+      std::upper_bound(ground_truth.begin(), ground_truth.end(), t,
+                       [](double time, const sensor::GroundTruthSample& g) { return time < g.t; });
+  if (it == ground_truth.end()) return ground_truth.back();
+  const sensor::GroundTruthSample& a = *(it - 1);
+  const sensor::GroundTruthSample& b = *it;
+  const double span = b.t - a.t;
+  const double s = span > 0.0 ? (t - a.t) / span : 0.0;
+  sensor::GroundTruthSample g;
+  g.t = t;
+  g.p_WI = a.p_WI + s * (b.p_WI - a.p_WI);
+  g.q_WI = a.q_WI.slerp(s, b.q_WI).normalized();
+  g.v_W = a.v_W + s * (b.v_W - a.v_W);
+  g.a_W = a.a_W + s * (b.a_W - a.a_W);
+  g.omega_I = a.omega_I + s * (b.omega_I - a.omega_I);
+  g.b_g = a.b_g + s * (b.b_g - a.b_g);
+  g.b_a = a.b_a + s * (b.b_a - a.b_a);
+  return g;
+}
+
+InitialState InitialStateFromGroundTruth(const sensor::Dataset& dataset) {
+  if (dataset.ground_truth.empty()) {
+    throw Error(
+        "initial state: the dataset has no ground truth (ground_truth.csv), so the IMU state "
+        "cannot start at the truth (DESIGN.md §4.10); give an InitialState explicitly");
+  }
+  const bool stereo = dataset.calibration.mode == sensor::SensorMode::kStereo;
+  if (stereo ? dataset.frames.empty() : dataset.poses.empty()) {
+    throw Error(std::string("initial state: the dataset has no ") +
+                (stereo ? "feature frames" : "pose measurements"));
+  }
+  const double t0 = stereo ? dataset.frames.front().t : dataset.poses.front().t;
+  const sensor::GroundTruthSample g = InterpolateGroundTruth(dataset.ground_truth, t0);
+  InitialState x;
+  x.t = t0;
+  x.p_WI = g.p_WI;
+  x.q_WI = g.q_WI;
+  x.v_W = g.v_W;
+  x.T_IC = dataset.calibration.T_IC_initial;
+  return x;
+}
+
+}  // namespace oat::estimation

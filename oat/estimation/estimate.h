@@ -1,0 +1,67 @@
+#pragma once
+
+/// What the estimators start from and what they report (DESIGN.md §4.10).
+///
+/// Tangent order of every 21-dof covariance here (right perturbations, DESIGN.md §3):
+///
+///     δ = [δp_WI, δθ_WI, δv_W, δb_g, δb_a, δp_IC, δθ_IC],   q ⊞ δθ = q ⊗ Exp(δθ),
+///
+/// the same order as oat/model/visual_inertial_model.h.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "oat/sensor/calibration.h"
+#include "oat/sensor/dataset.h"
+#include "oat/sensor/measurements.h"
+
+namespace oat::estimation {
+
+/// Dimension of the reported error state and offsets of its blocks.
+inline constexpr int kEstimateDim = 21;
+inline constexpr int kOffsetP = 0, kOffsetTheta = 3, kOffsetV = 6, kOffsetBg = 9, kOffsetBa = 12,
+                     kOffsetPic = 15, kOffsetThetaIc = 18;
+
+using Matrix21d = Eigen::Matrix<double, kEstimateDim, kEstimateDim>;
+
+/// One estimate, reported at each camera (or pose-sensor) time after its update.
+struct EstimateSample {
+  double t = 0.0;
+  Eigen::Vector3d p_WI = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_WI = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d b_g = Eigen::Vector3d::Zero();
+  Eigen::Vector3d b_a = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p_IC = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_IC = Eigen::Quaterniond::Identity();
+  /// Marginal covariance in the tangent order above. With the extrinsics not calibrated
+  /// (fixed T_IC) its p_IC and θ_IC rows and columns are zero.
+  Matrix21d covariance = Matrix21d::Zero();
+};
+
+/// The state an estimator starts from, at time t. Its covariance comes from the options'
+/// prior (IMU) and the calibration's prior_std_p_IC / prior_std_q_IC (T_IC).
+struct InitialState {
+  double t = 0.0;
+  Eigen::Vector3d p_WI = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_WI = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d b_g = Eigen::Vector3d::Zero();
+  Eigen::Vector3d b_a = Eigen::Vector3d::Zero();
+  sensor::RigidTransform T_IC;  ///< the camera in I
+};
+
+/// The ground truth at time t: p_WI, v_W, a_W, ω_I and the biases interpolated linearly
+/// between the bracketing samples, q_WI by slerp. Throws Error if `ground_truth` is empty or
+/// t lies outside [first.t, last.t].
+sensor::GroundTruthSample InterpolateGroundTruth(
+    const std::vector<sensor::GroundTruthSample>& ground_truth, double t);
+
+/// DESIGN.md §4.10: the IMU state at the ground truth at the first exteroceptive time (the
+/// first feature frame in stereo mode, the first pose in pose mode), biases zero, T_IC at
+/// calibration.T_IC_initial. Throws Error if the dataset has no ground truth, no
+/// exteroceptive measurement, or its first one is outside the ground truth's time range.
+InitialState InitialStateFromGroundTruth(const sensor::Dataset& dataset);
+
+}  // namespace oat::estimation

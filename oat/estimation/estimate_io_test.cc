@@ -1,0 +1,136 @@
+#include "oat/estimation/estimate_io.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+
+#include "oat/common/error.h"
+#include "oat/common/file_io.h"
+#include "oat/common/random.h"
+#include "oat/common/so3.h"
+
+namespace oat::estimation {
+namespace {
+
+std::vector<EstimateSample> RandomEstimates(int n) {
+  Random rng(23);
+  std::vector<EstimateSample> out;
+  for (int i = 0; i < n; ++i) {
+    EstimateSample e;
+    e.t = 0.1 * i + 1.0 / 3.0;  // not exactly representable in decimal
+    e.p_WI = rng.Gaussian<3>();
+    e.q_WI = QuaternionExp<double>(Eigen::Vector3d(rng.Gaussian<3>()));
+    e.v_W = rng.Gaussian<3>();
+    e.b_g = 1e-3 * rng.Gaussian<3>();
+    e.b_a = 1e-2 * rng.Gaussian<3>();
+    e.p_IC = rng.Gaussian<3>();
+    e.q_IC = QuaternionExp<double>(Eigen::Vector3d(rng.Gaussian<3>()));
+    // Symmetric, diagonally dominant, with values of every kind of decimal length.
+    for (int r = 0; r < kEstimateDim; ++r) {
+      for (int c = 0; c <= r; ++c) {
+        e.covariance(r, c) = e.covariance(c, r) = 1e-6 * rng.Gaussian();
+      }
+      e.covariance(r, r) = 1e-4 * (1.0 + rng.Uniform01());
+    }
+    e.covariance(3, 3) = 1e-300;  // extremes survive too
+    out.push_back(e);
+  }
+  return out;
+}
+
+std::string ErrorOf(const std::string& text) {
+  try {
+    ParseEstimatesCsv(text, "est.csv");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(EstimateIoTest, RoundTripIsBitExact) {
+  const std::vector<EstimateSample> a = RandomEstimates(7);
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "oat_estimation_test_estimates.csv").string();
+  WriteEstimates(path, a);
+  const std::vector<EstimateSample> b = ReadEstimates(path);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].t, b[i].t);
+    EXPECT_EQ(a[i].p_WI, b[i].p_WI);
+    EXPECT_EQ(a[i].q_WI.coeffs(), b[i].q_WI.coeffs());
+    EXPECT_EQ(a[i].v_W, b[i].v_W);
+    EXPECT_EQ(a[i].b_g, b[i].b_g);
+    EXPECT_EQ(a[i].b_a, b[i].b_a);
+    EXPECT_EQ(a[i].p_IC, b[i].p_IC);
+    EXPECT_EQ(a[i].q_IC.coeffs(), b[i].q_IC.coeffs());
+    EXPECT_EQ(a[i].covariance, b[i].covariance);
+  }
+  EXPECT_EQ(EstimatesToCsv(b), ReadFile(path));  // and writes the same bytes again
+  std::filesystem::remove(path);
+}
+
+TEST(EstimateIoTest, HeaderNamesMeanTangentSigmasAndTheLowerTriangle) {
+  const std::string header = EstimatesCsvHeader();
+  EXPECT_EQ(std::count(header.begin(), header.end(), ',') + 1, 24 + 21 + 231);
+  EXPECT_EQ(header.substr(0, 96),
+            "t,px,py,pz,qx,qy,qz,qw,vx,vy,vz,bgx,bgy,bgz,bax,bay,baz,picx,picy,picz,qicx,qicy,qicz,"
+            "qicw,sigma");
+  EXPECT_NE(header.find(",qicw,sigma_px,sigma_py,"), std::string::npos);
+  EXPECT_NE(header.find(",sigma_thicz,P_0_0,P_1_0,P_1_1,P_2_0,"), std::string::npos);
+  EXPECT_EQ(header.substr(header.size() - 15), "P_20_19,P_20_20");
+}
+
+TEST(EstimateIoTest, BadFilesGiveFileAndLineErrors) {
+  const std::string good = EstimatesToCsv(RandomEstimates(3));
+  const std::string header = good.substr(0, good.find('\n') + 1);
+  const std::string row2 =
+      good.substr(header.size(), good.find('\n', header.size()) + 1 - header.size());
+  EXPECT_NE(ErrorOf("t,px\n").find("est.csv:1: header"), std::string::npos);
+  EXPECT_NE(ErrorOf("").find("est.csv:1: header"), std::string::npos);
+  // Line 3: a field missing.
+  std::string bad = header + row2 + row2.substr(0, row2.rfind(',')) + "\n";
+  EXPECT_NE(ErrorOf(bad).find("est.csv:3: has 275 fields: expected 276"), std::string::npos)
+      << ErrorOf(bad);
+  // Line 2: not a number / not finite.
+  std::string nan_row = row2;
+  nan_row.replace(nan_row.find(','), 1, ",nan,");
+  nan_row.erase(nan_row.find(",nan,") + 5,
+                nan_row.find(',', nan_row.find(",nan,") + 5) - (nan_row.find(",nan,") + 5) + 1);
+  EXPECT_NE(ErrorOf(header + nan_row).find("est.csv:2: column 'px' = 'nan': must be finite"),
+            std::string::npos)
+      << ErrorOf(header + nan_row);
+  std::string word_row = row2;
+  word_row.replace(0, word_row.find(','), "soon");
+  EXPECT_NE(ErrorOf(header + word_row).find("est.csv:2: column 't' = 'soon': not a number"),
+            std::string::npos);
+  // Line 3: time not increasing.
+  EXPECT_NE(ErrorOf(header + row2 + row2).find("est.csv:3: t = "), std::string::npos);
+  // A non-unit quaternion.
+  std::vector<EstimateSample> e = RandomEstimates(1);
+  e[0].q_IC.coeffs() *= 1.01;
+  EXPECT_NE(ErrorOf(EstimatesToCsv(e)).find("est.csv:2: quaternion 'qicx…qicw' has norm"),
+            std::string::npos)
+      << ErrorOf(EstimatesToCsv(e));
+  // A σ that does not match its variance.
+  const std::string wrong_sigma = EstimatesToCsv(RandomEstimates(1));
+  std::vector<std::string> fields;
+  std::string line = wrong_sigma.substr(header.size());
+  line.pop_back();
+  for (std::size_t start = 0;;) {
+    const std::size_t comma = line.find(',', start);
+    fields.push_back(line.substr(start, comma - start));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  fields[24] = "1";
+  std::string rebuilt = header;
+  for (std::size_t i = 0; i < fields.size(); ++i) rebuilt += (i ? "," : "") + fields[i];
+  EXPECT_NE(ErrorOf(rebuilt + "\n").find("est.csv:2: column 'sigma_px' = 1: disagrees"),
+            std::string::npos)
+      << ErrorOf(rebuilt + "\n");
+  EXPECT_THROW(ReadEstimates("/nonexistent/estimates.csv"), Error);
+}
+
+}  // namespace
+}  // namespace oat::estimation

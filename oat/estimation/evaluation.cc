@@ -1,0 +1,141 @@
+#include "oat/estimation/evaluation.h"
+
+#include <Eigen/Cholesky>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+
+#include "oat/common/error.h"
+#include "oat/common/file_io.h"
+#include "oat/common/so3.h"
+
+namespace oat::estimation {
+namespace {
+
+void Append(std::string* out, double value) {
+  char buffer[32];
+  const auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  out->append(buffer, ec == std::errc() ? ptr : buffer);
+}
+
+}  // namespace
+
+std::string EvaluationSummary::BriefReport() const {
+  char line[400];
+  std::snprintf(line, sizeof(line),
+                "%d estimates: RMS position error %.4g m, RMS orientation error %.4g rad; final "
+                "p_IC error %.4g m, q_IC error %.4g rad; sum of squared p_IC errors %.4g m^2; "
+                "mean NEES pose %.3g, T_IC %.3g",
+                samples, rms_position_error, rms_orientation_error, final_p_IC_error_norm,
+                final_q_IC_error, sum_squared_p_IC_error, mean_nees_pose, mean_nees_extrinsics);
+  return line;
+}
+
+Eigen::Matrix<double, 6, 1> PoseTangentError(const Eigen::Vector3d& p_estimate,
+                                             const Eigen::Quaterniond& q_estimate,
+                                             const Eigen::Vector3d& p_true,
+                                             const Eigen::Quaterniond& q_true) {
+  Eigen::Matrix<double, 6, 1> d;
+  d.head<3>() = p_true - p_estimate;
+  d.tail<3>() = QuaternionLog<double>(q_estimate.conjugate() * q_true);
+  return d;
+}
+
+bool Nees(const Eigen::Matrix<double, 6, 1>& error, const Eigen::Matrix<double, 6, 6>& covariance,
+          double* nees) {
+  const Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt(covariance);
+  if (llt.info() != Eigen::Success) return false;
+  *nees = llt.matrixL().solve(error).squaredNorm();
+  return std::isfinite(*nees);
+}
+
+Evaluation EvaluateEstimates(const std::vector<EstimateSample>& estimates,
+                             const std::vector<sensor::GroundTruthSample>& ground_truth,
+                             const sensor::RigidTransform& T_IC_true) {
+  Evaluation out;
+  out.samples.reserve(estimates.size());
+  EvaluationSummary& s = out.summary;
+  double sum_p2 = 0.0, sum_q2 = 0.0, sum_nees_pose = 0.0, sum_nees_ic = 0.0;
+  int count_ic = 0;
+  for (const EstimateSample& e : estimates) {
+    const sensor::GroundTruthSample g = InterpolateGroundTruth(ground_truth, e.t);
+    ErrorSample x;
+    x.t = e.t;
+    x.position_error = e.p_WI - g.p_WI;
+    x.orientation_error = RotationAngle(g.q_WI, e.q_WI);
+    x.velocity_error = e.v_W - g.v_W;
+    x.p_IC_error = e.p_IC - T_IC_true.p;
+    x.p_IC_error_norm = x.p_IC_error.norm();
+    x.q_IC_error = RotationAngle(T_IC_true.q, e.q_IC);
+    const Eigen::Matrix<double, 6, 1> d_pose = PoseTangentError(e.p_WI, e.q_WI, g.p_WI, g.q_WI);
+    Eigen::Matrix<double, 6, 6> P_pose;
+    P_pose << e.covariance.block<3, 3>(kOffsetP, kOffsetP),
+        e.covariance.block<3, 3>(kOffsetP, kOffsetTheta),
+        e.covariance.block<3, 3>(kOffsetTheta, kOffsetP),
+        e.covariance.block<3, 3>(kOffsetTheta, kOffsetTheta);
+    if (!Nees(d_pose, P_pose, &x.nees_pose)) {
+      throw Error("evaluation at t = " + ToString(e.t) +
+                  ": the pose covariance is not positive definite");
+    }
+    const Eigen::Matrix<double, 6, 1> d_ic =
+        PoseTangentError(e.p_IC, e.q_IC, T_IC_true.p, T_IC_true.q);
+    x.has_nees_extrinsics =
+        Nees(d_ic, e.covariance.block<6, 6>(kOffsetPic, kOffsetPic), &x.nees_extrinsics);
+    if (!x.has_nees_extrinsics) x.nees_extrinsics = 0.0;
+    sum_p2 += x.position_error.squaredNorm();
+    sum_q2 += x.orientation_error * x.orientation_error;
+    sum_nees_pose += x.nees_pose;
+    if (x.has_nees_extrinsics) {
+      sum_nees_ic += x.nees_extrinsics;
+      ++count_ic;
+    }
+    s.sum_squared_p_IC_error += x.p_IC_error.squaredNorm();
+    out.samples.push_back(x);
+  }
+  s.samples = static_cast<int>(out.samples.size());
+  if (s.samples > 0) {
+    const ErrorSample& last = out.samples.back();
+    s.rms_position_error = std::sqrt(sum_p2 / s.samples);
+    s.rms_orientation_error = std::sqrt(sum_q2 / s.samples);
+    s.final_position_error = last.position_error.norm();
+    s.final_p_IC_error = last.p_IC_error;
+    s.final_p_IC_error_norm = last.p_IC_error_norm;
+    s.final_q_IC_error = last.q_IC_error;
+    s.mean_nees_pose = sum_nees_pose / s.samples;
+    s.mean_nees_extrinsics = count_ic > 0 ? sum_nees_ic / count_ic : 0.0;
+  }
+  return out;
+}
+
+Evaluation EvaluateEstimates(const std::vector<EstimateSample>& estimates,
+                             const sensor::Dataset& dataset) {
+  if (dataset.ground_truth.empty()) {
+    throw Error("evaluation: the dataset has no ground truth (ground_truth.csv)");
+  }
+  return EvaluateEstimates(estimates, dataset.ground_truth, dataset.calibration.T_IC_true);
+}
+
+std::string ErrorsToCsv(const Evaluation& evaluation) {
+  std::string out =
+      "t,ex,ey,ez,e_theta,evx,evy,evz,epicx,epicy,epicz,epic,e_theta_ic,nees_pose,nees_ic\n";
+  for (const ErrorSample& x : evaluation.samples) {
+    Append(&out, x.t);
+    for (const double v :
+         {x.position_error.x(), x.position_error.y(), x.position_error.z(), x.orientation_error,
+          x.velocity_error.x(), x.velocity_error.y(), x.velocity_error.z(), x.p_IC_error.x(),
+          x.p_IC_error.y(), x.p_IC_error.z(), x.p_IC_error_norm, x.q_IC_error, x.nees_pose}) {
+      out.push_back(',');
+      Append(&out, v);
+    }
+    out.push_back(',');
+    if (x.has_nees_extrinsics) Append(&out, x.nees_extrinsics);
+    out.push_back('\n');
+  }
+  return out;
+}
+
+void WriteErrors(const std::string& path, const Evaluation& evaluation) {
+  WriteFileAtomically(path, ErrorsToCsv(evaluation));
+}
+
+}  // namespace oat::estimation

@@ -1,0 +1,94 @@
+#pragma once
+
+/// Evaluation of estimates against ground truth, kept apart from the estimators (they
+/// never see the truth). At each estimate time the truth is interpolated
+/// (InterpolateGroundTruth: linear for positions, slerp for rotations) and compared:
+///
+///     position error     e_p = p̂_WI − p_WI                      [m]
+///     orientation error  ‖Log(q_WIᵀ ⊗ q̂_WI)‖                    [rad]
+///     extrinsic errors   e_pIC = p̂_IC − p_IC (per axis, norm),  ‖Log(q_ICᵀ ⊗ q̂_IC)‖
+///
+/// NEES with the estimator's own convention (truth = estimate ⊞ δ, right perturbation):
+///
+///     δ_pose = [p_WI − p̂_WI ; Log(q̂_WIᵀ ⊗ q_WI)],   NEES_pose = δᵀ P_pose⁻¹ δ   (6 dof)
+///     δ_IC   = [p_IC − p̂_IC ; Log(q̂_ICᵀ ⊗ q_IC)],   NEES_IC   = δᵀ P_IC⁻¹ δ     (6 dof)
+///
+/// with P_pose, P_IC the (δp, δθ) and (δp_IC, δθ_IC) blocks of the reported covariance.
+/// For a consistent filter each is χ²(6); over M independent runs the average lies in
+/// AverageNeesBand(M, 6) (chi_squared.h) with 95 % probability.
+///
+/// The paper's Table I error is sum_squared_p_IC_error, Σ_k ‖e_pIC(t_k)‖² over the
+/// estimates (at the camera rate).
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "oat/estimation/estimate.h"
+#include "oat/sensor/dataset.h"
+
+namespace oat::estimation {
+
+struct ErrorSample {
+  double t = 0.0;
+  Eigen::Vector3d position_error = Eigen::Vector3d::Zero();  ///< p̂_WI − p_WI [m]
+  double orientation_error = 0.0;                            ///< [rad]
+  Eigen::Vector3d velocity_error = Eigen::Vector3d::Zero();  ///< v̂_W − v_W [m/s]
+  Eigen::Vector3d p_IC_error = Eigen::Vector3d::Zero();      ///< p̂_IC − p_IC [m]
+  double p_IC_error_norm = 0.0;                              ///< [m]
+  double q_IC_error = 0.0;                                   ///< [rad]
+  double nees_pose = 0.0;
+  /// False when the T_IC covariance block is not positive definite (T_IC not estimated).
+  bool has_nees_extrinsics = false;
+  double nees_extrinsics = 0.0;
+};
+
+struct EvaluationSummary {
+  int samples = 0;
+  double rms_position_error = 0.0;     ///< [m]
+  double rms_orientation_error = 0.0;  ///< [rad]
+  double final_position_error = 0.0;   ///< norm [m]
+  Eigen::Vector3d final_p_IC_error = Eigen::Vector3d::Zero();
+  double final_p_IC_error_norm = 0.0;   ///< [m]
+  double final_q_IC_error = 0.0;        ///< [rad]
+  double sum_squared_p_IC_error = 0.0;  ///< Σ_k ‖e_pIC‖² [m²] (the paper's Table I)
+  double mean_nees_pose = 0.0;          ///< over time
+  double mean_nees_extrinsics = 0.0;    ///< over the samples that have it
+
+  /// One line: RMS position and orientation error, final T_IC errors, Σ‖e_pIC‖², NEES.
+  std::string BriefReport() const;
+};
+
+struct Evaluation {
+  std::vector<ErrorSample> samples;
+  EvaluationSummary summary;
+};
+
+/// δ with truth = estimate ⊞ δ for a pose: [p − p̂ ; Log(q̂ᵀ q)].
+Eigen::Matrix<double, 6, 1> PoseTangentError(const Eigen::Vector3d& p_estimate,
+                                             const Eigen::Quaterniond& q_estimate,
+                                             const Eigen::Vector3d& p_true,
+                                             const Eigen::Quaterniond& q_true);
+
+/// δᵀ P⁻¹ δ (by LDLᵀ). Returns false if P is not positive definite.
+bool Nees(const Eigen::Matrix<double, 6, 1>& error, const Eigen::Matrix<double, 6, 6>& covariance,
+          double* nees);
+
+/// Errors of every estimate against `ground_truth` and the true extrinsic. Throws Error if
+/// an estimate time lies outside the ground truth's range.
+Evaluation EvaluateEstimates(const std::vector<EstimateSample>& estimates,
+                             const std::vector<sensor::GroundTruthSample>& ground_truth,
+                             const sensor::RigidTransform& T_IC_true);
+
+/// The same, with the dataset's ground truth and calibration.T_IC_true (Error without
+/// ground truth).
+Evaluation EvaluateEstimates(const std::vector<EstimateSample>& estimates,
+                             const sensor::Dataset& dataset);
+
+/// CSV of the error samples: t,ex,ey,ez,e_theta,evx,evy,evz,epicx,epicy,epicz,epic,
+/// e_theta_ic,nees_pose,nees_ic (nees_ic empty when not available).
+std::string ErrorsToCsv(const Evaluation& evaluation);
+/// Writes ErrorsToCsv atomically.
+void WriteErrors(const std::string& path, const Evaluation& evaluation);
+
+}  // namespace oat::estimation

@@ -1,0 +1,107 @@
+#pragma once
+
+/// An EKF on the IMU state and T_IC with the paper's pose-sensor measurement (DESIGN.md
+/// §4.1): a sensor reporting the left camera's pose in W,
+///
+///     h(x) = [ p_WI + R_WI p_IC ;  q_WI ⊗ q_IC ],    z = (p_WC, q_WC),
+///     q_WC = h_q ⊗ Exp(n_θ),  p_WC = h_p + n_p,  n_p ~ N(0, σ_p² I), n_θ ~ N(0, σ_θ² I),
+///
+/// with σ_p, σ_θ the calibration's pose_position_noise and pose_orientation_noise. The
+/// residual lives on the manifold: r = [z_p − h_p ; Log(h_q⁻¹ ⊗ z_q)], and
+///
+///     r(x ⊞ δ) ≈ r − H δ,   H = [ I  −R_WI [p_IC]×  0 0 0  R_WI  0 ;
+///                                 0  J_l⁻¹(r_θ) R_ICᵀ  0 0 0  0  J_l⁻¹(r_θ) ],
+///
+/// J_l⁻¹ the inverse left Jacobian of SO(3) (≈ I for small residuals). Propagation is the
+/// MSCKF's (propagator.h), without FEJ (a pose sensor makes every direction observable).
+/// The state has no clones; the streaming rules are those of Msckf.
+
+#include <string>
+#include <vector>
+
+#include "oat/estimation/estimate.h"
+#include "oat/estimation/propagator.h"
+#include "oat/estimation/state.h"
+#include "oat/sensor/dataset.h"
+
+namespace oat::estimation {
+
+struct PoseEkfOptions {
+  /// Estimate T_IC online; off: T_IC fixed at the initial value.
+  bool calibrate_extrinsics = true;
+  /// Mahalanobis gate on each 6-dof residual; off by default, since at 95 % it would
+  /// drop one good pose in twenty and a pose sensor has no outliers to speak of.
+  bool chi2_gate = false;
+  double chi2_confidence = 0.999;
+  /// The σ the filter assumes are the calibration's pose noise times this.
+  double noise_scale = 1.0;
+  PriorStdDevs prior;
+  PropagatorOptions propagation;
+
+  void Validate() const;
+};
+
+struct PoseEkfSummary {
+  long imu_samples = 0;
+  long measurements_processed = 0;
+  long measurements_skipped = 0;  ///< before the initial time
+  long rejected_chi2 = 0;
+  long updates = 0;
+  long updates_rejected = 0;  ///< refused: non-finite or negative variance
+  long imu_gaps = 0;
+  double longest_imu_gap = 0.0;
+  long extrapolations = 0;
+  std::vector<std::string> warnings;
+
+  std::string BriefReport() const;
+};
+
+/// The residual r and its Jacobian H (header comment) of a pose measurement, over the 21
+/// tangent dimensions [IMU, T_IC].
+void PoseResidual(const ImuState& imu, const sensor::RigidTransform& T_IC,
+                  const sensor::PoseMeasurement& z, Eigen::Matrix<double, 6, 1>* r,
+                  Eigen::Matrix<double, 6, kEstimateDim>* H);
+
+/// The inverse of the left Jacobian of SO(3), J_l⁻¹(φ) = I − ½[φ]× + (1/θ² − (1 + cos θ) /
+/// (2θ sin θ)) [φ]×², θ = ‖φ‖.
+Eigen::Matrix3d InverseLeftJacobian(const Eigen::Vector3d& phi);
+
+class PoseEkf {
+ public:
+  PoseEkf(const sensor::Calibration& calibration, const PoseEkfOptions& options,
+          const InitialState& initial);
+
+  void AddImu(const sensor::ImuSample& sample);
+  /// Throws Error for a non-finite value, a non-unit quaternion or a time not after the
+  /// previous pose's.
+  void AddPose(const sensor::PoseMeasurement& pose);
+  void Finish();
+
+  const std::vector<EstimateSample>& estimates() const { return estimates_; }
+  const State& state() const { return state_; }
+  PoseEkfSummary summary() const;
+
+ private:
+  void ProcessReady(bool finishing);
+  void Process(const sensor::PoseMeasurement& pose);
+
+  PoseEkfOptions options_;
+  double sigma_p_, sigma_q_;
+  State state_;
+  Propagator propagator_;
+  double gate_ = 0.0;
+  std::vector<sensor::PoseMeasurement> pending_;
+  std::size_t pending_begin_ = 0;
+  long poses_added_ = 0;
+  double last_pose_t_ = -1e300;
+  std::vector<EstimateSample> estimates_;
+  PoseEkfSummary summary_;
+};
+
+/// Runs the pose EKF over a pose-mode dataset. Throws Error for a stereo dataset, no IMU
+/// samples, or bad values.
+std::vector<EstimateSample> RunPoseEkf(const sensor::Dataset& dataset,
+                                       const PoseEkfOptions& options, const InitialState& initial,
+                                       PoseEkfSummary* summary = nullptr);
+
+}  // namespace oat::estimation

@@ -1,0 +1,187 @@
+#pragma once
+
+/// The MSCKF feature update (Mourikis & Roumeliotis 2007; OpenVINS' UpdaterMSCKF).
+///
+/// For each feature track (its pixels in the clones of the window, from both cameras):
+///
+/// 1. Triangulate p_W from the current clone and extrinsic estimates (triangulation.h).
+/// 2. Stack, per observation j (clone i, camera c), the whitened reprojection residual
+///    r_j = (z_j − π(p_Cj)) / σ_px with the Jacobians of ProjectPoint, evaluated at the
+///    clones' first estimates with FEJ:  r ≈ H_x δx + H_f δp_W + n,  n ~ N(0, I).
+///    Camera c's pose is T_WC = T_WI · T_IC · T_C0C1^c with T_C0C1 = ((baseline, 0, 0), I).
+/// 3. Mahalanobis gate: accept iff r_oᵀ (H_o P H_oᵀ + I)⁻¹ r_o ≤ chi2_multiplier ·
+///    χ²_{chi2_confidence}(2n − 3), for the projected system of step 4. It is evaluated
+///    before the projection, from the block-sparse H_x (each row pair touches one clone
+///    and the extrinsic): with S = H_x P H_xᵀ + I and u = H_fᵀ S⁻¹ r,
+///    r_oᵀ (H_o P H_oᵀ + I)⁻¹ r_o = rᵀ S⁻¹ r − uᵀ (H_fᵀ S⁻¹ H_f)⁻¹ u, since
+///    Q₂ (Q₂ᵀ S Q₂)⁻¹ Q₂ᵀ = S⁻¹ − S⁻¹ H_f (H_fᵀ S⁻¹ H_f)⁻¹ H_fᵀ S⁻¹ for Q₂ spanning the left
+///    null space of H_f — a quarter of the cost of forming the dense H_o P H_oᵀ.
+/// 4. Project onto the left null space of H_f in place with Givens rotations
+///    (Qᵀ H_f = [R; 0]): rows 3 … 2n−1 of Qᵀ [H_x r] are r_o = H_o δx + n_o, still with
+///    unit noise, independent of δp_W.
+/// 5. Stack the accepted features' (H_o, r_o) over the update-active range [15, dim)
+///    (extrinsic and clones) and compress the stack to the information it carries,
+///    J = H_oᵀH_o and g = H_oᵀr_o (= RᵀR and Rᵀr̃ for the R factor of its QR):
+///    - kNormalEquations (default): accumulate J and g feature by feature, never forming
+///      the stack, using H_oᵀH_o = H_xᵀH_x − (Q₁ᵀH_x)ᵀ(Q₁ᵀH_x) (Qᵀ is orthogonal), where
+///      H_xᵀH_x is block-sparse and Q₁ᵀH_x are the top 3 rotated rows of step 4;
+///    - kGivensQr: append every projected row to a running upper-triangular R (the classic
+///      MSCKF QR compression, by Givens rotations), then J = RᵀR, g = Rᵀr̃.
+///    Both give the same update to rounding (tested).
+/// 6. One EKF update, in information form relative to the prior (InformationEkfUpdate),
+///    so that the squared conditioning of J is never factorised.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "oat/estimation/state.h"
+#include "oat/estimation/triangulation.h"
+#include "oat/sensor/calibration.h"
+
+namespace oat::estimation {
+
+enum class UpdateCompression {
+  kNormalEquations,  ///< default, the cheapest
+  kGivensQr,         ///< the classic MSCKF QR compression, row by row (slower; a reference)
+};
+
+struct UpdaterOptions {
+  /// The gate's probability: a correct feature is rejected with 1 − this.
+  double chi2_confidence = 0.95;
+  /// Factor on the gate's threshold (1 = the exact χ² quantile).
+  double chi2_multiplier = 1.0;
+  /// Fewest distinct clones a track must span to be used (two: a single clone's stereo
+  /// pair constrains only the known baseline).
+  int min_track_clones = 2;
+  UpdateCompression compression = UpdateCompression::kNormalEquations;
+  TriangulationOptions triangulation;
+
+  /// Throws Error naming the field.
+  void Validate(const std::string& prefix = "update") const;
+};
+
+/// One pixel of a track: the frame (= clone) it was seen in and by which camera.
+struct TrackObservation {
+  std::uint64_t frame = 0;
+  int camera = 0;
+  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
+};
+
+struct FeatureTrack {
+  std::uint64_t id = 0;
+  std::vector<TrackObservation> observations;  ///< in frame order
+};
+
+/// Jacobians of the pixel π(p_C) with respect to the clone (δp_WI, δθ_WI), the extrinsic
+/// (δp_IC, δθ_IC) and the point p_W.
+struct ReprojectionJacobians {
+  Eigen::Matrix<double, 2, 6> clone;
+  Eigen::Matrix<double, 2, 6> extrinsic;
+  Eigen::Matrix<double, 2, 3> point;
+};
+
+/// The pixel of p_W in camera `camera` (0 left, 1 right) of the IMU pose (p_WI, R_WI):
+///
+///     p_I = R_WIᵀ (p_W − p_WI),  p_C0 = R_ICᵀ (p_I − p_IC),  p_C1 = p_C0 − (b, 0, 0),
+///     ∂π/∂p_W = Π R_ICᵀ R_WIᵀ,  ∂π/∂p_WI = −Π R_ICᵀ R_WIᵀ,  ∂π/∂δθ_WI = Π R_ICᵀ [p_I]×,
+///     ∂π/∂p_IC = −Π R_ICᵀ,  ∂π/∂δθ_IC = Π [p_C0]×,
+///
+/// Π = ∂π/∂p_C = [fx/z 0 −fx x/z²; 0 fy/z −fy y/z²]. Returns false (and leaves the outputs)
+/// if the point is not in front of the camera.
+bool ProjectPoint(const sensor::PinholeCamera& camera, double baseline, int camera_index,
+                  const Eigen::Vector3d& p_WI, const Eigen::Matrix3d& R_WI,
+                  const Eigen::Vector3d& p_IC, const Eigen::Matrix3d& R_IC,
+                  const Eigen::Vector3d& p_W, Eigen::Vector2d* pixel,
+                  ReprojectionJacobians* jacobians = nullptr);
+
+/// In place, rotates the rows of [H_f | H_x | r] by Givens rotations until H_f is upper
+/// triangular (Qᵀ H_f = [R; 0]); rows H_f.cols() … of H_x and r are then the left-nullspace
+/// projection. H_f has at most 3 columns.
+void NullspaceProject(Eigen::Ref<Eigen::MatrixXd> H_f, Eigen::Ref<Eigen::MatrixXd> H_x,
+                      Eigen::Ref<Eigen::VectorXd> r);
+/// The same on the transposed system A = [H_f H_x r]ᵀ (its first `feature_columns` rows are
+/// H_fᵀ), rotating columns — contiguous in memory, which is what the updater uses.
+void NullspaceProjectTransposed(Eigen::Ref<Eigen::MatrixXd> A, int feature_columns = 3);
+
+/// The EKF update for z = H δx_a + n, n ~ N(0, I), on the state columns
+/// [offset, offset + H.cols()): K = P_:a Hᵀ (H P_aa Hᵀ + I)⁻¹, x ← x ⊞ K r,
+/// P ← P − K H P_a: (the symmetric form), computed as InformationEkfUpdate(HᵀH, Hᵀr).
+/// Returns false and leaves the state untouched if the result is not finite or has a
+/// negative variance (or P_aa is not positive definite).
+bool WhitenedEkfUpdate(const Eigen::MatrixXd& H, const Eigen::VectorXd& r, int offset,
+                       State* state);
+
+/// The Mahalanobis distance rᵀ (H P_aa Hᵀ + I)⁻¹ r of a whitened residual on the state
+/// columns [offset, offset + H.cols()) (infinity if that matrix is not positive definite).
+double WhitenedChi2(const Eigen::MatrixXd& H, const Eigen::VectorXd& r, int offset,
+                    const State& state);
+
+/// The same update from the normal equations J = HᵀH, g = Hᵀr of the (whitened) stacked
+/// measurement on the columns [offset, offset + J.cols()). With P_aa = L Lᵀ (Cholesky),
+/// J̃ = Lᵀ J L and C = I + J̃ = L_C L_Cᵀ (eigenvalues ≥ 1, so well conditioned whatever J's
+/// rank), B = P_:a L⁻ᵀ, E = L_C⁻¹ Bᵀ:
+///
+///     δx = B C⁻¹ Lᵀ g,    P⁺ = P − B (I − C⁻¹) Bᵀ = P − B Bᵀ + Eᵀ E,
+///
+/// algebraically equal to K = P_:a Hᵀ (H P_aa Hᵀ + I)⁻¹, δx = K r, P⁺ = P − K H P_a:.
+/// Returns false and leaves the state untouched as WhitenedEkfUpdate does.
+bool InformationEkfUpdate(const Eigen::MatrixXd& J, const Eigen::VectorXd& g, int offset,
+                          State* state);
+
+/// Appends one row (its columns in `row`, overwritten) with right-hand side `residual` to
+/// the QR factor held transposed in R_t (lower triangle = Rᵀ) and r_t, by Givens rotations:
+/// afterwards RᵀR and Rᵀr_t have gained rowᵀrow and rowᵀresidual.
+void GivensQrAppend(Eigen::Ref<Eigen::VectorXd> row, double residual, Eigen::MatrixXd* R_t,
+                    Eigen::VectorXd* r_t);
+
+/// What one update did.
+struct UpdateStats {
+  long features_used = 0;
+  long rejected_chi2 = 0;
+  long rejected_triangulation = 0;
+  long rejected_too_short = 0;
+  long rows = 0;                    ///< stacked rows before compression
+  bool applied = false;             ///< an EKF update was made
+  bool rejected_nonfinite = false;  ///< the EKF update was refused (see WhitenedEkfUpdate)
+};
+
+class MsckfUpdater {
+ public:
+  /// pixel_sigma: the σ [px] the filter assumes per image coordinate (> 0).
+  MsckfUpdater(const sensor::Calibration& calibration, const UpdaterOptions& options,
+               bool first_estimates_jacobians, double pixel_sigma);
+
+  /// Updates `state` with the tracks, whose frames must be clones of the state.
+  UpdateStats Update(const std::vector<const FeatureTrack*>& tracks, State* state);
+
+  /// The gate's threshold for dof degrees of freedom.
+  double Chi2Threshold(int dof);
+
+ private:
+  /// One observation's rows of H_x: its clone (local index) and the two 2 × 6 blocks.
+  struct ObservationBlocks {
+    int clone = 0;
+    Eigen::Matrix<double, 2, 6> H_clone;
+    Eigen::Matrix<double, 2, 6> H_extrinsic;
+  };
+  /// JL_ = H_xᵀH_x (lower triangle), gL_ = H_xᵀr of the feature in A_ / blocks_.
+  void AccumulateUnprojected(int e, int cols);
+  /// The projected χ² statistic of the feature in A_ / blocks_ (step 3 of the header).
+  double ProjectedChi2(const State& state, int e, int j0, int j1, int cols);
+
+  sensor::PinholeCamera camera_;
+  double baseline_;
+  UpdaterOptions options_;
+  bool fej_;
+  double inverse_sigma_;
+  std::vector<double> chi2_table_;
+  // Workspaces, reused between features and updates.
+  Eigen::MatrixXd A_, B_, S_, JL_, J_, R_t_;
+  Eigen::VectorXd gL_, g_, r_t_;
+  std::vector<ObservationBlocks> blocks_;
+  std::vector<TriangulationView> views_;
+};
+
+}  // namespace oat::estimation

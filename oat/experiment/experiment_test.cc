@@ -1,0 +1,195 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include "oat/common/error.h"
+#include "oat/common/file_io.h"
+#include "oat/experiment/metrics.h"
+#include "oat/experiment/protocol.h"
+#include "oat/experiment/runner.h"
+
+namespace oat::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+
+// p(t) = (t², 0, 0) on knots 0.5 s apart: every finite-difference acceleration is exactly 2,
+// so J = 4 per interior knot. A cubic spline reproduces the quadratic exactly.
+TEST(Metrics, KnotAccelerationCostOfAParabolaIsClosedForm) {
+  const int order = 4;
+  const double dt = 0.5;
+  const int n = 10;
+  // The control points of t² for a uniform cubic B-spline: c_i = τ_i² − dt²/3 with τ_i the
+  // Greville abscissae (i − 1) dt relative to t0 (Marsden's identity).
+  Eigen::Matrix4Xd c = Eigen::Matrix4Xd::Zero(4, n);
+  for (int i = 0; i < n; ++i) {
+    const double tau = (i - 1) * dt;
+    c(0, i) = tau * tau - dt * dt / 3.0;
+    c(2, i) = 2.0;
+  }
+  const FlatTrajectory<double> trajectory(order, 0.0, dt, c);
+  for (const double t : {0.0, 0.7, 2.3}) {
+    ASSERT_NEAR(trajectory.spline().Evaluate(t)(0), t * t, 1e-12) << t;
+  }
+  const int knots = n - order + 1;  // segments
+  EXPECT_NEAR(KnotAccelerationCost(trajectory), 4.0 * (knots - 1), 1e-9);
+  // A straight constant-velocity line costs nothing.
+  Eigen::Matrix4Xd line = Eigen::Matrix4Xd::Zero(4, n);
+  for (int i = 0; i < n; ++i) line(1, i) = 0.3 * i;
+  EXPECT_NEAR(KnotAccelerationCost(FlatTrajectory<double>(order, 0.0, dt, line)), 0.0, 1e-20);
+}
+
+TEST(Metrics, SumOfSquaredErrorAndTableFollowThePaper) {
+  EXPECT_DOUBLE_EQ(SumSquaredError({{0.01, 0.02, 0.02}, {0.0, 0.03, 0.04}}), 9e-4 + 25e-4);
+  // Two methods, two trials, one level. Mean costs: a = 2, b = 8 -> reference 8.
+  std::vector<RunRow> rows;
+  const auto row = [](int trial, const char* method, double cost, double sse) {
+    RunRow r;
+    r.trial = trial;
+    r.method = method;
+    r.landmarks = 40;
+    r.ok = true;
+    r.acceleration_cost = cost;
+    r.sse_p_IC = sse;
+    return r;
+  };
+  rows.push_back(row(0, "a", 1.0, 0.5));
+  rows.push_back(row(1, "a", 3.0, 1.5));
+  rows.push_back(row(0, "b", 6.0, 0.1));
+  rows.push_back(row(1, "b", 10.0, 0.3));
+  RunRow failed = row(2, "b", 1e9, 1e9);
+  failed.ok = false;
+  rows.push_back(failed);
+  NormalizeCosts(&rows);
+  EXPECT_DOUBLE_EQ(rows[0].normalized_cost, 1.0 / 8.0);
+  EXPECT_DOUBLE_EQ(rows[3].normalized_cost, 10.0 / 8.0);
+  EXPECT_DOUBLE_EQ(rows[3].cost_x_error, 10.0 / 8.0 * 0.3);
+  const std::vector<TableRow> table = BuildTable(rows, {{"a", "A"}, {"b", "B"}}, {4, 40});
+  ASSERT_EQ(table.size(), 2u);
+  EXPECT_DOUBLE_EQ(table[0].normalized_cost, 0.25);  // mean of 1/8 and 3/8
+  EXPECT_DOUBLE_EQ(table[1].normalized_cost, 1.0);   // the most expensive method averages 1
+  EXPECT_DOUBLE_EQ(table[0].sse[1], 1.0);
+  EXPECT_DOUBLE_EQ(table[1].sse[1], 0.2);
+  EXPECT_DOUBLE_EQ(table[0].cost_x_error[1], 0.25);
+  EXPECT_DOUBLE_EQ(table[1].cost_x_error[1], 0.2);
+  EXPECT_TRUE(std::isnan(table[0].sse[0]));  // no run at 4 landmarks
+  EXPECT_EQ(table[1].trials[1], 2);
+  const std::string md = TableMarkdown(table, {4, 40});
+  EXPECT_NE(md.find("| A | **0.250** | – | 1.000 | – | 0.250 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| B | 1.000 | – | **0.200** | – | **0.200** |"), std::string::npos) << md;
+}
+
+TEST(Protocol, ShardsPartitionTheRunListByTrialAndMethod) {
+  ExperimentOptions options;
+  const std::vector<RunSpec> all = RunList(options);
+  EXPECT_EQ(all.size(), 6u * 6u * 3u);
+  std::set<std::tuple<int, int, int>> seen;
+  for (int i = 1; i <= 4; ++i) {
+    for (const RunSpec& r : ShardRuns(options, Shard::Parse(std::to_string(i) + "/4", "--shard"))) {
+      EXPECT_TRUE(seen.insert({r.trial, r.method, r.landmarks}).second);
+      // A (trial, method) pair never straddles shards.
+      EXPECT_EQ((r.trial * 6 + r.method) % 4, i - 1);
+    }
+  }
+  EXPECT_EQ(seen.size(), all.size());
+  EXPECT_THROW(Shard::Parse("0/4", "--shard"), Error);
+  EXPECT_THROW(Shard::Parse("5/4", "--shard"), Error);
+  EXPECT_THROW(Shard::Parse("2", "--shard"), Error);
+  EXPECT_THROW(Shard::Parse("1/2x", "--shard"), Error);
+}
+
+TEST(Protocol, SeedsAreSharedWhereThePaperSharesThem) {
+  ExperimentOptions options;
+  EXPECT_NE(options.TrajectorySeed(0), options.TrajectorySeed(1));
+  EXPECT_NE(options.SensorSeed(0, 40), options.SensorSeed(0, 400));
+  EXPECT_NE(options.SensorSeed(0, 40), options.SensorSeed(1, 40));
+  EXPECT_EQ(options.InitialExtrinsics(2).p, options.InitialExtrinsics(2).p);
+  const double offset =
+      (options.InitialExtrinsics(2).p - options.simulation.calibration.T_IC_true.p).norm();
+  EXPECT_GT(offset, 0.0);
+  EXPECT_LT(offset, 0.5);  // 5 cm per axis
+}
+
+TEST(Protocol, BadOptionsNameTheField) {
+  ExperimentOptions options;
+  options.trials = 0;
+  EXPECT_THROW(options.Validate(), Error);
+  options = ExperimentOptions();
+  options.landmark_levels = {4, 4};
+  try {
+    options.Validate();
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("experiment.landmarks = 4: listed twice"),
+              std::string::npos);
+  }
+  options = ExperimentOptions();
+  options.methods[1].name = "Min Max";
+  EXPECT_THROW(options.Validate(), Error);
+  options = ExperimentOptions();
+  options.methods[2].name = "random";
+  EXPECT_THROW(options.Validate(), Error);
+}
+
+/// One trial, two levels, short trajectories, the random and MMA methods (fast planners).
+ExperimentOptions Tiny() {
+  ExperimentOptions options;
+  options.trials = 1;
+  options.landmark_levels = {4, 20};
+  options.methods.resize(2);
+  options.random_trajectory.num_control_points = 11;  // 3.5 s
+  options.jobs = 2;
+  return options;
+}
+
+TEST(Runner, TinyExperimentWritesEveryFileAndResumes) {
+  const fs::path dir = fs::temp_directory_path() / "oat_experiment_test_tiny";
+  fs::remove_all(dir);
+  const ExperimentOptions options = Tiny();
+  int last_done = 0, last_total = 0;
+  const ExperimentSummary first =
+      RunExperiment(options, dir.string(), {}, YAML::Node(), [&](int done, int total) {
+        last_done = done;
+        last_total = total;
+      });
+  EXPECT_EQ(first.runs, 4);
+  EXPECT_EQ(first.failed, 0);
+  EXPECT_EQ(first.plans, 1);  // MMA; the random method is not planned
+  EXPECT_EQ(last_done, last_total);
+  EXPECT_EQ(last_total, 6);  // 2 trajectories + 4 runs
+  for (const char* file : {"methods.csv", "summary.csv", "table.md", "report.md",
+                           "trajectories/trial_0/random.yaml", "trajectories/trial_0/mma.csv",
+                           "runs/trial_0/mma_lm20.csv", "runs/trial_0/random_lm4.yaml"}) {
+    EXPECT_TRUE(fs::exists(dir / file)) << file;
+  }
+  const std::string summary = ReadFile((dir / "summary.csv").string());
+  EXPECT_EQ(std::count(summary.begin(), summary.end(), '\n'), 5);
+  EXPECT_EQ(summary.find("failed"), std::string::npos) << summary;
+
+  // Remove one finished run as a killed run would have left it (no status file): a restart
+  // runs just that one and reproduces the same summary.
+  fs::remove(dir / "runs/trial_0/mma_lm4.yaml");
+  const ExperimentSummary second = RunExperiment(options, dir.string(), {}, YAML::Node());
+  EXPECT_EQ(second.skipped, 3);
+  EXPECT_EQ(second.plans, 0);  // the trajectory file was kept
+  EXPECT_EQ(ReadFile((dir / "summary.csv").string()), summary);
+}
+
+TEST(Runner, AFailingPlannerFailsItsRunsOnly) {
+  const fs::path dir = fs::temp_directory_path() / "oat_experiment_test_fail";
+  fs::remove_all(dir);
+  ExperimentOptions options = Tiny();
+  options.landmark_levels = {4};
+  options.methods[1].planner.limits.v_max = Eigen::Vector4d::Constant(1e-3);  // infeasible
+  const ExperimentSummary summary = RunExperiment(options, dir.string(), {}, YAML::Node());
+  EXPECT_EQ(summary.failed, 1);
+  const std::string status = ReadFile((dir / "runs/trial_0/mma_lm4.yaml").string());
+  EXPECT_NE(status.find("status: failed"), std::string::npos);
+  EXPECT_NE(status.find("trajectory:"), std::string::npos) << status;
+  EXPECT_NE(ReadFile((dir / "summary.csv").string()).find("0,mma,4,failed"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace oat::experiment

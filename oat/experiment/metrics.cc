@@ -1,0 +1,138 @@
+#include "oat/experiment/metrics.h"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <set>
+
+#include "oat/common/error.h"
+
+namespace oat::experiment {
+
+double KnotAccelerationCost(const FlatTrajectory<double>& trajectory) {
+  const double dt = trajectory.knot_spacing();
+  const int knots = static_cast<int>(std::lround(trajectory.duration() / dt));
+  std::vector<Eigen::Vector3d> p(static_cast<size_t>(knots) + 1);
+  for (int i = 0; i <= knots; ++i) {
+    const double t = std::min(trajectory.t0() + i * dt, trajectory.t_end());
+    p[static_cast<size_t>(i)] = trajectory.spline().Evaluate(t).head<3>();
+  }
+  double cost = 0.0;
+  for (size_t i = 1; i + 1 < p.size(); ++i) {
+    cost += ((p[i + 1] - 2.0 * p[i] + p[i - 1]) / (dt * dt)).squaredNorm();
+  }
+  return cost;
+}
+
+double SumSquaredError(const std::vector<Eigen::Vector3d>& errors) {
+  double sum = 0.0;
+  for (const Eigen::Vector3d& e : errors) sum += e.squaredNorm();
+  return sum;
+}
+
+void NormalizeCosts(std::vector<RunRow>* rows) {
+  // One cost per (trial, method): every level flies the same trajectory.
+  std::map<std::string, std::map<int, double>> costs;
+  for (const RunRow& r : *rows) {
+    if (r.ok) costs[r.method][r.trial] = r.acceleration_cost;
+  }
+  double reference = 0.0;
+  for (const auto& [method, by_trial] : costs) {
+    double sum = 0.0;
+    for (const auto& [trial, cost] : by_trial) sum += cost;
+    reference = std::max(reference, sum / static_cast<double>(by_trial.size()));
+  }
+  for (RunRow& r : *rows) {
+    if (!r.ok) continue;
+    r.normalized_cost = reference > 0.0 ? r.acceleration_cost / reference : 0.0;
+    r.cost_x_error = r.normalized_cost * r.sse_p_IC;
+  }
+}
+
+std::vector<TableRow> BuildTable(const std::vector<RunRow>& rows,
+                                 const std::vector<std::pair<std::string, std::string>>& methods,
+                                 const std::vector<int>& levels) {
+  std::vector<TableRow> table;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const auto& [name, label] : methods) {
+    TableRow row;
+    row.method = name;
+    row.label = label;
+    std::map<int, double> cost_by_trial;
+    for (const RunRow& r : rows) {
+      if (r.ok && r.method == name) cost_by_trial[r.trial] = r.normalized_cost;
+    }
+    double cost_sum = 0.0;
+    for (const auto& [trial, cost] : cost_by_trial) cost_sum += cost;
+    row.normalized_cost =
+        cost_by_trial.empty() ? nan : cost_sum / static_cast<double>(cost_by_trial.size());
+    for (const int level : levels) {
+      double sum = 0.0;
+      int count = 0;
+      for (const RunRow& r : rows) {
+        if (r.ok && r.method == name && r.landmarks == level) {
+          sum += r.sse_p_IC;
+          ++count;
+        }
+      }
+      const double sse = count > 0 ? sum / count : nan;
+      row.sse.push_back(sse);
+      row.cost_x_error.push_back(row.normalized_cost * sse);
+      row.trials.push_back(count);
+    }
+    table.push_back(row);
+  }
+  return table;
+}
+
+namespace {
+
+std::string Format(double value, bool bold) {
+  if (!std::isfinite(value)) return "–";
+  char buffer[64];
+  // Three significant figures, as small as the numbers get.
+  std::snprintf(buffer, sizeof(buffer), std::abs(value) >= 0.01 || value == 0.0 ? "%.3f" : "%.3g",
+                value);
+  return bold ? "**" + std::string(buffer) + "**" : std::string(buffer);
+}
+
+double ColumnMin(const std::vector<TableRow>& table,
+                 const std::function<double(const TableRow&)>& get) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const TableRow& r : table) {
+    const double v = get(r);
+    if (std::isfinite(v)) best = std::min(best, v);
+  }
+  return best;
+}
+
+}  // namespace
+
+std::string TableMarkdown(const std::vector<TableRow>& table, const std::vector<int>& levels) {
+  std::string out = "| method | norm. cost |";
+  for (const int level : levels) out += " SSE [m²], " + std::to_string(level) + " lm |";
+  for (const int level : levels) out += " cost × error, " + std::to_string(level) + " lm |";
+  out += "\n|---|---|";
+  for (size_t i = 0; i < 2 * levels.size(); ++i) out += "---|";
+  out += "\n";
+  const double best_cost = ColumnMin(table, [](const TableRow& r) { return r.normalized_cost; });
+  std::vector<double> best_sse, best_product;
+  for (size_t j = 0; j < levels.size(); ++j) {
+    best_sse.push_back(ColumnMin(table, [j](const TableRow& r) { return r.sse[j]; }));
+    best_product.push_back(ColumnMin(table, [j](const TableRow& r) { return r.cost_x_error[j]; }));
+  }
+  for (const TableRow& r : table) {
+    out +=
+        "| " + r.label + " | " + Format(r.normalized_cost, r.normalized_cost == best_cost) + " |";
+    for (size_t j = 0; j < levels.size(); ++j)
+      out += " " + Format(r.sse[j], r.sse[j] == best_sse[j]) + " |";
+    for (size_t j = 0; j < levels.size(); ++j) {
+      out += " " + Format(r.cost_x_error[j], r.cost_x_error[j] == best_product[j]) + " |";
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+}  // namespace oat::experiment

@@ -1,0 +1,64 @@
+#pragma once
+
+/// The paper's Table I figures (§VI-C; DESIGN.md §4.11):
+///
+///   acceleration cost   J = Σ_i ‖a_i‖²,  a_i = (p_{i+1} − 2 p_i + p_{i−1}) / Δt²,
+///                       the finite-difference acceleration of the position at the spline's
+///                       knots t_i = t0 + iΔt (interior knots i = 1 … K−1);
+///   normalised cost     J / max_m mean_trials J(m): the most expensive method averages 1;
+///   sum of squared error  Σ_k ‖p̂_IC(t_k) − p_IC‖² over the estimates at the camera rate [m²];
+///   cost × error        normalised cost × sum of squared error.
+///
+/// The table averages each over the trials: a method's normalised cost is the mean of its
+/// trials' normalised costs, its error at a level the mean of its trials' sums, and the
+/// product the product of those two means (as the paper's numbers are: 0.20 × 4.50 = 0.90).
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "oat/trajectory/flat_trajectory.h"
+
+namespace oat::experiment {
+
+double KnotAccelerationCost(const FlatTrajectory<double>& trajectory);
+
+double SumSquaredError(const std::vector<Eigen::Vector3d>& errors);
+
+/// One run's figures (a row of summary.csv).
+struct RunRow {
+  int trial = 0;
+  std::string method;
+  int landmarks = 0;
+  bool ok = false;
+  double acceleration_cost = 0.0;
+  double normalized_cost = 0.0;                           ///< filled by NormalizeCosts
+  double sse_p_IC = 0.0;                                  ///< [m²]
+  double cost_x_error = 0.0;                              ///< filled by NormalizeCosts
+  Eigen::Vector3d final_err_p = Eigen::Vector3d::Zero();  ///< [m]
+  double final_err_p_norm = 0.0;                          ///< [m]
+  double final_err_q_deg = 0.0;                           ///< [deg]
+};
+
+/// Fills normalized_cost and cost_x_error of the ok rows: the reference is the largest,
+/// over methods, of the mean acceleration cost over that method's ok (trial) rows.
+void NormalizeCosts(std::vector<RunRow>* rows);
+
+struct TableRow {
+  std::string method, label;
+  double normalized_cost = 0.0;      ///< mean over trials
+  std::vector<double> sse;           ///< per level, mean over trials (NaN if no ok run)
+  std::vector<double> cost_x_error;  ///< per level: normalized_cost × sse
+  std::vector<int> trials;           ///< ok runs per level
+};
+
+/// Table I: one row per method (in `methods` order), one column per landmark level.
+std::vector<TableRow> BuildTable(const std::vector<RunRow>& rows,
+                                 const std::vector<std::pair<std::string, std::string>>& methods,
+                                 const std::vector<int>& levels);
+
+/// The table in the paper's layout as Markdown, the best value of each column in bold
+/// (lowest cost, error and product).
+std::string TableMarkdown(const std::vector<TableRow>& table, const std::vector<int>& levels);
+
+}  // namespace oat::experiment

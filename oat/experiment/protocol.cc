@@ -1,0 +1,137 @@
+#include "oat/experiment/protocol.h"
+
+#include <algorithm>
+#include <set>
+
+#include "oat/common/error.h"
+#include "oat/common/random.h"
+
+namespace oat::experiment {
+
+std::vector<MethodSpec> DefaultMethods() {
+  std::vector<MethodSpec> methods;
+  MethodSpec random{"random", "Random", true, false, {}};
+  methods.push_back(random);
+  MethodSpec mma{"mma", "Min. Max. Accel.", true, true, {}};
+  mma.planner.method = PlannerMethod::kMinimumAcceleration;
+  methods.push_back(mma);
+  MethodSpec deterministic{"deterministic", "Deterministic", true, true, {}};
+  deterministic.planner.method = PlannerMethod::kDeterministic;
+  methods.push_back(deterministic);
+  MethodSpec stochastic{"stochastic", "Stochastic", true, true, {}};
+  stochastic.planner.method = PlannerMethod::kStochastic;
+  methods.push_back(stochastic);
+  MethodSpec deterministic_marginal = deterministic;
+  deterministic_marginal.name = "deterministic_marginal";
+  deterministic_marginal.label = "Deterministic (marginal p_IC)";
+  deterministic_marginal.paper = false;
+  deterministic_marginal.planner.observability.metric.marginal = true;
+  methods.push_back(deterministic_marginal);
+  MethodSpec stochastic_marginal = stochastic;
+  stochastic_marginal.name = "stochastic_marginal";
+  stochastic_marginal.label = "Stochastic (marginal p_IC)";
+  stochastic_marginal.paper = false;
+  stochastic_marginal.planner.observability.metric.marginal = true;
+  methods.push_back(stochastic_marginal);
+  return methods;
+}
+
+void ExperimentOptions::Validate() const {
+  if (trials < 1) ThrowFieldError("experiment.trials", trials, "must be >= 1");
+  if (landmark_levels.empty()) throw Error("experiment.landmarks: must list at least one level");
+  std::set<int> levels;
+  for (const int n : landmark_levels) {
+    if (n < 1) ThrowFieldError("experiment.landmarks", n, "every level must be >= 1");
+    if (!levels.insert(n).second) ThrowFieldError("experiment.landmarks", n, "listed twice");
+  }
+  if (methods.empty()) throw Error("methods: must list at least one method");
+  std::set<std::string> names;
+  for (size_t i = 0; i < methods.size(); ++i) {
+    const MethodSpec& m = methods[i];
+    const std::string field = "methods[" + std::to_string(i) + "]";
+    if (m.name.empty() || !std::all_of(m.name.begin(), m.name.end(), [](char c) {
+          return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
+        })) {
+      throw Error(field + ".name = '" + m.name + "': use lower-case letters, digits and _");
+    }
+    if (!names.insert(m.name).second) throw Error(field + ".name = '" + m.name + "': listed twice");
+    std::string error;
+    if (m.plan && !m.planner.IsValid(&error)) throw Error(field + ".planner." + error);
+  }
+  std::string error;
+  if (!random_trajectory.IsValid(&error)) throw Error("random_trajectory." + error);
+  simulation.Validate();
+  estimator.Validate();
+  CheckPositive("experiment.sample_rate", sample_rate);
+  if (jobs < 0) ThrowFieldError("experiment.jobs", jobs, "must be >= 0 (0: one per core)");
+}
+
+std::uint64_t ExperimentOptions::TrajectorySeed(int trial) const {
+  return DeriveSeed(seed, "trial/" + std::to_string(trial) + "/trajectory");
+}
+std::uint64_t ExperimentOptions::ExtrinsicsSeed(int trial) const {
+  return DeriveSeed(seed, "trial/" + std::to_string(trial) + "/extrinsics");
+}
+std::uint64_t ExperimentOptions::SensorSeed(int trial, int landmarks) const {
+  return DeriveSeed(seed,
+                    "trial/" + std::to_string(trial) + "/sensors/" + std::to_string(landmarks));
+}
+
+sensor::RigidTransform ExperimentOptions::InitialExtrinsics(int trial) const {
+  const sensor::Calibration& c = simulation.calibration;
+  return sim::PerturbExtrinsics(c.T_IC_true, c.prior_std_p_IC, c.prior_std_q_IC,
+                                ExtrinsicsSeed(trial));
+}
+
+std::vector<RunSpec> RunList(const ExperimentOptions& options) {
+  std::vector<RunSpec> runs;
+  for (int trial = 0; trial < options.trials; ++trial) {
+    for (int method = 0; method < static_cast<int>(options.methods.size()); ++method) {
+      for (const int landmarks : options.landmark_levels)
+        runs.push_back({trial, method, landmarks});
+    }
+  }
+  return runs;
+}
+
+Shard Shard::Parse(const std::string& text, const std::string& field) {
+  Shard shard;
+  const size_t slash = text.find('/');
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument("");
+    size_t used = 0;
+    shard.index = std::stoi(text.substr(0, slash), &used);
+    if (used != slash) throw std::invalid_argument("");
+    shard.count = std::stoi(text.substr(slash + 1), &used);
+    if (used != text.size() - slash - 1) throw std::invalid_argument("");
+  } catch (const std::exception&) {
+    throw Error(field + " = '" + text + "': expected I/N, e.g. 2/4");
+  }
+  if (shard.count < 1 || shard.index < 1 || shard.index > shard.count) {
+    throw Error(field + " = '" + text + "': need 1 <= I <= N");
+  }
+  return shard;
+}
+
+std::vector<RunSpec> ShardRuns(const ExperimentOptions& options, const Shard& shard) {
+  std::vector<RunSpec> runs;
+  const int methods = static_cast<int>(options.methods.size());
+  for (const RunSpec& run : RunList(options)) {
+    const int pair = run.trial * methods + run.method;
+    if (pair % shard.count == shard.index - 1) runs.push_back(run);
+  }
+  return runs;
+}
+
+std::string TrajectoryPath(const ExperimentOptions& options, int trial, int method) {
+  return "trajectories/trial_" + std::to_string(trial) + "/" +
+         options.methods[static_cast<size_t>(method)].name + ".yaml";
+}
+
+std::string RunStem(const ExperimentOptions& options, const RunSpec& run) {
+  return "runs/trial_" + std::to_string(run.trial) + "/" +
+         options.methods[static_cast<size_t>(run.method)].name + "_lm" +
+         std::to_string(run.landmarks);
+}
+
+}  // namespace oat::experiment

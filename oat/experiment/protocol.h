@@ -1,0 +1,86 @@
+#pragma once
+
+/// The paper's experiment as data (DESIGN.md §4.11; the paper's §VI): trials × methods ×
+/// landmark levels. Per trial, a random feasible trajectory and a perturbed extrinsic guess;
+/// every planner starts from that trajectory and plans with that guess as its nominal
+/// extrinsics; every method is flown at every landmark level with the same sensor seed
+/// within a trial and level. The run list and its shards are deterministic, so a study can
+/// be split over machines and merged.
+///
+///     ExperimentOptions options;         // the paper's protocol, built in
+///     options.trials = 2;
+///     for (const RunSpec& run : RunList(options)) ...
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "oat/estimation/msckf.h"
+#include "oat/planning/planner.h"
+#include "oat/sim/simulator.h"
+#include "oat/trajectory/random_trajectory.h"
+
+namespace oat::experiment {
+
+/// One compared method: the trial's random trajectory itself, or a planner run from it.
+struct MethodSpec {
+  std::string name;    ///< file-safe id: [a-z0-9_]+, unique
+  std::string label;   ///< for tables and figures
+  bool paper = false;  ///< one of the paper's four (random, MMA, deterministic, stochastic)
+  bool plan = true;    ///< false: fly the random trajectory unchanged
+  PlannerOptions planner;
+};
+
+/// The paper's four methods plus the deterministic and stochastic planners on the marginal
+/// (Schur-complement) information of p_IC, which OAT adds (docs/experiment.md says why).
+std::vector<MethodSpec> DefaultMethods();
+
+struct ExperimentOptions {
+  int trials = 6;                                ///< the paper's six
+  std::uint64_t seed = 0;                        ///< every stream of the study derives from it
+  std::vector<int> landmark_levels{4, 40, 400};  ///< low, medium, high quality
+  std::vector<MethodSpec> methods = DefaultMethods();
+  /// The random trajectory of each trial; its seed is replaced by TrajectorySeed(trial).
+  RandomTrajectoryOptions random_trajectory;
+  /// Vehicle and sensors; seed, landmarks and the initial extrinsics are set per run.
+  sim::SimulationOptions simulation;
+  estimation::MsckfOptions estimator;
+  double sample_rate = 50.0;  ///< [Hz] of the sampled trajectory files the figures read
+  int jobs = 0;               ///< worker threads; 0: one per core
+
+  /// Throws Error naming the first invalid field.
+  void Validate() const;
+
+  std::uint64_t TrajectorySeed(int trial) const;
+  std::uint64_t ExtrinsicsSeed(int trial) const;
+  /// The same for every method within a trial and landmark level.
+  std::uint64_t SensorSeed(int trial, int landmarks) const;
+  /// T_IC_true perturbed by the prior σ: the planners' nominal and the estimator's start.
+  sensor::RigidTransform InitialExtrinsics(int trial) const;
+};
+
+struct RunSpec {
+  int trial = 0;
+  int method = 0;  ///< index into ExperimentOptions::methods
+  int landmarks = 0;
+};
+
+/// Every run, ordered by trial, method, landmark level.
+std::vector<RunSpec> RunList(const ExperimentOptions& options);
+
+/// A shard "I/N" (1 ≤ I ≤ N): the runs of the (trial, method) pairs p with p mod N = I − 1,
+/// numbering pairs in run-list order. Whole pairs go to one shard, so every trajectory is
+/// planned exactly once across the shards.
+struct Shard {
+  int index = 1;
+  int count = 1;
+  static Shard Parse(const std::string& text, const std::string& field);
+  std::string ToString() const { return std::to_string(index) + "/" + std::to_string(count); }
+};
+std::vector<RunSpec> ShardRuns(const ExperimentOptions& options, const Shard& shard);
+
+/// File names inside an experiment directory.
+std::string TrajectoryPath(const ExperimentOptions& options, int trial, int method);  // .yaml
+std::string RunStem(const ExperimentOptions& options, const RunSpec& run);  // runs/trial_T/M_lmN
+
+}  // namespace oat::experiment

@@ -1,0 +1,168 @@
+// The report files of an experiment directory, and merging shard directories.
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include "oat/common/error.h"
+#include "oat/common/file_io.h"
+#include "oat/experiment/runner.h"
+
+namespace oat::experiment {
+namespace fs = std::filesystem;
+namespace {
+
+std::string Number(double value) { return ToString(value); }
+
+/// The paper's Table I (Grebe, Wise & Kelly), low / medium / high = 4 / 40 / 400 landmarks.
+constexpr const char* kPaperTable =
+    "| method | norm. cost | SSE [m²], low | SSE, med. | SSE, high | cost × error, low | med. | "
+    "high |\n"
+    "|---|---|---|---|---|---|---|---|\n"
+    "| Random | 0.20 | 4.50 | 0.88 | 0.72 | 0.90 | 0.18 | 0.14 |\n"
+    "| Min. Max. Accel. | **0.02** | 4.79 | 1.54 | 1.17 | **0.10** | **0.03** | **0.02** |\n"
+    "| Deterministic | 1.00 | 4.32 | **0.85** | **0.59** | 4.32 | 0.85 | 0.59 |\n"
+    "| Stochastic | 0.10 | **4.27** | 0.96 | 0.70 | 0.43 | 0.10 | 0.07 |\n";
+
+}  // namespace
+
+std::vector<TableRow> WriteReport(const ExperimentOptions& options, const std::string& dir) {
+  int missing = 0;
+  std::vector<RunRow> rows = CollectRuns(options, dir, &missing);
+  NormalizeCosts(&rows);
+
+  std::string methods_csv = "name,label,paper\n";
+  std::vector<std::pair<std::string, std::string>> methods;
+  for (const MethodSpec& m : options.methods) {
+    std::string label = m.label;
+    for (char& c : label) {
+      if (c == ',') c = ';';
+    }
+    methods_csv += m.name + "," + label + "," + (m.paper ? "1" : "0") + "\n";
+    methods.emplace_back(m.name, m.label);
+  }
+  WriteFileAtomically((fs::path(dir) / "methods.csv").string(), methods_csv);
+
+  std::string summary = SummaryCsvHeader() + "\n";
+  int ok = 0, failed = 0;
+  for (const RunRow& r : rows) {
+    summary += std::to_string(r.trial) + "," + r.method + "," + std::to_string(r.landmarks) + "," +
+               (r.ok ? "ok" : "failed");
+    if (r.ok) {
+      ++ok;
+      for (const double v :
+           {r.acceleration_cost, r.normalized_cost, r.sse_p_IC, r.cost_x_error, r.final_err_p.x(),
+            r.final_err_p.y(), r.final_err_p.z(), r.final_err_p_norm, r.final_err_q_deg}) {
+        summary += "," + Number(v);
+      }
+    } else {
+      ++failed;
+      summary += ",,,,,,,,,";
+    }
+    summary += "\n";
+  }
+  WriteFileAtomically((fs::path(dir) / "summary.csv").string(), summary);
+
+  std::vector<int> levels = options.landmark_levels;
+  std::sort(levels.begin(), levels.end());
+  const std::vector<TableRow> table = BuildTable(rows, methods, levels);
+  const std::string table_md = TableMarkdown(table, levels);
+  WriteFileAtomically((fs::path(dir) / "table.md").string(),
+                      "# Table I: calibration of the extrinsic translation\n\n" + table_md);
+
+  std::string report = "# OAT experiment report\n\n";
+  report +=
+      std::to_string(options.trials) + " trials × " + std::to_string(options.methods.size()) +
+      " methods × " + std::to_string(levels.size()) + " landmark levels: " + std::to_string(ok) +
+      " runs finished, " + std::to_string(failed) + " failed, " + std::to_string(missing) +
+      " not run (yet). Seed " + std::to_string(options.seed) + ", trajectories of " +
+      Number(options.random_trajectory.num_control_points) + " control points over " +
+      Number((options.random_trajectory.num_control_points - options.random_trajectory.order + 1) *
+             options.random_trajectory.knot_spacing) +
+      " s.\n\n";
+  report +=
+      "## Table I, this run\n\nNormalised cost: the finite-difference knot-acceleration cost, "
+      "divided by the mean cost of the most expensive method. SSE: Σ‖p̂_IC − p_IC‖² over the "
+      "estimates at the camera rate, mean over trials. Cost × error: the product of the two "
+      "means. Bold: the best of each column.\n\n" +
+      table_md;
+  report +=
+      "\n## Table I, the paper (Grebe, Wise & Kelly)\n\nLow, medium, high: 4, 40, 400 "
+      "landmarks per frame; six trials; OpenVINS in Gazebo/RotorS.\n\n";
+  report += kPaperTable;
+  report +=
+      "\nThe absolute SSE depends on the trajectory's duration, the estimator and the initial "
+      "extrinsic error, so compare the ordering of the methods and the ratios between levels "
+      "rather than the raw values; docs/experiment.md discusses where OAT agrees with the "
+      "paper and where it does not.\n";
+  report += "\n## Figures\n\n";
+  report +=
+      "Trajectories of one trial (start ○, goal "
+      "☆):\n\n![trajectories](figures/trajectories.png)\n\n";
+  report +=
+      "Extrinsic translation error per axis, mean ± 1σ over trials, the paper's four "
+      "methods at " +
+      std::to_string(levels.back()) +
+      " landmarks:\n\n"
+      "![extrinsic error](figures/extrinsic_error.png)\n\n";
+  report +=
+      "Sensitivity to the landmark count (deterministic and stochastic):\n\n"
+      "![sensitivity](figures/sensitivity.png)\n\n";
+  report +=
+      "Final translation error per method and level:\n\n![final "
+      "errors](figures/final_errors.png)\n\n";
+  report +=
+      "Per-run figures are in summary.csv; each run's settings and status in "
+      "runs/trial_T/<method>_lm<N>.yaml. The figures are drawn by "
+      "python/experiment_figures.py (oat experiment runs it when /usr/bin/python3 has "
+      "matplotlib).\n";
+  WriteFileAtomically((fs::path(dir) / "report.md").string(), report);
+  return table;
+}
+
+void MergeExperiments(const ExperimentOptions& options, const std::vector<std::string>& sources,
+                      const std::string& output) {
+  if (sources.empty()) throw Error("experiment merge: give at least one directory");
+  for (const std::string& source : sources) {
+    if (!fs::is_directory(source))
+      throw Error("experiment merge: '" + source + "' is not a directory");
+    for (const char* sub : {"trajectories", "runs"}) {
+      const fs::path root = fs::path(source) / sub;
+      if (!fs::exists(root)) continue;
+      for (const fs::directory_entry& entry : fs::recursive_directory_iterator(root)) {
+        if (!entry.is_regular_file()) continue;
+        const fs::path relative = fs::relative(entry.path(), source);
+        const fs::path target = fs::path(output) / relative;
+        const std::string contents = ReadFile(entry.path().string());
+        if (fs::exists(target)) {
+          if (relative.extension() == ".yaml" &&
+              relative.parent_path().filename().string().rfind("trial_", 0) == 0 &&
+              relative.string().rfind("runs/", 0) == 0) {
+            // Two copies of one run: keep a finished one over a failed one; two finished
+            // copies must agree except for their run time.
+            const std::string existing = ReadFile(target.string());
+            const bool existing_ok = existing.find("status: ok") != std::string::npos;
+            const bool new_ok = contents.find("status: ok") != std::string::npos;
+            if (existing_ok && !new_ok) continue;
+            if (!existing_ok && new_ok) {
+              WriteFileAtomically(target.string(), contents);
+              continue;
+            }
+            continue;
+          }
+          if (ReadFile(target.string()) != contents) {
+            throw Error("experiment merge: conflicting copies of " + relative.string() + " (in " +
+                        source +
+                        " and an earlier directory); were the shards run with "
+                        "different configurations?");
+          }
+          continue;
+        }
+        WriteFileAtomically(target.string(), contents);
+      }
+    }
+  }
+  WriteReport(options, output);
+}
+
+}  // namespace oat::experiment

@@ -1,0 +1,303 @@
+#include "oat/experiment/runner.h"
+
+#include <tbb/info.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <mutex>
+
+#include "oat/common/error.h"
+#include "oat/common/file_io.h"
+#include "oat/common/yaml.h"
+#include "oat/estimation/evaluation.h"
+#include "oat/trajectory/sampling.h"
+#include "oat/trajectory/trajectory_io.h"
+
+namespace oat::experiment {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+constexpr double kMaxPlannedViolation = 1e-6;
+
+std::string Join(const std::string& directory, const std::string& relative) {
+  return (fs::path(directory) / relative).string();
+}
+
+void AppendNumber(std::string* out, double value) {
+  char buffer[32];
+  const auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  out->append(buffer, ec == std::errc() ? ptr : buffer);
+}
+
+void AppendRow(std::string* out, std::initializer_list<double> values) {
+  bool first = true;
+  for (const double v : values) {
+    if (!first) out->push_back(',');
+    AppendNumber(out, v);
+    first = false;
+  }
+  out->push_back('\n');
+}
+
+/// The status file of a finished run, or a null node.
+YAML::Node ReadStatus(const std::string& path) {
+  if (!fs::exists(path)) return {};
+  return yaml::ParseFile(path);
+}
+
+bool IsOk(const YAML::Node& status) {
+  return status && status["status"] && status["status"].as<std::string>() == "ok";
+}
+
+YAML::Node TransformNode(const sensor::RigidTransform& T) {
+  YAML::Node node;
+  node["p_IC"] = yaml::VectorNode(T.p);
+  node["q_IC"] = yaml::VectorNode(T.q.coeffs());
+  return node;
+}
+
+/// The trial's trajectory for `method`: read back if a previous call wrote it, else the
+/// random trajectory of the trial or a plan from it, written (samples first, then the
+/// trajectory file, which marks it complete).
+FlatTrajectory<double> TrialTrajectory(const ExperimentOptions& options, const std::string& dir,
+                                       int trial, int method_index, std::mutex* planner_mutex,
+                                       bool* planned) {
+  const std::string path = Join(dir, TrajectoryPath(options, trial, method_index));
+  *planned = false;
+  if (fs::exists(path)) return ReadTrajectoryFile(path);
+  const MethodSpec& method = options.methods[static_cast<size_t>(method_index)];
+  RandomTrajectoryOptions random = options.random_trajectory;
+  random.seed = options.TrajectorySeed(trial);
+  const FlatTrajectory<double> initial = GenerateRandomTrajectory(random).trajectory;
+  YAML::Node metadata;
+  metadata["generator"] = "oat experiment";
+  metadata["trial"] = trial;
+  metadata["method"] = method.name;
+  metadata["random_trajectory_seed"] = random.seed;
+  FlatTrajectory<double> trajectory = initial;
+  if (method.plan) {
+    const sensor::RigidTransform T_IC = options.InitialExtrinsics(trial);
+    Extrinsics nominal;
+    nominal.p_IC = T_IC.p;
+    nominal.q_IC = T_IC.q;
+    PlanResult plan = [&] {
+      const std::lock_guard<std::mutex> lock(*planner_mutex);  // Ipopt + MUMPS: one at a time
+      return PlanTrajectory(method.planner, initial, nominal);
+    }();
+    const double violation = plan.constraints.max_violation();
+    if (!(violation <= kMaxPlannedViolation)) {
+      throw Error("planner " + method.name +
+                  " returned a trajectory violating its constraints by " + ToString(violation) +
+                  " (status " + std::string(SolverStatusName(plan.solver.status)) + ")");
+    }
+    metadata["planner_status"] = std::string(SolverStatusName(plan.solver.status));
+    metadata["iterations"] = plan.solver.iterations;
+    metadata["metric_initial"] = yaml::Number(plan.metric_initial);
+    metadata["metric_final"] = yaml::Number(plan.metric_final);
+    metadata["nominal_extrinsics"] = TransformNode(T_IC);
+    trajectory = std::move(plan.trajectory);
+    *planned = true;
+  }
+  const std::string csv = path.substr(0, path.size() - 5) + ".csv";
+  WriteFileAtomically(csv, SamplesToCsv(SampleTrajectory(trajectory, options.sample_rate)));
+  WriteTrajectoryFile(path, trajectory, metadata);
+  return trajectory;
+}
+
+/// Flies, estimates and evaluates one run; writes its CSV, then its status.
+void RunOne(const ExperimentOptions& options, const std::string& dir, const RunSpec& run,
+            const FlatTrajectory<double>& trajectory, const YAML::Node& resolved_config) {
+  const auto start = std::chrono::steady_clock::now();
+  const MethodSpec& method = options.methods[static_cast<size_t>(run.method)];
+  const std::string stem = Join(dir, RunStem(options, run));
+  YAML::Node status;
+  status["trial"] = run.trial;
+  status["method"] = method.name;
+  status["landmarks"] = run.landmarks;
+  sim::SimulationOptions sim_options = options.simulation;
+  sim_options.seed = options.SensorSeed(run.trial, run.landmarks);
+  sim_options.camera.landmarks_per_frame = run.landmarks;
+  sim_options.initial_extrinsics = options.InitialExtrinsics(run.trial);
+  status["sensor_seed"] = sim_options.seed;
+  status["initial_extrinsics"] = TransformNode(*sim_options.initial_extrinsics);
+
+  const sim::SimulationResult flight = sim::Simulate(trajectory, sim_options);
+  estimation::MsckfSummary estimator_summary;
+  const std::vector<estimation::EstimateSample> estimates = estimation::RunMsckf(
+      flight.dataset, options.estimator, estimation::InitialStateFromGroundTruth(flight.dataset),
+      &estimator_summary);
+  const estimation::Evaluation evaluation =
+      estimation::EvaluateEstimates(estimates, flight.dataset);
+  if (evaluation.samples.empty()) throw Error("the estimator produced no estimates");
+
+  std::string csv = "t,err_px,err_py,err_pz,sigma_px,sigma_py,sigma_pz,err_q_deg,sigma_q_deg\n";
+  std::vector<Eigen::Vector3d> errors;
+  for (size_t k = 0; k < evaluation.samples.size(); ++k) {
+    const estimation::ErrorSample& e = evaluation.samples[k];
+    const auto& P = estimates[k].covariance;
+    const Eigen::Vector3d sigma_p = P.block<3, 3>(15, 15).diagonal().cwiseMax(0.0).cwiseSqrt();
+    const double sigma_q = std::sqrt(std::max(0.0, P.block<3, 3>(18, 18).trace() / 3.0));
+    if (!e.p_IC_error.allFinite() || !sigma_p.allFinite()) {
+      throw Error("non-finite extrinsic estimate at t = " + ToString(e.t));
+    }
+    errors.push_back(e.p_IC_error);
+    AppendRow(&csv, {e.t, e.p_IC_error.x(), e.p_IC_error.y(), e.p_IC_error.z(), sigma_p.x(),
+                     sigma_p.y(), sigma_p.z(), e.q_IC_error * kRadToDeg, sigma_q * kRadToDeg});
+  }
+  WriteFileAtomically(stem + ".csv", csv);
+
+  const estimation::EvaluationSummary& s = evaluation.summary;
+  status["status"] = "ok";
+  status["acceleration_cost"] = yaml::Number(KnotAccelerationCost(trajectory));
+  status["sse_p_IC"] = yaml::Number(SumSquaredError(errors));
+  status["final_err_p"] = yaml::VectorNode(s.final_p_IC_error);
+  status["final_err_p_norm"] = yaml::Number(s.final_p_IC_error_norm);
+  status["final_err_q_deg"] = yaml::Number(s.final_q_IC_error * kRadToDeg);
+  status["rms_position_error"] = yaml::Number(s.rms_position_error);
+  status["mean_nees_pose"] = yaml::Number(s.mean_nees_pose);
+  status["mean_nees_extrinsics"] = yaml::Number(s.mean_nees_extrinsics);
+  status["tracking_rms"] = yaml::Number(flight.tracking.rms_position_error);
+  status["saturated_steps"] = flight.tracking.saturated_steps;
+  status["estimator"] = estimator_summary.BriefReport();
+  status["runtime_s"] =
+      yaml::Number(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  YAML::Node config;
+  if (resolved_config["methods"]) config["method"] = resolved_config["methods"][run.method];
+  if (resolved_config["simulation"]) config["simulation"] = resolved_config["simulation"];
+  if (resolved_config["estimator"]) config["estimator"] = resolved_config["estimator"];
+  status["config"] = config;
+  WriteFileAtomically(stem + ".yaml", yaml::Emit(status));
+}
+
+void WriteFailure(const ExperimentOptions& options, const std::string& dir, const RunSpec& run,
+                  const std::string& error) {
+  YAML::Node status;
+  status["trial"] = run.trial;
+  status["method"] = options.methods[static_cast<size_t>(run.method)].name;
+  status["landmarks"] = run.landmarks;
+  status["status"] = "failed";
+  status["error"] = error;
+  WriteFileAtomically(Join(dir, RunStem(options, run)) + ".yaml", yaml::Emit(status));
+}
+
+}  // namespace
+
+ExperimentSummary RunExperiment(const ExperimentOptions& options, const std::string& dir,
+                                const Shard& shard, const YAML::Node& resolved_config,
+                                const ProgressCallback& progress) {
+  options.Validate();
+  const auto start = std::chrono::steady_clock::now();
+  ExperimentSummary summary;
+  const std::vector<RunSpec> runs = ShardRuns(options, shard);
+  summary.runs = static_cast<int>(runs.size());
+
+  // Group the runs still to do by (trial, method): one trajectory each.
+  std::map<std::pair<int, int>, std::vector<RunSpec>> groups;
+  for (const RunSpec& run : runs) {
+    if (IsOk(ReadStatus(Join(dir, RunStem(options, run)) + ".yaml"))) {
+      ++summary.skipped;
+      continue;
+    }
+    groups[{run.trial, run.method}].push_back(run);
+  }
+  std::vector<std::vector<RunSpec>> work;
+  int total = 0;
+  for (auto& [key, group] : groups) {
+    total += static_cast<int>(group.size()) + 1;
+    work.push_back(std::move(group));
+  }
+
+  std::mutex planner_mutex, progress_mutex;
+  std::atomic<int> failed{0}, plans{0};
+  int done = 0;
+  const auto tick = [&] {
+    const std::lock_guard<std::mutex> lock(progress_mutex);
+    ++done;
+    if (progress) progress(done, total);
+  };
+  const int jobs = options.jobs > 0 ? options.jobs : tbb::info::default_concurrency();
+  tbb::task_arena arena(jobs);
+  arena.execute([&] {
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, work.size(), 1),
+        [&](const tbb::blocked_range<size_t>& range) {
+          for (size_t g = range.begin(); g != range.end(); ++g) {
+            const std::vector<RunSpec>& group = work[g];
+            std::optional<FlatTrajectory<double>> trajectory;
+            std::string plan_error;
+            try {
+              bool planned = false;
+              trajectory = TrialTrajectory(options, dir, group.front().trial, group.front().method,
+                                           &planner_mutex, &planned);
+              if (planned) ++plans;
+            } catch (const std::exception& e) {
+              plan_error = std::string("trajectory: ") + e.what();
+            }
+            tick();
+            for (const RunSpec& run : group) {
+              try {
+                if (!trajectory) throw Error(plan_error);
+                RunOne(options, dir, run, *trajectory, resolved_config);
+              } catch (const std::exception& e) {
+                ++failed;
+                WriteFailure(options, dir, run, e.what());
+              }
+              tick();
+            }
+          }
+        },
+        tbb::simple_partitioner());
+  });
+  summary.failed = failed;
+  summary.plans = plans;
+  WriteReport(options, dir);
+  summary.wall_time =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
+}
+
+std::vector<RunRow> CollectRuns(const ExperimentOptions& options, const std::string& dir,
+                                int* missing) {
+  std::vector<RunRow> rows;
+  int absent = 0;
+  for (const RunSpec& run : RunList(options)) {
+    const std::string path = Join(dir, RunStem(options, run)) + ".yaml";
+    const YAML::Node status = ReadStatus(path);
+    if (!status) {
+      ++absent;
+      continue;
+    }
+    RunRow row;
+    row.trial = run.trial;
+    row.method = options.methods[static_cast<size_t>(run.method)].name;
+    row.landmarks = run.landmarks;
+    row.ok = IsOk(status);
+    if (row.ok) {
+      row.acceleration_cost = yaml::ReadDouble(yaml::Require(status, "acceleration_cost", path),
+                                               path + ": acceleration_cost");
+      row.sse_p_IC = yaml::ReadDouble(yaml::Require(status, "sse_p_IC", path), path + ": sse_p_IC");
+      row.final_err_p =
+          yaml::ReadVector(yaml::Require(status, "final_err_p", path), path + ": final_err_p", 3);
+      row.final_err_p_norm = yaml::ReadDouble(yaml::Require(status, "final_err_p_norm", path),
+                                              path + ": final_err_p_norm");
+      row.final_err_q_deg = yaml::ReadDouble(yaml::Require(status, "final_err_q_deg", path),
+                                             path + ": final_err_q_deg");
+    }
+    rows.push_back(row);
+  }
+  if (missing != nullptr) *missing = absent;
+  return rows;
+}
+
+std::string SummaryCsvHeader() {
+  return "trial,method,landmarks,status,acceleration_cost,normalized_cost,sse_p_IC,cost_x_error,"
+         "final_err_px,final_err_py,final_err_pz,final_err_p_norm,final_err_q_deg";
+}
+
+}  // namespace oat::experiment
