@@ -1,5 +1,5 @@
 oat_module(estimation
-  SOURCES chi_squared.cc estimate.cc estimate_io.cc evaluation.cc msckf.cc pose_ekf.cc
+  SOURCES chi_squared.cc estimate.cc estimate_io.cc estimator.cc evaluation.cc msckf.cc pose_ekf.cc
           propagator.cc state.cc triangulation.cc updater.cc
   DEPS oat::sensor oat::common)
 

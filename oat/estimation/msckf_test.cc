@@ -12,6 +12,7 @@
 #include "oat/common/random.h"
 #include "oat/common/so3.h"
 #include "oat/estimation/chi_squared.h"
+#include "oat/estimation/estimator.h"
 #include "oat/estimation/evaluation.h"
 #include "oat/estimation/test_datasets.h"
 
@@ -371,6 +372,29 @@ TEST(MsckfTest, InitialStateComesFromTheGroundTruthAtTheFirstFrame) {
   EXPECT_EQ(x.T_IC.p, d.calibration.T_IC_initial.p);
   d.ground_truth.clear();
   EXPECT_TRUE(Contains(ErrorOf([&] { InitialStateFromGroundTruth(d); }), "no ground truth"));
+}
+
+TEST(MsckfTest, RunEstimatorPicksTheFilterByTheDatasetsSensor) {
+  const sensor::Dataset stereo = ShortDataset();
+  const EstimatorRun a = RunEstimator(stereo, {});
+  EXPECT_EQ(a.mode, sensor::SensorMode::kStereo);
+  EXPECT_EQ(a.estimates.size(), stereo.frames.size());
+  EXPECT_TRUE(Contains(a.report, "MSCKF")) << a.report;
+  SyntheticOptions o;
+  o.mode = sensor::SensorMode::kPose;
+  o.duration = 1.0;
+  const sensor::Dataset pose = MakeSyntheticDataset(o);
+  const EstimatorRun b = RunEstimator(pose, {});
+  EXPECT_EQ(b.estimates.size(), pose.poses.size());
+  EXPECT_TRUE(Contains(b.report, "pose EKF")) << b.report;
+  EstimatorOptions bad;
+  bad.msckf.max_clones = 1;
+  EXPECT_TRUE(Contains(ErrorOf([&] { RunEstimator(stereo, bad); }), "msckf.max_clones = 1"));
+  EXPECT_EQ(ParseImuGapPolicy("error", "gap_policy"), ImuGapPolicy::kError);
+  EXPECT_TRUE(Contains(ErrorOf([&] { ParseImuGapPolicy("skip", "propagation.gap_policy"); }),
+                       "propagation.gap_policy = 'skip'"));
+  EXPECT_EQ(ParseUpdateCompression(UpdateCompressionName(UpdateCompression::kGivensQr), "c"),
+            UpdateCompression::kGivensQr);
 }
 
 TEST(MsckfTest, InvalidOptionsNameTheField) {

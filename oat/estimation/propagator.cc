@@ -41,6 +41,16 @@ std::string Seconds(double t) { return ToString(t) + " s"; }
 
 }  // namespace
 
+std::string ImuGapPolicyName(ImuGapPolicy policy) {
+  return policy == ImuGapPolicy::kPropagate ? "propagate" : "error";
+}
+
+ImuGapPolicy ParseImuGapPolicy(const std::string& text, const std::string& field) {
+  if (text == "propagate") return ImuGapPolicy::kPropagate;
+  if (text == "error") return ImuGapPolicy::kError;
+  throw Error(field + " = '" + text + "': expected 'propagate' or 'error'");
+}
+
 void PropagatorOptions::Validate(const std::string& prefix) const {
   CheckPositive(prefix + ".max_imu_gap_periods", max_imu_gap_periods);
   if (!(std::isfinite(gap_noise_inflation) && gap_noise_inflation >= 1.0)) {

@@ -12,6 +12,16 @@
 
 namespace oat::estimation {
 
+std::string UpdateCompressionName(UpdateCompression compression) {
+  return compression == UpdateCompression::kNormalEquations ? "normal_equations" : "givens_qr";
+}
+
+UpdateCompression ParseUpdateCompression(const std::string& text, const std::string& field) {
+  if (text == "normal_equations") return UpdateCompression::kNormalEquations;
+  if (text == "givens_qr") return UpdateCompression::kGivensQr;
+  throw Error(field + " = '" + text + "': expected 'normal_equations' or 'givens_qr'");
+}
+
 void UpdaterOptions::Validate(const std::string& prefix) const {
   if (!(chi2_confidence > 0.0 && chi2_confidence < 1.0))
     ThrowFieldError(prefix + ".chi2_confidence", chi2_confidence, "must be in (0, 1)");

@@ -47,6 +47,10 @@ enum class UpdateCompression {
   kGivensQr,         ///< the classic MSCKF QR compression, row by row (slower; a reference)
 };
 
+/// "normal_equations" / "givens_qr", and back (Error naming `field` for anything else).
+std::string UpdateCompressionName(UpdateCompression compression);
+UpdateCompression ParseUpdateCompression(const std::string& text, const std::string& field);
+
 struct UpdaterOptions {
   /// The gate's probability: a correct feature is rejected with 1 − this.
   double chi2_confidence = 0.95;
