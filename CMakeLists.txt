@@ -13,6 +13,11 @@ endif()
 
 option(OAT_BUILD_TESTS "Build the unit tests" ON)
 option(OAT_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# The observability and model tests instantiate nested autodiff templates over the whole
+# visual-inertial model and take most of a build's time; the sanitizer pass of
+# scripts/test.sh skips them (their code is still sanitized through the planning,
+# config and experiment tests).
+option(OAT_HEAVY_TESTS "Build the template-heavy observability and model tests" ON)
 option(OAT_WERROR "Treat compiler warnings as errors" OFF)
 option(OAT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 

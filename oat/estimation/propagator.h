@@ -11,8 +11,9 @@
 /// with q as a 4-vector, normalised after the step. Intervals longer than one nominal IMU
 /// period 1/imu_rate (gaps, extrapolation) are split into steps of at most that period.
 ///
-/// Covariance: P ← Φ P Φᵀ + Q_d per step, on the IMU block and its cross-covariances with
-/// the extrinsic and the clones (P_IX ← Φ P_IX). The continuous error-state model (right
+/// Covariance: P_II ← Φ P_II Φᵀ + Q_d per step on the 15 × 15 IMU block, and its
+/// cross-covariances with the extrinsic and the clones P_IX ← (Π Φ) P_IX once per
+/// PropagateTo (the product of that call's steps). The continuous error-state model (right
 /// perturbation, tangent order δp, δθ, δv, δb_g, δb_a; noise w = [n_g, n_a, n_bg, n_ba];
 /// the same as oat/model/visual_inertial_model.h) is
 ///

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <vector>
 
@@ -102,6 +103,8 @@ TEST(TriangulationTest, RecoversAPointToSubCentimetreFromOnePixelNoise) {
     EXPECT_LT(result.rms_reprojection_error, 2.0);
   }
   const double rms = std::sqrt(sum_sq / trials);
+  std::printf("triangulation, 1 px: RMS 3D error %.2f mm, worst %.2f mm over %d points\n",
+              1e3 * rms, 1e3 * worst, trials);
   EXPECT_LT(rms, 0.01) << "RMS 3D error " << rms << " m";
   EXPECT_LT(worst, 0.03) << "worst 3D error " << worst << " m";
   // The refinement must beat the linear solution on average.
