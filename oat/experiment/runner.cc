@@ -112,7 +112,7 @@ FlatTrajectory<double> TrialTrajectory(const ExperimentOptions& options, const s
 
 /// Flies, estimates and evaluates one run; writes its CSV, then its status.
 void RunOne(const ExperimentOptions& options, const std::string& dir, const RunSpec& run,
-            const FlatTrajectory<double>& trajectory, const YAML::Node& resolved_config) {
+            const FlatTrajectory<double>& trajectory, const std::string& method_config) {
   const auto start = std::chrono::steady_clock::now();
   const MethodSpec& method = options.methods[static_cast<size_t>(run.method)];
   const std::string stem = Join(dir, RunStem(options, run));
@@ -167,11 +167,8 @@ void RunOne(const ExperimentOptions& options, const std::string& dir, const RunS
   status["estimator"] = estimator_summary.BriefReport();
   status["runtime_s"] =
       yaml::Number(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  YAML::Node config;
-  if (resolved_config["methods"]) config["method"] = resolved_config["methods"][run.method];
-  if (resolved_config["simulation"]) config["simulation"] = resolved_config["simulation"];
-  if (resolved_config["estimator"]) config["estimator"] = resolved_config["estimator"];
-  status["config"] = config;
+  // A fresh node per run: yaml-cpp nodes share memory on assignment and are not thread-safe.
+  status["config"] = YAML::Load(method_config);
   WriteFileAtomically(stem + ".yaml", yaml::Emit(status));
 }
 
@@ -213,6 +210,19 @@ ExperimentSummary RunExperiment(const ExperimentOptions& options, const std::str
     work.push_back(std::move(group));
   }
 
+  // Each method's resolved configuration, as YAML text made here, before the workers start.
+  std::vector<std::string> method_configs;
+  for (size_t m = 0; m < options.methods.size(); ++m) {
+    YAML::Node config;
+    if (resolved_config && resolved_config.IsMap()) {
+      if (resolved_config["methods"]) config["method"] = YAML::Clone(resolved_config["methods"][m]);
+      for (const char* key : {"simulation", "estimator"}) {
+        if (resolved_config[key]) config[key] = YAML::Clone(resolved_config[key]);
+      }
+    }
+    method_configs.push_back(yaml::Emit(config));
+  }
+
   std::mutex planner_mutex, progress_mutex;
   std::atomic<int> failed{0}, plans{0};
   int done = 0;
@@ -243,7 +253,8 @@ ExperimentSummary RunExperiment(const ExperimentOptions& options, const std::str
             for (const RunSpec& run : group) {
               try {
                 if (!trajectory) throw Error(plan_error);
-                RunOne(options, dir, run, *trajectory, resolved_config);
+                RunOne(options, dir, run, *trajectory,
+                       method_configs[static_cast<size_t>(run.method)]);
               } catch (const std::exception& e) {
                 ++failed;
                 WriteFailure(options, dir, run, e.what());
