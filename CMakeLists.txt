@@ -14,12 +14,23 @@ endif()
 option(OAT_BUILD_TESTS "Build the unit tests" ON)
 option(OAT_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 # The observability and model tests instantiate nested autodiff templates over the whole
-# visual-inertial model and take most of a build's time; the sanitizer pass of
-# scripts/test.sh skips them (their code is still sanitized through the planning,
-# config and experiment tests).
+# visual-inertial model and take the longest to compile; OFF leaves them out (for a quick
+# local build: scripts/test.sh always builds them, in both passes).
 option(OAT_HEAVY_TESTS "Build the template-heavy observability and model tests" ON)
 option(OAT_WERROR "Treat compiler warnings as errors" OFF)
 option(OAT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# Precompiled third-party and standard headers (Eigen, yaml-cpp, GoogleTest, CLI11): about a
+# fifth of every build's compile time (docs/building.md). OAT's own headers are never
+# precompiled, so a missing include of one of them still fails to compile.
+option(OAT_PRECOMPILED_HEADERS "Precompile the third-party headers" ON)
+
+# Unity builds: each target compiles its sources in batches of up to eight per translation
+# unit, which removes the repeated parsing and template instantiation they share and cuts a
+# build's compile time by about a third (docs/building.md). The autodiff-heavy observability
+# code is compiled one file at a time (see oat_module). -DCMAKE_UNITY_BUILD=OFF turns it off.
+if(NOT DEFINED CMAKE_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+endif()
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -39,9 +50,22 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   target_compile_options(oat_build_flags INTERFACE -Wno-restrict)
 endif()
 if(OAT_SANITIZE)
+  # Three UBSan checks are left out; on this Eigen- and template-heavy code they more than
+  # double the sanitizer build's compile time (docs/building.md): vptr (OAT makes no
+  # polymorphic downcasts), null (AddressSanitizer reports a null dereference with its stack)
+  # and alignment (Eigen's own alignment assertions are on: the pass is built without NDEBUG).
   target_compile_options(oat_build_flags INTERFACE -fsanitize=address,undefined
-                         -fno-sanitize-recover=all -fno-omit-frame-pointer)
+                         -fno-sanitize=vptr,null,alignment -fno-sanitize-recover=all
+                         -fno-omit-frame-pointer)
   target_link_options(oat_build_flags INTERFACE -fsanitize=address,undefined)
+endif()
+if(OAT_PRECOMPILED_HEADERS)
+  # One precompiled header serves libraries and executables only if both are compiled alike:
+  # -fPIC for all (the static libraries must be position-independent anyway, for shared
+  # consumers; it overrides the executables' default -fPIE). A header that does not match a
+  # target's flags is silently ignored by GCC; -Winvalid-pch makes that an error (with
+  # OAT_WERROR), so the speed-up cannot quietly vanish.
+  target_compile_options(oat_build_flags INTERFACE -fPIC -Winvalid-pch)
 endif()
 
 if(OAT_BUILD_TESTS)
@@ -55,6 +79,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(OatHelpers)
+oat_precompiled_header_targets()
 
 add_subdirectory(oat)
 add_subdirectory(apps/oat)

@@ -1,35 +1,69 @@
 #!/usr/bin/env bash
-# Installs dependencies, builds with warnings as errors, and runs every test: the unit and
-# CLI tests, a smoke run of each benchmark, a consumer project built against the installed
-# package (find_package(oat)), and the whole test suite again under AddressSanitizer +
-# UndefinedBehaviorSanitizer (without the template-heavy observability and model test
-# programs, which only the release pass builds: see OAT_HEAVY_TESTS in CMakeLists.txt).
+# Installs dependencies, builds with warnings as errors, and runs every test:
+#   1. every combination of the documented CMake options configures (scripts/check_configure.sh);
+#   2. the release build: the unit and CLI tests and a smoke run of each benchmark;
+#   3. a consumer project built against the installed package (find_package(oat));
+#   4. the whole test suite again, built with AddressSanitizer + UndefinedBehaviorSanitizer.
+# Prints the wall time of each phase. OAT_SKIP_INSTALL=1 skips the package installation,
+# OAT_SKIP_SANITIZERS=1 the sanitizer pass. The release build is build/release, shared with
+# scripts/main.sh; incremental development: scripts/dev.sh (docs/building.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
 
-if [ "${OAT_SKIP_INSTALL:-0}" != 1 ]; then bash scripts/install_deps.sh; fi
+phases=()
+phase_name=""
+phase_start=$(date +%s)
+script_start=$phase_start
+phase() {
+  local now
+  now=$(date +%s)
+  if [ -n "$phase_name" ]; then phases+=("$(printf '%-34s %5d s' "$phase_name" $((now - phase_start)))"); fi
+  phase_name=$1
+  phase_start=$now
+  [ -n "$phase_name" ] && echo "=== $phase_name ==="
+  return 0
+}
 
-echo "=== release build, -Werror ==="
-cmake -S . -B build/ci -G Ninja -DCMAKE_BUILD_TYPE=Release -DOAT_WERROR=ON \
+if [ "${OAT_SKIP_INSTALL:-0}" != 1 ]; then
+  phase "install packages"
+  bash scripts/install_deps.sh
+fi
+
+phase "configure every option combination"
+bash scripts/check_configure.sh
+
+phase "release build, -Werror"
+cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DOAT_WERROR=ON \
+  -DOAT_BUILD_TESTS=ON -DOAT_BUILD_BENCHMARKS=ON -DOAT_HEAVY_TESTS=ON -DOAT_SANITIZE=OFF \
   -DCMAKE_INSTALL_PREFIX="$PWD/build/ci-install"
-cmake --build build/ci --parallel "$jobs"
-ctest --test-dir build/ci --output-on-failure --parallel "$jobs"
+cmake --build build/release --parallel "$jobs"
 
-echo "=== installed package: find_package(oat) from a separate project ==="
+phase "release tests"
+ctest --test-dir build/release --output-on-failure --parallel "$jobs"
+
+phase "installed package, consumer project"
 rm -rf build/ci-install build/consumer
-cmake --install build/ci >/dev/null
+cmake --install build/release >/dev/null
 cmake -S examples/consumer -B build/consumer -G Ninja -DCMAKE_PREFIX_PATH="$PWD/build/ci-install"
 cmake --build build/consumer
 build/consumer/oat_consumer
 
 if [ "${OAT_SKIP_SANITIZERS:-0}" != 1 ]; then
-  echo "=== address + undefined sanitizer build ==="
+  # -O1 -g1: line tables for the sanitizers' stack traces, at a fraction of full -g's cost.
+  phase "sanitizer build (address, undefined)"
   cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" -DOAT_WERROR=ON -DOAT_SANITIZE=ON \
-    -DOAT_BUILD_BENCHMARKS=OFF -DOAT_HEAVY_TESTS=OFF
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DOAT_WERROR=ON -DOAT_SANITIZE=ON \
+    -DOAT_BUILD_TESTS=ON -DOAT_BUILD_BENCHMARKS=OFF -DOAT_HEAVY_TESTS=ON
   cmake --build build/asan --parallel "$jobs"
+
+  phase "sanitizer tests"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
     ctest --test-dir build/asan --output-on-failure --parallel "$jobs"
 fi
+phase ""
+
+echo "=== time per phase ==="
+printf '%s\n' "${phases[@]}"
+printf '%-34s %5d s\n' "total" $(($(date +%s) - script_start))
 echo "all tests passed"

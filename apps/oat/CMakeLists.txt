@@ -3,6 +3,10 @@ add_executable(oat main.cc metric_command.cc optimize_command.cc simulate_comman
                    trajectory_commands.cc)
 target_link_libraries(oat PRIVATE oat::config oat::experiment oat::estimation oat::sim oat::sensor oat::planning oat::observability oat::trajectory CLI11::CLI11
                                   oat_build_flags)
+if(OAT_PRECOMPILED_HEADERS)
+  # Its own precompiled header: CLI11 is header-only and the slowest header to parse.
+  target_precompile_headers(oat PRIVATE ${OAT_PCH_HEADERS} <CLI/CLI.hpp>)
+endif()
 # The experiment draws its figures with python/experiment_figures.py, from the source tree
 # or, for an installed copy, from share/oat/python.
 target_compile_definitions(oat PRIVATE OAT_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python"

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "apps/oat/commands.h"
+#include "oat/common/constants.h"
 #include "oat/common/yaml.h"
 #include "oat/config/estimation_config.h"
 #include "oat/config/run_record.h"
@@ -27,8 +28,6 @@ struct EstimateArgs {
 struct EvaluateArgs {
   std::string dataset, estimates, output;
 };
-
-constexpr double kRadToDeg = 180.0 / M_PI;
 
 void RunEstimate(const EstimateArgs& args, const Context& context) {
   estimation::MsckfOptions options;

@@ -54,4 +54,12 @@ inline void CheckNonNegative(std::string_view field, double value) {
   if (!(std::isfinite(value) && value >= 0.0)) ThrowFieldError(field, value, "must be >= 0");
 }
 
+/// `options` after options.Validate() (which throws Error): for constructor initialiser
+/// lists, so that invalid options are refused before any member is built from them.
+template <typename Options>
+const Options& Validated(const Options& options) {
+  options.Validate();
+  return options;
+}
+
 }  // namespace oat

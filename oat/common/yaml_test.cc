@@ -6,23 +6,14 @@
 #include <limits>
 
 #include "oat/common/error.h"
+#include "oat/common/test_errors.h"
 
 namespace oat::yaml {
 namespace {
 
 using ::testing::HasSubstr;
 
-// Runs `f` and returns the message of the oat::Error it must throw.
-template <typename F>
-std::string ErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected an oat::Error";
-  return "";
-}
+using oat::testing::ErrorOf;
 
 TEST(YamlTest, ReadsTypedScalars) {
   const YAML::Node root = Parse("a: 1.5\nb: -3\nc: true\nd: hello\ne: [1, 2e-3, +4]\nf: 7", "t");

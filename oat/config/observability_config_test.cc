@@ -10,7 +10,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-std::string ErrorOf(const std::string& text) {
+std::string ObservabilityErrorOf(const std::string& text) {
   try {
     ReadObservabilityOptions(yaml::Parse(text, "cfg"), "observability");
   } catch (const Error& e) {
@@ -48,14 +48,17 @@ TEST(ObservabilityConfigTest, ExtrinsicsAreNormalised) {
 }
 
 TEST(ObservabilityConfigTest, BadConfigNamesTheField) {
-  EXPECT_THAT(ErrorOf("methd: stochastic"), HasSubstr("observability.methd: unknown key"));
-  EXPECT_THAT(ErrorOf("method: random"), HasSubstr("observability.method = 'random'"));
-  EXPECT_THAT(ErrorOf("metric: {kind: max_eig}"), HasSubstr("max_eig"));
-  EXPECT_THAT(ErrorOf("selection: [p_CI]"), HasSubstr("unknown block 'p_CI'"));
-  EXPECT_THAT(ErrorOf("order: 7"), HasSubstr("order = 7"));
-  EXPECT_THAT(ErrorOf("window: .nan"), HasSubstr("observability.window = '.nan'"));
-  EXPECT_THAT(ErrorOf("prior: {p_IC: -1}\nmethod: stochastic"), HasSubstr("prior.p_IC = -1"));
-  EXPECT_THAT(ErrorOf("metric: {marginal: maybe}"), HasSubstr("metric.marginal = 'maybe'"));
+  EXPECT_THAT(ObservabilityErrorOf("methd: stochastic"),
+              HasSubstr("observability.methd: unknown key"));
+  EXPECT_THAT(ObservabilityErrorOf("method: random"), HasSubstr("observability.method = 'random'"));
+  EXPECT_THAT(ObservabilityErrorOf("metric: {kind: max_eig}"), HasSubstr("max_eig"));
+  EXPECT_THAT(ObservabilityErrorOf("selection: [p_CI]"), HasSubstr("unknown block 'p_CI'"));
+  EXPECT_THAT(ObservabilityErrorOf("order: 7"), HasSubstr("order = 7"));
+  EXPECT_THAT(ObservabilityErrorOf("window: .nan"), HasSubstr("observability.window = '.nan'"));
+  EXPECT_THAT(ObservabilityErrorOf("prior: {p_IC: -1}\nmethod: stochastic"),
+              HasSubstr("prior.p_IC = -1"));
+  EXPECT_THAT(ObservabilityErrorOf("metric: {marginal: maybe}"),
+              HasSubstr("metric.marginal = 'maybe'"));
 }
 
 }  // namespace

@@ -10,7 +10,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-std::string ErrorOf(const std::string& text) {
+std::string TrajectoryErrorOf(const std::string& text) {
   try {
     ReadRandomTrajectoryOptions(yaml::Parse(text, "cfg"), "random_trajectory");
   } catch (const Error& e) {
@@ -47,15 +47,15 @@ TEST(TrajectoryConfigTest, PartialConfigKeepsDefaults) {
 }
 
 TEST(TrajectoryConfigTest, BadConfigNamesTheField) {
-  EXPECT_THAT(ErrorOf("sede: 1"), HasSubstr("random_trajectory.sede: unknown key"));
-  EXPECT_THAT(ErrorOf("order: 2.5"), HasSubstr("random_trajectory.order = '2.5'"));
-  EXPECT_THAT(ErrorOf("limits: {v_max: [1, 1, .nan, 1]}"),
+  EXPECT_THAT(TrajectoryErrorOf("sede: 1"), HasSubstr("random_trajectory.sede: unknown key"));
+  EXPECT_THAT(TrajectoryErrorOf("order: 2.5"), HasSubstr("random_trajectory.order = '2.5'"));
+  EXPECT_THAT(TrajectoryErrorOf("limits: {v_max: [1, 1, .nan, 1]}"),
               HasSubstr("random_trajectory.limits.v_max[2] = '.nan'"));
-  EXPECT_THAT(ErrorOf("limits: {a_max: [1, 1, -1, 1]}"),
+  EXPECT_THAT(TrajectoryErrorOf("limits: {a_max: [1, 1, -1, 1]}"),
               HasSubstr("random_trajectory.limits.a_max[z] = -1"));
-  EXPECT_THAT(ErrorOf("num_control_points: 3"),
+  EXPECT_THAT(TrajectoryErrorOf("num_control_points: 3"),
               HasSubstr("random_trajectory.num_control_points = 3"));
-  EXPECT_THAT(ErrorOf("start: [0, 0]"), HasSubstr("random_trajectory.start: expected 4"));
+  EXPECT_THAT(TrajectoryErrorOf("start: [0, 0]"), HasSubstr("random_trajectory.start: expected 4"));
 }
 
 }  // namespace

@@ -3,12 +3,17 @@ oat_module(estimation
           propagator.cc state.cc triangulation.cc updater.cc
   DEPS oat::sensor oat::common)
 
-# Tests may use oat::trajectory for their synthetic trajectory (test_datasets.h); the
-# library itself may not.
+# The synthetic datasets of the tests and benchmarks, compiled once for both. They may use
+# oat::trajectory for their synthetic trajectory (test_datasets.h); the library may not.
+if(OAT_BUILD_TESTS OR OAT_BUILD_BENCHMARKS)
+  add_library(oat_estimation_test_datasets STATIC test_datasets.cc)
+  target_link_libraries(oat_estimation_test_datasets PUBLIC oat::estimation oat::trajectory
+                                                     PRIVATE oat_build_flags)
+  oat_use_precompiled_headers(oat_estimation_test_datasets oat_pch)
+endif()
 oat_test(estimation_test
   SOURCES chi_squared_test.cc estimate_io_test.cc evaluation_test.cc msckf_test.cc
-          pose_ekf_test.cc propagator_test.cc test_datasets.cc triangulation_test.cc
-          updater_test.cc
-  DEPS oat::estimation oat::trajectory)
-oat_benchmark(estimation_benchmark SOURCES estimation_benchmark.cc test_datasets.cc
-  DEPS oat::estimation oat::trajectory SMOKE_FILTER "/4$")
+          pose_ekf_test.cc propagator_test.cc triangulation_test.cc updater_test.cc
+  DEPS oat_estimation_test_datasets)
+oat_benchmark(estimation_benchmark SOURCES estimation_benchmark.cc
+  DEPS oat_estimation_test_datasets SMOKE_FILTER "/4$")

@@ -6,6 +6,7 @@
 
 #include "oat/common/error.h"
 #include "oat/common/file_io.h"
+#include "oat/common/format.h"
 
 namespace oat::estimation {
 namespace {
@@ -18,12 +19,6 @@ constexpr int kColumns = kMeanColumns + kSigmaColumns + kCovarianceColumns;
 const char* const kTangentNames[kEstimateDim] = {
     "px",  "py",  "pz",  "thx", "thy",  "thz",  "vx",   "vy",    "vz",    "bgx",  "bgy",
     "bgz", "bax", "bay", "baz", "picx", "picy", "picz", "thicx", "thicy", "thicz"};
-
-void Append(std::string* out, double value) {
-  char buffer[32];
-  const auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
-  out->append(buffer, ec == std::errc() ? ptr : buffer);
-}
 
 std::vector<std::string> HeaderNames() {
   std::vector<std::string> names = {"t",   "px",   "py",   "pz",   "qx",   "qy",   "qz",   "qw",
@@ -52,17 +47,17 @@ std::string EstimatesToCsv(const std::vector<EstimateSample>& estimates) {
   std::string out = EstimatesCsvHeader() + "\n";
   out.reserve(out.size() + estimates.size() * kColumns * 20);
   for (const EstimateSample& e : estimates) {
-    Append(&out, e.t);
+    AppendShortest(&out, e.t);
     const auto vec = [&out](const Eigen::Vector3d& v) {
       for (int i = 0; i < 3; ++i) {
         out.push_back(',');
-        Append(&out, v[i]);
+        AppendShortest(&out, v[i]);
       }
     };
     const auto quat = [&out](const Eigen::Quaterniond& q) {
       for (int i = 0; i < 4; ++i) {
         out.push_back(',');
-        Append(&out, q.coeffs()[i]);
+        AppendShortest(&out, q.coeffs()[i]);
       }
     };
     vec(e.p_WI);
@@ -74,12 +69,12 @@ std::string EstimatesToCsv(const std::vector<EstimateSample>& estimates) {
     quat(e.q_IC);
     for (int i = 0; i < kEstimateDim; ++i) {
       out.push_back(',');
-      Append(&out, std::sqrt(std::max(e.covariance(i, i), 0.0)));
+      AppendShortest(&out, std::sqrt(std::max(e.covariance(i, i), 0.0)));
     }
     for (int i = 0; i < kEstimateDim; ++i) {
       for (int j = 0; j <= i; ++j) {
         out.push_back(',');
-        Append(&out, e.covariance(i, j));
+        AppendShortest(&out, e.covariance(i, j));
       }
     }
     out.push_back('\n');

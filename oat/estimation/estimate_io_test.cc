@@ -39,7 +39,7 @@ std::vector<EstimateSample> RandomEstimates(int n) {
   return out;
 }
 
-std::string ErrorOf(const std::string& text) {
+std::string ParseErrorOf(const std::string& text) {
   try {
     ParseEstimatesCsv(text, "est.csv");
   } catch (const Error& e) {
@@ -86,32 +86,32 @@ TEST(EstimateIoTest, BadFilesGiveFileAndLineErrors) {
   const std::string header = good.substr(0, good.find('\n') + 1);
   const std::string row2 =
       good.substr(header.size(), good.find('\n', header.size()) + 1 - header.size());
-  EXPECT_NE(ErrorOf("t,px\n").find("est.csv:1: header"), std::string::npos);
-  EXPECT_NE(ErrorOf("").find("est.csv:1: header"), std::string::npos);
+  EXPECT_NE(ParseErrorOf("t,px\n").find("est.csv:1: header"), std::string::npos);
+  EXPECT_NE(ParseErrorOf("").find("est.csv:1: header"), std::string::npos);
   // Line 3: a field missing.
   std::string bad = header + row2 + row2.substr(0, row2.rfind(',')) + "\n";
-  EXPECT_NE(ErrorOf(bad).find("est.csv:3: has 275 fields: expected 276"), std::string::npos)
-      << ErrorOf(bad);
+  EXPECT_NE(ParseErrorOf(bad).find("est.csv:3: has 275 fields: expected 276"), std::string::npos)
+      << ParseErrorOf(bad);
   // Line 2: not a number / not finite.
   std::string nan_row = row2;
   nan_row.replace(nan_row.find(','), 1, ",nan,");
   nan_row.erase(nan_row.find(",nan,") + 5,
                 nan_row.find(',', nan_row.find(",nan,") + 5) - (nan_row.find(",nan,") + 5) + 1);
-  EXPECT_NE(ErrorOf(header + nan_row).find("est.csv:2: column 'px' = 'nan': must be finite"),
+  EXPECT_NE(ParseErrorOf(header + nan_row).find("est.csv:2: column 'px' = 'nan': must be finite"),
             std::string::npos)
-      << ErrorOf(header + nan_row);
+      << ParseErrorOf(header + nan_row);
   std::string word_row = row2;
   word_row.replace(0, word_row.find(','), "soon");
-  EXPECT_NE(ErrorOf(header + word_row).find("est.csv:2: column 't' = 'soon': not a number"),
+  EXPECT_NE(ParseErrorOf(header + word_row).find("est.csv:2: column 't' = 'soon': not a number"),
             std::string::npos);
   // Line 3: time not increasing.
-  EXPECT_NE(ErrorOf(header + row2 + row2).find("est.csv:3: t = "), std::string::npos);
+  EXPECT_NE(ParseErrorOf(header + row2 + row2).find("est.csv:3: t = "), std::string::npos);
   // A non-unit quaternion.
   std::vector<EstimateSample> e = RandomEstimates(1);
   e[0].q_IC.coeffs() *= 1.01;
-  EXPECT_NE(ErrorOf(EstimatesToCsv(e)).find("est.csv:2: quaternion 'qicx…qicw' has norm"),
+  EXPECT_NE(ParseErrorOf(EstimatesToCsv(e)).find("est.csv:2: quaternion 'qicx…qicw' has norm"),
             std::string::npos)
-      << ErrorOf(EstimatesToCsv(e));
+      << ParseErrorOf(EstimatesToCsv(e));
   // A σ that does not match its variance.
   const std::string wrong_sigma = EstimatesToCsv(RandomEstimates(1));
   std::vector<std::string> fields;
@@ -126,9 +126,9 @@ TEST(EstimateIoTest, BadFilesGiveFileAndLineErrors) {
   fields[24] = "1";
   std::string rebuilt = header;
   for (std::size_t i = 0; i < fields.size(); ++i) rebuilt += (i ? "," : "") + fields[i];
-  EXPECT_NE(ErrorOf(rebuilt + "\n").find("est.csv:2: column 'sigma_px' = 1: disagrees"),
+  EXPECT_NE(ParseErrorOf(rebuilt + "\n").find("est.csv:2: column 'sigma_px' = 1: disagrees"),
             std::string::npos)
-      << ErrorOf(rebuilt + "\n");
+      << ParseErrorOf(rebuilt + "\n");
   EXPECT_THROW(ReadEstimates("/nonexistent/estimates.csv"), Error);
 }
 

@@ -7,19 +7,10 @@
 
 #include "oat/common/error.h"
 #include "oat/common/file_io.h"
+#include "oat/common/format.h"
 #include "oat/common/so3.h"
 
 namespace oat::estimation {
-namespace {
-
-void Append(std::string* out, double value) {
-  char buffer[32];
-  const auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
-  out->append(buffer, ec == std::errc() ? ptr : buffer);
-}
-
-}  // namespace
-
 std::string EvaluationSummary::BriefReport() const {
   char line[400];
   std::snprintf(line, sizeof(line),
@@ -119,16 +110,16 @@ std::string ErrorsToCsv(const Evaluation& evaluation) {
   std::string out =
       "t,ex,ey,ez,e_theta,evx,evy,evz,epicx,epicy,epicz,epic,e_theta_ic,nees_pose,nees_ic\n";
   for (const ErrorSample& x : evaluation.samples) {
-    Append(&out, x.t);
+    AppendShortest(&out, x.t);
     for (const double v :
          {x.position_error.x(), x.position_error.y(), x.position_error.z(), x.orientation_error,
           x.velocity_error.x(), x.velocity_error.y(), x.velocity_error.z(), x.p_IC_error.x(),
           x.p_IC_error.y(), x.p_IC_error.z(), x.p_IC_error_norm, x.q_IC_error, x.nees_pose}) {
       out.push_back(',');
-      Append(&out, v);
+      AppendShortest(&out, v);
     }
     out.push_back(',');
-    if (x.has_nees_extrinsics) Append(&out, x.nees_extrinsics);
+    if (x.has_nees_extrinsics) AppendShortest(&out, x.nees_extrinsics);
     out.push_back('\n');
   }
   return out;

@@ -7,8 +7,6 @@
 namespace oat::estimation {
 namespace {
 
-constexpr std::size_t kMaxWarnings = 100;
-
 double PixelSigma(const sensor::Calibration& calibration, const MsckfOptions& options) {
   const double sigma = calibration.pixel_noise * options.pixel_noise_scale;
   if (!(sigma > 0.0)) {

@@ -8,9 +8,11 @@
 #include <numbers>
 #include <string>
 
+#include "oat/common/constants.h"
 #include "oat/common/error.h"
 #include "oat/common/random.h"
 #include "oat/common/so3.h"
+#include "oat/common/test_errors.h"
 #include "oat/estimation/chi_squared.h"
 #include "oat/estimation/estimator.h"
 #include "oat/estimation/evaluation.h"
@@ -22,21 +24,10 @@ namespace {
 using testing::MakeSyntheticDataset;
 using testing::SyntheticOptions;
 
-constexpr double kDegree = std::numbers::pi / 180.0;
+using oat::testing::ErrorOf;
 
 bool Contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
-}
-
-/// The error message of `f`, or "" if it does not throw oat::Error.
-template <typename F>
-std::string ErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
 }
 
 /// Every estimate finite, every covariance symmetric and positive semidefinite.

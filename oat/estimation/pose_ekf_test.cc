@@ -6,9 +6,11 @@
 #include <numbers>
 #include <string>
 
+#include "oat/common/constants.h"
 #include "oat/common/error.h"
 #include "oat/common/random.h"
 #include "oat/common/so3.h"
+#include "oat/common/test_errors.h"
 #include "oat/estimation/chi_squared.h"
 #include "oat/estimation/evaluation.h"
 #include "oat/estimation/test_datasets.h"
@@ -22,17 +24,7 @@ using testing::MakeSyntheticDataset;
 using testing::SyntheticOptions;
 using Vector21d = Eigen::Matrix<double, kEstimateDim, 1>;
 
-constexpr double kDegree = std::numbers::pi / 180.0;
-
-template <typename F>
-std::string ErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using oat::testing::ErrorOf;
 
 TEST(PoseEkfTest, PoseMeasurementJacobianMatchesCentralDifferences) {
   const ImuState x = testing::ExampleImuState();

@@ -10,8 +10,6 @@
 namespace oat::estimation {
 namespace {
 
-constexpr std::size_t kMaxWarnings = 100;
-
 /// The time derivative of (p, q, v) at inputs ω̂, â.
 struct Derivative {
   Eigen::Vector3d p_dot;

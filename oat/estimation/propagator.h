@@ -46,6 +46,7 @@
 /// the same rule.
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <deque>
 #include <string>
 #include <vector>
@@ -78,6 +79,9 @@ struct PropagatorOptions {
   /// Throws Error naming the field, e.g. "propagation.max_imu_gap_periods = 0: must be > 0".
   void Validate(const std::string& prefix = "propagation") const;
 };
+
+/// The most warnings an estimator summary keeps (later ones are only counted).
+inline constexpr std::size_t kMaxWarnings = 100;
 
 /// What the propagator saw, for the estimators' summaries.
 struct PropagationStats {

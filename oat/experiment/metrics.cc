@@ -125,10 +125,16 @@ std::string TableMarkdown(const std::vector<TableRow>& table, const std::vector<
   for (const TableRow& r : table) {
     out +=
         "| " + r.label + " | " + Format(r.normalized_cost, r.normalized_cost == best_cost) + " |";
+    // Appended piece by piece: `" " + std::string` trips GCC 12's false -Warray-bounds.
+    const auto append_cell = [&out](const std::string& cell) {
+      out += ' ';
+      out += cell;
+      out += " |";
+    };
     for (size_t j = 0; j < levels.size(); ++j)
-      out += " " + Format(r.sse[j], r.sse[j] == best_sse[j]) + " |";
+      append_cell(Format(r.sse[j], r.sse[j] == best_sse[j]));
     for (size_t j = 0; j < levels.size(); ++j) {
-      out += " " + Format(r.cost_x_error[j], r.cost_x_error[j] == best_product[j]) + " |";
+      append_cell(Format(r.cost_x_error[j], r.cost_x_error[j] == best_product[j]));
     }
     out += "\n";
   }

@@ -53,7 +53,8 @@ std::vector<TableRow> WriteReport(const ExperimentOptions& options, const std::s
       for (const double v :
            {r.acceleration_cost, r.normalized_cost, r.sse_p_IC, r.cost_x_error, r.final_err_p.x(),
             r.final_err_p.y(), r.final_err_p.z(), r.final_err_p_norm, r.final_err_q_deg}) {
-        summary += "," + Number(v);
+        summary += ',';
+        summary += Number(v);
       }
     } else {
       ++failed;

@@ -11,6 +11,7 @@
 #include <map>
 #include <mutex>
 
+#include "oat/common/constants.h"
 #include "oat/common/error.h"
 #include "oat/common/file_io.h"
 #include "oat/common/yaml.h"
@@ -22,7 +23,6 @@ namespace oat::experiment {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr double kRadToDeg = 180.0 / M_PI;
 constexpr double kMaxPlannedViolation = 1e-6;
 
 std::string Join(const std::string& directory, const std::string& relative) {

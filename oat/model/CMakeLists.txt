@@ -1,6 +1,5 @@
 oat_module(model DEPS oat::common)
 
-if(OAT_HEAVY_TESTS)
-  oat_test(model_test SOURCES model_test.cc DEPS oat::model)
-  target_compile_options(model_test PRIVATE -O1)
-endif()
+# -O1: the nested autodiff templates take minutes to compile at -O3, and the tests run in
+# seconds either way.
+oat_test(model_test HEAVY SOURCES model_test.cc DEPS oat::model COMPILE_OPTIONS -O1)

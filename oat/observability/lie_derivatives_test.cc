@@ -9,6 +9,7 @@
 #include "oat/model/test_models.h"
 #include "oat/model/unicycle_model.h"
 #include "oat/observability/observability_matrix.h"
+#include "oat/observability/visual_inertial_observability.h"
 
 namespace oat {
 namespace {

@@ -6,7 +6,7 @@
 #include "oat/common/jet.h"
 #include "oat/model/visual_inertial_model.h"
 #include "oat/observability/information.h"
-#include "oat/observability/observability_matrix.h"
+#include "oat/observability/visual_inertial_observability.h"
 #include "oat/observability/weights.h"
 
 namespace oat {

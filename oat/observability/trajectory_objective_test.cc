@@ -7,6 +7,7 @@
 
 #include "oat/model/visual_inertial_model.h"
 #include "oat/observability/information.h"
+#include "oat/observability/visual_inertial_observability.h"
 #include "oat/observability/weights.h"
 #include "oat/trajectory/random_trajectory.h"
 

@@ -1,17 +1,9 @@
 #include "oat/sim/pose_sensor.h"
 
+#include "oat/common/error.h"
 #include "oat/common/so3.h"
 
 namespace oat::sim {
-namespace {
-
-const sensor::Calibration& Validated(const sensor::Calibration& calibration) {
-  calibration.Validate();
-  return calibration;
-}
-
-}  // namespace
-
 PoseSensorSimulator::PoseSensorSimulator(const sensor::Calibration& calibration, std::uint64_t seed)
     : T_IC_(Validated(calibration).T_IC_true),
       position_std_(calibration.pose_position_noise),

@@ -8,16 +8,6 @@
 namespace oat::sim {
 namespace {
 
-const sensor::Calibration& Validated(const sensor::Calibration& calibration) {
-  calibration.Validate();
-  return calibration;
-}
-
-const StereoCameraOptions& Validated(const StereoCameraOptions& options) {
-  options.Validate();
-  return options;
-}
-
 /// The pose T_CW of a camera as a rotation matrix and a translation: p_C = R_CW p_W + p_CW.
 struct CameraFromWorld {
   Eigen::Matrix3d R_CW;
