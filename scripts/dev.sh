@@ -7,7 +7,7 @@
 #                                         # links); run its tests matching Msckf
 #
 # The first call configures build/dev (Release, -Werror, tests and benchmarks, precompiled
-# headers) and builds everything, as long as a full build; after that, a change to one .cc
+# headers, no unity batches) and builds everything, as long as a full build; after that, a change to one .cc
 # file recompiles that file and relinks what uses it (docs/building.md has measured times).
 # ccache is used when it is installed. Packages must be installed (scripts/install_deps.sh).
 set -euo pipefail
@@ -23,8 +23,9 @@ pattern=${1:-}
 if [ ! -f build/dev/build.ninja ]; then
   launcher=()
   command -v ccache >/dev/null 2>&1 && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  # No unity batches here: a change to one file then recompiles that file alone.
   cmake -S . -B build/dev -G Ninja -DCMAKE_BUILD_TYPE=Release -DOAT_WERROR=ON \
-    "${launcher[@]}" >/dev/null
+    -DCMAKE_UNITY_BUILD=OFF "${launcher[@]}" >/dev/null
 fi
 
 start=$(date +%s%N)

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Installs dependencies, builds with warnings as errors, and runs every test:
-#   1. every combination of the documented CMake options configures (scripts/check_configure.sh);
-#   2. the release build: the unit and CLI tests and a smoke run of each benchmark;
-#   3. a consumer project built against the installed package (find_package(oat));
-#   4. the whole test suite again, built with AddressSanitizer + UndefinedBehaviorSanitizer.
+#   1. the release build: the unit and CLI tests and a smoke run of each benchmark, and
+#      alongside it, every combination of the documented CMake options configures
+#      (scripts/check_configure.sh);
+#   2. a consumer project built against the installed package (find_package(oat));
+#   3. the whole test suite again, built with AddressSanitizer + UndefinedBehaviorSanitizer.
 # Prints the wall time of each phase. OAT_SKIP_INSTALL=1 skips the package installation,
 # OAT_SKIP_SANITIZERS=1 the sanitizer pass. The release build is build/release, shared with
 # scripts/main.sh; incremental development: scripts/dev.sh (docs/building.md).
@@ -18,7 +19,7 @@ script_start=$phase_start
 phase() {
   local now
   now=$(date +%s)
-  if [ -n "$phase_name" ]; then phases+=("$(printf '%-34s %5d s' "$phase_name" $((now - phase_start)))"); fi
+  if [ -n "$phase_name" ]; then phases+=("$(printf '%-58s %5d s' "$phase_name" $((now - phase_start)))"); fi
   phase_name=$1
   phase_start=$now
   [ -n "$phase_name" ] && echo "=== $phase_name ==="
@@ -30,14 +31,20 @@ if [ "${OAT_SKIP_INSTALL:-0}" != 1 ]; then
   bash scripts/install_deps.sh
 fi
 
-phase "configure every option combination"
-bash scripts/check_configure.sh
-
-phase "release build, -Werror"
+# The option-combination check (scripts/check_configure.sh, about 40 s of mostly
+# single-threaded CMake) runs alongside the release build, which it slows less than it takes.
+phase "release build, -Werror; every option combination configured"
+mkdir -p build
+bash scripts/check_configure.sh >build/check_configure.log 2>&1 &
+check_pid=$!
 cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DOAT_WERROR=ON \
   -DOAT_BUILD_TESTS=ON -DOAT_BUILD_BENCHMARKS=ON -DOAT_HEAVY_TESTS=ON -DOAT_SANITIZE=OFF \
   -DCMAKE_INSTALL_PREFIX="$PWD/build/ci-install"
 cmake --build build/release --parallel "$jobs"
+check_status=0
+wait "$check_pid" || check_status=$?
+cat build/check_configure.log
+[ "$check_status" -eq 0 ] || exit "$check_status"
 
 phase "release tests"
 ctest --test-dir build/release --output-on-failure --parallel "$jobs"
@@ -65,5 +72,5 @@ phase ""
 
 echo "=== time per phase ==="
 printf '%s\n' "${phases[@]}"
-printf '%-34s %5d s\n' "total" $(($(date +%s) - script_start))
+printf '%-58s %5d s\n' "total" $(($(date +%s) - script_start))
 echo "all tests passed"
