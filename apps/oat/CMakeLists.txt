@@ -24,4 +24,7 @@ if(OAT_BUILD_TESTS)
                                             $<TARGET_FILE:oat>)
   add_test(NAME experiment_figures_test
            COMMAND bash ${PROJECT_SOURCE_DIR}/python/experiment_figures_test.sh ${PROJECT_SOURCE_DIR}/python)
+  # The longest tests (25-30 s under the sanitizers) start first, so that a parallel CTest
+  # run does not end on one of them alone.
+  set_tests_properties(cli_test experiment_cli_test experiment_figures_test PROPERTIES COST 1000)
 endif()
