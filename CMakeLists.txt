@@ -19,15 +19,15 @@ option(OAT_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(OAT_HEAVY_TESTS "Build the template-heavy observability and model tests" ON)
 option(OAT_WERROR "Treat compiler warnings as errors" OFF)
 option(OAT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-# Precompiled third-party and standard headers (Eigen, yaml-cpp, GoogleTest, CLI11): about a
-# fifth of every build's compile time (docs/building.md). OAT's own headers are never
+# Precompiled third-party and standard headers (Eigen, yaml-cpp, GoogleTest, CLI11): 1-3 s
+# saved on each ordinary source file (docs/building.md). OAT's own headers are never
 # precompiled, so a missing include of one of them still fails to compile.
 option(OAT_PRECOMPILED_HEADERS "Precompile the third-party headers" ON)
 
 # Unity builds: each target compiles its sources in batches of up to eight per translation
-# unit, which removes the repeated parsing and template instantiation they share and cuts a
-# build's compile time by about a third (docs/building.md). The autodiff-heavy observability
-# code is compiled one file at a time (see oat_module). -DCMAKE_UNITY_BUILD=OFF turns it off.
+# unit, which removes the repeated parsing and template instantiation they share
+# (docs/building.md has the figures). The autodiff-heavy observability code is compiled one
+# file at a time (see oat_module). -DCMAKE_UNITY_BUILD=OFF turns it off.
 if(NOT DEFINED CMAKE_UNITY_BUILD)
   set(CMAKE_UNITY_BUILD ON)
 endif()
