@@ -12,14 +12,20 @@ observability:
     marginal: false              # true: Schur-complement (marginal) information
     log_det_epsilon: 1e-9
     marginal_regularization: 1e-10
-  imu_rate: 400                  # [Hz] (stochastic)
-  camera_rate: 10                # [Hz] (stochastic)
-  imu_noise: {gyro: 3.39e-4, accel: 4e-3, gyro_bias: 3.88e-5, accel_bias: 6e-3}
-  prior: {position: 1e-3, orientation: 1e-3, velocity: 1e-3, gyro_bias: 1e-2,
-          accel_bias: 0.1, p_IC: 0.05, q_IC: 0.0174532925199433}
-  weight_by_measurement_noise: false
-  measurement_position_sigma: 0.01
-  measurement_orientation_sigma: 0.01
-nominal_extrinsics:
-  p_IC: [0.1, 0, 0]              # [m]
-  q_IC: [-0.5, 0.5, -0.5, 0.5]   # x, y, z, w: camera z along IMU x, camera x along -IMU y
+  weight_by_measurement_noise: false   # beyond the paper: weight by the pose-sensor noise
+# The sensor rig the metric is computed for: the sections of a dataset's calibration.yaml
+# (`oat metric --calibration DATASET/calibration.yaml` reads one instead). Every key is
+# optional; these are the built-in defaults, except the nominal camera mounting.
+rig:
+  imu: {rate: 400, gyro_noise_density: 3.39e-4, gyro_random_walk: 3.88e-5,
+        accel_noise_density: 4e-3, accel_random_walk: 6e-3}   # used by the stochastic method
+  camera: {rate: 10}                                         # W2's measurement times
+  pose_sensor: {position_noise: 0.01, orientation_noise: 0.01}   # for the weighting
+  extrinsics:
+    initial:                     # the nominal T_IC the metric is evaluated at
+      p_IC: [0.1, 0, 0]          # [m]
+      q_IC: [-0.5, 0.5, -0.5, 0.5]   # x, y, z, w: camera z along IMU x, camera x along -IMU y
+    prior_std_p_IC: 0.05         # [m] (stochastic: B_0 = P_0⁻¹)
+    prior_std_q_IC: 0.0174532925199433
+# The IMU state's prior σ, the estimator's (stochastic: B_0 = P_0⁻¹).
+prior: {position: 1e-3, orientation: 1e-3, velocity: 1e-3, gyro_bias: 1e-2, accel_bias: 0.1}

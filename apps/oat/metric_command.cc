@@ -10,14 +10,15 @@
 #include "oat/common/yaml.h"
 #include "oat/config/observability_config.h"
 #include "oat/config/run_record.h"
-#include "oat/observability/trajectory_objective.h"
+#include "oat/objective/trajectory_objective.h"
+#include "oat/sensor/dataset.h"
 #include "oat/trajectory/trajectory_io.h"
 
 namespace oat::cli {
 namespace {
 
 struct MetricArgs {
-  std::string input, config_path, output;
+  std::string input, config_path, calibration, output;
   std::string method, metric, lie_method;
   std::vector<std::string> selection;
   bool marginal = false;
@@ -71,12 +72,13 @@ std::string ReportJson(const InformationReport& report, const ObservabilityOptio
 
 void RunMetric(const MetricArgs& args, const Context& context) {
   ObservabilityOptions options;
-  Extrinsics nominal;
+  sensor::Calibration rig;
+  sensor::PriorStdDevs prior;
   if (!args.config_path.empty()) {
     const YAML::Node root = yaml::ParseFile(args.config_path);
     const std::string where = args.config_path + ":";
-    yaml::CheckKeys(root, where, {"observability", "nominal_extrinsics"});
-    config::ReadObservabilitySections(root, where, &options, &nominal);
+    yaml::CheckKeys(root, where, {"observability", "rig", "prior", "nominal_extrinsics"});
+    config::ReadObservabilitySections(root, where, &options, &rig, &prior);
   }
   if (!args.method.empty()) options.method = ParseInformationMethod(args.method, "--method");
   if (!args.metric.empty()) options.metric.kind = ParseMetricKind(args.metric, "--metric");
@@ -87,16 +89,19 @@ void RunMetric(const MetricArgs& args, const Context& context) {
   if (args.marginal_opt->count() > 0) options.metric.marginal = true;
   if (args.order_opt->count() > 0) options.order = args.order;
   if (args.window_opt->count() > 0) options.window = args.window;
+  if (!args.calibration.empty()) {
+    rig = sensor::ParseCalibrationYaml(ReadFile(args.calibration), args.calibration, nullptr);
+  }
   if (args.p_opt->count() > 0)
-    nominal.p_IC = Eigen::Vector3d(args.p_IC[0], args.p_IC[1], args.p_IC[2]);
+    rig.T_IC_initial.p = Eigen::Vector3d(args.p_IC[0], args.p_IC[1], args.p_IC[2]);
   if (args.q_opt->count() > 0) {
     const Eigen::Vector4d q(args.q_IC[0], args.q_IC[1], args.q_IC[2], args.q_IC[3]);
     if (!(q.norm() > 1e-9)) throw Error("--q-ic: must be a non-zero quaternion (x y z w)");
-    nominal.q_IC = Eigen::Quaterniond(q.normalized());
+    rig.T_IC_initial.q = Eigen::Quaterniond(q.normalized());
   }
 
   const FlatTrajectory<double> trajectory = ReadTrajectoryFile(args.input);
-  const ObservabilityObjective objective(options, nominal, trajectory);
+  const ObservabilityObjective objective(options, rig, prior, trajectory);
   const InformationReport report = objective.Report(trajectory.control_points());
   std::printf("%s %s%s of [", std::string(InformationMethodName(options.method)).c_str(),
               std::string(MetricKindName(options.metric.kind)).c_str(),
@@ -110,7 +115,8 @@ void RunMetric(const MetricArgs& args, const Context& context) {
     YAML::Node resolved;
     resolved["input"] = args.input;
     resolved["observability"] = config::ToYaml(options);
-    resolved["nominal_extrinsics"] = config::ToYaml(nominal);
+    resolved["rig"] = config::RigToYaml(rig);
+    resolved["prior"] = config::ToYaml(prior);
     config::WriteRunRecord(args.output, context.command_line, resolved);
     std::printf("wrote %s\n", args.output.c_str());
   }
@@ -125,7 +131,11 @@ void AddMetricCommand(CLI::App& app, const Context& context) {
   metric->add_option("trajectory", args->input, "Trajectory file (YAML)")->required();
   metric
       ->add_option("--config", args->config_path,
-                   "YAML with observability: and nominal_extrinsics: sections (flags override)")
+                   "YAML with observability:, rig: and prior: sections (flags override)")
+      ->check(CLI::ExistingFile);
+  metric
+      ->add_option("--calibration", args->calibration,
+                   "The rig: a dataset's calibration.yaml (replaces the config's rig:)")
       ->check(CLI::ExistingFile);
   metric->add_option("--method", args->method, "deterministic (default) or stochastic");
   metric->add_option("--metric", args->metric, "trace (default), min_eig, log_det, inverse_cond");

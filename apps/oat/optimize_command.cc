@@ -5,12 +5,14 @@
 #include <memory>
 
 #include "apps/oat/commands.h"
+#include "oat/common/file_io.h"
 #include "oat/common/yaml.h"
 #include "oat/config/observability_config.h"
 #include "oat/config/planning_config.h"
 #include "oat/config/run_record.h"
 #include "oat/config/trajectory_config.h"
 #include "oat/planning/planner.h"
+#include "oat/sensor/dataset.h"
 #include "oat/trajectory/random_trajectory.h"
 #include "oat/trajectory/trajectory_io.h"
 
@@ -18,7 +20,7 @@ namespace oat::cli {
 namespace {
 
 struct OptimizeArgs {
-  std::string method, init, config_path, output;
+  std::string method, init, config_path, calibration, output;
   std::string seed;
   int max_iterations = SolverOptions{}.max_iterations;
   bool verbose = false;
@@ -27,17 +29,19 @@ struct OptimizeArgs {
 
 void RunOptimize(const OptimizeArgs& args, const Context& context) {
   PlannerOptions options;
-  Extrinsics nominal;
+  sensor::Calibration rig;
+  sensor::PriorStdDevs prior;
   RandomTrajectoryOptions random;
   if (!args.config_path.empty()) {
     const YAML::Node root = yaml::ParseFile(args.config_path);
     const std::string where = args.config_path + ":";
-    yaml::CheckKeys(root, where,
-                    {"planner", "observability", "nominal_extrinsics", "random_trajectory"});
+    yaml::CheckKeys(
+        root, where,
+        {"planner", "observability", "rig", "prior", "nominal_extrinsics", "random_trajectory"});
     if (root["planner"]) {
       options = config::ReadPlannerOptions(root["planner"], yaml::Field(where, "planner"));
     }
-    config::ReadObservabilitySections(root, where, &options.observability, &nominal);
+    config::ReadObservabilitySections(root, where, &options.observability, &rig, &prior);
     if (root["random_trajectory"]) {
       random = config::ReadRandomTrajectoryOptions(root["random_trajectory"],
                                                    yaml::Field(where, "random_trajectory"));
@@ -56,7 +60,10 @@ void RunOptimize(const OptimizeArgs& args, const Context& context) {
     return GenerateRandomTrajectory(random).trajectory;
   }();
 
-  const PlanResult plan = PlanTrajectory(options, initial, nominal);
+  if (!args.calibration.empty()) {
+    rig = sensor::ParseCalibrationYaml(ReadFile(args.calibration), args.calibration, nullptr);
+  }
+  const PlanResult plan = PlanTrajectory(options, initial, rig, prior);
   std::printf("%s: %s\n", std::string(PlannerMethodName(options.method)).c_str(),
               plan.solver.BriefReport().c_str());
   std::printf("J_obs %.8g -> %.8g, J_accel %.6g -> %.6g, constraint margin %.3g\n",
@@ -80,7 +87,8 @@ void RunOptimize(const OptimizeArgs& args, const Context& context) {
   resolved["init"] = args.init.empty() ? std::string("random seed ") + args.seed : args.init;
   resolved["planner"] = config::ToYaml(options);
   resolved["observability"] = config::ToYaml(options.observability);
-  resolved["nominal_extrinsics"] = config::ToYaml(nominal);
+  resolved["rig"] = config::RigToYaml(rig);
+  resolved["prior"] = config::ToYaml(prior);
   if (args.init.empty()) resolved["random_trajectory"] = config::ToYaml(random);
   config::WriteRunRecord(args.output, context.command_line, resolved);
   std::printf("wrote %s\n", args.output.c_str());
@@ -103,7 +111,10 @@ void AddOptimizeCommand(CLI::App& app, const Context& context) {
   args->seed_opt =
       cmd->add_option("--random-seed", args->seed, "Start from the random trajectory of this seed");
   cmd->add_option("--config", args->config_path,
-                  "YAML with planner:, observability:, nominal_extrinsics:, random_trajectory:")
+                  "YAML with planner:, observability:, rig:, prior:, random_trajectory:")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--calibration", args->calibration,
+                  "Plan for this rig: a dataset's calibration.yaml (replaces the config's rig:)")
       ->check(CLI::ExistingFile);
   args->iter_opt =
       cmd->add_option("--max-iterations", args->max_iterations, "Ipopt iteration limit")

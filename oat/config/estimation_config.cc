@@ -2,6 +2,7 @@
 
 #include "oat/common/error.h"
 #include "oat/common/yaml.h"
+#include "oat/config/observability_config.h"
 
 namespace oat::config {
 
@@ -24,15 +25,8 @@ estimation::MsckfOptions ReadMsckfOptions(const YAML::Node& node, std::string_vi
   integer(node, where, "max_clones", &o.max_clones);
   boolean(node, where, "first_estimates_jacobians", &o.first_estimates_jacobians);
   number(node, where, "pixel_noise_scale", &o.pixel_noise_scale);
-  if (const YAML::Node p = node["prior"]) {
-    const std::string at = yaml::Field(where, "prior");
-    yaml::CheckKeys(p, at, {"position", "orientation", "velocity", "gyro_bias", "accel_bias"});
-    number(p, at, "position", &o.prior.position);
-    number(p, at, "orientation", &o.prior.orientation);
-    number(p, at, "velocity", &o.prior.velocity);
-    number(p, at, "gyro_bias", &o.prior.gyro_bias);
-    number(p, at, "accel_bias", &o.prior.accel_bias);
-  }
+  if (const YAML::Node p = node["prior"])
+    o.prior = ReadPrior(p, yaml::Field(where, "prior"), o.prior);
   if (const YAML::Node p = node["propagation"]) {
     const std::string at = yaml::Field(where, "propagation");
     yaml::CheckKeys(p, at, {"max_imu_gap_periods", "gap_noise_inflation", "noise_scale"});
@@ -61,13 +55,7 @@ YAML::Node ToYaml(const estimation::MsckfOptions& o) {
   node["max_clones"] = o.max_clones;
   node["first_estimates_jacobians"] = o.first_estimates_jacobians;
   node["pixel_noise_scale"] = yaml::Number(o.pixel_noise_scale);
-  YAML::Node p;
-  p["position"] = yaml::Number(o.prior.position);
-  p["orientation"] = yaml::Number(o.prior.orientation);
-  p["velocity"] = yaml::Number(o.prior.velocity);
-  p["gyro_bias"] = yaml::Number(o.prior.gyro_bias);
-  p["accel_bias"] = yaml::Number(o.prior.accel_bias);
-  node["prior"] = p;
+  node["prior"] = ToYaml(o.prior);
   YAML::Node g;
   g["max_imu_gap_periods"] = yaml::Number(o.propagation.max_imu_gap_periods);
   g["gap_noise_inflation"] = yaml::Number(o.propagation.gap_noise_inflation);

@@ -35,6 +35,9 @@ experiment::ExperimentOptions ReadExperimentOptions(const YAML::Node& root,
     if (e["sample_rate"])
       o.sample_rate = yaml::ReadDouble(e["sample_rate"], yaml::Field(at, "sample_rate"));
   }
+  if (root["simulation"]) {
+    o.simulation = ReadSimulationOptions(root["simulation"], yaml::Field(where, "simulation"));
+  }
   ObservabilityOptions observability;
   if (root["observability"]) {
     observability =
@@ -48,7 +51,7 @@ experiment::ExperimentOptions ReadExperimentOptions(const YAML::Node& root,
     for (size_t i = 0; i < methods.size(); ++i) {
       const YAML::Node m = methods[i];
       const std::string mat = at + "[" + std::to_string(i) + "]";
-      yaml::CheckKeys(m, mat, {"name", "label", "paper", "planner", "observability"});
+      yaml::CheckKeys(m, mat, {"name", "label", "paper", "planner", "observability", "rig"});
       experiment::MethodSpec spec;
       spec.name = yaml::ReadString(yaml::Require(m, "name", mat), yaml::Field(mat, "name"));
       spec.label = m["label"] ? yaml::ReadString(m["label"], yaml::Field(mat, "label")) : spec.name;
@@ -64,6 +67,13 @@ experiment::ExperimentOptions ReadExperimentOptions(const YAML::Node& root,
               m["observability"], yaml::Field(mat, "observability"), observability);
         }
         spec.planner.observability = method_observability;
+        // A method's own rig: the given sections over the simulated sensors' rig.
+        if (m["rig"]) {
+          spec.rig = ReadRig(m["rig"], yaml::Field(mat, "rig"), o.simulation.calibration);
+        }
+      }
+      if (!spec.plan && m["rig"]) {
+        throw Error(yaml::Field(mat, "rig") + ": only a planner plans for a rig");
       }
       o.methods.push_back(spec);
     }
@@ -77,9 +87,6 @@ experiment::ExperimentOptions ReadExperimentOptions(const YAML::Node& root,
   if (root["random_trajectory"]) {
     o.random_trajectory = ReadRandomTrajectoryOptions(root["random_trajectory"],
                                                       yaml::Field(where, "random_trajectory"));
-  }
-  if (root["simulation"]) {
-    o.simulation = ReadSimulationOptions(root["simulation"], yaml::Field(where, "simulation"));
   }
   if (root["estimator"]) {
     o.estimator = ReadMsckfOptions(root["estimator"], yaml::Field(where, "estimator"));
@@ -113,6 +120,7 @@ YAML::Node ToYaml(const experiment::ExperimentOptions& o) {
     if (m.plan) {
       node["planner"] = ToYaml(m.planner);
       node["observability"] = ToYaml(m.planner.observability);
+      if (m.rig) node["rig"] = RigToYaml(*m.rig);
     } else {
       node["planner"] = "none";
     }

@@ -2,6 +2,7 @@
 
 #include "oat/common/error.h"
 #include "oat/common/yaml.h"
+#include "oat/sensor/dataset.h"
 
 namespace oat::config {
 namespace {
@@ -34,10 +35,17 @@ LieMethod ParseLieMethod(std::string_view text, std::string_view field) {
 
 ObservabilityOptions ReadObservabilityOptions(const YAML::Node& node, std::string_view where,
                                               ObservabilityOptions o) {
+  for (const char* moved : {"imu_rate", "camera_rate", "imu_noise", "prior",
+                            "measurement_position_sigma", "measurement_orientation_sigma"}) {
+    if (node[moved]) {
+      throw Error(yaml::Field(where, moved) +
+                  ": the sensor rig's figures are no longer observability options; give them "
+                  "in the rig: (imu, camera, pose_sensor, extrinsics) and prior: sections");
+    }
+  }
   yaml::CheckKeys(node, where,
-                  {"method", "order", "window", "lie_method", "selection", "metric", "imu_rate",
-                   "camera_rate", "imu_noise", "prior", "weight_by_measurement_noise",
-                   "measurement_position_sigma", "measurement_orientation_sigma"});
+                  {"method", "order", "window", "lie_method", "selection", "metric",
+                   "weight_by_measurement_noise"});
   const auto field = [&](const char* key) { return yaml::Field(where, key); };
   if (node["method"]) {
     o.method =
@@ -71,36 +79,10 @@ ObservabilityOptions ReadObservabilityOptions(const YAML::Node& node, std::strin
     ReadDouble(m, w, "log_det_epsilon", &o.metric.log_det_epsilon);
     ReadDouble(m, w, "marginal_regularization", &o.metric.marginal_regularization);
   }
-  ReadDouble(node, where, "imu_rate", &o.imu_rate);
-  ReadDouble(node, where, "camera_rate", &o.camera_rate);
-  if (node["imu_noise"]) {
-    const YAML::Node n = node["imu_noise"];
-    const std::string w = field("imu_noise");
-    yaml::CheckKeys(n, w, {"gyro", "accel", "gyro_bias", "accel_bias"});
-    ReadDouble(n, w, "gyro", &o.imu_noise.gyro);
-    ReadDouble(n, w, "accel", &o.imu_noise.accel);
-    ReadDouble(n, w, "gyro_bias", &o.imu_noise.gyro_bias);
-    ReadDouble(n, w, "accel_bias", &o.imu_noise.accel_bias);
-  }
-  if (node["prior"]) {
-    const YAML::Node p = node["prior"];
-    const std::string w = field("prior");
-    yaml::CheckKeys(
-        p, w, {"position", "orientation", "velocity", "gyro_bias", "accel_bias", "p_IC", "q_IC"});
-    ReadDouble(p, w, "position", &o.prior.position);
-    ReadDouble(p, w, "orientation", &o.prior.orientation);
-    ReadDouble(p, w, "velocity", &o.prior.velocity);
-    ReadDouble(p, w, "gyro_bias", &o.prior.gyro_bias);
-    ReadDouble(p, w, "accel_bias", &o.prior.accel_bias);
-    ReadDouble(p, w, "p_IC", &o.prior.p_IC);
-    ReadDouble(p, w, "q_IC", &o.prior.q_IC);
-  }
   if (node["weight_by_measurement_noise"]) {
     o.weight_by_measurement_noise =
         yaml::ReadBool(node["weight_by_measurement_noise"], field("weight_by_measurement_noise"));
   }
-  ReadDouble(node, where, "measurement_position_sigma", &o.measurement_position_sigma);
-  ReadDouble(node, where, "measurement_orientation_sigma", &o.measurement_orientation_sigma);
   std::string error;
   if (!o.IsValid(&error)) throw Error(yaml::Field(where, error));
   return o;
@@ -122,59 +104,63 @@ YAML::Node ToYaml(const ObservabilityOptions& o) {
   metric["log_det_epsilon"] = yaml::Number(o.metric.log_det_epsilon);
   metric["marginal_regularization"] = yaml::Number(o.metric.marginal_regularization);
   node["metric"] = metric;
-  node["imu_rate"] = yaml::Number(o.imu_rate);
-  node["camera_rate"] = yaml::Number(o.camera_rate);
-  YAML::Node noise;
-  noise["gyro"] = yaml::Number(o.imu_noise.gyro);
-  noise["accel"] = yaml::Number(o.imu_noise.accel);
-  noise["gyro_bias"] = yaml::Number(o.imu_noise.gyro_bias);
-  noise["accel_bias"] = yaml::Number(o.imu_noise.accel_bias);
-  node["imu_noise"] = noise;
-  YAML::Node prior;
-  prior["position"] = yaml::Number(o.prior.position);
-  prior["orientation"] = yaml::Number(o.prior.orientation);
-  prior["velocity"] = yaml::Number(o.prior.velocity);
-  prior["gyro_bias"] = yaml::Number(o.prior.gyro_bias);
-  prior["accel_bias"] = yaml::Number(o.prior.accel_bias);
-  prior["p_IC"] = yaml::Number(o.prior.p_IC);
-  prior["q_IC"] = yaml::Number(o.prior.q_IC);
-  node["prior"] = prior;
   node["weight_by_measurement_noise"] = o.weight_by_measurement_noise;
-  node["measurement_position_sigma"] = yaml::Number(o.measurement_position_sigma);
-  node["measurement_orientation_sigma"] = yaml::Number(o.measurement_orientation_sigma);
   return node;
 }
 
-Extrinsics ReadExtrinsics(const YAML::Node& node, std::string_view where, Extrinsics e) {
-  yaml::CheckKeys(node, where, {"p_IC", "q_IC"});
-  if (node["p_IC"]) e.p_IC = yaml::ReadVector(node["p_IC"], yaml::Field(where, "p_IC"), 3);
-  if (node["q_IC"]) {
-    const Eigen::Vector4d q = yaml::ReadVector(node["q_IC"], yaml::Field(where, "q_IC"), 4);
-    if (!(q.norm() > 1e-9)) {
-      throw Error(yaml::Field(where, "q_IC") + ": must be a non-zero quaternion (x, y, z, w)");
-    }
-    e.q_IC = Eigen::Quaterniond(q.normalized());
+sensor::Calibration ReadRig(const YAML::Node& node, std::string_view where,
+                            sensor::Calibration rig) {
+  const std::string at(where);
+  yaml::CheckKeys(node, at, {"imu", "camera", "pose_sensor", "extrinsics"});
+  sensor::ReadCalibrationSections(node, at, false, &rig);
+  try {
+    rig.Validate();
+  } catch (const Error& e) {
+    throw Error(yaml::Field(at, e.what()));
   }
-  return e;
+  return rig;
+}
+
+YAML::Node RigToYaml(const sensor::Calibration& rig) {
+  return sensor::CalibrationSectionsToYaml(rig);
+}
+
+sensor::PriorStdDevs ReadPrior(const YAML::Node& node, std::string_view where,
+                               sensor::PriorStdDevs p) {
+  yaml::CheckKeys(node, where, {"position", "orientation", "velocity", "gyro_bias", "accel_bias"});
+  ReadDouble(node, where, "position", &p.position);
+  ReadDouble(node, where, "orientation", &p.orientation);
+  ReadDouble(node, where, "velocity", &p.velocity);
+  ReadDouble(node, where, "gyro_bias", &p.gyro_bias);
+  ReadDouble(node, where, "accel_bias", &p.accel_bias);
+  p.Validate(std::string(where));
+  return p;
+}
+
+YAML::Node ToYaml(const sensor::PriorStdDevs& p) {
+  YAML::Node node;
+  node["position"] = yaml::Number(p.position);
+  node["orientation"] = yaml::Number(p.orientation);
+  node["velocity"] = yaml::Number(p.velocity);
+  node["gyro_bias"] = yaml::Number(p.gyro_bias);
+  node["accel_bias"] = yaml::Number(p.accel_bias);
+  return node;
 }
 
 void ReadObservabilitySections(const YAML::Node& root, std::string_view where,
-                               ObservabilityOptions* options, Extrinsics* nominal) {
+                               ObservabilityOptions* options, sensor::Calibration* rig,
+                               sensor::PriorStdDevs* prior) {
+  if (root["nominal_extrinsics"]) {
+    throw Error(yaml::Field(where, "nominal_extrinsics") +
+                ": the nominal extrinsics are the rig's; give them as rig: {extrinsics: "
+                "{initial: {p_IC: [...], q_IC: [...]}}}");
+  }
   if (root["observability"]) {
     *options = ReadObservabilityOptions(root["observability"], yaml::Field(where, "observability"),
                                         *options);
   }
-  if (root["nominal_extrinsics"]) {
-    *nominal = ReadExtrinsics(root["nominal_extrinsics"], yaml::Field(where, "nominal_extrinsics"),
-                              *nominal);
-  }
-}
-
-YAML::Node ToYaml(const Extrinsics& e) {
-  YAML::Node node;
-  node["p_IC"] = yaml::VectorNode(e.p_IC);
-  node["q_IC"] = yaml::VectorNode(e.q_IC.coeffs());
-  return node;
+  if (root["rig"]) *rig = ReadRig(root["rig"], yaml::Field(where, "rig"), *rig);
+  if (root["prior"]) *prior = ReadPrior(root["prior"], yaml::Field(where, "prior"), *prior);
 }
 
 }  // namespace oat::config

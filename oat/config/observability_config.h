@@ -12,23 +12,23 @@
 ///       selection: [p_IC]            # tangent blocks the metric acts on
 ///       metric: {kind: trace, marginal: false, log_det_epsilon: 1e-9,
 ///                marginal_regularization: 1e-10}
-///       imu_rate: 400                # [Hz], stochastic only
-///       camera_rate: 10              # [Hz], stochastic only
-///       imu_noise: {gyro: 3.39e-4, accel: 4e-3, gyro_bias: 3.88e-5, accel_bias: 6e-3}
-///       prior: {position: 1e-3, orientation: 1e-3, velocity: 1e-3, gyro_bias: 1e-2,
-///               accel_bias: 0.1, p_IC: 0.05, q_IC: 0.01745}
 ///       weight_by_measurement_noise: false
-///       measurement_position_sigma: 0.01
-///       measurement_orientation_sigma: 0.01
-///     nominal_extrinsics:
-///       p_IC: [0, 0, 0]              # [m]
-///       q_IC: [0, 0, 0, 1]           # x, y, z, w (normalised on reading)
+///     rig:                           # the sensor rig, as in a dataset's calibration.yaml
+///       imu: {rate: 400, gyro_noise_density: 3.39e-4, ...}
+///       camera: {rate: 10, ...}
+///       pose_sensor: {position_noise: 0.01, orientation_noise: 0.01}
+///       extrinsics:
+///         initial: {p_IC: [0, 0, 0], q_IC: [0, 0, 0, 1]}   # the nominal T_IC
+///         prior_std_p_IC: 0.05
+///         prior_std_q_IC: 0.0174533
+///     prior: {position: 1e-3, orientation: 1e-3, velocity: 1e-3, gyro_bias: 1e-2,
+///             accel_bias: 0.1}           # the IMU state's, as the estimator's
 
 #include <yaml-cpp/yaml.h>
 
 #include <string_view>
 
-#include "oat/observability/trajectory_objective.h"
+#include "oat/objective/trajectory_objective.h"
 
 namespace oat::config {
 
@@ -36,13 +36,22 @@ ObservabilityOptions ReadObservabilityOptions(const YAML::Node& node, std::strin
                                               ObservabilityOptions defaults = {});
 YAML::Node ToYaml(const ObservabilityOptions& options);
 
-Extrinsics ReadExtrinsics(const YAML::Node& node, std::string_view where, Extrinsics defaults = {});
-YAML::Node ToYaml(const Extrinsics& extrinsics);
+/// The sensor rig from a map of calibration.yaml's sections (imu, camera, pose_sensor,
+/// extrinsics), each optional, over `defaults`; validated.
+sensor::Calibration ReadRig(const YAML::Node& node, std::string_view where,
+                            sensor::Calibration defaults = {});
+YAML::Node RigToYaml(const sensor::Calibration& rig);
 
-/// Reads the optional `observability:` and `nominal_extrinsics:` sections of a config
-/// file's root map into *options and *nominal (the caller checks the root's keys).
+/// The IMU-state prior (position, orientation, velocity, gyro_bias, accel_bias).
+sensor::PriorStdDevs ReadPrior(const YAML::Node& node, std::string_view where,
+                               sensor::PriorStdDevs defaults = {});
+YAML::Node ToYaml(const sensor::PriorStdDevs& prior);
+
+/// Reads the optional `observability:`, `rig:` and `prior:` sections of a config file's
+/// root map into *options, *rig and *prior (the caller checks the root's keys).
 void ReadObservabilitySections(const YAML::Node& root, std::string_view where,
-                               ObservabilityOptions* options, Extrinsics* nominal);
+                               ObservabilityOptions* options, sensor::Calibration* rig,
+                               sensor::PriorStdDevs* prior);
 
 std::string_view LieMethodName(LieMethod method);
 LieMethod ParseLieMethod(std::string_view text, std::string_view field);

@@ -27,8 +27,7 @@ TEST(ObservabilityConfigTest, ResolvedOptionsRoundTrip) {
   o.selection = {"p_IC", "q_IC"};
   o.metric.kind = MetricKind::kLogDet;
   o.metric.marginal = true;
-  o.imu_noise.gyro = 1e-3;
-  o.prior.p_IC = 0.1;
+  o.weight_by_measurement_noise = true;
   o.lie_method = LieMethod::kGeneric;
   const std::string text = yaml::Emit(ToYaml(o));
   const ObservabilityOptions back = ReadObservabilityOptions(yaml::Parse(text, "t"), "o");
@@ -36,15 +35,52 @@ TEST(ObservabilityConfigTest, ResolvedOptionsRoundTrip) {
   EXPECT_EQ(back.selection, o.selection);
   EXPECT_EQ(back.metric.kind, MetricKind::kLogDet);
   EXPECT_EQ(back.lie_method, LieMethod::kGeneric);
-  EXPECT_EQ(back.prior.p_IC, 0.1);
+  EXPECT_TRUE(back.weight_by_measurement_noise);
 }
 
-TEST(ObservabilityConfigTest, ExtrinsicsAreNormalised) {
-  const Extrinsics e =
-      ReadExtrinsics(yaml::Parse("p_IC: [0.1, 0, 0]\nq_IC: [0, 0, 0, 2]", "t"), "nominal");
-  EXPECT_EQ(e.p_IC, Eigen::Vector3d(0.1, 0, 0));
-  EXPECT_NEAR(e.q_IC.w(), 1.0, 1e-15);
-  EXPECT_THROW(ReadExtrinsics(yaml::Parse("q_IC: [0, 0, 0, 0]", "t"), "nominal"), Error);
+TEST(ObservabilityConfigTest, RigAndPriorSectionsRoundTrip) {
+  const YAML::Node root = yaml::Parse(
+      "rig:\n"
+      "  imu: {rate: 200, gyro_noise_density: 1e-3}\n"
+      "  extrinsics: {initial: {p_IC: [0.1, 0, 0], q_IC: [-0.5, 0.5, -0.5, 0.5]}}\n"
+      "prior: {velocity: 0.5}\n",
+      "t");
+  ObservabilityOptions options;
+  sensor::Calibration rig;
+  sensor::PriorStdDevs prior;
+  ReadObservabilitySections(root, "t:", &options, &rig, &prior);
+  EXPECT_EQ(rig.imu_rate, 200.0);
+  EXPECT_EQ(rig.imu_noise.gyro_noise_density, 1e-3);
+  EXPECT_EQ(rig.imu_noise.accel_noise_density, sensor::ImuNoise{}.accel_noise_density);
+  EXPECT_EQ(rig.T_IC_initial.p, Eigen::Vector3d(0.1, 0, 0));
+  EXPECT_EQ(prior.velocity, 0.5);
+  EXPECT_EQ(prior.position, sensor::PriorStdDevs{}.position);
+  // What is written reads back to the same text.
+  const std::string text = yaml::Emit(RigToYaml(rig)) + yaml::Emit(ToYaml(prior));
+  const sensor::Calibration rig_back = ReadRig(yaml::Parse(yaml::Emit(RigToYaml(rig)), "t"), "r");
+  const sensor::PriorStdDevs prior_back =
+      ReadPrior(yaml::Parse(yaml::Emit(ToYaml(prior)), "t"), "p");
+  EXPECT_EQ(yaml::Emit(RigToYaml(rig_back)) + yaml::Emit(ToYaml(prior_back)), text);
+}
+
+TEST(ObservabilityConfigTest, MovedKeysSayWhereTheyWent) {
+  ObservabilityOptions options;
+  sensor::Calibration rig;
+  sensor::PriorStdDevs prior;
+  const auto error = [&](const std::string& text) {
+    try {
+      ReadObservabilitySections(yaml::Parse(text, "t"), "cfg:", &options, &rig, &prior);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_THAT(error("nominal_extrinsics: {p_IC: [0, 0, 0]}"), HasSubstr("rig: {extrinsics:"));
+  EXPECT_THAT(error("observability: {imu_noise: {gyro: 1}}"), HasSubstr("observability.imu_noise"));
+  EXPECT_THAT(error("observability: {imu_noise: {gyro: 1}}"), HasSubstr("rig:"));
+  EXPECT_THAT(error("rig: {imu: {rate: -4}}"), HasSubstr("imu.rate = -4"));
+  EXPECT_THAT(error("rig: {imu_noise: {}}"), HasSubstr("rig.imu_noise: unknown key"));
+  EXPECT_THAT(error("prior: {velocity: 0}"), HasSubstr("prior.velocity = 0"));
 }
 
 TEST(ObservabilityConfigTest, BadConfigNamesTheField) {
@@ -55,8 +91,6 @@ TEST(ObservabilityConfigTest, BadConfigNamesTheField) {
   EXPECT_THAT(ObservabilityErrorOf("selection: [p_CI]"), HasSubstr("unknown block 'p_CI'"));
   EXPECT_THAT(ObservabilityErrorOf("order: 7"), HasSubstr("order = 7"));
   EXPECT_THAT(ObservabilityErrorOf("window: .nan"), HasSubstr("observability.window = '.nan'"));
-  EXPECT_THAT(ObservabilityErrorOf("prior: {p_IC: -1}\nmethod: stochastic"),
-              HasSubstr("prior.p_IC = -1"));
   EXPECT_THAT(ObservabilityErrorOf("metric: {marginal: maybe}"),
               HasSubstr("metric.marginal = 'maybe'"));
 }

@@ -1,7 +1,7 @@
 oat_module(estimation
   SOURCES chi_squared.cc estimate.cc estimate_io.cc estimator.cc evaluation.cc msckf.cc pose_ekf.cc
           propagator.cc state.cc triangulation.cc updater.cc
-  DEPS oat::sensor oat::common)
+  DEPS oat::model oat::sensor oat::common)
 
 # The synthetic datasets of the tests and benchmarks, compiled once for both. They may use
 # oat::trajectory for their synthetic trajectory (test_datasets.h); the library may not.

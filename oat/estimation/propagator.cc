@@ -6,6 +6,7 @@
 #include "oat/common/constants.h"
 #include "oat/common/error.h"
 #include "oat/common/so3.h"
+#include "oat/model/imu_error_dynamics.h"
 
 namespace oat::estimation {
 namespace {
@@ -80,18 +81,6 @@ ImuState Rk4Step(const ImuState& x, const ImuInput& u0, const ImuInput& u1, doub
   return next;
 }
 
-Matrix15d ContinuousJacobian(const Eigen::Matrix3d& R_WI, const Eigen::Vector3d& omega_hat,
-                             const Eigen::Vector3d& accel_hat) {
-  Matrix15d F = Matrix15d::Zero();
-  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
-  F.block<3, 3>(kImuP, kImuV) = I;
-  F.block<3, 3>(kImuTheta, kImuTheta) = -Skew(omega_hat);
-  F.block<3, 3>(kImuTheta, kImuBg) = -I;
-  F.block<3, 3>(kImuV, kImuTheta) = -R_WI * Skew(accel_hat);
-  F.block<3, 3>(kImuV, kImuBa) = -R_WI;
-  return F;
-}
-
 Matrix15d StepTransition(const ImuState& x_lin, const ImuState& x, const ImuState& x_next,
                          const ImuInput& u0, const ImuInput& u1, double dt) {
   const Eigen::Vector3d omega_hat = 0.5 * (u0.gyro + u1.gyro) - x.b_g;
@@ -101,10 +90,11 @@ Matrix15d StepTransition(const ImuState& x_lin, const ImuState& x, const ImuStat
   // exp(F̄Δt) to the cubic term, block by block (W = [ω̂]×, A = R̄ [â]×): F² has
   // (p,θ) −A, (p,b_a) −R̄, (θ,θ) W², (θ,b_g) W, (v,θ) AW, (v,b_g) A; F³ has (p,b_g) A,
   // (θ,b_g) −W², (v,b_g) −AW (the δθ_k columns are replaced below).
+  const ImuErrorDynamics<double> F(R_mid, omega_hat, accel_hat);
   const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
-  const Eigen::Matrix3d W = Skew(omega_hat);
+  const Eigen::Matrix3d& W = F.W();
   const Eigen::Matrix3d W2 = W * W;
-  const Eigen::Matrix3d A = R_mid * Skew(accel_hat);
+  const Eigen::Matrix3d& A = F.M();
   const double dt2 = dt * dt, dt3 = dt2 * dt;
   Matrix15d Phi = Matrix15d::Identity();
   Phi.block<3, 3>(kImuP, kImuV) = dt * I;
@@ -130,13 +120,7 @@ Propagator::Propagator(const sensor::Calibration& calibration, const PropagatorO
   CheckPositive("imu.rate", calibration.imu_rate);
   period_ = 1.0 / calibration.imu_rate;
   max_gap_ = options.max_imu_gap_periods * period_;
-  const sensor::ImuNoise& n = calibration.imu_noise;
-  const double s2 = options.noise_scale * options.noise_scale;
-  q_c_diagonal_.setZero();
-  q_c_diagonal_.segment<3>(kImuTheta).setConstant(s2 * n.gyro_noise_density * n.gyro_noise_density);
-  q_c_diagonal_.segment<3>(kImuV).setConstant(s2 * n.accel_noise_density * n.accel_noise_density);
-  q_c_diagonal_.segment<3>(kImuBg).setConstant(s2 * n.gyro_random_walk * n.gyro_random_walk);
-  q_c_diagonal_.segment<3>(kImuBa).setConstant(s2 * n.accel_random_walk * n.accel_random_walk);
+  q_c_diagonal_ = ImuNoiseIntensity(calibration.imu_noise, options.noise_scale);
 }
 
 void Propagator::AddImu(const sensor::ImuSample& s) {

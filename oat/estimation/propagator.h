@@ -13,12 +13,13 @@
 ///
 /// Covariance: P_II ← Φ P_II Φᵀ + Q_d per step on the 15 × 15 IMU block, and its
 /// cross-covariances with the extrinsic and the clones P_IX ← (Π Φ) P_IX once per
-/// PropagateTo (the product of that call's steps). The continuous error-state model (right
-/// perturbation, tangent order δp, δθ, δv, δb_g, δb_a; noise w = [n_g, n_a, n_bg, n_ba];
-/// the same as oat/model/visual_inertial_model.h) is
+/// PropagateTo (the product of that call's steps). The continuous error-state model F, G
+/// is the one of oat/model/imu_error_dynamics.h (right perturbation, tangent order δp, δθ,
+/// δv, δb_g, δb_a; noise w = [n_g, n_a, n_bg, n_ba]; ω̂ = ω − b_g, â = a − b_a), shared with
+/// the planners:
 ///
 ///     δṗ = δv,  δθ̇ = −[ω̂]× δθ − δb_g − n_g,  δv̇ = −R [â]× δθ − R δb_a − R n_a,
-///     δḃ_g = n_bg,  δḃ_a = n_ba,     ω̂ = ω − b_g,  â = a − b_a.
+///     δḃ_g = n_bg,  δḃ_a = n_ba.
 ///
 /// Φ of one step of length Δt is exp(F̄ Δt) truncated after the cubic term,
 /// I + F̄Δt + F̄²Δt²/2 + F̄³Δt³/6, with F̄ at the interval's mean input and the midpoint
@@ -34,7 +35,7 @@
 /// (tested against central differences).
 ///
 /// Noise: Q_c = G diag(σ_g², σ_a², σ_bg², σ_ba²) Gᵀ = diag(0, σ_g² I, σ_a² I, σ_bg² I, σ_ba² I)
-/// (isotropic, so the rotation in G drops out), with the calibration's densities
+/// (isotropic, so the rotation in G drops out; ImuNoiseIntensity), with the rig's densities
 /// (DESIGN.md §4.9: white σ for gyro and accel, random-walk σ for the biases), and the
 /// trapezoidal rule for the discrete noise, Q_d = ½ (Φ Q_c Φᵀ + Q_c) Δt.
 ///
@@ -106,11 +107,6 @@ ImuState Rk4Step(const ImuState& x, const ImuInput& u0, const ImuInput& u1, doub
 /// F̄), x_next the result of Rk4Step(x, …).
 Matrix15d StepTransition(const ImuState& x_lin, const ImuState& x, const ImuState& x_next,
                          const ImuInput& u0, const ImuInput& u1, double dt);
-
-/// The continuous F (15 × 15) of the header comment at attitude R and bias-corrected
-/// inputs ω̂, â.
-Matrix15d ContinuousJacobian(const Eigen::Matrix3d& R_WI, const Eigen::Vector3d& omega_hat,
-                             const Eigen::Vector3d& accel_hat);
 
 class Propagator {
  public:

@@ -6,6 +6,7 @@
 #include "oat/common/error.h"
 #include "oat/common/so3.h"
 #include "oat/estimation/test_manifold.h"
+#include "oat/model/imu_error_dynamics.h"
 
 namespace oat::estimation {
 namespace {
@@ -138,7 +139,7 @@ TEST(PropagatorTest, ContinuousJacobianIsTheDerivativeOfTheTransition) {
   };
   const Matrix15d F_numeric = (flow_jacobian(h) - flow_jacobian(-h)) / (2 * h);
   const Matrix15d F =
-      ContinuousJacobian(x.q_WI.toRotationMatrix(), u.gyro - x.b_g, u.accel - x.b_a);
+      ImuErrorDynamics<double>(x.q_WI.toRotationMatrix(), u.gyro - x.b_g, u.accel - x.b_a).Dense();
   EXPECT_LT((F - F_numeric).cwiseAbs().maxCoeff(), 1e-5);
 }
 
@@ -171,7 +172,8 @@ TEST(PropagatorTest, DiscreteNoiseMatchesTheContinuousIntegral) {
   Propagator propagator(calibration, {}, false);
   const ImuState x = ExampleImuState();
   const Matrix15d F =
-      ContinuousJacobian(x.q_WI.toRotationMatrix(), kU0.gyro - x.b_g, kU0.accel - x.b_a);
+      ImuErrorDynamics<double>(x.q_WI.toRotationMatrix(), kU0.gyro - x.b_g, kU0.accel - x.b_a)
+          .Dense();
   const double dt = kDt;
   const Matrix15d Phi = Expm(F * dt);
   const Matrix15d Qd = propagator.DiscreteNoise(Phi, dt, 1.0);

@@ -7,14 +7,6 @@
 
 namespace oat::estimation {
 
-void PriorStdDevs::Validate(const std::string& prefix) const {
-  CheckPositive(prefix + ".position", position);
-  CheckPositive(prefix + ".orientation", orientation);
-  CheckPositive(prefix + ".velocity", velocity);
-  CheckPositive(prefix + ".gyro_bias", gyro_bias);
-  CheckPositive(prefix + ".accel_bias", accel_bias);
-}
-
 State::State(const InitialState& initial, const PriorStdDevs& prior, double prior_std_p_IC,
              double prior_std_q_IC, bool calibrate_extrinsics)
     : t(initial.t), calibrate_extrinsics_(calibrate_extrinsics) {
@@ -27,16 +19,7 @@ State::State(const InitialState& initial, const PriorStdDevs& prior, double prio
   T_IC = initial.T_IC;
   T_IC.q.normalize();
   const int n = kImuDim + (calibrate_extrinsics ? kExtrinsicDim : 0);
-  Eigen::VectorXd sigma(n);
-  sigma.segment<3>(kImuP).setConstant(prior.position);
-  sigma.segment<3>(kImuTheta).setConstant(prior.orientation);
-  sigma.segment<3>(kImuV).setConstant(prior.velocity);
-  sigma.segment<3>(kImuBg).setConstant(prior.gyro_bias);
-  sigma.segment<3>(kImuBa).setConstant(prior.accel_bias);
-  if (calibrate_extrinsics) {
-    sigma.segment<3>(kImuDim).setConstant(prior_std_p_IC);
-    sigma.segment<3>(kImuDim + 3).setConstant(prior_std_q_IC);
-  }
+  const Eigen::VectorXd sigma = prior.WithExtrinsics(prior_std_p_IC, prior_std_q_IC).head(n);
   P = sigma.array().square().matrix().asDiagonal();
 }
 

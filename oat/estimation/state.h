@@ -43,20 +43,8 @@ inline constexpr int kImuP = 0, kImuTheta = 3, kImuV = 6, kImuBg = 9, kImuBa = 1
 
 using Matrix15d = Eigen::Matrix<double, kImuDim, kImuDim>;
 
-/// Standard deviations of the initial IMU covariance (DESIGN.md §4.10: the IMU state
-/// starts at the truth, biases at zero). The same values as the planner's prior
-/// (oat/observability/trajectory_objective.h PriorStdDevs); the extrinsic prior comes
-/// from the calibration (prior_std_p_IC, prior_std_q_IC).
-struct PriorStdDevs {
-  double position = 1e-3;     ///< [m] per axis
-  double orientation = 1e-3;  ///< [rad] per axis
-  double velocity = 1e-3;     ///< [m/s] per axis
-  double gyro_bias = 1e-2;    ///< [rad/s] per axis
-  double accel_bias = 1e-1;   ///< [m/s²] per axis
-
-  /// Throws Error naming the field ("prior.position = -1: must be > 0").
-  void Validate(const std::string& prefix = "prior") const;
-};
+/// The IMU-state prior (the rig's, shared with the planners; oat/sensor/calibration.h).
+using sensor::PriorStdDevs;
 
 struct ImuState {
   Eigen::Vector3d p_WI = Eigen::Vector3d::Zero();

@@ -9,6 +9,7 @@
 #include "oat/experiment/metrics.h"
 #include "oat/experiment/protocol.h"
 #include "oat/experiment/runner.h"
+#include "oat/objective/trajectory_objective.h"
 
 namespace oat::experiment {
 namespace {
@@ -110,6 +111,43 @@ TEST(Protocol, SeedsAreSharedWhereThePaperSharesThem) {
       (options.InitialExtrinsics(2).p - options.simulation.calibration.T_IC_true.p).norm();
   EXPECT_GT(offset, 0.0);
   EXPECT_LT(offset, 0.5);  // 5 cm per axis
+}
+
+// The planners plan for the simulated sensors: change the simulated IMU's noise and the
+// stochastic planner's objective changes with it, unless the method names its own rig.
+TEST(Protocol, PlannersPlanForTheSimulatedRig) {
+  ExperimentOptions options;
+  const int stochastic = 3;
+  ASSERT_EQ(options.methods[stochastic].planner.method, PlannerMethod::kStochastic);
+  RandomTrajectoryOptions random = options.random_trajectory;
+  random.seed = options.TrajectorySeed(0);
+  const FlatTrajectory<double> trajectory = GenerateRandomTrajectory(random).trajectory;
+  ObservabilityOptions observability = options.methods[stochastic].planner.observability;
+  observability.method = InformationMethod::kStochastic;
+  const auto objective = [&](const ExperimentOptions& o) {
+    return ObservabilityObjective(observability, o.PlannerRig(stochastic, 0), o.estimator.prior,
+                                  trajectory)
+        .Evaluate(trajectory.control_points());
+  };
+  const double base = objective(options);
+  // The nominal extrinsics are the trial's initial guess, not the truth.
+  EXPECT_EQ(options.PlannerRig(stochastic, 0).T_IC_initial.p, options.InitialExtrinsics(0).p);
+  EXPECT_EQ(options.PlannerRig(stochastic, 0).imu_noise.accel_noise_density,
+            options.simulation.calibration.imu_noise.accel_noise_density);
+
+  ExperimentOptions noisy = options;
+  noisy.simulation.calibration.imu_noise.accel_noise_density *= 10.0;
+  noisy.simulation.calibration.imu_noise.gyro_noise_density *= 10.0;
+  const double noisier = objective(noisy);
+  EXPECT_LT(noisier, base * (1.0 - 1e-6));
+
+  // A method's own rig overrides the simulated one: back to the original noise.
+  noisy.methods[stochastic].rig = options.simulation.calibration;
+  EXPECT_EQ(objective(noisy), base);
+  // The estimator's prior is the planners' prior too.
+  ExperimentOptions loose = options;
+  loose.estimator.prior.velocity = 1.0;
+  EXPECT_NE(objective(loose), base);
 }
 
 TEST(Protocol, BadOptionsNameTheField) {

@@ -10,15 +10,15 @@ namespace oat::experiment {
 
 std::vector<MethodSpec> DefaultMethods() {
   std::vector<MethodSpec> methods;
-  MethodSpec random{"random", "Random", true, false, {}};
+  MethodSpec random{"random", "Random", true, false, {}, std::nullopt};
   methods.push_back(random);
-  MethodSpec mma{"mma", "Min. Max. Accel.", true, true, {}};
+  MethodSpec mma{"mma", "Min. Max. Accel.", true, true, {}, std::nullopt};
   mma.planner.method = PlannerMethod::kMinimumAcceleration;
   methods.push_back(mma);
-  MethodSpec deterministic{"deterministic", "Deterministic", true, true, {}};
+  MethodSpec deterministic{"deterministic", "Deterministic", true, true, {}, std::nullopt};
   deterministic.planner.method = PlannerMethod::kDeterministic;
   methods.push_back(deterministic);
-  MethodSpec stochastic{"stochastic", "Stochastic", true, true, {}};
+  MethodSpec stochastic{"stochastic", "Stochastic", true, true, {}, std::nullopt};
   stochastic.planner.method = PlannerMethod::kStochastic;
   methods.push_back(stochastic);
   MethodSpec deterministic_marginal = deterministic;
@@ -57,6 +57,14 @@ void ExperimentOptions::Validate() const {
     if (!names.insert(m.name).second) throw Error(field + ".name = '" + m.name + "': listed twice");
     std::string error;
     if (m.plan && !m.planner.IsValid(&error)) throw Error(field + ".planner." + error);
+    if (m.rig) {
+      if (!m.plan) throw Error(field + ".rig: only a planner plans for a rig");
+      try {
+        m.rig->Validate();
+      } catch (const Error& e) {
+        throw Error(field + ".rig." + e.what());
+      }
+    }
   }
   std::string error;
   if (!random_trajectory.IsValid(&error)) throw Error("random_trajectory." + error);
@@ -81,6 +89,13 @@ sensor::RigidTransform ExperimentOptions::InitialExtrinsics(int trial) const {
   const sensor::Calibration& c = simulation.calibration;
   return sim::PerturbExtrinsics(c.T_IC_true, c.prior_std_p_IC, c.prior_std_q_IC,
                                 ExtrinsicsSeed(trial));
+}
+
+sensor::Calibration ExperimentOptions::PlannerRig(int method, int trial) const {
+  const MethodSpec& m = methods.at(static_cast<size_t>(method));
+  sensor::Calibration rig = m.rig ? *m.rig : simulation.calibration;
+  rig.T_IC_initial = InitialExtrinsics(trial);
+  return rig;
 }
 
 std::vector<RunSpec> RunList(const ExperimentOptions& options) {

@@ -1,17 +1,18 @@
 #pragma once
 
-/// The paper's experiment as data (DESIGN.md §4.11; the paper's §VI): trials × methods ×
+/// The paper's experiment as data (docs/math.md §11; the paper's §VI): trials × methods ×
 /// landmark levels. Per trial, a random feasible trajectory and a perturbed extrinsic guess;
-/// every planner starts from that trajectory and plans with that guess as its nominal
-/// extrinsics; every method is flown at every landmark level with the same sensor seed
-/// within a trial and level. The run list and its shards are deterministic, so a study can
-/// be split over machines and merged.
+/// every planner starts from that trajectory and plans, for the simulated sensor rig, with
+/// that guess as its nominal extrinsics; every method is flown at every landmark level with the
+/// same sensor seed within a trial and level. The run list and its shards are deterministic, so a
+/// study can be split over machines and merged.
 ///
 ///     ExperimentOptions options;         // the paper's protocol, built in
 ///     options.trials = 2;
 ///     for (const RunSpec& run : RunList(options)) ...
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,10 @@ struct MethodSpec {
   bool paper = false;  ///< one of the paper's four (random, MMA, deterministic, stochastic)
   bool plan = true;    ///< false: fly the random trajectory unchanged
   PlannerOptions planner;
+  /// The rig this planner plans for, when it is not the simulated one (for example, to
+  /// plan for a mis-specified IMU). Its nominal extrinsics are replaced by the trial's
+  /// initial guess, as the simulated rig's are (ExperimentOptions::PlannerRig).
+  std::optional<sensor::Calibration> rig;
 };
 
 /// The paper's four methods plus the deterministic and stochastic planners on the marginal
@@ -57,6 +62,10 @@ struct ExperimentOptions {
   std::uint64_t SensorSeed(int trial, int landmarks) const;
   /// T_IC_true perturbed by the prior σ: the planners' nominal and the estimator's start.
   sensor::RigidTransform InitialExtrinsics(int trial) const;
+  /// The rig method `method` plans for in `trial`: the simulated sensors' rig (or the
+  /// method's own, MethodSpec::rig) with the trial's initial guess as its nominal T_IC.
+  /// The planners' IMU-state prior is the estimator's (estimator.prior).
+  sensor::Calibration PlannerRig(int method, int trial) const;
 };
 
 struct RunSpec {

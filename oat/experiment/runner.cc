@@ -82,13 +82,11 @@ FlatTrajectory<double> TrialTrajectory(const ExperimentOptions& options, const s
   metadata["random_trajectory_seed"] = random.seed;
   FlatTrajectory<double> trajectory = initial;
   if (method.plan) {
-    const sensor::RigidTransform T_IC = options.InitialExtrinsics(trial);
-    Extrinsics nominal;
-    nominal.p_IC = T_IC.p;
-    nominal.q_IC = T_IC.q;
+    const sensor::Calibration rig = options.PlannerRig(method_index, trial);
+    const sensor::RigidTransform& T_IC = rig.T_IC_initial;
     PlanResult plan = [&] {
       const std::lock_guard<std::mutex> lock(*planner_mutex);  // Ipopt + MUMPS: one at a time
-      return PlanTrajectory(method.planner, initial, nominal);
+      return PlanTrajectory(method.planner, initial, rig, options.estimator.prior);
     }();
     const double violation = plan.constraints.max_violation();
     if (!(violation <= kMaxPlannedViolation)) {

@@ -1,4 +1,4 @@
-oat_module(model DEPS oat::common)
+oat_module(model DEPS oat::sensor oat::common)
 
 # -O1: the nested autodiff templates take minutes to compile at -O3, and the tests run in
 # seconds either way.

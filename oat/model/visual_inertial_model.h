@@ -20,10 +20,9 @@
 /// observability/lie_derivatives.h is the independent check.
 ///
 /// Error state (right perturbations, δz = [δp, δθ, δv, δb_g, δb_a, δp_IC, δθ_IC]) with the
-/// noise w = [n_g, n_a, n_bg, n_ba]:
-///
-///     δṗ = δv,  δθ̇ = −Ŵ δθ − δb_g − n_g,  δv̇ = −R [â]× δθ − R δb_a − R n_a,
-///     δḃ_g = n_bg,  δḃ_a = n_ba,  extrinsics constant.
+/// noise w = [n_g, n_a, n_bg, n_ba]: the IMU's error-state dynamics of imu_error_dynamics.h
+/// (δṗ = δv, δθ̇ = −Ŵ δθ − δb_g − n_g, δv̇ = −R [â]× δθ − R δb_a − R n_a, δḃ_g = n_bg,
+/// δḃ_a = n_ba), the extrinsics constant.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -31,6 +30,7 @@
 
 #include "oat/common/constants.h"
 #include "oat/common/so3.h"
+#include "oat/model/imu_error_dynamics.h"
 #include "oat/model/manifold.h"
 #include "oat/model/system_model.h"
 
@@ -112,28 +112,23 @@ struct VisualInertialModel {
     }
   }
 
-  /// F and G of the header comment.
+  /// F and G of the header comment (imu_error_dynamics.h; the extrinsic rows are zero).
   template <typename T>
   void ErrorStateJacobians(const Eigen::Matrix<T, kStateDim, 1>& z,
                            const Eigen::Matrix<T, kInputDim, 1>& u,
                            Eigen::Matrix<T, kTangentDim, kTangentDim>* F,
                            Eigen::Matrix<T, kTangentDim, kNoiseDim>* G) const {
+    static_assert(ImuErrorDynamics<T>::kP == kDp && ImuErrorDynamics<T>::kTheta == kDq &&
+                  ImuErrorDynamics<T>::kV == kDv && ImuErrorDynamics<T>::kBg == kDbg &&
+                  ImuErrorDynamics<T>::kBa == kDba);
     const Eigen::Quaternion<T> q(z.template segment<4>(kQ));
-    const Eigen::Matrix<T, 3, 3> R = q.toRotationMatrix();
-    const Vec3<T> omega = u.template head<3>() - z.template segment<3>(kBg);
-    const Vec3<T> accel = u.template tail<3>() - z.template segment<3>(kBa);
-    const Eigen::Matrix<T, 3, 3> I = Eigen::Matrix<T, 3, 3>::Identity();
+    const ImuErrorDynamics<T> dynamics(q.toRotationMatrix(),
+                                       u.template head<3>() - z.template segment<3>(kBg),
+                                       u.template tail<3>() - z.template segment<3>(kBa));
     F->setZero();
-    F->template block<3, 3>(kDp, kDv) = I;
-    F->template block<3, 3>(kDq, kDq) = -Skew(omega);
-    F->template block<3, 3>(kDq, kDbg) = -I;
-    F->template block<3, 3>(kDv, kDq) = -R * Skew(accel);
-    F->template block<3, 3>(kDv, kDba) = -R;
+    dynamics.Fill(F);
     G->setZero();
-    G->template block<3, 3>(kDq, 0) = -I;
-    G->template block<3, 3>(kDv, 3) = -R;
-    G->template block<3, 3>(kDbg, 6) = I;
-    G->template block<3, 3>(kDba, 9) = I;
+    dynamics.FillNoiseJacobian(G);
   }
 };
 

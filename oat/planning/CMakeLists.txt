@@ -2,7 +2,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 
 oat_module(planning SOURCES ipopt_solver.cc planner.cc planning_problem.cc
-           DEPS oat::observability oat::trajectory PRIVATE_DEPS PkgConfig::IPOPT)
+           DEPS oat::objective oat::trajectory PRIVATE_DEPS PkgConfig::IPOPT)
 
 oat_test(planning_test SOURCES planning_test.cc DEPS oat::planning)
 oat_benchmark(planning_benchmark SOURCES planning_benchmark.cc DEPS oat::planning

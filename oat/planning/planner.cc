@@ -58,14 +58,14 @@ bool PlannerOptions::IsValid(std::string* error) const {
 }
 
 PlanResult PlanTrajectory(const PlannerOptions& options, const FlatTrajectory<double>& initial,
-                          const Extrinsics& nominal) {
+                          const sensor::Calibration& rig, const sensor::PriorStdDevs& prior) {
   std::string error;
   if (!options.IsValid(&error)) throw Error("planner options: " + error);
   ObservabilityOptions obs = options.observability;
   if (options.method == PlannerMethod::kDeterministic)
     obs.method = InformationMethod::kDeterministic;
   if (options.method == PlannerMethod::kStochastic) obs.method = InformationMethod::kStochastic;
-  auto objective = std::make_shared<const ObservabilityObjective>(obs, nominal, initial);
+  auto objective = std::make_shared<const ObservabilityObjective>(obs, rig, prior, initial);
 
   PlanningCost cost;
   cost.acceleration_axis_weights = options.acceleration_axis_weights;

@@ -6,13 +6,15 @@
 ///
 ///     oat::PlannerOptions options;                     // deterministic, tr(A_Ξ[p_IC])
 ///     options.method = oat::PlannerMethod::kStochastic;
-///     const oat::PlanResult plan = oat::PlanTrajectory(options, initial, nominal);
+///     oat::sensor::Calibration rig;                    // or a dataset's calibration.yaml
+///     rig.T_IC_initial = nominal;                      // the extrinsics to plan for
+///     const oat::PlanResult plan = oat::PlanTrajectory(options, initial, rig, {});
 ///     std::puts(plan.solver.BriefReport().c_str());
 
 #include <string>
 #include <string_view>
 
-#include "oat/observability/trajectory_objective.h"
+#include "oat/objective/trajectory_objective.h"
 #include "oat/planning/ipopt_solver.h"
 #include "oat/planning/planning_problem.h"
 #include "oat/trajectory/motion_constraints.h"
@@ -29,7 +31,7 @@ PlannerMethod ParsePlannerMethod(std::string_view text, std::string_view field =
 
 struct PlannerOptions {
   PlannerMethod method = PlannerMethod::kDeterministic;
-  /// Metric, selection, order, window, noise … (its `method` is set from `method` for the
+  /// Metric, selection, order, window … (its `method` is set from `method` for the
   /// observability planners; for MMA it is the metric reported before and after).
   ObservabilityOptions observability;
   /// Weight of J_accel added to the observability planners' cost (0: pure observability,
@@ -54,10 +56,11 @@ struct PlanResult {
   ConstraintReport constraints;                             ///< of the result
 };
 
-/// Plans from `initial` (its first and last control points are the start and end) with
-/// the nominal extrinsics. Throws Error for invalid options or infeasible settings; solver
-/// trouble is in PlanResult::solver.
+/// Plans from `initial` (its first and last control points are the start and end) for the
+/// sensor rig (its nominal extrinsics T_IC_initial, rates and noise) and the estimator's
+/// IMU-state prior (ObservabilityObjective). Throws Error for invalid options or
+/// infeasible settings; solver trouble is in PlanResult::solver.
 PlanResult PlanTrajectory(const PlannerOptions& options, const FlatTrajectory<double>& initial,
-                          const Extrinsics& nominal);
+                          const sensor::Calibration& rig, const sensor::PriorStdDevs& prior = {});
 
 }  // namespace oat

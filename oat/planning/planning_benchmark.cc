@@ -15,11 +15,11 @@ void Plan(benchmark::State& state, oat::PlannerMethod method) {
   const oat::FlatTrajectory<double> initial = oat::GenerateRandomTrajectory(random).trajectory;
   oat::PlannerOptions options;
   options.method = method;
-  oat::Extrinsics nominal;
-  nominal.p_IC = Eigen::Vector3d(0.1, 0.0, 0.0);
-  nominal.q_IC = Eigen::Quaterniond(0.5, -0.5, 0.5, -0.5);
+  oat::sensor::Calibration rig;
+  rig.T_IC_initial.p = Eigen::Vector3d(0.1, 0.0, 0.0);
+  rig.T_IC_initial.q = Eigen::Quaterniond(0.5, -0.5, 0.5, -0.5);
   oat::PlanResult plan{initial, {}, 0, 0, 0, 0, {}};
-  for (auto _ : state) plan = oat::PlanTrajectory(options, initial, nominal);
+  for (auto _ : state) plan = oat::PlanTrajectory(options, initial, rig);
   state.counters["iterations"] = plan.solver.iterations;
   state.counters["converged"] = plan.solver.Succeeded();
   state.counters["J_obs_before"] = plan.metric_initial;

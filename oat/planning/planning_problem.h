@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "oat/observability/trajectory_objective.h"
+#include "oat/objective/trajectory_objective.h"
 #include "oat/trajectory/motion_constraints.h"
 
 namespace oat {

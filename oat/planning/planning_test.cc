@@ -19,11 +19,11 @@ FlatTrajectory<double> Initial(std::uint64_t seed = 2) {
   return GenerateRandomTrajectory(o).trajectory;
 }
 
-Extrinsics Nominal() {
-  Extrinsics e;
-  e.p_IC = Eigen::Vector3d(0.1, 0.0, 0.0);
-  e.q_IC = Eigen::Quaterniond(0.5, -0.5, 0.5, -0.5);
-  return e;
+sensor::Calibration Rig() {
+  sensor::Calibration rig;
+  rig.T_IC_initial.p = Eigen::Vector3d(0.1, 0.0, 0.0);
+  rig.T_IC_initial.q = Eigen::Quaterniond(0.5, -0.5, 0.5, -0.5);
+  return rig;
 }
 
 // Minimises xᵀHx subject to the boundary variables fixed at x_b and the rows `active` of
@@ -173,7 +173,7 @@ TEST_P(ObservabilityPlannerTest, ImprovesItsCostAndSatisfiesEveryConstraint) {
   options.method = GetParam();
   options.solver.max_iterations = GetParam() == PlannerMethod::kStochastic ? 25 : 100;
   const FlatTrajectory<double> initial = Initial(3);
-  const PlanResult plan = PlanTrajectory(options, initial, Nominal());
+  const PlanResult plan = PlanTrajectory(options, initial, Rig());
   if (GetParam() == PlannerMethod::kMinimumAcceleration) {
     EXPECT_LT(plan.acceleration_final, 0.5 * plan.acceleration_initial)
         << plan.solver.BriefReport();
@@ -209,7 +209,7 @@ TEST(PlanningTest, IpoptDerivativeCheckerAgreesWithOurGradients) {
         (std::filesystem::temp_directory_path() /
          ("oat_derivative_check_" + std::string(PlannerMethodName(method)) + ".txt"))
             .string();
-    PlanTrajectory(options, Initial(4), Nominal());
+    PlanTrajectory(options, Initial(4), Rig());
     const std::string log = ReadFile(options.solver.output_file);
     EXPECT_THAT(log, HasSubstr("No errors detected by derivative checker"))
         << PlannerMethodName(method) << ":\n"
@@ -222,7 +222,7 @@ TEST(PlanningTest, IterationLimitKeepsTheBestFeasibleIterate) {
   PlannerOptions options;
   options.solver.max_iterations = 2;
   const FlatTrajectory<double> initial = Initial(3);
-  const PlanResult plan = PlanTrajectory(options, initial, Nominal());
+  const PlanResult plan = PlanTrajectory(options, initial, Rig());
   EXPECT_EQ(plan.solver.status, SolverStatus::kIterationLimit);
   EXPECT_LE(plan.solver.max_violation, options.solver.constraint_tolerance);
   EXPECT_GE(plan.metric_final, plan.metric_initial - 1e-9);
@@ -231,7 +231,7 @@ TEST(PlanningTest, IterationLimitKeepsTheBestFeasibleIterate) {
 TEST(PlanningTest, BadAndInfeasibleInputsAreClearErrors) {
   const auto error = [](const PlannerOptions& o, const FlatTrajectory<double>& init) {
     try {
-      PlanTrajectory(o, init, Nominal());
+      PlanTrajectory(o, init, Rig());
     } catch (const Error& e) {
       return std::string(e.what());
     }

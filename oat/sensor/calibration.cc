@@ -55,4 +55,22 @@ void Calibration::Validate() const {
   CheckNonNegative("extrinsics.prior_std_q_IC", prior_std_q_IC);
 }
 
+Eigen::Matrix<double, 21, 1> PriorStdDevs::WithExtrinsics(double sigma_p_IC,
+                                                          double sigma_q_IC) const {
+  Eigen::Matrix<double, 21, 1> sigma;
+  sigma << Eigen::Vector3d::Constant(position), Eigen::Vector3d::Constant(orientation),
+      Eigen::Vector3d::Constant(velocity), Eigen::Vector3d::Constant(gyro_bias),
+      Eigen::Vector3d::Constant(accel_bias), Eigen::Vector3d::Constant(sigma_p_IC),
+      Eigen::Vector3d::Constant(sigma_q_IC);
+  return sigma;
+}
+
+void PriorStdDevs::Validate(const std::string& prefix) const {
+  CheckPositive(prefix + ".position", position);
+  CheckPositive(prefix + ".orientation", orientation);
+  CheckPositive(prefix + ".velocity", velocity);
+  CheckPositive(prefix + ".gyro_bias", gyro_bias);
+  CheckPositive(prefix + ".accel_bias", accel_bias);
+}
+
 }  // namespace oat::sensor

@@ -1,10 +1,16 @@
 #pragma once
 
-/// The calibration of a sensor rig, as a dataset's calibration.yaml records it: the IMU's
-/// noise figures, the stereo camera's intrinsics and baseline, the pose sensor's noise, and
-/// the IMU–camera extrinsic T_IC twice — the true value (ground truth, which a simulator
-/// knows) and the initial guess an estimator starts from, with its prior standard
-/// deviations. Defaults are those of DESIGN.md §4.9–4.10 (ADIS16448, the paper's camera).
+/// The sensor rig: the one description of the IMU and the camera that the planners'
+/// model, the simulator and the estimators all use (docs/architecture.md).
+///
+/// `Calibration` is the rig as a dataset's calibration.yaml records it: the IMU's rate and
+/// noise figures, the stereo camera's rate, intrinsics, baseline and pixel noise, the pose
+/// sensor's noise, and the IMU–camera extrinsic T_IC twice — the true value (ground truth,
+/// which a simulator knows) and the nominal value (the initial guess an estimator starts
+/// from and the planners plan for), with the prior standard deviations of that guess.
+/// `PriorStdDevs` is the rest of the prior both the filter and the planners start from:
+/// the IMU state's. Defaults are those of docs/math.md §9–10 (ADIS16448, the paper's
+/// camera).
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -96,6 +102,28 @@ struct Calibration {
   /// Throws Error naming the first invalid field (non-positive rates, noise, image size,
   /// focal lengths; non-unit quaternions; non-finite values).
   void Validate() const;
+};
+
+/// Standard deviations of the initial IMU-state covariance, per axis (the IMU state starts
+/// at the truth, biases at zero; docs/math.md §10). With the rig's extrinsic prior
+/// (Calibration::prior_std_p_IC, prior_std_q_IC) it is the prior P_0 of the filters and,
+/// inverted, the planners' B_0 = P_0⁻¹.
+struct PriorStdDevs {
+  double position = 1e-3;     ///< [m]
+  double orientation = 1e-3;  ///< [rad]
+  double velocity = 1e-3;     ///< [m/s]
+  double gyro_bias = 1e-2;    ///< [rad/s]
+  double accel_bias = 1e-1;   ///< [m/s²]
+
+  /// σ per tangent coordinate, [δp δθ δv δb_g δb_a] then [δp_IC δθ_IC] (the order of the
+  /// filter state and of the visual-inertial model), from this and the extrinsic σ.
+  Eigen::Matrix<double, 21, 1> WithExtrinsics(double sigma_p_IC, double sigma_q_IC) const;
+  Eigen::Matrix<double, 21, 1> WithExtrinsics(const Calibration& rig) const {
+    return WithExtrinsics(rig.prior_std_p_IC, rig.prior_std_q_IC);
+  }
+
+  /// Throws Error naming the field ("prior.position = -1: must be > 0").
+  void Validate(const std::string& prefix = "prior") const;
 };
 
 }  // namespace oat::sensor

@@ -1,29 +1,31 @@
 #pragma once
 
 /// Observability objectives of a quadrotor's flat-output trajectory, for the paper's
-/// visual-inertial extrinsic-calibration model (DESIGN.md §4.1–4.6), with exact gradients
+/// visual-inertial extrinsic-calibration model (docs/math.md §1–6), with exact gradients
 /// with respect to every control point.
 ///
 /// The trajectory gives, through the flatness map, the state and ideal IMU input at any
-/// time; the model is evaluated there with zero nominal biases and the *nominal* extrinsics
-/// (the estimator's initial guess, never the truth). Per window n (t̄_n = t0 + nH):
+/// time; the model is evaluated there with zero nominal biases and the sensor rig's
+/// *nominal* extrinsics (the estimator's initial guess, never the truth). Per window n
+/// (t̄_n = t0 + nH):
 ///   deterministic   A_Ξ = Σ_n O_nᵀ W1 O_n                                 (E²LOG)
 ///   stochastic      B_Ξ by the interval information filter of information.h, with
 ///                   Φ_n = Π_k (I + Δt F(t_k)) over the IMU steps t_k = t̄_n + kΔt,
-///                   Q_c from the IMU noise densities, W2 from the camera times, and
-///                   B_0 = P_0⁻¹ from the estimator's prior.
+///                   Q_c from the rig's IMU noise densities, W2 from the rig's camera
+///                   times, and B_0 = P_0⁻¹ from the estimator's prior.
 /// and J = metric(A_Ξ or B_Ξ) on the selected blocks (metrics.h). Planning maximises J.
 ///
 /// Gradients: deterministic by forward-mode jets over the control points that shape each
 /// window (O carries their derivatives); stochastic by the adjoint of the recursion
 /// (StochasticInformationAdjoint), then reverse through each window's transition product
-/// and forward-mode jets through the flatness map at every IMU step. The IMU noise is
-/// isotropic per sensor, so G Q_c Gᵀ = diag(σ_g² I, σ_a² I, σ_bg² I, σ_ba² I, 0) does not
-/// depend on the attitude and contributes no gradient.
+/// and forward-mode jets through the flatness map at every IMU step. F and G are those of
+/// oat/model/imu_error_dynamics.h, the same as the filter's; the IMU noise is isotropic per
+/// sensor, so G Q_c Gᵀ does not depend on the attitude and contributes no gradient.
 ///
 ///     oat::ObservabilityOptions options;            // E²LOG, r = 2, H = 0.2 s, tr(p_IC)
-///     oat::Extrinsics nominal{p_IC, q_IC};
-///     const oat::ObservabilityObjective objective(options, nominal, trajectory);
+///     oat::sensor::Calibration rig;                 // or a dataset's calibration.yaml
+///     rig.T_IC_initial = {p_IC, q_IC};              // the nominal extrinsics
+///     const oat::ObservabilityObjective objective(options, rig, {}, trajectory);
 ///     Eigen::Matrix4Xd gradient;
 ///     const double J = objective.Evaluate(trajectory.control_points(), &gradient);
 
@@ -35,6 +37,7 @@
 
 #include "oat/observability/lie_derivatives.h"
 #include "oat/observability/metrics.h"
+#include "oat/sensor/calibration.h"
 #include "oat/trajectory/flat_trajectory.h"
 
 namespace oat {
@@ -44,32 +47,13 @@ std::string_view InformationMethodName(InformationMethod method);
 /// "deterministic" | "stochastic"; throws Error naming `field` otherwise.
 InformationMethod ParseInformationMethod(std::string_view text, std::string_view field = "method");
 
-/// Continuous-time IMU noise densities (ADIS16448, RotorS defaults; DESIGN.md §4.9).
-struct ImuNoiseDensities {
-  double gyro = 3.39e-4;       ///< σ_g  [rad/s/√Hz]
-  double accel = 4e-3;         ///< σ_a  [m/s²/√Hz]
-  double gyro_bias = 3.88e-5;  ///< σ_bg [rad/s²/√Hz]
-  double accel_bias = 6e-3;    ///< σ_ba [m/s³/√Hz]
-};
-
-/// Standard deviations of the estimator's initial covariance P_0 (DESIGN.md §4.10: the IMU
-/// state starts at the truth, biases at zero, T_IC perturbed by 5 cm and 1° per axis).
-struct PriorStdDevs {
-  double position = 1e-3;               ///< [m]
-  double orientation = 1e-3;            ///< [rad]
-  double velocity = 1e-3;               ///< [m/s]
-  double gyro_bias = 1e-2;              ///< [rad/s]
-  double accel_bias = 1e-1;             ///< [m/s²]
-  double p_IC = 0.05;                   ///< [m]
-  double q_IC = 0.0174532925199432957;  ///< [rad] (1°)
-};
-
 struct ObservabilityOptions {
   /// E²LOG (Preiss et al.) or the interval information filter (Frey et al.).
   InformationMethod method = InformationMethod::kDeterministic;
   /// Highest Lie derivative order r (0 … 4).
   int order = 2;
-  /// Window length H [s] (the paper's 0.2 s).
+  /// Window length H [s] (the paper's 0.2 s). With the stochastic method, H times the rig's
+  /// IMU rate must be an integer.
   double window = 0.2;
   /// How the Lie derivatives are computed (closed form for this model by default).
   LieMethod lie_method = LieMethod::kAuto;
@@ -77,26 +61,12 @@ struct ObservabilityOptions {
   std::vector<std::string> selection = {"p_IC"};
   /// Which scalar, on the sub-block or the marginal.
   MetricOptions metric;
-  /// IMU rate for the stochastic transition Φ_n [Hz]; H · imu_rate must be an integer.
-  double imu_rate = 400.0;
-  /// Exteroceptive (camera) rate for W2 [Hz], measurements at t0 + k / rate.
-  double camera_rate = 10.0;
-  ImuNoiseDensities imu_noise;
-  PriorStdDevs prior;
-  /// Beyond the paper: weight the outputs by R⁻¹ instead of I_m.
+  /// Beyond the paper: weight the outputs by R⁻¹ instead of I_m, with the rig's pose-sensor
+  /// noise: position σ_p per axis, and (σ_θ / 2)² for each of the quaternion output's four
+  /// components.
   bool weight_by_measurement_noise = false;
-  /// Pose-measurement noise for that weighting: position [m], orientation [rad]; the
-  /// quaternion output's four components get (σ_θ / 2)².
-  double measurement_position_sigma = 0.01;
-  double measurement_orientation_sigma = 0.01;
 
   bool IsValid(std::string* error) const;
-};
-
-/// The camera in the IMU frame.
-struct Extrinsics {
-  Eigen::Vector3d p_IC = Eigen::Vector3d::Zero();
-  Eigen::Quaterniond q_IC = Eigen::Quaterniond::Identity();
 };
 
 /// The full information of a trajectory, for reports.
@@ -110,11 +80,15 @@ struct InformationReport {
 
 class ObservabilityObjective {
  public:
-  /// Binds the options and nominal extrinsics to a trajectory layout (order, t0, spacing and
-  /// number of control points of `layout`); Evaluate() then takes any control points of
-  /// that layout. Throws Error for invalid options or a trajectory with no window.
-  ObservabilityObjective(ObservabilityOptions options, Extrinsics nominal,
-                         const FlatTrajectory<double>& layout);
+  /// Binds the options, the sensor rig and the prior to a trajectory layout (order, t0,
+  /// spacing and number of control points of `layout`); Evaluate() then takes any control
+  /// points of that layout. From the rig it uses the nominal extrinsic T_IC_initial (never
+  /// the truth), and for the stochastic method the IMU rate and noise densities, the camera
+  /// rate and, with the IMU-state prior, the extrinsic prior σ; with
+  /// weight_by_measurement_noise, the pose sensor's noise. Throws Error for invalid options,
+  /// an invalid rig or prior, or a trajectory with no window.
+  ObservabilityObjective(ObservabilityOptions options, const sensor::Calibration& rig,
+                         const sensor::PriorStdDevs& prior, const FlatTrajectory<double>& layout);
   ~ObservabilityObjective();
   ObservabilityObjective(ObservabilityObjective&&) noexcept;
   ObservabilityObjective& operator=(ObservabilityObjective&&) noexcept;
@@ -127,6 +101,8 @@ class ObservabilityObjective {
   InformationReport Report(const Eigen::Matrix4Xd& control_points) const;
 
   const ObservabilityOptions& options() const;
+  const sensor::Calibration& rig() const;
+  const sensor::PriorStdDevs& prior() const;
   int num_windows() const;
 
  private:

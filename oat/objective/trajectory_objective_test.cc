@@ -1,4 +1,4 @@
-#include "oat/observability/trajectory_objective.h"
+#include "oat/objective/trajectory_objective.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -23,38 +23,39 @@ FlatTrajectory<double> TestTrajectory(std::uint64_t seed = 4, int num_points = 1
   return GenerateRandomTrajectory(options).trajectory;
 }
 
-Extrinsics TestExtrinsics() {
-  Extrinsics e;
-  e.p_IC = Eigen::Vector3d(0.08, -0.03, 0.05);
-  e.q_IC = Eigen::Quaterniond(Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitZ()) *
-                              Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitX()));
-  return e;
+// The default rig with a nominal camera mounting away from the identity.
+sensor::Calibration TestRig() {
+  sensor::Calibration rig;
+  rig.T_IC_initial.p = Eigen::Vector3d(0.08, -0.03, 0.05);
+  rig.T_IC_initial.q = Eigen::Quaterniond(Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitZ()) *
+                                          Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitX()));
+  return rig;
 }
 
 // The VI state and input at t, straight from the trajectory (independent of the objective's
 // cached weights).
-void StateAt(const FlatTrajectory<double>& traj, double t, const Extrinsics& e,
+void StateAt(const FlatTrajectory<double>& traj, double t, const sensor::RigidTransform& T_IC,
              Eigen::Matrix<double, 23, 1>* z, Eigen::Matrix<double, 6, 1>* u) {
   const FlatState<double> x = traj.StateAt(t);
   z->setZero();
   z->segment<3>(Vi::kP) = x.p_WI;
   z->segment<4>(Vi::kQ) = x.q_WI.coeffs();
   z->segment<3>(Vi::kV) = x.v_W;
-  z->segment<3>(Vi::kPic) = e.p_IC;
-  z->segment<4>(Vi::kQic) = e.q_IC.coeffs();
+  z->segment<3>(Vi::kPic) = T_IC.p;
+  z->segment<4>(Vi::kQic) = T_IC.q.coeffs();
   *u << x.omega_I, x.a_m;
 }
 
 TEST(TrajectoryObjectiveTest, DeterministicEqualsGenericE2logOfSampledStates) {
   const FlatTrajectory<double> traj = TestTrajectory();
   ObservabilityOptions options;
-  const ObservabilityObjective objective(options, TestExtrinsics(), traj);
+  const ObservabilityObjective objective(options, TestRig(), {}, traj);
   std::vector<Eigen::Matrix<double, 23, 1>> z;
   std::vector<Eigen::Matrix<double, 6, 1>> u;
   for (const double t : WindowStarts(traj.t0(), traj.duration(), options.window)) {
     z.emplace_back();
     u.emplace_back();
-    StateAt(traj, t, TestExtrinsics(), &z.back(), &u.back());
+    StateAt(traj, t, TestRig().T_IC_initial, &z.back(), &u.back());
   }
   const Eigen::MatrixXd W1 =
       KroneckerWeight(E2logCoefficients(2, 0.2), Eigen::MatrixXd::Identity(7, 7));
@@ -76,20 +77,21 @@ TEST(TrajectoryObjectiveTest, StochasticEqualsGenericRecursionOfSampledStates) {
   const FlatTrajectory<double> traj = TestTrajectory();
   ObservabilityOptions options;
   options.method = InformationMethod::kStochastic;
-  const ObservabilityObjective objective(options, TestExtrinsics(), traj);
+  const ObservabilityObjective objective(options, TestRig(), {}, traj);
   const Vi model;
-  const double dt = 1.0 / options.imu_rate;
+  const sensor::Calibration rig = TestRig();
+  const double dt = 1.0 / rig.imu_rate;
   std::vector<StochasticWindow> windows;
   Eigen::Matrix<double, 12, 12> Qc = Eigen::Matrix<double, 12, 12>::Zero();
-  const ImuNoiseDensities& q = options.imu_noise;
-  Qc.diagonal() << Eigen::Vector3d::Constant(q.gyro * q.gyro),
-      Eigen::Vector3d::Constant(q.accel * q.accel),
-      Eigen::Vector3d::Constant(q.gyro_bias * q.gyro_bias),
-      Eigen::Vector3d::Constant(q.accel_bias * q.accel_bias);
+  const sensor::ImuNoise& q = rig.imu_noise;
+  Qc.diagonal() << Eigen::Vector3d::Constant(q.gyro_noise_density * q.gyro_noise_density),
+      Eigen::Vector3d::Constant(q.accel_noise_density * q.accel_noise_density),
+      Eigen::Vector3d::Constant(q.gyro_random_walk * q.gyro_random_walk),
+      Eigen::Vector3d::Constant(q.accel_random_walk * q.accel_random_walk);
   for (const double t : WindowStarts(traj.t0(), traj.duration(), options.window)) {
     std::vector<Eigen::Matrix<double, 23, 1>> zs(80);
     std::vector<Eigen::Matrix<double, 6, 1>> us(80);
-    for (int k = 0; k < 80; ++k) StateAt(traj, t + k * dt, TestExtrinsics(), &zs[k], &us[k]);
+    for (int k = 0; k < 80; ++k) StateAt(traj, t + k * dt, TestRig().T_IC_initial, &zs[k], &us[k]);
     StochasticWindow w;
     w.Phi = WindowTransition(model, zs, us, dt);  // dense, generic
     Eigen::Matrix<double, 21, 21> F;
@@ -102,12 +104,12 @@ TEST(TrajectoryObjectiveTest, StochasticEqualsGenericRecursionOfSampledStates) {
                            Eigen::MatrixXd::Identity(7, 7));
     windows.push_back(w);
   }
-  const PriorStdDevs& p = options.prior;
+  const sensor::PriorStdDevs p;
   Eigen::VectorXd sigma(21);
   sigma << Eigen::Vector3d::Constant(p.position), Eigen::Vector3d::Constant(p.orientation),
       Eigen::Vector3d::Constant(p.velocity), Eigen::Vector3d::Constant(p.gyro_bias),
-      Eigen::Vector3d::Constant(p.accel_bias), Eigen::Vector3d::Constant(p.p_IC),
-      Eigen::Vector3d::Constant(p.q_IC);
+      Eigen::Vector3d::Constant(p.accel_bias), Eigen::Vector3d::Constant(rig.prior_std_p_IC),
+      Eigen::Vector3d::Constant(rig.prior_std_q_IC);
   const Eigen::MatrixXd P0 = sigma.array().square().matrix().asDiagonal();
   const Eigen::MatrixXd B = StochasticInformation(windows, P0, 0.2);
   const InformationReport report = objective.Report(traj.control_points());
@@ -146,7 +148,7 @@ TEST_P(ObjectiveGradientTest, MatchesCentralDifferences) {
   options.selection = gc.selection;
   options.order = gc.order;
   options.weight_by_measurement_noise = gc.noise_weighted;
-  const ObservabilityObjective objective(options, TestExtrinsics(), traj);
+  const ObservabilityObjective objective(options, TestRig(), {}, traj);
   Eigen::Matrix4Xd gradient;
   const double J = objective.Evaluate(traj.control_points(), &gradient);
   EXPECT_NEAR(J, objective.Evaluate(traj.control_points()), 1e-10 * std::abs(J));
@@ -190,24 +192,25 @@ TEST(TrajectoryObjectiveTest, NoiseWeightingScalesTheOutputs) {
   const FlatTrajectory<double> traj = TestTrajectory();
   ObservabilityOptions options;
   const double plain =
-      ObservabilityObjective(options, TestExtrinsics(), traj).Evaluate(traj.control_points());
+      ObservabilityObjective(options, TestRig(), {}, traj).Evaluate(traj.control_points());
   options.weight_by_measurement_noise = true;
-  options.measurement_position_sigma = 0.1;
-  options.measurement_orientation_sigma = 1e6;  // orientation outputs effectively ignored
+  sensor::Calibration rig = TestRig();
+  rig.pose_position_noise = 0.1;
+  rig.pose_orientation_noise = 1e6;  // orientation outputs effectively ignored
   const double weighted =
-      ObservabilityObjective(options, TestExtrinsics(), traj).Evaluate(traj.control_points());
+      ObservabilityObjective(options, rig, {}, traj).Evaluate(traj.control_points());
   // tr over p_IC comes only from the position outputs, so it scales by 1 / σ_p².
   EXPECT_NEAR(weighted, plain / 0.01, 1e-6 * weighted);
   // tr over q_IC comes only from the quaternion outputs: it scales by 1 / (σ_θ / 2)².
   options = {};
   options.selection = {"q_IC"};
   const double plain_q =
-      ObservabilityObjective(options, TestExtrinsics(), traj).Evaluate(traj.control_points());
+      ObservabilityObjective(options, TestRig(), {}, traj).Evaluate(traj.control_points());
   options.weight_by_measurement_noise = true;
-  options.measurement_position_sigma = 1e6;
-  options.measurement_orientation_sigma = 0.02;
+  rig.pose_position_noise = 1e6;
+  rig.pose_orientation_noise = 0.02;
   const double weighted_q =
-      ObservabilityObjective(options, TestExtrinsics(), traj).Evaluate(traj.control_points());
+      ObservabilityObjective(options, rig, {}, traj).Evaluate(traj.control_points());
   EXPECT_NEAR(weighted_q, plain_q / (0.01 * 0.01), 1e-6 * weighted_q);
 }
 
@@ -219,7 +222,7 @@ TEST(TrajectoryObjectiveTest, TraceOfTheCameraOffsetIsMotionInvariant) {
   ObservabilityOptions options;
   for (std::uint64_t seed = 0; seed < 5; ++seed) {
     const FlatTrajectory<double> traj = TestTrajectory(seed);
-    const ObservabilityObjective objective(options, TestExtrinsics(), traj);
+    const ObservabilityObjective objective(options, TestRig(), {}, traj);
     const double J = objective.Evaluate(traj.control_points());
     EXPECT_NEAR(J, 3.0 * objective.num_windows() * options.window, 1e-3) << "seed " << seed;
   }
@@ -236,18 +239,19 @@ TEST(TrajectoryObjectiveTest, MetricsDoNotDependOnTheStartTime) {
     ObservabilityOptions options;
     options.method = method;
     const double a =
-        ObservabilityObjective(options, TestExtrinsics(), traj).Evaluate(traj.control_points());
-    const double b = ObservabilityObjective(options, TestExtrinsics(), shifted)
-                         .Evaluate(shifted.control_points());
+        ObservabilityObjective(options, TestRig(), {}, traj).Evaluate(traj.control_points());
+    const double b =
+        ObservabilityObjective(options, TestRig(), {}, shifted).Evaluate(shifted.control_points());
     EXPECT_NEAR(a, b, 1e-6 * a) << InformationMethodName(method);
   }
 }
 
 TEST(TrajectoryObjectiveTest, BadOptionsNameTheField) {
   const FlatTrajectory<double> traj = TestTrajectory();
-  const auto error = [&](const ObservabilityOptions& o) {
+  const auto error = [&](const ObservabilityOptions& o, const sensor::Calibration& rig = TestRig(),
+                         const sensor::PriorStdDevs& prior = {}) {
     try {
-      ObservabilityObjective(o, TestExtrinsics(), traj);
+      ObservabilityObjective(o, rig, prior, traj);
     } catch (const Error& e) {
       return std::string(e.what());
     }
@@ -260,45 +264,68 @@ TEST(TrajectoryObjectiveTest, BadOptionsNameTheField) {
   o.selection = {"p_CI"};
   EXPECT_THAT(error(o), ::testing::HasSubstr("unknown block 'p_CI'"));
   o = {};
-  o.method = InformationMethod::kStochastic;
-  o.imu_rate = 333.0;
-  EXPECT_THAT(error(o), ::testing::HasSubstr("imu_rate = 333"));
-  o = {};
   o.window = 10.0;
   EXPECT_THAT(error(o), ::testing::HasSubstr("shorter than one window"));
   o = {};
   o.selection = {"p_IC", "p_IC"};
   EXPECT_THAT(error(o), ::testing::HasSubstr("named twice"));
+  // The rig's fields, named as in calibration.yaml.
   o = {};
   o.method = InformationMethod::kStochastic;
-  o.imu_rate = 1.5e10;
-  EXPECT_THAT(error(o), ::testing::HasSubstr("more than 1e5 IMU steps"));
+  sensor::Calibration rig = TestRig();
+  rig.imu_rate = 333.0;
+  EXPECT_THAT(error(o, rig), ::testing::HasSubstr("imu.rate = 333"));
+  rig.imu_rate = 1.5e10;
+  EXPECT_THAT(error(o, rig), ::testing::HasSubstr("more than 1e5 IMU steps"));
+  rig = TestRig();
+  rig.camera_rate = 1e8;
+  EXPECT_THAT(error(o, rig), ::testing::HasSubstr("camera.rate = 1e+08"));
+  rig = TestRig();
+  rig.imu_noise.gyro_noise_density = -1.0;
+  EXPECT_THAT(error(o, rig), ::testing::HasSubstr("imu.gyro_noise_density = -1"));
+  rig = TestRig();
+  rig.T_IC_initial.p.x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THAT(error(ObservabilityOptions{}, rig), ::testing::HasSubstr("extrinsics.initial.p"));
+  rig = TestRig();
+  rig.prior_std_p_IC = 0.0;
+  EXPECT_THAT(error(o, rig), ::testing::HasSubstr("extrinsics.prior_std_p_IC = 0"));
+  EXPECT_EQ(error(ObservabilityOptions{}, rig), "no error");  // E²LOG has no prior
+  sensor::PriorStdDevs prior;
+  prior.velocity = 0.0;
+  EXPECT_THAT(error(o, TestRig(), prior), ::testing::HasSubstr("prior.velocity = 0"));
   o = {};
-  o.method = InformationMethod::kStochastic;
-  o.camera_rate = 1e8;
-  EXPECT_THAT(error(o), ::testing::HasSubstr("camera_rate = 1e+08"));
-  o = {};
-  EXPECT_THAT(
-      [&] {
-        try {
-          Extrinsics bad;
-          bad.p_IC.x() = std::numeric_limits<double>::quiet_NaN();
-          ObservabilityObjective(ObservabilityOptions{}, bad, traj);
-        } catch (const Error& e) {
-          return std::string(e.what());
-        }
-        return std::string();
-      }(),
-      ::testing::HasSubstr("nominal extrinsics"));
-  o = {};
-  o.method = InformationMethod::kStochastic;
-  o.prior.p_IC = 0.0;
-  EXPECT_THAT(error(o), ::testing::HasSubstr("prior.p_IC = 0"));
-  const ObservabilityObjective objective(ObservabilityOptions{}, TestExtrinsics(), traj);
+  o.weight_by_measurement_noise = true;
+  rig = TestRig();
+  rig.pose_position_noise = 0.0;
+  EXPECT_THAT(error(o, rig), ::testing::HasSubstr("pose_sensor.position_noise"));
+  const ObservabilityObjective objective(ObservabilityOptions{}, TestRig(), {}, traj);
   Eigen::Matrix4Xd bad = traj.control_points();
   bad(1, 3) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(objective.Evaluate(bad), Error);
   EXPECT_THROW(objective.Evaluate(Eigen::Matrix4Xd::Zero(4, 10)), Error);
+}
+
+// The stochastic objective plans for the rig it is given: its IMU noise and camera rate
+// enter Q_c and W2, so a noisier IMU or a slower camera changes the metric.
+TEST(TrajectoryObjectiveTest, StochasticObjectiveFollowsTheRig) {
+  const FlatTrajectory<double> traj = TestTrajectory();
+  ObservabilityOptions options;
+  options.method = InformationMethod::kStochastic;
+  options.selection = {"p_IC", "q_IC"};
+  const sensor::Calibration rig = TestRig();
+  const double base =
+      ObservabilityObjective(options, rig, {}, traj).Evaluate(traj.control_points());
+  sensor::Calibration noisy = rig;
+  noisy.imu_noise.accel_noise_density *= 10.0;
+  noisy.imu_noise.gyro_noise_density *= 10.0;
+  const double noisier =
+      ObservabilityObjective(options, noisy, {}, traj).Evaluate(traj.control_points());
+  EXPECT_LT(noisier, base * (1.0 - 1e-6));  // more process noise, less information
+  sensor::Calibration slow = rig;
+  slow.camera_rate = 5.0;
+  const double slower =
+      ObservabilityObjective(options, slow, {}, traj).Evaluate(traj.control_points());
+  EXPECT_LT(slower, base * (1.0 - 1e-6));  // half the measurements
 }
 
 }  // namespace

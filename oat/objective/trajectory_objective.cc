@@ -1,9 +1,10 @@
-#include "oat/observability/trajectory_objective.h"
+#include "oat/objective/trajectory_objective.h"
 
 #include <array>
 #include <cmath>
 
 #include "oat/common/jet.h"
+#include "oat/model/imu_error_dynamics.h"
 #include "oat/model/visual_inertial_model.h"
 #include "oat/observability/information.h"
 #include "oat/observability/visual_inertial_observability.h"
@@ -102,36 +103,23 @@ void ChainToControlPoints(const std::array<double, kFlatParams>& g, const Sample
 
 /// The model's state and input at a flat state: zero nominal biases, nominal extrinsics.
 template <typename T>
-void StateAndInput(const FlatState<T>& x, const Extrinsics& e, Eigen::Matrix<T, 23, 1>* z,
-                   Eigen::Matrix<T, 6, 1>* u) {
+void StateAndInput(const FlatState<T>& x, const sensor::RigidTransform& T_IC,
+                   Eigen::Matrix<T, 23, 1>* z, Eigen::Matrix<T, 6, 1>* u) {
   z->template segment<3>(Vi::kP) = x.p_WI;
   z->template segment<4>(Vi::kQ) = x.q_WI.coeffs();
   z->template segment<3>(Vi::kV) = x.v_W;
   for (int i = 0; i < 6; ++i) (*z)(Vi::kBg + i) = T(0.0);
-  for (int i = 0; i < 3; ++i) (*z)(Vi::kPic + i) = T(e.p_IC(i));
-  for (int i = 0; i < 4; ++i) (*z)(Vi::kQic + i) = T(e.q_IC.coeffs()(i));
+  for (int i = 0; i < 3; ++i) (*z)(Vi::kPic + i) = T(T_IC.p(i));
+  for (int i = 0; i < 4; ++i) (*z)(Vi::kQic + i) = T(T_IC.q.coeffs()(i));
   u->template head<3>() = x.omega_I;
   u->template tail<3>() = x.a_m;
 }
 
 /// Rows p, θ, v of the window transition over columns p, θ, v, b_g, b_a (tangent indices
 /// 0 … 14). The remaining rows are those of the identity and the extrinsic columns are
-/// untouched, because F has no non-zero entry there (visual_inertial_model.h).
-using TransitionBlock = Eigen::Matrix<double, 9, 15>;
-
-/// One step T ← T + Δt F T of the structured product, with F from (R, ω̂, â).
-void TransitionStep(const Mat3& R, const Vec3& omega, const Vec3& accel, double dt,
-                    TransitionBlock* T) {
-  const Mat3 W = Skew(omega);
-  const Mat3 M = R * Skew(accel);
-  const Eigen::Matrix<double, 3, 15> T_theta = T->middleRows<3>(3);
-  const Eigen::Matrix<double, 3, 15> T_v = T->middleRows<3>(6);
-  T->middleRows<3>(0) += dt * T_v;
-  T->middleRows<3>(3) -= dt * (W * T_theta);
-  T->block<3, 3>(3, 9) -= dt * Mat3::Identity();
-  T->middleRows<3>(6) -= dt * (M * T_theta);
-  T->block<3, 3>(6, 12) -= dt * R;
-}
+/// untouched, because F has no non-zero entry there (oat/model/imu_error_dynamics.h).
+using TransitionBlock =
+    Eigen::Matrix<double, ImuErrorDynamics<double>::kMovingRows, ImuErrorDynamics<double>::kDim>;
 
 Eigen::MatrixXd FullTransition(const TransitionBlock& T) {
   Eigen::MatrixXd Phi = Eigen::MatrixXd::Identity(21, 21);
@@ -182,54 +170,57 @@ bool ObservabilityOptions::IsValid(std::string* error) const {
   if (!(std::isfinite(metric.log_det_epsilon) && metric.log_det_epsilon >= 0.0)) {
     return fail("metric.log_det_epsilon = " + ToString(metric.log_det_epsilon) + ": must be >= 0");
   }
-  if (method == InformationMethod::kStochastic) {
-    if (!(std::isfinite(imu_rate) && imu_rate > 0.0)) {
-      return fail("imu_rate = " + ToString(imu_rate) + ": must be > 0");
-    }
-    const double steps = window * imu_rate;
+  return true;
+}
+
+/// The rig's and the prior's checks that the method needs, in the rig's field names.
+void CheckRig(const ObservabilityOptions& o, const sensor::Calibration& rig,
+              const sensor::PriorStdDevs& prior) {
+  try {
+    rig.Validate();
+    prior.Validate("prior");
+  } catch (const Error& e) {
+    throw Error(std::string("observability rig: ") + e.what());
+  }
+  const auto fail = [](const std::string& message) {
+    throw Error("observability rig: " + message);
+  };
+  if (o.method == InformationMethod::kStochastic) {
+    const double steps = o.window * rig.imu_rate;
     if (steps > 1e5) {
-      return fail("imu_rate = " + ToString(imu_rate) + ": more than 1e5 IMU steps per window");
+      fail("imu.rate = " + ToString(rig.imu_rate) + ": more than 1e5 IMU steps per window");
     }
     if (std::abs(steps - std::round(steps)) > 1e-6 || std::round(steps) < 1) {
-      return fail("imu_rate = " + ToString(imu_rate) + ": window * imu_rate = " + ToString(steps) +
-                  " must be a positive integer");
+      fail("imu.rate = " + ToString(rig.imu_rate) + ": window * imu.rate = " + ToString(steps) +
+           " must be a positive integer");
     }
-    if (!(std::isfinite(camera_rate) && camera_rate > 0.0) || window * camera_rate > 1e5) {
-      return fail("camera_rate = " + ToString(camera_rate) +
-                  ": must be > 0 with at most 1e5 measurements per window");
+    if (o.window * rig.camera_rate > 1e5) {
+      fail("camera.rate = " + ToString(rig.camera_rate) +
+           ": must be at most 1e5 measurements per window");
     }
-    const double densities[] = {imu_noise.gyro, imu_noise.accel, imu_noise.gyro_bias,
-                                imu_noise.accel_bias};
-    const char* names[] = {"gyro", "accel", "gyro_bias", "accel_bias"};
-    for (int i = 0; i < 4; ++i) {
-      if (!(std::isfinite(densities[i]) && densities[i] >= 0.0)) {
-        return fail(std::string("imu_noise.") + names[i] + " = " + ToString(densities[i]) +
-                    ": must be >= 0");
-      }
+    // B_0 = P_0⁻¹ needs a proper prior on T_IC too.
+    if (!(rig.prior_std_p_IC > 0.0)) {
+      ThrowFieldError("observability rig: extrinsics.prior_std_p_IC", rig.prior_std_p_IC,
+                      "must be > 0 for the stochastic method (B_0 = P_0⁻¹)");
     }
-    const double priors[] = {prior.position,   prior.orientation, prior.velocity, prior.gyro_bias,
-                             prior.accel_bias, prior.p_IC,        prior.q_IC};
-    const char* prior_names[] = {"position",   "orientation", "velocity", "gyro_bias",
-                                 "accel_bias", "p_IC",        "q_IC"};
-    for (int i = 0; i < 7; ++i) {
-      if (!(std::isfinite(priors[i]) && priors[i] > 0.0)) {
-        return fail(std::string("prior.") + prior_names[i] + " = " + ToString(priors[i]) +
-                    ": must be > 0");
-      }
+    if (!(rig.prior_std_q_IC > 0.0)) {
+      ThrowFieldError("observability rig: extrinsics.prior_std_q_IC", rig.prior_std_q_IC,
+                      "must be > 0 for the stochastic method (B_0 = P_0⁻¹)");
     }
   }
-  if (weight_by_measurement_noise &&
-      !(measurement_position_sigma > 0.0 && measurement_orientation_sigma > 0.0 &&
-        std::isfinite(measurement_position_sigma) &&
-        std::isfinite(measurement_orientation_sigma))) {
-    return fail("measurement_position_sigma, measurement_orientation_sigma: must be > 0");
+  if (o.weight_by_measurement_noise &&
+      !(rig.pose_position_noise > 0.0 && rig.pose_orientation_noise > 0.0)) {
+    fail(
+        "pose_sensor.position_noise, pose_sensor.orientation_noise: must be > 0 to weight by "
+        "the measurement noise");
   }
-  return true;
 }
 
 struct ObservabilityObjective::Impl {
   ObservabilityOptions options;
-  Extrinsics nominal;
+  sensor::Calibration rig;
+  sensor::PriorStdDevs prior;
+  sensor::RigidTransform nominal;  // rig.T_IC_initial, normalised
   int num_points = 0;
   std::vector<double> starts;
   std::vector<SampleWeights> window_weights;            // at t̄_n, derivatives 0 … 4
@@ -310,7 +301,7 @@ struct ObservabilityObjective::Impl {
       const FlatState<double> x =
           FlatnessMap(FlatOutputs(c, steps[k], starts[n] + static_cast<double>(k) * dt),
                       AngularAcceleration::kSkip);
-      TransitionStep(x.R_WI, x.omega_I, x.a_m, dt, &T);
+      ImuErrorDynamics<double>(x.R_WI, x.omega_I, x.a_m).EulerStep(dt, &T);
     }
     return T;
   }
@@ -362,15 +353,8 @@ struct ObservabilityObjective::Impl {
       yj.yaw_rate = FlatJet::Variable(y.yaw_rate, 7, 8);
       yj.yaw_acceleration = y.yaw_acceleration;
       const FlatState<FlatJet> x = FlatnessMap(yj, AngularAcceleration::kSkip);
-      const Eigen::Matrix<FlatJet, 3, 3> Wj = Skew<FlatJet>(x.omega_I);
-      const Eigen::Matrix<FlatJet, 3, 3> Mj = x.R_WI * Skew<FlatJet>(x.a_m);
-      FlatJet psi(0.0);
-      for (int r = 0; r < 3; ++r) {
-        for (int col = 0; col < 3; ++col) {
-          psi = psi - A_theta_theta(r, col) * Wj(r, col) - A_v_theta(r, col) * Mj(r, col) -
-                A_v_ba(r, col) * x.R_WI(r, col);
-        }
-      }
+      const FlatJet psi = ImuErrorDynamics<FlatJet>(x.R_WI, x.omega_I, x.a_m)
+                              .InnerProductWithVaryingBlocks(A_theta_theta, A_v_theta, A_v_ba);
       // Chain to the control points (F depends on a, jerk, ψ, ψ̇ only).
       std::array<double, kFlatParams> g{};
       for (int a = 0; a < 3; ++a) {
@@ -384,32 +368,30 @@ struct ObservabilityObjective::Impl {
       const Mat3 R = x.R_WI.unaryExpr([](const FlatJet& e) { return e.a; });
       const Vec3 omega(x.omega_I(0).a, x.omega_I(1).a, x.omega_I(2).a);
       const Vec3 accel(x.a_m(0).a, x.a_m(1).a, x.a_m(2).a);
-      const Mat3 W = Skew(omega);
-      const Mat3 M = R * Skew(accel);
-      const Eigen::Matrix<double, 3, 15> L_p = Lambda.middleRows<3>(0);
-      const Eigen::Matrix<double, 3, 15> L_theta = Lambda.middleRows<3>(3);
-      const Eigen::Matrix<double, 3, 15> L_v = Lambda.middleRows<3>(6);
-      Lambda.middleRows<3>(3) += dt * (W * L_theta - M.transpose() * L_v);
-      Lambda.middleRows<3>(6) += dt * L_p;
+      ImuErrorDynamics<double>(R, omega, accel).EulerStepTranspose(dt, &Lambda);
     }
   }
 };
 
-ObservabilityObjective::ObservabilityObjective(ObservabilityOptions options, Extrinsics nominal,
+ObservabilityObjective::ObservabilityObjective(ObservabilityOptions options,
+                                               const sensor::Calibration& rig,
+                                               const sensor::PriorStdDevs& prior,
                                                const FlatTrajectory<double>& layout)
     : impl_(std::make_unique<Impl>()) {
   std::string error;
   if (!options.IsValid(&error)) throw Error("observability options: " + error);
+  CheckRig(options, rig, prior);
   Impl& m = *impl_;
   m.options = std::move(options);
-  if (!nominal.p_IC.allFinite() || !nominal.q_IC.coeffs().allFinite() ||
-      !(nominal.q_IC.norm() > 1e-9) || !(nominal.p_IC.norm() < 1e6)) {
-    throw Error("nominal extrinsics: p_IC = (" + ToString(nominal.p_IC.transpose()) +
-                "), q_IC = (" + ToString(nominal.q_IC.coeffs().transpose()) +
-                "): must be finite, with a non-zero quaternion");
+  m.rig = rig;
+  m.prior = prior;
+  const sensor::RigidTransform& nominal = rig.T_IC_initial;
+  if (!(nominal.p.norm() < 1e6)) {
+    throw Error("observability rig: extrinsics.initial.p_IC = (" + ToString(nominal.p.transpose()) +
+                "): must be finite and within 1e6 m");
   }
   m.nominal = nominal;
-  m.nominal.q_IC.normalize();
+  m.nominal.q.normalize();
   m.num_points = layout.num_control_points();
   m.starts = WindowStarts(layout.t0(), layout.duration(), m.options.window);
   if (m.starts.empty()) {
@@ -425,16 +407,16 @@ ObservabilityObjective::ObservabilityObjective(ObservabilityOptions options, Ext
 
   Eigen::MatrixXd Lambda = Eigen::MatrixXd::Identity(Vi::kOutputDim, Vi::kOutputDim);
   if (m.options.weight_by_measurement_noise) {
-    const double sp = m.options.measurement_position_sigma;
-    const double sq = 0.5 * m.options.measurement_orientation_sigma;
+    const double sp = rig.pose_position_noise;
+    const double sq = 0.5 * rig.pose_orientation_noise;
     Lambda.topLeftCorner<3, 3>() /= sp * sp;
     Lambda.bottomRightCorner<4, 4>() /= sq * sq;
   }
   m.W1 = KroneckerWeight(E2logCoefficients(m.options.order, m.options.window), Lambda);
 
   if (m.options.method == InformationMethod::kStochastic) {
-    m.dt = 1.0 / m.options.imu_rate;
-    const int steps = static_cast<int>(std::round(m.options.window * m.options.imu_rate));
+    m.dt = 1.0 / rig.imu_rate;
+    const int steps = static_cast<int>(std::round(m.options.window * rig.imu_rate));
     m.imu_weights.resize(m.starts.size());
     for (size_t n = 0; n < m.starts.size(); ++n) {
       for (int k = 0; k < steps; ++k) {
@@ -443,20 +425,12 @@ ObservabilityObjective::ObservabilityObjective(ObservabilityOptions options, Ext
       m.W2.push_back(KroneckerWeight(
           IntervalCoefficients(
               m.options.order,
-              MeasurementOffsets(m.options.camera_rate, static_cast<int>(n), m.options.window)),
+              MeasurementOffsets(rig.camera_rate, static_cast<int>(n), m.options.window)),
           Lambda));
     }
-    const ImuNoiseDensities& q = m.options.imu_noise;
     m.noise = Eigen::MatrixXd::Zero(21, 21);
-    m.noise.block<3, 3>(Vi::kDq, Vi::kDq) = q.gyro * q.gyro * Mat3::Identity();
-    m.noise.block<3, 3>(Vi::kDv, Vi::kDv) = q.accel * q.accel * Mat3::Identity();
-    m.noise.block<3, 3>(Vi::kDbg, Vi::kDbg) = q.gyro_bias * q.gyro_bias * Mat3::Identity();
-    m.noise.block<3, 3>(Vi::kDba, Vi::kDba) = q.accel_bias * q.accel_bias * Mat3::Identity();
-    const PriorStdDevs& p = m.options.prior;
-    Eigen::VectorXd sigma(21);
-    sigma << Vec3::Constant(p.position), Vec3::Constant(p.orientation), Vec3::Constant(p.velocity),
-        Vec3::Constant(p.gyro_bias), Vec3::Constant(p.accel_bias), Vec3::Constant(p.p_IC),
-        Vec3::Constant(p.q_IC);
+    m.noise.diagonal().head<ImuErrorDynamics<double>::kDim>() = ImuNoiseIntensity(rig.imu_noise);
+    const Eigen::Matrix<double, 21, 1> sigma = prior.WithExtrinsics(rig);
     m.P0 = sigma.array().square().matrix().asDiagonal();
   }
 }
@@ -467,6 +441,8 @@ ObservabilityObjective& ObservabilityObjective::operator=(ObservabilityObjective
     default;
 
 const ObservabilityOptions& ObservabilityObjective::options() const { return impl_->options; }
+const sensor::Calibration& ObservabilityObjective::rig() const { return impl_->rig; }
+const sensor::PriorStdDevs& ObservabilityObjective::prior() const { return impl_->prior; }
 int ObservabilityObjective::num_windows() const { return static_cast<int>(impl_->starts.size()); }
 
 double ObservabilityObjective::Evaluate(const Eigen::Matrix4Xd& c,

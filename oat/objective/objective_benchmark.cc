@@ -1,18 +1,18 @@
-// DESIGN.md §5 rows 1–3: the observability objectives on the default 15-point random
-// trajectory (order 5, 0.5 s, 5.5 s: 27 windows), r = 2, H = 0.2 s, J = tr of the p_IC
+// docs/benchmarks.md, the objective rows: the observability objectives on the default 15-point
+// random trajectory (order 5, 0.5 s, 5.5 s: 27 windows), r = 2, H = 0.2 s, J = tr of the p_IC
 // block; plus the marginal (Schur-complement) variants.
 #include <benchmark/benchmark.h>
 
-#include "oat/observability/trajectory_objective.h"
+#include "oat/objective/trajectory_objective.h"
 #include "oat/trajectory/random_trajectory.h"
 
 namespace {
 
-oat::Extrinsics Nominal() {
-  oat::Extrinsics e;
-  e.p_IC = Eigen::Vector3d(0.08, -0.03, 0.05);
-  e.q_IC = Eigen::Quaterniond(0.5, -0.5, 0.5, -0.5);
-  return e;
+oat::sensor::Calibration Rig() {
+  oat::sensor::Calibration rig;
+  rig.T_IC_initial.p = Eigen::Vector3d(0.08, -0.03, 0.05);
+  rig.T_IC_initial.q = Eigen::Quaterniond(0.5, -0.5, 0.5, -0.5);
+  return rig;
 }
 
 void Run(benchmark::State& state, oat::InformationMethod method, bool gradient, bool marginal) {
@@ -21,7 +21,7 @@ void Run(benchmark::State& state, oat::InformationMethod method, bool gradient, 
   oat::ObservabilityOptions options;
   options.method = method;
   options.metric.marginal = marginal;
-  const oat::ObservabilityObjective objective(options, Nominal(), traj);
+  const oat::ObservabilityObjective objective(options, Rig(), {}, traj);
   Eigen::Matrix4Xd g;
   for (auto _ : state) {
     benchmark::DoNotOptimize(objective.Evaluate(traj.control_points(), gradient ? &g : nullptr));
