@@ -18,10 +18,34 @@ fails_with() {  # fails_with DESCRIPTION PATTERN COMMAND...: must exit non-zero,
 }
 
 check "help" "$oat" --help
+# oat defaults: every field of every section; a run record must hold every field it uses.
+check "defaults" "$oat" defaults
+"$oat" defaults > "$dir/defaults.yaml"
+check "defaults of one section" "$oat" defaults rig
+fails_with "defaults unknown section" "section 'rigg'" "$oat" defaults rigg
+covers() {  # covers RECORD SECTION...: the record's config has every key of those sections
+  /usr/bin/python3 - "$dir/defaults.yaml" "$@" <<'PY'
+import sys, yaml
+defaults = yaml.safe_load(open(sys.argv[1]))
+config = yaml.safe_load(open(sys.argv[2]))["config"]
+def missing(d, c, path):
+    out = []
+    for k, v in d.items():
+        if not isinstance(c, dict) or k not in c:
+            out.append(path + k)
+        elif isinstance(v, dict):
+            out += missing(v, c[k], path + k + ".")
+    return out
+gaps = [m for s in sys.argv[3:] for m in missing(defaults[s], config.get(s), s + ".")]
+if gaps:
+    sys.exit("missing from the resolved configuration: " + ", ".join(gaps))
+PY
+}
 check "version" "$oat" --version
 check "random" "$oat" trajectory random --seed 3 -o "$dir/t.yaml"
 check "trajectory file written" test -s "$dir/t.yaml"
 check "run record written" grep -q "seed: 3" "$dir/t.yaml.run.yaml"
+check "random record has every field" covers "$dir/t.yaml.run.yaml" random_trajectory
 check "sample" "$oat" trajectory sample "$dir/t.yaml" --rate 50 -o "$dir/s.csv" --tum "$dir/s.tum"
 check "csv rows" test "$(wc -l < "$dir/s.csv")" -eq 277   # 5.5 s at 50 Hz: 276 samples + header
 check "tum rows" test "$(wc -l < "$dir/s.tum")" -eq 277
@@ -43,6 +67,7 @@ check "metric stochastic to JSON" "$oat" metric "$dir/t.yaml" --method stochasti
   --select p_IC q_IC --marginal -o "$dir/m.json"
 check "metric JSON written" grep -q '"information"' "$dir/m.json"
 check "metric record" grep -q "method: stochastic" "$dir/m.json.run.yaml"
+check "metric record has every field" covers "$dir/m.json.run.yaml" observability rig prior
 check "metric JSON parses" /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert len(d['information'])==21 and len(d['per_window'])==27" "$dir/m.json"
 fails_with "metric bad method" "--method = 'random'" "$oat" metric "$dir/t.yaml" --method random
 fails_with "metric bad block" "unknown block 'p_CI'" "$oat" metric "$dir/t.yaml" --select p_CI
@@ -59,6 +84,8 @@ check "optimize stochastic" "$oat" optimize --method stochastic --init "$dir/t.y
 check "optimized file is read by sample" "$oat" trajectory sample "$dir/det.yaml" -o "$dir/det.csv"
 check "optimized file is read by metric" "$oat" metric "$dir/sto.yaml" --method stochastic
 check "optimize record" grep -q "method: deterministic" "$dir/det.yaml.run.yaml"
+check "optimize record has every field" covers "$dir/det.yaml.run.yaml" planner observability rig prior
+check "optimize from a seed records its generator" covers "$dir/mma.yaml.run.yaml" random_trajectory
 fails_with "optimize needs an init" "exactly one of" "$oat" optimize -o "$dir/x.yaml"
 fails_with "optimize bad method" "--method = 'fast'" "$oat" optimize --method fast --random-seed 1 -o "$dir/x.yaml"
 printf 'planner:\n  limits: {v_max: [0.05, 0.05, 0.05, 0.05]}\n' > "$dir/slow.yaml"
@@ -94,6 +121,7 @@ done
 check "dataset imu rows" test "$(wc -l < "$dir/ds/imu.csv")" -eq 2202       # 5.5 s at 400 Hz + header
 check "dataset feature rows" test "$(wc -l < "$dir/ds/features.csv")" -eq 4481  # 56 frames x 40 x 2 + header
 check "simulate record" grep -q "landmarks_per_frame: 40" "$dir/ds/simulation.run.yaml"
+check "simulate record has every field" covers "$dir/ds/simulation.run.yaml" simulation
 check "simulate again" "$oat" simulate "$dir/t.yaml" --landmarks 40 --seed 2 -o "$dir/ds2"
 check "same seed, same dataset" diff -r -x simulation.run.yaml "$dir/ds" "$dir/ds2"
 check "simulate pose sensor" "$oat" simulate "$dir/t.yaml" --sensor pose -o "$dir/dp"

@@ -20,5 +20,6 @@ void AddOptimizeCommand(CLI::App& app, const Context& context);
 void AddSimulateCommand(CLI::App& app, const Context& context);
 void AddEstimateCommands(CLI::App& app, const Context& context);
 void AddExperimentCommand(CLI::App& app, const Context& context);
+void AddDefaultsCommand(CLI::App& app, const Context& context);
 
 }  // namespace oat::cli

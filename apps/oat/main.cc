@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   oat::cli::AddSimulateCommand(app, context);
   oat::cli::AddEstimateCommands(app, context);
   oat::cli::AddExperimentCommand(app, context);
+  oat::cli::AddDefaultsCommand(app, context);
 
   try {
     app.parse(argc, argv);

@@ -83,7 +83,7 @@ void RunMetric(const MetricArgs& args, const Context& context) {
   if (!args.method.empty()) options.method = ParseInformationMethod(args.method, "--method");
   if (!args.metric.empty()) options.metric.kind = ParseMetricKind(args.metric, "--metric");
   if (!args.lie_method.empty()) {
-    options.lie_method = config::ParseLieMethod(args.lie_method, "--lie-method");
+    options.lie_method = ParseEnum<LieMethod>(args.lie_method, "--lie-method");
   }
   if (!args.selection.empty()) options.selection = args.selection;
   if (args.marginal_opt->count() > 0) options.metric.marginal = true;

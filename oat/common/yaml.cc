@@ -43,7 +43,7 @@ YAML::Node Parse(const std::string& text, std::string_view source) {
 YAML::Node ParseFile(const std::string& path) { return Parse(ReadFile(path), path); }
 
 void CheckKeys(const YAML::Node& node, std::string_view where,
-               std::initializer_list<std::string_view> allowed) {
+               const std::vector<std::string_view>& allowed) {
   if (!node.IsMap()) {
     throw Error(std::string(where.empty() ? "document" : where) + ": expected a map of keys");
   }
@@ -63,6 +63,11 @@ void CheckKeys(const YAML::Node& node, std::string_view where,
       throw Error(Field(where, key) + ": unknown key (allowed: " + list + ")");
     }
   }
+}
+
+void CheckKeys(const YAML::Node& node, std::string_view where,
+               std::initializer_list<std::string_view> allowed) {
+  CheckKeys(node, where, std::vector<std::string_view>(allowed));
 }
 
 YAML::Node Require(const YAML::Node& node, std::string_view key, std::string_view where) {

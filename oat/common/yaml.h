@@ -15,6 +15,7 @@
 #include <initializer_list>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace oat::yaml {
 
@@ -27,6 +28,8 @@ YAML::Node ParseFile(const std::string& path);
 /// Throws unless `node` is a map whose keys are all in `allowed`.
 void CheckKeys(const YAML::Node& node, std::string_view where,
                std::initializer_list<std::string_view> allowed);
+void CheckKeys(const YAML::Node& node, std::string_view where,
+               const std::vector<std::string_view>& allowed);
 
 /// node[key], throwing "<where>: missing required key 'key'" if absent.
 YAML::Node Require(const YAML::Node& node, std::string_view key, std::string_view where);

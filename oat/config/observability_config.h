@@ -53,7 +53,4 @@ void ReadObservabilitySections(const YAML::Node& root, std::string_view where,
                                ObservabilityOptions* options, sensor::Calibration* rig,
                                sensor::PriorStdDevs* prior);
 
-std::string_view LieMethodName(LieMethod method);
-LieMethod ParseLieMethod(std::string_view text, std::string_view field);
-
 }  // namespace oat::config

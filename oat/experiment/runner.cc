@@ -15,6 +15,7 @@
 #include "oat/common/error.h"
 #include "oat/common/file_io.h"
 #include "oat/common/yaml.h"
+#include "oat/common/yaml_archive.h"
 #include "oat/estimation/evaluation.h"
 #include "oat/trajectory/sampling.h"
 #include "oat/trajectory/trajectory_io.h"
@@ -55,13 +56,6 @@ bool IsOk(const YAML::Node& status) {
   return status && status["status"] && status["status"].as<std::string>() == "ok";
 }
 
-YAML::Node TransformNode(const sensor::RigidTransform& T) {
-  YAML::Node node;
-  node["p_IC"] = yaml::VectorNode(T.p);
-  node["q_IC"] = yaml::VectorNode(T.q.coeffs());
-  return node;
-}
-
 /// The trial's trajectory for `method`: read back if a previous call wrote it, else the
 /// random trajectory of the trial or a plan from it, written (samples first, then the
 /// trajectory file, which marks it complete).
@@ -98,7 +92,7 @@ FlatTrajectory<double> TrialTrajectory(const ExperimentOptions& options, const s
     metadata["iterations"] = plan.solver.iterations;
     metadata["metric_initial"] = yaml::Number(plan.metric_initial);
     metadata["metric_final"] = yaml::Number(plan.metric_final);
-    metadata["nominal_extrinsics"] = TransformNode(T_IC);
+    metadata["nominal_extrinsics"] = WriteYaml(T_IC);
     trajectory = std::move(plan.trajectory);
     *planned = true;
   }
@@ -123,7 +117,7 @@ void RunOne(const ExperimentOptions& options, const std::string& dir, const RunS
   sim_options.camera.landmarks_per_frame = run.landmarks;
   sim_options.initial_extrinsics = options.InitialExtrinsics(run.trial);
   status["sensor_seed"] = sim_options.seed;
-  status["initial_extrinsics"] = TransformNode(*sim_options.initial_extrinsics);
+  status["initial_extrinsics"] = WriteYaml(*sim_options.initial_extrinsics);
 
   const sim::SimulationResult flight = sim::Simulate(trajectory, sim_options);
   estimation::MsckfSummary estimator_summary;

@@ -129,33 +129,13 @@ Eigen::MatrixXd FullTransition(const TransitionBlock& T) {
 
 }  // namespace
 
-std::string_view InformationMethodName(InformationMethod method) {
-  return method == InformationMethod::kDeterministic ? "deterministic" : "stochastic";
-}
-
-InformationMethod ParseInformationMethod(std::string_view text, std::string_view field) {
-  if (text == "deterministic") return InformationMethod::kDeterministic;
-  if (text == "stochastic") return InformationMethod::kStochastic;
-  throw Error(std::string(field) + " = '" + std::string(text) +
-              "': expected deterministic or stochastic");
-}
-
-bool ObservabilityOptions::IsValid(std::string* error) const {
-  const auto fail = [&](const std::string& message) {
-    if (error != nullptr) *error = message;
-    return false;
-  };
-  if (order < 0 || order > kMaxLieOrder) {
-    return fail("order = " + std::to_string(order) + ": must be in [0, 4]");
-  }
-  if (!(std::isfinite(window) && window > 0.0)) {
-    return fail("window = " + ToString(window) + ": must be > 0");
-  }
-  if (selection.empty()) return fail("selection: must name at least one block");
+void ObservabilityOptions::Validate() const {
+  ValidateFields(*this);
+  if (selection.empty()) throw Error("selection: must name at least one block");
   for (size_t i = 0; i < selection.size(); ++i) {
     for (size_t j = 0; j < i; ++j) {
       if (selection[i] == selection[j]) {
-        return fail("selection: block '" + selection[i] + "' is named twice");
+        throw Error("selection: block '" + selection[i] + "' is named twice");
       }
     }
   }
@@ -163,14 +143,10 @@ bool ObservabilityOptions::IsValid(std::string* error) const {
     bool known = false;
     for (const StateBlock& b : Vi::kBlocks) known = known || b.name == name;
     if (!known) {
-      return fail("selection: unknown block '" + name +
+      throw Error("selection: unknown block '" + name +
                   "' (p_WI, q_WI, v_W, b_g, b_a, p_IC, q_IC)");
     }
   }
-  if (!(std::isfinite(metric.log_det_epsilon) && metric.log_det_epsilon >= 0.0)) {
-    return fail("metric.log_det_epsilon = " + ToString(metric.log_det_epsilon) + ": must be >= 0");
-  }
-  return true;
 }
 
 /// The rig's and the prior's checks that the method needs, in the rig's field names.
@@ -378,8 +354,11 @@ ObservabilityObjective::ObservabilityObjective(ObservabilityOptions options,
                                                const sensor::PriorStdDevs& prior,
                                                const FlatTrajectory<double>& layout)
     : impl_(std::make_unique<Impl>()) {
-  std::string error;
-  if (!options.IsValid(&error)) throw Error("observability options: " + error);
+  try {
+    options.Validate();
+  } catch (const Error& e) {
+    throw Error(std::string("observability options: ") + e.what());
+  }
   CheckRig(options, rig, prior);
   Impl& m = *impl_;
   m.options = std::move(options);

@@ -43,9 +43,18 @@
 namespace oat {
 
 enum class InformationMethod { kDeterministic, kStochastic };
-std::string_view InformationMethodName(InformationMethod method);
+template <>
+struct EnumNames<InformationMethod> {
+  static constexpr std::array<std::pair<InformationMethod, std::string_view>, 2> kValues{
+      {{InformationMethod::kDeterministic, "deterministic"},
+       {InformationMethod::kStochastic, "stochastic"}}};
+};
+inline std::string_view InformationMethodName(InformationMethod method) { return EnumName(method); }
 /// "deterministic" | "stochastic"; throws Error naming `field` otherwise.
-InformationMethod ParseInformationMethod(std::string_view text, std::string_view field = "method");
+inline InformationMethod ParseInformationMethod(std::string_view text,
+                                                std::string_view field = "method") {
+  return ParseEnum<InformationMethod>(text, field);
+}
 
 struct ObservabilityOptions {
   /// E²LOG (Preiss et al.) or the interval information filter (Frey et al.).
@@ -66,7 +75,19 @@ struct ObservabilityOptions {
   /// components.
   bool weight_by_measurement_noise = false;
 
-  bool IsValid(std::string* error) const;
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("method", &method);
+    a->Visit("order", &order, InRange{0, kMaxLieOrder});
+    a->Visit("window", &window, Positive());
+    a->Visit("lie_method", &lie_method);
+    a->Visit("selection", &selection);
+    a->Visit("metric", &metric);
+    a->Visit("weight_by_measurement_noise", &weight_by_measurement_noise);
+  }
+  /// Throws Error naming the first invalid field (an unknown or repeated block in
+  /// selection, an order outside [0, 4], …). The rig's fields are checked by the objective.
+  void Validate() const;
 };
 
 /// The full information of a trajectory, for reports.

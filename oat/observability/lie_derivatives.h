@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 
+#include "oat/common/archive.h"
 #include "oat/common/error.h"
 #include "oat/common/taylor.h"
 #include "oat/model/system_model.h"
@@ -24,6 +25,13 @@ enum class LieMethod {
   kAuto,        ///< the model's closed form if it has one, else generic
   kGeneric,     ///< Taylor-mode automatic differentiation of f and h
   kClosedForm,  ///< the model's LieDerivatives() (Error if it has none)
+};
+template <>
+struct EnumNames<LieMethod> {
+  static constexpr std::array<std::pair<LieMethod, std::string_view>, 3> kValues{
+      {{LieMethod::kAuto, "auto"},
+       {LieMethod::kGeneric, "generic"},
+       {LieMethod::kClosedForm, "closed_form"}}};
 };
 
 /// Largest Taylor-series state the generic path builds (bytes), below Eigen's fixed-size

@@ -14,22 +14,6 @@
 namespace oat {
 namespace {
 
-constexpr std::array<std::pair<MetricKind, std::string_view>, 4> kKindNames = {{
-    {MetricKind::kTrace, "trace"},
-    {MetricKind::kMinEig, "min_eig"},
-    {MetricKind::kLogDet, "log_det"},
-    {MetricKind::kInverseCond, "inverse_cond"},
-}};
-
-std::string ValidKindNames() {
-  std::string names;
-  for (const auto& [kind, name] : kKindNames) {
-    if (!names.empty()) names += ", ";
-    names += name;
-  }
-  return names;
-}
-
 void Validate(const Eigen::MatrixXd& M, const std::vector<int>& selection,
               const MetricOptions& options) {
   if (M.rows() != M.cols()) {
@@ -61,8 +45,7 @@ void Validate(const Eigen::MatrixXd& M, const std::vector<int>& selection,
     }
     first_position[index] = p;
   }
-  CheckNonNegative("log_det_epsilon", options.log_det_epsilon);
-  CheckNonNegative("marginal_regularization", options.marginal_regularization);
+  options.Validate();
 }
 
 /// R: every index of 0..n−1 not in the selection, increasing.
@@ -175,20 +158,6 @@ double MetricOfSelected(const Eigen::MatrixXd& A, const MetricOptions& options,
 }
 
 }  // namespace
-
-std::string_view MetricKindName(MetricKind kind) {
-  for (const auto& [k, name] : kKindNames) {
-    if (k == kind) return name;
-  }
-  ThrowFieldError("kind", static_cast<int>(kind), "is not a MetricKind");
-}
-
-MetricKind ParseMetricKind(std::string_view text, std::string_view field) {
-  for (const auto& [kind, name] : kKindNames) {
-    if (name == text) return kind;
-  }
-  ThrowFieldError(field, text, "must be one of " + ValidKindNames());
-}
 
 Eigen::MatrixXd SelectedInformation(const Eigen::MatrixXd& M, const std::vector<int>& selection,
                                     const MetricOptions& options) {

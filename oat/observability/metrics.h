@@ -40,14 +40,26 @@
 #include <string_view>
 #include <vector>
 
+#include "oat/common/archive.h"
+
 namespace oat {
 
 enum class MetricKind { kTrace, kMinEig, kLogDet, kInverseCond };
+template <>
+struct EnumNames<MetricKind> {
+  static constexpr std::array<std::pair<MetricKind, std::string_view>, 4> kValues{
+      {{MetricKind::kTrace, "trace"},
+       {MetricKind::kMinEig, "min_eig"},
+       {MetricKind::kLogDet, "log_det"},
+       {MetricKind::kInverseCond, "inverse_cond"}}};
+};
 
 /// "trace", "min_eig", "log_det", "inverse_cond".
-std::string_view MetricKindName(MetricKind kind);
+inline std::string_view MetricKindName(MetricKind kind) { return EnumName(kind); }
 /// Inverse of MetricKindName; throws Error naming `field` and the value otherwise.
-MetricKind ParseMetricKind(std::string_view text, std::string_view field = "metric");
+inline MetricKind ParseMetricKind(std::string_view text, std::string_view field = "metric") {
+  return ParseEnum<MetricKind>(text, field);
+}
 
 struct MetricOptions {
   /// Which scalar of the selected information.
@@ -61,6 +73,15 @@ struct MetricOptions {
   /// δ = marginal_regularization · max(1, tr(M_RR) / |R|), so that states that are
   /// themselves unobservable do not make the marginal undefined.
   double marginal_regularization = 1e-10;
+
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("kind", &kind);
+    a->Visit("marginal", &marginal);
+    a->Visit("log_det_epsilon", &log_det_epsilon, NonNegative());
+    a->Visit("marginal_regularization", &marginal_regularization, NonNegative());
+  }
+  void Validate() const { ValidateFields(*this); }
 };
 
 /// The selected information matrix A (sub-block or marginal), k × k, in selection order.

@@ -260,33 +260,6 @@ std::string_view SolverStatusName(SolverStatus status) {
   return "error";
 }
 
-bool SolverOptions::IsValid(std::string* error) const {
-  const auto fail = [&](const std::string& m) {
-    if (error != nullptr) *error = m;
-    return false;
-  };
-  if (!(tolerance > 0.0 && std::isfinite(tolerance))) {
-    return fail("tolerance = " + ToString(tolerance) + ": must be > 0");
-  }
-  if (!(acceptable_tolerance > 0.0 && std::isfinite(acceptable_tolerance))) {
-    return fail("acceptable_tolerance = " + ToString(acceptable_tolerance) + ": must be > 0");
-  }
-  if (!(constraint_tolerance > 0.0 && std::isfinite(constraint_tolerance))) {
-    return fail("constraint_tolerance = " + ToString(constraint_tolerance) + ": must be > 0");
-  }
-  if (max_iterations < 0) {
-    return fail("max_iterations = " + std::to_string(max_iterations) + ": must be >= 0");
-  }
-  if (!(max_cpu_time > 0.0))
-    return fail("max_cpu_time = " + ToString(max_cpu_time) + ": must be > 0");
-  if (lbfgs_memory < 1)
-    return fail("lbfgs_memory = " + std::to_string(lbfgs_memory) + ": must be >= 1");
-  if (print_level < 0 || print_level > 12) {
-    return fail("print_level = " + std::to_string(print_level) + ": must be in [0, 12]");
-  }
-  return true;
-}
-
 std::string SolverSummary::BriefReport() const {
   char line[256];
   std::snprintf(line, sizeof(line),
@@ -299,8 +272,11 @@ std::string SolverSummary::BriefReport() const {
 
 Eigen::VectorXd SolveWithIpopt(const PlanningProblem& problem, const Eigen::VectorXd& x0,
                                const SolverOptions& options, SolverSummary* summary) {
-  std::string error;
-  if (!options.IsValid(&error)) throw Error("solver options: " + error);
+  try {
+    options.Validate();
+  } catch (const Error& e) {
+    throw Error(std::string("solver options: ") + e.what());
+  }
   if (x0.size() != problem.num_variables()) {
     ThrowFieldError("initial point (size)", x0.size(),
                     "expected " + std::to_string(problem.num_variables()));

@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 #include <string>
 
+#include "oat/common/archive.h"
 #include "oat/planning/planning_problem.h"
 
 namespace oat {
@@ -56,7 +57,23 @@ struct SolverOptions {
   /// If not empty, Ipopt also writes its log (at print_level ≥ 5) to this file.
   std::string output_file;
 
-  bool IsValid(std::string* error) const;
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("tolerance", &tolerance, Positive());
+    a->Visit("acceptable_tolerance", &acceptable_tolerance, Positive());
+    a->Visit("constraint_tolerance", &constraint_tolerance, Positive());
+    a->Visit("max_iterations", &max_iterations, NonNegative());
+    a->Visit("max_cpu_time", &max_cpu_time, Positive());
+    a->Visit("lbfgs_memory", &lbfgs_memory, AtLeast{1});
+    a->Visit("exact_hessian_if_quadratic", &exact_hessian_if_quadratic);
+    a->Visit("print_level", &print_level, InRange{0, 12});
+    a->Visit("derivative_test", &derivative_test);
+    a->Visit("derivative_test_perturbation", &derivative_test_perturbation, Positive());
+    a->Visit("scale_objective", &scale_objective);
+    a->Visit("output_file", &output_file);
+  }
+  /// Throws Error naming the first invalid field.
+  void Validate() const { ValidateFields(*this); }
 };
 
 struct SolverSummary {

@@ -6,61 +6,31 @@
 
 namespace oat {
 
-std::string_view PlannerMethodName(PlannerMethod method) {
-  switch (method) {
-    case PlannerMethod::kDeterministic:
-      return "deterministic";
-    case PlannerMethod::kStochastic:
-      return "stochastic";
-    case PlannerMethod::kMinimumAcceleration:
-      return "mma";
-  }
-  return "deterministic";
-}
-
-PlannerMethod ParsePlannerMethod(std::string_view text, std::string_view field) {
-  if (text == "deterministic") return PlannerMethod::kDeterministic;
-  if (text == "stochastic") return PlannerMethod::kStochastic;
-  if (text == "mma") return PlannerMethod::kMinimumAcceleration;
-  throw Error(std::string(field) + " = '" + std::string(text) +
-              "': expected deterministic, stochastic or mma");
-}
-
-bool PlannerOptions::IsValid(std::string* error) const {
-  std::string sub;
-  if (!observability.IsValid(&sub)) {
-    if (error != nullptr) *error = "observability." + sub;
-    return false;
-  }
-  if (!limits.IsValid(&sub)) {
-    if (error != nullptr) *error = "limits." + sub;
-    return false;
-  }
-  if (!solver.IsValid(&sub)) {
-    if (error != nullptr) *error = "solver." + sub;
-    return false;
-  }
+void PlannerOptions::Validate() const {
+  const auto nested = [](const char* prefix, const auto& options) {
+    try {
+      options.Validate();
+    } catch (const Error& e) {
+      throw Error(std::string(prefix) + e.what());
+    }
+  };
+  nested("observability.", observability);
+  ValidateFields(*this);
   if (method != PlannerMethod::kMinimumAcceleration &&
       observability.lie_method == LieMethod::kGeneric) {
-    if (error != nullptr) {
-      *error =
-          "observability.lie_method = generic: the planners need gradients, which use the "
-          "model's closed form; use auto";
-    }
-    return false;
+    throw Error(
+        "observability.lie_method = generic: the planners need gradients, which use the "
+        "model's closed form; use auto");
   }
-  if (!(std::isfinite(acceleration_weight) && acceleration_weight >= 0.0)) {
-    if (error != nullptr)
-      *error = "acceleration_weight = " + ToString(acceleration_weight) + ": must be >= 0";
-    return false;
-  }
-  return true;
 }
 
 PlanResult PlanTrajectory(const PlannerOptions& options, const FlatTrajectory<double>& initial,
                           const sensor::Calibration& rig, const sensor::PriorStdDevs& prior) {
-  std::string error;
-  if (!options.IsValid(&error)) throw Error("planner options: " + error);
+  try {
+    options.Validate();
+  } catch (const Error& e) {
+    throw Error(std::string("planner options: ") + e.what());
+  }
   ObservabilityOptions obs = options.observability;
   if (options.method == PlannerMethod::kDeterministic)
     obs.method = InformationMethod::kDeterministic;

@@ -26,8 +26,17 @@ enum class PlannerMethod {
   kStochastic,           ///< maximise the interval-filter metric (Frey et al.)
   kMinimumAcceleration,  ///< minimise J_accel ("MMA")
 };
-std::string_view PlannerMethodName(PlannerMethod method);  // deterministic, stochastic, mma
-PlannerMethod ParsePlannerMethod(std::string_view text, std::string_view field = "method");
+template <>
+struct EnumNames<PlannerMethod> {
+  static constexpr std::array<std::pair<PlannerMethod, std::string_view>, 3> kValues{
+      {{PlannerMethod::kDeterministic, "deterministic"},
+       {PlannerMethod::kStochastic, "stochastic"},
+       {PlannerMethod::kMinimumAcceleration, "mma"}}};
+};
+inline std::string_view PlannerMethodName(PlannerMethod method) { return EnumName(method); }
+inline PlannerMethod ParsePlannerMethod(std::string_view text, std::string_view field = "method") {
+  return ParseEnum<PlannerMethod>(text, field);
+}
 
 struct PlannerOptions {
   PlannerMethod method = PlannerMethod::kDeterministic;
@@ -45,7 +54,19 @@ struct PlannerOptions {
   bool fix_yaw = false;
   SolverOptions solver;
 
-  bool IsValid(std::string* error) const;
+  /// Every field but `observability`, which files carry in a section of its own beside
+  /// `planner:` (`oat optimize --config`, the methods of an experiment).
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("method", &method);
+    a->Visit("acceleration_weight", &acceleration_weight, NonNegative());
+    a->Visit("acceleration_axis_weights", &acceleration_axis_weights, NonNegative());
+    a->Visit("fix_yaw", &fix_yaw);
+    a->Visit("limits", &limits);
+    a->Visit("solver", &solver);
+  }
+  /// Throws Error naming the first invalid field (observability.*, limits.*, solver.*).
+  void Validate() const;
 };
 
 struct PlanResult {

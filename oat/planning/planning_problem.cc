@@ -21,8 +21,11 @@ PlanningProblem::PlanningProblem(const FlatTrajectory<double>& layout, const Eig
       fix_yaw_(fix_yaw),
       cost_(cost),
       observability_(std::move(observability)) {
-  std::string error;
-  if (!limits_.IsValid(&error)) throw Error("planning: limits." + error);
+  try {
+    limits_.Validate();
+  } catch (const Error& e) {
+    throw Error(std::string("planning: limits.") + e.what());
+  }
   if (!start_.allFinite() || !end_.allFinite())
     throw Error("planning: start and end must be finite");
   if (!(std::isfinite(cost_.observability_weight) && cost_.observability_weight >= 0.0 &&

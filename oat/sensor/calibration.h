@@ -16,6 +16,8 @@
 #include <Eigen/Geometry>
 #include <string>
 
+#include "oat/common/archive.h"
+
 namespace oat::sensor {
 
 /// A rigid transform T_AB: p_AB (B's origin in A) and q_AB (rotates B-vectors into A).
@@ -33,6 +35,15 @@ struct RigidTransform {
     const Eigen::Quaterniond q_inv = q.conjugate();
     return {-(q_inv * p), q_inv};
   }
+
+  /// Files hold it as T_IC, the only transform they carry.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("p_IC", &p);
+    a->Visit("q_IC", &q);
+  }
+  /// Throws Error unless p is finite and q a unit quaternion (within 1e-6).
+  void Validate() const;
 };
 
 /// Continuous-time IMU noise (RotorS' ADIS16448 defaults). A sample's white noise has
@@ -70,9 +81,21 @@ struct PinholeCamera {
 /// Which exteroceptive sensor a dataset carries.
 enum class SensorMode { kStereo, kPose };
 
-std::string SensorModeName(SensorMode mode);
+}  // namespace oat::sensor
+
+template <>
+struct oat::EnumNames<oat::sensor::SensorMode> {
+  static constexpr std::array<std::pair<sensor::SensorMode, std::string_view>, 2> kValues{
+      {{sensor::SensorMode::kStereo, "stereo"}, {sensor::SensorMode::kPose, "pose"}}};
+};
+
+namespace oat::sensor {
+
+inline std::string SensorModeName(SensorMode mode) { return std::string(EnumName(mode)); }
 /// Parses "stereo" or "pose"; Error naming `field` otherwise.
-SensorMode ParseSensorMode(const std::string& text, const std::string& field);
+inline SensorMode ParseSensorMode(const std::string& text, const std::string& field) {
+  return ParseEnum<SensorMode>(text, field);
+}
 
 struct Calibration {
   SensorMode mode = SensorMode::kStereo;
@@ -99,6 +122,49 @@ struct Calibration {
     return {Eigen::Vector3d(baseline, 0.0, 0.0), Eigen::Quaterniond::Identity()};
   }
 
+  /// The layout of calibration.yaml: sensor, then the sections imu, camera, pose_sensor and
+  /// extrinsics.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("sensor", &mode);
+    SerializeSensors(a);
+    a->Group("extrinsics", [this](auto* g) {
+      g->Visit("true", &T_IC_true);
+      g->Visit("initial", &T_IC_initial);
+      SerializeExtrinsicPrior(g);
+    });
+  }
+  /// The sections imu, camera and pose_sensor.
+  template <typename Archive>
+  void SerializeSensors(Archive* a) {
+    a->Group("imu", [this](auto* g) {
+      g->Visit("rate", &imu_rate, Positive());
+      g->Visit("gyro_noise_density", &imu_noise.gyro_noise_density, NonNegative());
+      g->Visit("gyro_random_walk", &imu_noise.gyro_random_walk, NonNegative());
+      g->Visit("accel_noise_density", &imu_noise.accel_noise_density, NonNegative());
+      g->Visit("accel_random_walk", &imu_noise.accel_random_walk, NonNegative());
+    });
+    a->Group("camera", [this](auto* g) {
+      g->Visit("rate", &camera_rate, Positive());
+      g->Visit("width", &camera.width, AtLeast{1});
+      g->Visit("height", &camera.height, AtLeast{1});
+      Packed<4> intrinsics{{&camera.fx, &camera.fy, &camera.cx, &camera.cy}};
+      g->Visit("intrinsics", &intrinsics);
+      g->Visit("baseline", &baseline, NonNegative());
+      g->Visit("pixel_noise", &pixel_noise, NonNegative());
+    });
+    a->Group("pose_sensor", [this](auto* g) {
+      g->Visit("position_noise", &pose_position_noise, NonNegative());
+      g->Visit("orientation_noise", &pose_orientation_noise, NonNegative());
+    });
+  }
+  /// extrinsics.prior_std_p_IC and prior_std_q_IC.
+  template <typename Archive>
+  void SerializeExtrinsicPrior(Archive* g) {
+    g->Visit("prior_std_p_IC", &prior_std_p_IC, NonNegative());
+    g->Visit("prior_std_q_IC", &prior_std_q_IC, NonNegative());
+  }
+
   /// Throws Error naming the first invalid field (non-positive rates, noise, image size,
   /// focal lengths; non-unit quaternions; non-finite values).
   void Validate() const;
@@ -115,6 +181,15 @@ struct PriorStdDevs {
   double gyro_bias = 1e-2;    ///< [rad/s]
   double accel_bias = 1e-1;   ///< [m/s²]
 
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("position", &position, Positive());
+    a->Visit("orientation", &orientation, Positive());
+    a->Visit("velocity", &velocity, Positive());
+    a->Visit("gyro_bias", &gyro_bias, Positive());
+    a->Visit("accel_bias", &accel_bias, Positive());
+  }
+
   /// σ per tangent coordinate, [δp δθ δv δb_g δb_a] then [δp_IC δθ_IC] (the order of the
   /// filter state and of the visual-inertial model), from this and the extrinsic σ.
   Eigen::Matrix<double, 21, 1> WithExtrinsics(double sigma_p_IC, double sigma_q_IC) const;
@@ -122,8 +197,8 @@ struct PriorStdDevs {
     return WithExtrinsics(rig.prior_std_p_IC, rig.prior_std_q_IC);
   }
 
-  /// Throws Error naming the field ("prior.position = -1: must be > 0").
-  void Validate(const std::string& prefix = "prior") const;
+  /// Throws Error naming the field ("<prefix>.position = -1: must be > 0").
+  void Validate(const std::string& prefix = "") const { ValidateFields(*this, prefix); }
 };
 
 }  // namespace oat::sensor

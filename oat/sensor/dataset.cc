@@ -9,6 +9,7 @@
 #include "oat/common/error.h"
 #include "oat/common/file_io.h"
 #include "oat/common/yaml.h"
+#include "oat/common/yaml_archive.h"
 
 namespace oat::sensor {
 namespace {
@@ -168,27 +169,6 @@ void CheckQuaternion(const std::string& field, const Eigen::Quaterniond& q) {
     ThrowFieldError(field + " norm", q.norm(), "must be 1 (within 1e-6)");
 }
 
-YAML::Node TransformNode(const RigidTransform& T) {
-  YAML::Node node;
-  node["p_IC"] = yaml::VectorNode(T.p);
-  node["q_IC"] = yaml::VectorNode(T.q.coeffs());
-  return node;
-}
-
-RigidTransform ReadTransform(const YAML::Node& node, const std::string& where) {
-  yaml::CheckKeys(node, where, {"p_IC", "q_IC"});
-  RigidTransform T;
-  T.p = yaml::ReadVector(yaml::Require(node, "p_IC", where), yaml::Field(where, "p_IC"), 3);
-  const Eigen::Vector4d q =
-      yaml::ReadVector(yaml::Require(node, "q_IC", where), yaml::Field(where, "q_IC"), 4);
-  T.q.coeffs() = q;
-  if (std::abs(q.norm() - 1.0) > 1e-6) {
-    ThrowFieldError(yaml::Field(where, "q_IC") + " norm", q.norm(),
-                    "must be a unit quaternion (x, y, z, w)");
-  }
-  return T;
-}
-
 }  // namespace
 
 void ValidateDataset(const Dataset& d) {
@@ -232,104 +212,10 @@ void ValidateDataset(const Dataset& d) {
   }
 }
 
-YAML::Node CalibrationSectionsToYaml(const Calibration& c) {
-  YAML::Node root;
-  YAML::Node imu;
-  imu["rate"] = yaml::Number(c.imu_rate);
-  imu["gyro_noise_density"] = yaml::Number(c.imu_noise.gyro_noise_density);
-  imu["gyro_random_walk"] = yaml::Number(c.imu_noise.gyro_random_walk);
-  imu["accel_noise_density"] = yaml::Number(c.imu_noise.accel_noise_density);
-  imu["accel_random_walk"] = yaml::Number(c.imu_noise.accel_random_walk);
-  root["imu"] = imu;
-  YAML::Node camera;
-  camera["rate"] = yaml::Number(c.camera_rate);
-  camera["width"] = c.camera.width;
-  camera["height"] = c.camera.height;
-  camera["intrinsics"] =
-      yaml::VectorNode(Eigen::Vector4d(c.camera.fx, c.camera.fy, c.camera.cx, c.camera.cy));
-  camera["baseline"] = yaml::Number(c.baseline);
-  camera["pixel_noise"] = yaml::Number(c.pixel_noise);
-  root["camera"] = camera;
-  YAML::Node pose;
-  pose["position_noise"] = yaml::Number(c.pose_position_noise);
-  pose["orientation_noise"] = yaml::Number(c.pose_orientation_noise);
-  root["pose_sensor"] = pose;
-  YAML::Node extrinsics;
-  extrinsics["true"] = TransformNode(c.T_IC_true);
-  extrinsics["initial"] = TransformNode(c.T_IC_initial);
-  extrinsics["prior_std_p_IC"] = yaml::Number(c.prior_std_p_IC);
-  extrinsics["prior_std_q_IC"] = yaml::Number(c.prior_std_q_IC);
-  root["extrinsics"] = extrinsics;
-  return root;
-}
-
-void ReadCalibrationSections(const YAML::Node& root, const std::string& where, bool required,
-                             Calibration* c) {
-  const auto section = [&](const char* key) {
-    return required ? yaml::Require(root, key, where) : root[key];
-  };
-  const auto number = [&](const YAML::Node& node, const std::string& at, const char* key,
-                          double* out) {
-    if (required || node[key])
-      *out = yaml::ReadDouble(yaml::Require(node, key, at), yaml::Field(at, key));
-  };
-  if (const YAML::Node n = section("imu")) {
-    const std::string at = yaml::Field(where, "imu");
-    yaml::CheckKeys(n, at,
-                    {"rate", "gyro_noise_density", "gyro_random_walk", "accel_noise_density",
-                     "accel_random_walk"});
-    number(n, at, "rate", &c->imu_rate);
-    number(n, at, "gyro_noise_density", &c->imu_noise.gyro_noise_density);
-    number(n, at, "gyro_random_walk", &c->imu_noise.gyro_random_walk);
-    number(n, at, "accel_noise_density", &c->imu_noise.accel_noise_density);
-    number(n, at, "accel_random_walk", &c->imu_noise.accel_random_walk);
-  }
-  if (const YAML::Node n = section("camera")) {
-    const std::string at = yaml::Field(where, "camera");
-    yaml::CheckKeys(n, at, {"rate", "width", "height", "intrinsics", "baseline", "pixel_noise"});
-    number(n, at, "rate", &c->camera_rate);
-    if (required || n["width"]) {
-      c->camera.width = yaml::ReadInt(yaml::Require(n, "width", at), yaml::Field(at, "width"));
-    }
-    if (required || n["height"]) {
-      c->camera.height = yaml::ReadInt(yaml::Require(n, "height", at), yaml::Field(at, "height"));
-    }
-    if (required || n["intrinsics"]) {
-      const Eigen::VectorXd k =
-          yaml::ReadVector(yaml::Require(n, "intrinsics", at), yaml::Field(at, "intrinsics"), 4);
-      c->camera.fx = k[0];
-      c->camera.fy = k[1];
-      c->camera.cx = k[2];
-      c->camera.cy = k[3];
-    }
-    number(n, at, "baseline", &c->baseline);
-    number(n, at, "pixel_noise", &c->pixel_noise);
-  }
-  if (const YAML::Node n = section("pose_sensor")) {
-    const std::string at = yaml::Field(where, "pose_sensor");
-    yaml::CheckKeys(n, at, {"position_noise", "orientation_noise"});
-    number(n, at, "position_noise", &c->pose_position_noise);
-    number(n, at, "orientation_noise", &c->pose_orientation_noise);
-  }
-  if (const YAML::Node n = section("extrinsics")) {
-    const std::string at = yaml::Field(where, "extrinsics");
-    yaml::CheckKeys(n, at, {"true", "initial", "prior_std_p_IC", "prior_std_q_IC"});
-    if (required || n["true"])
-      c->T_IC_true = ReadTransform(yaml::Require(n, "true", at), yaml::Field(at, "true"));
-    if (required || n["initial"]) {
-      c->T_IC_initial = ReadTransform(yaml::Require(n, "initial", at), yaml::Field(at, "initial"));
-    }
-    number(n, at, "prior_std_p_IC", &c->prior_std_p_IC);
-    number(n, at, "prior_std_q_IC", &c->prior_std_q_IC);
-  }
-}
-
 std::string CalibrationToYaml(const Calibration& c, const YAML::Node& metadata) {
   YAML::Node root;
   root["format"] = kFormat;
-  root["sensor"] = SensorModeName(c.mode);
-  const YAML::Node sections = CalibrationSectionsToYaml(c);
-  for (const char* key : {"imu", "camera", "pose_sensor", "extrinsics"}) root[key] = sections[key];
+  for (const auto& entry : WriteYaml(c)) root[entry.first.Scalar()] = entry.second;
   if (metadata && !metadata.IsNull()) root["metadata"] = metadata;
   return "# OAT sensor dataset calibration (docs/file_formats.md)\n" + yaml::Emit(root);
 }
@@ -338,18 +224,20 @@ Calibration ParseCalibrationYaml(const std::string& text, const std::string& sou
                                  YAML::Node* metadata) {
   const YAML::Node root = yaml::Parse(text, source);
   const std::string where = source + ":";
-  yaml::CheckKeys(root, where,
-                  {"format", "sensor", "imu", "camera", "pose_sensor", "extrinsics", "metadata"});
+  if (!root.IsMap()) throw Error(where + " expected a map of keys");
   const std::string format =
       yaml::ReadString(yaml::Require(root, "format", where), yaml::Field(where, "format"));
   if (format != kFormat) {
     throw Error(source + ": format = '" + format + "': expected '" + kFormat + "'");
   }
+  // Every field of the rig is required; format and metadata are the file's own.
+  YAML::Node fields(YAML::NodeType::Map);
+  for (const auto& entry : root) {
+    const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : std::string();
+    if (key != "format" && key != "metadata") fields[entry.first] = entry.second;
+  }
   Calibration c;
-  c.mode = ParseSensorMode(
-      yaml::ReadString(yaml::Require(root, "sensor", where), yaml::Field(where, "sensor")),
-      yaml::Field(where, "sensor"));
-  ReadCalibrationSections(root, where, true, &c);
+  ReadYaml(fields, where, &c, /*require_all=*/true);
   try {
     c.Validate();
   } catch (const Error& e) {

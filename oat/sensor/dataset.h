@@ -50,13 +50,6 @@ void WriteDataset(const std::string& directory, const Dataset& dataset);
 /// of order, an unknown calibration key.
 Dataset ReadDataset(const std::string& directory);
 
-/// The sensor sections of a calibration — imu:, camera:, pose_sensor:, extrinsics: — as a
-/// YAML map, and back into *c. With required = false (configuration files) every section and
-/// key is optional and keeps the value already in *c; unknown keys are errors either way.
-YAML::Node CalibrationSectionsToYaml(const Calibration& c);
-void ReadCalibrationSections(const YAML::Node& node, const std::string& where, bool required,
-                             Calibration* c);
-
 /// The calibration file alone, as YAML text and back.
 std::string CalibrationToYaml(const Calibration& calibration, const YAML::Node& metadata);
 Calibration ParseCalibrationYaml(const std::string& text, const std::string& source,

@@ -30,6 +30,14 @@ struct LeeControllerOptions {
   Eigen::Vector3d angular_rate_gain{0.4, 0.52, 0.18};  ///< K_ω [N m s/rad]
   bool drag_compensation = true;
 
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("position_gain", &position_gain);
+    a->Visit("velocity_gain", &velocity_gain);
+    a->Visit("attitude_gain", &attitude_gain);
+    a->Visit("angular_rate_gain", &angular_rate_gain);
+    a->Visit("drag_compensation", &drag_compensation);
+  }
   /// Throws Error naming a non-positive or non-finite gain.
   void Validate() const;
 };

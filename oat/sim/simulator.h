@@ -54,6 +54,25 @@ struct SimulationOptions {
   std::uint64_t seed = 0;
 
   static sensor::Calibration DefaultCalibration();
+
+  /// The simulation: section of a configuration. The camera's options and the rig's
+  /// sections sit at its top level; extrinsics.initial is initial_extrinsics.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("model_file", &model_file);
+    a->Visit("sensor", &calibration.mode);
+    a->Visit("seed", &seed);
+    camera.Serialize(a);
+    a->Visit("initial_gyro_bias", &initial_gyro_bias);
+    a->Visit("initial_accel_bias", &initial_accel_bias);
+    calibration.SerializeSensors(a);
+    a->Group("extrinsics", [this](auto* g) {
+      g->Visit("true", &calibration.T_IC_true);
+      g->Visit("initial", &initial_extrinsics);
+      calibration.SerializeExtrinsicPrior(g);
+    });
+    a->Visit("controller", &controller);
+  }
   /// Throws Error naming the first invalid field.
   void Validate() const;
 };

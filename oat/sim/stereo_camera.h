@@ -58,6 +58,14 @@ struct StereoCameraOptions {
   /// visible in the right camera, about 1 % of draws for the default rig).
   int max_spawn_attempts = 1000;
 
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("landmarks_per_frame", &landmarks_per_frame);
+    a->Visit("min_depth", &min_depth);
+    a->Visit("max_depth", &max_depth);
+    a->Visit("min_visible_depth", &min_visible_depth);
+    a->Visit("max_spawn_attempts", &max_spawn_attempts);
+  }
   /// Throws Error naming the first invalid field and its value
   /// ("landmarks_per_frame = 0: must be >= 1").
   void Validate() const;

@@ -14,21 +14,22 @@ const char* FlatAxisName(int axis) {
   return (axis >= 0 && axis < 4) ? kNames[axis] : "?";
 }
 
-bool MotionLimits::IsValid(std::string* error) const {
+void MotionLimits::Validate() const {
   const auto check = [&](const Eigen::Vector4d& v, const char* name, bool allow_zero) {
     for (int i = 0; i < 4; ++i) {
       if (!std::isfinite(v(i)) || v(i) < 0.0 || (!allow_zero && v(i) == 0.0)) {
-        if (error != nullptr) {
-          *error = std::string(name) + "[" + FlatAxisName(i) + "] = " + ToString(v(i)) +
-                   ": must be finite and " + (allow_zero ? ">= 0" : "> 0");
-        }
-        return false;
+        std::string field(name);
+        field += '[';
+        field += FlatAxisName(i);
+        field += ']';
+        ThrowFieldError(field, v(i),
+                        allow_zero ? "must be finite and >= 0" : "must be finite and > 0");
       }
     }
-    return true;
   };
-  return check(v_max, "v_max", false) && check(a_max, "a_max", false) &&
-         check(epsilon, "epsilon", true);
+  check(v_max, "v_max", false);
+  check(a_max, "a_max", false);
+  check(epsilon, "epsilon", true);
 }
 
 double ConstraintReport::max_violation() const {

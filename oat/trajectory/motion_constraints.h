@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 #include <string>
 
+#include "oat/common/archive.h"
 #include "oat/trajectory/flat_trajectory.h"
 
 namespace oat {
@@ -26,8 +27,15 @@ struct MotionLimits {
   /// [m, m, m, rad].
   Eigen::Vector4d epsilon{0.05, 0.05, 0.05, 0.05};
 
-  /// True when every limit is finite and positive (ε may be zero).
-  bool IsValid(std::string* error) const;
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("v_max", &v_max);
+    a->Visit("a_max", &a_max);
+    a->Visit("epsilon", &epsilon);
+  }
+  /// Throws Error unless every limit is finite and positive (ε may be zero), naming the
+  /// axis ("v_max[z] = 0: must be finite and > 0").
+  void Validate() const;
 };
 
 /// The largest violation of each constraint family (≤ 0 means satisfied; the value is how

@@ -65,16 +65,21 @@ TEST(MotionConstraintsTest, EachFamilyReportsItsViolationAndLocation) {
 }
 
 TEST(MotionConstraintsTest, InvalidLimitsNameTheField) {
-  std::string error;
+  const auto error = [](const MotionLimits& limits) {
+    try {
+      limits.Validate();
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
   MotionLimits limits;
   limits.v_max(1) = 0.0;
-  EXPECT_FALSE(limits.IsValid(&error));
-  EXPECT_EQ(error.substr(0, 12), "v_max[y] = 0");
+  EXPECT_EQ(error(limits).substr(0, 12), "v_max[y] = 0");
   limits = {};
   limits.epsilon(3) = -1.0;
-  EXPECT_FALSE(limits.IsValid(&error));
-  EXPECT_EQ(error.substr(0, 16), "epsilon[yaw] = -");
-  EXPECT_TRUE(MotionLimits{}.IsValid(&error));
+  EXPECT_EQ(error(limits).substr(0, 16), "epsilon[yaw] = -");
+  EXPECT_EQ(error(MotionLimits{}), "no error");
 }
 
 }  // namespace

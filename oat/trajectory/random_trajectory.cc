@@ -19,62 +19,60 @@ Eigen::Vector4d UniformBox(std::mt19937_64& rng, const Eigen::Vector4d& lo,
   return v;
 }
 
-bool FieldError(std::string* error, const std::string& message) {
-  if (error != nullptr) *error = message;
-  return false;
-}
-
 }  // namespace
 
-bool RandomTrajectoryOptions::IsValid(std::string* error) const {
+void RandomTrajectoryOptions::Validate() const {
   if (order < 2 || order > kMaxSplineOrder) {
-    return FieldError(error, "order = " + std::to_string(order) + ": must be in [2, " +
-                                 std::to_string(kMaxSplineOrder) + "]");
+    throw Error("order = " + std::to_string(order) + ": must be in [2, " +
+                std::to_string(kMaxSplineOrder) + "]");
   }
   if (num_control_points < 2 * order) {
-    return FieldError(error, "num_control_points = " + std::to_string(num_control_points) +
-                                 ": must be at least 2 * order = " + std::to_string(2 * order) +
-                                 " (k start and k end control points)");
+    throw Error("num_control_points = " + std::to_string(num_control_points) +
+                ": must be at least 2 * order = " + std::to_string(2 * order) +
+                " (k start and k end control points)");
   }
   if (!(std::isfinite(knot_spacing) && knot_spacing > 0.0)) {
-    return FieldError(error, "knot_spacing = " + ToString(knot_spacing) + ": must be > 0");
+    throw Error("knot_spacing = " + ToString(knot_spacing) + ": must be > 0");
   }
-  if (!std::isfinite(t0)) return FieldError(error, "t0 = " + ToString(t0) + ": must be finite");
+  if (!std::isfinite(t0)) throw Error("t0 = " + ToString(t0) + ": must be finite");
   for (int i = 0; i < 4; ++i) {
     const std::string axis = std::string("[") + FlatAxisName(i) + "]";
     if (!std::isfinite(start(i))) {
-      return FieldError(error, "start" + axis + " = " + ToString(start(i)) + ": must be finite");
+      throw Error("start" + axis + " = " + ToString(start(i)) + ": must be finite");
     }
     if (!(std::isfinite(end_min(i)) && std::isfinite(end_max(i)) && end_min(i) <= end_max(i))) {
-      return FieldError(error, "end_min" + axis + " = " + ToString(end_min(i)) + ", end_max" +
-                                   axis + " = " + ToString(end_max(i)) +
-                                   ": must be finite with end_min <= end_max");
+      throw Error("end_min" + axis + " = " + ToString(end_min(i)) + ", end_max" + axis + " = " +
+                  ToString(end_max(i)) + ": must be finite with end_min <= end_max");
     }
     if (!(std::isfinite(excursion(i)) && excursion(i) >= 0.0)) {
-      return FieldError(error,
-                        "excursion" + axis + " = " + ToString(excursion(i)) + ": must be >= 0");
+      throw Error("excursion" + axis + " = " + ToString(excursion(i)) + ": must be >= 0");
     }
   }
   if (!(shrink > 0.0 && shrink < 1.0)) {
-    return FieldError(error, "shrink = " + ToString(shrink) + ": must be in (0, 1)");
+    throw Error("shrink = " + ToString(shrink) + ": must be in (0, 1)");
   }
   if (max_attempts < 1 || max_attempts > kMaxRandomAttempts) {
-    return FieldError(error, "max_attempts = " + std::to_string(max_attempts) +
-                                 ": must be in [1, " + std::to_string(kMaxRandomAttempts) + "]");
+    throw Error("max_attempts = " + std::to_string(max_attempts) + ": must be in [1, " +
+                std::to_string(kMaxRandomAttempts) + "]");
   }
-  std::string limits_error;
-  if (!limits.IsValid(&limits_error)) return FieldError(error, "limits." + limits_error);
+  try {
+    limits.Validate();
+  } catch (const Error& e) {
+    throw Error(std::string("limits.") + e.what());
+  }
   if (limits.a_max(kZ) >= kGravity) {
-    return FieldError(error, "limits.a_max[z] = " + ToString(limits.a_max(kZ)) +
-                                 ": must be below g = 9.81 m/s², or the vehicle could be asked "
-                                 "to fall freely (zero thrust)");
+    throw Error("limits.a_max[z] = " + ToString(limits.a_max(kZ)) +
+                ": must be below g = 9.81 m/s², or the vehicle could be asked "
+                "to fall freely (zero thrust)");
   }
-  return true;
 }
 
 RandomTrajectory GenerateRandomTrajectory(const RandomTrajectoryOptions& options) {
-  std::string error;
-  if (!options.IsValid(&error)) throw Error("random trajectory: " + error);
+  try {
+    options.Validate();
+  } catch (const Error& e) {
+    throw Error(std::string("random trajectory: ") + e.what());
+  }
   std::mt19937_64 rng(options.seed);
   const int n = options.num_control_points;
   const int k = options.order;

@@ -50,7 +50,23 @@ struct RandomTrajectoryOptions {
   /// v_max, a_max and ε.
   MotionLimits limits;
 
-  bool IsValid(std::string* error) const;
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("seed", &seed);
+    a->Visit("order", &order);
+    a->Visit("num_control_points", &num_control_points);
+    a->Visit("knot_spacing", &knot_spacing);
+    a->Visit("t0", &t0);
+    a->Visit("start", &start);
+    a->Visit("end_min", &end_min);
+    a->Visit("end_max", &end_max);
+    a->Visit("excursion", &excursion);
+    a->Visit("shrink", &shrink);
+    a->Visit("max_attempts", &max_attempts);
+    a->Visit("limits", &limits);
+  }
+  /// Throws Error naming the first invalid field.
+  void Validate() const;
 };
 
 struct RandomTrajectory {

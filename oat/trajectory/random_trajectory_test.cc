@@ -86,9 +86,13 @@ TEST(RandomTrajectoryTest, UnreachableEndIsAClearError) {
 
 TEST(RandomTrajectoryTest, InvalidOptionsNameTheField) {
   const auto message = [](const RandomTrajectoryOptions& o) {
-    std::string error;
-    EXPECT_FALSE(o.IsValid(&error));
-    return error;
+    try {
+      o.Validate();
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    ADD_FAILURE() << "expected an error";
+    return std::string();
   };
   RandomTrajectoryOptions o;
   o.num_control_points = 7;

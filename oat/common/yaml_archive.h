@@ -1,0 +1,226 @@
+#pragma once
+
+/// YAML reading and writing of any struct with a field list (oat/common/archive.h).
+///
+///     oat::ObservabilityOptions options;                  // the defaults
+///     oat::ReadYaml(node, "cfg.yaml: observability", &options);   // keys present override
+///     options.Validate();
+///     const YAML::Node resolved = oat::WriteYaml(options);        // every field
+///
+/// Reading is strict: a key the list does not name is an error naming it, and so is a
+/// value of the wrong type ("cfg.yaml: observability.order = 'two': expected an integer").
+/// Keys that are absent keep the value already in the struct (its default), unless the
+/// reader requires every key (a dataset's calibration.yaml). Writing emits every field, in
+/// the list's order, numbers in their shortest exact form, so a written file reads back to
+/// the same struct and the same bytes.
+
+#include <yaml-cpp/yaml.h>
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "oat/common/archive.h"
+#include "oat/common/yaml.h"
+
+namespace oat {
+
+class YamlReader {
+ public:
+  /// Reads from map `node`; `where` names it in errors ("cfg.yaml: simulation").
+  YamlReader(const YAML::Node& node, std::string where, bool require_all = false)
+      : node_(node), where_(std::move(where)), require_all_(require_all) {
+    if (node_ && !node_.IsNull() && !node_.IsMap()) {
+      throw Error(where_ + ": expected a map of keys");
+    }
+  }
+
+  template <typename T, typename... C>
+  void Visit(std::string_view name, T* value, const C&...) {
+    names_.emplace_back(name);
+    const YAML::Node child = Child(name);
+    if (child) Read(child, yaml::Field(where_, name), value, require_all_);
+  }
+
+  template <typename F>
+  void Group(std::string_view name, F&& fill) {
+    names_.emplace_back(name);
+    const YAML::Node child = Child(name);
+    if (!child) return;
+    YamlReader nested(child, yaml::Field(where_, name), require_all_);
+    fill(&nested);
+    nested.Finish();
+  }
+
+  /// Throws for a key the list did not name. Called by ReadYaml after Serialize.
+  void Finish() const {
+    if (!node_ || node_.IsNull()) return;
+    const std::vector<std::string_view> allowed(names_.begin(), names_.end());
+    yaml::CheckKeys(node_, where_, allowed);
+  }
+
+ private:
+  YAML::Node Child(std::string_view name) const {
+    if (!node_ || node_.IsNull()) {
+      if (require_all_) yaml::Require(node_, name, where_);
+      return YAML::Node();
+    }
+    const std::string key(name);
+    if (require_all_) return yaml::Require(node_, key, where_);
+    return node_[key] ? node_[key] : YAML::Node();
+  }
+
+  static void Read(const YAML::Node& n, const std::string& field, double* v, bool) {
+    *v = yaml::ReadDouble(n, field);
+  }
+  static void Read(const YAML::Node& n, const std::string& field, int* v, bool) {
+    *v = yaml::ReadInt(n, field);
+  }
+  static void Read(const YAML::Node& n, const std::string& field, std::uint64_t* v, bool) {
+    *v = yaml::ReadUint64(n, field);
+  }
+  static void Read(const YAML::Node& n, const std::string& field, bool* v, bool) {
+    *v = yaml::ReadBool(n, field);
+  }
+  static void Read(const YAML::Node& n, const std::string& field, std::string* v, bool) {
+    *v = yaml::ReadString(n, field);
+  }
+  template <NamedEnum E>
+  static void Read(const YAML::Node& n, const std::string& field, E* v, bool) {
+    *v = ParseEnum<E>(yaml::ReadString(n, field), field);
+  }
+  template <int N>
+  static void Read(const YAML::Node& n, const std::string& field, Eigen::Matrix<double, N, 1>* v,
+                   bool) {
+    *v = yaml::ReadVector(n, field, N);
+  }
+  template <int N>
+  static void Read(const YAML::Node& n, const std::string& field, Packed<N>* v, bool) {
+    const Eigen::VectorXd values = yaml::ReadVector(n, field, N);
+    for (int i = 0; i < N; ++i) *v->fields[i] = values(i);
+  }
+  static void Read(const YAML::Node& n, const std::string& field, Eigen::Quaterniond* q, bool) {
+    q->coeffs() = yaml::ReadVector(n, field, 4);
+  }
+  template <typename T>
+  static void Read(const YAML::Node& n, const std::string& field, std::vector<T>* v,
+                   bool require_all) {
+    if (!n.IsSequence()) throw Error(field + ": expected a list");
+    v->assign(n.size(), T{});
+    for (size_t i = 0; i < n.size(); ++i) {
+      Read(n[i], field + "[" + std::to_string(i) + "]", &(*v)[i], require_all);
+    }
+  }
+  template <typename T>
+  static void Read(const YAML::Node& n, const std::string& field, std::optional<T>* v,
+                   bool require_all) {
+    if (!v->has_value()) v->emplace();
+    Read(n, field, &**v, require_all);
+  }
+  template <Serializable T>
+  static void Read(const YAML::Node& n, const std::string& field, T* v, bool require_all) {
+    YamlReader nested(n, field, require_all);
+    v->Serialize(&nested);
+    nested.Finish();
+  }
+
+  YAML::Node node_;
+  std::string where_;
+  bool require_all_;
+  std::vector<std::string> names_;
+};
+
+class YamlWriter {
+ public:
+  template <typename T, typename... C>
+  void Visit(std::string_view name, T* value, const C&...) {
+    const std::string key(name);
+    if constexpr (requires { value->has_value(); }) {
+      if (!value->has_value()) return;  // an unset optional is written as absent
+    }
+    node_[key] = Write(*value);
+  }
+
+  template <typename F>
+  void Group(std::string_view name, F&& fill) {
+    YamlWriter nested;
+    fill(&nested);
+    node_[std::string(name)] = nested.node();
+  }
+
+  const YAML::Node& node() const { return node_; }
+
+ private:
+  static YAML::Node Write(double v) { return yaml::Number(v); }
+  static YAML::Node Write(int v) { return YAML::Node(v); }
+  static YAML::Node Write(std::uint64_t v) { return YAML::Node(v); }
+  static YAML::Node Write(bool v) { return YAML::Node(v); }
+  static YAML::Node Write(const std::string& v) { return YAML::Node(v); }
+  template <NamedEnum E>
+  static YAML::Node Write(E v) {
+    return YAML::Node(std::string(EnumName(v)));
+  }
+  template <int N>
+  static YAML::Node Write(const Eigen::Matrix<double, N, 1>& v) {
+    return yaml::VectorNode(v);
+  }
+  static YAML::Node Write(const Eigen::Quaterniond& q) { return yaml::VectorNode(q.coeffs()); }
+  template <int N>
+  static YAML::Node Write(const Packed<N>& v) {
+    Eigen::Matrix<double, N, 1> values;
+    for (int i = 0; i < N; ++i) values(i) = *v.fields[i];
+    return yaml::VectorNode(values);
+  }
+  template <typename T>
+  static YAML::Node Write(const std::vector<T>& v) {
+    YAML::Node list(YAML::NodeType::Sequence);
+    for (const T& x : v) list.push_back(Write(x));
+    if constexpr (!Serializable<T>) list.SetStyle(YAML::EmitterStyle::Flow);
+    return list;
+  }
+  template <typename T>
+  static YAML::Node Write(const std::optional<T>& v) {
+    return Write(*v);
+  }
+  template <Serializable T>
+  static YAML::Node Write(const T& v) {
+    YamlWriter nested;
+    const_cast<T&>(v).Serialize(&nested);
+    return nested.node();
+  }
+
+  YAML::Node node_{YAML::NodeType::Map};
+};
+
+/// Overrides the fields of *options that `node` names; strict about unknown keys. An absent
+/// or null node changes nothing (unless `require_all`). Does not validate: call Validate().
+template <Serializable T>
+void ReadYaml(const YAML::Node& node, std::string_view where, T* options,
+              bool require_all = false) {
+  YamlReader reader(node, std::string(where), require_all);
+  options->Serialize(&reader);
+  reader.Finish();
+}
+
+/// `defaults` with the fields `node` names read over them, then validated: errors name the
+/// field with `where` ("cfg.yaml: simulation.camera.rate = -1: must be > 0").
+template <Serializable T>
+T ReadValidated(const YAML::Node& node, std::string_view where, T options) {
+  ReadYaml(node, where, &options);
+  try {
+    options.Validate();
+  } catch (const Error& e) {
+    throw Error(yaml::Field(where, e.what()));
+  }
+  return options;
+}
+
+/// Every field of `options` as a YAML map.
+template <Serializable T>
+YAML::Node WriteYaml(const T& options) {
+  YamlWriter writer;
+  const_cast<T&>(options).Serialize(&writer);
+  return writer.node();
+}
+
+}  // namespace oat
