@@ -1,12 +1,12 @@
 // oat metric: the observability metric of a trajectory file, and optionally its full
 // information matrix and per-window contributions as JSON (docs/file_formats.md).
 
-#include <charconv>
 #include <cstdio>
 #include <memory>
 
 #include "apps/oat/commands.h"
 #include "oat/common/file_io.h"
+#include "oat/common/format.h"
 #include "oat/common/yaml.h"
 #include "oat/config/observability_config.h"
 #include "oat/config/run_record.h"
@@ -28,10 +28,8 @@ struct MetricArgs {
 };
 
 std::string Number(double x) {
-  if (!std::isfinite(x)) return "null";
-  char buffer[32];
-  const auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof(buffer), x);
-  return std::string(buffer, ec == std::errc() ? ptr : buffer);
+  if (!std::isfinite(x)) return "null";  // JSON has no nan or inf
+  return FormatShortest(x);
 }
 
 std::string Matrix(const Eigen::MatrixXd& M) {

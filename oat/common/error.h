@@ -3,13 +3,14 @@
 /// Errors. Library code throws oat::Error for bad input and failed preconditions; the
 /// message names the offending field and its value. Only main() decides to exit.
 
-#include <charconv>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 #include <type_traits>
+
+#include "oat/common/format.h"
 
 namespace oat {
 
@@ -22,14 +23,13 @@ class Error : public std::runtime_error {
 template <typename T>
 std::string ToString(const T& value) {
   if constexpr (std::is_same_v<T, double>) {
-    char buffer[32];
-    const auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
-    if (ec == std::errc()) return std::string(buffer, ptr);
+    return FormatShortest(value);
+  } else {
+    std::ostringstream out;
+    out.precision(17);
+    out << value;
+    return out.str();
   }
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  return out.str();
 }
 
 /// Throws Error("<field> = <value>: <requirement>").

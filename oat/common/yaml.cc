@@ -9,6 +9,7 @@
 
 #include "oat/common/error.h"
 #include "oat/common/file_io.h"
+#include "oat/common/format.h"
 
 namespace oat::yaml {
 namespace {
@@ -145,12 +146,7 @@ std::string Emit(const YAML::Node& node) {
   return std::string(out.c_str()) + "\n";
 }
 
-YAML::Node Number(double value) {
-  char buffer[64];
-  const auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
-  if (ec != std::errc()) throw Error("cannot format number " + ToString(value));
-  return YAML::Node(std::string(buffer, ptr));
-}
+YAML::Node Number(double value) { return YAML::Node(FormatShortest(value)); }
 
 YAML::Node VectorNode(const Eigen::VectorXd& v) {
   YAML::Node node(YAML::NodeType::Sequence);

@@ -49,7 +49,8 @@ Eigen::VectorXd ReadVector(const YAML::Node& node, std::string_view field, int s
 std::string Emit(const YAML::Node& node);
 
 /// A scalar node holding the shortest decimal form of `value` that reads back to the same
-/// double (std::to_chars), so files round-trip exactly and stay readable.
+/// double (FormatShortest, oat/common/format.h), so files round-trip exactly and stay
+/// readable.
 YAML::Node Number(double value);
 
 /// A flow-style sequence of Number(v(i)).

@@ -14,6 +14,7 @@
 #include "oat/common/constants.h"
 #include "oat/common/error.h"
 #include "oat/common/file_io.h"
+#include "oat/common/format.h"
 #include "oat/common/yaml.h"
 #include "oat/estimation/evaluation.h"
 #include "oat/trajectory/sampling.h"
@@ -27,22 +28,6 @@ constexpr double kMaxPlannedViolation = 1e-6;
 
 std::string Join(const std::string& directory, const std::string& relative) {
   return (fs::path(directory) / relative).string();
-}
-
-void AppendNumber(std::string* out, double value) {
-  char buffer[32];
-  const auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
-  out->append(buffer, ec == std::errc() ? ptr : buffer);
-}
-
-void AppendRow(std::string* out, std::initializer_list<double> values) {
-  bool first = true;
-  for (const double v : values) {
-    if (!first) out->push_back(',');
-    AppendNumber(out, v);
-    first = false;
-  }
-  out->push_back('\n');
 }
 
 /// The status file of a finished run, or a null node.
@@ -147,8 +132,9 @@ void RunOne(const ExperimentOptions& options, const std::string& dir, const RunS
       throw Error("non-finite extrinsic estimate at t = " + ToString(e.t));
     }
     errors.push_back(e.p_IC_error);
-    AppendRow(&csv, {e.t, e.p_IC_error.x(), e.p_IC_error.y(), e.p_IC_error.z(), sigma_p.x(),
-                     sigma_p.y(), sigma_p.z(), e.q_IC_error * kRadToDeg, sigma_q * kRadToDeg});
+    AppendShortestRow(
+        &csv, {e.t, e.p_IC_error.x(), e.p_IC_error.y(), e.p_IC_error.z(), sigma_p.x(), sigma_p.y(),
+               sigma_p.z(), e.q_IC_error * kRadToDeg, sigma_q * kRadToDeg});
   }
   WriteFileAtomically(stem + ".csv", csv);
 

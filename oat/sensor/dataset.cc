@@ -8,6 +8,7 @@
 
 #include "oat/common/error.h"
 #include "oat/common/file_io.h"
+#include "oat/common/format.h"
 #include "oat/common/yaml.h"
 
 namespace oat::sensor {
@@ -23,16 +24,10 @@ constexpr const char* kLandmarkHeader = "id,x,y,z";
 
 // ---- writing ----
 
-void Append(std::string* out, double value) {
-  char buffer[32];
-  const auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
-  out->append(buffer, ec == std::errc() ? ptr : buffer);
-}
-
 void AppendValues(std::string* out, std::initializer_list<double> values) {
   for (const double v : values) {
     out->push_back(',');
-    Append(out, v);
+    AppendShortest(out, v);
   }
 }
 
@@ -365,7 +360,7 @@ void WriteDataset(const std::string& directory, const Dataset& d) {
   ValidateDataset(d);
   std::string imu = std::string(kImuHeader) + "\n";
   for (const ImuSample& s : d.imu) {
-    Append(&imu, s.t);
+    AppendShortest(&imu, s.t);
     AppendVector(&imu, s.gyro);
     AppendVector(&imu, s.accel);
     imu.push_back('\n');
@@ -375,7 +370,7 @@ void WriteDataset(const std::string& directory, const Dataset& d) {
     std::string features = std::string(kFeatureHeader) + "\n";
     for (const FeatureFrame& f : d.frames) {
       for (const FeatureObservation& o : f.observations) {
-        Append(&features, f.t);
+        AppendShortest(&features, f.t);
         features.push_back(',');
         features.append(std::to_string(o.camera));
         features.push_back(',');
@@ -388,7 +383,7 @@ void WriteDataset(const std::string& directory, const Dataset& d) {
   } else {
     std::string poses = std::string(kPoseHeader) + "\n";
     for (const PoseMeasurement& p : d.poses) {
-      Append(&poses, p.t);
+      AppendShortest(&poses, p.t);
       AppendVector(&poses, p.p_WC);
       AppendQuaternion(&poses, p.q_WC);
       poses.push_back('\n');
@@ -398,7 +393,7 @@ void WriteDataset(const std::string& directory, const Dataset& d) {
   if (!d.ground_truth.empty()) {
     std::string gt = std::string(kGroundTruthHeader) + "\n";
     for (const GroundTruthSample& g : d.ground_truth) {
-      Append(&gt, g.t);
+      AppendShortest(&gt, g.t);
       AppendVector(&gt, g.p_WI);
       AppendQuaternion(&gt, g.q_WI);
       for (const Eigen::Vector3d* v : {&g.v_W, &g.a_W, &g.omega_I, &g.b_g, &g.b_a})

@@ -1,28 +1,10 @@
 #include "oat/trajectory/sampling.h"
 
-#include <charconv>
 #include <cmath>
 
+#include "oat/common/format.h"
+
 namespace oat {
-namespace {
-
-void Append(std::string* out, double value) {
-  char buffer[32];
-  const auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
-  out->append(buffer, ec == std::errc() ? ptr : buffer);
-}
-
-void AppendRow(std::string* out, std::initializer_list<double> values, char separator) {
-  bool first = true;
-  for (const double v : values) {
-    if (!first) out->push_back(separator);
-    Append(out, v);
-    first = false;
-  }
-  out->push_back('\n');
-}
-
-}  // namespace
 
 std::vector<TrajectorySample> SampleTrajectory(const FlatTrajectory<double>& trajectory,
                                                double rate_hz) {
@@ -52,12 +34,13 @@ std::string SamplesToCsv(const std::vector<TrajectorySample>& samples) {
       "thrust\n";
   for (const TrajectorySample& s : samples) {
     const FlatState<double>& x = s.state;
-    AppendRow(&out, {s.t,           x.p_WI.x(),    x.p_WI.y(),    x.p_WI.z(),    x.q_WI.x(),
-                     x.q_WI.y(),    x.q_WI.z(),    x.q_WI.w(),    x.v_W.x(),     x.v_W.y(),
-                     x.v_W.z(),     x.a_W.x(),     x.a_W.y(),     x.a_W.z(),     x.omega_I.x(),
-                     x.omega_I.y(), x.omega_I.z(), x.alpha_I.x(), x.alpha_I.y(), x.alpha_I.z(),
-                     x.a_m.x(),     x.a_m.y(),     x.a_m.z(),     x.thrust},
-              ',');
+    AppendShortestRow(
+        &out,
+        {s.t,           x.p_WI.x(),    x.p_WI.y(),    x.p_WI.z(),    x.q_WI.x(),    x.q_WI.y(),
+         x.q_WI.z(),    x.q_WI.w(),    x.v_W.x(),     x.v_W.y(),     x.v_W.z(),     x.a_W.x(),
+         x.a_W.y(),     x.a_W.z(),     x.omega_I.x(), x.omega_I.y(), x.omega_I.z(), x.alpha_I.x(),
+         x.alpha_I.y(), x.alpha_I.z(), x.a_m.x(),     x.a_m.y(),     x.a_m.z(),     x.thrust},
+        ',');
   }
   return out;
 }
@@ -66,7 +49,7 @@ std::string SamplesToTum(const std::vector<TrajectorySample>& samples) {
   std::string out = "# t px py pz qx qy qz qw\n";
   for (const TrajectorySample& s : samples) {
     const FlatState<double>& x = s.state;
-    AppendRow(
+    AppendShortestRow(
         &out,
         {s.t, x.p_WI.x(), x.p_WI.y(), x.p_WI.z(), x.q_WI.x(), x.q_WI.y(), x.q_WI.z(), x.q_WI.w()},
         ' ');
