@@ -1,9 +1,9 @@
 #include "oat/estimation/estimate_io.h"
 
-#include <charconv>
+#include <algorithm>
 #include <cmath>
-#include <string_view>
 
+#include "oat/common/csv.h"
 #include "oat/common/error.h"
 #include "oat/common/file_io.h"
 #include "oat/common/format.h"
@@ -83,94 +83,42 @@ std::string EstimatesToCsv(const std::vector<EstimateSample>& estimates) {
 }
 
 std::vector<EstimateSample> ParseEstimatesCsv(const std::string& text, const std::string& source) {
-  const std::vector<std::string> names = HeaderNames();
-  const std::string header = EstimatesCsvHeader();
+  CsvReader csv(text, source, EstimatesCsvHeader());
+  const std::vector<std::string>& names = csv.columns();
   std::vector<EstimateSample> out;
-  std::size_t pos = 0;
-  long line_number = 0;
-  std::vector<std::string_view> fields;
-  while (pos < text.size() || line_number == 0) {
-    const std::size_t end = text.find('\n', pos);
-    std::string_view line(text.data() + pos, (end == std::string::npos ? text.size() : end) - pos);
-    pos = end == std::string::npos ? text.size() : end + 1;
-    ++line_number;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    const auto fail = [&](const std::string& message) -> void {
-      throw Error(source + ":" + std::to_string(line_number) + ": " + message);
-    };
-    if (line_number == 1) {
-      if (line != header) {
-        fail("header is not the estimates header '" + header.substr(0, 60) + "…' (" +
-             std::to_string(kColumns) + " columns)");
-      }
-      continue;
-    }
-    if (line.empty()) continue;
-    fields.clear();
-    std::size_t start = 0;
-    while (true) {
-      const std::size_t comma = line.find(',', start);
-      fields.push_back(line.substr(start, comma == std::string_view::npos ? comma : comma - start));
-      if (comma == std::string_view::npos) break;
-      start = comma + 1;
-    }
-    if (static_cast<int>(fields.size()) != kColumns) {
-      fail("has " + std::to_string(fields.size()) + " fields: expected " +
-           std::to_string(kColumns));
-    }
-    const auto number = [&](int i) {
-      double value = 0.0;
-      const std::string_view f = fields[i];
-      const auto [ptr, ec] = std::from_chars(f.data(), f.data() + f.size(), value);
-      if (ec != std::errc() || ptr != f.data() + f.size() || f.empty())
-        fail("column '" + names[i] + "' = '" + std::string(f) + "': not a number");
-      if (!std::isfinite(value))
-        fail("column '" + names[i] + "' = '" + std::string(f) + "': must be finite");
-      return value;
-    };
-    const auto vec = [&](int i) {
-      return Eigen::Vector3d(number(i), number(i + 1), number(i + 2));
-    };
-    const auto quat = [&](int i) {
-      const Eigen::Quaterniond q(number(i + 3), number(i), number(i + 1), number(i + 2));
-      if (std::abs(q.norm() - 1.0) > 1e-6) {
-        fail("quaternion '" + names[i] + "…" + names[i + 3] + "' has norm " + ToString(q.norm()) +
-             ": must be a unit quaternion (within 1e-6)");
-      }
-      return q;
-    };
+  while (csv.Next()) {
     EstimateSample e;
-    e.t = number(0);
+    e.t = csv.Double(0);
     if (!out.empty() && !(e.t > out.back().t)) {
-      fail("t = " + ToString(e.t) +
-           ": must be greater than the previous row's t = " + ToString(out.back().t));
+      csv.Fail("t = " + ToString(e.t) +
+               ": must be greater than the previous row's t = " + ToString(out.back().t));
     }
-    e.p_WI = vec(1);
-    e.q_WI = quat(4);
-    e.v_W = vec(8);
-    e.b_g = vec(11);
-    e.b_a = vec(14);
-    e.p_IC = vec(17);
-    e.q_IC = quat(20);
+    e.p_WI = csv.Vector3(1);
+    e.q_WI = csv.Quaternion(4);
+    e.v_W = csv.Vector3(8);
+    e.b_g = csv.Vector3(11);
+    e.b_a = csv.Vector3(14);
+    e.p_IC = csv.Vector3(17);
+    e.q_IC = csv.Quaternion(20);
     int column = kMeanColumns + kSigmaColumns;
     for (int i = 0; i < kEstimateDim; ++i) {
       for (int j = 0; j <= i; ++j) {
-        const double value = number(column++);
+        const double value = csv.Double(column++);
         e.covariance(i, j) = value;
         e.covariance(j, i) = value;
       }
     }
     for (int i = 0; i < kEstimateDim; ++i) {
-      const double sigma = number(kMeanColumns + i);
+      const double sigma = csv.Double(kMeanColumns + i);
       const double variance = e.covariance(i, i);
       if (variance < 0.0) {
-        fail("column 'P_" + std::to_string(i) + "_" + std::to_string(i) +
-             "' = " + ToString(variance) + ": a variance must be >= 0");
+        csv.Fail("column 'P_" + std::to_string(i) + "_" + std::to_string(i) +
+                 "' = " + ToString(variance) + ": a variance must be >= 0");
       }
       if (!(std::abs(sigma - std::sqrt(variance)) <= 1e-9 * std::max(sigma, 1e-300) + 1e-300)) {
-        fail("column '" + names[kMeanColumns + i] + "' = " + ToString(sigma) +
-             ": disagrees with its variance P_" + std::to_string(i) + "_" + std::to_string(i) +
-             " = " + ToString(variance));
+        csv.Fail("column '" + names[kMeanColumns + i] + "' = " + ToString(sigma) +
+                 ": disagrees with its variance P_" + std::to_string(i) + "_" + std::to_string(i) +
+                 " = " + ToString(variance));
       }
     }
     out.push_back(e);

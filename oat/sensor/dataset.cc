@@ -1,11 +1,9 @@
 #include "oat/sensor/dataset.h"
 
-#include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <filesystem>
-#include <string_view>
 
+#include "oat/common/csv.h"
 #include "oat/common/error.h"
 #include "oat/common/file_io.h"
 #include "oat/common/format.h"
@@ -44,105 +42,6 @@ std::string Path(const std::string& directory, const char* name) {
 }
 
 // ---- reading ----
-
-/// A CSV file with a fixed header, read row by row with errors naming file:line.
-class CsvReader {
- public:
-  CsvReader(const std::string& path, std::string_view header)
-      : path_(path), text_(ReadFile(path)), header_(header) {
-    const std::string_view first = NextLine();
-    if (first != header_) {
-      throw Error(path_ + ":1: header '" + std::string(first) + "': expected '" +
-                  std::string(header_) + "'");
-    }
-  }
-
-  /// Splits the next non-empty line into fields; false at the end of the file.
-  bool Next() {
-    while (pos_ < text_.size()) {
-      const std::string_view line = NextLine();
-      if (line.empty()) continue;
-      fields_.clear();
-      size_t start = 0;
-      while (true) {
-        const size_t comma = line.find(',', start);
-        fields_.push_back(
-            line.substr(start, comma == std::string_view::npos ? comma : comma - start));
-        if (comma == std::string_view::npos) break;
-        start = comma + 1;
-      }
-      const size_t expected =
-          static_cast<size_t>(std::count(header_.begin(), header_.end(), ',')) + 1;
-      if (fields_.size() != expected) {
-        Fail("has " + std::to_string(fields_.size()) + " fields: expected " +
-             std::to_string(expected) + " (" + std::string(header_) + ")");
-      }
-      return true;
-    }
-    return false;
-  }
-
-  double Double(size_t i) const {
-    const std::string_view f = fields_[i];
-    double value = 0.0;
-    const auto [ptr, ec] = std::from_chars(f.data(), f.data() + f.size(), value);
-    if (ec != std::errc() || ptr != f.data() + f.size())
-      Fail(FieldName(i) + " = '" + std::string(f) + "': not a number");
-    if (!std::isfinite(value)) Fail(FieldName(i) + " = '" + std::string(f) + "': must be finite");
-    return value;
-  }
-
-  std::uint64_t Uint(size_t i) const {
-    const std::string_view f = fields_[i];
-    std::uint64_t value = 0;
-    const auto [ptr, ec] = std::from_chars(f.data(), f.data() + f.size(), value);
-    if (ec != std::errc() || ptr != f.data() + f.size()) {
-      Fail(FieldName(i) + " = '" + std::string(f) + "': not a non-negative integer");
-    }
-    return value;
-  }
-
-  Eigen::Vector3d Vector(size_t i) const { return {Double(i), Double(i + 1), Double(i + 2)}; }
-
-  Eigen::Quaterniond Quaternion(size_t i) const {
-    const Eigen::Quaterniond q(Double(i + 3), Double(i), Double(i + 1), Double(i + 2));
-    if (std::abs(q.norm() - 1.0) > 1e-6) {
-      Fail("quaternion norm " + ToString(q.norm()) + ": must be a unit quaternion (within 1e-6)");
-    }
-    return q;  // kept exactly as written, so a dataset round-trips bit for bit
-  }
-
-  [[noreturn]] void Fail(const std::string& message) const {
-    throw Error(path_ + ":" + std::to_string(line_) + ": " + message);
-  }
-
- private:
-  std::string_view NextLine() {
-    const size_t end = text_.find('\n', pos_);
-    std::string_view line(text_.data() + pos_,
-                          (end == std::string::npos ? text_.size() : end) - pos_);
-    pos_ = end == std::string::npos ? text_.size() : end + 1;
-    ++line_;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    return line;
-  }
-
-  std::string FieldName(size_t i) const {
-    size_t start = 0;
-    for (size_t k = 0; k < i; ++k) start = header_.find(',', start) + 1;
-    const size_t end = header_.find(',', start);
-    return "column '" +
-           std::string(header_.substr(start, end == std::string_view::npos ? end : end - start)) +
-           "'";
-  }
-
-  std::string path_;
-  std::string text_;
-  std::string_view header_;
-  size_t pos_ = 0;
-  long line_ = 0;
-  std::vector<std::string_view> fields_;
-};
 
 void CheckIncreasing(const std::string& what, size_t index, double previous, double t,
                      bool strict) {
@@ -424,9 +323,9 @@ Dataset ReadDataset(const std::string& directory) {
   const std::string calibration_path = Path(directory, "calibration.yaml");
   d.calibration = ParseCalibrationYaml(ReadFile(calibration_path), calibration_path, &d.metadata);
   {
-    CsvReader csv(Path(directory, "imu.csv"), kImuHeader);
+    CsvReader csv = CsvReader::FromFile(Path(directory, "imu.csv"), kImuHeader);
     while (csv.Next()) {
-      ImuSample s{csv.Double(0), csv.Vector(1), csv.Vector(4)};
+      ImuSample s{csv.Double(0), csv.Vector3(1), csv.Vector3(4)};
       if (!d.imu.empty() && !(s.t > d.imu.back().t)) {
         csv.Fail("t = " + ToString(s.t) + ": must be greater than the previous time " +
                  ToString(d.imu.back().t));
@@ -435,7 +334,7 @@ Dataset ReadDataset(const std::string& directory) {
     }
   }
   if (d.calibration.mode == SensorMode::kStereo) {
-    CsvReader csv(Path(directory, "features.csv"), kFeatureHeader);
+    CsvReader csv = CsvReader::FromFile(Path(directory, "features.csv"), kFeatureHeader);
     while (csv.Next()) {
       const double t = csv.Double(0);
       const std::uint64_t camera = csv.Uint(1);
@@ -450,9 +349,9 @@ Dataset ReadDataset(const std::string& directory) {
       d.frames.back().observations.push_back(o);
     }
   } else {
-    CsvReader csv(Path(directory, "poses.csv"), kPoseHeader);
+    CsvReader csv = CsvReader::FromFile(Path(directory, "poses.csv"), kPoseHeader);
     while (csv.Next()) {
-      PoseMeasurement p{csv.Double(0), csv.Vector(1), csv.Quaternion(4)};
+      PoseMeasurement p{csv.Double(0), csv.Vector3(1), csv.Quaternion(4)};
       if (!d.poses.empty() && !(p.t > d.poses.back().t)) {
         csv.Fail("t = " + ToString(p.t) + ": must be greater than the previous time " +
                  ToString(d.poses.back().t));
@@ -462,17 +361,12 @@ Dataset ReadDataset(const std::string& directory) {
   }
   const std::string gt_path = Path(directory, "ground_truth.csv");
   if (std::filesystem::exists(gt_path)) {
-    CsvReader csv(gt_path, kGroundTruthHeader);
+    CsvReader csv = CsvReader::FromFile(gt_path, kGroundTruthHeader);
     while (csv.Next()) {
-      GroundTruthSample g;
-      g.t = csv.Double(0);
-      g.p_WI = csv.Vector(1);
-      g.q_WI = csv.Quaternion(4);
-      g.v_W = csv.Vector(8);
-      g.a_W = csv.Vector(11);
-      g.omega_I = csv.Vector(14);
-      g.b_g = csv.Vector(17);
-      g.b_a = csv.Vector(20);
+      // The columns in the struct's order; a braced list reads them left to right.
+      const GroundTruthSample g{csv.Double(0),   csv.Vector3(1),  csv.Quaternion(4),
+                                csv.Vector3(8),  csv.Vector3(11), csv.Vector3(14),
+                                csv.Vector3(17), csv.Vector3(20)};
       if (!d.ground_truth.empty() && g.t < d.ground_truth.back().t) {
         csv.Fail("t = " + ToString(g.t) + ": before the previous time " +
                  ToString(d.ground_truth.back().t));
@@ -482,8 +376,8 @@ Dataset ReadDataset(const std::string& directory) {
   }
   const std::string lm_path = Path(directory, "landmarks.csv");
   if (std::filesystem::exists(lm_path)) {
-    CsvReader csv(lm_path, kLandmarkHeader);
-    while (csv.Next()) d.landmarks.push_back({csv.Uint(0), csv.Vector(1)});
+    CsvReader csv = CsvReader::FromFile(lm_path, kLandmarkHeader);
+    while (csv.Next()) d.landmarks.push_back({csv.Uint(0), csv.Vector3(1)});
   }
   return d;
 }
