@@ -2,6 +2,7 @@
 
 #include "oat/common/error.h"
 #include "oat/common/yaml.h"
+#include "oat/sensor/dataset.h"
 
 namespace oat::config {
 namespace {
@@ -170,11 +171,6 @@ void ReadObservabilitySections(const YAML::Node& root, std::string_view where,
   }
 }
 
-YAML::Node ToYaml(const Extrinsics& e) {
-  YAML::Node node;
-  node["p_IC"] = yaml::VectorNode(e.p_IC);
-  node["q_IC"] = yaml::VectorNode(e.q_IC.coeffs());
-  return node;
-}
+YAML::Node ToYaml(const Extrinsics& e) { return sensor::ExtrinsicsToYaml({e.p_IC, e.q_IC}); }
 
 }  // namespace oat::config

@@ -17,6 +17,7 @@
 #include "oat/common/format.h"
 #include "oat/common/yaml.h"
 #include "oat/estimation/evaluation.h"
+#include "oat/sensor/dataset.h"
 #include "oat/trajectory/sampling.h"
 #include "oat/trajectory/trajectory_io.h"
 
@@ -38,13 +39,6 @@ YAML::Node ReadStatus(const std::string& path) {
 
 bool IsOk(const YAML::Node& status) {
   return status && status["status"] && status["status"].as<std::string>() == "ok";
-}
-
-YAML::Node TransformNode(const sensor::RigidTransform& T) {
-  YAML::Node node;
-  node["p_IC"] = yaml::VectorNode(T.p);
-  node["q_IC"] = yaml::VectorNode(T.q.coeffs());
-  return node;
 }
 
 /// The trial's trajectory for `method`: read back if a previous call wrote it, else the
@@ -85,7 +79,7 @@ FlatTrajectory<double> TrialTrajectory(const ExperimentOptions& options, const s
     metadata["iterations"] = plan.solver.iterations;
     metadata["metric_initial"] = yaml::Number(plan.metric_initial);
     metadata["metric_final"] = yaml::Number(plan.metric_final);
-    metadata["nominal_extrinsics"] = TransformNode(T_IC);
+    metadata["nominal_extrinsics"] = sensor::ExtrinsicsToYaml(T_IC);
     trajectory = std::move(plan.trajectory);
     *planned = true;
   }
@@ -110,7 +104,7 @@ void RunOne(const ExperimentOptions& options, const std::string& dir, const RunS
   sim_options.camera.landmarks_per_frame = run.landmarks;
   sim_options.initial_extrinsics = options.InitialExtrinsics(run.trial);
   status["sensor_seed"] = sim_options.seed;
-  status["initial_extrinsics"] = TransformNode(*sim_options.initial_extrinsics);
+  status["initial_extrinsics"] = sensor::ExtrinsicsToYaml(*sim_options.initial_extrinsics);
 
   const sim::SimulationResult flight = sim::Simulate(trajectory, sim_options);
   estimation::MsckfSummary estimator_summary;

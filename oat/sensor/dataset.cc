@@ -62,13 +62,6 @@ void CheckQuaternion(const std::string& field, const Eigen::Quaterniond& q) {
     ThrowFieldError(field + " norm", q.norm(), "must be 1 (within 1e-6)");
 }
 
-YAML::Node TransformNode(const RigidTransform& T) {
-  YAML::Node node;
-  node["p_IC"] = yaml::VectorNode(T.p);
-  node["q_IC"] = yaml::VectorNode(T.q.coeffs());
-  return node;
-}
-
 RigidTransform ReadTransform(const YAML::Node& node, const std::string& where) {
   yaml::CheckKeys(node, where, {"p_IC", "q_IC"});
   RigidTransform T;
@@ -126,6 +119,13 @@ void ValidateDataset(const Dataset& d) {
   }
 }
 
+YAML::Node ExtrinsicsToYaml(const RigidTransform& T_IC) {
+  YAML::Node node;
+  node["p_IC"] = yaml::VectorNode(T_IC.p);
+  node["q_IC"] = yaml::VectorNode(T_IC.q.coeffs());
+  return node;
+}
+
 YAML::Node CalibrationSectionsToYaml(const Calibration& c) {
   YAML::Node root;
   YAML::Node imu;
@@ -149,8 +149,8 @@ YAML::Node CalibrationSectionsToYaml(const Calibration& c) {
   pose["orientation_noise"] = yaml::Number(c.pose_orientation_noise);
   root["pose_sensor"] = pose;
   YAML::Node extrinsics;
-  extrinsics["true"] = TransformNode(c.T_IC_true);
-  extrinsics["initial"] = TransformNode(c.T_IC_initial);
+  extrinsics["true"] = ExtrinsicsToYaml(c.T_IC_true);
+  extrinsics["initial"] = ExtrinsicsToYaml(c.T_IC_initial);
   extrinsics["prior_std_p_IC"] = yaml::Number(c.prior_std_p_IC);
   extrinsics["prior_std_q_IC"] = yaml::Number(c.prior_std_q_IC);
   root["extrinsics"] = extrinsics;

@@ -50,6 +50,11 @@ void WriteDataset(const std::string& directory, const Dataset& dataset);
 /// of order, an unknown calibration key.
 Dataset ReadDataset(const std::string& directory);
 
+/// An extrinsic transform T_IC as calibration.yaml writes it: {p_IC: [x, y, z], q_IC: [x, y,
+/// z, w]}, numbers in their shortest exact form. Experiment metadata and configurations
+/// write T_IC through this too, so it is spelled the same in every file.
+YAML::Node ExtrinsicsToYaml(const RigidTransform& T_IC);
+
 /// The sensor sections of a calibration — imu:, camera:, pose_sensor:, extrinsics: — as a
 /// YAML map, and back into *c. With required = false (configuration files) every section and
 /// key is optional and keeps the value already in *c; unknown keys are errors either way.
