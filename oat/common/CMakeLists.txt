@@ -7,5 +7,5 @@ install(FILES ${PROJECT_BINARY_DIR}/include/oat/common/version.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/oat/common)
 
 oat_test(common_test SOURCES so3_test.cc csv_test.cc file_io_test.cc format_test.cc yaml_test.cc
-                              autodiff_test.cc random_test.cc
+                              autodiff_test.cc random_test.cc test_jacobian_test.cc
          DEPS oat::common)
