@@ -5,6 +5,7 @@
 #include "oat/common/constants.h"
 #include "oat/common/error.h"
 #include "oat/common/so3.h"
+#include "oat/common/test_jacobian.h"
 #include "oat/estimation/test_manifold.h"
 
 namespace oat::estimation {
@@ -13,7 +14,6 @@ namespace {
 using testing::BoxMinus;
 using testing::BoxPlus;
 using testing::ExampleImuState;
-using testing::kStep;
 using Vector15d = Eigen::Matrix<double, kImuDim, 1>;
 
 /// e^A by scaling and squaring of a 20-term Taylor series (plenty for ‖A‖ ≲ 1, where the
@@ -54,13 +54,8 @@ Matrix15d NumericTransition(const ImuState& x, int steps) {
     return y;
   };
   const ImuState nominal = flow(x);
-  Matrix15d J;
-  for (int i = 0; i < kImuDim; ++i) {
-    const Vector15d e = kStep * Vector15d::Unit(i);
-    J.col(i) = (BoxMinus(flow(BoxPlus(x, e)), nominal) - BoxMinus(flow(BoxPlus(x, -e)), nominal)) /
-               (2 * kStep);
-  }
-  return J;
+  return oat::testing::NumericJacobianOnManifold(
+      [&](const ImuState& y) { return BoxMinus(flow(y), nominal); }, x, BoxPlus, kImuDim);
 }
 
 TEST(PropagatorTest, Rk4IsExactForFreeFallWithConstantRotation) {
@@ -91,13 +86,9 @@ TEST(PropagatorTest, StepTransitionMatchesCentralDifferencesOfRk4Step) {
   // ~ |ω̂| |â| Δt³ / 12 ≈ 2e-8.
   const ImuState still = Rk4Step(x, kU0, kU0, kDt);
   const Matrix15d Phi_constant = StepTransition(x, x, still, kU0, kU0, kDt);
-  Matrix15d numeric_constant;
-  for (int i = 0; i < kImuDim; ++i) {
-    const Vector15d e = kStep * Vector15d::Unit(i);
-    numeric_constant.col(i) = (BoxMinus(Rk4Step(BoxPlus(x, e), kU0, kU0, kDt), still) -
-                               BoxMinus(Rk4Step(BoxPlus(x, -e), kU0, kU0, kDt), still)) /
-                              (2 * kStep);
-  }
+  const Matrix15d numeric_constant = oat::testing::NumericJacobianOnManifold(
+      [&](const ImuState& y) { return BoxMinus(Rk4Step(y, kU0, kU0, kDt), still); }, x, BoxPlus,
+      kImuDim);
   EXPECT_LT((Phi_constant - numeric_constant).cwiseAbs().maxCoeff(), 5e-8);
 }
 
@@ -127,14 +118,9 @@ TEST(PropagatorTest, ContinuousJacobianIsTheDerivativeOfTheTransition) {
   const double h = 1e-4;
   const auto flow_jacobian = [&](double dt) {
     const ImuState nominal = Rk4Step(x, u, u, dt);
-    Matrix15d J;
-    for (int i = 0; i < kImuDim; ++i) {
-      const Vector15d e = kStep * Vector15d::Unit(i);
-      J.col(i) = (BoxMinus(Rk4Step(BoxPlus(x, e), u, u, dt), nominal) -
-                  BoxMinus(Rk4Step(BoxPlus(x, -e), u, u, dt), nominal)) /
-                 (2 * kStep);
-    }
-    return J;
+    return Matrix15d(oat::testing::NumericJacobianOnManifold(
+        [&](const ImuState& y) { return BoxMinus(Rk4Step(y, u, u, dt), nominal); }, x, BoxPlus,
+        kImuDim));
   };
   const Matrix15d F_numeric = (flow_jacobian(h) - flow_jacobian(-h)) / (2 * h);
   const Matrix15d F =

@@ -3,6 +3,7 @@
 #include <random>
 
 #include "oat/common/jet.h"
+#include "oat/common/test_jacobian.h"
 #include "oat/model/linear_model.h"
 #include "oat/model/manifold.h"
 #include "oat/model/test_models.h"
@@ -17,6 +18,9 @@ using ViState = Eigen::Matrix<double, 23, 1>;
 using ViInput = Eigen::Matrix<double, 6, 1>;
 using ViTangent = Eigen::Matrix<double, 21, 1>;
 
+using testing::CheckJacobian;
+using testing::JacobiansAgree;
+using testing::NumericJacobian;
 using testing::RandomViInput;
 using testing::RandomViState;
 
@@ -32,15 +36,11 @@ TEST(ManifoldTest, MinusInvertsPlus) {
 TEST(ManifoldTest, PlusJacobianMatchesCentralDifferences) {
   const ViState z = RandomViState(2);
   const Eigen::Matrix<double, 23, 21> J = PlusJacobian<23, 21>(Vi::kBlocks, z);
-  const double h = 1e-6;
-  for (int j = 0; j < 21; ++j) {
-    ViTangent e = ViTangent::Zero();
-    e(j) = h;
-    const ViState fd = (Plus<double, 23, 21>(Vi::kBlocks, z, e) -
-                        Plus<double, 23, 21>(Vi::kBlocks, z, ViTangent(-e))) /
-                       (2 * h);
-    EXPECT_LT((fd - J.col(j)).norm(), 1e-9) << "column " << j;
-  }
+  const auto plus = [&](const ViTangent& delta) {
+    return Plus<double, 23, 21>(Vi::kBlocks, z, delta);
+  };
+  // 2e-10 per entry bounds each column's norm (23 entries) by 1e-9.
+  EXPECT_TRUE(CheckJacobian(plus, ViTangent::Zero().eval(), J, {.absolute = 2e-10}));
 }
 
 TEST(ManifoldTest, FindBlockNamesTheValidBlocks) {
@@ -92,24 +92,18 @@ TEST(VisualInertialModelTest, ErrorStateJacobiansMatchTheLinearisedFlow) {
   const auto numeric = [&](double tau, Eigen::Matrix<double, 21, 21>* Fn,
                            Eigen::Matrix<double, 21, 12>* Gn) {
     const ViState nominal = Flow(z, u, no_noise, tau);
-    const double h = 1e-6;
-    for (int j = 0; j < 21; ++j) {
-      ViTangent e = ViTangent::Zero();
-      e(j) = h;
-      const ViTangent plus = Minus<23, 21>(
-          Vi::kBlocks, Flow(Plus<double, 23, 21>(Vi::kBlocks, z, e), u, no_noise, tau), nominal);
-      const ViTangent minus = Minus<23, 21>(
-          Vi::kBlocks, Flow(Plus<double, 23, 21>(Vi::kBlocks, z, ViTangent(-e)), u, no_noise, tau),
-          nominal);
-      Fn->col(j) = ((plus - minus) / (2 * h) - ViTangent::Unit(j)) / tau;
-    }
-    for (int j = 0; j < 12; ++j) {
-      Eigen::Matrix<double, 12, 1> w = no_noise;
-      w(j) = h;
-      const ViTangent plus = Minus<23, 21>(Vi::kBlocks, Flow(z, u, w, tau), nominal);
-      const ViTangent minus = Minus<23, 21>(Vi::kBlocks, Flow(z, u, -w, tau), nominal);
-      Gn->col(j) = (plus - minus) / (2 * h) / tau;
-    }
+    const auto from_start = [&](const ViTangent& delta) {
+      return Minus<23, 21>(Vi::kBlocks,
+                           Flow(Plus<double, 23, 21>(Vi::kBlocks, z, delta), u, no_noise, tau),
+                           nominal);
+    };
+    const auto from_noise = [&](const Eigen::Matrix<double, 12, 1>& w) {
+      return Minus<23, 21>(Vi::kBlocks, Flow(z, u, w, tau), nominal);
+    };
+    *Fn = (NumericJacobian(from_start, ViTangent::Zero().eval()) -
+           Eigen::Matrix<double, 21, 21>::Identity()) /
+          tau;
+    *Gn = NumericJacobian(from_noise, no_noise) / tau;
   };
   const double tau = 2e-3;
   Eigen::Matrix<double, 21, 21> F1, F2;
@@ -118,8 +112,8 @@ TEST(VisualInertialModelTest, ErrorStateJacobiansMatchTheLinearisedFlow) {
   numeric(tau / 2, &F2, &G2);
   const Eigen::Matrix<double, 21, 21> F_numeric = 2 * F2 - F1;
   const Eigen::Matrix<double, 21, 12> G_numeric = 2 * G2 - G1;
-  EXPECT_LT((F_numeric - F).cwiseAbs().maxCoeff(), 1e-4) << "F numeric\n" << F_numeric;
-  EXPECT_LT((G_numeric - G).cwiseAbs().maxCoeff(), 1e-4) << "G numeric\n" << G_numeric;
+  EXPECT_TRUE(JacobiansAgree(F, F_numeric, {.absolute = 1e-4})) << "F";
+  EXPECT_TRUE(JacobiansAgree(G, G_numeric, {.absolute = 1e-4})) << "G";
 }
 
 TEST(VisualInertialModelTest, MeasurementIsTheCameraPose) {

@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 #include <random>
 
+#include "oat/common/test_jacobian.h"
 #include "oat/model/linear_model.h"
 #include "oat/model/test_models.h"
 #include "oat/model/visual_inertial_model.h"
@@ -231,26 +232,24 @@ TEST(StochasticTest, AdjointMatchesCentralDifferences) {
     return (B_bar.array() * StochasticInformation(windows, p.P0, p.H).array()).sum();
   };
   const StochasticAdjoint adjoint = StochasticInformationAdjoint(p.windows, p.P0, p.H, B_bar);
-  const double h = 1e-6;
   for (size_t w = 0; w < p.windows.size(); ++w) {
     for (const int which : {0, 1, 2}) {
+      const auto matrix = [which](auto& window) -> auto& {
+        return which == 0 ? window.Phi : which == 1 ? window.noise : window.O;
+      };
       const Eigen::MatrixXd& analytic = which == 0   ? adjoint.Phi[w]
                                         : which == 1 ? adjoint.noise[w]
                                                      : adjoint.O[w];
-      const Eigen::Index rows = analytic.rows(), cols = analytic.cols();
-      for (Eigen::Index r = 0; r < rows; ++r) {
-        for (Eigen::Index c = 0; c < cols; ++c) {
-          std::vector<StochasticWindow> plus = p.windows, minus = p.windows;
-          auto entry = [&](StochasticWindow& win) -> double& {
-            return which == 0 ? win.Phi(r, c) : which == 1 ? win.noise(r, c) : win.O(r, c);
-          };
-          entry(plus[w]) += h;
-          entry(minus[w]) -= h;
-          const double fd = (J(plus) - J(minus)) / (2 * h);
-          EXPECT_NEAR(analytic(r, c), fd, 1e-6 * (1 + std::abs(fd)))
-              << "window " << w << " matrix " << which << " (" << r << ", " << c << ")";
-        }
-      }
+      // J as a function of this one matrix; its gradient, entry by entry, as a row.
+      const auto J_of = [&](const Eigen::MatrixXd& X) {
+        std::vector<StochasticWindow> windows = p.windows;
+        matrix(windows[w]) = X;
+        return J(windows);
+      };
+      const Eigen::MatrixXd numeric = oat::testing::NumericJacobian(J_of, matrix(p.windows[w]));
+      EXPECT_TRUE(oat::testing::JacobiansAgree(analytic.reshaped().transpose(), numeric,
+                                               {.absolute = 1e-6, .relative = 1e-6}))
+          << "window " << w << " matrix " << which << " (columns: its entries, column-major)";
     }
   }
 }

@@ -5,6 +5,7 @@
 #include <Eigen/SVD>
 
 #include "oat/common/so3.h"
+#include "oat/common/test_jacobian.h"
 #include "oat/model/linear_model.h"
 #include "oat/model/test_models.h"
 #include "oat/model/unicycle_model.h"
@@ -65,14 +66,19 @@ TEST(LieDerivativesTest, EachOrderIsTheTimeDerivativeOfThePreviousAlongTheFlow) 
   const Vi model;
   const ViState z = testing::RandomViState(7);
   const ViInput u = testing::RandomViInput(7);
-  const double h = 1e-3;
-  LieMatrix<Vi, double> L, L_plus, L_minus;
+  LieMatrix<Vi, double> L;
   LieDerivatives(model, z, u, 4, LieMethod::kGeneric, &L);
-  LieDerivatives(model, ViFlow(z, u, h), u, 4, LieMethod::kGeneric, &L_plus);
-  LieDerivatives(model, ViFlow(z, u, -h), u, 4, LieMethod::kGeneric, &L_minus);
+  const auto along_flow = [&](double t) {
+    LieMatrix<Vi, double> L_t;
+    LieDerivatives(model, ViFlow(z, u, t), u, 4, LieMethod::kGeneric, &L_t);
+    return L_t.leftCols<4>().eval();
+  };
+  // Column i: d/dt L^i(φ_t z) at t = 0.
+  const Eigen::MatrixXd fd =
+      oat::testing::NumericDerivative(along_flow, 0.0, {.step = 1e-3}).reshaped(7, 4);
   for (int i = 0; i < 4; ++i) {
-    const Eigen::VectorXd fd = (L_plus.col(i) - L_minus.col(i)) / (2 * h);
-    EXPECT_LT((fd - L.col(i + 1)).norm(), 1e-5 * (1 + L.col(i + 1).norm())) << "order " << i + 1;
+    EXPECT_LT((fd.col(i) - L.col(i + 1)).norm(), 1e-5 * (1 + L.col(i + 1).norm()))
+        << "order " << i + 1;
   }
   EXPECT_LT((L.col(0) - model.Measurement<double>(z)).norm(), 1e-15);
 }
@@ -106,20 +112,22 @@ TEST(ObservabilityMatrixTest, HigherOrdersMatchCentralDifferencesOnTheManifold) 
   const Vi model;
   const ViState z = testing::RandomViState(5);
   const ViInput u = testing::RandomViInput(5);
-  const double h = std::cbrt(std::numeric_limits<double>::epsilon());
+  const auto plus = [](const ViState& x, const Eigen::Matrix<double, 21, 1>& delta) {
+    return Plus<double, 23, 21>(Vi::kBlocks, x, delta);
+  };
   for (const int order : {2, 3}) {
     const Eigen::MatrixXd O = ObservabilityMatrix(model, z, u, order);
+    const auto lie = [&](const ViState& x) {
+      LieMatrix<Vi, double> L;
+      LieDerivatives(model, x, u, order, LieMethod::kGeneric, &L);
+      return L.leftCols(order + 1).eval();
+    };
+    // Rows 7i … 7i + 6 are ∂L^i/∂δ, as in O.
+    const Eigen::MatrixXd fd = oat::testing::NumericJacobianOnManifold(lie, z, plus, 21);
     for (int j = 0; j < 21; ++j) {
-      Eigen::Matrix<double, 21, 1> e = Eigen::Matrix<double, 21, 1>::Zero();
-      e(j) = h;
-      LieMatrix<Vi, double> Lp, Lm;
-      LieDerivatives(model, Plus<double, 23, 21>(Vi::kBlocks, z, e), u, order, LieMethod::kGeneric,
-                     &Lp);
-      LieDerivatives(model, Plus<double, 23, 21>(Vi::kBlocks, z, Eigen::Matrix<double, 21, 1>(-e)),
-                     u, order, LieMethod::kGeneric, &Lm);
       for (int i = 0; i <= order; ++i) {
-        const Eigen::VectorXd fd = (Lp.col(i) - Lm.col(i)) / (2 * h);
-        EXPECT_LT((fd - O.block(7 * i, j, 7, 1)).norm(), 1e-8 * (1 + fd.norm()))
+        const Eigen::VectorXd fd_ij = fd.block(7 * i, j, 7, 1);
+        EXPECT_LT((fd_ij - O.block(7 * i, j, 7, 1)).norm(), 1e-8 * (1 + fd_ij.norm()))
             << "order " << i << " column " << j;
       }
     }

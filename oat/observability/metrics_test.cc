@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "oat/common/error.h"
+#include "oat/common/test_jacobian.h"
 
 namespace oat {
 namespace {
@@ -65,8 +66,8 @@ double MinEigenvalueGap(const Eigen::MatrixXd& A) {
   return gap;
 }
 
-/// Checks ⟨Ḡ, dM⟩ against (J(M + h dM) − J(M − h dM)) / 2h for every dM = E_ij + E_ji,
-/// h = ∛ε · max|M|.
+/// Checks ⟨Ḡ, dM⟩ against (J(M + h dM) − J(M − h dM)) / 2h for every dM = E_ij + E_ji
+/// (i ≤ j, row by row: the columns of the check), h = ∛ε · max|M|.
 void ExpectGradientMatchesCentralDifferences(const Eigen::MatrixXd& M,
                                              const std::vector<int>& selection,
                                              const MetricOptions& options) {
@@ -76,20 +77,29 @@ void ExpectGradientMatchesCentralDifferences(const Eigen::MatrixXd& M,
   const int n = static_cast<int>(M.rows());
   ASSERT_EQ(G.rows(), n);
   ASSERT_EQ(G.cols(), n);
-  const double h = std::cbrt(std::numeric_limits<double>::epsilon()) * M.cwiseAbs().maxCoeff();
+  std::vector<Eigen::MatrixXd> directions;  // dM = E_ij + E_ji
   for (int i = 0; i < n; ++i) {
     for (int j = i; j < n; ++j) {
       Eigen::MatrixXd dM = Eigen::MatrixXd::Zero(n, n);
       dM(i, j) += 1.0;
       dM(j, i) += 1.0;
-      const double J_plus = EvaluateMetric(M + h * dM, selection, options);
-      const double J_minus = EvaluateMetric(M - h * dM, selection, options);
-      const double numeric = (J_plus - J_minus) / (2.0 * h);
-      const double analytic = G.cwiseProduct(dM).sum();
-      EXPECT_NEAR(analytic, numeric, 1e-6 * (1.0 + std::abs(numeric)))
-          << "dM = E_" << i << j << " + E_" << j << i;
+      directions.push_back(dM);
     }
   }
+  const int count = static_cast<int>(directions.size());
+  Eigen::MatrixXd analytic(1, count);
+  for (int k = 0; k < count; ++k) analytic(0, k) = G.cwiseProduct(directions[k]).sum();
+  const auto plus = [&](const Eigen::MatrixXd& A, const Eigen::VectorXd& delta) {
+    Eigen::MatrixXd B = A;
+    for (int k = 0; k < count; ++k) {
+      if (delta(k) != 0.0) B += delta(k) * directions[k];  // one at a time, in the check
+    }
+    return B;
+  };
+  const auto J = [&](const Eigen::MatrixXd& A) { return EvaluateMetric(A, selection, options); };
+  EXPECT_TRUE(oat::testing::CheckJacobianOnManifold(
+      J, M, plus, analytic, {.absolute = 1e-6, .relative = 1e-6},
+      {.step = oat::testing::kCentralDifferenceStep * M.cwiseAbs().maxCoeff()}));
 }
 
 /// Runs `f`, expecting an Error whose message contains every one of `needles`.

@@ -5,6 +5,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "oat/common/test_jacobian.h"
 #include "oat/model/visual_inertial_model.h"
 #include "oat/observability/information.h"
 #include "oat/observability/visual_inertial_observability.h"
@@ -153,15 +154,11 @@ TEST_P(ObjectiveGradientTest, MatchesCentralDifferences) {
   // The stochastic information is dominated by the prior (≈ 1/σ² ≫ its variation), so a
   // larger step keeps round-off below the truncation error there.
   const double h = gc.method == InformationMethod::kStochastic ? 2e-4 : 1e-5;
-  double max_error = 0.0, max_gradient = 0.0;
-  for (int i = 0; i < gradient.size(); ++i) {
-    Eigen::Matrix4Xd plus = traj.control_points(), minus = traj.control_points();
-    plus.data()[i] += h;
-    minus.data()[i] -= h;
-    const double fd = (objective.Evaluate(plus) - objective.Evaluate(minus)) / (2 * h);
-    max_error = std::max(max_error, std::abs(fd - gradient.data()[i]));
-    max_gradient = std::max(max_gradient, std::abs(fd));
-  }
+  const Eigen::MatrixXd fd = oat::testing::NumericJacobian(
+      [&](const Eigen::Matrix4Xd& c) { return objective.Evaluate(c); }, traj.control_points(),
+      {.step = h});
+  const double max_error = (fd.transpose() - gradient.reshaped()).cwiseAbs().maxCoeff();
+  const double max_gradient = fd.cwiseAbs().maxCoeff();
   EXPECT_GT(max_gradient, 0.0);
   EXPECT_LT(max_error, 1e-5 * max_gradient) << "J = " << J << ", max |∇J| = " << max_gradient;
 }

@@ -7,6 +7,8 @@
 #include <unsupported/Eigen/AutoDiff>
 #include <vector>
 
+#include "oat/common/test_jacobian.h"
+
 namespace oat {
 namespace {
 
@@ -99,10 +101,13 @@ TEST_P(SplineOrderTest, ReproducesPolynomialsOfDegreeBelowOrder) {
 
 TEST_P(SplineOrderTest, TimeDerivativesMatchCentralDifferences) {
   const Spline s = MakeRandomSpline(GetParam(), GetParam() + 5, 3);
-  const double h = std::cbrt(std::numeric_limits<double>::epsilon()) * s.dt();
+  // The spline's scale in time is its knot spacing.
+  const oat::testing::NumericDiffOptions step{.step =
+                                                  oat::testing::kCentralDifferenceStep * s.dt()};
   for (const double t : SampleTimes(s, 23)) {
     for (int d = 1; d < GetParam(); ++d) {
-      const Eigen::Vector3d fd = (s.Evaluate(t + h, d - 1) - s.Evaluate(t - h, d - 1)) / (2 * h);
+      const Eigen::Vector3d fd = oat::testing::NumericDerivative(
+          [&](double time) { return s.Evaluate(time, d - 1); }, t, step);
       const Eigen::Vector3d exact = s.Evaluate(t, d);
       EXPECT_LT((fd - exact).norm(), 1e-6 * (1.0 + exact.norm())) << "d = " << d << " t = " << t;
     }
@@ -112,19 +117,15 @@ TEST_P(SplineOrderTest, TimeDerivativesMatchCentralDifferences) {
 
 TEST_P(SplineOrderTest, ControlPointJacobianMatchesFiniteDifferences) {
   const Spline s = MakeRandomSpline(GetParam(), GetParam() + 3, 4);
-  const double h = 1e-6;
   for (const double t : SampleTimes(s, 7)) {
     for (int d = 0; d < GetParam(); ++d) {
-      const Eigen::Matrix<double, kDim, Eigen::Dynamic> J = s.Jacobian(t, d);
-      for (int col = 0; col < J.cols(); ++col) {
-        Spline::ControlPoints plus = s.control_points(), minus = s.control_points();
-        plus.data()[col] += h;
-        minus.data()[col] -= h;
-        const Eigen::Vector3d fd = (Spline(s.order(), s.t0(), s.dt(), plus).Evaluate(t, d) -
-                                    Spline(s.order(), s.t0(), s.dt(), minus).Evaluate(t, d)) /
-                                   (2 * h);
-        EXPECT_LT((fd - J.col(col)).norm(), 1e-6 * (1.0 + fd.norm()));
-      }
+      const auto y = [&](const Spline::ControlPoints& c) {
+        return Spline(s.order(), s.t0(), s.dt(), c).Evaluate(t, d);
+      };
+      // 5e-7 per entry bounds each column's norm (3 entries) by 1e-6 (1 + ‖column‖).
+      EXPECT_TRUE(oat::testing::CheckJacobian(y, s.control_points(), s.Jacobian(t, d),
+                                              {.absolute = 5e-7, .relative = 5e-7}))
+          << "t = " << t << ", d = " << d;
     }
   }
 }

@@ -6,14 +6,16 @@
 #include <unsupported/Eigen/AutoDiff>
 
 #include "oat/common/so3.h"
+#include "oat/common/test_jacobian.h"
 #include "oat/trajectory/flat_trajectory.h"
 #include "oat/trajectory/test_trajectories.h"
 
 namespace oat {
 namespace {
 
-// Step ∛ε · (time scale) for central differences.
-const double kH = std::cbrt(std::numeric_limits<double>::epsilon()) * 0.5;
+// Central differences in time with step ∛ε · (time scale, the 0.5 s knot spacing).
+const oat::testing::NumericDiffOptions kTimeStep{.step =
+                                                     oat::testing::kCentralDifferenceStep * 0.5};
 
 std::vector<double> InteriorTimes(const FlatTrajectory<double>& traj, int count) {
   std::vector<double> times;
@@ -31,8 +33,9 @@ class FlatnessOrderTest : public ::testing::TestWithParam<int> {
 TEST_P(FlatnessOrderTest, RotationRateMatchesAngularVelocity) {
   for (const double t : InteriorTimes(traj_, 41)) {
     const FlatState<double> x = traj_.StateAt(t);
-    const Eigen::Matrix3d R_dot =
-        (traj_.StateAt(t + kH).R_WI - traj_.StateAt(t - kH).R_WI) / (2 * kH);
+    const Eigen::Matrix3d R_dot = oat::testing::NumericDerivative(
+                                      [&](double s) { return traj_.StateAt(s).R_WI; }, t, kTimeStep)
+                                      .reshaped(3, 3);
     EXPECT_LT((R_dot - x.R_WI * Skew(x.omega_I)).norm(), 1e-7 * (1 + x.omega_I.norm()))
         << "t = " << t;
   }
@@ -42,8 +45,8 @@ TEST_P(FlatnessOrderTest, SpecificForceReproducesAcceleration) {
   for (const double t : InteriorTimes(traj_, 41)) {
     const FlatState<double> x = traj_.StateAt(t);
     // The acceleration by independent differentiation of the sampled positions.
-    const Eigen::Vector3d p_ddot =
-        (traj_.StateAt(t + kH).v_W - traj_.StateAt(t - kH).v_W) / (2 * kH);
+    const Eigen::Vector3d p_ddot = oat::testing::NumericDerivative(
+        [&](double s) { return traj_.StateAt(s).v_W; }, t, kTimeStep);
     EXPECT_LT((x.R_WI * x.a_m + GravityW() - p_ddot).norm(), 1e-7 * (1 + p_ddot.norm()));
     EXPECT_NEAR(x.thrust, x.a_m.norm(), 1e-12);
   }
@@ -52,8 +55,8 @@ TEST_P(FlatnessOrderTest, SpecificForceReproducesAcceleration) {
 TEST_P(FlatnessOrderTest, AngularAccelerationIsTheDerivativeOfAngularVelocity) {
   for (const double t : InteriorTimes(traj_, 41)) {
     const FlatState<double> x = traj_.StateAt(t);
-    const Eigen::Vector3d fd =
-        (traj_.StateAt(t + kH).omega_I - traj_.StateAt(t - kH).omega_I) / (2 * kH);
+    const Eigen::Vector3d fd = oat::testing::NumericDerivative(
+        [&](double s) { return traj_.StateAt(s).omega_I; }, t, kTimeStep);
     EXPECT_LT((fd - x.alpha_I).norm(), 1e-6 * (1 + fd.norm())) << "t = " << t;
   }
 }
@@ -151,25 +154,31 @@ TEST(FlatnessTest, AutodiffThroughTrajectoryMatchesFiniteDifferences) {
   const FlatTrajectory<Ad> ad_traj(traj.order(), traj.t0(), traj.knot_spacing(), c);
   const double t = 2.3;
   const FlatState<Ad> x = ad_traj.StateAt(t);
-  const double h = 1e-6;
-  for (int param = 0; param < num_params; param += 3) {
-    Eigen::Matrix4Xd plus = traj.control_points(), minus = traj.control_points();
-    plus.data()[param] += h;
-    minus.data()[param] -= h;
-    const FlatState<double> xp = FlatTrajectory<double>(5, traj.t0(), 0.5, plus).StateAt(t);
-    const FlatState<double> xm = FlatTrajectory<double>(5, traj.t0(), 0.5, minus).StateAt(t);
-    for (int a = 0; a < 3; ++a) {
-      const double fd_omega = (xp.omega_I(a) - xm.omega_I(a)) / (2 * h);
-      EXPECT_NEAR(x.omega_I(a).derivatives()(param), fd_omega, 1e-6 * (1 + std::abs(fd_omega)));
-      const double fd_alpha = (xp.alpha_I(a) - xm.alpha_I(a)) / (2 * h);
-      EXPECT_NEAR(x.alpha_I(a).derivatives()(param), fd_alpha, 1e-5 * (1 + std::abs(fd_alpha)));
-      for (int b = 0; b < 3; ++b) {
-        const double fd_R = (xp.R_WI(a, b) - xm.R_WI(a, b)) / (2 * h);
-        EXPECT_NEAR(x.R_WI(a, b).derivatives()(param), fd_R, 1e-6);
-      }
-    }
-    EXPECT_NEAR(x.omega_I(0).value(), traj.StateAt(t).omega_I(0), 1e-12);
+  // Rows: ω_I, α_I, then R_WI column by column.
+  Eigen::MatrixXd autodiff(15, num_params);
+  for (int a = 0; a < 3; ++a) {
+    autodiff.row(a) = x.omega_I(a).derivatives().transpose();
+    autodiff.row(3 + a) = x.alpha_I(a).derivatives().transpose();
+    for (int b = 0; b < 3; ++b)
+      autodiff.row(6 + 3 * b + a) = x.R_WI(a, b).derivatives().transpose();
   }
+  const auto state = [&](const Eigen::Matrix4Xd& c) {
+    const FlatState<double> s = FlatTrajectory<double>(5, traj.t0(), 0.5, c).StateAt(t);
+    Eigen::Matrix<double, 15, 1> out;
+    out << s.omega_I, s.alpha_I, s.R_WI.reshaped();
+    return out;
+  };
+  const Eigen::MatrixXd fd = oat::testing::NumericJacobian(state, traj.control_points());
+  EXPECT_TRUE(oat::testing::JacobiansAgree(autodiff.topRows(3), fd.topRows(3),
+                                           {.absolute = 1e-6, .relative = 1e-6}))
+      << "ω_I";
+  EXPECT_TRUE(oat::testing::JacobiansAgree(autodiff.middleRows(3, 3), fd.middleRows(3, 3),
+                                           {.absolute = 1e-5, .relative = 1e-5}))
+      << "α_I";
+  EXPECT_TRUE(
+      oat::testing::JacobiansAgree(autodiff.bottomRows(9), fd.bottomRows(9), {.absolute = 1e-6}))
+      << "R_WI";
+  EXPECT_NEAR(x.omega_I(0).value(), traj.StateAt(t).omega_I(0), 1e-12);
 }
 
 }  // namespace
