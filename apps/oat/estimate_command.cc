@@ -8,9 +8,9 @@
 
 #include "apps/oat/commands.h"
 #include "oat/common/constants.h"
+#include "oat/common/run_record.h"
 #include "oat/common/yaml.h"
 #include "oat/config/estimation_config.h"
-#include "oat/config/run_record.h"
 #include "oat/estimation/estimate_io.h"
 #include "oat/estimation/evaluation.h"
 #include "oat/estimation/msckf.h"
@@ -66,7 +66,7 @@ void RunEstimate(const EstimateArgs& args, const Context& context) {
     resolved["estimator"]["kind"] = "pose_ekf";
   }
   estimation::WriteEstimates(args.output, estimates);
-  config::WriteRunRecord(args.output, context.command_line, resolved);
+  WriteRunRecord(args.output, context.command_line, resolved);
   if (!estimates.empty()) {
     const estimation::EstimateSample& last = estimates.back();
     std::printf("final p_IC [%.4f %.4f %.4f] m (σ %.2g %.2g %.2g)\n", last.p_IC.x(), last.p_IC.y(),
@@ -97,7 +97,7 @@ void RunEvaluate(const EvaluateArgs& args, const Context& context) {
     YAML::Node resolved;
     resolved["dataset"] = args.dataset;
     resolved["estimates"] = args.estimates;
-    config::WriteRunRecord(args.output, context.command_line, resolved);
+    WriteRunRecord(args.output, context.command_line, resolved);
     std::printf("wrote %s\n", args.output.c_str());
   }
 }

@@ -13,9 +13,9 @@
 #include "apps/oat/commands.h"
 #include "oat/common/error.h"
 #include "oat/common/file_io.h"
+#include "oat/common/run_record.h"
 #include "oat/common/yaml.h"
 #include "oat/config/experiment_config.h"
-#include "oat/config/run_record.h"
 #include "oat/experiment/runner.h"
 
 #ifndef OAT_PYTHON_DIR
@@ -129,21 +129,6 @@ void RunExperimentCommand(const ExperimentArgs& args, const Context& context) {
   const experiment::Shard shard = experiment::Shard::Parse(args.shard, "--shard");
   options.Validate();
 
-  // The study's configuration, without the shard and the job count: every shard of one
-  // study records the same, which `merge` checks.
-  YAML::Node resolved = config::ToYaml(options);
-  resolved["experiment"].remove("jobs");
-  const fs::path dir(args.output);
-  const std::string record = (dir / "experiment").string();
-  if (fs::exists(config::RunRecordPath(record))) {
-    const YAML::Node previous = yaml::ParseFile(config::RunRecordPath(record));
-    if (previous["config"] && yaml::Emit(previous["config"]) != yaml::Emit(resolved)) {
-      throw Error(args.output + " holds a different experiment (" + config::RunRecordPath(record) +
-                  "); resume it with its own configuration or use another directory");
-    }
-  }
-  config::WriteRunRecord(record, context.command_line, resolved);
-
   const std::vector<experiment::RunSpec> runs = experiment::ShardRuns(options, shard);
   std::printf(
       "oat experiment: %zu runs (shard %s of %zu) into %s, %d trials x %zu methods x %zu levels\n",
@@ -152,7 +137,7 @@ void RunExperimentCommand(const ExperimentArgs& args, const Context& context) {
   std::fflush(stdout);
   ProgressBar bar;
   const experiment::ExperimentSummary summary =
-      experiment::RunExperiment(options, args.output, shard, resolved, std::ref(bar));
+      experiment::RunExperiment(options, args.output, shard, context.command_line, std::ref(bar));
   std::printf("%d runs: %d done before, %d failed, %d trajectories planned, %.1f s\n", summary.runs,
               summary.skipped, summary.failed, summary.plans, summary.wall_time);
   PrintTable(args.output);
@@ -166,27 +151,15 @@ void RunExperimentCommand(const ExperimentArgs& args, const Context& context) {
 
 void RunMerge(const ExperimentArgs& args, const Context& context) {
   if (args.sources.empty()) throw Error("oat experiment merge: give the shard directories");
-  YAML::Node config;
-  std::string first, first_text;
-  for (const std::string& source : args.sources) {
-    const std::string path = config::RunRecordPath((fs::path(source) / "experiment").string());
-    if (!fs::exists(path))
-      throw Error("oat experiment merge: " + path + ": not found (not an experiment directory?)");
-    const YAML::Node record = yaml::ParseFile(path);
-    const YAML::Node c = yaml::Require(record, "config", path);
-    if (first.empty()) {
-      config = YAML::Clone(c);
-      first = path;
-      first_text = yaml::Emit(c);
-    } else if (yaml::Emit(c) != first_text) {
-      throw Error("oat experiment merge: " + path + " and " + first + " are different experiments");
-    }
-  }
+  // The study is the one the first directory records; the library checks every directory
+  // against it.
+  const std::string first = RunRecordPath((fs::path(args.sources.front()) / "experiment").string());
+  if (!fs::exists(first))
+    throw Error("oat experiment merge: " + first + ": not found (not an experiment directory?)");
+  const YAML::Node record = yaml::ParseFile(first);
   const experiment::ExperimentOptions options =
-      config::ReadExperimentOptions(config, first + ": config:");
-  experiment::MergeExperiments(options, args.sources, args.merge_output);
-  config::WriteRunRecord((fs::path(args.merge_output) / "experiment").string(),
-                         context.command_line, config);
+      config::ReadExperimentOptions(yaml::Require(record, "config", first), first + ": config:");
+  experiment::MergeExperiments(options, args.sources, args.merge_output, context.command_line);
   int missing = 0;
   experiment::CollectRuns(options, args.merge_output, &missing);
   PrintTable(args.merge_output);

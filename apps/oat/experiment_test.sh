@@ -84,7 +84,12 @@ expect_error "experiment.landmarks = 0" experiment "$dir/bad2.yaml" -o "$dir/x"
 printf 'experiment: {trials: 3, seed: 4, landmarks: [4, 20]}\n' > "$dir/other.yaml"
 expect_error "holds a different experiment" experiment "$dir/other.yaml" -o "$dir/full"
 "$oat" experiment "$dir/other.yaml" -o "$dir/other" --shard 1/12 --no-figures >/dev/null 2>&1 || fail "other study"
-expect_error "are different experiments" experiment merge "$dir/full" "$dir/other" -o "$dir/y"
+expect_error "records a different experiment" experiment merge "$dir/full" "$dir/other" -o "$dir/y"
+# Two finished copies of one run must agree (but for their run time).
+cp -r "$dir/shard1" "$dir/shard1b"
+run=$(grep -l "status: ok" "$dir"/shard1b/runs/trial_*/*.yaml | head -1)
+printf 'tampered: 1\n' >> "$run"
+expect_error "conflicting copies of runs/" experiment merge "$dir/shard1" "$dir/shard1b" -o "$dir/y"
 expect_error "not found" experiment merge "$dir/full" "$dir/nowhere" -o "$dir/y"
 [ -e "$dir/x/summary.csv" ] && fail "a rejected run wrote results"
 

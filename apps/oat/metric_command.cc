@@ -7,9 +7,9 @@
 #include "apps/oat/commands.h"
 #include "oat/common/file_io.h"
 #include "oat/common/format.h"
+#include "oat/common/run_record.h"
 #include "oat/common/yaml.h"
 #include "oat/config/observability_config.h"
-#include "oat/config/run_record.h"
 #include "oat/objective/trajectory_objective.h"
 #include "oat/sensor/dataset.h"
 #include "oat/trajectory/trajectory_io.h"
@@ -115,7 +115,7 @@ void RunMetric(const MetricArgs& args, const Context& context) {
     resolved["observability"] = config::ToYaml(options);
     resolved["rig"] = config::RigToYaml(rig);
     resolved["prior"] = config::ToYaml(prior);
-    config::WriteRunRecord(args.output, context.command_line, resolved);
+    WriteRunRecord(args.output, context.command_line, resolved);
     std::printf("wrote %s\n", args.output.c_str());
   }
 }

@@ -6,10 +6,10 @@
 
 #include "apps/oat/commands.h"
 #include "oat/common/file_io.h"
+#include "oat/common/run_record.h"
 #include "oat/common/yaml.h"
 #include "oat/config/observability_config.h"
 #include "oat/config/planning_config.h"
-#include "oat/config/run_record.h"
 #include "oat/config/trajectory_config.h"
 #include "oat/planning/planner.h"
 #include "oat/sensor/dataset.h"
@@ -90,7 +90,7 @@ void RunOptimize(const OptimizeArgs& args, const Context& context) {
   resolved["rig"] = config::RigToYaml(rig);
   resolved["prior"] = config::ToYaml(prior);
   if (args.init.empty()) resolved["random_trajectory"] = config::ToYaml(random);
-  config::WriteRunRecord(args.output, context.command_line, resolved);
+  WriteRunRecord(args.output, context.command_line, resolved);
   std::printf("wrote %s\n", args.output.c_str());
   if (!plan.solver.Succeeded()) {
     std::fprintf(

@@ -6,8 +6,8 @@
 #include <memory>
 
 #include "apps/oat/commands.h"
+#include "oat/common/run_record.h"
 #include "oat/common/yaml.h"
-#include "oat/config/run_record.h"
 #include "oat/config/simulation_config.h"
 #include "oat/sensor/dataset.h"
 #include "oat/sim/simulator.h"
@@ -69,7 +69,7 @@ void RunSimulate(const SimulateArgs& args, const Context& context) {
   resolved["trajectory"] = args.trajectory;
   resolved["simulation"] = config::ToYaml(options);
   const std::string record = (std::filesystem::path(args.output) / "simulation").string();
-  config::WriteRunRecord(record, context.command_line, resolved);
+  WriteRunRecord(record, context.command_line, resolved);
   std::printf("wrote %s (%zu IMU samples, %zu %s)\n", args.output.c_str(),
               result.dataset.imu.size(),
               options.calibration.mode == sensor::SensorMode::kStereo ? result.dataset.frames.size()

@@ -5,8 +5,8 @@
 
 #include "apps/oat/commands.h"
 #include "oat/common/file_io.h"
+#include "oat/common/run_record.h"
 #include "oat/common/yaml.h"
-#include "oat/config/run_record.h"
 #include "oat/config/trajectory_config.h"
 #include "oat/trajectory/random_trajectory.h"
 #include "oat/trajectory/sampling.h"
@@ -77,7 +77,7 @@ void RunRandom(const RandomArgs& args, const Context& context) {
   WriteTrajectoryFile(args.output, r.trajectory, metadata);
   YAML::Node resolved;
   resolved["random_trajectory"] = config::ToYaml(options);
-  config::WriteRunRecord(args.output, context.command_line, resolved);
+  WriteRunRecord(args.output, context.command_line, resolved);
   std::printf("wrote %s: %d control points, %.3g s, end (%.3f, %.3f, %.3f, yaw %.3f)\n",
               args.output.c_str(), r.trajectory.num_control_points(), r.trajectory.duration(),
               r.end(0), r.end(1), r.end(2), r.end(3));
@@ -97,7 +97,7 @@ void RunSample(const SampleArgs& args, const Context& context) {
   resolved["input"] = args.input;
   resolved["rate"] = yaml::Number(args.rate);
   resolved["tum"] = args.tum_output;
-  config::WriteRunRecord(args.output, context.command_line, resolved);
+  WriteRunRecord(args.output, context.command_line, resolved);
   std::printf("wrote %s: %zu samples at %g Hz over [%g, %g] s\n", args.output.c_str(),
               samples.size(), args.rate, trajectory.t0(), trajectory.t_end());
 }

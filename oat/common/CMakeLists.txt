@@ -1,4 +1,4 @@
-oat_module(common SOURCES csv.cc file_io.cc yaml.cc DEPS Eigen3::Eigen yaml-cpp)
+oat_module(common SOURCES csv.cc file_io.cc run_record.cc yaml.cc DEPS Eigen3::Eigen yaml-cpp)
 
 # version.h is generated from the project version.
 configure_file(version.h.in ${PROJECT_BINARY_DIR}/include/oat/common/version.h @ONLY)

@@ -1,4 +1,4 @@
-oat_module(config SOURCES observability_config.cc planning_config.cc run_record.cc simulation_config.cc
+oat_module(config SOURCES observability_config.cc planning_config.cc simulation_config.cc
                           estimation_config.cc experiment_config.cc
                           trajectory_config.cc
            DEPS oat::experiment oat::estimation oat::sim oat::sensor oat::planning oat::objective oat::observability oat::trajectory oat::common)

@@ -2,11 +2,13 @@
 
 #include "oat/common/error.h"
 #include "oat/common/yaml.h"
+#include "oat/common/yaml_archive.h"
 #include "oat/config/estimation_config.h"
 #include "oat/config/observability_config.h"
 #include "oat/config/planning_config.h"
 #include "oat/config/simulation_config.h"
 #include "oat/config/trajectory_config.h"
+#include "oat/experiment/runner.h"
 
 namespace oat::config {
 
@@ -16,24 +18,12 @@ experiment::ExperimentOptions ReadExperimentOptions(const YAML::Node& root,
       root, where,
       {"experiment", "observability", "methods", "random_trajectory", "simulation", "estimator"});
   experiment::ExperimentOptions o;
-  if (const YAML::Node e = root["experiment"]) {
-    const std::string at = yaml::Field(where, "experiment");
-    yaml::CheckKeys(e, at, {"trials", "seed", "landmarks", "jobs", "sample_rate"});
-    if (e["trials"]) o.trials = yaml::ReadInt(e["trials"], yaml::Field(at, "trials"));
-    if (e["seed"]) o.seed = yaml::ReadUint64(e["seed"], yaml::Field(at, "seed"));
-    if (e["landmarks"]) {
-      const YAML::Node levels = e["landmarks"];
-      const std::string field = yaml::Field(at, "landmarks");
-      if (!levels.IsSequence()) throw Error(field + ": expected a list such as [4, 40, 400]");
-      o.landmark_levels.clear();
-      for (size_t i = 0; i < levels.size(); ++i) {
-        o.landmark_levels.push_back(
-            yaml::ReadInt(levels[i], field + "[" + std::to_string(i) + "]"));
-      }
-    }
-    if (e["jobs"]) o.jobs = yaml::ReadInt(e["jobs"], yaml::Field(at, "jobs"));
-    if (e["sample_rate"])
-      o.sample_rate = yaml::ReadDouble(e["sample_rate"], yaml::Field(at, "sample_rate"));
+  if (root["experiment"]) {
+    // The experiment: section through ExperimentOptions' field list; the other sections
+    // through their own readers, which validate them with their path.
+    YAML::Node only(YAML::NodeType::Map);
+    only["experiment"] = root["experiment"];
+    ReadYaml(only, where, &o);
   }
   if (root["simulation"]) {
     o.simulation = ReadSimulationOptions(root["simulation"], yaml::Field(where, "simulation"));
@@ -100,36 +90,8 @@ experiment::ExperimentOptions ReadExperimentOptions(const YAML::Node& root,
 }
 
 YAML::Node ToYaml(const experiment::ExperimentOptions& o) {
-  YAML::Node root;
-  YAML::Node e;
-  e["trials"] = o.trials;
-  e["seed"] = o.seed;
-  YAML::Node levels(YAML::NodeType::Sequence);
-  for (const int n : o.landmark_levels) levels.push_back(n);
-  levels.SetStyle(YAML::EmitterStyle::Flow);
-  e["landmarks"] = levels;
-  e["jobs"] = o.jobs;
-  e["sample_rate"] = yaml::Number(o.sample_rate);
-  root["experiment"] = e;
-  YAML::Node methods(YAML::NodeType::Sequence);
-  for (const experiment::MethodSpec& m : o.methods) {
-    YAML::Node node;
-    node["name"] = m.name;
-    node["label"] = m.label;
-    node["paper"] = m.paper;
-    if (m.plan) {
-      node["planner"] = ToYaml(m.planner);
-      node["observability"] = ToYaml(m.planner.observability);
-      if (m.rig) node["rig"] = RigToYaml(*m.rig);
-    } else {
-      node["planner"] = "none";
-    }
-    methods.push_back(node);
-  }
-  root["methods"] = methods;
-  root["random_trajectory"] = ToYaml(o.random_trajectory);
-  root["simulation"] = ToYaml(o.simulation);
-  root["estimator"] = ToYaml(o.estimator);
+  YAML::Node root = experiment::ResolvedConfiguration(o);
+  root["experiment"]["jobs"] = o.jobs;
   return root;
 }
 

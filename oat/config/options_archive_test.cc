@@ -10,6 +10,9 @@
 
 #include "oat/common/yaml.h"
 #include "oat/common/yaml_archive.h"
+#include "oat/estimation/msckf.h"
+#include "oat/estimation/pose_ekf.h"
+#include "oat/experiment/protocol.h"
 #include "oat/objective/trajectory_objective.h"
 #include "oat/planning/planner.h"
 #include "oat/sensor/calibration.h"
@@ -121,6 +124,28 @@ TEST(OptionsArchive, EveryFieldOfEveryOptionsStructRoundTrips) {
   ExpectEveryFieldRoundTrips<sim::StereoCameraOptions>("StereoCameraOptions");
   ExpectEveryFieldRoundTrips<sim::LeeControllerOptions>("LeeControllerOptions");
   ExpectEveryFieldRoundTrips<sim::SimulationOptions>("SimulationOptions");
+  ExpectEveryFieldRoundTrips<estimation::TriangulationOptions>("TriangulationOptions");
+  ExpectEveryFieldRoundTrips<estimation::PropagatorOptions>("PropagatorOptions");
+  ExpectEveryFieldRoundTrips<estimation::UpdaterOptions>("UpdaterOptions");
+  ExpectEveryFieldRoundTrips<estimation::MsckfOptions>("MsckfOptions");
+  ExpectEveryFieldRoundTrips<estimation::PoseEkfOptions>("PoseEkfOptions");
+  ExpectEveryFieldRoundTrips<experiment::ExperimentOptions>("ExperimentOptions");
+}
+
+// The fields that were once listed in the struct but never read or written now are.
+TEST(OptionsArchive, FormerlyDriftedFieldsAreRead) {
+  estimation::MsckfOptions o;
+  ReadYaml(yaml::Parse("update: {compression: givens_qr, triangulation: {max_depth: 50}}\n"
+                       "propagation: {gap_policy: error}",
+                       "t"),
+           "estimator", &o);
+  EXPECT_EQ(o.update.compression, estimation::UpdateCompression::kGivensQr);
+  EXPECT_EQ(o.update.triangulation.max_depth, 50.0);
+  EXPECT_EQ(o.propagation.gap_policy, estimation::ImuGapPolicy::kError);
+  SolverOptions solver;
+  ReadYaml(yaml::Parse("derivative_test: true\noutput_file: ipopt.log", "t"), "solver", &solver);
+  EXPECT_TRUE(solver.derivative_test);
+  EXPECT_EQ(solver.output_file, "ipopt.log");
 }
 
 TEST(OptionsArchive, ReadingIsStrictAndNamesTheField) {

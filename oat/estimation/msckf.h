@@ -51,6 +51,16 @@ struct MsckfOptions {
   PropagatorOptions propagation;
   UpdaterOptions update;
 
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("calibrate_extrinsics", &calibrate_extrinsics);
+    a->Visit("max_clones", &max_clones);
+    a->Visit("first_estimates_jacobians", &first_estimates_jacobians);
+    a->Visit("pixel_noise_scale", &pixel_noise_scale);
+    a->Visit("prior", &prior);
+    a->Visit("propagation", &propagation);
+    a->Visit("update", &update);
+  }
   /// Throws Error naming the first invalid field and its value.
   void Validate() const;
 };

@@ -38,6 +38,15 @@ struct PoseEkfOptions {
   PriorStdDevs prior;
   PropagatorOptions propagation;
 
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("calibrate_extrinsics", &calibrate_extrinsics);
+    a->Visit("chi2_gate", &chi2_gate);
+    a->Visit("chi2_confidence", &chi2_confidence);
+    a->Visit("noise_scale", &noise_scale);
+    a->Visit("prior", &prior);
+    a->Visit("propagation", &propagation);
+  }
   void Validate() const;
 };
 

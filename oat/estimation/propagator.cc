@@ -40,22 +40,19 @@ std::string Seconds(double t) { return ToString(t) + " s"; }
 
 }  // namespace
 
-std::string ImuGapPolicyName(ImuGapPolicy policy) {
-  return policy == ImuGapPolicy::kPropagate ? "propagate" : "error";
-}
+std::string ImuGapPolicyName(ImuGapPolicy policy) { return std::string(EnumName(policy)); }
 
 ImuGapPolicy ParseImuGapPolicy(const std::string& text, const std::string& field) {
-  if (text == "propagate") return ImuGapPolicy::kPropagate;
-  if (text == "error") return ImuGapPolicy::kError;
-  throw Error(field + " = '" + text + "': expected 'propagate' or 'error'");
+  return ParseEnum<ImuGapPolicy>(text, field);
 }
 
 void PropagatorOptions::Validate(const std::string& prefix) const {
-  CheckPositive(prefix + ".max_imu_gap_periods", max_imu_gap_periods);
+  const std::string p = prefix.empty() ? std::string() : prefix + ".";
+  CheckPositive(p + "max_imu_gap_periods", max_imu_gap_periods);
   if (!(std::isfinite(gap_noise_inflation) && gap_noise_inflation >= 1.0)) {
-    ThrowFieldError(prefix + ".gap_noise_inflation", gap_noise_inflation, "must be >= 1");
+    ThrowFieldError(p + "gap_noise_inflation", gap_noise_inflation, "must be >= 1");
   }
-  CheckPositive(prefix + ".noise_scale", noise_scale);
+  CheckPositive(p + "noise_scale", noise_scale);
 }
 
 ImuState Rk4Step(const ImuState& x, const ImuInput& u0, const ImuInput& u1, double dt) {
@@ -116,7 +113,7 @@ Matrix15d StepTransition(const ImuState& x_lin, const ImuState& x, const ImuStat
 Propagator::Propagator(const sensor::Calibration& calibration, const PropagatorOptions& options,
                        bool first_estimates_jacobians)
     : options_(options), fej_(first_estimates_jacobians) {
-  options.Validate();
+  options.Validate("propagation");
   CheckPositive("imu.rate", calibration.imu_rate);
   period_ = 1.0 / calibration.imu_rate;
   max_gap_ = options.max_imu_gap_periods * period_;

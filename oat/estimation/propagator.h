@@ -63,6 +63,17 @@ enum class ImuGapPolicy {
   kError,      ///< throw Error
 };
 
+}  // namespace oat::estimation
+
+template <>
+struct oat::EnumNames<oat::estimation::ImuGapPolicy> {
+  static constexpr std::array<std::pair<estimation::ImuGapPolicy, std::string_view>, 2> kValues{
+      {{estimation::ImuGapPolicy::kPropagate, "propagate"},
+       {estimation::ImuGapPolicy::kError, "error"}}};
+};
+
+namespace oat::estimation {
+
 /// "propagate" / "error", and back (Error naming `field` for anything else).
 std::string ImuGapPolicyName(ImuGapPolicy policy);
 ImuGapPolicy ParseImuGapPolicy(const std::string& text, const std::string& field);
@@ -78,7 +89,14 @@ struct PropagatorOptions {
   double noise_scale = 1.0;
 
   /// Throws Error naming the field, e.g. "propagation.max_imu_gap_periods = 0: must be > 0".
-  void Validate(const std::string& prefix = "propagation") const;
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("max_imu_gap_periods", &max_imu_gap_periods);
+    a->Visit("gap_policy", &gap_policy);
+    a->Visit("gap_noise_inflation", &gap_noise_inflation);
+    a->Visit("noise_scale", &noise_scale);
+  }
+  void Validate(const std::string& prefix = "") const;
 };
 
 /// The most warnings an estimator summary keeps (later ones are only counted).

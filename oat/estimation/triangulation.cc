@@ -82,14 +82,12 @@ Eigen::Vector3d SymmetricEigenvalues(const Eigen::Matrix3d& A) {
 }
 
 void TriangulationOptions::Validate(const std::string& prefix) const {
-  if (max_iterations < 0)
-    ThrowFieldError(prefix + ".max_iterations", max_iterations, "must be >= 0");
-  if (!(max_condition > 1.0))
-    ThrowFieldError(prefix + ".max_condition", max_condition, "must be > 1");
-  CheckPositive(prefix + ".min_depth", min_depth);
-  if (!(max_depth > min_depth))
-    ThrowFieldError(prefix + ".max_depth", max_depth, "must be > min_depth");
-  CheckPositive(prefix + ".max_rms_reprojection_error", max_rms_reprojection_error);
+  const std::string p = prefix.empty() ? std::string() : prefix + ".";
+  if (max_iterations < 0) ThrowFieldError(p + "max_iterations", max_iterations, "must be >= 0");
+  if (!(max_condition > 1.0)) ThrowFieldError(p + "max_condition", max_condition, "must be > 1");
+  CheckPositive(p + "min_depth", min_depth);
+  if (!(max_depth > min_depth)) ThrowFieldError(p + "max_depth", max_depth, "must be > min_depth");
+  CheckPositive(p + "max_rms_reprojection_error", max_rms_reprojection_error);
 }
 
 TriangulationResult TriangulateLinear(const sensor::PinholeCamera& camera,

@@ -31,7 +31,15 @@ struct TriangulationOptions {
   double max_rms_reprojection_error = 4.0;  ///< [px] after refinement
 
   /// Throws Error naming the field.
-  void Validate(const std::string& prefix = "triangulation") const;
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("max_iterations", &max_iterations);
+    a->Visit("max_condition", &max_condition);
+    a->Visit("min_depth", &min_depth);
+    a->Visit("max_depth", &max_depth);
+    a->Visit("max_rms_reprojection_error", &max_rms_reprojection_error);
+  }
+  void Validate(const std::string& prefix = "") const;
 };
 
 /// One view of the landmark: the camera's pose in W and the measured pixel.

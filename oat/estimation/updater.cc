@@ -13,22 +13,21 @@
 namespace oat::estimation {
 
 std::string UpdateCompressionName(UpdateCompression compression) {
-  return compression == UpdateCompression::kNormalEquations ? "normal_equations" : "givens_qr";
+  return std::string(EnumName(compression));
 }
 
 UpdateCompression ParseUpdateCompression(const std::string& text, const std::string& field) {
-  if (text == "normal_equations") return UpdateCompression::kNormalEquations;
-  if (text == "givens_qr") return UpdateCompression::kGivensQr;
-  throw Error(field + " = '" + text + "': expected 'normal_equations' or 'givens_qr'");
+  return ParseEnum<UpdateCompression>(text, field);
 }
 
 void UpdaterOptions::Validate(const std::string& prefix) const {
+  const std::string p = prefix.empty() ? std::string() : prefix + ".";
   if (!(chi2_confidence > 0.0 && chi2_confidence < 1.0))
-    ThrowFieldError(prefix + ".chi2_confidence", chi2_confidence, "must be in (0, 1)");
-  CheckPositive(prefix + ".chi2_multiplier", chi2_multiplier);
+    ThrowFieldError(p + "chi2_confidence", chi2_confidence, "must be in (0, 1)");
+  CheckPositive(p + "chi2_multiplier", chi2_multiplier);
   if (min_track_clones < 2)
-    ThrowFieldError(prefix + ".min_track_clones", min_track_clones, "must be >= 2");
-  triangulation.Validate(prefix + ".triangulation");
+    ThrowFieldError(p + "min_track_clones", min_track_clones, "must be >= 2");
+  triangulation.Validate(p + "triangulation");
 }
 
 bool ProjectPoint(const sensor::PinholeCamera& camera, double baseline, int camera_index,
@@ -180,7 +179,7 @@ MsckfUpdater::MsckfUpdater(const sensor::Calibration& calibration, const Updater
       baseline_(calibration.baseline),
       options_(options),
       fej_(first_estimates_jacobians) {
-  options.Validate();
+  options.Validate("update");
   CheckPositive("pixel noise σ", pixel_sigma);
   inverse_sigma_ = 1.0 / pixel_sigma;
 }

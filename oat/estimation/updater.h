@@ -47,6 +47,17 @@ enum class UpdateCompression {
   kGivensQr,         ///< the classic MSCKF QR compression, row by row (slower; a reference)
 };
 
+}  // namespace oat::estimation
+
+template <>
+struct oat::EnumNames<oat::estimation::UpdateCompression> {
+  static constexpr std::array<std::pair<estimation::UpdateCompression, std::string_view>, 2>
+      kValues{{{estimation::UpdateCompression::kNormalEquations, "normal_equations"},
+               {estimation::UpdateCompression::kGivensQr, "givens_qr"}}};
+};
+
+namespace oat::estimation {
+
 /// "normal_equations" / "givens_qr", and back (Error naming `field` for anything else).
 std::string UpdateCompressionName(UpdateCompression compression);
 UpdateCompression ParseUpdateCompression(const std::string& text, const std::string& field);
@@ -63,7 +74,15 @@ struct UpdaterOptions {
   TriangulationOptions triangulation;
 
   /// Throws Error naming the field.
-  void Validate(const std::string& prefix = "update") const;
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("chi2_confidence", &chi2_confidence);
+    a->Visit("chi2_multiplier", &chi2_multiplier);
+    a->Visit("min_track_clones", &min_track_clones);
+    a->Visit("compression", &compression);
+    a->Visit("triangulation", &triangulation);
+  }
+  void Validate(const std::string& prefix = "") const;
 };
 
 /// One pixel of a track: the frame (= clone) it was seen in and by which camera.

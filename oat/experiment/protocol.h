@@ -53,6 +53,22 @@ struct ExperimentOptions {
   double sample_rate = 50.0;  ///< [Hz] of the sampled trajectory files the figures read
   int jobs = 0;               ///< worker threads; 0: one per core
 
+  /// Every field but `methods`, whose defaults come from the file's top-level
+  /// `observability:` and `simulation:` (oat/config/experiment_config.h reads them;
+  /// ResolvedConfiguration writes them).
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Group("experiment", [this](auto* g) {
+      g->Visit("trials", &trials);
+      g->Visit("seed", &seed);
+      g->Visit("landmarks", &landmark_levels);
+      g->Visit("jobs", &jobs);
+      g->Visit("sample_rate", &sample_rate);
+    });
+    a->Visit("random_trajectory", &random_trajectory);
+    a->Visit("simulation", &simulation);
+    a->Visit("estimator", &estimator);
+  }
   /// Throws Error naming the first invalid field.
   void Validate() const;
 

@@ -2,10 +2,13 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <set>
 
 #include "oat/common/error.h"
 #include "oat/common/file_io.h"
+#include "oat/common/run_record.h"
+#include "oat/common/yaml.h"
 #include "oat/experiment/runner.h"
 
 namespace oat::experiment {
@@ -122,48 +125,78 @@ std::vector<TableRow> WriteReport(const ExperimentOptions& options, const std::s
 }
 
 void MergeExperiments(const ExperimentOptions& options, const std::vector<std::string>& sources,
-                      const std::string& output) {
+                      const std::string& output, const std::string& command_line) {
   if (sources.empty()) throw Error("experiment merge: give at least one directory");
+  const YAML::Node resolved = ResolvedConfiguration(options);
+  const std::string resolved_text = yaml::Emit(resolved);
   for (const std::string& source : sources) {
     if (!fs::is_directory(source))
       throw Error("experiment merge: '" + source + "' is not a directory");
+    const std::string record = RunRecordPath((fs::path(source) / "experiment").string());
+    if (!fs::exists(record)) {
+      throw Error("experiment merge: " + record + ": not found (not an experiment directory?)");
+    }
+    const YAML::Node previous = yaml::ParseFile(record);
+    if (!previous.IsMap() || !previous["config"] ||
+        yaml::Emit(previous["config"]) != resolved_text) {
+      throw Error("experiment merge: " + record + " records a different experiment");
+    }
+  }
+  // Decide every file's copy first, so that a conflict leaves `output` untouched.
+  std::map<fs::path, fs::path> chosen;  // relative path -> the file to copy
+  const auto reconcile = [](const fs::path& relative, const std::string& kept,
+                            const std::string& other, const std::string& where) {
+    // Returns whether `other` replaces `kept`; throws for a conflict.
+    if (kept == other) return false;
+    const bool run_status = relative.extension() == ".yaml" &&
+                            relative.parent_path().filename().string().rfind("trial_", 0) == 0 &&
+                            relative.string().rfind("runs/", 0) == 0;
+    if (run_status) {
+      // Two copies of one run: a finished one is kept over a failed one; two finished
+      // copies must agree except for their run time.
+      const YAML::Node a = yaml::Parse(kept, relative.string());
+      const YAML::Node b = yaml::Parse(other, relative.string());
+      const bool a_ok = a["status"] && a["status"].as<std::string>() == "ok";
+      const bool b_ok = b["status"] && b["status"].as<std::string>() == "ok";
+      if (a_ok != b_ok) return b_ok;
+      if (!a_ok) return false;  // two failures: either is rerun on resume
+      YAML::Node a_rest = YAML::Clone(a), b_rest = YAML::Clone(b);
+      a_rest.remove("runtime_s");
+      b_rest.remove("runtime_s");
+      if (yaml::Emit(a_rest) == yaml::Emit(b_rest)) return false;
+    }
+    throw Error("experiment merge: conflicting copies of " + relative.string() + " (in " + where +
+                "); were they run with different configurations or software?");
+  };
+  for (const std::string& source : sources) {
     for (const char* sub : {"trajectories", "runs"}) {
       const fs::path root = fs::path(source) / sub;
       if (!fs::exists(root)) continue;
       for (const fs::directory_entry& entry : fs::recursive_directory_iterator(root)) {
         if (!entry.is_regular_file()) continue;
         const fs::path relative = fs::relative(entry.path(), source);
-        const fs::path target = fs::path(output) / relative;
-        const std::string contents = ReadFile(entry.path().string());
-        if (fs::exists(target)) {
-          if (relative.extension() == ".yaml" &&
-              relative.parent_path().filename().string().rfind("trial_", 0) == 0 &&
-              relative.string().rfind("runs/", 0) == 0) {
-            // Two copies of one run: keep a finished one over a failed one; two finished
-            // copies must agree except for their run time.
-            const std::string existing = ReadFile(target.string());
-            const bool existing_ok = existing.find("status: ok") != std::string::npos;
-            const bool new_ok = contents.find("status: ok") != std::string::npos;
-            if (existing_ok && !new_ok) continue;
-            if (!existing_ok && new_ok) {
-              WriteFileAtomically(target.string(), contents);
-              continue;
-            }
+        const auto it = chosen.find(relative);
+        if (it == chosen.end()) {
+          const fs::path target = fs::path(output) / relative;
+          if (fs::exists(target) &&
+              !reconcile(relative, ReadFile(target.string()), ReadFile(entry.path().string()),
+                         output + " and " + source)) {
             continue;
           }
-          if (ReadFile(target.string()) != contents) {
-            throw Error("experiment merge: conflicting copies of " + relative.string() + " (in " +
-                        source +
-                        " and an earlier directory); were the shards run with "
-                        "different configurations?");
-          }
-          continue;
+          chosen[relative] = entry.path();
+        } else if (reconcile(relative, ReadFile(it->second.string()),
+                             ReadFile(entry.path().string()),
+                             it->second.string() + " and " + entry.path().string())) {
+          it->second = entry.path();
         }
-        WriteFileAtomically(target.string(), contents);
       }
     }
   }
+  for (const auto& [relative, file] : chosen) {
+    WriteFileAtomically((fs::path(output) / relative).string(), ReadFile(file.string()));
+  }
   WriteReport(options, output);
+  WriteRunRecord((fs::path(output) / "experiment").string(), command_line, resolved);
 }
 
 }  // namespace oat::experiment

@@ -15,6 +15,7 @@
 #include "oat/common/error.h"
 #include "oat/common/file_io.h"
 #include "oat/common/format.h"
+#include "oat/common/run_record.h"
 #include "oat/common/yaml.h"
 #include "oat/common/yaml_archive.h"
 #include "oat/estimation/evaluation.h"
@@ -163,10 +164,47 @@ void WriteFailure(const ExperimentOptions& options, const std::string& dir, cons
 
 }  // namespace
 
+YAML::Node ResolvedConfiguration(const ExperimentOptions& options) {
+  YAML::Node root;
+  const YAML::Node fields = WriteYaml(options);
+  root["experiment"] = fields["experiment"];
+  root["experiment"].remove("jobs");
+  YAML::Node methods(YAML::NodeType::Sequence);
+  for (const MethodSpec& m : options.methods) {
+    YAML::Node node;
+    node["name"] = m.name;
+    node["label"] = m.label;
+    node["paper"] = m.paper;
+    if (m.plan) {
+      node["planner"] = WriteYaml(m.planner);
+      node["observability"] = WriteYaml(m.planner.observability);
+      if (m.rig) node["rig"] = WriteYaml(*m.rig);
+    } else {
+      node["planner"] = "none";
+    }
+    methods.push_back(node);
+  }
+  root["methods"] = methods;
+  for (const char* key : {"random_trajectory", "simulation", "estimator"}) root[key] = fields[key];
+  return root;
+}
+
 ExperimentSummary RunExperiment(const ExperimentOptions& options, const std::string& dir,
-                                const Shard& shard, const YAML::Node& resolved_config,
+                                const Shard& shard, const std::string& command_line,
                                 const ProgressCallback& progress) {
   options.Validate();
+  const YAML::Node resolved_config = ResolvedConfiguration(options);
+  const std::string record = Join(dir, "experiment");
+  const std::string resolved_text = yaml::Emit(resolved_config);
+  if (fs::exists(RunRecordPath(record))) {
+    const YAML::Node previous = yaml::ParseFile(RunRecordPath(record));
+    if (!previous.IsMap() || !previous["config"] ||
+        yaml::Emit(previous["config"]) != resolved_text) {
+      throw Error(dir + " holds a different experiment (" + RunRecordPath(record) +
+                  "); resume it with its own configuration or use another directory");
+    }
+  }
+  WriteRunRecord(record, command_line, resolved_config);
   const auto start = std::chrono::steady_clock::now();
   ExperimentSummary summary;
   const std::vector<RunSpec> runs = ShardRuns(options, shard);

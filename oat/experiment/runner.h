@@ -35,12 +35,20 @@ struct ExperimentSummary {
 /// Called after every finished task (a plan or a run) with (done, total) of this call.
 using ProgressCallback = std::function<void(int done, int total)>;
 
+/// The study's fully resolved configuration, every field of every section and method,
+/// without `experiment.jobs` (how many threads ran it changes no result): what
+/// DIR/experiment.run.yaml records, what every shard of one study shares and what resume
+/// and merge compare.
+YAML::Node ResolvedConfiguration(const ExperimentOptions& options);
+
 /// Runs the shard's runs not finished yet, then writes the report of every finished run
-/// in `directory`. `resolved_config` (the whole study's configuration) is stored in each
-/// run's status. Failures of single runs (a planner error, a diverged estimator) are
-/// recorded as failed runs, not thrown; bad options throw Error before anything runs.
+/// in `directory`. First it records the study in DIR/experiment.run.yaml (with
+/// `command_line`), or, if the directory holds a study already, checks that it is this one
+/// and throws Error otherwise, before anything is written. Failures of single runs (a
+/// planner error, a diverged estimator) are recorded as failed runs, not thrown; bad
+/// options throw Error before anything runs.
 ExperimentSummary RunExperiment(const ExperimentOptions& options, const std::string& directory,
-                                const Shard& shard, const YAML::Node& resolved_config,
+                                const Shard& shard, const std::string& command_line,
                                 const ProgressCallback& progress = {});
 
 /// Reads the status files of every run of `options` found in `directory` (missing runs are
@@ -52,10 +60,14 @@ std::vector<RunRow> CollectRuns(const ExperimentOptions& options, const std::str
 /// `directory`; returns the table.
 std::vector<TableRow> WriteReport(const ExperimentOptions& options, const std::string& directory);
 
-/// Copies the run and trajectory files of each source directory into `output` (refusing
-/// conflicting copies of the same run) and writes the report there.
+/// Merges the shard directories `sources` of the study `options` into `output`: every
+/// source must record this study (its experiment.run.yaml, ResolvedConfiguration), else
+/// Error names it. Run and trajectory files are copied; two copies of one file must agree,
+/// except that a finished run is kept over a failed one and two finished copies of a run
+/// may differ in their run time only. Then the report is written, and the record with
+/// `command_line`.
 void MergeExperiments(const ExperimentOptions& options, const std::vector<std::string>& sources,
-                      const std::string& output);
+                      const std::string& output, const std::string& command_line);
 
 /// summary.csv's header row.
 std::string SummaryCsvHeader();

@@ -1,10 +1,10 @@
-#include "oat/config/run_record.h"
+#include "oat/common/run_record.h"
 
 #include "oat/common/file_io.h"
 #include "oat/common/version.h"
 #include "oat/common/yaml.h"
 
-namespace oat::config {
+namespace oat {
 
 std::string RunRecordPath(const std::string& result_path) { return result_path + ".run.yaml"; }
 
@@ -18,4 +18,4 @@ void WriteRunRecord(const std::string& result_path, const std::string& command_l
   WriteFileAtomically(RunRecordPath(result_path), "# OAT run record\n" + yaml::Emit(root));
 }
 
-}  // namespace oat::config
+}  // namespace oat

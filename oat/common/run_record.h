@@ -9,7 +9,7 @@
 
 #include <string>
 
-namespace oat::config {
+namespace oat {
 
 /// The path of the record that belongs beside `result_path`: result_path + ".run.yaml".
 std::string RunRecordPath(const std::string& result_path);
@@ -18,4 +18,4 @@ std::string RunRecordPath(const std::string& result_path);
 void WriteRunRecord(const std::string& result_path, const std::string& command_line,
                     const YAML::Node& resolved_config);
 
-}  // namespace oat::config
+}  // namespace oat
