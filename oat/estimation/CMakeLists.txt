@@ -1,6 +1,6 @@
 oat_module(estimation
-  SOURCES chi_squared.cc estimate.cc estimate_io.cc estimator.cc evaluation.cc msckf.cc pose_ekf.cc
-          propagator.cc state.cc triangulation.cc updater.cc
+  SOURCES chi_squared.cc estimate.cc estimate_io.cc estimator.cc evaluation.cc filter_driver.cc
+          msckf.cc pose_ekf.cc propagator.cc state.cc triangulation.cc updater.cc
   DEPS oat::sensor oat::common)
 
 # The synthetic datasets of the tests and benchmarks, compiled once for both. They may use

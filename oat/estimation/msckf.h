@@ -14,20 +14,19 @@
 /// (not seen at t_k) and, when the window holds more than max_clones clones, every track
 /// seen in the oldest clone (updater.h); marginalise the oldest clone; report the estimate.
 ///
-/// Streaming: AddImu and AddFrame may be interleaved freely, but each stream must be in
-/// strictly increasing time (Error otherwise). A frame is processed as soon as IMU samples
-/// reach its time; Finish() processes the rest by holding the last sample. Frames before
-/// the initial time are skipped. Every value fed is checked: a non-finite time, reading or
-/// pixel, or a camera index other than 0 / 1, throws Error naming it. An update whose
-/// result would not be finite (or would have a negative variance) is refused and counted;
-/// the estimates are therefore always finite.
+/// Streaming, the queue, time order and checks are the filter driver's (filter_driver.h):
+/// a non-finite time, reading or pixel, or a camera index other than 0 / 1, throws Error
+/// naming it. An update whose result would not be finite (or would have a negative
+/// variance) is refused and counted; the estimates are therefore always finite.
 
 #include <cstdint>
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "oat/estimation/estimate.h"
+#include "oat/estimation/filter_driver.h"
 #include "oat/estimation/propagator.h"
 #include "oat/estimation/state.h"
 #include "oat/estimation/updater.h"
@@ -55,60 +54,56 @@ struct MsckfOptions {
   void Validate() const;
 };
 
-struct MsckfSummary {
-  long imu_samples = 0;
-  long frames_processed = 0;
-  long frames_skipped = 0;  ///< before the initial time
+struct MsckfSummary : FilterSummary {
   long observations = 0;
   long duplicate_observations = 0;  ///< same landmark and camera twice in a frame: first kept
   long features_updated = 0;
   long features_rejected_chi2 = 0;
   long features_rejected_triangulation = 0;
   long features_too_short = 0;  ///< tracks spanning fewer than min_track_clones clones
-  long updates = 0;             ///< EKF updates applied
-  long updates_rejected = 0;    ///< EKF updates refused (non-finite or negative variance)
-  long imu_gaps = 0;
-  double longest_imu_gap = 0.0;  ///< [s]
-  long extrapolations = 0;       ///< frames reached by holding the last IMU sample
-  std::vector<std::string> warnings;
 
   /// One line: frames, features used and rejected, gaps, refused updates.
   std::string BriefReport() const;
 };
 
-class Msckf {
+/// The filter driver's updater for stereo feature frames (filter_driver.h), the per-frame
+/// steps of the header comment after propagation: clone, track, update (MsckfUpdater),
+/// marginalise.
+class StereoFrameUpdater {
  public:
-  /// Throws Error for invalid options or calibration, or a non-positive pixel σ.
-  Msckf(const sensor::Calibration& calibration, const MsckfOptions& options,
-        const InitialState& initial);
+  using Options = MsckfOptions;
+  using Measurement = sensor::FeatureFrame;
+  using Summary = MsckfSummary;
+  static constexpr std::string_view kFilterName = "MSCKF";
+  static constexpr std::string_view kMeasurementName = "feature frame";
 
-  void AddImu(const sensor::ImuSample& sample);
-  void AddFrame(const sensor::FeatureFrame& frame);
-  /// Processes the frames still waiting for IMU data.
-  void Finish();
+  /// Throws Error for a non-positive pixel σ (calibration and options are valid).
+  StereoFrameUpdater(const sensor::Calibration& calibration, const MsckfOptions& options);
 
-  /// One estimate per processed frame, in time order.
-  const std::vector<EstimateSample>& estimates() const { return estimates_; }
-  const State& state() const { return state_; }
-  MsckfSummary summary() const;
+  bool first_estimates_jacobians() const { return first_estimates_jacobians_; }
+  /// Throws Error for a camera index other than 0 / 1 or a non-finite pixel.
+  void Check(const sensor::FeatureFrame& frame, const std::string& where) const;
+  /// The frame's update, with `state` propagated to frame.t.
+  void Update(const sensor::FeatureFrame& frame, State* state, MsckfSummary* summary);
 
  private:
-  void ProcessReadyFrames(bool finishing);
-  void ProcessFrame(const sensor::FeatureFrame& frame);
-
-  MsckfOptions options_;
-  State state_;
-  Propagator propagator_;
+  int max_clones_;
+  bool first_estimates_jacobians_;
   MsckfUpdater updater_;
   std::map<std::uint64_t, FeatureTrack> tracks_;
   std::vector<FeatureTrack> selected_;
-  std::vector<sensor::FeatureFrame> pending_;
-  std::size_t pending_begin_ = 0;
-  long frames_added_ = 0;
-  double last_frame_t_ = -1e300;
   std::uint64_t next_frame_ = 0;
-  std::vector<EstimateSample> estimates_;
-  MsckfSummary summary_;
+};
+
+extern template class FilterDriver<StereoFrameUpdater>;
+
+/// The MSCKF: the filter driver with the stereo feature updater, fed frames by AddFrame.
+class Msckf : public FilterDriver<StereoFrameUpdater> {
+ public:
+  /// Throws Error for invalid options or calibration, or a non-positive pixel σ.
+  using FilterDriver::FilterDriver;
+
+  void AddFrame(const sensor::FeatureFrame& frame) { AddMeasurement(frame); }
 };
 
 /// Runs the MSCKF over a stereo dataset, feeding IMU samples and frames in time order (an

@@ -61,7 +61,7 @@ TEST(MsckfTest, StaysAtTheTruthWithNoiseFreeDataAndTrueExtrinsics) {
     const std::vector<EstimateSample> estimates =
         RunMsckf(d, options, InitialStateFromGroundTruth(d), &summary);
     ASSERT_EQ(estimates.size(), d.frames.size());
-    EXPECT_EQ(summary.frames_processed, static_cast<long>(d.frames.size()));
+    EXPECT_EQ(summary.measurements_processed, static_cast<long>(d.frames.size()));
     EXPECT_GT(summary.features_updated, 500);
     EXPECT_EQ(summary.features_rejected_chi2, 0);
     const Evaluation ev = EvaluateEstimates(estimates, d);
@@ -348,7 +348,7 @@ TEST(MsckfTest, FramesBeforeTheInitialTimeAreSkipped) {
   initial.v_W = g.v_W;
   MsckfSummary summary;
   const std::vector<EstimateSample> estimates = RunMsckf(d, {}, initial, &summary);
-  EXPECT_EQ(summary.frames_skipped, 3);
+  EXPECT_EQ(summary.measurements_skipped, 3);
   ASSERT_EQ(estimates.size(), d.frames.size() - 3);
   EXPECT_EQ(estimates.front().t, d.frames[3].t);
 }

@@ -14,12 +14,14 @@
 ///
 /// J_l⁻¹ the inverse left Jacobian of SO(3) (≈ I for small residuals). Propagation is the
 /// MSCKF's (propagator.h), without FEJ (a pose sensor makes every direction observable).
-/// The state has no clones; the streaming rules are those of Msckf.
+/// The state has no clones; the streaming rules are the filter driver's (filter_driver.h).
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "oat/estimation/estimate.h"
+#include "oat/estimation/filter_driver.h"
 #include "oat/estimation/propagator.h"
 #include "oat/estimation/state.h"
 #include "oat/sensor/dataset.h"
@@ -41,17 +43,8 @@ struct PoseEkfOptions {
   void Validate() const;
 };
 
-struct PoseEkfSummary {
-  long imu_samples = 0;
-  long measurements_processed = 0;
-  long measurements_skipped = 0;  ///< before the initial time
+struct PoseEkfSummary : FilterSummary {
   long rejected_chi2 = 0;
-  long updates = 0;
-  long updates_rejected = 0;  ///< refused: non-finite or negative variance
-  long imu_gaps = 0;
-  double longest_imu_gap = 0.0;
-  long extrapolations = 0;
-  std::vector<std::string> warnings;
 
   std::string BriefReport() const;
 };
@@ -66,36 +59,39 @@ void PoseResidual(const ImuState& imu, const sensor::RigidTransform& T_IC,
 /// (2θ sin θ)) [φ]×², θ = ‖φ‖.
 Eigen::Matrix3d InverseLeftJacobian(const Eigen::Vector3d& phi);
 
-class PoseEkf {
+/// The filter driver's updater for pose measurements (filter_driver.h): the optional χ²
+/// gate and the EKF update of the header comment.
+class PoseUpdater {
  public:
-  PoseEkf(const sensor::Calibration& calibration, const PoseEkfOptions& options,
-          const InitialState& initial);
+  using Options = PoseEkfOptions;
+  using Measurement = sensor::PoseMeasurement;
+  using Summary = PoseEkfSummary;
+  static constexpr std::string_view kFilterName = "pose EKF";
+  static constexpr std::string_view kMeasurementName = "pose";
 
-  void AddImu(const sensor::ImuSample& sample);
-  /// Throws Error for a non-finite value, a non-unit quaternion or a time not after the
-  /// previous pose's.
-  void AddPose(const sensor::PoseMeasurement& pose);
-  void Finish();
+  /// Throws Error for a non-positive pose noise σ (calibration and options are valid).
+  PoseUpdater(const sensor::Calibration& calibration, const PoseEkfOptions& options);
 
-  const std::vector<EstimateSample>& estimates() const { return estimates_; }
-  const State& state() const { return state_; }
-  PoseEkfSummary summary() const;
+  bool first_estimates_jacobians() const { return false; }
+  /// Throws Error for a non-finite value or a non-unit quaternion.
+  void Check(const sensor::PoseMeasurement& pose, const std::string& where) const;
+  /// The pose's update, with `state` propagated to pose.t.
+  void Update(const sensor::PoseMeasurement& pose, State* state, PoseEkfSummary* summary);
 
  private:
-  void ProcessReady(bool finishing);
-  void Process(const sensor::PoseMeasurement& pose);
-
-  PoseEkfOptions options_;
   double sigma_p_, sigma_q_;
-  State state_;
-  Propagator propagator_;
-  double gate_ = 0.0;
-  std::vector<sensor::PoseMeasurement> pending_;
-  std::size_t pending_begin_ = 0;
-  long poses_added_ = 0;
-  double last_pose_t_ = -1e300;
-  std::vector<EstimateSample> estimates_;
-  PoseEkfSummary summary_;
+  bool chi2_gate_;
+  double gate_;
+};
+
+extern template class FilterDriver<PoseUpdater>;
+
+/// The pose EKF: the filter driver with the pose updater, fed poses by AddPose.
+class PoseEkf : public FilterDriver<PoseUpdater> {
+ public:
+  using FilterDriver::FilterDriver;
+
+  void AddPose(const sensor::PoseMeasurement& pose) { AddMeasurement(pose); }
 };
 
 /// Runs the pose EKF over a pose-mode dataset. Throws Error for a stereo dataset, no IMU
