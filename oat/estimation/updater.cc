@@ -174,86 +174,130 @@ void GivensQrAppend(Eigen::Ref<Eigen::VectorXd> row, double residual, Eigen::Mat
   }
 }
 
-MsckfUpdater::MsckfUpdater(const sensor::Calibration& calibration, const UpdaterOptions& options,
-                           bool first_estimates_jacobians, double pixel_sigma)
-    : camera_(calibration.camera),
-      baseline_(calibration.baseline),
-      options_(options),
-      fej_(first_estimates_jacobians) {
-  options.Validate();
-  CheckPositive("pixel noise σ", pixel_sigma);
-  inverse_sigma_ = 1.0 / pixel_sigma;
-}
-
-double MsckfUpdater::Chi2Threshold(int dof) {
-  if (dof >= static_cast<int>(chi2_table_.size())) {
-    const int old = static_cast<int>(chi2_table_.size());
-    chi2_table_.resize(dof + 1, 0.0);
-    for (int k = std::max(old, 1); k <= dof; ++k) {
-      chi2_table_[k] = options_.chi2_multiplier * ChiSquaredQuantile(options_.chi2_confidence, k);
+void FindTrackSpan(const FeatureTrack& track, const State& state, TrackSpan* span) {
+  const std::uint64_t first_frame = state.clones.front().frame;
+  span->clone_of.clear();
+  span->first = state.num_clones();
+  span->last = -1;
+  span->observations = 0;
+  span->distinct_clones = 0;
+  int previous = -1;
+  for (const TrackObservation& o : track.observations) {
+    const std::int64_t j = static_cast<std::int64_t>(o.frame - first_frame);
+    if (o.frame < first_frame || j >= state.num_clones()) {
+      span->clone_of.push_back(-1);
+      continue;
     }
-  }
-  return chi2_table_[dof];
-}
-
-void MsckfUpdater::AccumulateUnprojected(int e, int cols) {
-  // JL = H_xᵀH_x (lower triangle) and gL = H_xᵀr from the 2 × 12 row pairs.
-  JL_.setZero(cols, cols);
-  gL_.setZero(cols);
-  for (std::size_t i = 0; i < blocks_.size(); ++i) {
-    const ObservationBlocks& b = blocks_[i];
-    const int c = e + kCloneDim * b.clone;
-    const Eigen::Vector2d r = A_.block<1, 2>(3 + cols, 2 * static_cast<int>(i)).transpose();
-    JL_.block<6, 6>(c, c).noalias() += b.H_clone.transpose() * b.H_clone;
-    gL_.segment<6>(c).noalias() += b.H_clone.transpose() * r;
-    if (e > 0) {
-      JL_.block<6, 6>(c, 0).noalias() += b.H_clone.transpose() * b.H_extrinsic;
-      JL_.block<6, 6>(0, 0).noalias() += b.H_extrinsic.transpose() * b.H_extrinsic;
-      gL_.head<6>().noalias() += b.H_extrinsic.transpose() * r;
-    }
+    span->clone_of.push_back(static_cast<int>(j));
+    span->first = std::min(span->first, static_cast<int>(j));
+    span->last = std::max(span->last, static_cast<int>(j));
+    ++span->observations;
+    if (j != previous) ++span->distinct_clones;
+    previous = static_cast<int>(j);
   }
 }
 
-double MsckfUpdater::ProjectedChi2(const State& state, int e, int j0, int j1, int cols) {
-  const int n = static_cast<int>(blocks_.size());
-  const int m = 2 * n;
-  const int nb = (e > 0 ? 1 : 0) + (j1 - j0 + 1);  // 6-column blocks of the local columns
-  const Eigen::MatrixXd& P = state.P;
-  const auto offset = [&](int block) {  // state offset of local block `block`
-    return e > 0 && block == 0 ? kImuDim : state.clone_offset(j0 + block - (e > 0 ? 1 : 0));
-  };
-  const int first_clone_block = e > 0 ? 1 : 0;
-  // B = H_x P_local (m × cols), one 2 × 6 block at a time.
-  B_.resize(m, cols);
+WindowPoses::WindowPoses(const State& state, bool first_estimates_jacobians)
+    : extrinsic_dim(state.calibrates_extrinsics() ? kExtrinsicDim : 0),
+      p_IC(state.T_IC.p),
+      R_IC(state.T_IC.q.toRotationMatrix()) {
+  const int n = state.num_clones();
+  p_WI.resize(n);
+  p_WI_lin.resize(n);
+  R_WI.resize(n);
+  R_WI_lin.resize(n);
   for (int i = 0; i < n; ++i) {
-    const ObservationBlocks& b = blocks_[i];
+    const Clone& c = state.clones[i];
+    p_WI[i] = c.p_WI;
+    R_WI[i] = c.q_WI.toRotationMatrix();
+    p_WI_lin[i] = first_estimates_jacobians ? c.p_WI_fej : c.p_WI;
+    R_WI_lin[i] = first_estimates_jacobians ? c.q_WI_fej.toRotationMatrix() : R_WI[i];
+  }
+}
+
+bool FeatureJacobian(const FeatureCameraModel& model, const WindowPoses& poses,
+                     const FeatureTrack& track, const TrackSpan& span, const Eigen::Vector3d& p_W,
+                     FeatureSystem* system) {
+  const int e = poses.extrinsic_dim;
+  system->extrinsic_dim = e;
+  system->first_clone = span.first;
+  system->num_clones = span.last - span.first + 1;
+  const int cols = system->cols();
+  const double s = model.inverse_sigma;
+  Eigen::MatrixXd& A = system->A;
+  A.setZero(3 + cols + 1, 2 * span.observations);
+  system->blocks.resize(span.observations);
+  int obs = 0;
+  bool valid = true;
+  for (std::size_t k = 0; k < track.observations.size() && valid; ++k) {
+    const int j = span.clone_of[k];
+    if (j < 0) continue;
+    const TrackObservation& o = track.observations[k];
+    Eigen::Vector2d predicted, linearized;
+    ReprojectionJacobians Jac;
+    valid = ProjectPoint(model.camera, model.baseline, o.camera, poses.p_WI[j], poses.R_WI[j],
+                         poses.p_IC, poses.R_IC, p_W, &predicted) &&
+            ProjectPoint(model.camera, model.baseline, o.camera, poses.p_WI_lin[j],
+                         poses.R_WI_lin[j], poses.p_IC, poses.R_IC, p_W, &linearized, &Jac);
+    ObservationBlocks& b = system->blocks[obs];
+    b.clone = j - span.first;
+    b.H_clone = s * Jac.clone;
+    b.H_extrinsic = s * Jac.extrinsic;
+    b.r = s * (o.pixel - predicted);
+    const int col = 2 * obs;
+    A.block<3, 2>(0, col) = s * Jac.point.transpose();
+    A.block<6, 2>(3 + e + kCloneDim * b.clone, col) = b.H_clone.transpose();
+    if (e > 0) A.block<6, 2>(3, col) = b.H_extrinsic.transpose();
+    A.block<1, 2>(3 + cols, col) = b.r.transpose();
+    ++obs;
+  }
+  return valid && A.row(3 + cols).allFinite();
+}
+
+double ProjectedChi2(const FeatureSystem& feature, const State& state) {
+  const int e = feature.extrinsic_dim;
+  const int cols = feature.cols();
+  const int n = static_cast<int>(feature.blocks.size());
+  const int m = 2 * n;
+  const int nb = (e > 0 ? 1 : 0) + feature.num_clones;  // 6-column blocks of the local columns
+  const Eigen::MatrixXd& P = state.P;
+  const int first_clone_block = e > 0 ? 1 : 0;
+  const auto offset = [&](int block) {  // state offset of local block `block`
+    return e > 0 && block == 0
+               ? kImuDim
+               : state.clone_offset(feature.first_clone + block - first_clone_block);
+  };
+  // B = H_x P_local (m × cols), one 2 × 6 block at a time.
+  Eigen::MatrixXd B(m, cols);
+  for (int i = 0; i < n; ++i) {
+    const ObservationBlocks& b = feature.blocks[i];
     const int ci = offset(first_clone_block + b.clone);
     for (int k = 0; k < nb; ++k) {
       const int ok = offset(k);
       Eigen::Matrix<double, 2, 6> Bik = b.H_clone * P.block<6, 6>(ci, ok);
       if (e > 0) Bik.noalias() += b.H_extrinsic * P.block<6, 6>(kImuDim, ok);
-      B_.block<2, 6>(2 * i, 6 * k) = Bik;
+      B.block<2, 6>(2 * i, 6 * k) = Bik;
     }
   }
   // S = B H_xᵀ + I.
-  S_.resize(m, m);
+  Eigen::MatrixXd S(m, m);
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j <= i; ++j) {
-      const ObservationBlocks& b = blocks_[j];
+      const ObservationBlocks& b = feature.blocks[j];
       Eigen::Matrix2d Sij =
-          B_.block<2, 6>(2 * i, 6 * (first_clone_block + b.clone)) * b.H_clone.transpose();
-      if (e > 0) Sij.noalias() += B_.block<2, 6>(2 * i, 0) * b.H_extrinsic.transpose();
-      S_.block<2, 2>(2 * i, 2 * j) = Sij;
-      S_.block<2, 2>(2 * j, 2 * i) = Sij.transpose();
+          B.block<2, 6>(2 * i, 6 * (first_clone_block + b.clone)) * b.H_clone.transpose();
+      if (e > 0) Sij.noalias() += B.block<2, 6>(2 * i, 0) * b.H_extrinsic.transpose();
+      S.block<2, 2>(2 * i, 2 * j) = Sij;
+      S.block<2, 2>(2 * j, 2 * i) = Sij.transpose();
     }
   }
-  S_.diagonal().array() += 1.0;
-  const Eigen::LLT<Eigen::MatrixXd> llt(S_);
+  S.diagonal().array() += 1.0;
+  const Eigen::LLT<Eigen::MatrixXd> llt(S);
   if (llt.info() != Eigen::Success) return std::numeric_limits<double>::infinity();
   // X = L⁻¹ [H_f r]: rᵀS⁻¹r = ‖x_r‖², u = X_fᵀ x_r, H_fᵀS⁻¹H_f = X_fᵀ X_f.
-  Eigen::MatrixXd X = A_.topRows(3).transpose();
+  Eigen::MatrixXd X = feature.A.topRows(3).transpose();
   X.conservativeResize(Eigen::NoChange, 4);
-  X.col(3) = A_.row(3 + cols).transpose();
+  X.col(3) = feature.A.row(3 + cols).transpose();
   llt.matrixL().solveInPlace(X);
   // (Dot products rather than a 3 × m by m × 3 product, which would instantiate another
   // general matrix product for one 3 × 3 result.)
@@ -266,20 +310,117 @@ double MsckfUpdater::ProjectedChi2(const State& state, int e, int j0, int j1, in
   return X.col(3).squaredNorm() - u.dot(W.ldlt().solve(u));
 }
 
+Chi2Gate::Chi2Gate(double confidence, double multiplier)
+    : confidence_(confidence), multiplier_(multiplier) {}
+
+double Chi2Gate::Threshold(int dof) {
+  if (dof >= static_cast<int>(thresholds_.size())) {
+    const int old = static_cast<int>(thresholds_.size());
+    thresholds_.resize(dof + 1, 0.0);
+    for (int k = std::max(old, 1); k <= dof; ++k) {
+      thresholds_[k] = multiplier_ * ChiSquaredQuantile(confidence_, k);
+    }
+  }
+  return thresholds_[dof];
+}
+
+void AccumulateNormalEquations(const FeatureSystem& projected, Eigen::MatrixXd* J,
+                               Eigen::VectorXd* g) {
+  const int e = projected.extrinsic_dim;
+  const int cols = projected.cols();
+  // JL = H_xᵀH_x (lower triangle) and gL = H_xᵀr from the unprojected 2 × 12 row pairs.
+  Eigen::MatrixXd JL = Eigen::MatrixXd::Zero(cols, cols);
+  Eigen::VectorXd gL = Eigen::VectorXd::Zero(cols);
+  for (const ObservationBlocks& b : projected.blocks) {
+    const int c = e + kCloneDim * b.clone;
+    JL.block<6, 6>(c, c).noalias() += b.H_clone.transpose() * b.H_clone;
+    gL.segment<6>(c).noalias() += b.H_clone.transpose() * b.r;
+    if (e > 0) {
+      JL.block<6, 6>(c, 0).noalias() += b.H_clone.transpose() * b.H_extrinsic;
+      JL.block<6, 6>(0, 0).noalias() += b.H_extrinsic.transpose() * b.H_extrinsic;
+      gL.head<6>().noalias() += b.H_extrinsic.transpose() * b.r;
+    }
+  }
+  // H_oᵀH_o = H_xᵀH_x − (Q₁ᵀH_x)ᵀ(Q₁ᵀH_x), with (Q₁ᵀH_x)ᵀ the first three columns of A's
+  // H_x rows after the rotations; likewise H_oᵀr_o = H_xᵀr − (Q₁ᵀH_x)ᵀ(Q₁ᵀr).
+  const Eigen::MatrixXd T3 = projected.A.block(3, 0, cols, 3);
+  JL.selfadjointView<Eigen::Lower>().rankUpdate(T3, -1.0);
+  JL.triangularView<Eigen::StrictlyUpper>() = JL.transpose();
+  for (int k = 0; k < 3; ++k) gL -= projected.A(3 + cols, k) * T3.col(k);
+  const int a0 = projected.active_offset();
+  const int span = cols - e;
+  if (e > 0) {
+    J->topLeftCorner(e, e) += JL.topLeftCorner(e, e);
+    J->block(0, a0, e, span) += JL.topRightCorner(e, span);
+    J->block(a0, 0, span, e) += JL.bottomLeftCorner(span, e);
+    g->head(e) += gL.head(e);
+  }
+  J->block(a0, a0, span, span) += JL.bottomRightCorner(span, span);
+  g->segment(a0, span) += gL.tail(span);
+}
+
+void AccumulateGivensQr(const FeatureSystem& projected, Eigen::MatrixXd* R_t,
+                        Eigen::VectorXd* r_t) {
+  const int e = projected.extrinsic_dim;
+  const int cols = projected.cols();
+  const int dof = projected.dof();
+  const auto H_o_t = projected.A.block(3, 3, cols, dof);  // H_oᵀ
+  const auto r_o = projected.A.row(3 + cols).tail(dof).transpose();
+  const int a0 = projected.active_offset();
+  const int span = cols - e;
+  Eigen::VectorXd row(R_t->rows());
+  for (int i = 0; i < dof; ++i) {
+    row.setZero();
+    if (e > 0) row.head(e) = H_o_t.col(i).head(e);
+    row.segment(a0, span) = H_o_t.col(i).tail(span);
+    GivensQrAppend(row, r_o[i], R_t, r_t);
+  }
+}
+
+void QrInformation(const Eigen::MatrixXd& R_t, const Eigen::VectorXd& r_t, Eigen::MatrixXd* J,
+                   Eigen::VectorXd* g) {
+  const Eigen::MatrixXd R = R_t.triangularView<Eigen::Lower>().transpose();
+  const Eigen::MatrixXd Rt = R.transpose();
+  *J = Rt * R;
+  *g = Rt * r_t;
+}
+
+namespace {
+
+/// The views of a track's in-window observations at the current poses, for triangulation.
+void CurrentTriangulationViews(const WindowPoses& poses, double baseline, const FeatureTrack& track,
+                               const TrackSpan& span, std::vector<TriangulationView>* views) {
+  const Eigen::Vector3d p_C0C1(baseline, 0.0, 0.0);
+  views->clear();
+  for (std::size_t k = 0; k < track.observations.size(); ++k) {
+    const int j = span.clone_of[k];
+    if (j < 0) continue;
+    const TrackObservation& o = track.observations[k];
+    TriangulationView v;
+    v.R_WC = poses.R_WI[j] * poses.R_IC;
+    v.p_WC = poses.p_WI[j] + poses.R_WI[j] * poses.p_IC;
+    if (o.camera == 1) v.p_WC += v.R_WC * p_C0C1;
+    v.pixel = o.pixel;
+    views->push_back(v);
+  }
+}
+
+}  // namespace
+
+MsckfUpdater::MsckfUpdater(const sensor::Calibration& calibration, const UpdaterOptions& options,
+                           bool first_estimates_jacobians, double pixel_sigma)
+    : options_(Validated(options)),
+      fej_(first_estimates_jacobians),
+      model_{calibration.camera, calibration.baseline, 1.0 / pixel_sigma},
+      gate_(options.chi2_confidence, options.chi2_multiplier) {
+  CheckPositive("pixel noise σ", pixel_sigma);
+}
+
 UpdateStats MsckfUpdater::Update(const std::vector<const FeatureTrack*>& tracks, State* state) {
   UpdateStats stats;
   if (tracks.empty() || state->clones.empty()) return stats;
-  const int e = state->calibrates_extrinsics() ? kExtrinsicDim : 0;
   const int active = state->dim() - kImuDim;  // [15, dim): extrinsic and clones
-  const std::uint64_t first_frame = state->clones.front().frame;
-  const Eigen::Matrix3d R_IC = state->T_IC.q.toRotationMatrix();
-  const Eigen::Vector3d& p_IC = state->T_IC.p;
-  const Eigen::Vector3d p_C0C1(baseline_, 0.0, 0.0);
-  std::vector<Eigen::Matrix3d> R_WI(state->num_clones()), R_WI_fej(state->num_clones());
-  for (int i = 0; i < state->num_clones(); ++i) {
-    R_WI[i] = state->clones[i].q_WI.toRotationMatrix();
-    R_WI_fej[i] = fej_ ? state->clones[i].q_WI_fej.toRotationMatrix() : R_WI[i];
-  }
+  const WindowPoses poses(*state, fej_);
   const bool normal_equations = options_.compression == UpdateCompression::kNormalEquations;
   if (normal_equations) {
     J_.setZero(active, active);
@@ -288,136 +429,38 @@ UpdateStats MsckfUpdater::Update(const std::vector<const FeatureTrack*>& tracks,
     R_t_.setZero(active, active);
     r_t_.setZero(active);
   }
-  std::vector<int> clone_of;
   for (const FeatureTrack* track : tracks) {
-    // Clone index of every observation; the span [j0, j1] of clones it touches.
-    clone_of.clear();
-    int j0 = state->num_clones(), j1 = -1, distinct = 0, previous = -1;
-    for (const TrackObservation& o : track->observations) {
-      const std::int64_t j = static_cast<std::int64_t>(o.frame - first_frame);
-      if (o.frame < first_frame || j >= state->num_clones()) {
-        clone_of.push_back(-1);
-        continue;
-      }
-      clone_of.push_back(static_cast<int>(j));
-      j0 = std::min(j0, static_cast<int>(j));
-      j1 = std::max(j1, static_cast<int>(j));
-      if (j != previous) ++distinct;
-      previous = static_cast<int>(j);
-    }
-    if (distinct < options_.min_track_clones) {
+    // 0. The clones the track spans.
+    FindTrackSpan(*track, *state, &span_);
+    if (span_.distinct_clones < options_.min_track_clones) {
       ++stats.rejected_too_short;
       continue;
     }
-    // 1. Triangulate with the current estimates.
-    views_.clear();
-    for (std::size_t k = 0; k < track->observations.size(); ++k) {
-      if (clone_of[k] < 0) continue;
-      const TrackObservation& o = track->observations[k];
-      const Clone& c = state->clones[clone_of[k]];
-      TriangulationView v;
-      v.R_WC = R_WI[clone_of[k]] * R_IC;
-      v.p_WC = c.p_WI + R_WI[clone_of[k]] * p_IC;
-      if (o.camera == 1) v.p_WC += v.R_WC * p_C0C1;
-      v.pixel = o.pixel;
-      views_.push_back(v);
-    }
-    const TriangulationResult tri = Triangulate(camera_, views_, options_.triangulation);
-    if (!tri.ok()) {
+    // 1. Triangulation with the current estimates; 2. the linearised system.
+    CurrentTriangulationViews(poses, model_.baseline, *track, span_, &views_);
+    const TriangulationResult tri = Triangulate(model_.camera, views_, options_.triangulation);
+    if (!tri.ok() || !FeatureJacobian(model_, poses, *track, span_, tri.p_W, &system_)) {
       ++stats.rejected_triangulation;
       continue;
     }
-    // 2. The whitened, linearised system r = H_x δx + H_f δp_W + n over the local columns
-    //    [extrinsic (e) | clones j0 … j1], stored transposed as A = [H_f H_x r]ᵀ so that
-    //    the Givens rotations below act on contiguous columns. Each observation's row pair
-    //    of H_x is also kept as its two 2 × 6 blocks, for the block-sparse gate.
-    const int n = static_cast<int>(views_.size());
-    const int rows = 2 * n;
-    const int cols = e + kCloneDim * (j1 - j0 + 1);
-    A_.setZero(3 + cols + 1, rows);
-    blocks_.resize(n);
-    int obs = 0;
-    bool valid = true;
-    for (std::size_t k = 0; k < track->observations.size() && valid; ++k) {
-      const int j = clone_of[k];
-      if (j < 0) continue;
-      const TrackObservation& o = track->observations[k];
-      const Clone& c = state->clones[j];
-      Eigen::Vector2d predicted, linearized;
-      ReprojectionJacobians Jac;
-      valid = ProjectPoint(camera_, baseline_, o.camera, c.p_WI, R_WI[j], p_IC, R_IC, tri.p_W,
-                           &predicted) &&
-              ProjectPoint(camera_, baseline_, o.camera, fej_ ? c.p_WI_fej : c.p_WI, R_WI_fej[j],
-                           p_IC, R_IC, tri.p_W, &linearized, &Jac);
-      ObservationBlocks& b = blocks_[obs];
-      b.clone = j - j0;
-      b.H_clone = inverse_sigma_ * Jac.clone;
-      b.H_extrinsic = inverse_sigma_ * Jac.extrinsic;
-      const int col = 2 * obs;
-      A_.block<3, 2>(0, col) = inverse_sigma_ * Jac.point.transpose();
-      A_.block<6, 2>(3 + e + kCloneDim * b.clone, col) = b.H_clone.transpose();
-      if (e > 0) A_.block<6, 2>(3, col) = b.H_extrinsic.transpose();
-      A_.block<1, 2>(3 + cols, col) = inverse_sigma_ * (o.pixel - predicted).transpose();
-      ++obs;
-    }
-    if (!valid || !A_.row(3 + cols).allFinite()) {
-      ++stats.rejected_triangulation;
-      continue;
-    }
-    // 3. χ² gate, before the projection: with S = H_x P H_xᵀ + I (block-sparse product),
-    //    r_oᵀ (H_o P H_oᵀ + I)⁻¹ r_o = rᵀS⁻¹r − uᵀ (H_fᵀ S⁻¹ H_f)⁻¹ u,  u = H_fᵀ S⁻¹ r,
-    //    the same statistic without forming the dense projected H_o.
-    const int dof = rows - 3;
-    const double chi2 = ProjectedChi2(*state, e, j0, j1, cols);
-    if (!(chi2 <= Chi2Threshold(dof))) {
+    // 3. χ² gate, before the projection (block-sparse, header comment).
+    if (!gate_.Accepts(ProjectedChi2(system_, *state), system_.dof())) {
       ++stats.rejected_chi2;
       continue;
     }
-    // 4. Left-nullspace projection (Givens, in place). For the normal equations the
-    //    unprojected H_xᵀH_x (block-sparse) is formed first: since Qᵀ is orthogonal,
-    //    H_oᵀH_o = H_xᵀH_x − (Q₁ᵀH_x)ᵀ(Q₁ᵀH_x) with Q₁ᵀH_x the top 3 rotated rows, which
-    //    costs a fraction of a rank-(2n−3) update with the dense H_o.
-    if (normal_equations) AccumulateUnprojected(e, cols);
-    NullspaceProjectTransposed(A_);
-    const auto H_o_t = A_.block(3, 3, cols, dof);  // H_oᵀ
-    const auto r_o = A_.row(3 + cols).tail(dof).transpose();
-    // 5. Accumulate.
+    // 4. Left-nullspace projection; 5. compression.
+    NullspaceProjectTransposed(system_.A);
     ++stats.features_used;
-    stats.rows += dof;
-    const int a0 = e + kCloneDim * j0;  // first clone column of the span, in [15, dim)
-    const int span = cols - e;
+    stats.rows += system_.dof();
     if (normal_equations) {
-      const Eigen::MatrixXd T3 = A_.block(3, 0, cols, 3);  // (Q₁ᵀH_x)ᵀ
-      JL_.selfadjointView<Eigen::Lower>().rankUpdate(T3, -1.0);
-      JL_.triangularView<Eigen::StrictlyUpper>() = JL_.transpose();
-      for (int k = 0; k < 3; ++k) gL_ -= A_(3 + cols, k) * T3.col(k);
-      if (e > 0) {
-        J_.topLeftCorner(e, e) += JL_.topLeftCorner(e, e);
-        J_.block(0, a0, e, span) += JL_.topRightCorner(e, span);
-        J_.block(a0, 0, span, e) += JL_.bottomLeftCorner(span, e);
-        g_.head(e) += gL_.head(e);
-      }
-      J_.block(a0, a0, span, span) += JL_.bottomRightCorner(span, span);
-      g_.segment(a0, span) += gL_.tail(span);
+      AccumulateNormalEquations(system_, &J_, &g_);
     } else {
-      // Classic compression: each projected row joins the running R factor by Givens.
-      Eigen::VectorXd row(active);
-      for (int i = 0; i < dof; ++i) {
-        row.setZero();
-        if (e > 0) row.head(e) = H_o_t.col(i).head(e);
-        row.segment(a0, span) = H_o_t.col(i).tail(span);
-        GivensQrAppend(row, r_o[i], &R_t_, &r_t_);
-      }
+      AccumulateGivensQr(system_, &R_t_, &r_t_);
     }
   }
   if (stats.features_used == 0) return stats;
-  // 5–6. Compression and the EKF update (J = RᵀR, g = Rᵀr̃ for the QR factor).
-  if (!normal_equations) {
-    const Eigen::MatrixXd R = R_t_.triangularView<Eigen::Lower>().transpose();
-    const Eigen::MatrixXd Rt = R.transpose();
-    J_ = Rt * R;
-    g_ = Rt * r_t_;
-  }
+  // 6. One EKF update from the compressed information.
+  if (!normal_equations) QrInformation(R_t_, r_t_, &J_, &g_);
   if (InformationEkfUpdate(J_, g_, kImuDim, state)) {
     stats.applied = true;
   } else {

@@ -1,34 +1,39 @@
 #pragma once
 
-/// The MSCKF feature update (Mourikis & Roumeliotis 2007; OpenVINS' UpdaterMSCKF).
-///
-/// For each feature track (its pixels in the clones of the window, from both cameras):
+/// The MSCKF feature update (Mourikis & Roumeliotis 2007; OpenVINS' UpdaterMSCKF), as a
+/// chain of named steps that MsckfUpdater::Update runs and that are tested one by one
+/// (docs/estimation.md, "Update"). For each feature track (its pixels in the clones of the
+/// window, from both cameras):
 ///
 /// 1. Triangulate p_W from the current clone and extrinsic estimates (triangulation.h).
-/// 2. Stack, per observation j (clone i, camera c), the whitened reprojection residual
-///    r_j = (z_j − π(p_Cj)) / σ_px with the Jacobians of ProjectPoint, evaluated at the
-///    clones' first estimates with FEJ:  r ≈ H_x δx + H_f δp_W + n,  n ~ N(0, I).
-///    Camera c's pose is T_WC = T_WI · T_IC · T_C0C1^c with T_C0C1 = ((baseline, 0, 0), I).
-/// 3. Mahalanobis gate: accept iff r_oᵀ (H_o P H_oᵀ + I)⁻¹ r_o ≤ chi2_multiplier ·
-///    χ²_{chi2_confidence}(2n − 3), for the projected system of step 4. It is evaluated
-///    before the projection, from the block-sparse H_x (each row pair touches one clone
-///    and the extrinsic): with S = H_x P H_xᵀ + I and u = H_fᵀ S⁻¹ r,
+/// 2. FeatureJacobian: stack, per observation j (clone i, camera c), the whitened
+///    reprojection residual r_j = (z_j − π(p_Cj)) / σ_px with the Jacobians of
+///    ProjectPoint, evaluated at the clones' first estimates with FEJ:
+///    r ≈ H_x δx + H_f δp_W + n,  n ~ N(0, I). Camera c's pose is T_WC = T_WI · T_IC · T_C0C1^c
+///    with T_C0C1 = ((baseline, 0, 0), I).
+/// 3. ProjectedChi2 and Chi2Gate, the Mahalanobis gate: accept iff
+///    r_oᵀ (H_o P H_oᵀ + I)⁻¹ r_o ≤ chi2_multiplier · χ²_{chi2_confidence}(2n − 3), for the
+///    projected system of step 4. It is evaluated before the projection, from the
+///    block-sparse H_x (each row pair touches one clone and the extrinsic): with
+///    S = H_x P H_xᵀ + I and u = H_fᵀ S⁻¹ r,
 ///    r_oᵀ (H_o P H_oᵀ + I)⁻¹ r_o = rᵀ S⁻¹ r − uᵀ (H_fᵀ S⁻¹ H_f)⁻¹ u, since
 ///    Q₂ (Q₂ᵀ S Q₂)⁻¹ Q₂ᵀ = S⁻¹ − S⁻¹ H_f (H_fᵀ S⁻¹ H_f)⁻¹ H_fᵀ S⁻¹ for Q₂ spanning the left
 ///    null space of H_f — a quarter of the cost of forming the dense H_o P H_oᵀ.
-/// 4. Project onto the left null space of H_f in place with Givens rotations
-///    (Qᵀ H_f = [R; 0]): rows 3 … 2n−1 of Qᵀ [H_x r] are r_o = H_o δx + n_o, still with
-///    unit noise, independent of δp_W.
-/// 5. Stack the accepted features' (H_o, r_o) over the update-active range [15, dim)
-///    (extrinsic and clones) and compress the stack to the information it carries,
-///    J = H_oᵀH_o and g = H_oᵀr_o (= RᵀR and Rᵀr̃ for the R factor of its QR):
-///    - kNormalEquations (default): accumulate J and g feature by feature, never forming
-///      the stack, using H_oᵀH_o = H_xᵀH_x − (Q₁ᵀH_x)ᵀ(Q₁ᵀH_x) (Qᵀ is orthogonal), where
-///      H_xᵀH_x is block-sparse and Q₁ᵀH_x are the top 3 rotated rows of step 4;
-///    - kGivensQr: append every projected row to a running upper-triangular R (the classic
-///      MSCKF QR compression, by Givens rotations), then J = RᵀR, g = Rᵀr̃.
+/// 4. NullspaceProjectTransposed: project onto the left null space of H_f in place with
+///    Givens rotations (Qᵀ H_f = [R; 0]): rows 3 … 2n−1 of Qᵀ [H_x r] are
+///    r_o = H_o δx + n_o, still with unit noise, independent of δp_W.
+/// 5. Compress the accepted features' (H_o, r_o), stacked over the update-active range
+///    [15, dim) (extrinsic and clones), to the information they carry, J = H_oᵀH_o and
+///    g = H_oᵀr_o (= RᵀR and Rᵀr̃ for the R factor of the stack's QR):
+///    - kNormalEquations (default), AccumulateNormalEquations: J and g feature by feature,
+///      never forming the stack, from H_oᵀH_o = H_xᵀH_x − (Q₁ᵀH_x)ᵀ(Q₁ᵀH_x) (Qᵀ is
+///      orthogonal), where H_xᵀH_x is block-sparse and Q₁ᵀH_x are the top 3 rotated rows
+///      of step 4;
+///    - kGivensQr, AccumulateGivensQr then QrInformation: every projected row appended to
+///      a running upper-triangular R (the classic MSCKF QR compression, by Givens
+///      rotations), then J = RᵀR, g = Rᵀr̃.
 ///    Both give the same update to rounding (tested).
-/// 6. One EKF update, in information form relative to the prior (InformationEkfUpdate),
+/// 6. InformationEkfUpdate: one EKF update, in information form relative to the prior,
 ///    so that the squared conditioning of J is never factorised.
 
 #include <Eigen/Core>
@@ -140,6 +145,116 @@ bool InformationEkfUpdate(const Eigen::MatrixXd& J, const Eigen::VectorXd& g, in
 void GivensQrAppend(Eigen::Ref<Eigen::VectorXd> row, double residual, Eigen::MatrixXd* R_t,
                     Eigen::VectorXd* r_t);
 
+/// Where a track's observations fall in the window: the clone (index in state.clones) of
+/// each observation, −1 for one outside the window; the span [first, last] of the clones
+/// seen; how many observations are inside and how many distinct clones they touch.
+struct TrackSpan {
+  std::vector<int> clone_of;
+  int first = 0;
+  int last = -1;
+  int observations = 0;
+  int distinct_clones = 0;
+};
+
+/// Step 0: the TrackSpan of `track` in the window of `state` (observations in frame order).
+void FindTrackSpan(const FeatureTrack& track, const State& state, TrackSpan* span);
+
+/// The state's poses for one update, as the feature Jacobians use them: per clone the pose at
+/// the current estimate (residuals, triangulation) and at the linearisation point (the
+/// first estimate with FEJ, else the current one), and the extrinsic. Rotation matrices
+/// are computed once per update since every observation of every feature uses them.
+struct WindowPoses {
+  WindowPoses(const State& state, bool first_estimates_jacobians);
+
+  int extrinsic_dim = 0;  ///< 6 with T_IC in the state, else 0
+  Eigen::Vector3d p_IC;
+  Eigen::Matrix3d R_IC;
+  std::vector<Eigen::Vector3d> p_WI, p_WI_lin;
+  std::vector<Eigen::Matrix3d> R_WI, R_WI_lin;
+};
+
+/// The camera model of the feature Jacobians: the left camera, the stereo baseline and the
+/// whitening 1/σ_px.
+struct FeatureCameraModel {
+  sensor::PinholeCamera camera;
+  double baseline = 0.0;
+  double inverse_sigma = 1.0;
+};
+
+/// One observation's rows of a feature's system: its clone (index in the span), its two
+/// 2 × 6 blocks of H_x and its whitened residual (unprojected).
+struct ObservationBlocks {
+  int clone = 0;
+  Eigen::Matrix<double, 2, 6> H_clone;
+  Eigen::Matrix<double, 2, 6> H_extrinsic;
+  Eigen::Vector2d r;
+};
+
+/// One feature's whitened, linearised system r = H_x δx + H_f δp_W + n, n ~ N(0, I) (step
+/// 2), over its local columns [extrinsic (extrinsic_dim) | clones first_clone …
+/// first_clone + num_clones − 1]. It is stored transposed, A = [H_f H_x r]ᵀ (3 + cols() + 1
+/// rows, one column per measurement row), so that the Givens rotations of step 4 act on
+/// contiguous memory; after NullspaceProjectTransposed(A), columns 3 … of rows 3 … hold H_oᵀ
+/// and r_oᵀ. The blocks keep each observation's unprojected rows for the block-sparse gate
+/// (step 3) and normal equations (step 5).
+struct FeatureSystem {
+  int extrinsic_dim = 0;
+  int first_clone = 0;
+  int num_clones = 0;
+  Eigen::MatrixXd A;
+  std::vector<ObservationBlocks> blocks;
+
+  int cols() const { return extrinsic_dim + kCloneDim * num_clones; }
+  int rows() const { return static_cast<int>(A.cols()); }
+  /// Rows of the projected system, 2n − 3.
+  int dof() const { return rows() - 3; }
+  /// The column in the update-active range [15, dim) (offset 15 removed) of the span's
+  /// first clone.
+  int active_offset() const { return extrinsic_dim + kCloneDim * first_clone; }
+};
+
+/// Step 2: the FeatureSystem of `track` (its span found by FindTrackSpan) at the point p_W:
+/// residuals at the current poses, Jacobians at the linearisation poses. Returns false if
+/// p_W is not in front of a camera at either, or a residual is not finite.
+bool FeatureJacobian(const FeatureCameraModel& model, const WindowPoses& poses,
+                     const FeatureTrack& track, const TrackSpan& span, const Eigen::Vector3d& p_W,
+                     FeatureSystem* system);
+
+/// Step 3's statistic r_oᵀ (H_o P H_oᵀ + I)⁻¹ r_o of an unprojected FeatureSystem, from its
+/// blocks (header comment), P the state's covariance on the system's columns. Infinity if
+/// H_x P H_xᵀ + I is not positive definite.
+double ProjectedChi2(const FeatureSystem& feature, const State& state);
+
+/// Step 3's gate: accepts a statistic of dof degrees of freedom iff it is at most
+/// multiplier · χ²_confidence(dof) (chi_squared.h; the quantiles are cached by dof). Not a
+/// number is rejected.
+class Chi2Gate {
+ public:
+  Chi2Gate(double confidence, double multiplier);
+
+  double Threshold(int dof);
+  bool Accepts(double chi2, int dof) { return chi2 <= Threshold(dof); }
+
+ private:
+  double confidence_;
+  double multiplier_;
+  std::vector<double> thresholds_;
+};
+
+/// Step 5, kNormalEquations: adds H_oᵀH_o and H_oᵀr_o of a projected FeatureSystem to J and
+/// g (the update-active columns [15, dim), offset 15 removed), from the observation blocks
+/// and the top three rotated rows (header comment).
+void AccumulateNormalEquations(const FeatureSystem& projected, Eigen::MatrixXd* J,
+                               Eigen::VectorXd* g);
+
+/// Step 5, kGivensQr: appends each row of a projected FeatureSystem, placed in the
+/// update-active columns, to the QR factor held transposed in R_t and r_t (GivensQrAppend).
+void AccumulateGivensQr(const FeatureSystem& projected, Eigen::MatrixXd* R_t, Eigen::VectorXd* r_t);
+
+/// J = RᵀR and g = Rᵀr_t of the QR factor held transposed in R_t (its lower triangle).
+void QrInformation(const Eigen::MatrixXd& R_t, const Eigen::VectorXd& r_t, Eigen::MatrixXd* J,
+                   Eigen::VectorXd* g);
+
 /// What one update did.
 struct UpdateStats {
   long features_used = 0;
@@ -157,35 +272,21 @@ class MsckfUpdater {
   MsckfUpdater(const sensor::Calibration& calibration, const UpdaterOptions& options,
                bool first_estimates_jacobians, double pixel_sigma);
 
-  /// Updates `state` with the tracks, whose frames must be clones of the state.
+  /// Updates `state` with the tracks, whose frames must be clones of the state: steps 0–6
+  /// of the header comment for each track, then one EKF update.
   UpdateStats Update(const std::vector<const FeatureTrack*>& tracks, State* state);
 
-  /// The gate's threshold for dof degrees of freedom.
-  double Chi2Threshold(int dof);
-
  private:
-  /// One observation's rows of H_x: its clone (local index) and the two 2 × 6 blocks.
-  struct ObservationBlocks {
-    int clone = 0;
-    Eigen::Matrix<double, 2, 6> H_clone;
-    Eigen::Matrix<double, 2, 6> H_extrinsic;
-  };
-  /// JL_ = H_xᵀH_x (lower triangle), gL_ = H_xᵀr of the feature in A_ / blocks_.
-  void AccumulateUnprojected(int e, int cols);
-  /// The projected χ² statistic of the feature in A_ / blocks_ (step 3 of the header).
-  double ProjectedChi2(const State& state, int e, int j0, int j1, int cols);
-
-  sensor::PinholeCamera camera_;
-  double baseline_;
   UpdaterOptions options_;
   bool fej_;
-  double inverse_sigma_;
-  std::vector<double> chi2_table_;
+  FeatureCameraModel model_;
+  Chi2Gate gate_;
   // Workspaces, reused between features and updates.
-  Eigen::MatrixXd A_, B_, S_, JL_, J_, R_t_;
-  Eigen::VectorXd gL_, g_, r_t_;
-  std::vector<ObservationBlocks> blocks_;
+  TrackSpan span_;
   std::vector<TriangulationView> views_;
+  FeatureSystem system_;
+  Eigen::MatrixXd J_, R_t_;
+  Eigen::VectorXd g_, r_t_;
 };
 
 }  // namespace oat::estimation

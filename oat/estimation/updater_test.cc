@@ -3,9 +3,16 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <Eigen/QR>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numbers>
 
 #include "oat/common/random.h"
 #include "oat/common/so3.h"
+#include "oat/estimation/chi_squared.h"
 #include "oat/estimation/test_datasets.h"
 #include "oat/estimation/test_manifold.h"
 
@@ -149,23 +156,37 @@ TEST(UpdaterTest, NullspaceProjectionRemovesExactlyTheFeatureDirections) {
   EXPECT_NEAR(ro.squaredNorm(), rtr, 1e-12 * rtr);
 }
 
+/// A 33-dof state at the origin (IMU, extrinsic, two clones) with a generic covariance,
+/// and a whitened measurement r = H δx_a + n of five rows on the update-active columns
+/// [15, 33).
+struct RandomUpdateProblem {
+  explicit RandomUpdateProblem(std::uint64_t seed) : state(InitialState{}, {}, 0.05, 0.02, true) {
+    Random rng(seed);
+    state.AugmentClone(0);
+    state.AugmentClone(1);
+    const int n = state.dim();
+    Eigen::MatrixXd A(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) A(i, j) = rng.Gaussian();
+    state.P = 1e-3 * Mul(A, T(A)) + 1e-4 * Eigen::MatrixXd::Identity(n, n);
+    H.resize(5, n - kImuDim);
+    for (int i = 0; i < 5; ++i)
+      for (int j = 0; j < n - kImuDim; ++j) H(i, j) = 10 * rng.Gaussian();
+    r.resize(5);
+    for (int i = 0; i < 5; ++i) r[i] = rng.Gaussian();
+  }
+  State state;
+  Eigen::MatrixXd H;
+  Eigen::VectorXd r;
+};
+
 TEST(UpdaterTest, WhitenedEkfUpdateMatchesTheTextbookKalmanUpdate) {
-  Random rng(17);
-  InitialState init;
-  State state(init, {}, 0.05, 0.02, true);
-  state.AugmentClone(0);
-  state.AugmentClone(1);
+  const RandomUpdateProblem problem(17);
+  const State& state = problem.state;
+  const Eigen::MatrixXd& H = problem.H;
+  const Eigen::VectorXd& r = problem.r;
   const int n = state.dim();  // 33
-  Eigen::MatrixXd A(n, n);
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) A(i, j) = rng.Gaussian();
-  state.P = 1e-3 * Mul(A, T(A)) + 1e-4 * Eigen::MatrixXd::Identity(n, n);
   const int na = n - kImuDim;
-  Eigen::MatrixXd H(5, na);
-  for (int i = 0; i < 5; ++i)
-    for (int j = 0; j < na; ++j) H(i, j) = 10 * rng.Gaussian();
-  Eigen::VectorXd r(5);
-  for (int i = 0; i < 5; ++i) r[i] = rng.Gaussian();
   Eigen::MatrixXd H_full = Eigen::MatrixXd::Zero(5, n);
   H_full.rightCols(na) = H;
   const Eigen::MatrixXd HP = Mul(H_full, state.P);
@@ -194,9 +215,9 @@ TEST(UpdaterTest, WhitenedEkfUpdateMatchesTheTextbookKalmanUpdate) {
 /// A state with six clones at the true poses of a synthetic dataset's first frames, a
 /// generic well-conditioned covariance, and the tracks of the landmarks seen in all six.
 struct UpdateFixture {
-  explicit UpdateFixture(const testing::SyntheticOptions& options)
+  explicit UpdateFixture(const testing::SyntheticOptions& options, bool calibrate_extrinsics = true)
       : dataset(testing::MakeSyntheticDataset(options)),
-        state(InitialStateFromGroundTruth(dataset), {}, 0.05, 0.02, true) {
+        state(InitialStateFromGroundTruth(dataset), {}, 0.05, 0.02, calibrate_extrinsics) {
     state.T_IC = dataset.calibration.T_IC_true;
     std::map<std::uint64_t, FeatureTrack> by_id;
     for (int k = 0; k < 6; ++k) {
@@ -313,6 +334,396 @@ TEST(UpdaterTest, ShortTracksAreNotUsed) {
   EXPECT_EQ(stats.rejected_too_short, 1);
   EXPECT_FALSE(stats.applied);
   EXPECT_EQ(s.P, f.state.P);
+}
+
+// ---- the named steps of MsckfUpdater::Update, one by one ----
+
+/// The pixel of p_W in camera `cam` of the IMU pose (p_WI, q_WI), composed here as
+/// T_WC = T_WI · T_IC · T_C0C1^cam, independently of ProjectPoint.
+Eigen::Vector2d StepOraclePixel(const sensor::PinholeCamera& camera, double baseline, int cam,
+                                const Eigen::Vector3d& p_WI, const Eigen::Quaterniond& q_WI,
+                                const sensor::RigidTransform& T_IC, const Eigen::Vector3d& p_W) {
+  const Eigen::Quaterniond q_WC = q_WI * T_IC.q;
+  Eigen::Vector3d p_WC = p_WI + q_WI * T_IC.p;
+  if (cam == 1) p_WC += q_WC * Eigen::Vector3d(baseline, 0.0, 0.0);
+  const Eigen::Vector3d p_C = q_WC.conjugate() * (p_W - p_WC);
+  return {camera.fx * p_C.x() / p_C.z() + camera.cx, camera.fy * p_C.y() / p_C.z() + camera.cy};
+}
+
+/// Clone poses (position, attitude), for evaluating the stacked pixels at a chosen point.
+using StepPoses = std::vector<std::pair<Eigen::Vector3d, Eigen::Quaterniond>>;
+
+/// The whitened stacked pixels π/σ of a track's in-window observations (in order).
+Eigen::VectorXd StepStackedPixels(const FeatureCameraModel& model, const StepPoses& clones,
+                                  const sensor::RigidTransform& T_IC, const FeatureTrack& track,
+                                  const TrackSpan& span, const Eigen::Vector3d& p_W) {
+  Eigen::VectorXd h(2 * span.observations);
+  int row = 0;
+  for (std::size_t k = 0; k < track.observations.size(); ++k) {
+    const int j = span.clone_of[k];
+    if (j < 0) continue;
+    const TrackObservation& o = track.observations[k];
+    h.segment<2>(row) =
+        model.inverse_sigma * StepOraclePixel(model.camera, model.baseline, o.camera,
+                                              clones[j].first, clones[j].second, T_IC, p_W);
+    row += 2;
+  }
+  return h;
+}
+
+StepPoses StepClonePoses(const State& state, bool first_estimates) {
+  StepPoses poses;
+  for (const Clone& c : state.clones) {
+    poses.emplace_back(first_estimates ? c.p_WI_fej : c.p_WI,
+                       first_estimates ? c.q_WI_fej : c.q_WI);
+  }
+  return poses;
+}
+
+/// A fixture track cut to the clones [2, 4], with an observation from outside the window:
+/// a span that neither starts at the first clone nor covers the window.
+FeatureTrack StepMiddleTrack(const FeatureTrack& full) {
+  FeatureTrack track;
+  track.id = full.id;
+  for (const TrackObservation& o : full.observations) {
+    if (o.frame >= 2 && o.frame <= 4) track.observations.push_back(o);
+  }
+  track.observations.push_back({99, 0, full.observations.back().pixel});
+  return track;
+}
+
+/// The update-active columns of a projected FeatureSystem's H_o, scattered into a dense
+/// dof × active matrix (and its r_o), directly from the layout of FeatureSystem.
+void StepDenseProjectedRows(const FeatureSystem& f, int active, Eigen::MatrixXd* H,
+                            Eigen::VectorXd* r) {
+  const int e = f.extrinsic_dim, cols = f.cols(), dof = f.dof();
+  H->setZero(dof, active);
+  for (int i = 0; i < dof; ++i) {
+    for (int c = 0; c < cols; ++c) {
+      const int column = c < e ? c : f.active_offset() + (c - e);
+      (*H)(i, column) = f.A(3 + c, 3 + i);
+    }
+  }
+  *r = f.A.row(3 + cols).tail(dof).transpose();
+}
+
+/// The FeatureSystem of a fixture track at its true landmark, linearised with FEJ.
+FeatureSystem StepLinearisedSystem(const UpdateFixture& f, const FeatureTrack& track) {
+  TrackSpan span;
+  FindTrackSpan(track, f.state, &span);
+  FeatureSystem system;
+  const FeatureCameraModel model{f.dataset.calibration.camera, f.dataset.calibration.baseline, 1.0};
+  EXPECT_TRUE(FeatureJacobian(model, WindowPoses(f.state, true), track, span,
+                              f.dataset.landmarks[track.id].p_W, &system));
+  return system;
+}
+
+/// H_f, H_x and r of an unprojected FeatureSystem, read back from A = [H_f H_x r]ᵀ.
+void StepUnstack(const FeatureSystem& system, Eigen::MatrixXd* H_f, Eigen::MatrixXd* H_x,
+                 Eigen::VectorXd* r) {
+  *H_f = T(system.A.topRows(3));
+  *H_x = T(system.A.middleRows(3, system.cols()));
+  *r = system.A.row(3 + system.cols()).transpose();
+}
+
+TEST(UpdaterStepsTest, FeatureJacobianMatchesCentralDifferencesOfTheWhitenedPixels) {
+  testing::SyntheticOptions options;
+  options.landmarks_per_frame = 10;
+  for (const bool with_extrinsic : {true, false}) {
+    UpdateFixture f(options, with_extrinsic);
+    ASSERT_FALSE(f.tracks.empty());
+    // First estimates away from the current poses (2 cm, ~1°), so that FEJ matters.
+    Random rng(41);
+    for (Clone& c : f.state.clones) {
+      c.p_WI_fej = c.p_WI + 0.02 * rng.Gaussian<3>();
+      c.q_WI_fej = c.q_WI * QuaternionExp<double>(Eigen::Vector3d(0.02 * rng.Gaussian<3>()));
+    }
+    const FeatureCameraModel model{f.dataset.calibration.camera, f.dataset.calibration.baseline,
+                                   1.0 / 1.5};
+    const FeatureTrack track = StepMiddleTrack(f.tracks.front());
+    TrackSpan span;
+    FindTrackSpan(track, f.state, &span);
+    ASSERT_EQ(span.first, 2);
+    ASSERT_EQ(span.last, 4);
+    ASSERT_EQ(span.observations, 6);
+    ASSERT_EQ(span.distinct_clones, 3);
+    const Eigen::Vector3d p_W =
+        f.dataset.landmarks[track.id].p_W + Eigen::Vector3d(0.01, -0.02, 0.015);
+    for (const bool fej : {false, true}) {
+      FeatureSystem system;
+      ASSERT_TRUE(FeatureJacobian(model, WindowPoses(f.state, fej), track, span, p_W, &system));
+      const int e = with_extrinsic ? 6 : 0;
+      const int cols = system.cols();
+      ASSERT_EQ(cols, e + 18);
+      ASSERT_EQ(system.rows(), 12);
+      // The residual: z/σ − π(current)/σ.
+      const StepPoses current = StepClonePoses(f.state, false);
+      const StepPoses lin = StepClonePoses(f.state, fej);
+      Eigen::VectorXd z(12);
+      int row = 0;
+      for (std::size_t k = 0; k < track.observations.size(); ++k) {
+        if (span.clone_of[k] < 0) continue;
+        z.segment<2>(row) = model.inverse_sigma * track.observations[k].pixel;
+        row += 2;
+      }
+      const Eigen::VectorXd r =
+          z - StepStackedPixels(model, current, f.state.T_IC, track, span, p_W);
+      EXPECT_LT((system.A.row(3 + cols).transpose() - r).cwiseAbs().maxCoeff(), 1e-9);
+      // H_x, column by column: extrinsic (δp_IC, δθ_IC), then each clone (δp_WI, δθ_WI),
+      // at the linearisation point; H_f by δp_W.
+      const auto h = [&](const StepPoses& clones, const sensor::RigidTransform& T_IC,
+                         const Eigen::Vector3d& p) {
+        return StepStackedPixels(model, clones, T_IC, track, span, p);
+      };
+      Eigen::MatrixXd H_x(12, cols), H_f(12, 3);
+      for (int c = 0; c < cols; ++c) {
+        StepPoses plus = lin, minus = lin;
+        sensor::RigidTransform T_plus = f.state.T_IC, T_minus = f.state.T_IC;
+        const int i = (c < e ? c : c - e) % 6;
+        const Eigen::Vector3d d = kStep * Eigen::Vector3d::Unit(i % 3);
+        if (c < e) {
+          if (i < 3) {
+            T_plus.p += d;
+            T_minus.p -= d;
+          } else {
+            T_plus.q = T_plus.q * QuaternionExp<double>(d);
+            T_minus.q = T_minus.q * QuaternionExp<double>(Eigen::Vector3d(-d));
+          }
+        } else {
+          const int j = span.first + (c - e) / 6;
+          if (i < 3) {
+            plus[j].first += d;
+            minus[j].first -= d;
+          } else {
+            plus[j].second = plus[j].second * QuaternionExp<double>(d);
+            minus[j].second = minus[j].second * QuaternionExp<double>(Eigen::Vector3d(-d));
+          }
+        }
+        H_x.col(c) = (h(plus, T_plus, p_W) - h(minus, T_minus, p_W)) / (2 * kStep);
+      }
+      for (int i = 0; i < 3; ++i) {
+        const Eigen::Vector3d d = kStep * Eigen::Vector3d::Unit(i);
+        H_f.col(i) = (h(lin, f.state.T_IC, p_W + d) - h(lin, f.state.T_IC, p_W - d)) / (2 * kStep);
+      }
+      // Entries are up to ~300 px per m or rad (whitened); central differences ~1e-8.
+      const Eigen::MatrixXd A_H_f = T(system.A.topRows(3));
+      const Eigen::MatrixXd A_H_x = T(system.A.middleRows(3, cols));
+      EXPECT_LT((A_H_x - H_x).cwiseAbs().maxCoeff(), 1e-6) << "fej " << fej;
+      EXPECT_LT((A_H_f - H_f).cwiseAbs().maxCoeff(), 1e-6) << "fej " << fej;
+      // The blocks hold the same rows.
+      ASSERT_EQ(system.blocks.size(), 6u);
+      for (int o = 0; o < 6; ++o) {
+        const ObservationBlocks& b = system.blocks[o];
+        EXPECT_EQ(b.clone, o / 2);  // two cameras per clone
+        EXPECT_EQ(Eigen::MatrixXd(b.H_clone), A_H_x.block(2 * o, e + 6 * b.clone, 2, 6));
+        if (e > 0) {
+          EXPECT_EQ(Eigen::MatrixXd(b.H_extrinsic), A_H_x.block(2 * o, 0, 2, 6));
+        }
+        EXPECT_EQ(Eigen::VectorXd(b.r), system.A.row(3 + cols).segment<2>(2 * o).transpose());
+      }
+    }
+  }
+}
+
+TEST(UpdaterStepsTest, NullspaceProjectorIsOrthonormalAndMarginalisesTheFeature) {
+  testing::SyntheticOptions options;
+  options.landmarks_per_frame = 10;
+  const UpdateFixture f(options);
+  FeatureSystem system = StepLinearisedSystem(f, f.tracks.front());
+  const int m = system.rows(), cols = system.cols(), dof = system.dof();
+  Eigen::MatrixXd H_f, H_x;
+  Eigen::VectorXd r;
+  StepUnstack(system, &H_f, &H_x, &r);
+  // Known rank: H_f has full column rank, so its left null space has dimension m − 3.
+  ASSERT_EQ(Eigen::FullPivLU<Eigen::MatrixXd>(H_f).rank(), 3);
+  // The rotations applied to [H_f | I]: the identity becomes Qᵀ.
+  Eigen::MatrixXd A(3 + m, m);
+  A.topRows(3) = T(H_f);
+  A.bottomRows(m).setIdentity();
+  NullspaceProjectTransposed(A);
+  const Eigen::MatrixXd Qt = T(A.bottomRows(m));
+  EXPECT_LT((Mul(Qt, T(Qt)) - Eigen::MatrixXd::Identity(m, m)).cwiseAbs().maxCoeff(), 1e-13);
+  const Eigen::MatrixXd Q2t = Qt.bottomRows(dof);  // spans the left null space
+  EXPECT_LT(Mul(Q2t, H_f).cwiseAbs().maxCoeff(), 1e-12 * H_f.cwiseAbs().maxCoeff());
+  EXPECT_LT(A.topRows(3).rightCols(dof).cwiseAbs().maxCoeff(), 1e-12 * H_f.cwiseAbs().maxCoeff());
+  // The projected system carries the information of the feature marginalised out: the
+  // Schur complement of the feature block of [H_x H_f]ᵀ[H_x H_f], and likewise for r.
+  NullspaceProjectTransposed(system.A);
+  const Eigen::MatrixXd H_o = T(system.A.block(3, 3, cols, dof));
+  const Eigen::VectorXd r_o = system.A.row(3 + cols).tail(dof).transpose();
+  const Eigen::LDLT<Eigen::MatrixXd> ff(Mul(T(H_f), H_f));
+  const Eigen::MatrixXd fx = Mul(T(H_f), H_x);
+  const Eigen::VectorXd fr = Mul(T(H_f), r);
+  const Eigen::MatrixXd info = Mul(T(H_x), H_x) - Mul(T(fx), ff.solve(fx));
+  const Eigen::VectorXd vec = Mul(T(H_x), r) - Mul(T(fx), ff.solve(fr));
+  const double rr = r.squaredNorm() - fr.dot(ff.solve(fr));
+  EXPECT_LT((Mul(T(H_o), H_o) - info).norm(), 1e-9 * info.norm());
+  EXPECT_LT((Mul(T(H_o), r_o) - vec).norm(), 1e-9 * Mul(T(H_x), r).norm());
+  EXPECT_NEAR(r_o.squaredNorm(), rr, 1e-9 * r.squaredNorm());
+}
+
+TEST(UpdaterStepsTest, ProjectedChi2EqualsTheDenseStatisticOfTheProjectedSystem) {
+  testing::SyntheticOptions options;
+  options.landmarks_per_frame = 10;
+  for (const bool with_extrinsic : {true, false}) {
+    const UpdateFixture f(options, with_extrinsic);
+    const FeatureSystem system = StepLinearisedSystem(f, StepMiddleTrack(f.tracks.front()));
+    const int m = system.rows(), cols = system.cols(), dof = system.dof();
+    const int e = system.extrinsic_dim;
+    // Oracle: Q₂ from a Householder QR of H_f, H_o = Q₂ᵀH_x, r_o = Q₂ᵀr, and the state
+    // covariance gathered on the system's columns.
+    Eigen::MatrixXd H_f, H_x;
+    Eigen::VectorXd r;
+    StepUnstack(system, &H_f, &H_x, &r);
+    const Eigen::MatrixXd Q = Eigen::HouseholderQR<Eigen::MatrixXd>(H_f).householderQ();
+    const Eigen::MatrixXd Q2t = T(Q.rightCols(m - 3));
+    const Eigen::MatrixXd H_o = Mul(Q2t, H_x);
+    const Eigen::VectorXd r_o = Mul(Q2t, r);
+    std::vector<int> index;
+    for (int c = 0; c < cols; ++c) {
+      index.push_back(c < e ? kImuDim + c : f.state.clone_offset(system.first_clone) + (c - e));
+    }
+    Eigen::MatrixXd P_local(cols, cols);
+    for (int a = 0; a < cols; ++a)
+      for (int b = 0; b < cols; ++b) P_local(a, b) = f.state.P(index[a], index[b]);
+    Eigen::MatrixXd S = Mul(H_o, Mul(P_local, T(H_o)));
+    S.diagonal().array() += 1.0;
+    const double expected = r_o.dot(S.ldlt().solve(r_o));
+    ASSERT_EQ(dof, 9);
+    EXPECT_NEAR(ProjectedChi2(system, f.state), expected, 1e-9 * expected)
+        << "extrinsic " << with_extrinsic;
+  }
+}
+
+TEST(UpdaterStepsTest, Chi2GateUsesTheChiSquaredQuantilesAndKeepsItsFalseRejectionRate) {
+  for (const double confidence : {0.95, 0.99}) {
+    for (const double multiplier : {1.0, 2.5}) {
+      Chi2Gate gate(confidence, multiplier);
+      for (const int dof : {41, 1, 2, 5, 17}) {  // 41 first: the cache fills below it
+        const double threshold = gate.Threshold(dof);
+        EXPECT_EQ(threshold, multiplier * ChiSquaredQuantile(confidence, dof));
+        EXPECT_TRUE(gate.Accepts(threshold, dof));
+        EXPECT_FALSE(gate.Accepts(std::nextafter(threshold, INFINITY), dof));
+      }
+      EXPECT_FALSE(gate.Accepts(std::numeric_limits<double>::quiet_NaN(), 3));
+      EXPECT_FALSE(gate.Accepts(std::numeric_limits<double>::infinity(), 3));
+    }
+  }
+  // Residuals drawn from the model the filter assumes, r = H_x δx + H_f δp + n with
+  // δx ~ N(0, P) on the system's columns, any δp and n ~ N(0, I): their statistic is χ²(dof),
+  // so the gate at 95 % passes 95 % of them.
+  testing::SyntheticOptions options;
+  options.landmarks_per_frame = 10;
+  const UpdateFixture f(options);
+  FeatureSystem system = StepLinearisedSystem(f, f.tracks.front());
+  const int cols = system.cols(), m = system.rows(), dof = system.dof();
+  ASSERT_EQ(system.first_clone, 0);
+  Eigen::MatrixXd H_f, H_x;
+  Eigen::VectorXd r_unused;
+  StepUnstack(system, &H_f, &H_x, &r_unused);
+  // The system's columns are the state's [15, dim) here (extrinsic, all six clones).
+  ASSERT_EQ(cols, f.state.dim() - kImuDim);
+  const Eigen::MatrixXd L = f.state.P.bottomRightCorner(cols, cols).llt().matrixL();
+  Random rng(43);
+  Chi2Gate gate(0.95, 1.0);
+  const int draws = 4000;
+  int accepted = 0;
+  double mean = 0.0;
+  for (int k = 0; k < draws; ++k) {
+    Eigen::VectorXd dx(cols), n(m);
+    for (int i = 0; i < cols; ++i) dx[i] = rng.Gaussian();
+    for (int i = 0; i < m; ++i) n[i] = rng.Gaussian();
+    const Eigen::Vector3d dp = 0.5 * rng.Gaussian<3>();
+    const Eigen::VectorXd r = Mul(H_x, Mul(L, dx)) + Mul(H_f, dp) + n;
+    system.A.row(3 + cols) = r.transpose();
+    const double chi2 = ProjectedChi2(system, f.state);
+    mean += chi2 / draws;
+    accepted += gate.Accepts(chi2, dof) ? 1 : 0;
+  }
+  // 4 σ of the binomial fraction and of the mean of χ²(dof).
+  EXPECT_NEAR(static_cast<double>(accepted) / draws, 0.95, 4 * std::sqrt(0.95 * 0.05 / draws));
+  EXPECT_NEAR(mean, dof, 4 * std::sqrt(2.0 * dof / draws));
+}
+
+TEST(UpdaterStepsTest, BothCompressionsKeepTheInformationOfTheStackedProjectedRows) {
+  testing::SyntheticOptions options;
+  options.landmarks_per_frame = 30;
+  for (const bool with_extrinsic : {true, false}) {
+    const UpdateFixture f(options, with_extrinsic);
+    const int active = f.state.dim() - kImuDim;
+    std::vector<FeatureTrack> tracks = f.tracks;
+    tracks.push_back(StepMiddleTrack(f.tracks.front()));  // a span not at the window's start
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(active, active);
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(active);
+    Eigen::MatrixXd R_t = Eigen::MatrixXd::Zero(active, active);
+    Eigen::VectorXd r_t = Eigen::VectorXd::Zero(active);
+    Eigen::MatrixXd J_dense = Eigen::MatrixXd::Zero(active, active);
+    Eigen::VectorXd g_dense = Eigen::VectorXd::Zero(active);
+    int rows = 0;
+    for (const FeatureTrack& track : tracks) {
+      FeatureSystem system = StepLinearisedSystem(f, track);
+      NullspaceProjectTransposed(system.A);
+      AccumulateNormalEquations(system, &J, &g);
+      AccumulateGivensQr(system, &R_t, &r_t);
+      Eigen::MatrixXd H;
+      Eigen::VectorXd r;
+      StepDenseProjectedRows(system, active, &H, &r);
+      J_dense += Mul(T(H), H);
+      g_dense += Mul(T(H), r);
+      rows += system.dof();
+    }
+    ASSERT_GT(rows, active);  // more rows than columns: the QR factor compresses
+    Eigen::MatrixXd J_qr;
+    Eigen::VectorXd g_qr;
+    QrInformation(R_t, r_t, &J_qr, &g_qr);
+    EXPECT_LT((J - J_dense).norm(), 1e-10 * J_dense.norm()) << "extrinsic " << with_extrinsic;
+    EXPECT_LT((g - g_dense).norm(), 1e-10 * g_dense.norm()) << "extrinsic " << with_extrinsic;
+    EXPECT_LT((J_qr - J_dense).norm(), 1e-10 * J_dense.norm()) << "extrinsic " << with_extrinsic;
+    EXPECT_LT((g_qr - g_dense).norm(), 1e-10 * g_dense.norm()) << "extrinsic " << with_extrinsic;
+  }
+}
+
+/// The 33-dof error δ with `updated` = `original` ⊞ δ (IMU, extrinsic, two clones).
+Eigen::VectorXd StepStateDelta(const State& updated, const State& original) {
+  Eigen::VectorXd d(updated.dim());
+  const auto log = [](const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
+    return QuaternionLog<double>(b.conjugate() * a);
+  };
+  d << updated.imu.p_WI - original.imu.p_WI, log(updated.imu.q_WI, original.imu.q_WI),
+      updated.imu.v_W - original.imu.v_W, updated.imu.b_g - original.imu.b_g,
+      updated.imu.b_a - original.imu.b_a, updated.T_IC.p - original.T_IC.p,
+      log(updated.T_IC.q, original.T_IC.q), updated.clones[0].p_WI - original.clones[0].p_WI,
+      log(updated.clones[0].q_WI, original.clones[0].q_WI),
+      updated.clones[1].p_WI - original.clones[1].p_WI,
+      log(updated.clones[1].q_WI, original.clones[1].q_WI);
+  return d;
+}
+
+TEST(UpdaterStepsTest, InformationEkfUpdateMatchesTheInformationFormClosedForm) {
+  // P⁺ = (P⁻¹ + Eᵀ J E)⁻¹ and δx = P⁺ Eᵀ g, E selecting the columns [15, dim), for a
+  // singular J (five rows of information on eighteen columns, as vision leaves gauge
+  // directions unconstrained).
+  const RandomUpdateProblem problem(47);
+  const State& state = problem.state;
+  const Eigen::MatrixXd& H = problem.H;
+  const int n = state.dim();  // 33
+  const int na = n - kImuDim;
+  const Eigen::MatrixXd J = Mul(T(H), H);
+  const Eigen::VectorXd g = Mul(T(H), problem.r);
+  Eigen::MatrixXd info = state.P.inverse();
+  info.bottomRightCorner(na, na) += J;
+  const Eigen::MatrixXd P_expected = info.inverse();
+  Eigen::VectorXd g_full = Eigen::VectorXd::Zero(n);
+  g_full.tail(na) = g;
+  const Eigen::VectorXd dx_expected = Mul(P_expected, g_full);
+  State updated = state;
+  ASSERT_TRUE(InformationEkfUpdate(J, g, kImuDim, &updated));
+  EXPECT_LT((updated.P - P_expected).norm(), 1e-9 * state.P.norm());
+  EXPECT_LT((StepStateDelta(updated, state) - dx_expected).norm(), 1e-10 * dx_expected.norm());
+  // Nothing to update with: the state is unchanged.
+  State same = state;
+  EXPECT_TRUE(InformationEkfUpdate(Eigen::MatrixXd(0, 0), Eigen::VectorXd(0), kImuDim, &same));
+  EXPECT_EQ(same.P, state.P);
 }
 
 }  // namespace
