@@ -228,17 +228,20 @@ bool FeatureJacobian(const FeatureCameraModel& model, const WindowPoses& poses,
   A.setZero(3 + cols + 1, 2 * span.observations);
   system->blocks.resize(span.observations);
   int obs = 0;
-  bool valid = true;
-  for (std::size_t k = 0; k < track.observations.size() && valid; ++k) {
+  for (std::size_t k = 0; k < track.observations.size(); ++k) {
     const int j = span.clone_of[k];
     if (j < 0) continue;
     const TrackObservation& o = track.observations[k];
     Eigen::Vector2d predicted, linearized;
     ReprojectionJacobians Jac;
-    valid = ProjectPoint(model.camera, model.baseline, o.camera, poses.p_WI[j], poses.R_WI[j],
-                         poses.p_IC, poses.R_IC, p_W, &predicted) &&
-            ProjectPoint(model.camera, model.baseline, o.camera, poses.p_WI_lin[j],
-                         poses.R_WI_lin[j], poses.p_IC, poses.R_IC, p_W, &linearized, &Jac);
+    // ProjectPoint leaves its outputs unwritten when it fails: refuse before using them.
+    if (!ProjectPoint(model.camera, model.baseline, o.camera, poses.p_WI[j], poses.R_WI[j],
+                      poses.p_IC, poses.R_IC, p_W, &predicted) ||
+        !ProjectPoint(model.camera, model.baseline, o.camera, poses.p_WI_lin[j], poses.R_WI_lin[j],
+                      poses.p_IC, poses.R_IC, p_W, &linearized, &Jac)) {
+      *system = FeatureSystem();
+      return false;
+    }
     ObservationBlocks& b = system->blocks[obs];
     b.clone = j - span.first;
     b.H_clone = s * Jac.clone;
@@ -251,7 +254,11 @@ bool FeatureJacobian(const FeatureCameraModel& model, const WindowPoses& poses,
     A.block<1, 2>(3 + cols, col) = b.r.transpose();
     ++obs;
   }
-  return valid && A.row(3 + cols).allFinite();
+  if (!A.row(3 + cols).allFinite()) {
+    *system = FeatureSystem();
+    return false;
+  }
+  return true;
 }
 
 double ProjectedChi2(const FeatureSystem& feature, const State& state) {

@@ -214,8 +214,9 @@ struct FeatureSystem {
 };
 
 /// Step 2: the FeatureSystem of `track` (its span found by FindTrackSpan) at the point p_W:
-/// residuals at the current poses, Jacobians at the linearisation poses. Returns false if
-/// p_W is not in front of a camera at either, or a residual is not finite.
+/// residuals at the current poses, Jacobians at the linearisation poses. Returns false, and
+/// leaves `system` empty (no rows, no blocks), if p_W is not in front of a camera at either
+/// pose or a residual is not finite.
 bool FeatureJacobian(const FeatureCameraModel& model, const WindowPoses& poses,
                      const FeatureTrack& track, const TrackSpan& span, const Eigen::Vector3d& p_W,
                      FeatureSystem* system);

@@ -525,6 +525,43 @@ TEST(UpdaterStepsTest, FeatureJacobianMatchesCentralDifferencesOfTheWhitenedPixe
   }
 }
 
+TEST(UpdaterStepsTest, FeatureJacobianRefusesAPointBehindACameraAndLeavesNoRows) {
+  // Turning a clone by π about z_W makes the camera face away from the point. The clone is
+  // the track's third of six, so that rows were written before the refusal; the refused
+  // system must then hold nothing (no rows, no blocks), not a half-built one whose last
+  // observation comes from Jacobians that were never computed.
+  testing::SyntheticOptions options;
+  options.landmarks_per_frame = 10;
+  const UpdateFixture f(options);
+  const FeatureCameraModel model{f.dataset.calibration.camera, f.dataset.calibration.baseline, 1.0};
+  const FeatureTrack& track = f.tracks.front();
+  const Eigen::Vector3d& p_W = f.dataset.landmarks[track.id].p_W;
+  const Eigen::Quaterniond turn(Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitZ()));
+  TrackSpan span;
+  FindTrackSpan(track, f.state, &span);
+  for (const bool turn_current : {false, true}) {  // the first or the second projection fails
+    State state = f.state;
+    Clone& c = state.clones[2];
+    (turn_current ? c.q_WI : c.q_WI_fej) = turn * c.q_WI;
+    FeatureSystem system;
+    EXPECT_FALSE(FeatureJacobian(model, WindowPoses(state, /*fej=*/!turn_current), track, span, p_W,
+                                 &system))
+        << "turned current pose " << turn_current;
+    EXPECT_EQ(system.rows(), 0) << "turned current pose " << turn_current;
+    EXPECT_TRUE(system.blocks.empty()) << "turned current pose " << turn_current;
+  }
+  // Through the updater: the track is refused (counted with the triangulation failures)
+  // and the state is left as it was.
+  State state = f.state;
+  state.clones[2].q_WI_fej = turn * state.clones[2].q_WI;
+  MsckfUpdater updater(f.dataset.calibration, {}, true, 1.0);
+  const UpdateStats stats = updater.Update({&track}, &state);
+  EXPECT_EQ(stats.rejected_triangulation, 1);
+  EXPECT_EQ(stats.features_used, 0);
+  EXPECT_FALSE(stats.applied);
+  EXPECT_EQ(state.P, f.state.P);
+}
+
 TEST(UpdaterStepsTest, NullspaceProjectorIsOrthonormalAndMarginalisesTheFeature) {
   testing::SyntheticOptions options;
   options.landmarks_per_frame = 10;
