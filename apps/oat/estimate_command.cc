@@ -12,9 +12,8 @@
 #include "oat/config/estimation_config.h"
 #include "oat/config/run_record.h"
 #include "oat/estimation/estimate_io.h"
+#include "oat/estimation/estimator.h"
 #include "oat/estimation/evaluation.h"
-#include "oat/estimation/msckf.h"
-#include "oat/estimation/pose_ekf.h"
 #include "oat/sensor/dataset.h"
 
 namespace oat::cli {
@@ -30,50 +29,37 @@ struct EvaluateArgs {
 };
 
 void RunEstimate(const EstimateArgs& args, const Context& context) {
-  estimation::MsckfOptions options;
+  estimation::EstimatorOptions options;
   if (!args.config_path.empty()) {
     const YAML::Node root = yaml::ParseFile(args.config_path);
     const std::string where = args.config_path + ":";
     yaml::CheckKeys(root, where, {"estimator"});
     if (root["estimator"]) {
-      options = config::ReadMsckfOptions(root["estimator"], yaml::Field(where, "estimator"));
+      options = config::ReadEstimatorOptions(root["estimator"], yaml::Field(where, "estimator"));
     }
   }
-  if (args.fixed_extrinsics) options.calibrate_extrinsics = false;
+  if (args.fixed_extrinsics) {
+    options.msckf.calibrate_extrinsics = false;
+    options.pose_ekf.calibrate_extrinsics = false;
+  }
   const sensor::Dataset dataset = sensor::ReadDataset(args.dataset);
-  const estimation::InitialState initial = estimation::InitialStateFromGroundTruth(dataset);
-  std::vector<estimation::EstimateSample> estimates;
+  const estimation::EstimatorRun run = estimation::RunEstimator(dataset, options);
+  const bool stereo = run.mode == sensor::SensorMode::kStereo;
+  std::printf("%s: %s\n", stereo ? "msckf" : "pose ekf", run.report.c_str());
+  for (const std::string& w : run.warnings) std::fprintf(stderr, "oat: warning: %s\n", w.c_str());
   YAML::Node resolved;
   resolved["dataset"] = args.dataset;
-  if (dataset.calibration.mode == sensor::SensorMode::kStereo) {
-    estimation::MsckfSummary summary;
-    estimates = estimation::RunMsckf(dataset, options, initial, &summary);
-    std::printf("msckf: %s\n", summary.BriefReport().c_str());
-    for (const std::string& w : summary.warnings)
-      std::fprintf(stderr, "oat: warning: %s\n", w.c_str());
-    resolved["estimator"] = config::ToYaml(options);
-  } else {
-    estimation::PoseEkfOptions pose;
-    pose.calibrate_extrinsics = options.calibrate_extrinsics;
-    pose.prior = options.prior;
-    pose.propagation = options.propagation;
-    estimation::PoseEkfSummary summary;
-    estimates = estimation::RunPoseEkf(dataset, pose, initial, &summary);
-    std::printf("pose ekf: %s\n", summary.BriefReport().c_str());
-    for (const std::string& w : summary.warnings)
-      std::fprintf(stderr, "oat: warning: %s\n", w.c_str());
-    resolved["estimator"] = config::ToYaml(options);
-    resolved["estimator"]["kind"] = "pose_ekf";
-  }
-  estimation::WriteEstimates(args.output, estimates);
+  resolved["filter"] = stereo ? "msckf" : "pose_ekf";
+  resolved["estimator"] = config::ToYaml(options, run.mode);
+  estimation::WriteEstimates(args.output, run.estimates);
   config::WriteRunRecord(args.output, context.command_line, resolved);
-  if (!estimates.empty()) {
-    const estimation::EstimateSample& last = estimates.back();
+  if (!run.estimates.empty()) {
+    const estimation::EstimateSample& last = run.estimates.back();
     std::printf("final p_IC [%.4f %.4f %.4f] m (σ %.2g %.2g %.2g)\n", last.p_IC.x(), last.p_IC.y(),
                 last.p_IC.z(), std::sqrt(last.covariance(15, 15)),
                 std::sqrt(last.covariance(16, 16)), std::sqrt(last.covariance(17, 17)));
   }
-  std::printf("wrote %s (%zu estimates)\n", args.output.c_str(), estimates.size());
+  std::printf("wrote %s (%zu estimates)\n", args.output.c_str(), run.estimates.size());
 }
 
 void RunEvaluate(const EvaluateArgs& args, const Context& context) {
@@ -110,7 +96,8 @@ void AddEstimateCommands(CLI::App& app, const Context& context) {
       "estimate",
       "Run the MSCKF (stereo) or pose EKF (pose) with online T_IC calibration on a dataset");
   cmd->add_option("dataset", est->dataset, "Dataset folder (oat simulate -o)")->required();
-  cmd->add_option("--config", est->config_path, "YAML with an estimator: section")
+  cmd->add_option("--config", est->config_path,
+                  "YAML with an estimator: section (docs/estimation.md; pose_ekf: for pose data)")
       ->check(CLI::ExistingFile);
   cmd->add_flag("--fixed-extrinsics", est->fixed_extrinsics, "Keep T_IC at its initial guess");
   cmd->add_option("-o,--output", est->output, "Estimates CSV to write")->required();

@@ -3,6 +3,7 @@ oat_module(config SOURCES observability_config.cc planning_config.cc run_record.
                           trajectory_config.cc
            DEPS oat::experiment oat::estimation oat::sim oat::sensor oat::planning oat::observability oat::trajectory oat::common)
 
-oat_test(config_test SOURCES observability_config_test.cc planning_config_test.cc simulation_config_test.cc
+oat_test(config_test SOURCES estimation_config_test.cc observability_config_test.cc planning_config_test.cc
+                              simulation_config_test.cc
                               trajectory_config_test.cc
          DEPS oat::config)

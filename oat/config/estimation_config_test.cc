@@ -1,0 +1,130 @@
+#include "oat/config/estimation_config.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "oat/common/error.h"
+#include "oat/common/yaml.h"
+
+namespace oat::config {
+namespace {
+
+using ::testing::HasSubstr;
+
+/// Options with every field away from its default, as `oat estimate` could be given them.
+estimation::EstimatorOptions EveryFieldChanged(sensor::SensorMode mode) {
+  estimation::EstimatorOptions o;
+  estimation::MsckfOptions& m = o.msckf;
+  m.calibrate_extrinsics = false;
+  m.max_clones = 7;
+  m.first_estimates_jacobians = false;
+  m.pixel_noise_scale = 1.5;
+  m.prior.position = 2e-3;
+  m.prior.orientation = 3e-3;
+  m.prior.velocity = 4e-3;
+  m.prior.gyro_bias = 5e-3;
+  m.prior.accel_bias = 6e-2;
+  m.propagation.max_imu_gap_periods = 7.5;
+  m.propagation.gap_policy = estimation::ImuGapPolicy::kError;
+  m.propagation.gap_noise_inflation = 3.0;
+  m.propagation.noise_scale = 1.25;
+  m.update.chi2_confidence = 0.99;
+  m.update.chi2_multiplier = 2.0;
+  m.update.min_track_clones = 3;
+  m.update.compression = estimation::UpdateCompression::kGivensQr;
+  m.update.triangulation.max_iterations = 7;
+  m.update.triangulation.max_condition = 2e4;
+  m.update.triangulation.min_depth = 0.2;
+  m.update.triangulation.max_depth = 50.0;
+  m.update.triangulation.max_rms_reprojection_error = 3.0;
+  // One run uses one filter: the shared fields are given once (the run's filter's).
+  o.pose_ekf.calibrate_extrinsics = m.calibrate_extrinsics;
+  o.pose_ekf.prior = m.prior;
+  o.pose_ekf.propagation = m.propagation;
+  o.pose_ekf.chi2_gate = true;
+  o.pose_ekf.chi2_confidence = 0.9;
+  o.pose_ekf.noise_scale = 2.5;
+  if (mode == sensor::SensorMode::kPose) o.msckf.propagation.noise_scale = 0.5;  // unused
+  return o;
+}
+
+TEST(EstimationConfigTest, EveryFieldOfEitherFilterRoundTrips) {
+  for (const sensor::SensorMode mode : {sensor::SensorMode::kStereo, sensor::SensorMode::kPose}) {
+    const estimation::EstimatorOptions o = EveryFieldChanged(mode);
+    const std::string text = yaml::Emit(ToYaml(o, mode));
+    const estimation::EstimatorOptions back =
+        ReadEstimatorOptions(yaml::Parse(text, "t"), "estimator");
+    EXPECT_EQ(yaml::Emit(ToYaml(back, mode)), text);
+    const estimation::PoseEkfOptions& p = back.pose_ekf;
+    EXPECT_FALSE(p.calibrate_extrinsics);
+    EXPECT_EQ(p.prior.position, 2e-3);
+    EXPECT_EQ(p.prior.accel_bias, 6e-2);
+    EXPECT_EQ(p.propagation.gap_policy, estimation::ImuGapPolicy::kError);
+    EXPECT_EQ(p.propagation.noise_scale, 1.25);  // the pose EKF's own, not the MSCKF's 0.5
+    EXPECT_TRUE(p.chi2_gate);
+    EXPECT_EQ(p.chi2_confidence, 0.9);
+    EXPECT_EQ(p.noise_scale, 2.5);
+    if (mode == sensor::SensorMode::kPose) continue;
+    const estimation::MsckfOptions& m = back.msckf;
+    EXPECT_FALSE(m.calibrate_extrinsics);
+    EXPECT_EQ(m.max_clones, 7);
+    EXPECT_FALSE(m.first_estimates_jacobians);
+    EXPECT_EQ(m.pixel_noise_scale, 1.5);
+    EXPECT_EQ(m.prior.orientation, 3e-3);
+    EXPECT_EQ(m.prior.velocity, 4e-3);
+    EXPECT_EQ(m.prior.gyro_bias, 5e-3);
+    EXPECT_EQ(m.propagation.max_imu_gap_periods, 7.5);
+    EXPECT_EQ(m.propagation.gap_noise_inflation, 3.0);
+    EXPECT_EQ(m.update.chi2_confidence, 0.99);
+    EXPECT_EQ(m.update.chi2_multiplier, 2.0);
+    EXPECT_EQ(m.update.min_track_clones, 3);
+    EXPECT_EQ(m.update.compression, estimation::UpdateCompression::kGivensQr);
+    EXPECT_EQ(m.update.triangulation.max_iterations, 7);
+    EXPECT_EQ(m.update.triangulation.max_condition, 2e4);
+    EXPECT_EQ(m.update.triangulation.min_depth, 0.2);
+    EXPECT_EQ(m.update.triangulation.max_depth, 50.0);
+    EXPECT_EQ(m.update.triangulation.max_rms_reprojection_error, 3.0);
+  }
+}
+
+TEST(EstimationConfigTest, ThePoseEkfTakesTheSharedFieldsFromTheEstimatorSection) {
+  const estimation::EstimatorOptions o =
+      ReadEstimatorOptions(yaml::Parse("{calibrate_extrinsics: false, prior: {velocity: 0.01}, "
+                                       "propagation: {noise_scale: 2}, pose_ekf: {noise_scale: 3}}",
+                                       "t"),
+                           "estimator");
+  EXPECT_FALSE(o.pose_ekf.calibrate_extrinsics);
+  EXPECT_EQ(o.pose_ekf.prior.velocity, 0.01);
+  EXPECT_EQ(o.pose_ekf.propagation.noise_scale, 2.0);
+  EXPECT_EQ(o.pose_ekf.noise_scale, 3.0);
+  EXPECT_FALSE(o.pose_ekf.chi2_gate);
+  // Without a pose_ekf section its own fields keep their defaults.
+  const estimation::EstimatorOptions d =
+      ReadEstimatorOptions(yaml::Parse("max_clones: 5", "t"), "estimator");
+  EXPECT_EQ(d.msckf.max_clones, 5);
+  EXPECT_EQ(d.pose_ekf.noise_scale, estimation::PoseEkfOptions().noise_scale);
+  EXPECT_EQ(d.pose_ekf.chi2_confidence, estimation::PoseEkfOptions().chi2_confidence);
+}
+
+TEST(EstimationConfigTest, BadEstimatorSectionsNameTheField) {
+  const auto error = [](const std::string& text) {
+    try {
+      ReadEstimatorOptions(yaml::Parse(text, "t"), "cfg.yaml: estimator");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_THAT(error("max_clone: 3"), HasSubstr("estimator.max_clone: unknown key"));
+  EXPECT_THAT(error("pose_ekf: {gate: true}"), HasSubstr("estimator.pose_ekf.gate: unknown key"));
+  EXPECT_THAT(error("pose_ekf: {chi2_confidence: 2}"),
+              HasSubstr("estimator.pose_ekf.chi2_confidence = 2"));
+  EXPECT_THAT(error("update: {compression: lu}"), HasSubstr("update.compression = 'lu'"));
+  EXPECT_THAT(error("propagation: {gap_policy: skip}"),
+              HasSubstr("propagation.gap_policy = 'skip'"));
+  EXPECT_THAT(error("update: {triangulation: {min_depth: -1}}"),
+              HasSubstr("update.triangulation.min_depth = -1"));
+}
+
+}  // namespace
+}  // namespace oat::config
