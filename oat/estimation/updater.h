@@ -5,6 +5,8 @@
 /// (docs/estimation.md, "Update"). For each feature track (its pixels in the clones of the
 /// window, from both cameras):
 ///
+/// 0. FindTrackSpan: the clones the track's observations fall in; a track spanning fewer
+///    than min_track_clones is not used.
 /// 1. Triangulate p_W from the current clone and extrinsic estimates (triangulation.h).
 /// 2. FeatureJacobian: stack, per observation j (clone i, camera c), the whitened
 ///    reprojection residual r_j = (z_j − π(p_Cj)) / σ_px with the Jacobians of
