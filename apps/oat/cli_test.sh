@@ -139,12 +139,21 @@ check "failed runs leave no dataset" test ! -e "$dir/x/calibration.yaml"
 check "estimate" "$oat" estimate "$dir/ds" -o "$dir/est.csv"
 check "estimate rows" test "$(wc -l < "$dir/est.csv")" -eq 57
 check "estimate record" test -s "$dir/est.csv.run.yaml"
+check "estimate record has every field" covers "$dir/est.csv.run.yaml" estimator
 check "evaluate" "$oat" evaluate "$dir/ds" "$dir/est.csv" -o "$dir/err.csv"
 "$oat" evaluate "$dir/ds" "$dir/est.csv" > "$dir/eval.txt" 2>&1
 check "evaluate reports p_IC" grep -q "p_IC final" "$dir/eval.txt"
 check "errors written" test -s "$dir/err.csv"
 check "estimate pose dataset" "$oat" estimate "$dir/dp" -o "$dir/estp.csv"
 check "evaluate pose dataset" "$oat" evaluate "$dir/dp" "$dir/estp.csv"
+# The pose EKF's own options reach it, and the resolved record repeats the run exactly.
+printf 'estimator:\n  pose_ekf: {noise_scale: 3, chi2_gate: true}\n' > "$dir/est_pose.yaml"
+check "estimate with pose EKF options" "$oat" estimate "$dir/dp" --config "$dir/est_pose.yaml" -o "$dir/estp3.csv"
+check "pose EKF noise_scale changes the estimates" bash -c "test -s '$dir/estp3.csv' && ! cmp -s '$dir/estp.csv' '$dir/estp3.csv'"
+check "pose EKF options recorded" grep -q "chi2_gate: true" "$dir/estp3.csv.run.yaml"
+sed -n '/^  estimator:/,$p' "$dir/estp3.csv.run.yaml" | sed 's/^  //' > "$dir/est_resolved.yaml"
+check "estimate from the resolved record" "$oat" estimate "$dir/dp" --config "$dir/est_resolved.yaml" -o "$dir/estp4.csv"
+check "the resolved record repeats the run" cmp "$dir/estp3.csv" "$dir/estp4.csv"
 fails_with "estimate missing dataset" "not a directory" "$oat" estimate "$dir/nowhere" -o "$dir/x.csv"
 cp -r "$dir/ds" "$dir/ds_nan"
 sed -i '5s/^\([^,]*\),[^,]*,/\1,nan,/' "$dir/ds_nan/imu.csv"

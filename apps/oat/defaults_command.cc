@@ -26,7 +26,7 @@ YAML::Node Defaults() {
   root["prior"] = config::ToYaml(sensor::PriorStdDevs{});
   root["planner"] = config::ToYaml(PlannerOptions{});
   root["simulation"] = config::ToYaml(sim::SimulationOptions{});
-  root["estimator"] = config::ToYaml(estimation::MsckfOptions{});
+  root["estimator"] = config::ToYaml(estimation::EstimatorOptions{}, sensor::SensorMode::kStereo);
   return root;
 }
 
