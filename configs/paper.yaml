@@ -1,4 +1,4 @@
-# The paper's experiment (Grebe, Wise & Kelly, §VI; DESIGN.md §4.11):
+# The paper's experiment (Grebe, Wise & Kelly, §VI; docs/math.md §11):
 #   oat experiment configs/paper.yaml -o out/paper
 # Six trials; in each a random feasible trajectory from a fixed start to a random end, and
 # from it the MMA, deterministic (E2LOG) and stochastic plans; each flown in the MuJoCo

@@ -24,22 +24,7 @@ check "defaults" "$oat" defaults
 check "defaults of one section" "$oat" defaults rig
 fails_with "defaults unknown section" "section 'rigg'" "$oat" defaults rigg
 covers() {  # covers RECORD SECTION...: the record's config has every key of those sections
-  /usr/bin/python3 - "$dir/defaults.yaml" "$@" <<'PY'
-import sys, yaml
-defaults = yaml.safe_load(open(sys.argv[1]))
-config = yaml.safe_load(open(sys.argv[2]))["config"]
-def missing(d, c, path):
-    out = []
-    for k, v in d.items():
-        if not isinstance(c, dict) or k not in c:
-            out.append(path + k)
-        elif isinstance(v, dict):
-            out += missing(v, c[k], path + k + ".")
-    return out
-gaps = [m for s in sys.argv[3:] for m in missing(defaults[s], config.get(s), s + ".")]
-if gaps:
-    sys.exit("missing from the resolved configuration: " + ", ".join(gaps))
-PY
+  /usr/bin/python3 "$source_dir/apps/oat/record_covers.py" "$dir/defaults.yaml" "$@"
 }
 check "version" "$oat" --version
 check "random" "$oat" trajectory random --seed 3 -o "$dir/t.yaml"

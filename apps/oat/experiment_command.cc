@@ -1,4 +1,4 @@
-// oat experiment: the paper's experiment end to end (DESIGN.md §4.11) — trials × methods ×
+// oat experiment: the paper's experiment end to end (docs/math.md §11) — trials × methods ×
 // landmark levels, planned, flown, estimated and evaluated in parallel, resumable and
 // shardable; and `oat experiment merge` to combine shard directories.
 

@@ -38,6 +38,10 @@ grep -q ",failed" "$dir/full/summary.csv" && fail "a tiny run failed: $(grep fai
 grep -q "| Deterministic |" "$dir/full/table.md" || fail "table.md lacks the deterministic row"
 grep -q "the paper" "$dir/full/report.md" || fail "report.md lacks the paper's table"
 grep -q "tasks" "$dir/full.log" || fail "no progress bar"
+# The study's record holds every field of every section it uses, and of every method.
+"$oat" defaults > "$dir/defaults.yaml"
+/usr/bin/python3 "$(dirname "$0")/record_covers.py" "$dir/defaults.yaml" \
+  "$dir/full/experiment.run.yaml" --experiment || fail "experiment record lacks fields"
 
 # 2. Kill mid-way (SIGKILL once the first run has finished), then resume.
 "$oat" experiment "$dir/tiny.yaml" -o "$dir/killed" --no-figures >"$dir/killed.log" 2>&1 &
@@ -50,10 +54,11 @@ kill -9 "$pid" 2>/dev/null
 wait "$pid" 2>/dev/null
 finished=$(ls "$dir"/killed/runs/trial_*/*.yaml 2>/dev/null | wc -l)
 [ "$finished" -lt 12 ] || fail "the kill came too late to test resuming ($finished runs done)"
-find "$dir/killed" -name '*.tmp*' | grep -q . && fail "a killed run left a temporary file"
+# A SIGKILL may land inside an atomic write and leave its temporary; the resume removes it.
 if ! "$oat" experiment "$dir/tiny.yaml" -o "$dir/killed" --no-figures >"$dir/resume.log" 2>&1; then
   fail "resume"; cat "$dir/resume.log"
 fi
+find "$dir/killed" -name '*.tmp.*' | grep -q . && fail "a resumed run left a temporary file"
 grep -q "done before" "$dir/resume.log" || fail "resume log"
 cmp -s "$dir/full/summary.csv" "$dir/killed/summary.csv" || {
   fail "resumed summary differs"; diff "$dir/full/summary.csv" "$dir/killed/summary.csv"; }

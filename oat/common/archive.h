@@ -98,6 +98,14 @@ E ParseEnum(std::string_view text, std::string_view field) {
 
 class FieldValidator;
 
+/// "prefix.name", or "name" with an empty prefix.
+inline std::string JoinFieldPath(const std::string& prefix, std::string_view name) {
+  std::string path = prefix;
+  if (!path.empty()) path += '.';
+  path += name;
+  return path;
+}
+
 /// Several scalar fields that a file writes as one list, such as a camera's intrinsics
 /// [fx, fy, cx, cy]: `Packed<4> k{{&fx, &fy, &cx, &cy}}; a->Visit("intrinsics", &k);`.
 template <int N>
@@ -172,12 +180,7 @@ class FieldValidator {
   }
 
  private:
-  std::string Path(std::string_view name) const {
-    std::string path = prefix_;
-    if (!path.empty()) path += '.';
-    path += name;
-    return path;
-  }
+  std::string Path(std::string_view name) const { return JoinFieldPath(prefix_, name); }
 
   template <typename... C>
   static void Check(const std::string& field, double value, const C&... constraints) {
@@ -266,12 +269,7 @@ class FieldLister {
   }
 
  private:
-  std::string Path(std::string_view name) const {
-    std::string path = prefix_;
-    if (!path.empty()) path += '.';
-    path += name;
-    return path;
-  }
+  std::string Path(std::string_view name) const { return JoinFieldPath(prefix_, name); }
   template <typename T>
   void List(const std::string& path, T* value) {
     if constexpr (Serializable<T>) {

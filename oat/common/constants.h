@@ -1,6 +1,6 @@
 #pragma once
 
-/// Physical constants and frame conventions (DESIGN.md §3): the world frame W is z-up.
+/// Physical constants and frame conventions (docs/architecture.md §3): the world frame W is z-up.
 
 #include <Eigen/Core>
 #include <numbers>

@@ -297,30 +297,6 @@ inline double ScalarValue(const Jet<T, N>& x) {
 namespace Eigen {
 
 template <typename T, int N>
-struct NumTraits<oat::Jet<T, N>> {
-  using Real = oat::Jet<T, N>;
-  using NonInteger = oat::Jet<T, N>;
-  using Nested = oat::Jet<T, N>;
-  using Literal = oat::Jet<T, N>;
-  static Real dummy_precision() { return Real(1e-12); }
-  static Real epsilon() { return Real(std::numeric_limits<double>::epsilon()); }
-  static Real highest() { return Real(std::numeric_limits<double>::max()); }
-  static Real lowest() { return Real(-std::numeric_limits<double>::max()); }
-  static int digits10() { return std::numeric_limits<double>::digits10; }
-  enum {
-    IsComplex = 0,
-    IsInteger = 0,
-    IsSigned = 1,
-    ReadCost = 1,
-    AddCost = 1,
-    MulCost = 3,
-    HasFloatingPoint = 1,
-    RequireInitialization = 1
-  };
-  template <bool Vectorized>
-  struct Div {
-    enum { AVX = false, Cost = 3 };
-  };
-};
+struct NumTraits<oat::Jet<T, N>> : oat::AutodiffNumTraits<oat::Jet<T, N>> {};
 
 }  // namespace Eigen

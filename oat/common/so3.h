@@ -1,6 +1,6 @@
 #pragma once
 
-/// SO(3) and unit-quaternion helpers (DESIGN.md §3). Quaternions are Hamilton (Eigen); a
+/// SO(3) and unit-quaternion helpers (docs/architecture.md §3). Quaternions are Hamilton (Eigen); a
 /// perturbation is local (right): q ⊞ δθ = q ⊗ Exp(δθ). Everything is templated on the
 /// scalar so that automatic differentiation passes through.
 

@@ -217,30 +217,6 @@ inline double ScalarValue(const Taylor<T, D>& x) {
 namespace Eigen {
 
 template <typename T, int D>
-struct NumTraits<oat::Taylor<T, D>> {
-  using Real = oat::Taylor<T, D>;
-  using NonInteger = oat::Taylor<T, D>;
-  using Nested = oat::Taylor<T, D>;
-  using Literal = oat::Taylor<T, D>;
-  static Real dummy_precision() { return Real(1e-12); }
-  static Real epsilon() { return Real(std::numeric_limits<double>::epsilon()); }
-  static Real highest() { return Real(std::numeric_limits<double>::max()); }
-  static Real lowest() { return Real(-std::numeric_limits<double>::max()); }
-  static int digits10() { return std::numeric_limits<double>::digits10; }
-  enum {
-    IsComplex = 0,
-    IsInteger = 0,
-    IsSigned = 1,
-    ReadCost = 1,
-    AddCost = 1,
-    MulCost = 3,
-    HasFloatingPoint = 1,
-    RequireInitialization = 1
-  };
-  template <bool Vectorized>
-  struct Div {
-    enum { AVX = false, Cost = 3 };
-  };
-};
+struct NumTraits<oat::Taylor<T, D>> : oat::AutodiffNumTraits<oat::Taylor<T, D>> {};
 
 }  // namespace Eigen

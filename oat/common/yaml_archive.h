@@ -25,6 +25,24 @@
 
 namespace oat {
 
+/// The keys one level of a field list names (the fields and groups of one map), so that a
+/// reader can refuse an unknown key before it reads, or misses, any other.
+class KeyCollector {
+ public:
+  template <typename T, typename... C>
+  void Visit(std::string_view name, T*, const C&...) {
+    keys_.push_back(name);
+  }
+  template <typename F>
+  void Group(std::string_view name, F&&) {
+    keys_.push_back(name);
+  }
+  const std::vector<std::string_view>& keys() const { return keys_; }
+
+ private:
+  std::vector<std::string_view> keys_;
+};
+
 class YamlReader {
  public:
   /// Reads from map `node`; `where` names it in errors ("cfg.yaml: simulation").
@@ -37,37 +55,42 @@ class YamlReader {
 
   template <typename T, typename... C>
   void Visit(std::string_view name, T* value, const C&...) {
-    names_.emplace_back(name);
     const YAML::Node child = Child(name);
     if (child) Read(child, yaml::Field(where_, name), value, require_all_);
   }
 
   template <typename F>
   void Group(std::string_view name, F&& fill) {
-    names_.emplace_back(name);
     const YAML::Node child = Child(name);
     if (!child) return;
     YamlReader nested(child, yaml::Field(where_, name), require_all_);
+    KeyCollector keys;
+    fill(&keys);
+    nested.CheckKeys(keys.keys());
     fill(&nested);
-    nested.Finish();
   }
 
-  /// Throws for a key the list did not name. Called by ReadYaml after Serialize.
-  void Finish() const {
+  /// Throws for a key of the map that `allowed` does not name. Readers call it before they
+  /// read, so an unknown key is reported before a key it may be a misspelling of is missed.
+  void CheckKeys(const std::vector<std::string_view>& allowed) const {
     if (!node_ || node_.IsNull()) return;
-    const std::vector<std::string_view> allowed(names_.begin(), names_.end());
     yaml::CheckKeys(node_, where_, allowed);
   }
 
  private:
+  /// node_[name], or an undefined node (false in a condition) when absent. Looked up
+  /// through a const node: yaml-cpp's non-const operator[] would insert the key, and a
+  /// default-constructed Node is a defined null, not an absent one.
   YAML::Node Child(std::string_view name) const {
-    if (!node_ || node_.IsNull()) {
-      if (require_all_) yaml::Require(node_, name, where_);
-      return YAML::Node();
+    const YAML::Node& node = node_;
+    if (!node || node.IsNull()) {
+      if (require_all_) yaml::Require(node, name, where_);
+      return YAML::Node(YAML::NodeType::Undefined);
     }
     const std::string key(name);
-    if (require_all_) return yaml::Require(node_, key, where_);
-    return node_[key] ? node_[key] : YAML::Node();
+    if (require_all_) return yaml::Require(node, key, where_);
+    const YAML::Node child = node[key];
+    return child.IsDefined() ? child : YAML::Node(YAML::NodeType::Undefined);
   }
 
   static void Read(const YAML::Node& n, const std::string& field, double* v, bool) {
@@ -120,14 +143,23 @@ class YamlReader {
   template <Serializable T>
   static void Read(const YAML::Node& n, const std::string& field, T* v, bool require_all) {
     YamlReader nested(n, field, require_all);
-    v->Serialize(&nested);
-    nested.Finish();
+    nested.ReadFields(v);
   }
 
+ public:
+  /// Checks the keys against the struct's list, then reads the fields.
+  template <Serializable T>
+  void ReadFields(T* v) {
+    KeyCollector keys;
+    v->Serialize(&keys);
+    CheckKeys(keys.keys());
+    v->Serialize(this);
+  }
+
+ private:
   YAML::Node node_;
   std::string where_;
   bool require_all_;
-  std::vector<std::string> names_;
 };
 
 class YamlWriter {
@@ -198,8 +230,7 @@ template <Serializable T>
 void ReadYaml(const YAML::Node& node, std::string_view where, T* options,
               bool require_all = false) {
   YamlReader reader(node, std::string(where), require_all);
-  options->Serialize(&reader);
-  reader.Finish();
+  reader.ReadFields(options);
 }
 
 /// `defaults` with the fields `node` names read over them, then validated: errors name the

@@ -38,7 +38,7 @@ InitialState InitialStateFromGroundTruth(const sensor::Dataset& dataset) {
   if (dataset.ground_truth.empty()) {
     throw Error(
         "initial state: the dataset has no ground truth (ground_truth.csv), so the IMU state "
-        "cannot start at the truth (DESIGN.md §4.10); give an InitialState explicitly");
+        "cannot start at the truth (docs/math.md §10); give an InitialState explicitly");
   }
   const bool stereo = dataset.calibration.mode == sensor::SensorMode::kStereo;
   if (stereo ? dataset.frames.empty() : dataset.poses.empty()) {
@@ -49,9 +49,9 @@ InitialState InitialStateFromGroundTruth(const sensor::Dataset& dataset) {
   const sensor::GroundTruthSample g = InterpolateGroundTruth(dataset.ground_truth, t0);
   InitialState x;
   x.t = t0;
-  x.p_WI = g.p_WI;
-  x.q_WI = g.q_WI;
-  x.v_W = g.v_W;
+  x.imu.p_WI = g.p_WI;
+  x.imu.q_WI = g.q_WI;
+  x.imu.v_W = g.v_W;
   x.T_IC = dataset.calibration.T_IC_initial;
   return x;
 }

@@ -1,8 +1,8 @@
 #pragma once
 
-/// What the estimators start from and what they report (DESIGN.md §4.10).
+/// What the estimators start from and what they report (docs/math.md §10).
 ///
-/// Tangent order of every 21-dof covariance here (right perturbations, DESIGN.md §3):
+/// Tangent order of every 21-dof covariance here (right perturbations, docs/architecture.md §3):
 ///
 ///     δ = [δp_WI, δθ_WI, δv_W, δb_g, δb_a, δp_IC, δθ_IC],   q ⊞ δθ = q ⊗ Exp(δθ),
 ///
@@ -40,15 +40,21 @@ struct EstimateSample {
   Matrix21d covariance = Matrix21d::Zero();
 };
 
-/// The state an estimator starts from, at time t. Its covariance comes from the options'
-/// prior (IMU) and the calibration's prior_std_p_IC / prior_std_q_IC (T_IC).
-struct InitialState {
-  double t = 0.0;
+/// The IMU part of a filter state: pose, velocity and biases (the filter's mean, and the
+/// state it starts from).
+struct ImuState {
   Eigen::Vector3d p_WI = Eigen::Vector3d::Zero();
   Eigen::Quaterniond q_WI = Eigen::Quaterniond::Identity();
   Eigen::Vector3d v_W = Eigen::Vector3d::Zero();
   Eigen::Vector3d b_g = Eigen::Vector3d::Zero();
   Eigen::Vector3d b_a = Eigen::Vector3d::Zero();
+};
+
+/// The state an estimator starts from, at time t. Its covariance comes from the options'
+/// prior (IMU) and the calibration's prior_std_p_IC / prior_std_q_IC (T_IC).
+struct InitialState {
+  double t = 0.0;
+  ImuState imu;
   sensor::RigidTransform T_IC;  ///< the camera in I
 };
 
@@ -58,7 +64,7 @@ struct InitialState {
 sensor::GroundTruthSample InterpolateGroundTruth(
     const std::vector<sensor::GroundTruthSample>& ground_truth, double t);
 
-/// DESIGN.md §4.10: the IMU state at the ground truth at the first exteroceptive time (the
+/// docs/math.md §10: the IMU state at the ground truth at the first exteroceptive time (the
 /// first feature frame in stereo mode, the first pose in pose mode), biases zero, T_IC at
 /// calibration.T_IC_initial. Throws Error if the dataset has no ground truth, no
 /// exteroceptive measurement, or its first one is outside the ground truth's time range.

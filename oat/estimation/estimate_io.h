@@ -9,7 +9,7 @@
 ///     P_0_0,P_1_0,P_1_1,P_2_0, …      (231: the lower triangle, row by row)
 ///
 /// Numbers in their shortest exact form (std::to_chars), so a file round-trips bit for bit.
-/// Quaternions are (x, y, z, w), as DESIGN.md §3.
+/// Quaternions are stored (x, y, z, w), as everywhere in OAT (docs/architecture.md §3).
 
 #include <string>
 #include <vector>

@@ -1,4 +1,4 @@
-// DESIGN.md §5 row 5 (the estimator's share): MSCKF time per second of data at 4, 40 and
+// docs/benchmarks.md target 6 (the estimator's share): MSCKF time per second of data at 4, 40 and
 // 400 landmarks per frame, stereo at 10 Hz, IMU at 400 Hz, on a 6 s synthetic dataset
 // (test_datasets.h: exciting trajectory, noisy IMU and pixels, perturbed T_IC), generated
 // once per landmark count outside the timed loop. The counter `s_per_data_s` is the

@@ -2,7 +2,7 @@
 
 /// One entry point for `oat estimate`: the estimator that fits the dataset's sensor — the
 /// MSCKF for stereo data, the pose EKF for pose data — from the ground-truth initial state
-/// of DESIGN.md §4.10 (or a given one).
+/// of docs/math.md §10 (or a given one).
 ///
 ///     const oat::sensor::Dataset dataset = oat::sensor::ReadDataset(dir);
 ///     const oat::estimation::EstimatorRun run = oat::estimation::RunEstimator(dataset, {});

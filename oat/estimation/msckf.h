@@ -1,6 +1,6 @@
 #pragma once
 
-/// The MSCKF with online IMU–camera extrinsic calibration (DESIGN.md §4.10; the paper's
+/// The MSCKF with online IMU–camera extrinsic calibration (docs/math.md §10; the paper's
 /// OpenVINS estimator): stereo features, a sliding window of clones, T_IC in the state.
 ///
 ///     oat::estimation::MsckfOptions options;            // 11 clones, FEJ, T_IC estimated
@@ -35,10 +35,10 @@
 namespace oat::estimation {
 
 struct MsckfOptions {
-  /// Estimate T_IC online (DESIGN.md §4.10). Off: T_IC stays at the initial value and is
+  /// Estimate T_IC online (docs/math.md §10). Off: T_IC stays at the initial value and is
   /// not in the state.
   bool calibrate_extrinsics = true;
-  /// Clones in the sliding window (OpenVINS' and DESIGN.md's 11).
+  /// Clones in the sliding window (OpenVINS' 11; docs/math.md §10).
   int max_clones = 11;
   /// First-estimates Jacobians in propagation and update (keeps yaw and position
   /// unobservable; see docs/estimation.md).

@@ -343,9 +343,9 @@ TEST(MsckfTest, FramesBeforeTheInitialTimeAreSkipped) {
   InitialState initial = InitialStateFromGroundTruth(d);
   const sensor::GroundTruthSample g = InterpolateGroundTruth(d.ground_truth, d.frames[3].t);
   initial.t = g.t;
-  initial.p_WI = g.p_WI;
-  initial.q_WI = g.q_WI;
-  initial.v_W = g.v_W;
+  initial.imu.p_WI = g.p_WI;
+  initial.imu.q_WI = g.q_WI;
+  initial.imu.v_W = g.v_W;
   MsckfSummary summary;
   const std::vector<EstimateSample> estimates = RunMsckf(d, {}, initial, &summary);
   EXPECT_EQ(summary.measurements_skipped, 3);
@@ -357,9 +357,9 @@ TEST(MsckfTest, InitialStateComesFromTheGroundTruthAtTheFirstFrame) {
   sensor::Dataset d = ShortDataset();
   const InitialState x = InitialStateFromGroundTruth(d);
   EXPECT_EQ(x.t, d.frames.front().t);
-  EXPECT_LT((x.p_WI - d.ground_truth.front().p_WI).norm(), 1e-15);
-  EXPECT_EQ(x.b_g, Eigen::Vector3d::Zero());
-  EXPECT_EQ(x.b_a, Eigen::Vector3d::Zero());
+  EXPECT_LT((x.imu.p_WI - d.ground_truth.front().p_WI).norm(), 1e-15);
+  EXPECT_EQ(x.imu.b_g, Eigen::Vector3d::Zero());
+  EXPECT_EQ(x.imu.b_a, Eigen::Vector3d::Zero());
   EXPECT_EQ(x.T_IC.p, d.calibration.T_IC_initial.p);
   d.ground_truth.clear();
   EXPECT_TRUE(Contains(ErrorOf([&] { InitialStateFromGroundTruth(d); }), "no ground truth"));

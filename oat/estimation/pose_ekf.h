@@ -1,7 +1,7 @@
 #pragma once
 
-/// An EKF on the IMU state and T_IC with the paper's pose-sensor measurement (DESIGN.md
-/// §4.1): a sensor reporting the left camera's pose in W,
+/// An EKF on the IMU state and T_IC with the paper's pose-sensor measurement (docs/math.md
+/// §1): a sensor reporting the left camera's pose in W,
 ///
 ///     h(x) = [ p_WI + R_WI p_IC ;  q_WI ⊗ q_IC ],    z = (p_WC, q_WC),
 ///     q_WC = h_q ⊗ Exp(n_θ),  p_WC = h_p + n_p,  n_p ~ N(0, σ_p² I), n_θ ~ N(0, σ_θ² I),

@@ -36,7 +36,7 @@
 ///
 /// Noise: Q_c = G diag(σ_g², σ_a², σ_bg², σ_ba²) Gᵀ = diag(0, σ_g² I, σ_a² I, σ_bg² I, σ_ba² I)
 /// (isotropic, so the rotation in G drops out; ImuNoiseIntensity), with the rig's densities
-/// (DESIGN.md §4.9: white σ for gyro and accel, random-walk σ for the biases), and the
+/// (docs/math.md §9.3: white σ for gyro and accel, random-walk σ for the biases), and the
 /// trapezoidal rule for the discrete noise, Q_d = ½ (Φ Q_c Φᵀ + Q_c) Δt.
 ///
 /// IMU gaps: an interval between consecutive samples longer than max_imu_gap_periods

@@ -179,8 +179,8 @@ TEST(PropagatorTest, PropagatingThroughAnIntermediateTimeChangesNothing) {
   sensor::Calibration calibration;
   Propagator a(calibration, {}, true), b(calibration, {}, true);
   InitialState init;
-  init.p_WI = {0, 0, 2};
-  init.v_W = {0.5, 0, 0};
+  init.imu.p_WI = {0, 0, 2};
+  init.imu.v_W = {0.5, 0, 0};
   State sa(init, {}, 0.05, 0.02, true), sb = sa;
   for (int i = 0; i <= 8; ++i) {
     const sensor::ImuSample s{i * kDt, {0.1 * i, -0.2, 0.3}, {0.2, 0.1 * i, 9.81}};
@@ -213,7 +213,7 @@ TEST(PropagatorTest, RejectsOutOfOrderAndNonFiniteSamples) {
 TEST(PropagatorTest, GapIsPropagatedWithInflatedNoiseAndRecorded) {
   sensor::Calibration calibration;
   InitialState init;
-  init.p_WI = {0, 0, 2};
+  init.imu.p_WI = {0, 0, 2};
   const auto run = [&](bool with_gap, PropagationStats* stats) {
     Propagator p(calibration, {}, true);
     State s(init, {}, 0.05, 0.02, true);

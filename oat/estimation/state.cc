@@ -10,11 +10,8 @@ namespace oat::estimation {
 State::State(const InitialState& initial, const PriorStdDevs& prior, double prior_std_p_IC,
              double prior_std_q_IC, bool calibrate_extrinsics)
     : t(initial.t), calibrate_extrinsics_(calibrate_extrinsics) {
-  imu.p_WI = initial.p_WI;
-  imu.q_WI = initial.q_WI.normalized();
-  imu.v_W = initial.v_W;
-  imu.b_g = initial.b_g;
-  imu.b_a = initial.b_a;
+  imu = initial.imu;
+  imu.q_WI.normalize();
   imu_fej = imu;
   T_IC = initial.T_IC;
   T_IC.q.normalize();

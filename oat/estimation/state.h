@@ -1,7 +1,7 @@
 #pragma once
 
 /// The filter state shared by the MSCKF and the pose EKF (OpenVINS' State and StateHelper
-/// in one place). Frames as DESIGN.md §3: W world (z-up), I the IMU (body), C the left
+/// in one place). Frames as docs/architecture.md §3: W world (z-up), I the IMU (body), C the left
 /// camera; p_AB is B's origin in A, q_AB rotates B-vectors into A.
 ///
 /// Mean:
@@ -45,14 +45,6 @@ using Matrix15d = Eigen::Matrix<double, kImuDim, kImuDim>;
 
 /// The IMU-state prior (the rig's, shared with the planners; oat/sensor/calibration.h).
 using sensor::PriorStdDevs;
-
-struct ImuState {
-  Eigen::Vector3d p_WI = Eigen::Vector3d::Zero();
-  Eigen::Quaterniond q_WI = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();
-  Eigen::Vector3d b_g = Eigen::Vector3d::Zero();
-  Eigen::Vector3d b_a = Eigen::Vector3d::Zero();
-};
 
 /// The IMU pose at a camera time.
 struct Clone {

@@ -175,10 +175,11 @@ InitialState PerturbedInitialState(const sensor::Dataset& dataset, const PriorSt
                                    std::uint64_t seed) {
   InitialState x = InitialStateFromGroundTruth(dataset);
   Random rng(DeriveSeed(seed, "initial_state"));
-  x.p_WI += prior.position * rng.Gaussian<3>();
-  x.q_WI = (x.q_WI * QuaternionExp<double>(Eigen::Vector3d(prior.orientation * rng.Gaussian<3>())))
-               .normalized();
-  x.v_W += prior.velocity * rng.Gaussian<3>();
+  x.imu.p_WI += prior.position * rng.Gaussian<3>();
+  x.imu.q_WI =
+      (x.imu.q_WI * QuaternionExp<double>(Eigen::Vector3d(prior.orientation * rng.Gaussian<3>())))
+          .normalized();
+  x.imu.v_W += prior.velocity * rng.Gaussian<3>();
   return x;
 }
 

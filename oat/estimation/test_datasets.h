@@ -32,7 +32,7 @@ struct SyntheticOptions {
   bool pose_noise = true;   ///< σ of the calibration's pose sensor
   Eigen::Vector3d initial_gyro_bias = Eigen::Vector3d::Zero();
   Eigen::Vector3d initial_accel_bias = Eigen::Vector3d::Zero();
-  /// T_IC_initial = T_IC_true ⊞ N(0, prior σ²) (DESIGN.md §4.10); else the truth.
+  /// T_IC_initial = T_IC_true ⊞ N(0, prior σ²) (docs/math.md §10); else the truth.
   bool perturb_extrinsics = true;
   int num_landmarks = 6000;
   double sphere_radius = 6.0;

@@ -1,6 +1,6 @@
 #pragma once
 
-// ⊞ / ⊟ on the IMU state for the derivative tests (right perturbation, DESIGN.md §3).
+// ⊞ / ⊟ on the IMU state for the derivative tests (right perturbation, docs/architecture.md §3).
 
 #include <Eigen/Core>
 #include <cmath>

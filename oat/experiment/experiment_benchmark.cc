@@ -1,6 +1,6 @@
-// The whole paper experiment (DESIGN.md §5, last row: 6 trials × 4 methods × 3 levels in
-// ≤ 3 min wall on this 2-core machine). OAT's default protocol runs six methods (the paper's
-// four and the two marginal planners); BM_PaperExperiment/4 runs the paper's four only.
+// The whole paper experiment (docs/benchmarks.md, target 7: configs/paper.yaml, all methods,
+// ≤ 15 s wall on this 2-core machine). BM_PaperExperiment/6 is that figure (the paper's four
+// and the two marginal planners); BM_PaperExperiment/4 runs the paper's four only.
 // One iteration each: run with --benchmark_filter=Paper for the figure.
 
 #include <benchmark/benchmark.h>
@@ -15,7 +15,8 @@ namespace {
 void RunInFreshDirectory(const ExperimentOptions& options, const char* name) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / name;
   std::filesystem::remove_all(dir);
-  const ExperimentSummary summary = RunExperiment(options, dir.string(), {}, YAML::Node());
+  const ExperimentSummary summary =
+      RunExperiment(options, dir.string(), {}, "experiment_benchmark");
   if (summary.failed > 0) throw std::runtime_error(std::to_string(summary.failed) + " runs failed");
   std::filesystem::remove_all(dir);
 }

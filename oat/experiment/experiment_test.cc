@@ -1,3 +1,4 @@
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -6,6 +7,7 @@
 
 #include "oat/common/error.h"
 #include "oat/common/file_io.h"
+#include "oat/common/test_errors.h"
 #include "oat/experiment/metrics.h"
 #include "oat/experiment/protocol.h"
 #include "oat/experiment/runner.h"
@@ -15,6 +17,8 @@ namespace oat::experiment {
 namespace {
 
 namespace fs = std::filesystem;
+using oat::testing::ErrorOf;
+using ::testing::HasSubstr;
 
 // p(t) = (t², 0, 0) on knots 0.5 s apart: every finite-difference acceleration is exactly 2,
 // so J = 4 per interior knot. A cubic spline reproduces the quadratic exactly.
@@ -188,7 +192,7 @@ TEST(Runner, TinyExperimentWritesEveryFileAndResumes) {
   const ExperimentOptions options = Tiny();
   int last_done = 0, last_total = 0;
   const ExperimentSummary first =
-      RunExperiment(options, dir.string(), {}, YAML::Node(), [&](int done, int total) {
+      RunExperiment(options, dir.string(), {}, "experiment_test", [&](int done, int total) {
         last_done = done;
         last_total = total;
       });
@@ -209,10 +213,63 @@ TEST(Runner, TinyExperimentWritesEveryFileAndResumes) {
   // Remove one finished run as a killed run would have left it (no status file): a restart
   // runs just that one and reproduces the same summary.
   fs::remove(dir / "runs/trial_0/mma_lm4.yaml");
-  const ExperimentSummary second = RunExperiment(options, dir.string(), {}, YAML::Node());
+  // A write the kill interrupted leaves its temporary: the restart removes it.
+  WriteFileAtomically((dir / "runs/trial_0/mma_lm4.csv.tmp.a1B2c3").string(), "t,err");
+  const ExperimentSummary second = RunExperiment(options, dir.string(), {}, "experiment_test");
+  EXPECT_FALSE(fs::exists(dir / "runs/trial_0/mma_lm4.csv.tmp.a1B2c3"));
   EXPECT_EQ(second.skipped, 3);
   EXPECT_EQ(second.plans, 0);  // the trajectory file was kept
   EXPECT_EQ(ReadFile((dir / "summary.csv").string()), summary);
+}
+
+// The library owns the study's identity: a directory that records another study is
+// refused before anything is written, and so are shards of different studies and two
+// finished copies of one run that differ in more than their run time.
+TEST(Runner, ResumeAndMergeRefuseAnotherStudy) {
+  const fs::path dir = fs::temp_directory_path() / "oat_experiment_test_identity";
+  fs::remove_all(dir);
+  ExperimentOptions options = Tiny();
+  options.landmark_levels = {4};
+  options.methods.resize(1);  // random: no planning, quick
+  RunExperiment(options, (dir / "a").string(), {}, "experiment_test");
+  const std::string record = ReadFile((dir / "a/experiment.run.yaml").string());
+  ExperimentOptions other = options;
+  other.seed = 99;
+  EXPECT_THAT(ErrorOf([&] { RunExperiment(other, (dir / "a").string(), {}, "t"); }),
+              HasSubstr("holds a different experiment"));
+  EXPECT_EQ(ReadFile((dir / "a/experiment.run.yaml").string()), record);
+  // The job count is not part of the study.
+  ExperimentOptions more_jobs = options;
+  more_jobs.jobs = 1;
+  EXPECT_EQ(RunExperiment(more_jobs, (dir / "a").string(), {}, "t").skipped, 1);
+
+  RunExperiment(other, (dir / "b").string(), {}, "experiment_test");
+  EXPECT_THAT(ErrorOf([&] {
+                MergeExperiments(options, {(dir / "a").string(), (dir / "b").string()},
+                                 (dir / "merged").string(), "t");
+              }),
+              HasSubstr("records a different experiment"));
+  EXPECT_FALSE(fs::exists(dir / "merged"));
+
+  fs::copy(dir / "a", dir / "c", fs::copy_options::recursive);
+  const fs::path run = dir / "c/runs/trial_0/random_lm4.yaml";
+  std::string status = ReadFile(run.string());
+  WriteFileAtomically(run.string(), status + "tampered: 1\n");
+  EXPECT_THAT(ErrorOf([&] {
+                MergeExperiments(options, {(dir / "a").string(), (dir / "c").string()},
+                                 (dir / "merged").string(), "t");
+              }),
+              HasSubstr("conflicting copies of runs/trial_0/random_lm4.yaml"));
+  EXPECT_FALSE(fs::exists(dir / "merged/runs"));
+  // A copy that differs in its run time only is the same run.
+  const size_t at = status.find("runtime_s:");
+  ASSERT_NE(at, std::string::npos);
+  status.replace(at, status.find('\n', at) - at, "runtime_s: 123.5");
+  WriteFileAtomically(run.string(), status);
+  MergeExperiments(options, {(dir / "a").string(), (dir / "c").string()}, (dir / "merged").string(),
+                   "t");
+  EXPECT_TRUE(fs::exists(dir / "merged/summary.csv"));
+  EXPECT_TRUE(fs::exists(dir / "merged/experiment.run.yaml"));
 }
 
 TEST(Runner, AFailingPlannerFailsItsRunsOnly) {
@@ -221,7 +278,7 @@ TEST(Runner, AFailingPlannerFailsItsRunsOnly) {
   ExperimentOptions options = Tiny();
   options.landmark_levels = {4};
   options.methods[1].planner.limits.v_max = Eigen::Vector4d::Constant(1e-3);  // infeasible
-  const ExperimentSummary summary = RunExperiment(options, dir.string(), {}, YAML::Node());
+  const ExperimentSummary summary = RunExperiment(options, dir.string(), {}, "experiment_test");
   EXPECT_EQ(summary.failed, 1);
   const std::string status = ReadFile((dir / "runs/trial_0/mma_lm4.yaml").string());
   EXPECT_NE(status.find("status: failed"), std::string::npos);

@@ -1,6 +1,6 @@
 #pragma once
 
-/// The paper's Table I figures (§VI-C; DESIGN.md §4.11):
+/// The paper's Table I figures (§VI-B; docs/math.md §11):
 ///
 ///   acceleration cost   J = Σ_i ‖a_i‖²,  a_i = (p_{i+1} − 2 p_i + p_{i−1}) / Δt²,
 ///                       the finite-difference acceleration of the position at the spline's

@@ -21,18 +21,15 @@ std::vector<MethodSpec> DefaultMethods() {
   MethodSpec stochastic{"stochastic", "Stochastic", true, true, {}, std::nullopt};
   stochastic.planner.method = PlannerMethod::kStochastic;
   methods.push_back(stochastic);
-  MethodSpec deterministic_marginal = deterministic;
-  deterministic_marginal.name = "deterministic_marginal";
-  deterministic_marginal.label = "Deterministic (marginal p_IC)";
-  deterministic_marginal.paper = false;
-  deterministic_marginal.planner.observability.metric.marginal = true;
-  methods.push_back(deterministic_marginal);
-  MethodSpec stochastic_marginal = stochastic;
-  stochastic_marginal.name = "stochastic_marginal";
-  stochastic_marginal.label = "Stochastic (marginal p_IC)";
-  stochastic_marginal.paper = false;
-  stochastic_marginal.planner.observability.metric.marginal = true;
-  methods.push_back(stochastic_marginal);
+  // OAT's two beside the paper's: the same planners on the marginal information of p_IC.
+  for (const MethodSpec& paper : {deterministic, stochastic}) {
+    MethodSpec marginal = paper;
+    marginal.name = paper.name + "_marginal";
+    marginal.label = paper.label + " (marginal p_IC)";
+    marginal.paper = false;
+    marginal.planner.observability.metric.marginal = true;
+    methods.push_back(marginal);
+  }
   return methods;
 }
 
@@ -55,19 +52,24 @@ void ExperimentOptions::Validate() const {
       throw Error(field + ".name = '" + m.name + "': use lower-case letters, digits and _");
     }
     if (!names.insert(m.name).second) throw Error(field + ".name = '" + m.name + "': listed twice");
-    std::string error;
-    if (m.plan && !m.planner.IsValid(&error)) throw Error(field + ".planner." + error);
+    const auto nested = [&](const char* what, const auto& options) {
+      try {
+        options.Validate();
+      } catch (const Error& e) {
+        throw Error(field + "." + what + "." + e.what());
+      }
+    };
+    if (m.plan) nested("planner", m.planner);
     if (m.rig) {
       if (!m.plan) throw Error(field + ".rig: only a planner plans for a rig");
-      try {
-        m.rig->Validate();
-      } catch (const Error& e) {
-        throw Error(field + ".rig." + e.what());
-      }
+      nested("rig", *m.rig);
     }
   }
-  std::string error;
-  if (!random_trajectory.IsValid(&error)) throw Error("random_trajectory." + error);
+  try {
+    random_trajectory.Validate();
+  } catch (const Error& e) {
+    throw Error(std::string("random_trajectory.") + e.what());
+  }
   simulation.Validate();
   estimator.Validate();
   CheckPositive("experiment.sample_rate", sample_rate);

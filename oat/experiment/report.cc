@@ -130,6 +130,7 @@ void MergeExperiments(const ExperimentOptions& options, const std::vector<std::s
   const YAML::Node resolved = ResolvedConfiguration(options);
   const std::string resolved_text = yaml::Emit(resolved);
   for (const std::string& source : sources) {
+    if (!fs::exists(source)) throw Error("experiment merge: '" + source + "': not found");
     if (!fs::is_directory(source))
       throw Error("experiment merge: '" + source + "' is not a directory");
     const std::string record = RunRecordPath((fs::path(source) / "experiment").string());

@@ -38,6 +38,29 @@ YAML::Node ReadStatus(const std::string& path) {
   return yaml::ParseFile(path);
 }
 
+/// Removes the temporaries (`X.tmp.XXXXXX`, WriteFileAtomically's) that a killed run left
+/// in the study's directories; their files were never completed, and the runs they belong to
+/// have no status file, so they run again.
+void RemoveStaleTemporaries(const std::string& dir) {
+  const auto stale = [](const fs::directory_entry& entry) {
+    const std::string name = entry.path().filename().string();
+    const size_t at = name.rfind(".tmp.");
+    return entry.is_regular_file() && at != std::string::npos && name.size() == at + 11;
+  };
+  std::vector<fs::path> paths;
+  for (const fs::directory_entry& entry : fs::directory_iterator(dir)) {
+    if (stale(entry)) paths.push_back(entry.path());
+  }
+  for (const char* sub : {"trajectories", "runs"}) {
+    const fs::path root = fs::path(dir) / sub;
+    if (!fs::exists(root)) continue;
+    for (const fs::directory_entry& entry : fs::recursive_directory_iterator(root)) {
+      if (stale(entry)) paths.push_back(entry.path());
+    }
+  }
+  for (const fs::path& path : paths) fs::remove(path);
+}
+
 bool IsOk(const YAML::Node& status) {
   return status && status["status"] && status["status"].as<std::string>() == "ok";
 }
@@ -205,6 +228,7 @@ ExperimentSummary RunExperiment(const ExperimentOptions& options, const std::str
     }
   }
   WriteRunRecord(record, command_line, resolved_config);
+  RemoveStaleTemporaries(dir);
   const auto start = std::chrono::steady_clock::now();
   ExperimentSummary summary;
   const std::vector<RunSpec> runs = ShardRuns(options, shard);

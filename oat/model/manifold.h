@@ -4,11 +4,11 @@
 /// (stored in Eigen's coefficient order x, y, z, w). The tangent space stacks the blocks'
 /// tangent spaces; a quaternion block is perturbed locally (right):
 ///
-///     z ⊞ δ:  Euclidean  x + δ,   quaternion  q ⊗ Exp(δθ)          (DESIGN.md §3)
+///     z ⊞ δ:  Euclidean  x + δ,   quaternion  q ⊗ Exp(δθ)          (docs/architecture.md §3)
 ///     z₁ ⊟ z₀: Euclidean x₁ − x₀,  quaternion  Log(q₀⁻¹ ⊗ q₁)
 ///
 /// J_⊞ = ∂(z ⊞ δ)/∂δ at δ = 0 maps tangent vectors to state-coordinate vectors; the
-/// observability matrix is ∂L/∂z · J_⊞ (DESIGN.md §4.2).
+/// observability matrix is ∂L/∂z · J_⊞ (docs/math.md §2).
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>

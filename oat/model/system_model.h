@@ -40,7 +40,7 @@
 
 namespace oat {
 
-/// Highest Lie derivative order supported (DESIGN.md §4.2: r = 0 … 4).
+/// Highest Lie derivative order supported (docs/math.md §2: r = 0 … 4).
 inline constexpr int kMaxLieOrder = 4;
 
 template <typename M>

@@ -1,14 +1,14 @@
 #pragma once
 
 /// The paper's visual-inertial model with the IMU-camera extrinsics in the state
-/// (Grebe et al. §III-B; DESIGN.md §4.1).
+/// (Grebe et al. §III-B; docs/math.md §1).
 ///
 ///     z = [p_WI, q_WI, v_W, b_g, b_a, p_IC, q_IC]   (23 coordinates, 21 tangent)
 ///     u = [ω_m, a_m]                                 (gyroscope, accelerometer)
 ///     ṗ = v,  q̇ = ½ q ⊗ (0, ω_m − b_g),  v̇ = R(q)(a_m − b_a) + g_W,  the rest constant
 ///     h(z) = [p + R(q) p_IC;  q ⊗ q_IC]              (7 outputs; quaternion as x, y, z, w)
 ///
-/// With the input held constant (as in the Lie derivatives, DESIGN.md §4.2) the flow is
+/// With the input held constant (as in the Lie derivatives, docs/math.md §2) the flow is
 /// R(t) = R Exp(ω̂ t), so with Ŵ = [ω̂]×, ω̂ = ω_m − b_g, â = a_m − b_a and w = (0, ω̂/2):
 ///
 ///     L⁰ = [p + R p_IC;  q ⊗ q_IC]

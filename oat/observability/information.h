@@ -1,6 +1,6 @@
 #pragma once
 
-/// Information matrices over a trajectory's windows (DESIGN.md §4.3–4.5).
+/// Information matrices over a trajectory's windows (docs/math.md §3–5).
 ///
 /// Deterministic, E²LOG (Preiss et al.; paper §V-A):
 ///     A_Ξ = Σ_n O_nᵀ W1 O_n,   O_n at the window start t̄_n.

@@ -1,6 +1,6 @@
 #pragma once
 
-/// Lie derivatives of a system model's output (paper eq. 11; DESIGN.md §4.2):
+/// Lie derivatives of a system model's output (paper eqs. 15–16; docs/math.md §2):
 ///
 ///     L⁰ = h(z),   L^i = (∂L^{i−1}/∂z) f(z, u),   u held at its value.
 ///

@@ -1,6 +1,6 @@
 #pragma once
 
-/// Scalar metrics of an information matrix (DESIGN.md §4.6), with their gradients.
+/// Scalar metrics of an information matrix (docs/math.md §6), with their gradients.
 ///
 /// On a symmetric positive-semidefinite information matrix M (n × n; A_Ξ of E²LOG or B_Ξ
 /// of the stochastic filter) and a selection S of tangent indices (e.g. the three of

@@ -1,6 +1,6 @@
 #pragma once
 
-/// The observability matrix in tangent coordinates (paper eq. 13; DESIGN.md §4.2):
+/// The observability matrix in tangent coordinates (paper eq. 17; docs/math.md §2):
 ///
 ///     O = [∂L⁰/∂z; ∂L¹/∂z; …; ∂L^r/∂z] · J_⊞,     m(r+1) × n_tangent,
 ///

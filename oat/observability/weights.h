@@ -1,7 +1,7 @@
 #pragma once
 
 /// The weight matrices that turn observability matrices into information (paper §V;
-/// DESIGN.md §4.4–4.5). With the output Jacobian over a window approximated by its Taylor
+/// docs/math.md §4–5). With the output Jacobian over a window approximated by its Taylor
 /// series ∇h(t̄_n + τ) ≈ Σ_i O_i τ^i / i! (O_i the rows of O for Lie order i):
 ///
 ///   E²LOG, integrated over the window:   ∫₀ᴴ ∇hᵀ Λ ∇h dτ = Oᵀ W1 O,
@@ -10,7 +10,7 @@
 ///       Σ_k ∇h(τ_k)ᵀ Λ ∇h(τ_k) = Oᵀ W2 O,   W2 block (i, j) = Σ_k τ_k^{i+j} / (i! j!) · Λ
 ///
 /// Λ is I_m in the paper, or R⁻¹ (the inverse measurement-noise covariance) when the
-/// outputs are weighted by their noise (DESIGN.md §4.5, "beyond the paper").
+/// outputs are weighted by their noise (docs/math.md §4, "beyond the paper").
 
 #include <Eigen/Core>
 #include <vector>
@@ -25,7 +25,7 @@ Eigen::MatrixXd IntervalCoefficients(int order, const std::vector<double>& taus)
 Eigen::MatrixXd KroneckerWeight(const Eigen::MatrixXd& coefficients,
                                 const Eigen::MatrixXd& output_weight);
 
-/// Window start times t̄_n = t0 + nH for n = 0 … N−1, N = ⌊T/H⌋ (DESIGN.md §4.3; a
+/// Window start times t̄_n = t0 + nH for n = 0 … N−1, N = ⌊T/H⌋ (docs/math.md §3; a
 /// relative tolerance of 1e-9 keeps T = NH from losing its last window to rounding).
 std::vector<double> WindowStarts(double t0, double duration, double window);
 

@@ -1,6 +1,6 @@
 #pragma once
 
-/// The planners of the paper (§V-C, §VI): from an initial trajectory, maximise an
+/// The planners of the paper (§V-D, §VI): from an initial trajectory, maximise an
 /// observability metric (deterministic E²LOG or the stochastic interval filter) or
 /// minimise the acceleration cost (MMA), or a weighted sum, under the motion constraints.
 ///

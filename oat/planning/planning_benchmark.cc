@@ -1,4 +1,4 @@
-// DESIGN.md §5 row 4: one full Ipopt optimisation per method from the default random
+// docs/benchmarks.md target 5: one full Ipopt optimisation per method from the default random
 // trajectory of seeds 0 … 9. Each benchmark argument is a seed; counters give Ipopt's
 // iterations, the metric before/after (J_obs, the planner's own metric; E²LOG tr(p_IC)
 // for MMA) and J_accel after. Medians over seeds: docs/benchmarks.md.

@@ -1,7 +1,7 @@
 #pragma once
 
-/// The trajectory optimisation problem over the control points (paper eq. 30–31;
-/// DESIGN.md §4.8), formulated independently of any solver.
+/// The trajectory optimisation problem over the control points (paper eqs. 34–37;
+/// docs/math.md §8), formulated independently of any solver.
 ///
 /// Variables x = the N control points stacked point by point (x = C.reshaped(), 4N).
 ///     minimise   f(x) = −w_obs J_obs(x) + w_acc J_accel(x)

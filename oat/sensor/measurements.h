@@ -2,7 +2,7 @@
 
 /// Sensor measurements as an estimator receives them, from a simulator or from a real
 /// robot's log, and the ground truth a simulator records beside them. Frames follow
-/// DESIGN.md §3: I is the IMU (body) frame, C0 and C1 the left and right cameras, W the
+/// docs/architecture.md §3: I is the IMU (body) frame, C0 and C1 the left and right cameras, W the
 /// z-up world frame.
 
 #include <Eigen/Core>
@@ -33,7 +33,7 @@ struct FeatureFrame {
   std::vector<FeatureObservation> observations;
 };
 
-/// A pose-sensor reading: the left camera's pose in W, p_WC and q_WC (DESIGN.md §4.1's h).
+/// A pose-sensor reading: the left camera's pose in W, p_WC and q_WC (docs/math.md §1's h).
 struct PoseMeasurement {
   double t = 0.0;
   Eigen::Vector3d p_WC = Eigen::Vector3d::Zero();

@@ -1,6 +1,6 @@
 #pragma once
 
-/// A simulated IMU (DESIGN.md §4.9): the true angular velocity and specific force plus a
+/// A simulated IMU (docs/math.md §9): the true angular velocity and specific force plus a
 /// slowly wandering bias and white noise, discretised at the IMU rate. The continuous model
 ///
 ///     ω_m(t) = ω(t) + b_g(t) + n_g(t),   ḃ_g = n_bg,   E[n_g(t) n_g(s)ᵀ] = σ_g² δ(t − s) I,
@@ -43,7 +43,7 @@ class ImuSimulator {
   /// `noise` the densities, `rate_hz` the sample rate 1/Δt (the caller takes one sample
   /// per Δt; the noise scaling assumes it), `seed` the run's seed, b_g0 [rad/s] and b_a0
   /// [m/s²] the true biases of the first sample (zero by default: the estimator of
-  /// DESIGN.md §4.10 starts its biases at zero, so a non-zero value is an initial bias
+  /// docs/math.md §10 starts its biases at zero, so a non-zero value is an initial bias
   /// error). Throws Error naming the field ("imu.rate = -1: must be > 0",
   /// "imu.gyro_noise_density = ...: must be >= 0", "imu.initial_gyro_bias...") if invalid.
   ImuSimulator(const sensor::ImuNoise& noise, double rate_hz, std::uint64_t seed,

@@ -1,4 +1,4 @@
-<!-- OAT quadrotor: the RotorS "hummingbird" (DESIGN.md §4.9), "+" configuration.
+<!-- OAT quadrotor: the RotorS "hummingbird" (docs/math.md §9), "+" configuration.
      The rigid body, arm geometry and yaw-moment coefficient live in MuJoCo's own terms
      below; the rotor model that MuJoCo does not have (thrust k_f ω², first-order motor lag,
      speed limit, rotor drag) is read by oat/sim/vehicle.cc from the <custom> numerics.

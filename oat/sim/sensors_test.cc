@@ -133,7 +133,7 @@ TEST(ImuSimulatorTest, AccessorsReturnTheBiasOfTheNextSample) {
   }
 }
 
-// Direct estimates at the ADIS16448 figures (DESIGN.md §4.9) from a static run of
+// Direct estimates at the ADIS16448 figures (docs/math.md §9) from a static run of
 // n = 120 000 samples per axis (300 s at 400 Hz), pooled over 3 axes (360 000 values):
 // white noise from the measurement minus the input and the true bias, σ̂ = std · √Δt;
 // bias walk from the true bias increments, σ̂_b = std / √Δt. Both are sample standard

@@ -1,4 +1,4 @@
-// Simulation speed (DESIGN.md §5: simulate + estimate at 400 landmarks per frame must run at
+// Simulation speed (docs/benchmarks.md: simulate + estimate at 400 landmarks per frame must run at
 // least 10× faster than real time). Reports wall time per run of the default random
 // trajectory (5.5 s of flight) and "flight_s_per_s", the real-time factor.
 

@@ -1,6 +1,6 @@
 #pragma once
 
-/// Closed-loop simulation of a flat-output trajectory (DESIGN.md §4.9; the paper's §VI-A):
+/// Closed-loop simulation of a flat-output trajectory (docs/math.md §9; the paper's §VI-A):
 /// the MuJoCo quadrotor flies the plan under the Lee controller, and the IMU, the stereo
 /// camera (or the pose sensor) sample the simulated motion — never the plan. The result is a
 /// sensor dataset an estimator reads as it would a robot's log, plus how well the vehicle
@@ -33,7 +33,7 @@ namespace oat::sim {
 sensor::RigidTransform DefaultTrueExtrinsics();
 
 /// The estimator's initial guess: T_IC_true perturbed by a seeded draw,
-/// p = p_true + σ_p n_p, q = q_true ⊗ Exp(σ_q n_q), n ~ N(0, I₃) (DESIGN.md §4.10).
+/// p = p_true + σ_p n_p, q = q_true ⊗ Exp(σ_q n_q), n ~ N(0, I₃) (docs/math.md §9.5).
 sensor::RigidTransform PerturbExtrinsics(const sensor::RigidTransform& truth, double sigma_p,
                                          double sigma_q, std::uint64_t seed);
 

@@ -1,6 +1,6 @@
 #pragma once
 
-/// A simulated stereo camera with landmark management (DESIGN.md §4.9, the paper's §VI-A
+/// A simulated stereo camera with landmark management (docs/math.md §9, the paper's §VI-A
 /// after OpenVINS' simulator): every frame observes exactly N = landmarks_per_frame
 /// landmarks in both cameras, spawning new landmarks when too few of the tracked ones
 /// remain visible.

@@ -130,7 +130,8 @@ QuadrotorVehicle::QuadrotorVehicle(const std::string& model_file) {
   accel_adr_ = m->sensor_adr[Require(m, file, mjOBJ_SENSOR, "accelerometer", "sensor")];
   const Eigen::Vector3d gravity(m->opt.gravity[0], m->opt.gravity[1], m->opt.gravity[2]);
   if ((gravity - GravityW()).norm() > 1e-12) {
-    throw Error(file + ": gravity must be (0, 0, " + ToString(-kGravity) + ") as in DESIGN.md §3");
+    throw Error(file + ": gravity must be (0, 0, " + ToString(-kGravity) +
+                ") as OAT's z-up world frame requires (docs/architecture.md §3)");
   }
 }
 

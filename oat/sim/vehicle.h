@@ -1,7 +1,7 @@
 #pragma once
 
 /// The simulated quadrotor: a rigid body in MuJoCo, loaded from an MJCF model
-/// (oat/sim/quadrotor.xml), with the rotor model MuJoCo lacks (DESIGN.md §4.9; RotorS):
+/// (oat/sim/quadrotor.xml), with the rotor model MuJoCo lacks (docs/math.md §9; RotorS):
 ///
 ///     thrust_i = k_f ω_i²,  yaw moment_i = ±c_m thrust_i           (actuator gear)
 ///     dω_i/dt = (ω_cmd,i − ω_i) / τ,  τ = τ_up if ω_cmd,i > ω_i else τ_down

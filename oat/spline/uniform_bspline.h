@@ -5,7 +5,7 @@
 /// A spline of order k (degree k−1) has control points c_0 … c_N spaced Δt apart from t_0.
 /// Segment i covers [t_0 + iΔt, t_0 + (i+1)Δt) and blends control points i … i+k−1
 /// (Sommer et al., "Efficient Derivative Computation for Cumulative B-Splines on Lie
-/// Groups", CVPR 2020, eq. 3, in its non-cumulative R^d form; DESIGN.md §4.7):
+/// Groups", CVPR 2020, eq. 3, in its non-cumulative R^d form; docs/math.md §7):
 ///
 ///     y(t) = [c_i … c_{i+k−1}] M^(k) ū,   ū = (1, u, …, u^{k−1}),  u = (t − t_i)/Δt,
 ///

@@ -1,7 +1,7 @@
 #pragma once
 
 /// A flat-output trajectory: a uniform B-spline in R^4 over y = (x, y, z, ψ) with its start
-/// time and knot spacing (DESIGN.md §4.7; the paper's §V-C), and the state and IMU input
+/// time and knot spacing (docs/math.md §7; the paper's §V-C), and the state and IMU input
 /// implied by it through the quadrotor flatness map. Templated on the scalar of the control
 /// points so that gradients with respect to them can be taken by automatic differentiation.
 

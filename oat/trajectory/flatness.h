@@ -1,6 +1,6 @@
 #pragma once
 
-/// Quadrotor differential flatness (Mellinger & Kumar, ICRA 2011; DESIGN.md §4.7), z-up,
+/// Quadrotor differential flatness (Mellinger & Kumar, ICRA 2011; docs/math.md §7), z-up,
 /// templated on the scalar so that automatic differentiation passes through.
 ///
 /// From the flat outputs y = (x, y, z, ψ) and their derivatives:
@@ -12,8 +12,9 @@
 ///     a_m = R_WIᵀ (ÿ_xyz − g_W) = (0, 0, c).
 ///
 /// ω_z is the exact yaw rate of this construction, obtained by differentiating y_B·x_C = 0.
-/// Mellinger's ψ̇ (z_W·z_B) (quoted in DESIGN.md §4.7) is exact only when the body is level
-/// or the tilt is about x_C; with a tilt about y_C it is off by a factor cos²θ, which breaks
+/// Mellinger's ψ̇ (z_W·z_B) (quoted in docs/math.md §7) is exact only when the body is level
+/// or the tilt is about x_C; tilted towards the heading with the thrust direction fixed it is
+/// off by a factor cos²θ, which breaks
 /// dR_WI/dt = R_WI [ω]× (see docs/decisions.md). The angular acceleration α = dω/dt is the
 /// analytic time derivative of the same expressions and needs the snap.
 

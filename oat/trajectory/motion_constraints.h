@@ -1,6 +1,6 @@
 #pragma once
 
-/// Motion constraints of the planning problem (paper eq. 31; DESIGN.md §4.8), imposed on
+/// Motion constraints of the planning problem (paper eq. 36; docs/math.md §8), imposed on
 /// the control points so that, by the convex-hull property, they hold along the whole
 /// continuous trajectory:
 ///
