@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs dependencies, builds with warnings as errors, and runs every test:
-#   1. the release build: the unit and CLI tests and a smoke run of each benchmark, and
+#   1. the release build: the unit and CLI tests (the template-heavy math tests only in 3.,
+#      see below) and a smoke run of each benchmark, and
 #      alongside it, every combination of the documented CMake options configures
 #      (scripts/check_configure.sh);
 #   2. a consumer project built against the installed package (find_package(oat));
@@ -37,8 +38,12 @@ phase "release build, -Werror; every option combination configured"
 mkdir -p build
 bash scripts/check_configure.sh >build/check_configure.log 2>&1 &
 check_pid=$!
+# The template-heavy math tests (OAT_HEAVY_TESTS) are compiled at -O1 in either build, so
+# they are built and run once, in the sanitizer build (unless OAT_SKIP_SANITIZERS=1).
+heavy=OFF
+[ "${OAT_SKIP_SANITIZERS:-0}" = 1 ] && heavy=ON
 cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DOAT_WERROR=ON \
-  -DOAT_BUILD_TESTS=ON -DOAT_BUILD_BENCHMARKS=ON -DOAT_HEAVY_TESTS=ON -DOAT_SANITIZE=OFF \
+  -DOAT_BUILD_TESTS=ON -DOAT_BUILD_BENCHMARKS=ON -DOAT_HEAVY_TESTS="$heavy" -DOAT_SANITIZE=OFF \
   -DCMAKE_INSTALL_PREFIX="$PWD/build/ci-install"
 cmake --build build/release --parallel "$jobs"
 check_status=0
