@@ -73,8 +73,8 @@ endfunction()
 
 # oat_test(NAME SOURCES... DEPS ... [COMPILE_OPTIONS ...] [HEAVY]): a GoogleTest program
 # registered with CTest. HEAVY marks the autodiff-template-heavy programs: OAT_HEAVY_TESTS=OFF
-# leaves them out, they use no precompiled header (see oat_module), and under OAT_SANITIZE
-# they carry no debug info. COMPILE_OPTIONS are
+# leaves them out, and they use no precompiled header (see oat_module). Under OAT_SANITIZE
+# test programs carry no debug info. COMPILE_OPTIONS are
 # added after the build type's flags (for example -O1).
 function(oat_test name)
   cmake_parse_arguments(ARG "HEAVY" "" "SOURCES;DEPS;COMPILE_OPTIONS" ${ARGN})
@@ -84,13 +84,14 @@ function(oat_test name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main oat_build_flags)
   target_compile_options(${name} PRIVATE ${ARG_COMPILE_OPTIONS})
+  if(OAT_SANITIZE)
+    # No debug info for the test programs under the sanitizers: it costs a fifth of their
+    # compile time (information_test.cc: 80.5 -> 62.7 s), and a report still names the
+    # test's functions (symbols) and gives file and line in the library, which keeps -g1.
+    target_compile_options(${name} PRIVATE -g0)
+  endif()
   if(ARG_HEAVY)
     set_target_properties(${name} PROPERTIES UNITY_BUILD OFF)
-    if(OAT_SANITIZE)
-      # No debug info for the template-heavy math tests under the sanitizers: it costs a
-      # fifth of their compile time, and a report still names the function (symbols).
-      target_compile_options(${name} PRIVATE -g0)
-    endif()
   else()
     oat_use_precompiled_headers(${name} oat_test_pch)
   endif()

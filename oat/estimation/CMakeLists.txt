@@ -15,5 +15,10 @@ oat_test(estimation_test
   SOURCES chi_squared_test.cc estimate_io_test.cc evaluation_test.cc msckf_test.cc
           pose_ekf_test.cc propagator_test.cc triangulation_test.cc updater_test.cc
   DEPS oat_estimation_test_datasets)
+if(TARGET estimation_test)
+  # Two unity batches instead of one: the single batch of all eight files was the longest
+  # compile of the build (about 90 s under the sanitizers), with the other core idle.
+  set_target_properties(estimation_test PROPERTIES UNITY_BUILD_BATCH_SIZE 4)
+endif()
 oat_benchmark(estimation_benchmark SOURCES estimation_benchmark.cc
   DEPS oat_estimation_test_datasets SMOKE_FILTER "/4$")
