@@ -21,7 +21,7 @@
 /// = -1: must be >= 0"); ReadYaml and WriteYaml (oat/common/yaml_archive.h) read strictly
 /// (unknown keys are errors) and write every field, which is the resolved configuration
 /// every run records; FieldNames lists the fields for the tests and the documentation of
-/// defaults (`oat config`). Checks that involve several fields stay in the struct's
+/// defaults (`oat defaults`). Checks that involve several fields stay in the struct's
 /// `Validate()`, which calls ValidateFields first: one validation convention, a `Validate()`
 /// that throws Error naming the field.
 ///

@@ -8,7 +8,6 @@
 #include "oat/config/planning_config.h"
 #include "oat/config/simulation_config.h"
 #include "oat/config/trajectory_config.h"
-#include "oat/experiment/runner.h"
 
 namespace oat::config {
 
@@ -87,12 +86,6 @@ experiment::ExperimentOptions ReadExperimentOptions(const YAML::Node& root,
     throw Error(where + " " + e.what());
   }
   return o;
-}
-
-YAML::Node ToYaml(const experiment::ExperimentOptions& o) {
-  YAML::Node root = experiment::ResolvedConfiguration(o);
-  root["experiment"]["jobs"] = o.jobs;
-  return root;
 }
 
 }  // namespace oat::config

@@ -26,7 +26,5 @@ namespace oat::config {
 /// Reads a whole experiment file's root map.
 experiment::ExperimentOptions ReadExperimentOptions(const YAML::Node& root,
                                                     const std::string& where);
-/// Every field, resolved: feeding it back gives the same options.
-YAML::Node ToYaml(const experiment::ExperimentOptions& options);
 
 }  // namespace oat::config

@@ -381,10 +381,10 @@ TEST(MsckfTest, RunEstimatorPicksTheFilterByTheDatasetsSensor) {
   EstimatorOptions bad;
   bad.msckf.max_clones = 1;
   EXPECT_TRUE(Contains(ErrorOf([&] { RunEstimator(stereo, bad); }), "msckf.max_clones = 1"));
-  EXPECT_EQ(ParseImuGapPolicy("error", "gap_policy"), ImuGapPolicy::kError);
-  EXPECT_TRUE(Contains(ErrorOf([&] { ParseImuGapPolicy("skip", "propagation.gap_policy"); }),
+  EXPECT_EQ(ParseEnum<ImuGapPolicy>("error", "gap_policy"), ImuGapPolicy::kError);
+  EXPECT_TRUE(Contains(ErrorOf([&] { ParseEnum<ImuGapPolicy>("skip", "propagation.gap_policy"); }),
                        "propagation.gap_policy = 'skip'"));
-  EXPECT_EQ(ParseUpdateCompression(UpdateCompressionName(UpdateCompression::kGivensQr), "c"),
+  EXPECT_EQ(ParseEnum<UpdateCompression>(EnumName(UpdateCompression::kGivensQr), "c"),
             UpdateCompression::kGivensQr);
 }
 

@@ -40,19 +40,13 @@ std::string Seconds(double t) { return ToString(t) + " s"; }
 
 }  // namespace
 
-std::string ImuGapPolicyName(ImuGapPolicy policy) { return std::string(EnumName(policy)); }
-
-ImuGapPolicy ParseImuGapPolicy(const std::string& text, const std::string& field) {
-  return ParseEnum<ImuGapPolicy>(text, field);
-}
-
 void PropagatorOptions::Validate(const std::string& prefix) const {
-  const std::string p = prefix.empty() ? std::string() : prefix + ".";
-  CheckPositive(p + "max_imu_gap_periods", max_imu_gap_periods);
+  const auto field = [&](std::string_view name) { return JoinFieldPath(prefix, name); };
+  CheckPositive(field("max_imu_gap_periods"), max_imu_gap_periods);
   if (!(std::isfinite(gap_noise_inflation) && gap_noise_inflation >= 1.0)) {
-    ThrowFieldError(p + "gap_noise_inflation", gap_noise_inflation, "must be >= 1");
+    ThrowFieldError(field("gap_noise_inflation"), gap_noise_inflation, "must be >= 1");
   }
-  CheckPositive(p + "noise_scale", noise_scale);
+  CheckPositive(field("noise_scale"), noise_scale);
 }
 
 ImuState Rk4Step(const ImuState& x, const ImuInput& u0, const ImuInput& u1, double dt) {

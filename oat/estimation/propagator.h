@@ -74,10 +74,6 @@ struct oat::EnumNames<oat::estimation::ImuGapPolicy> {
 
 namespace oat::estimation {
 
-/// "propagate" / "error", and back (Error naming `field` for anything else).
-std::string ImuGapPolicyName(ImuGapPolicy policy);
-ImuGapPolicy ParseImuGapPolicy(const std::string& text, const std::string& field);
-
 struct PropagatorOptions {
   /// An interval between IMU samples longer than this many nominal periods (1/imu_rate)
   /// is a gap: 5 periods = 12.5 ms at 400 Hz. Shorter irregularities are normal jitter.

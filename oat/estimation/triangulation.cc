@@ -82,12 +82,13 @@ Eigen::Vector3d SymmetricEigenvalues(const Eigen::Matrix3d& A) {
 }
 
 void TriangulationOptions::Validate(const std::string& prefix) const {
-  const std::string p = prefix.empty() ? std::string() : prefix + ".";
-  if (max_iterations < 0) ThrowFieldError(p + "max_iterations", max_iterations, "must be >= 0");
-  if (!(max_condition > 1.0)) ThrowFieldError(p + "max_condition", max_condition, "must be > 1");
-  CheckPositive(p + "min_depth", min_depth);
-  if (!(max_depth > min_depth)) ThrowFieldError(p + "max_depth", max_depth, "must be > min_depth");
-  CheckPositive(p + "max_rms_reprojection_error", max_rms_reprojection_error);
+  const auto field = [&](std::string_view name) { return JoinFieldPath(prefix, name); };
+  if (max_iterations < 0) ThrowFieldError(field("max_iterations"), max_iterations, "must be >= 0");
+  if (!(max_condition > 1.0)) ThrowFieldError(field("max_condition"), max_condition, "must be > 1");
+  CheckPositive(field("min_depth"), min_depth);
+  if (!(max_depth > min_depth))
+    ThrowFieldError(field("max_depth"), max_depth, "must be > min_depth");
+  CheckPositive(field("max_rms_reprojection_error"), max_rms_reprojection_error);
 }
 
 TriangulationResult TriangulateLinear(const sensor::PinholeCamera& camera,

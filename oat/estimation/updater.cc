@@ -12,22 +12,14 @@
 
 namespace oat::estimation {
 
-std::string UpdateCompressionName(UpdateCompression compression) {
-  return std::string(EnumName(compression));
-}
-
-UpdateCompression ParseUpdateCompression(const std::string& text, const std::string& field) {
-  return ParseEnum<UpdateCompression>(text, field);
-}
-
 void UpdaterOptions::Validate(const std::string& prefix) const {
-  const std::string p = prefix.empty() ? std::string() : prefix + ".";
+  const auto field = [&](std::string_view name) { return JoinFieldPath(prefix, name); };
   if (!(chi2_confidence > 0.0 && chi2_confidence < 1.0))
-    ThrowFieldError(p + "chi2_confidence", chi2_confidence, "must be in (0, 1)");
-  CheckPositive(p + "chi2_multiplier", chi2_multiplier);
+    ThrowFieldError(field("chi2_confidence"), chi2_confidence, "must be in (0, 1)");
+  CheckPositive(field("chi2_multiplier"), chi2_multiplier);
   if (min_track_clones < 2)
-    ThrowFieldError(p + "min_track_clones", min_track_clones, "must be >= 2");
-  triangulation.Validate(p + "triangulation");
+    ThrowFieldError(field("min_track_clones"), min_track_clones, "must be >= 2");
+  triangulation.Validate(field("triangulation"));
 }
 
 bool ProjectPoint(const sensor::PinholeCamera& camera, double baseline, int camera_index,

@@ -65,10 +65,6 @@ struct oat::EnumNames<oat::estimation::UpdateCompression> {
 
 namespace oat::estimation {
 
-/// "normal_equations" / "givens_qr", and back (Error naming `field` for anything else).
-std::string UpdateCompressionName(UpdateCompression compression);
-UpdateCompression ParseUpdateCompression(const std::string& text, const std::string& field);
-
 struct UpdaterOptions {
   /// The gate's probability: a correct feature is rejected with 1 − this.
   double chi2_confidence = 0.95;
