@@ -89,14 +89,21 @@ class ImuErrorDynamics {
   /// One Euler step of a transition product, Φ ← (I + Δt F) Φ, stored as the rows p, θ, v of
   /// Φ over the IMU columns (9 × 15). Rows b_g and b_a of Φ stay those of the identity
   /// because F's are zero, so they are implied, and the extrinsic columns of Φ are those of
-  /// the identity because F's are zero.
+  /// the identity because F's are zero. So are Φ's p columns (F has no p column), which the
+  /// step therefore leaves alone: Φ must be such a product (the identity, or steps from it).
   void EulerStep(T dt, Eigen::Matrix<T, kMovingRows, kDim>* Phi) const {
-    const Eigen::Matrix<T, 3, kDim> Phi_theta = Phi->template middleRows<3>(kTheta);
-    const Eigen::Matrix<T, 3, kDim> Phi_v = Phi->template middleRows<3>(kV);
-    Phi->template middleRows<3>(kP) += dt * Phi_v;
-    Phi->template middleRows<3>(kTheta) -= dt * (W_ * Phi_theta);
+    // In such a product the p columns are those of the identity (F has no p column), and the
+    // θ rows vanish in the v and b_a columns (F_θv = F_θba = 0), where the θ and v rows
+    // therefore do not change: only the θ and b_g columns need the 3 × 3 products.
+    for (int c = 3; c < kDim; ++c) {
+      Phi->template block<3, 1>(kP, c) += dt * Phi->template block<3, 1>(kV, c);
+    }
+    for (const int c : {3, 4, 5, kBg, kBg + 1, kBg + 2}) {
+      const Vec3 theta = Phi->template block<3, 1>(kTheta, c);
+      Phi->template block<3, 1>(kTheta, c) -= dt * (W_ * theta);
+      Phi->template block<3, 1>(kV, c) -= dt * (M_ * theta);
+    }
     Phi->template block<3, 3>(kTheta, kBg) -= dt * Mat3::Identity();
-    Phi->template middleRows<3>(kV) -= dt * (M_ * Phi_theta);
     Phi->template block<3, 3>(kV, kBa) -= dt * R_;
   }
 

@@ -45,11 +45,17 @@ TEST(ImuErrorDynamics, DenseHasTheFiveBlocksOfTheHeader) {
 }
 
 // The structured Euler step is the product with the dense (I + ΔtF) on a Φ whose rows b_g,
-// b_a are those of the identity.
+// b_a and columns p are those of the identity, and whose θ rows vanish in the v and b_a
+// columns (as in any product of such steps from I).
 TEST(ImuErrorDynamics, EulerStepIsTheDenseProduct) {
   const Dynamics F = TestDynamics();
   const double dt = 2.5e-3;
   Eigen::Matrix<double, 9, 15> Phi = Eigen::Matrix<double, 9, 15>::Random();
+  Phi.leftCols<3>().setZero();
+  Phi.topLeftCorner<3, 3>().setIdentity();
+  Phi.block<3, 3>(3, 6).setZero();   // θ rows, v columns
+  Phi.block<3, 3>(3, 12).setZero();  // θ rows, b_a columns
+  Phi.block<3, 3>(6, 6).setIdentity();
   Mat15 full = Mat15::Identity();
   full.topRows<9>() = Phi;
   const Mat15 expected = (Mat15::Identity() + dt * F.Dense()) * full;

@@ -1,6 +1,7 @@
 // docs/benchmarks.md, the objective rows: the observability objectives on the default 15-point
 // random trajectory (order 5, 0.5 s, 5.5 s: 27 windows), r = 2, H = 0.2 s, J = tr of the p_IC
-// block; plus the marginal (Schur-complement) variants.
+// block; plus the marginal (Schur-complement) variants, and each measured again through the
+// reference implementation (BM_Reference_*) for the old/new ratios.
 #include <benchmark/benchmark.h>
 
 #include "oat/objective/trajectory_objective.h"
@@ -15,7 +16,8 @@ oat::sensor::Calibration Rig() {
   return rig;
 }
 
-void Run(benchmark::State& state, oat::InformationMethod method, bool gradient, bool marginal) {
+void Run(benchmark::State& state, oat::InformationMethod method, bool gradient, bool marginal,
+         bool reference = false) {
   const oat::FlatTrajectory<double> traj =
       oat::GenerateRandomTrajectory(oat::RandomTrajectoryOptions{}).trajectory;
   oat::ObservabilityOptions options;
@@ -24,7 +26,12 @@ void Run(benchmark::State& state, oat::InformationMethod method, bool gradient, 
   const oat::ObservabilityObjective objective(options, Rig(), {}, traj);
   Eigen::Matrix4Xd g;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(objective.Evaluate(traj.control_points(), gradient ? &g : nullptr));
+    if (reference) {
+      benchmark::DoNotOptimize(
+          objective.EvaluateReference(traj.control_points(), gradient ? &g : nullptr));
+    } else {
+      benchmark::DoNotOptimize(objective.Evaluate(traj.control_points(), gradient ? &g : nullptr));
+    }
   }
 }
 
@@ -46,12 +53,46 @@ void BM_StochasticObjective(benchmark::State& s) {
 void BM_StochasticObjectiveAndGradient(benchmark::State& s) {
   Run(s, oat::InformationMethod::kStochastic, true, false);
 }
+void BM_StochasticMarginalObjectiveAndGradient(benchmark::State& s) {
+  Run(s, oat::InformationMethod::kStochastic, true, true);
+}
+// The implementation before issue 13 (ObservabilityObjective::EvaluateReference), measured in
+// the same run for the ratios of docs/benchmarks.md.
+void BM_Reference_E2logObjective(benchmark::State& s) {
+  Run(s, oat::InformationMethod::kDeterministic, false, false, true);
+}
+void BM_Reference_E2logObjectiveAndGradient(benchmark::State& s) {
+  Run(s, oat::InformationMethod::kDeterministic, true, false, true);
+}
+void BM_Reference_E2logMarginalObjective(benchmark::State& s) {
+  Run(s, oat::InformationMethod::kDeterministic, false, true, true);
+}
+void BM_Reference_E2logMarginalObjectiveAndGradient(benchmark::State& s) {
+  Run(s, oat::InformationMethod::kDeterministic, true, true, true);
+}
+void BM_Reference_StochasticObjective(benchmark::State& s) {
+  Run(s, oat::InformationMethod::kStochastic, false, false, true);
+}
+void BM_Reference_StochasticObjectiveAndGradient(benchmark::State& s) {
+  Run(s, oat::InformationMethod::kStochastic, true, false, true);
+}
+void BM_Reference_StochasticMarginalObjectiveAndGradient(benchmark::State& s) {
+  Run(s, oat::InformationMethod::kStochastic, true, true, true);
+}
 BENCHMARK(BM_E2logObjective)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_E2logObjectiveAndGradient)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_E2logMarginalObjective)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_E2logMarginalObjectiveAndGradient)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_StochasticObjective)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_StochasticObjectiveAndGradient)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_StochasticMarginalObjectiveAndGradient)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Reference_E2logObjective)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Reference_E2logObjectiveAndGradient)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Reference_E2logMarginalObjective)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Reference_E2logMarginalObjectiveAndGradient)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Reference_StochasticObjective)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Reference_StochasticObjectiveAndGradient)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Reference_StochasticMarginalObjectiveAndGradient)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -6,6 +6,7 @@
 #include "oat/common/jet.h"
 #include "oat/model/imu_error_dynamics.h"
 #include "oat/model/visual_inertial_model.h"
+#include "oat/observability/imu_interval_filter.h"
 #include "oat/observability/information.h"
 #include "oat/observability/visual_inertial_observability.h"
 #include "oat/observability/weights.h"
@@ -69,6 +70,31 @@ FlatOutputDerivatives<double> FlatOutputs(const Eigen::Matrix4Xd& c, const Sampl
   return y;
 }
 
+/// Only a, jerk, ψ and ψ̇ (what FlatAttitude reads; the rest zero) from cached weights with
+/// derivatives 0 … 3: 40 products instead of FlatOutputs' 80, at every IMU step.
+FlatOutputDerivatives<double> AttitudeOutputs(const Eigen::Matrix4Xd& c, const SampleWeights& s,
+                                              double t) {
+  const int k = static_cast<int>(s.W.rows());
+  double a[3] = {}, j[3] = {}, yaw = 0.0, yaw_rate = 0.0;
+  for (int i = 0; i < k; ++i) {
+    const double* point = c.col(s.first + i).data();
+    const double w2 = s.W(i, 2), w3 = s.W(i, 3);
+    for (int axis = 0; axis < 3; ++axis) {
+      a[axis] += w2 * point[axis];
+      j[axis] += w3 * point[axis];
+    }
+    yaw += s.W(i, 0) * point[kYaw];
+    yaw_rate += s.W(i, 1) * point[kYaw];
+  }
+  FlatOutputDerivatives<double> y;
+  y.t = t;
+  y.a = Vec3(a[0], a[1], a[2]);
+  y.j = Vec3(j[0], j[1], j[2]);
+  y.yaw = yaw;
+  y.yaw_rate = yaw_rate;
+  return y;
+}
+
 /// `y` with p, v, a, jerk, ψ, ψ̇ seeded as the 14 LocalJet variables.
 FlatOutputDerivatives<LocalJet> SeededFlatOutputs(const FlatOutputDerivatives<double>& y) {
   FlatOutputDerivatives<LocalJet> r;
@@ -101,6 +127,53 @@ void ChainToControlPoints(const std::array<double, kFlatParams>& g, const Sample
   }
 }
 
+/// `y` with a, jerk, ψ, ψ̇ seeded as the 8 FlatJet variables (all that R, ω and the specific
+/// force depend on: the observability matrix and F).
+FlatOutputDerivatives<FlatJet> SeededAttitudeOutputs(const FlatOutputDerivatives<double>& y) {
+  FlatOutputDerivatives<FlatJet> r;
+  r.t = y.t;
+  for (int a = 0; a < 3; ++a) {
+    r.p(a) = y.p(a);
+    r.v(a) = y.v(a);
+    r.s(a) = y.s(a);
+    r.a(a) = FlatJet::Variable(y.a(a), a, 8);
+    r.j(a) = FlatJet::Variable(y.j(a), 3 + a, 8);
+  }
+  r.yaw = FlatJet::Variable(y.yaw, 6, 8);
+  r.yaw_rate = FlatJet::Variable(y.yaw_rate, 7, 8);
+  r.yaw_acceleration = y.yaw_acceleration;
+  return r;
+}
+
+/// Adds scale · Σ_p d_p ∂y_p/∂c for d over the 8 FlatJet variables.
+void ChainAttitudeToControlPoints(const std::array<double, 8>& d, const SampleWeights& s,
+                                  double scale, Eigen::Matrix4Xd* gradient) {
+  std::array<double, kFlatParams> g{};
+  for (int a = 0; a < 3; ++a) {
+    g[6 + a] = d[a];
+    g[9 + a] = d[3 + a];
+  }
+  g[12] = d[6];
+  g[13] = d[7];
+  ChainToControlPoints(g, s, scale, gradient);
+}
+
+/// The closed-form observability matrix at a flat state (zero nominal biases).
+/// `blocks`: the tangent blocks to fill (VisualInertialObservabilityMatrix), all by default.
+template <typename T>
+VisualInertialO<T> ClosedFormO(const FlatState<T>& x, const sensor::RigidTransform& T_IC, int order,
+                               unsigned blocks = 0x7F) {
+  return VisualInertialObservabilityMatrix<T>(x.R_WI, x.q_WI, x.omega_I, x.a_m, T_IC.p, T_IC.q,
+                                              order, blocks);
+}
+
+/// The tangent blocks that hold `columns`.
+unsigned BlocksOf(const std::vector<int>& columns) {
+  unsigned blocks = 0;
+  for (const int c : columns) blocks |= 1u << (c / 3);
+  return blocks;
+}
+
 /// The model's state and input at a flat state: zero nominal biases, nominal extrinsics.
 template <typename T>
 void StateAndInput(const FlatState<T>& x, const sensor::RigidTransform& T_IC,
@@ -120,6 +193,9 @@ void StateAndInput(const FlatState<T>& x, const sensor::RigidTransform& T_IC,
 /// untouched, because F has no non-zero entry there (oat/model/imu_error_dynamics.h).
 using TransitionBlock =
     Eigen::Matrix<double, ImuErrorDynamics<double>::kMovingRows, ImuErrorDynamics<double>::kDim>;
+
+/// Rows θ of a partial transition product (what the reverse pass reads of it).
+using PartialRows = Eigen::Matrix<double, 3, ImuErrorDynamics<double>::kDim>;
 
 Eigen::MatrixXd FullTransition(const TransitionBlock& T) {
   Eigen::MatrixXd Phi = Eigen::MatrixXd::Identity(21, 21);
@@ -205,8 +281,9 @@ struct ObservabilityObjective::Impl {
   Eigen::MatrixXd W1;
   Eigen::MatrixXd noise;  // G Q_c Gᵀ (constant, see header)
   Eigen::MatrixXd P0;
-  std::vector<int> selection;  // tangent indices
-  double dt = 0.0;             // IMU period
+  std::vector<int> selection;                 // tangent indices
+  double dt = 0.0;                            // IMU period
+  std::unique_ptr<ImuIntervalFilter> filter;  // the stochastic recursion
 
   // The metric's columns of O and where the selection sits among them.
   std::vector<int> Columns() const {
@@ -266,30 +343,39 @@ struct ObservabilityObjective::Impl {
     ChainToControlPoints(g, window_weights[n], 1.0, gradient);
   }
 
+  // Φ_n's block, and in `partials` the θ rows of the partial products before each step (all
+  // the reverse pass reads). The written-out path takes R, ω, c from FlatAttitude, the
+  // reference from FlatnessMap.
+  template <bool kWrittenOut = true>
   TransitionBlock WindowTransition(const Eigen::Matrix4Xd& c, int n,
-                                   std::vector<TransitionBlock>* partials) const {
+                                   std::vector<PartialRows>* partials) const {
     TransitionBlock T = TransitionBlock::Zero();
     T.leftCols<9>().setIdentity();
     const std::vector<SampleWeights>& steps = imu_weights[n];
     if (partials != nullptr) partials->resize(steps.size());
     for (size_t k = 0; k < steps.size(); ++k) {
-      if (partials != nullptr) (*partials)[k] = T;
-      const FlatState<double> x =
-          FlatnessMap(FlatOutputs(c, steps[k], starts[n] + static_cast<double>(k) * dt),
-                      AngularAcceleration::kSkip);
-      ImuErrorDynamics<double>(x.R_WI, x.omega_I, x.a_m).EulerStep(dt, &T);
+      if (partials != nullptr) (*partials)[k] = T.middleRows<3>(3);
+      const double t = starts[n] + static_cast<double>(k) * dt;
+      if constexpr (kWrittenOut) {
+        const FlatAttitude x(AttitudeOutputs(c, steps[k], t));
+        ImuErrorDynamics<double>(x.R(), x.omega(), Vec3(0.0, 0.0, x.thrust())).EulerStep(dt, &T);
+      } else {
+        const FlatState<double> x =
+            FlatnessMap(FlatOutputs(c, steps[k], t), AngularAcceleration::kSkip);
+        ImuErrorDynamics<double>(x.R_WI, x.omega_I, x.a_m).EulerStep(dt, &T);
+      }
     }
     return T;
   }
 
   std::vector<StochasticWindow> StochasticWindows(
-      const Eigen::Matrix4Xd& c, std::vector<std::vector<TransitionBlock>>* partials) const {
+      const Eigen::Matrix4Xd& c, std::vector<std::vector<PartialRows>>* partials) const {
     std::vector<StochasticWindow> windows(starts.size());
     if (partials != nullptr) partials->resize(starts.size());
     const std::vector<int> columns = AllColumns(Vi::kTangentDim);
     for (size_t n = 0; n < starts.size(); ++n) {
       windows[n].Phi = FullTransition(
-          WindowTransition(c, static_cast<int>(n), partials ? &(*partials)[n] : nullptr));
+          WindowTransition<false>(c, static_cast<int>(n), partials ? &(*partials)[n] : nullptr));
       windows[n].noise = noise;
       windows[n].O = WindowO(c, static_cast<int>(n), columns);
       windows[n].W2 = W2[n];
@@ -297,53 +383,92 @@ struct ObservabilityObjective::Impl {
     return windows;
   }
 
-  // Reverse through window n's transition product, contracting Φ̄ with dF/dc.
-  void AccumulateTransition(const Eigen::Matrix4Xd& c, int n, const Eigen::MatrixXd& Phi_bar,
-                            const std::vector<TransitionBlock>& partials,
+  // The closed-form path (docs/math.md §2, §5): written-out O and the structured filter.
+  FlatState<double> WindowState(const Eigen::Matrix4Xd& c, int n) const {
+    return FlatnessMap(FlatOutputs(c, window_weights[n], starts[n]), AngularAcceleration::kSkip);
+  }
+  VisualInertialO<FlatJet> WindowOJetClosedForm(const Eigen::Matrix4Xd& c, int n,
+                                                unsigned blocks = 0x7F) const {
+    return ClosedFormO(
+        FlatnessMap(SeededAttitudeOutputs(FlatOutputs(c, window_weights[n], starts[n])),
+                    AngularAcceleration::kSkip),
+        nominal, options.order, blocks);
+  }
+  // Adds ⟨Ō, dO/dc⟩ for window n, Ō over the given columns of O.
+  void AccumulateClosedFormO(const VisualInertialO<FlatJet>& O, const Eigen::MatrixXd& O_bar,
+                             const std::vector<int>& columns, int n,
+                             Eigen::Matrix4Xd* gradient) const {
+    std::array<double, 8> d{};
+    for (size_t k = 0; k < columns.size(); ++k) {
+      for (Eigen::Index r = 0; r < O.rows(); ++r) {
+        const FlatJet& o = O(r, columns[k]);
+        const double w = O_bar(r, static_cast<Eigen::Index>(k));
+        for (int p = 0; p < o.n; ++p) d[p] += w * o.v[p];
+      }
+    }
+    ChainAttitudeToControlPoints(d, window_weights[n], 1.0, gradient);
+  }
+  std::vector<ImuIntervalFilter::Window> FilterWindows(
+      const Eigen::Matrix4Xd& c, std::vector<std::vector<PartialRows>>* partials) const {
+    std::vector<ImuIntervalFilter::Window> windows(starts.size());
+    if (partials != nullptr) partials->resize(starts.size());
+    for (size_t n = 0; n < starts.size(); ++n) {
+      const int i = static_cast<int>(n);
+      windows[n].T = WindowTransition(c, i, partials ? &(*partials)[n] : nullptr);
+      windows[n].O_n = ClosedFormO(WindowState(c, i), nominal, options.order);
+    }
+    return windows;
+  }
+
+  // Reverse through window n's transition product, contracting Φ̄ (given on its rows p, θ, v
+  // over the IMU columns, all that F reaches) with dF/dc. With Ā_k = Λ_k R_kᵀ on F's varying
+  // blocks and a_m = (0, 0, c), each step contributes
+  //   ψ = Δt (−⟨Ā_θθ, [ω]×⟩ − ⟨Ā_vθ, R [a_m]×⟩ − ⟨Ā_v,ba, R⟩),
+  // differentiated with respect to (a, jerk, ψ, ψ̇): on the written-out path by the reverse
+  // pass of the flatness map (FlatAttitude) with
+  //   ∂ψ/∂ω = −Δt vee(Ā_θθ − Ā_θθᵀ),  ∂ψ/∂R = Δt (Ā_vθ [a_m]× − Ā_v,ba),
+  //   ∂ψ/∂c = −Δt (X₂₁ − X₁₂),  X = Rᵀ Ā_vθ;
+  // on the reference path by jets through FlatnessMap.
+  template <bool kWrittenOut = true>
+  void AccumulateTransition(const Eigen::Matrix4Xd& c, int n, const TransitionBlock& Phi_bar,
+                            const std::vector<PartialRows>& partials,
                             Eigen::Matrix4Xd* gradient) const {
     // Λ_k = (A_{K−1} ⋯ A_{k+1})ᵀ Φ̄, rows p, θ, v and columns 0 … 14 (all that is read).
-    Eigen::Matrix<double, 9, 15> Lambda = Phi_bar.block<9, 15>(0, 0);
+    TransitionBlock Lambda = Phi_bar;
     const std::vector<SampleWeights>& steps = imu_weights[n];
     for (size_t kk = steps.size(); kk-- > 0;) {
       const double t = starts[n] + static_cast<double>(kk) * dt;
       const SampleWeights& s = steps[kk];
-      // Ā_k = Λ_k R_kᵀ on F's varying blocks; R_k rows θ = partials[k] rows 3 … 5,
-      // R_k rows b_a are identity rows.
-      const Eigen::Matrix<double, 3, 15> R_theta = partials[kk].middleRows<3>(3);
+      // R_k rows θ = partials[k]; R_k rows b_a are identity rows.
+      const PartialRows& R_theta = partials[kk];
       const Mat3 A_theta_theta = Lambda.middleRows<3>(3) * R_theta.transpose();
       const Mat3 A_v_theta = Lambda.middleRows<3>(6) * R_theta.transpose();
       const Mat3 A_v_ba = Lambda.block<3, 3>(6, 12);
-      // ψ = Δt (⟨Ā_θθ, −[ω]×⟩ + ⟨Ā_vθ, −R[a_m]×⟩ + ⟨Ā_v,ba, −R⟩) as a jet over
-      // (a, j, ψ, ψ̇).
-      FlatOutputDerivatives<double> y = FlatOutputs(c, s, t);
-      FlatOutputDerivatives<FlatJet> yj;
-      yj.t = t;
-      for (int a = 0; a < 3; ++a) {
-        yj.p(a) = y.p(a);
-        yj.v(a) = y.v(a);
-        yj.s(a) = y.s(a);
-        yj.a(a) = FlatJet::Variable(y.a(a), a, 8);
-        yj.j(a) = FlatJet::Variable(y.j(a), 3 + a, 8);
+      std::array<double, 8> d;
+      Mat3 R;
+      Vec3 omega, accel;
+      if constexpr (kWrittenOut) {
+        const FlatAttitude x(AttitudeOutputs(c, s, t));
+        R = x.R();
+        omega = x.omega();
+        accel = Vec3(0.0, 0.0, x.thrust());
+        const Vec3 omega_bar(A_theta_theta(1, 2) - A_theta_theta(2, 1),
+                             A_theta_theta(2, 0) - A_theta_theta(0, 2),
+                             A_theta_theta(0, 1) - A_theta_theta(1, 0));
+        const Mat3 X = R.transpose() * A_v_theta;
+        d = x.Adjoint(A_v_theta * Skew<double>(accel) - A_v_ba, omega_bar, X(0, 1) - X(1, 0));
+      } else {
+        const FlatState<FlatJet> x =
+            FlatnessMap(SeededAttitudeOutputs(FlatOutputs(c, s, t)), AngularAcceleration::kSkip);
+        const FlatJet psi = ImuErrorDynamics<FlatJet>(x.R_WI, x.omega_I, x.a_m)
+                                .InnerProductWithVaryingBlocks(A_theta_theta, A_v_theta, A_v_ba);
+        for (int p = 0; p < 8; ++p) d[p] = psi.derivative(p);
+        R = x.R_WI.unaryExpr([](const FlatJet& e) { return e.a; });
+        omega = Vec3(x.omega_I(0).a, x.omega_I(1).a, x.omega_I(2).a);
+        accel = Vec3(x.a_m(0).a, x.a_m(1).a, x.a_m(2).a);
       }
-      yj.yaw = FlatJet::Variable(y.yaw, 6, 8);
-      yj.yaw_rate = FlatJet::Variable(y.yaw_rate, 7, 8);
-      yj.yaw_acceleration = y.yaw_acceleration;
-      const FlatState<FlatJet> x = FlatnessMap(yj, AngularAcceleration::kSkip);
-      const FlatJet psi = ImuErrorDynamics<FlatJet>(x.R_WI, x.omega_I, x.a_m)
-                              .InnerProductWithVaryingBlocks(A_theta_theta, A_v_theta, A_v_ba);
-      // Chain to the control points (F depends on a, jerk, ψ, ψ̇ only).
-      std::array<double, kFlatParams> g{};
-      for (int a = 0; a < 3; ++a) {
-        g[6 + a] = psi.derivative(a);
-        g[9 + a] = psi.derivative(3 + a);
-      }
-      g[12] = psi.derivative(6);
-      g[13] = psi.derivative(7);
-      ChainToControlPoints(g, s, dt, gradient);
+      ChainAttitudeToControlPoints(d, s, dt, gradient);
       // Λ_{k−1} = A_kᵀ Λ_k with F_k at the double values.
-      const Mat3 R = x.R_WI.unaryExpr([](const FlatJet& e) { return e.a; });
-      const Vec3 omega(x.omega_I(0).a, x.omega_I(1).a, x.omega_I(2).a);
-      const Vec3 accel(x.a_m(0).a, x.a_m(1).a, x.a_m(2).a);
       ImuErrorDynamics<double>(R, omega, accel).EulerStepTranspose(dt, &Lambda);
     }
   }
@@ -411,6 +536,8 @@ ObservabilityObjective::ObservabilityObjective(ObservabilityOptions options,
     m.noise.diagonal().head<ImuErrorDynamics<double>::kDim>() = ImuNoiseIntensity(rig.imu_noise);
     const Eigen::Matrix<double, 21, 1> sigma = prior.WithExtrinsics(rig);
     m.P0 = sigma.array().square().matrix().asDiagonal();
+    m.filter = std::make_unique<ImuIntervalFilter>(
+        sigma, m.noise.diagonal().head<ImuErrorDynamics<double>::kDim>(), m.options.window, m.W2);
   }
 }
 
@@ -426,6 +553,59 @@ int ObservabilityObjective::num_windows() const { return static_cast<int>(impl_-
 
 double ObservabilityObjective::Evaluate(const Eigen::Matrix4Xd& c,
                                         Eigen::Matrix4Xd* gradient) const {
+  const Impl& m = *impl_;
+  m.CheckLayout(c);
+  const int N = static_cast<int>(m.starts.size());
+  if (gradient != nullptr) *gradient = Eigen::Matrix4Xd::Zero(4, c.cols());
+
+  if (m.options.method == InformationMethod::kDeterministic) {
+    const std::vector<int> columns = m.Columns();
+    const unsigned blocks = BlocksOf(columns);
+    const int n_cols = static_cast<int>(columns.size());
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n_cols, n_cols);
+    if (gradient == nullptr) {
+      for (int n = 0; n < N; ++n) {
+        const Eigen::MatrixXd O = ClosedFormO(m.WindowState(c, n), m.nominal, m.options.order,
+                                              blocks)(Eigen::all, columns);
+        A.noalias() += O.transpose() * m.W1 * O;
+      }
+      return EvaluateMetric(A, m.SelectionInColumns(), m.options.metric);
+    }
+    std::vector<VisualInertialO<FlatJet>> O_jets(N);
+    std::vector<Eigen::MatrixXd> O_values(N);
+    for (int n = 0; n < N; ++n) {
+      O_jets[n] = m.WindowOJetClosedForm(c, n, blocks);
+      O_values[n] = O_jets[n](Eigen::all, columns).unaryExpr([](const FlatJet& e) { return e.a; });
+      A.noalias() += O_values[n].transpose() * m.W1 * O_values[n];
+    }
+    Eigen::MatrixXd G_bar;
+    const double J = EvaluateMetric(A, m.SelectionInColumns(), m.options.metric, &G_bar);
+    for (int n = 0; n < N; ++n) {
+      m.AccumulateClosedFormO(O_jets[n], 2.0 * m.W1 * O_values[n] * G_bar, columns, n, gradient);
+    }
+    return J;
+  }
+
+  std::vector<std::vector<PartialRows>> partials;
+  const std::vector<ImuIntervalFilter::Window> windows =
+      m.FilterWindows(c, gradient != nullptr ? &partials : nullptr);
+  ImuIntervalFilter::Tape tape;
+  const Eigen::MatrixXd B =
+      m.filter->Information(windows, nullptr, gradient != nullptr ? &tape : nullptr);
+  if (gradient == nullptr) return EvaluateMetric(B, m.selection, m.options.metric);
+  Eigen::MatrixXd B_bar;
+  const double J = EvaluateMetric(B, m.selection, m.options.metric, &B_bar);
+  const ImuIntervalFilter::Adjoint adjoint = m.filter->Backward(windows, tape, B_bar);
+  const std::vector<int> columns = AllColumns(Vi::kTangentDim);
+  for (int n = 0; n < N; ++n) {
+    m.AccumulateClosedFormO(m.WindowOJetClosedForm(c, n), adjoint.O_n[n], columns, n, gradient);
+    m.AccumulateTransition(c, n, adjoint.T[n], partials[n], gradient);
+  }
+  return J;
+}
+
+double ObservabilityObjective::EvaluateReference(const Eigen::Matrix4Xd& c,
+                                                 Eigen::Matrix4Xd* gradient) const {
   const Impl& m = *impl_;
   m.CheckLayout(c);
   const int N = static_cast<int>(m.starts.size());
@@ -457,7 +637,7 @@ double ObservabilityObjective::Evaluate(const Eigen::Matrix4Xd& c,
     return J;
   }
 
-  std::vector<std::vector<TransitionBlock>> partials;
+  std::vector<std::vector<PartialRows>> partials;
   const std::vector<StochasticWindow> windows =
       m.StochasticWindows(c, gradient != nullptr ? &partials : nullptr);
   const Eigen::MatrixXd B = StochasticInformation(windows, m.P0, m.options.window);
@@ -469,7 +649,7 @@ double ObservabilityObjective::Evaluate(const Eigen::Matrix4Xd& c,
   const std::vector<int> columns = AllColumns(Vi::kTangentDim);
   for (int n = 0; n < N; ++n) {
     m.AccumulateO(m.WindowOJet(c, n, columns), adjoint.O[n], n, gradient);
-    m.AccumulateTransition(c, n, adjoint.Phi[n], partials[n], gradient);
+    m.AccumulateTransition<false>(c, n, adjoint.Phi[n].block<9, 15>(0, 0), partials[n], gradient);
   }
   return J;
 }
@@ -480,17 +660,15 @@ InformationReport ObservabilityObjective::Report(const Eigen::Matrix4Xd& c) cons
   InformationReport report;
   report.window_starts = m.starts;
   report.selection = m.selection;
-  const std::vector<int> all = AllColumns(Vi::kTangentDim);
   if (m.options.method == InformationMethod::kDeterministic) {
     report.information = Eigen::MatrixXd::Zero(21, 21);
     for (int n = 0; n < static_cast<int>(m.starts.size()); ++n) {
-      const Eigen::MatrixXd O = m.WindowO(c, n, all);
+      const Eigen::MatrixXd O = ClosedFormO(m.WindowState(c, n), m.nominal, m.options.order);
       report.per_window.push_back(O.transpose() * m.W1 * O);
       report.information += report.per_window.back();
     }
   } else {
-    report.information = StochasticInformation(m.StochasticWindows(c, nullptr), m.P0,
-                                               m.options.window, &report.per_window);
+    report.information = m.filter->Information(m.FilterWindows(c, nullptr), &report.per_window);
   }
   report.metric = EvaluateMetric(report.information, m.selection, m.options.metric);
   return report;

@@ -118,6 +118,12 @@ class ObservabilityObjective {
   double Evaluate(const Eigen::Matrix4Xd& control_points,
                   Eigen::Matrix4Xd* gradient = nullptr) const;
 
+  /// The same J and gradient by the implementation before issue 13: jets through the Lie
+  /// derivatives for O and the covariance-form recursion of information.h. Several times
+  /// slower; kept as the reference that the tests hold Evaluate() to (docs/benchmarks.md).
+  double EvaluateReference(const Eigen::Matrix4Xd& control_points,
+                           Eigen::Matrix4Xd* gradient = nullptr) const;
+
   /// The full information matrix, per-window contributions and the metric.
   InformationReport Report(const Eigen::Matrix4Xd& control_points) const;
 

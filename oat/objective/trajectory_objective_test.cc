@@ -185,6 +185,56 @@ INSTANTIATE_TEST_SUITE_P(
         GradientCase{
             InformationMethod::kStochastic, MetricKind::kTrace, false, {"p_IC"}, 2, true}));
 
+// The closed-form path (written-out O, structured information-form recursion) against the
+// implementation it replaced (jets through the Lie derivatives, covariance-form
+// recursion), kept as EvaluateReference(): the same J and gradient to 1e-10 relative on
+// random trajectories, for every method, metric kind and marginal setting.
+TEST(TrajectoryObjectiveTest, EqualsTheReferenceImplementation) {
+  struct Case {
+    int order;
+    bool noise_weighted;
+    std::vector<std::string> selection;
+  };
+  const std::vector<Case> cases = {
+      {2, false, {"p_IC"}}, {1, false, {"p_IC", "q_IC"}}, {3, true, {"p_IC", "b_a"}}};
+  for (const std::uint64_t seed : {1u, 7u}) {
+    const FlatTrajectory<double> traj = TestTrajectory(seed, 12);
+    for (const InformationMethod method :
+         {InformationMethod::kDeterministic, InformationMethod::kStochastic}) {
+      for (const MetricKind kind : {MetricKind::kTrace, MetricKind::kLogDet, MetricKind::kMinEig,
+                                    MetricKind::kInverseCond}) {
+        for (const bool marginal : {false, true}) {
+          for (const Case& c : cases) {
+            ObservabilityOptions options;
+            options.method = method;
+            options.metric.kind = kind;
+            options.metric.marginal = marginal;
+            options.order = c.order;
+            options.selection = c.selection;
+            options.weight_by_measurement_noise = c.noise_weighted;
+            const ObservabilityObjective objective(options, TestRig(), {}, traj);
+            Eigen::Matrix4Xd g, g_ref;
+            const double J = objective.Evaluate(traj.control_points(), &g);
+            const double J_ref = objective.EvaluateReference(traj.control_points(), &g_ref);
+            const std::string what =
+                std::string(InformationMethodName(method)) + " " +
+                std::string(MetricKindName(kind)) + (marginal ? " marginal" : "") +
+                " r = " + std::to_string(c.order) + " seed " + std::to_string(seed);
+            EXPECT_NEAR(J, J_ref, 1e-10 * std::abs(J_ref)) << what;
+            EXPECT_NEAR(objective.Evaluate(traj.control_points()), J, 1e-12 * std::abs(J)) << what;
+            // Relative to the larger of ‖∇J‖∞ and |J|: where a metric barely depends on the
+            // motion (tr of p_IC, docs/observability.md) the gradient is ~1e-6 |J| and both
+            // implementations round at ~1e-13 |J| (measured: at most 5e-13 |J|).
+            const double scale = g_ref.cwiseAbs().maxCoeff();
+            EXPECT_LE((g - g_ref).cwiseAbs().maxCoeff(), 1e-10 * std::max(scale, std::abs(J_ref)))
+                << what;
+          }
+        }
+      }
+    }
+  }
+}
+
 TEST(TrajectoryObjectiveTest, NoiseWeightingScalesTheOutputs) {
   const FlatTrajectory<double> traj = TestTrajectory();
   ObservabilityOptions options;

@@ -1,4 +1,4 @@
-oat_module(observability SOURCES information.cc metrics.cc visual_inertial_observability.cc weights.cc
+oat_module(observability SOURCES imu_interval_filter.cc information.cc metrics.cc visual_inertial_observability.cc weights.cc
            DEPS oat::model NO_PRECOMPILED_HEADERS)
 
 # -O1: these templates take minutes to compile at -O3, and the tests run in seconds either way.

@@ -61,6 +61,60 @@ TEST(LieDerivativesTest, ClosedFormAgreesWithGenericTaylorMode) {
   }
 }
 
+// The written-out Jacobian against the jets through the generic Taylor-mode Lie
+// derivatives (an implementation that shares no formula with it), every order, with
+// non-zero biases.
+ViState Normalized(ViState z) {
+  z.segment<4>(Vi::kQ).normalize();
+  z.segment<4>(Vi::kQic).normalize();
+  return z;
+}
+
+VisualInertialO<double> ClosedFormO(const ViState& z, const ViInput& u, int order) {
+  const Eigen::Quaterniond q(z.segment<4>(Vi::kQ));
+  const Eigen::Quaterniond q_IC(z.segment<4>(Vi::kQic));
+  return VisualInertialObservabilityMatrix<double>(
+      q.toRotationMatrix(), q, u.head<3>() - z.segment<3>(Vi::kBg),
+      u.tail<3>() - z.segment<3>(Vi::kBa), z.segment<3>(Vi::kPic), q_IC, order);
+}
+
+TEST(ObservabilityMatrixTest, WrittenOutJacobianEqualsTheJetsThroughTheLieDerivatives) {
+  const Vi model;
+  for (unsigned seed = 0; seed < 5; ++seed) {
+    const ViState z = Normalized(testing::RandomViState(seed));
+    const ViInput u = testing::RandomViInput(seed);
+    for (int r = 0; r <= 4; ++r) {
+      const Eigen::MatrixXd O_generic = ObservabilityMatrix(model, z, u, r, LieMethod::kGeneric);
+      const Eigen::MatrixXd O = ClosedFormO(z, u, r);
+      ASSERT_EQ(O.rows(), O_generic.rows());
+      EXPECT_LT((O - O_generic).cwiseAbs().maxCoeff(), 1e-11 * (1 + O_generic.norm()))
+          << "seed " << seed << " order " << r << "\n"
+          << O - O_generic;
+    }
+  }
+}
+
+TEST(ObservabilityMatrixTest, WrittenOutJacobianMatchesCentralDifferences) {
+  const Vi model;
+  const ViState z = Normalized(testing::RandomViState(7));
+  const ViInput u = testing::RandomViInput(7);
+  const auto plus = [](const ViState& x, const Eigen::Matrix<double, 21, 1>& delta) {
+    return Plus<double, 23, 21>(Vi::kBlocks, x, delta);
+  };
+  const int order = 3;
+  const auto lie = [&](const ViState& x) {
+    LieMatrix<Vi, double> L;
+    LieDerivatives(model, x, u, order, LieMethod::kClosedForm, &L);
+    Eigen::VectorXd stacked(7 * (order + 1));  // rows i·7 + output, as in O
+    for (int i = 0; i <= order; ++i) stacked.segment<7>(7 * i) = L.col(i);
+    return stacked;
+  };
+  const Eigen::MatrixXd fd = oat::testing::NumericJacobianOnManifold(lie, z, plus, 21);
+  const Eigen::MatrixXd O = ClosedFormO(z, u, order);
+  EXPECT_LT((fd - O).cwiseAbs().maxCoeff(), 1e-7 * (1 + O.norm()));
+  EXPECT_THROW(ClosedFormO(z, u, 5), Error);
+}
+
 // L^{i+1}(z) = d/dt L^i(φ_t z) at t = 0: central differences along the RK4 flow.
 TEST(LieDerivativesTest, EachOrderIsTheTimeDerivativeOfThePreviousAlongTheFlow) {
   const Vi model;

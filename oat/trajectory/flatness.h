@@ -20,6 +20,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -135,5 +136,104 @@ FlatState<T> FlatnessMap(const FlatOutputDerivatives<T>& y,
   out.alpha_I = Vec3(a_x, a_y, a_z);
   return out;
 }
+
+/// The part of FlatnessMap that the IMU error dynamics need, R_WI, ω_I and c (a_m =
+/// (0, 0, c)), from a, jerk, ψ and ψ̇ in doubles, with its reverse pass: Adjoint() gives
+/// the vector-Jacobian product ∂⟨(R̄, ω̄, c̄), (R_WI, ω_I, c)⟩/∂(a, jerk, ψ, ψ̇), written out
+/// from the expressions of the header comment (the planners' gradients evaluate it at every
+/// IMU step, docs/benchmarks.md). The forward pass repeats FlatnessMap's expressions and
+/// checks; the tests hold both halves to FlatnessMap through jets.
+class FlatAttitude {
+ public:
+  using Vec3 = Eigen::Vector3d;
+  using Mat3 = Eigen::Matrix3d;
+
+  /// Throws Error as FlatnessMap does (free fall, thrust axis along the heading).
+  explicit FlatAttitude(const FlatOutputDerivatives<double>& y) : j_(y.j), yaw_rate_(y.yaw_rate) {
+    const Vec3 thrust_vector = y.a - GravityW();
+    c_ = thrust_vector.norm();
+    if (!(c_ >= kMinThrustAcceleration)) {
+      throw Error("flatness at t = " + ToString(y.t) + ": collective thrust ‖a − g_W‖ = " +
+                  ToString(c_) + " m/s² vanishes (free fall); the attitude is undefined");
+    }
+    z_ = thrust_vector / c_;
+    x_C_ = Vec3(std::cos(y.yaw), std::sin(y.yaw), 0.0);
+    y_C_ = Vec3(-std::sin(y.yaw), std::cos(y.yaw), 0.0);
+    const Vec3 z_cross_x = z_.cross(x_C_);
+    s_ = z_cross_x.norm();
+    if (!(s_ >= kMinHeadingSine)) {
+      throw Error("flatness at t = " + ToString(y.t) +
+                  ": the thrust axis is parallel to the heading (yaw = " + ToString(y.yaw) +
+                  " rad); the attitude is undefined");
+    }
+    y_B_ = z_cross_x / s_;
+    x_B_ = y_B_.cross(z_);
+    R_.col(0) = x_B_;
+    R_.col(1) = y_B_;
+    R_.col(2) = z_;
+    c_dot_ = z_.dot(y.j);
+    z_dot_ = (y.j - c_dot_ * z_) / c_;
+    const double w_x = -z_dot_.dot(y_B_);
+    const double w_y = z_dot_.dot(x_B_);
+    z_dot_xc_ = z_.dot(x_C_);
+    yb_dot_yc_ = y_B_.dot(y_C_);
+    const double w_z = (w_x * z_dot_xc_ + y.yaw_rate * yb_dot_yc_) / s_;
+    omega_ = Vec3(w_x, w_y, w_z);
+  }
+
+  const Mat3& R() const { return R_; }
+  const Vec3& omega() const { return omega_; }
+  double thrust() const { return c_; }
+
+  /// (ā, j̄, ψ̄, ψ̇̄) as 8 numbers in that order.
+  std::array<double, 8> Adjoint(const Mat3& R_bar, const Vec3& omega_bar, double c_bar) const {
+    Vec3 x_bar = R_bar.col(0), y_bar = R_bar.col(1), z_bar = R_bar.col(2);
+    Vec3 x_C_bar = Vec3::Zero(), y_C_bar = Vec3::Zero(), z_dot_bar = Vec3::Zero();
+    double yaw_rate_bar = 0.0, s_bar = 0.0;
+    // ω_z = (ω_x (z·x_C) + ψ̇ (y_B·y_C)) / s
+    const double wz_bar = omega_bar(2);
+    const double wx_bar = omega_bar(0) + wz_bar * z_dot_xc_ / s_;
+    const double z_dot_xc_bar = wz_bar * omega_(0) / s_;
+    yaw_rate_bar += wz_bar * yb_dot_yc_ / s_;
+    const double yb_dot_yc_bar = wz_bar * yaw_rate_ / s_;
+    s_bar -= wz_bar * omega_(2) / s_;
+    y_bar += yb_dot_yc_bar * y_C_;
+    y_C_bar += yb_dot_yc_bar * y_B_;
+    z_bar += z_dot_xc_bar * x_C_;
+    x_C_bar += z_dot_xc_bar * z_;
+    // ω_y = ż·x_B,  ω_x = −ż·y_B
+    z_dot_bar += omega_bar(1) * x_B_ - wx_bar * y_B_;
+    x_bar += omega_bar(1) * z_dot_;
+    y_bar -= wx_bar * z_dot_;
+    // ż = (j − ċ z) / c,  ċ = z·j
+    Vec3 j_bar = z_dot_bar / c_;
+    const double c_dot_bar = -z_dot_bar.dot(z_) / c_;
+    z_bar -= (c_dot_ / c_) * z_dot_bar;
+    double thrust_bar = c_bar - z_dot_bar.dot(z_dot_) / c_;
+    z_bar += c_dot_bar * j_;
+    j_bar += c_dot_bar * z_;
+    // x_B = y_B × z
+    y_bar += z_.cross(x_bar);
+    z_bar += x_bar.cross(y_B_);
+    // y_B = (z × x_C) / s,  s = ‖z × x_C‖
+    s_bar -= y_bar.dot(y_B_) / s_;
+    const Vec3 zx_bar = y_bar / s_ + s_bar * y_B_;
+    z_bar += x_C_.cross(zx_bar);
+    x_C_bar += zx_bar.cross(z_);
+    // x_C = (cos ψ, sin ψ, 0),  y_C = (−sin ψ, cos ψ, 0)
+    const double yaw_bar = x_C_bar.dot(y_C_) - y_C_bar.dot(x_C_);
+    // z = t / c,  c = ‖t‖,  t = a − g
+    thrust_bar -= z_bar.dot(z_) / c_;
+    const Vec3 a_bar = z_bar / c_ + thrust_bar * z_;
+    return {a_bar(0), a_bar(1), a_bar(2), j_bar(0), j_bar(1), j_bar(2), yaw_bar, yaw_rate_bar};
+  }
+
+ private:
+  Vec3 j_;
+  double yaw_rate_;
+  double c_ = 0, s_ = 0, c_dot_ = 0, z_dot_xc_ = 0, yb_dot_yc_ = 0;
+  Vec3 z_, x_C_, y_C_, y_B_, x_B_, z_dot_, omega_;
+  Mat3 R_;
+};
 
 }  // namespace oat

@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <random>
 #include <unsupported/Eigen/AutoDiff>
 
 #include "oat/common/so3.h"
@@ -85,6 +86,50 @@ TEST(FlatnessTest, SkippingAngularAccelerationChangesNothingElse) {
   EXPECT_EQ(fast.a_m, full.a_m);
   EXPECT_EQ(fast.alpha_I, Eigen::Vector3d::Zero());
   EXPECT_GT(full.alpha_I.norm(), 0.0);
+}
+
+// FlatAttitude's forward half is FlatnessMap's R, ω, c; its reverse half is the gradient of
+// ⟨R̄, R⟩ + ⟨ω̄, ω⟩ + c̄ c with respect to (a, jerk, ψ, ψ̇), by central differences of
+// FlatnessMap.
+TEST(FlatnessTest, AttitudeAdjointMatchesCentralDifferences) {
+  const FlatTrajectory<double> traj = oat::testing::WigglyTrajectory();
+  std::mt19937 rng(3);
+  std::normal_distribution<double> normal;
+  for (const double t : {0.3, 1.1, 1.7, 2.6}) {
+    const FlatOutputDerivatives<double> y = traj.FlatOutputsAt(t);
+    const FlatAttitude attitude(y);
+    const FlatState<double> x = FlatnessMap(y, AngularAcceleration::kSkip);
+    EXPECT_LT((attitude.R() - x.R_WI).cwiseAbs().maxCoeff(), 1e-15);
+    EXPECT_LT((attitude.omega() - x.omega_I).cwiseAbs().maxCoeff(), 1e-14);
+    EXPECT_NEAR(attitude.thrust(), x.a_m(2), 1e-14);
+    const Eigen::Matrix3d R_bar = Eigen::Matrix3d::NullaryExpr([&] { return normal(rng); });
+    const Eigen::Vector3d omega_bar = Eigen::Vector3d::NullaryExpr([&] { return normal(rng); });
+    const double c_bar = normal(rng);
+    const auto f = [&](const Eigen::Matrix<double, 8, 1>& q) {
+      FlatOutputDerivatives<double> yq = y;
+      yq.a = q.head<3>();
+      yq.j = q.segment<3>(3);
+      yq.yaw = q(6);
+      yq.yaw_rate = q(7);
+      const FlatState<double> xq = FlatnessMap(yq, AngularAcceleration::kSkip);
+      return (R_bar.cwiseProduct(xq.R_WI)).sum() + omega_bar.dot(xq.omega_I) + c_bar * xq.a_m(2);
+    };
+    Eigen::Matrix<double, 8, 1> q0;
+    q0 << y.a, y.j, y.yaw, y.yaw_rate;
+    const std::array<double, 8> adjoint = attitude.Adjoint(R_bar, omega_bar, c_bar);
+    for (int i = 0; i < 8; ++i) {
+      const double h = 1e-6;
+      Eigen::Matrix<double, 8, 1> plus = q0, minus = q0;
+      plus(i) += h;
+      minus(i) -= h;
+      const double fd = (f(plus) - f(minus)) / (2 * h);
+      EXPECT_NEAR(adjoint[static_cast<size_t>(i)], fd, 1e-7 * (1 + std::abs(fd)))
+          << "t = " << t << ", input " << i;
+    }
+  }
+  FlatOutputDerivatives<double> falling;
+  falling.a = GravityW();
+  EXPECT_THROW(FlatAttitude{falling}, Error);
 }
 
 TEST(FlatnessTest, HoverIsLevelWithGravityOnTheAccelerometer) {

@@ -1,0 +1,87 @@
+#pragma once
+
+/// The interval information filter of information.h for the visual-inertial error state,
+/// in information form with fixed-size matrices and the structure of the IMU error
+/// dynamics (oat/model/imu_error_dynamics.h; docs/math.md §5):
+///
+/// - the window transition Φ_n differs from the identity only in its rows p, θ, v over the
+///   IMU columns (a 9 × 15 block T_n), so Φ_n⁻¹ needs one 9 × 9 LU and congruences with
+///   Φ_n touch 15 of the 21 rows;
+/// - the noise G Q_c Gᵀ is diagonal with 12 non-zero entries s_k (θ, v, b_g, b_a), so the
+///   noise injection P⁺ = B⁻¹ + H Φ S Φᵀ = B⁻¹ + E Eᵀ, E = √H Φ S^{1/2} (21 × 12), is a
+///   rank-12 update of the information by Woodbury:
+///
+///       M = I₁₂ + Eᵀ B E,   (P⁺)⁻¹ = B − B E M⁻¹ Eᵀ B,
+///       Y = (P⁺)⁻¹ + Oᵀ W2 O,   B_{n+1} = Φ⁻ᵀ Y Φ⁻¹.
+///
+/// The one matrix factorised per window is M, which is ≥ I and so always well conditioned;
+/// neither P⁺ nor Y is inverted, and no 21 × 21 inverse is formed (the covariance-form
+/// StochasticInformation of information.h inverts both; it is kept as the reference and
+/// the two agree to rounding, oat/objective's tests). The adjoint, for exact gradients:
+///
+///     Ȳ = Φ⁻¹ B̄_{n+1} Φ⁻ᵀ,   Φ̄ = −2 B_{n+1} B̄_{n+1} Φ⁻ᵀ + √H Ē S^{1/2}ᵀ,   Ō = 2 W2 O Ȳ,
+///     Ē = −2 (P⁺)⁻¹ Ȳ B E M⁻¹,   B̄_n = Gᵀ Ȳ G  with  G = (P⁺)⁻¹ B⁻¹ = I − B E M⁻¹ Eᵀ.
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "oat/observability/visual_inertial_observability.h"
+
+namespace oat {
+
+class ImuIntervalFilter {
+ public:
+  static constexpr int kN = VisualInertialModel::kTangentDim;  // 21
+  static constexpr int kImu = 15;                              // p, θ, v, b_g, b_a
+  static constexpr int kMoving = 9;                            // p, θ, v
+  static constexpr int kNoise = 12;                            // θ, v, b_g, b_a
+  using Matrix = Eigen::Matrix<double, kN, kN>;
+  using Transition = Eigen::Matrix<double, kMoving, kImu>;  ///< rows p, θ, v of Φ_n
+  using O = VisualInertialO<double>;
+
+  /// One window: its transition block T_n and observability matrix O_n.
+  struct Window {
+    Transition T;
+    O O_n;
+  };
+
+  /// `prior_sigma`: the 21 σ of P_0 (B_0 = P_0⁻¹); `noise`: the diagonal of G Q_c Gᵀ over
+  /// the IMU error state (its p entries must be 0); `window`: H [s]; `W2`: each window's
+  /// interval weight, m(r+1) square. Throws Error for a non-positive σ or a negative noise.
+  ImuIntervalFilter(const Eigen::Matrix<double, kN, 1>& prior_sigma,
+                    const Eigen::Matrix<double, kImu, 1>& noise, double window,
+                    std::vector<Eigen::MatrixXd> W2);
+
+  /// What Backward() needs of the forward pass, one entry per window.
+  struct Step {
+    Transition Psi;                            ///< the structured block of Φ⁻¹
+    Eigen::Matrix<double, kN, kNoise> E;       ///< √H Φ S^{1/2}
+    Eigen::Matrix<double, kN, kNoise> BEMinv;  ///< B E M⁻¹
+    Matrix B_plus;                             ///< (P⁺)⁻¹
+    Matrix B_next;                             ///< B_{n+1}
+  };
+  using Tape = std::vector<Step>;
+
+  /// B_Ξ = B_N over `windows` (as many as W2 was given). `history`, if given, receives
+  /// B_1 … B_N; `tape`, if given, what Backward() needs. Throws Error if a transition is
+  /// singular or an entry is not finite.
+  Matrix Information(const std::vector<Window>& windows,
+                     std::vector<Eigen::MatrixXd>* history = nullptr, Tape* tape = nullptr) const;
+
+  /// Given B̄ = ∂J/∂B_Ξ and the tape of Information() on the same windows, the gradients
+  /// of J with respect to each T_n and O_n.
+  struct Adjoint {
+    std::vector<Transition> T;
+    std::vector<O> O_n;
+  };
+  Adjoint Backward(const std::vector<Window>& windows, const Tape& tape, const Matrix& B_bar) const;
+
+ private:
+  Matrix B0_;
+  Eigen::Matrix<double, kNoise, 1> sqrt_noise_;  // √(H s_k), k = 3 … 14
+  using Weight = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, O::MaxRowsAtCompileTime,
+                               O::MaxRowsAtCompileTime>;
+  std::vector<Weight> W2_;
+};
+
+}  // namespace oat
