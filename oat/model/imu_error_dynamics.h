@@ -115,7 +115,9 @@ class ImuErrorDynamics {
     const Eigen::Matrix<T, 3, Cols> L_p = Lambda->template middleRows<3>(kP);
     const Eigen::Matrix<T, 3, Cols> L_theta = Lambda->template middleRows<3>(kTheta);
     const Eigen::Matrix<T, 3, Cols> L_v = Lambda->template middleRows<3>(kV);
-    Lambda->template middleRows<3>(kTheta) += dt * (W_ * L_theta - M_.transpose() * L_v);
+    // Coefficient-based products: at these sizes Eigen would otherwise pick its blocked GEMM.
+    Lambda->template middleRows<3>(kTheta) +=
+        dt * (W_.lazyProduct(L_theta) - M_.transpose().lazyProduct(L_v));
     Lambda->template middleRows<3>(kV) += dt * L_p;
   }
 

@@ -433,17 +433,35 @@ struct ObservabilityObjective::Impl {
   void AccumulateTransition(const Eigen::Matrix4Xd& c, int n, const TransitionBlock& Phi_bar,
                             const std::vector<PartialRows>& partials,
                             Eigen::Matrix4Xd* gradient) const {
-    // Λ_k = (A_{K−1} ⋯ A_{k+1})ᵀ Φ̄, rows p, θ, v and columns 0 … 14 (all that is read).
-    TransitionBlock Lambda = Phi_bar;
+    // Λ_k = (A_{K−1} ⋯ A_{k+1})ᵀ Φ̄ on rows p, θ, v. The step acts on Λ's rows, column by
+    // column, and only its θ, b_g and b_a columns are read (Φ_{<k}'s θ rows vanish in the p, v
+    // and b_a columns), so the written-out path keeps those 9; the reference keeps all 15.
+    using Reduced = Eigen::Matrix<double, 9, 9>;
+    Reduced reduced;
+    TransitionBlock Lambda;
+    if constexpr (kWrittenOut) {
+      reduced << Phi_bar.middleCols<3>(3), Phi_bar.middleCols<6>(9);
+    } else {
+      Lambda = Phi_bar;
+    }
     const std::vector<SampleWeights>& steps = imu_weights[n];
     for (size_t kk = steps.size(); kk-- > 0;) {
       const double t = starts[n] + static_cast<double>(kk) * dt;
       const SampleWeights& s = steps[kk];
       // R_k rows θ = partials[k]; R_k rows b_a are identity rows.
       const PartialRows& R_theta = partials[kk];
-      const Mat3 A_theta_theta = Lambda.middleRows<3>(3) * R_theta.transpose();
-      const Mat3 A_v_theta = Lambda.middleRows<3>(6) * R_theta.transpose();
-      const Mat3 A_v_ba = Lambda.block<3, 3>(6, 12);
+      Mat3 A_theta_theta, A_v_theta, A_v_ba;
+      if constexpr (kWrittenOut) {
+        Eigen::Matrix<double, 3, 6> R6;
+        R6 << R_theta.middleCols<3>(3), R_theta.middleCols<3>(9);
+        A_theta_theta = reduced.block<3, 6>(3, 0) * R6.transpose();
+        A_v_theta = reduced.block<3, 6>(6, 0) * R6.transpose();
+        A_v_ba = reduced.block<3, 3>(6, 6);
+      } else {
+        A_theta_theta = Lambda.middleRows<3>(3) * R_theta.transpose();
+        A_v_theta = Lambda.middleRows<3>(6) * R_theta.transpose();
+        A_v_ba = Lambda.block<3, 3>(6, 12);
+      }
       std::array<double, 8> d;
       Mat3 R;
       Vec3 omega, accel;
@@ -469,7 +487,12 @@ struct ObservabilityObjective::Impl {
       }
       ChainAttitudeToControlPoints(d, s, dt, gradient);
       // Λ_{k−1} = A_kᵀ Λ_k with F_k at the double values.
-      ImuErrorDynamics<double>(R, omega, accel).EulerStepTranspose(dt, &Lambda);
+      const ImuErrorDynamics<double> dynamics(R, omega, accel);
+      if constexpr (kWrittenOut) {
+        dynamics.EulerStepTranspose(dt, &reduced);
+      } else {
+        dynamics.EulerStepTranspose(dt, &Lambda);
+      }
     }
   }
 };

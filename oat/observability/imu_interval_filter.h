@@ -81,7 +81,7 @@ class ImuIntervalFilter {
   Eigen::Matrix<double, kNoise, 1> sqrt_noise_;  // √(H s_k), k = 3 … 14
   using Weight = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, O::MaxRowsAtCompileTime,
                                O::MaxRowsAtCompileTime>;
-  std::vector<Weight> W2_;
+  std::vector<Weight> W2_factor_;  // L with W2 = Lᵀ L, one per window
 };
 
 }  // namespace oat

@@ -69,10 +69,17 @@ VisualInertialO<T> VisualInertialObservabilityMatrix(const Eigen::Matrix<T, 3, 3
     ThrowFieldError("order", order, "Lie derivative order must be in [0, 4]");
   }
   const auto pure = [](const Vec3& v) { return Quat(T(0), v(0), v(1), v(2)); };
-  const auto half_unit = [](int k) {
-    Quat e(T(0), T(0), T(0), T(0));
-    e.vec()(k) = T(0.5);
-    return e;
+  // p ⊗ ½e_k = ½ (−p_k, p_w e_k + p_vec × e_k): a signed permutation, no products.
+  const auto times_half_unit = [](const Quat& p, int k) {
+    const T h(0.5);
+    switch (k) {
+      case 0:
+        return Quat(-h * p.x(), h * p.w(), h * p.z(), -h * p.y());
+      case 1:
+        return Quat(-h * p.y(), -h * p.z(), h * p.w(), h * p.x());
+      default:
+        return Quat(-h * p.z(), h * p.y(), -h * p.x(), h * p.w());
+    }
   };
   const Quat qc(T(q_IC.w()), T(q_IC.x()), T(q_IC.y()), T(q_IC.z()));
   const Vec3 pc = p_IC.cast<T>();
@@ -116,9 +123,10 @@ VisualInertialO<T> VisualInertialObservabilityMatrix(const Eigen::Matrix<T, 3, 3
       const Quat tail = w_i * qc;  // w^i ⊗ q_IC
       const Quat full = q * tail;  // q ⊗ w^i ⊗ q_IC
       for (int k = 0; k < 3; ++k) {
-        const Quat e = half_unit(k);
-        if (theta) O.template block<4, 1>(row + 3, Vi::kDq + k) = (q * e * tail).coeffs();
-        if (qic) O.template block<4, 1>(row + 3, Vi::kDqic + k) = (full * e).coeffs();
+        if (theta) {
+          O.template block<4, 1>(row + 3, Vi::kDq + k) = (times_half_unit(q, k) * tail).coeffs();
+        }
+        if (qic) O.template block<4, 1>(row + 3, Vi::kDqic + k) = times_half_unit(full, k).coeffs();
       }
     }
     if (bg) {
@@ -139,7 +147,7 @@ VisualInertialO<T> VisualInertialObservabilityMatrix(const Eigen::Matrix<T, 3, 3
     if (bg) {
       for (int k = 0; k < 3; ++k) {
         dw_i[k] =
-            Quat(Eigen::Matrix<T, 4, 1>((dw_i[k] * w).coeffs() + (w_i * half_unit(k)).coeffs()));
+            Quat(Eigen::Matrix<T, 4, 1>((dw_i[k] * w).coeffs() + times_half_unit(w_i, k).coeffs()));
       }
     }
     w_i = w_i * w;

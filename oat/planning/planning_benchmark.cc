@@ -1,7 +1,8 @@
 // docs/benchmarks.md target 5: one full Ipopt optimisation per method from the default random
 // trajectory of seeds 0 … 9. Each benchmark argument is a seed; counters give Ipopt's
 // iterations, the metric before/after (J_obs, the planner's own metric; E²LOG tr(p_IC)
-// for MMA) and J_accel after. Medians over seeds: docs/benchmarks.md.
+// for MMA) and J_accel after; the marginal variants are configs/paper.yaml's. Medians over
+// seeds: docs/benchmarks.md. Compare two builds by running each (docs/benchmarks.md).
 #include <benchmark/benchmark.h>
 
 #include "oat/planning/planner.h"
@@ -9,12 +10,13 @@
 
 namespace {
 
-void Plan(benchmark::State& state, oat::PlannerMethod method) {
+void Plan(benchmark::State& state, oat::PlannerMethod method, bool marginal = false) {
   oat::RandomTrajectoryOptions random;
   random.seed = static_cast<std::uint64_t>(state.range(0));
   const oat::FlatTrajectory<double> initial = oat::GenerateRandomTrajectory(random).trajectory;
   oat::PlannerOptions options;
   options.method = method;
+  options.observability.metric.marginal = marginal;
   oat::sensor::Calibration rig;
   rig.T_IC_initial.p = Eigen::Vector3d(0.1, 0.0, 0.0);
   rig.T_IC_initial.q = Eigen::Quaterniond(0.5, -0.5, 0.5, -0.5);
@@ -31,9 +33,24 @@ void Plan(benchmark::State& state, oat::PlannerMethod method) {
 void BM_PlanDeterministic(benchmark::State& s) { Plan(s, oat::PlannerMethod::kDeterministic); }
 void BM_PlanStochastic(benchmark::State& s) { Plan(s, oat::PlannerMethod::kStochastic); }
 void BM_PlanMma(benchmark::State& s) { Plan(s, oat::PlannerMethod::kMinimumAcceleration); }
+// configs/paper.yaml's two marginal planners: tr of the marginal p_IC information.
+void BM_PlanDeterministicMarginal(benchmark::State& s) {
+  Plan(s, oat::PlannerMethod::kDeterministic, true);
+}
+void BM_PlanStochasticMarginal(benchmark::State& s) {
+  Plan(s, oat::PlannerMethod::kStochastic, true);
+}
 BENCHMARK(BM_PlanMma)->DenseRange(0, 9)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PlanDeterministic)->DenseRange(0, 9)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PlanStochastic)->DenseRange(0, 9)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlanDeterministicMarginal)
+    ->DenseRange(0, 9)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlanStochasticMarginal)
+    ->DenseRange(0, 9)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
