@@ -6,25 +6,15 @@
 
 #include "oat/common/file_io.h"
 #include "oat/planning/planner.h"
-#include "oat/trajectory/random_trajectory.h"
+#include "oat/planning/test_plans.h"
 
 namespace oat {
 namespace {
 
 using ::testing::HasSubstr;
 
-FlatTrajectory<double> Initial(std::uint64_t seed = 2) {
-  RandomTrajectoryOptions o;
-  o.seed = seed;
-  return GenerateRandomTrajectory(o).trajectory;
-}
-
-sensor::Calibration Rig() {
-  sensor::Calibration rig;
-  rig.T_IC_initial.p = Eigen::Vector3d(0.1, 0.0, 0.0);
-  rig.T_IC_initial.q = Eigen::Quaterniond(0.5, -0.5, 0.5, -0.5);
-  return rig;
-}
+using testing::Initial;
+using testing::Rig;
 
 // Minimises xᵀHx subject to the boundary variables fixed at x_b and the rows `active` of
 // A x held at their bounds b: the KKT system [2H_ff A_fᵀ; A_f 0][x_f; λ] = [−2H_fb x_b;
