@@ -2,8 +2,10 @@
 // trajectory of seeds 0 … 9. Each benchmark argument is a seed; counters give Ipopt's
 // iterations, the metric before/after (J_obs, the planner's own metric; E²LOG tr(p_IC)
 // for MMA) and J_accel after. Medians over seeds: docs/benchmarks.md.
+// BM_PlanWorkerOverhead: what a worker process (plan_worker.h) adds to a plan.
 #include <benchmark/benchmark.h>
 
+#include "oat/planning/plan_worker.h"
 #include "oat/planning/planner.h"
 #include "oat/trajectory/random_trajectory.h"
 
@@ -31,6 +33,22 @@ void Plan(benchmark::State& state, oat::PlannerMethod method) {
 void BM_PlanDeterministic(benchmark::State& s) { Plan(s, oat::PlannerMethod::kDeterministic); }
 void BM_PlanStochastic(benchmark::State& s) { Plan(s, oat::PlannerMethod::kStochastic); }
 void BM_PlanMma(benchmark::State& s) { Plan(s, oat::PlannerMethod::kMinimumAcceleration); }
+// MMA stopped at Ipopt's starting point, in this process (0) or in a worker process (1): the
+// difference is the fork, the pipe and reaping the worker.
+void BM_PlanWorkerOverhead(benchmark::State& state) {
+  const oat::FlatTrajectory<double> initial =
+      oat::GenerateRandomTrajectory(oat::RandomTrajectoryOptions{}).trajectory;
+  oat::PlannerOptions options;
+  options.method = oat::PlannerMethod::kMinimumAcceleration;
+  options.solver.max_iterations = 0;
+  const bool in_worker = state.range(0) == 1;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(in_worker ? oat::PlanTrajectoryInWorker(options, initial, {})
+                                       : oat::PlanTrajectory(options, initial, {}));
+  }
+}
+
+BENCHMARK(BM_PlanWorkerOverhead)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PlanMma)->DenseRange(0, 9)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PlanDeterministic)->DenseRange(0, 9)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PlanStochastic)->DenseRange(0, 9)->Iterations(1)->Unit(benchmark::kMillisecond);
