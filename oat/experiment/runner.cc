@@ -19,6 +19,7 @@
 #include "oat/common/yaml.h"
 #include "oat/common/yaml_archive.h"
 #include "oat/estimation/evaluation.h"
+#include "oat/planning/plan_worker.h"
 #include "oat/trajectory/sampling.h"
 #include "oat/trajectory/trajectory_io.h"
 
@@ -67,9 +68,11 @@ bool IsOk(const YAML::Node& status) {
 
 /// The trial's trajectory for `method`: read back if a previous call wrote it, else the
 /// random trajectory of the trial or a plan from it, written (samples first, then the
-/// trajectory file, which marks it complete).
+/// trajectory file, which marks it complete). The plan is made in a worker process of its
+/// own if `plan_in_worker` (other threads may be planning: Ipopt's MUMPS is not
+/// thread-safe, plan_worker.h), else in this thread; the result is the same bit for bit.
 FlatTrajectory<double> TrialTrajectory(const ExperimentOptions& options, const std::string& dir,
-                                       int trial, int method_index, std::mutex* planner_mutex,
+                                       int trial, int method_index, bool plan_in_worker,
                                        bool* planned) {
   const std::string path = Join(dir, TrajectoryPath(options, trial, method_index));
   *planned = false;
@@ -87,10 +90,10 @@ FlatTrajectory<double> TrialTrajectory(const ExperimentOptions& options, const s
   if (method.plan) {
     const sensor::Calibration rig = options.PlannerRig(method_index, trial);
     const sensor::RigidTransform& T_IC = rig.T_IC_initial;
-    PlanResult plan = [&] {
-      const std::lock_guard<std::mutex> lock(*planner_mutex);  // Ipopt + MUMPS: one at a time
-      return PlanTrajectory(method.planner, initial, rig, options.estimator.prior);
-    }();
+    PlanResult plan =
+        plan_in_worker
+            ? PlanTrajectoryInWorker(method.planner, initial, rig, options.estimator.prior)
+            : PlanTrajectory(method.planner, initial, rig, options.estimator.prior);
     const double violation = plan.constraints.max_violation();
     if (!(violation <= kMaxPlannedViolation)) {
       throw Error("planner " + method.name +
@@ -263,7 +266,7 @@ ExperimentSummary RunExperiment(const ExperimentOptions& options, const std::str
     method_configs.push_back(yaml::Emit(config));
   }
 
-  std::mutex planner_mutex, progress_mutex;
+  std::mutex progress_mutex;
   std::atomic<int> failed{0}, plans{0};
   int done = 0;
   const auto tick = [&] {
@@ -272,6 +275,8 @@ ExperimentSummary RunExperiment(const ExperimentOptions& options, const std::str
     if (progress) progress(done, total);
   };
   const int jobs = options.jobs > 0 ? options.jobs : tbb::info::default_concurrency();
+  // One job: nothing runs beside a plan, which is then made in this process.
+  const bool plan_in_workers = jobs > 1;
   tbb::task_arena arena(jobs);
   arena.execute([&] {
     tbb::parallel_for(
@@ -284,7 +289,7 @@ ExperimentSummary RunExperiment(const ExperimentOptions& options, const std::str
             try {
               bool planned = false;
               trajectory = TrialTrajectory(options, dir, group.front().trial, group.front().method,
-                                           &planner_mutex, &planned);
+                                           plan_in_workers, &planned);
               if (planned) ++plans;
             } catch (const std::exception& e) {
               plan_error = std::string("trajectory: ") + e.what();

@@ -10,8 +10,9 @@
 ///
 /// A run's .yaml is written last, atomically, so a run with an "ok" status file is finished:
 /// a restarted experiment skips it, and a killed one leaves no half-written file.
-/// Trajectories are planned once per (trial, method); planning is serialised (Ipopt's
-/// MUMPS is not thread-safe) while the other workers fly and estimate.
+/// Trajectories are planned once per (trial, method); with more than one job each plan runs
+/// in a worker process of its own (Ipopt's MUMPS is not thread-safe; plan_worker.h), so the
+/// results are the same bit for bit with any number of jobs.
 
 #include <yaml-cpp/yaml.h>
 
