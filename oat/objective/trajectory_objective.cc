@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cmath>
+#include <mutex>
 
 #include "oat/common/jet.h"
 #include "oat/model/imu_error_dynamics.h"
@@ -285,6 +286,18 @@ struct ObservabilityObjective::Impl {
   double dt = 0.0;                            // IMU period
   std::unique_ptr<ImuIntervalFilter> filter;  // the stochastic recursion
 
+  // What one stochastic evaluation allocates, kept between calls: reallocating it at every
+  // iterate cost the planners tens of thousands of page faults per plan. A call that finds
+  // it in use (another thread evaluating the same objective) works in its own.
+  struct Workspace {
+    std::vector<ImuIntervalFilter::Window> windows;
+    std::vector<std::vector<PartialRows>> partials;
+    ImuIntervalFilter::Tape tape;
+    ImuIntervalFilter::Adjoint adjoint;
+  };
+  mutable std::mutex workspace_mutex;
+  mutable Workspace workspace;
+
   // The metric's columns of O and where the selection sits among them.
   std::vector<int> Columns() const {
     if (options.metric.marginal || options.method == InformationMethod::kStochastic) {
@@ -408,16 +421,16 @@ struct ObservabilityObjective::Impl {
     }
     ChainAttitudeToControlPoints(d, window_weights[n], 1.0, gradient);
   }
-  std::vector<ImuIntervalFilter::Window> FilterWindows(
-      const Eigen::Matrix4Xd& c, std::vector<std::vector<PartialRows>>* partials) const {
-    std::vector<ImuIntervalFilter::Window> windows(starts.size());
+  // Fills *windows (and *partials), reusing their storage.
+  void FilterWindows(const Eigen::Matrix4Xd& c, std::vector<ImuIntervalFilter::Window>* windows,
+                     std::vector<std::vector<PartialRows>>* partials) const {
+    windows->resize(starts.size());
     if (partials != nullptr) partials->resize(starts.size());
     for (size_t n = 0; n < starts.size(); ++n) {
       const int i = static_cast<int>(n);
-      windows[n].T = WindowTransition(c, i, partials ? &(*partials)[n] : nullptr);
-      windows[n].O_n = ClosedFormO(WindowState(c, i), nominal, options.order);
+      (*windows)[n].T = WindowTransition(c, i, partials ? &(*partials)[n] : nullptr);
+      (*windows)[n].O_n = ClosedFormO(WindowState(c, i), nominal, options.order);
     }
-    return windows;
   }
 
   // Reverse through window n's transition product, contracting Φ̄ (given on its rows p, θ, v
@@ -594,31 +607,36 @@ double ObservabilityObjective::Evaluate(const Eigen::Matrix4Xd& c,
       }
       return EvaluateMetric(A, m.SelectionInColumns(), m.options.metric);
     }
-    std::vector<VisualInertialO<FlatJet>> O_jets(N);
+    // Two passes, so that no window's jets are kept: O in doubles for A_Ξ and Ḡ, then O
+    // with its flat-output derivatives, contracted at once.
     std::vector<Eigen::MatrixXd> O_values(N);
     for (int n = 0; n < N; ++n) {
-      O_jets[n] = m.WindowOJetClosedForm(c, n, blocks);
-      O_values[n] = O_jets[n](Eigen::all, columns).unaryExpr([](const FlatJet& e) { return e.a; });
+      O_values[n] =
+          ClosedFormO(m.WindowState(c, n), m.nominal, m.options.order, blocks)(Eigen::all, columns);
       A.noalias() += O_values[n].transpose() * m.W1 * O_values[n];
     }
     Eigen::MatrixXd G_bar;
     const double J = EvaluateMetric(A, m.SelectionInColumns(), m.options.metric, &G_bar);
     for (int n = 0; n < N; ++n) {
-      m.AccumulateClosedFormO(O_jets[n], 2.0 * m.W1 * O_values[n] * G_bar, columns, n, gradient);
+      m.AccumulateClosedFormO(m.WindowOJetClosedForm(c, n, blocks),
+                              2.0 * m.W1 * O_values[n] * G_bar, columns, n, gradient);
     }
     return J;
   }
 
-  std::vector<std::vector<PartialRows>> partials;
-  const std::vector<ImuIntervalFilter::Window> windows =
-      m.FilterWindows(c, gradient != nullptr ? &partials : nullptr);
-  ImuIntervalFilter::Tape tape;
+  const std::unique_lock<std::mutex> lock(m.workspace_mutex, std::try_to_lock);
+  Impl::Workspace own;
+  Impl::Workspace& w = lock.owns_lock() ? m.workspace : own;
+  const std::vector<ImuIntervalFilter::Window>& windows = w.windows;
+  m.FilterWindows(c, &w.windows, gradient != nullptr ? &w.partials : nullptr);
   const Eigen::MatrixXd B =
-      m.filter->Information(windows, nullptr, gradient != nullptr ? &tape : nullptr);
+      m.filter->Information(windows, nullptr, gradient != nullptr ? &w.tape : nullptr);
   if (gradient == nullptr) return EvaluateMetric(B, m.selection, m.options.metric);
   Eigen::MatrixXd B_bar;
   const double J = EvaluateMetric(B, m.selection, m.options.metric, &B_bar);
-  const ImuIntervalFilter::Adjoint adjoint = m.filter->Backward(windows, tape, B_bar);
+  m.filter->Backward(windows, w.tape, B_bar, &w.adjoint);
+  const ImuIntervalFilter::Adjoint& adjoint = w.adjoint;
+  const std::vector<std::vector<PartialRows>>& partials = w.partials;
   const std::vector<int> columns = AllColumns(Vi::kTangentDim);
   for (int n = 0; n < N; ++n) {
     m.AccumulateClosedFormO(m.WindowOJetClosedForm(c, n), adjoint.O_n[n], columns, n, gradient);
@@ -691,7 +709,9 @@ InformationReport ObservabilityObjective::Report(const Eigen::Matrix4Xd& c) cons
       report.information += report.per_window.back();
     }
   } else {
-    report.information = m.filter->Information(m.FilterWindows(c, nullptr), &report.per_window);
+    std::vector<ImuIntervalFilter::Window> windows;
+    m.FilterWindows(c, &windows, nullptr);
+    report.information = m.filter->Information(windows, &report.per_window);
   }
   report.metric = EvaluateMetric(report.information, m.selection, m.options.metric);
   return report;

@@ -161,14 +161,13 @@ ImuIntervalFilter::Matrix ImuIntervalFilter::Information(const std::vector<Windo
   return B;
 }
 
-ImuIntervalFilter::Adjoint ImuIntervalFilter::Backward(const std::vector<Window>& windows,
-                                                       const Tape& steps,
-                                                       const Matrix& B_bar_in) const {
+void ImuIntervalFilter::Backward(const std::vector<Window>& windows, const Tape& steps,
+                                 const Matrix& B_bar_in, Adjoint* out) const {
   const size_t N = windows.size();
   if (steps.size() != N) {
     ThrowFieldError("tape (count)", steps.size(), "must have one step per window");
   }
-  Adjoint adjoint;
+  Adjoint& adjoint = *out;
   adjoint.T.resize(N);
   adjoint.O_n.resize(N);
   Matrix B_bar = Symmetrized(B_bar_in);  // ∂J/∂B_{n+1}
@@ -196,7 +195,6 @@ ImuIntervalFilter::Adjoint ImuIntervalFilter::Backward(const std::vector<Window>
     G.diagonal().array() += 1.0;
     B_bar = Symmetrized(G.transpose() * Y_bar * G);
   }
-  return adjoint;
 }
 
 }  // namespace oat

@@ -74,7 +74,9 @@ class ImuIntervalFilter {
     std::vector<Transition> T;
     std::vector<O> O_n;
   };
-  Adjoint Backward(const std::vector<Window>& windows, const Tape& tape, const Matrix& B_bar) const;
+  /// Fills *adjoint, reusing its storage (the planners call this at every iterate).
+  void Backward(const std::vector<Window>& windows, const Tape& tape, const Matrix& B_bar,
+                Adjoint* adjoint) const;
 
  private:
   Matrix B0_;
