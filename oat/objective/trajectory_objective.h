@@ -15,12 +15,16 @@
 ///                   times, and B_0 = P_0⁻¹ from the estimator's prior.
 /// and J = metric(A_Ξ or B_Ξ) on the selected blocks (metrics.h). Planning maximises J.
 ///
-/// Gradients: deterministic by forward-mode jets over the control points that shape each
-/// window (O carries their derivatives); stochastic by the adjoint of the recursion
-/// (StochasticInformationAdjoint), then reverse through each window's transition product
-/// and forward-mode jets through the flatness map at every IMU step. F and G are those of
-/// oat/model/imu_error_dynamics.h, the same as the filter's; the IMU noise is isotropic per
-/// sensor, so G Q_c Gᵀ does not depend on the attitude and contributes no gradient.
+/// How (since issue 13; docs/math.md §2, §5, §12): O_n is the VI model's observability
+/// matrix written out (VisualInertialObservabilityMatrix), B_Ξ the information-form filter
+/// of imu_interval_filter.h. Gradients: O_n carries its derivatives with respect to the 8
+/// flat outputs that shape it (a, jerk, ψ, ψ̇) as forward-mode jets; the stochastic method
+/// reverses the filter (ImuIntervalFilter::Backward), then each window's transition product
+/// and, at every IMU step, the flatness map's R, ω, c by hand (FlatAttitude::Adjoint). F and G
+/// are those of oat/model/imu_error_dynamics.h, the same as the filter's; the IMU noise is
+/// isotropic per sensor, so G Q_c Gᵀ does not depend on the attitude and contributes no
+/// gradient. EvaluateReference() keeps the implementation before issue 13 (jets through the
+/// Lie derivatives, the covariance-form recursion of information.h) as the tests' reference.
 ///
 ///     oat::ObservabilityOptions options;            // E²LOG, r = 2, H = 0.2 s, tr(p_IC)
 ///     oat::sensor::Calibration rig;                 // or a dataset's calibration.yaml

@@ -15,7 +15,8 @@
 /// positive-definite P⁺_n and Y_n are inverted through their Cholesky factors (an Error if
 /// either is not positive definite), and B_Ξ = Φ⁻ᵀ Y Φ⁻¹ is formed by LU solves with Φ,
 /// so Φ and B_Ξ are never inverted. Y_n can be ill-conditioned when the information is
-/// very large; a Kalman-form update would avoid inverting it (docs/benchmarks.md).
+/// very large. For the VI error state, imu_interval_filter.h runs the same recursion in
+/// information form without inverting Y or P⁺; this generic form is its reference.
 
 #include <Eigen/Core>
 #include <vector>
