@@ -146,17 +146,17 @@ FlatOutputDerivatives<FlatJet> SeededAttitudeOutputs(const FlatOutputDerivatives
   return r;
 }
 
-/// Adds scale · Σ_p d_p ∂y_p/∂c for d over the 8 FlatJet variables.
+/// Adds scale · Σ_p d_p ∂y_p/∂c for d over the 8 FlatJet variables (a, jerk: spline
+/// derivatives 2 and 3 of x, y, z; ψ, ψ̇: derivatives 0 and 1 of the yaw).
 void ChainAttitudeToControlPoints(const std::array<double, 8>& d, const SampleWeights& s,
                                   double scale, Eigen::Matrix4Xd* gradient) {
-  std::array<double, kFlatParams> g{};
-  for (int a = 0; a < 3; ++a) {
-    g[6 + a] = d[a];
-    g[9 + a] = d[3 + a];
+  const int k = static_cast<int>(s.W.rows());
+  for (int j = 0; j < k; ++j) {
+    const int point = s.first + j;
+    const double w0 = s.W(j, 0), w1 = s.W(j, 1), w2 = s.W(j, 2), w3 = s.W(j, 3);
+    for (int a = 0; a < 3; ++a) (*gradient)(a, point) += scale * (d[a] * w2 + d[3 + a] * w3);
+    (*gradient)(kYaw, point) += scale * (d[6] * w0 + d[7] * w1);
   }
-  g[12] = d[6];
-  g[13] = d[7];
-  ChainToControlPoints(g, s, scale, gradient);
 }
 
 /// The closed-form observability matrix at a flat state (zero nominal biases).

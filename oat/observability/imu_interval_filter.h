@@ -35,7 +35,12 @@ class ImuIntervalFilter {
   static constexpr int kImu = 15;                              // p, θ, v, b_g, b_a
   static constexpr int kMoving = 9;                            // p, θ, v
   static constexpr int kNoise = 12;                            // θ, v, b_g, b_a
-  using Matrix = Eigen::Matrix<double, kN, kN>;
+  /// Every matrix of the recursion, sized at run time within a fixed capacity: no heap, and
+  /// one instantiation of each product for the compiler (fixed sizes cost ~1 min per build).
+  using Dense = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0,
+                              VisualInertialModel::kOutputDim*(kMaxLieOrder + 1),
+                              VisualInertialModel::kOutputDim*(kMaxLieOrder + 1)>;
+  using Matrix = Dense;                                     ///< 21 × 21 information matrices
   using Transition = Eigen::Matrix<double, kMoving, kImu>;  ///< rows p, θ, v of Φ_n
   using O = VisualInertialO<double>;
 
@@ -54,11 +59,11 @@ class ImuIntervalFilter {
 
   /// What Backward() needs of the forward pass, one entry per window.
   struct Step {
-    Transition Psi;                            ///< the structured block of Φ⁻¹
-    Eigen::Matrix<double, kN, kNoise> E;       ///< √H Φ S^{1/2}
-    Eigen::Matrix<double, kN, kNoise> BEMinv;  ///< B E M⁻¹
-    Matrix B_plus;                             ///< (P⁺)⁻¹
-    Matrix B_next;                             ///< B_{n+1}
+    Dense Psi;     ///< the structured 9 × 15 block of Φ⁻¹
+    Dense E;       ///< √H Φ S^{1/2}, 21 × 12
+    Dense BEMinv;  ///< B E M⁻¹, 21 × 12
+    Dense B_plus;  ///< (P⁺)⁻¹
+    Dense B_next;  ///< B_{n+1}
   };
   using Tape = std::vector<Step>;
 
@@ -79,11 +84,9 @@ class ImuIntervalFilter {
                 Adjoint* adjoint) const;
 
  private:
-  Matrix B0_;
+  Dense B0_;
   Eigen::Matrix<double, kNoise, 1> sqrt_noise_;  // √(H s_k), k = 3 … 14
-  using Weight = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, O::MaxRowsAtCompileTime,
-                               O::MaxRowsAtCompileTime>;
-  std::vector<Weight> W2_factor_;  // L with W2 = Lᵀ L, one per window
+  std::vector<Dense> W2_factor_;                 // L with W2 = Lᵀ L, one per window
 };
 
 }  // namespace oat
