@@ -14,7 +14,8 @@
 ///       M = I₁₂ + Eᵀ B E,   (P⁺)⁻¹ = B − B E M⁻¹ Eᵀ B,
 ///       Y = (P⁺)⁻¹ + Oᵀ W2 O,   B_{n+1} = Φ⁻ᵀ Y Φ⁻¹.
 ///
-/// The one matrix factorised per window is M, which is ≥ I and so always well conditioned;
+/// W2 is factored once per window, W2 = Lᵀ L (pivoted LDLᵀ), so Oᵀ W2 O = (L O)ᵀ (L O). The
+/// one matrix factorised per window is M, which is ≥ I and so always well conditioned;
 /// neither P⁺ nor Y is inverted, and no 21 × 21 inverse is formed (the covariance-form
 /// StochasticInformation of information.h inverts both; it is kept as the reference and
 /// the two agree to rounding, oat/objective's tests). The adjoint, for exact gradients:
