@@ -599,22 +599,16 @@ double ObservabilityObjective::Evaluate(const Eigen::Matrix4Xd& c,
     const unsigned blocks = BlocksOf(columns);
     const int n_cols = static_cast<int>(columns.size());
     Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n_cols, n_cols);
-    if (gradient == nullptr) {
-      for (int n = 0; n < N; ++n) {
-        const Eigen::MatrixXd O = ClosedFormO(m.WindowState(c, n), m.nominal, m.options.order,
-                                              blocks)(Eigen::all, columns);
-        A.noalias() += O.transpose() * m.W1 * O;
-      }
-      return EvaluateMetric(A, m.SelectionInColumns(), m.options.metric);
-    }
-    // Two passes, so that no window's jets are kept: O in doubles for A_Ξ and Ḡ, then O
-    // with its flat-output derivatives, contracted at once.
-    std::vector<Eigen::MatrixXd> O_values(N);
+    // With the gradient, two passes, so that no window's jets are kept: O in doubles for A_Ξ
+    // and Ḡ, then O with its flat-output derivatives, contracted at once.
+    std::vector<Eigen::MatrixXd> O_values(gradient != nullptr ? N : 0);
     for (int n = 0; n < N; ++n) {
-      O_values[n] =
+      Eigen::MatrixXd O =
           ClosedFormO(m.WindowState(c, n), m.nominal, m.options.order, blocks)(Eigen::all, columns);
-      A.noalias() += O_values[n].transpose() * m.W1 * O_values[n];
+      A.noalias() += O.transpose() * m.W1 * O;
+      if (gradient != nullptr) O_values[n] = std::move(O);
     }
+    if (gradient == nullptr) return EvaluateMetric(A, m.SelectionInColumns(), m.options.metric);
     Eigen::MatrixXd G_bar;
     const double J = EvaluateMetric(A, m.SelectionInColumns(), m.options.metric, &G_bar);
     for (int n = 0; n < N; ++n) {

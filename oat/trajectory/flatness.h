@@ -35,6 +35,24 @@ inline constexpr double kMinThrustAcceleration = 1e-6;
 /// ‖z_B × x_C‖ below which the yaw is undefined (thrust axis along the heading).
 inline constexpr double kMinHeadingSine = 1e-6;
 
+namespace internal {
+/// The flatness map's two conditions, shared by FlatnessMap and FlatAttitude: Error unless
+/// the collective thrust c and the heading sine ‖z_B × x_C‖ are large enough.
+inline void CheckThrust(double t, double c) {
+  if (!(c >= kMinThrustAcceleration)) {
+    throw Error("flatness at t = " + ToString(t) + ": collective thrust ‖a − g_W‖ = " +
+                ToString(c) + " m/s² vanishes (free fall); the attitude is undefined");
+  }
+}
+inline void CheckHeading(double t, double yaw, double heading_sine) {
+  if (!(heading_sine >= kMinHeadingSine)) {
+    throw Error("flatness at t = " + ToString(t) +
+                ": the thrust axis is parallel to the heading (yaw = " + ToString(yaw) +
+                " rad); the attitude is undefined");
+  }
+}
+}  // namespace internal
+
 /// Flat outputs and their time derivatives at one time.
 template <typename T>
 struct FlatOutputDerivatives {
@@ -82,20 +100,13 @@ FlatState<T> FlatnessMap(const FlatOutputDerivatives<T>& y,
 
   const Vec3 thrust_vector = y.a - GravityW().cast<T>();
   const T c = thrust_vector.norm();
-  if (!(ScalarValue(c) >= kMinThrustAcceleration)) {
-    throw Error("flatness at t = " + ToString(y.t) + ": collective thrust ‖a − g_W‖ = " +
-                ToString(ScalarValue(c)) + " m/s² vanishes (free fall); the attitude is undefined");
-  }
+  internal::CheckThrust(y.t, ScalarValue(c));
   const Vec3 z_B = thrust_vector / c;
   const Vec3 x_C(cos(y.yaw), sin(y.yaw), T(0));
   const Vec3 y_C(-sin(y.yaw), cos(y.yaw), T(0));
   const Vec3 z_cross_x = z_B.cross(x_C);
   const T heading_sine = z_cross_x.norm();  // = x_B·x_C
-  if (!(ScalarValue(heading_sine) >= kMinHeadingSine)) {
-    throw Error("flatness at t = " + ToString(y.t) +
-                ": the thrust axis is parallel to the heading (yaw = " +
-                ToString(ScalarValue(y.yaw)) + " rad); the attitude is undefined");
-  }
+  internal::CheckHeading(y.t, ScalarValue(y.yaw), ScalarValue(heading_sine));
   const Vec3 y_B = z_cross_x / heading_sine;
   const Vec3 x_B = y_B.cross(z_B);
   out.R_WI.col(0) = x_B;
@@ -152,20 +163,13 @@ class FlatAttitude {
   explicit FlatAttitude(const FlatOutputDerivatives<double>& y) : j_(y.j), yaw_rate_(y.yaw_rate) {
     const Vec3 thrust_vector = y.a - GravityW();
     c_ = thrust_vector.norm();
-    if (!(c_ >= kMinThrustAcceleration)) {
-      throw Error("flatness at t = " + ToString(y.t) + ": collective thrust ‖a − g_W‖ = " +
-                  ToString(c_) + " m/s² vanishes (free fall); the attitude is undefined");
-    }
+    internal::CheckThrust(y.t, c_);
     z_ = thrust_vector / c_;
     x_C_ = Vec3(std::cos(y.yaw), std::sin(y.yaw), 0.0);
     y_C_ = Vec3(-std::sin(y.yaw), std::cos(y.yaw), 0.0);
     const Vec3 z_cross_x = z_.cross(x_C_);
     s_ = z_cross_x.norm();
-    if (!(s_ >= kMinHeadingSine)) {
-      throw Error("flatness at t = " + ToString(y.t) +
-                  ": the thrust axis is parallel to the heading (yaw = " + ToString(y.yaw) +
-                  " rad); the attitude is undefined");
-    }
+    internal::CheckHeading(y.t, y.yaw, s_);
     y_B_ = z_cross_x / s_;
     x_B_ = y_B_.cross(z_);
     R_.col(0) = x_B_;
