@@ -23,8 +23,9 @@ struct OptimizeArgs {
   std::string method, init, config_path, calibration, output;
   std::string seed;
   int max_iterations = SolverOptions{}.max_iterations;
+  double accel_budget = 0.0;
   bool verbose = false;
-  CLI::Option *seed_opt, *iter_opt;
+  CLI::Option *seed_opt, *iter_opt, *budget_opt;
 };
 
 void RunOptimize(const OptimizeArgs& args, const Context& context) {
@@ -49,6 +50,7 @@ void RunOptimize(const OptimizeArgs& args, const Context& context) {
   }
   if (!args.method.empty()) options.method = ParsePlannerMethod(args.method, "--method");
   if (args.iter_opt->count() > 0) options.solver.max_iterations = args.max_iterations;
+  if (args.budget_opt->count() > 0) options.accel_budget = args.accel_budget;
   if (args.verbose) options.solver.print_level = 5;
   if (args.init.empty() == (args.seed_opt->count() == 0)) {
     throw Error("give exactly one of --init FILE and --random-seed S");
@@ -69,7 +71,9 @@ void RunOptimize(const OptimizeArgs& args, const Context& context) {
   std::printf("J_obs %.8g -> %.8g, J_accel %.6g -> %.6g, constraint margin %.3g\n",
               plan.metric_initial, plan.metric_final, plan.acceleration_initial,
               plan.acceleration_final, -plan.constraints.max_violation());
-
+  std::printf("J_knot %.6g -> %.6g m^2/s^4", plan.knot_cost_initial, plan.knot_cost_final);
+  if (options.accel_budget > 0.0) std::printf(" (budget %.6g)", options.accel_budget);
+  std::printf("\n");
   YAML::Node metadata;
   metadata["generator"] = "oat optimize";
   metadata["method"] = std::string(PlannerMethodName(options.method));
@@ -80,6 +84,9 @@ void RunOptimize(const OptimizeArgs& args, const Context& context) {
   metadata["metric_final"] = yaml::Number(plan.metric_final);
   metadata["acceleration_cost_initial"] = yaml::Number(plan.acceleration_initial);
   metadata["acceleration_cost_final"] = yaml::Number(plan.acceleration_final);
+  metadata["knot_acceleration_cost_initial"] = yaml::Number(plan.knot_cost_initial);
+  metadata["knot_acceleration_cost_final"] = yaml::Number(plan.knot_cost_final);
+  if (options.accel_budget > 0.0) metadata["accel_budget"] = yaml::Number(options.accel_budget);
   metadata["max_violation"] = yaml::Number(plan.solver.max_violation);
   metadata["wall_time"] = yaml::Number(plan.solver.wall_time);
   WriteTrajectoryFile(args.output, plan.trajectory, metadata);
@@ -119,6 +126,11 @@ void AddOptimizeCommand(CLI::App& app, const Context& context) {
   args->iter_opt =
       cmd->add_option("--max-iterations", args->max_iterations, "Ipopt iteration limit")
           ->capture_default_str();
+  args->budget_opt =
+      cmd->add_option("--accel-budget", args->accel_budget,
+                      "Bound the plan's knot acceleration cost J_knot [m^2/s^4] (the study's "
+                      "acceleration cost) by B, an exact constraint; 0: none")
+          ->check(CLI::NonNegativeNumber);
   cmd->add_flag("-v,--verbose", args->verbose, "Ipopt's per-iteration log");
   cmd->add_option("-o,--output", args->output, "Trajectory file to write")->required();
   cmd->callback([args, &context] { RunOptimize(*args, context); });

@@ -10,21 +10,6 @@
 
 namespace oat::experiment {
 
-double KnotAccelerationCost(const FlatTrajectory<double>& trajectory) {
-  const double dt = trajectory.knot_spacing();
-  const int knots = static_cast<int>(std::lround(trajectory.duration() / dt));
-  std::vector<Eigen::Vector3d> p(static_cast<size_t>(knots) + 1);
-  for (int i = 0; i <= knots; ++i) {
-    const double t = std::min(trajectory.t0() + i * dt, trajectory.t_end());
-    p[static_cast<size_t>(i)] = trajectory.spline().Evaluate(t).head<3>();
-  }
-  double cost = 0.0;
-  for (size_t i = 1; i + 1 < p.size(); ++i) {
-    cost += ((p[i + 1] - 2.0 * p[i] + p[i - 1]) / (dt * dt)).squaredNorm();
-  }
-  return cost;
-}
-
 double SumSquaredError(const std::vector<Eigen::Vector3d>& errors) {
   double sum = 0.0;
   for (const Eigen::Vector3d& e : errors) sum += e.squaredNorm();

@@ -17,11 +17,10 @@
 #include <string>
 #include <vector>
 
+#include "oat/trajectory/acceleration_cost.h"  // KnotAccelerationCost
 #include "oat/trajectory/flat_trajectory.h"
 
 namespace oat::experiment {
-
-double KnotAccelerationCost(const FlatTrajectory<double>& trajectory);
 
 double SumSquaredError(const std::vector<Eigen::Vector3d>& errors);
 

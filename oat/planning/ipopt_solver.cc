@@ -27,12 +27,24 @@ class PlanningTnlp : public Ipopt::TNLP {
         exact_hessian_(exact_hessian),
         constraint_tolerance_(constraint_tolerance),
         hessian_(problem.QuadraticHessian()) {
-    // The acceleration cost couples only nearby control points on the same axis: keep the
-    // structural non-zeros of the lower triangle.
+    // The acceleration costs couple only nearby control points on the same axis: keep the
+    // structural non-zeros of the lower triangle (of the budget row's Hessian too).
     if (exact_hessian_) {
+      if (problem_.has_budget()) {
+        Eigen::VectorXd g;
+        const int n = problem_.num_variables();
+        budget_hessian_.resize(n, n);
+        for (int j = 0; j < n; ++j) {  // the row is quadratic: its Hessian column by column
+          problem_.BudgetConstraint(Eigen::VectorXd::Unit(n, j), &g);
+          budget_hessian_.col(j) = g;
+        }
+      } else {
+        budget_hessian_ = Eigen::MatrixXd::Zero(hessian_.rows(), hessian_.cols());
+      }
       for (Index c = 0; c < hessian_.cols(); ++c) {
         for (Index r = c; r < hessian_.rows(); ++r) {
-          if (hessian_(r, c) != 0.0) hessian_entries_.push_back({r, c});
+          if (hessian_(r, c) != 0.0 || budget_hessian_(r, c) != 0.0)
+            hessian_entries_.push_back({r, c});
         }
       }
     }
@@ -42,7 +54,9 @@ class PlanningTnlp : public Ipopt::TNLP {
                     IndexStyleEnum& index_style) override {
     n = problem_.num_variables();
     m = problem_.num_constraints();
-    nnz_jac_g = static_cast<Index>(problem_.constraint_matrix().nonZeros());
+    // The budget row is dense.
+    nnz_jac_g = static_cast<Index>(problem_.constraint_matrix().nonZeros()) +
+                (problem_.has_budget() ? n : 0);
     nnz_h_lag = static_cast<Index>(hessian_entries_.size());
     index_style = C_STYLE;
     return true;
@@ -55,9 +69,14 @@ class PlanningTnlp : public Ipopt::TNLP {
       x_l[i] = std::max(problem_.lower_bounds()(i), -big);
       x_u[i] = std::min(problem_.upper_bounds()(i), big);
     }
-    for (Index j = 0; j < m; ++j) {
+    const Index linear = problem_.num_linear_constraints();
+    for (Index j = 0; j < linear; ++j) {
       g_l[j] = problem_.constraint_lower()(j);
       g_u[j] = problem_.constraint_upper()(j);
+    }
+    if (m > linear) {  // J_knot / B ≤ 1
+      g_l[linear] = -big;
+      g_u[linear] = 1.0;
     }
     return true;
   }
@@ -107,14 +126,30 @@ class PlanningTnlp : public Ipopt::TNLP {
   }
 
   bool eval_g(Index n, const Number* x, bool, Index m, Number* g) override {
-    Eigen::Map<Eigen::VectorXd>(g, m) =
-        problem_.constraint_matrix() * Eigen::Map<const Eigen::VectorXd>(x, n);
+    const Eigen::Map<const Eigen::VectorXd> xv(x, n);
+    const Index linear = problem_.num_linear_constraints();
+    Eigen::Map<Eigen::VectorXd>(g, linear) = problem_.constraint_matrix() * xv;
+    if (m > linear) g[linear] = problem_.BudgetConstraint(xv);
     return true;
   }
 
-  bool eval_jac_g(Index, const Number*, bool, Index, Index, Index* iRow, Index* jCol,
+  bool eval_jac_g(Index n, const Number* x, bool, Index, Index, Index* iRow, Index* jCol,
                   Number* values) override {
     const auto& A = problem_.constraint_matrix();
+    if (problem_.has_budget()) {  // the dense budget row after the linear ones
+      const Index row = problem_.num_linear_constraints();
+      const Index offset = static_cast<Index>(A.nonZeros());
+      if (values == nullptr) {
+        for (Index j = 0; j < n; ++j) {
+          iRow[offset + j] = row;
+          jCol[offset + j] = j;
+        }
+      } else {
+        Eigen::VectorXd g;
+        problem_.BudgetConstraint(Eigen::Map<const Eigen::VectorXd>(x, n), &g);
+        Eigen::Map<Eigen::VectorXd>(values + offset, n) = g;
+      }
+    }
     Index k = 0;
     for (int row = 0; row < A.outerSize(); ++row) {
       for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(A, row); it; ++it, ++k) {
@@ -129,17 +164,21 @@ class PlanningTnlp : public Ipopt::TNLP {
     return true;
   }
 
-  bool eval_h(Index n, const Number*, bool, Number obj_factor, Index, const Number*, bool, Index,
-              Index* iRow, Index* jCol, Number* values) override {
+  bool eval_h(Index n, const Number*, bool, Number obj_factor, Index m, const Number* lambda, bool,
+              Index, Index* iRow, Index* jCol, Number* values) override {
     (void)n;
     if (!exact_hessian_) return false;
+    const double budget_factor = (values != nullptr && m > problem_.num_linear_constraints())
+                                     ? lambda[problem_.num_linear_constraints()]
+                                     : 0.0;
     for (size_t k = 0; k < hessian_entries_.size(); ++k) {
       const auto [r, c] = hessian_entries_[k];
       if (values == nullptr) {
         iRow[k] = r;
         jCol[k] = c;
       } else {
-        values[k] = obj_factor * hessian_(r, c);  // the constraints are linear
+        // The motion constraints are linear; the budget row is quadratic.
+        values[k] = obj_factor * hessian_(r, c) + budget_factor * budget_hessian_(r, c);
       }
     }
     return true;
@@ -170,7 +209,7 @@ class PlanningTnlp : public Ipopt::TNLP {
   Eigen::VectorXd x0_;
   bool exact_hessian_;
   double constraint_tolerance_;
-  Eigen::MatrixXd hessian_;
+  Eigen::MatrixXd hessian_, budget_hessian_;
   std::vector<std::pair<Index, Index>> hessian_entries_;
   Eigen::VectorXd final_x_, best_x_;
   double best_value_ = std::numeric_limits<double>::infinity();
@@ -303,9 +342,10 @@ Eigen::VectorXd SolveWithIpopt(const PlanningProblem& problem, const Eigen::Vect
   o->SetIntegerValue("max_iter", options.max_iterations);
   o->SetNumericValue("max_cpu_time", options.max_cpu_time);
   o->SetStringValue("jac_c_constant", "yes");
-  o->SetStringValue("jac_d_constant", "yes");
+  // The budget row, an inequality, is quadratic.
+  o->SetStringValue("jac_d_constant", problem.has_budget() ? "no" : "yes");
   if (exact) {
-    o->SetStringValue("hessian_constant", "yes");
+    if (!problem.has_budget()) o->SetStringValue("hessian_constant", "yes");
   } else {
     o->SetStringValue("hessian_approximation", "limited-memory");
     o->SetIntegerValue("limited_memory_max_history", options.lbfgs_memory);

@@ -174,17 +174,20 @@ void TransferSummary(Io& io, Summary& summary) {
 template <typename Io, typename Result>
 void TransferAllButTrajectory(Io& io, Result& result) {
   auto& [trajectory, solver, metric_initial, metric_final, acceleration_initial, acceleration_final,
-         constraints] = result;
+         knot_cost_initial, knot_cost_final, constraints] = result;
   TransferSummary(io, solver);
   io(metric_initial);
   io(metric_final);
   io(acceleration_initial);
   io(acceleration_final);
-  auto& [velocity, acceleration, start, end, worst] = constraints;
+  io(knot_cost_initial);
+  io(knot_cost_final);
+  auto& [velocity, acceleration, start, end, budget, worst] = constraints;
   io(velocity);
   io(acceleration);
   io(start);
   io(end);
+  io(budget);
   io(worst);
 }
 
@@ -218,7 +221,7 @@ PlanResult ReadPlanMessage(const std::string& bytes) {
     if (decoder.ok() && !decoder.malformed()) throw Error(message);
   } else if (decoder.ok() && tag == kResult) {
     if (std::optional<FlatTrajectory<double>> trajectory = decoder.Trajectory()) {
-      PlanResult result{std::move(*trajectory), {}, 0, 0, 0, 0, {}};
+      PlanResult result{std::move(*trajectory), {}, 0, 0, 0, 0, 0, 0, {}};
       TransferAllButTrajectory(decoder, result);
       if (decoder.ok() && !decoder.malformed()) return result;
     }

@@ -48,6 +48,10 @@ struct PlannerOptions {
   double acceleration_weight = 0.0;
   /// Diagonal of W3 (x, y, z, yaw).
   Eigen::Vector4d acceleration_axis_weights = Eigen::Vector4d::Ones();
+  /// Upper bound B on the knot acceleration cost J_knot of the plan [m²/s⁴]
+  /// (acceleration_cost.h; the cost the study reports), imposed as an exact constraint; 0:
+  /// none. Only for the observability planners (MMA minimises an acceleration cost).
+  double accel_budget = 0.0;
   /// v_max, a_max, ε.
   MotionLimits limits;
   /// Keep the yaw at the start's value throughout.
@@ -61,6 +65,7 @@ struct PlannerOptions {
     a->Visit("method", &method);
     a->Visit("acceleration_weight", &acceleration_weight, NonNegative());
     a->Visit("acceleration_axis_weights", &acceleration_axis_weights, NonNegative());
+    a->Visit("accel_budget", &accel_budget, NonNegative());
     a->Visit("fix_yaw", &fix_yaw);
     a->Visit("limits", &limits);
     a->Visit("solver", &solver);
@@ -74,13 +79,17 @@ struct PlanResult {
   SolverSummary solver;
   double metric_initial = 0, metric_final = 0;              ///< J_obs (see options)
   double acceleration_initial = 0, acceleration_final = 0;  ///< J_accel
-  ConstraintReport constraints;                             ///< of the result
+  double knot_cost_initial = 0, knot_cost_final = 0;        ///< J_knot (acceleration_cost.h)
+  /// Of the result: the motion constraints and, with a budget, J_knot / B − 1.
+  ConstraintReport constraints;
 };
 
 /// Plans from `initial` (its first and last control points are the start and end) for the
 /// sensor rig (its nominal extrinsics T_IC_initial, rates and noise) and the estimator's
 /// IMU-state prior (ObservabilityObjective). Throws Error for invalid options or
-/// infeasible settings; solver trouble is in PlanResult::solver.
+/// infeasible settings, among them a budget below the least J_knot the limits allow (found
+/// by a minimum-J_knot solve when Ipopt reports the problem infeasible); other solver
+/// trouble is in PlanResult::solver.
 PlanResult PlanTrajectory(const PlannerOptions& options, const FlatTrajectory<double>& initial,
                           const sensor::Calibration& rig, const sensor::PriorStdDevs& prior = {});
 

@@ -22,7 +22,7 @@ void Plan(benchmark::State& state, oat::PlannerMethod method, bool marginal = fa
   oat::sensor::Calibration rig;
   rig.T_IC_initial.p = Eigen::Vector3d(0.1, 0.0, 0.0);
   rig.T_IC_initial.q = Eigen::Quaterniond(0.5, -0.5, 0.5, -0.5);
-  oat::PlanResult plan{initial, {}, 0, 0, 0, 0, {}};
+  oat::PlanResult plan{initial, {}, 0, 0, 0, 0, 0, 0, {}};
   for (auto _ : state) plan = oat::PlanTrajectory(options, initial, rig);
   state.counters["iterations"] = plan.solver.iterations;
   state.counters["converged"] = plan.solver.Succeeded();

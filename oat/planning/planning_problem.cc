@@ -1,16 +1,19 @@
 #include "oat/planning/planning_problem.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "oat/common/error.h"
+#include "oat/trajectory/acceleration_cost.h"
 
 namespace oat {
 
 PlanningProblem::PlanningProblem(const FlatTrajectory<double>& layout, const Eigen::Vector4d& start,
                                  const Eigen::Vector4d& end, const MotionLimits& limits,
                                  bool fix_yaw, PlanningCost cost,
-                                 std::shared_ptr<const ObservabilityObjective> observability)
+                                 std::shared_ptr<const ObservabilityObjective> observability,
+                                 double knot_acceleration_budget)
     : order_(layout.order()),
       num_points_(layout.num_control_points()),
       t0_(layout.t0()),
@@ -20,7 +23,8 @@ PlanningProblem::PlanningProblem(const FlatTrajectory<double>& layout, const Eig
       limits_(limits),
       fix_yaw_(fix_yaw),
       cost_(cost),
-      observability_(std::move(observability)) {
+      observability_(std::move(observability)),
+      budget_(knot_acceleration_budget) {
   try {
     limits_.Validate();
   } catch (const Error& e) {
@@ -46,52 +50,23 @@ PlanningProblem::PlanningProblem(const FlatTrajectory<double>& layout, const Eig
     ThrowFieldError("num_control_points", num_points_,
                     "must be at least 2 * order = " + std::to_string(2 * order_));
   }
+  if (!(std::isfinite(budget_) && budget_ >= 0.0)) {
+    ThrowFieldError("planning: accel_budget", budget_, "must be finite and >= 0 (0: none)");
+  }
   CheckFeasibility();
 
-  const int n = num_variables();
-  const double inf = std::numeric_limits<double>::infinity();
-  x_lower_ = Eigen::VectorXd::Constant(n, -inf);
-  x_upper_ = Eigen::VectorXd::Constant(n, inf);
-  for (int j = 0; j < order_; ++j) {
-    x_lower_.segment<4>(4 * j) = start_ - limits_.epsilon;
-    x_upper_.segment<4>(4 * j) = start_ + limits_.epsilon;
-    const int e = num_points_ - 1 - j;
-    x_lower_.segment<4>(4 * e) = end_ - limits_.epsilon;
-    x_upper_.segment<4>(4 * e) = end_ + limits_.epsilon;
-  }
-  if (fix_yaw_) {
-    for (int j = 0; j < num_points_; ++j)
-      x_lower_(4 * j + kYaw) = x_upper_(4 * j + kYaw) = start_(kYaw);
-  }
+  polytope_ = BuildMotionPolytope(order_, num_points_, dt_, limits_, start_, end_, fix_yaw_);
+  D_ = KnotAccelerationMatrix(layout);
+  H_ = cost_.knot_acceleration ? Eigen::MatrixXd(D_.transpose() * D_)
+                               : layout.spline().DerivativeEnergyMatrix(
+                                     2, cost_.acceleration_axis_weights.asDiagonal());
+}
 
-  // Velocity rows (c_i − c_{i−1}) / Δt, then acceleration rows (c_i − 2c_{i−1} + c_{i−2}) / Δt².
-  const int num_v = 4 * (num_points_ - 1), num_a = 4 * (num_points_ - 2);
-  std::vector<Eigen::Triplet<double>> triplets;
-  g_lower_.resize(num_v + num_a);
-  g_upper_.resize(num_v + num_a);
-  int row = 0;
-  for (int i = 1; i < num_points_; ++i) {
-    for (int a = 0; a < 4; ++a, ++row) {
-      triplets.emplace_back(row, 4 * i + a, 1.0 / dt_);
-      triplets.emplace_back(row, 4 * (i - 1) + a, -1.0 / dt_);
-      g_lower_(row) = -limits_.v_max(a);
-      g_upper_(row) = limits_.v_max(a);
-    }
-  }
-  const double dt2 = dt_ * dt_;
-  for (int i = 2; i < num_points_; ++i) {
-    for (int a = 0; a < 4; ++a, ++row) {
-      triplets.emplace_back(row, 4 * i + a, 1.0 / dt2);
-      triplets.emplace_back(row, 4 * (i - 1) + a, -2.0 / dt2);
-      triplets.emplace_back(row, 4 * (i - 2) + a, 1.0 / dt2);
-      g_lower_(row) = -limits_.a_max(a);
-      g_upper_(row) = limits_.a_max(a);
-    }
-  }
-  A_.resize(num_v + num_a, n);
-  A_.setFromTriplets(triplets.begin(), triplets.end());
-
-  H_ = layout.spline().DerivativeEnergyMatrix(2, cost_.acceleration_axis_weights.asDiagonal());
+double PlanningProblem::BudgetConstraint(const Eigen::VectorXd& x,
+                                         Eigen::VectorXd* gradient) const {
+  const Eigen::VectorXd a = D_ * x;
+  if (gradient != nullptr) *gradient = (2.0 / budget_) * (D_.transpose() * a);
+  return a.squaredNorm() / budget_;
 }
 
 void PlanningProblem::CheckFeasibility() const {
@@ -141,15 +116,8 @@ double PlanningProblem::ObservabilityMetric(const Eigen::VectorXd& x) const {
 }
 
 double PlanningProblem::MaxViolation(const Eigen::VectorXd& x) const {
-  double worst = -std::numeric_limits<double>::infinity();
-  for (Eigen::Index i = 0; i < x.size(); ++i) {
-    worst = std::max({worst, x_lower_(i) - x(i), x(i) - x_upper_(i)});
-  }
-  const Eigen::VectorXd g = A_ * x;
-  for (Eigen::Index i = 0; i < g.size(); ++i) {
-    worst = std::max({worst, g_lower_(i) - g(i), g(i) - g_upper_(i)});
-  }
-  return worst;
+  const double motion = polytope_.MaxViolation(x);
+  return has_budget() ? std::max(motion, BudgetConstraint(x) - 1.0) : motion;
 }
 
 Eigen::Matrix4Xd PlanningProblem::ToControlPoints(const Eigen::VectorXd& x) const {

@@ -10,9 +10,13 @@
 ///                |Δy_i| / Δt     ≤ v_max per axis, i ≥ 1               (linear rows)
 ///                |Δ²y_i| / Δt²   ≤ a_max per axis, i ≥ 2               (linear rows)
 ///                yaw_j = yaw_start for all j, if the yaw is fixed       (variable bounds)
+///                J_knot(x) / B   ≤ 1, if a budget B > 0 is given          (one quadratic row)
 /// with J_obs an observability metric (maximised) and J_accel = ∫ ÿᵀ W3 ÿ dt = xᵀ H x the
-/// exact minimum-acceleration ("MMA") cost. The constraints are linear, so their Jacobian
-/// is constant and sparse (two or three non-zeros a row).
+/// exact minimum-acceleration ("MMA") cost. The motion constraints are linear, so their
+/// Jacobian is constant and sparse (two or three non-zeros a row). The budget bounds the
+/// knot acceleration cost the study reports, J_knot = ‖D x‖² (acceleration_cost.h), as an
+/// exact constraint with gradient 2 Dᵀ D x / B, scaled by B so that its violation is
+/// relative.
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
@@ -32,6 +36,9 @@ struct PlanningCost {
   double acceleration_weight = 0.0;
   /// Diagonal of W3 in J_accel (x, y, z, yaw); the paper uses the identity.
   Eigen::Vector4d acceleration_axis_weights = Eigen::Vector4d::Ones();
+  /// J_accel is the knot acceleration cost J_knot = ‖D x‖² (acceleration_cost.h) instead
+  /// of the integral (the axis weights are then unused): the least J_knot the limits allow.
+  bool knot_acceleration = false;
 };
 
 class PlanningProblem {
@@ -42,18 +49,31 @@ class PlanningProblem {
   /// feasible (see CheckFeasibility).
   PlanningProblem(const FlatTrajectory<double>& layout, const Eigen::Vector4d& start,
                   const Eigen::Vector4d& end, const MotionLimits& limits, bool fix_yaw,
-                  PlanningCost cost, std::shared_ptr<const ObservabilityObjective> observability);
+                  PlanningCost cost, std::shared_ptr<const ObservabilityObjective> observability,
+                  double knot_acceleration_budget = 0.0);
 
   int num_variables() const { return 4 * num_points_; }
-  int num_constraints() const { return static_cast<int>(A_.rows()); }
+  /// The linear rows, then the budget row if there is one.
+  int num_constraints() const { return num_linear_constraints() + (has_budget() ? 1 : 0); }
+  int num_linear_constraints() const { return static_cast<int>(polytope_.A.rows()); }
 
   /// Variable bounds (±inf where free).
-  const Eigen::VectorXd& lower_bounds() const { return x_lower_; }
-  const Eigen::VectorXd& upper_bounds() const { return x_upper_; }
+  const Eigen::VectorXd& lower_bounds() const { return polytope_.x_lower; }
+  const Eigen::VectorXd& upper_bounds() const { return polytope_.x_upper; }
   /// Linear constraints g(x) = A x within [g_lower, g_upper].
-  const Eigen::SparseMatrix<double, Eigen::RowMajor>& constraint_matrix() const { return A_; }
-  const Eigen::VectorXd& constraint_lower() const { return g_lower_; }
-  const Eigen::VectorXd& constraint_upper() const { return g_upper_; }
+  const Eigen::SparseMatrix<double, Eigen::RowMajor>& constraint_matrix() const {
+    return polytope_.A;
+  }
+  const Eigen::VectorXd& constraint_lower() const { return polytope_.g_lower; }
+  const Eigen::VectorXd& constraint_upper() const { return polytope_.g_upper; }
+
+  /// The budget B on J_knot [m²/s⁴] (0: none).
+  bool has_budget() const { return budget_ > 0.0; }
+  double budget() const { return budget_; }
+  /// The budget row J_knot(x) / B (feasible ≤ 1); with `gradient`, its gradient.
+  double BudgetConstraint(const Eigen::VectorXd& x, Eigen::VectorXd* gradient = nullptr) const;
+  /// J_knot(x), the study's acceleration cost.
+  double KnotAccelerationCost(const Eigen::VectorXd& x) const { return (D_ * x).squaredNorm(); }
 
   /// f(x); with `gradient`, ∇f(x).
   double Objective(const Eigen::VectorXd& x, Eigen::VectorXd* gradient = nullptr) const;
@@ -65,7 +85,8 @@ class PlanningProblem {
   /// The observability metric J_obs and the acceleration cost J_accel at x.
   double ObservabilityMetric(const Eigen::VectorXd& x) const;
   double AccelerationCost(const Eigen::VectorXd& x) const { return x.dot(H_ * x); }
-  /// The largest violation of any bound or constraint at x (≤ 0 when feasible).
+  /// The largest violation of any bound or constraint at x (≤ 0 when feasible); the
+  /// budget's is relative, J_knot / B − 1.
   double MaxViolation(const Eigen::VectorXd& x) const;
 
   Eigen::Matrix4Xd ToControlPoints(const Eigen::VectorXd& x) const;
@@ -85,9 +106,10 @@ class PlanningProblem {
   bool fix_yaw_;
   PlanningCost cost_;
   std::shared_ptr<const ObservabilityObjective> observability_;
-  Eigen::VectorXd x_lower_, x_upper_, g_lower_, g_upper_;
-  Eigen::SparseMatrix<double, Eigen::RowMajor> A_;
+  MotionPolytope polytope_;
   Eigen::MatrixXd H_;
+  double budget_ = 0.0;
+  Eigen::MatrixXd D_;  ///< J_knot = ‖D x‖²
 };
 
 }  // namespace oat

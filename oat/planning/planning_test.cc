@@ -7,6 +7,7 @@
 #include "oat/common/file_io.h"
 #include "oat/planning/planner.h"
 #include "oat/planning/test_plans.h"
+#include "oat/trajectory/acceleration_cost.h"
 
 namespace oat {
 namespace {
@@ -189,6 +190,8 @@ TEST(PlanningTest, IpoptDerivativeCheckerAgreesWithOurGradients) {
   for (const PlannerMethod method : {PlannerMethod::kDeterministic, PlannerMethod::kStochastic}) {
     PlannerOptions options;
     options.method = method;
+    // With the budget row: its Jacobian is checked too.
+    options.accel_budget = 2.0 * KnotAccelerationCost(Initial(4));
     options.solver.derivative_test = true;
     options.solver.max_iterations = 0;
     // The stochastic metric is ~10³ (dominated by the prior) while its gradient is ~10⁻²:
@@ -243,6 +246,85 @@ TEST(PlanningTest, BadAndInfeasibleInputsAreClearErrors) {
   o = {};
   o.acceleration_weight = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THAT(error(o, Initial(3)), HasSubstr("acceleration_weight"));
+}
+
+// The budget row J_knot / B of the planning problem: its gradient against central
+// differences (the row is quadratic, so they agree to round-off).
+TEST(PlanningTest, BudgetRowGradientMatchesCentralDifferences) {
+  const FlatTrajectory<double> initial = Initial(3);
+  const double budget = 10.0;
+  PlanningCost cost;
+  cost.observability_weight = 0.0;
+  cost.acceleration_weight = 1.0;
+  const PlanningProblem problem(initial, initial.control_points().col(0),
+                                initial.control_points().col(initial.num_control_points() - 1),
+                                MotionLimits{}, false, cost, nullptr, budget);
+  ASSERT_TRUE(problem.has_budget());
+  EXPECT_EQ(problem.num_constraints(), problem.num_linear_constraints() + 1);
+  const Eigen::VectorXd x = PlanningProblem::ToVariables(initial.control_points());
+  Eigen::VectorXd g;
+  EXPECT_NEAR(problem.BudgetConstraint(x, &g), KnotAccelerationCost(initial) / budget, 1e-12);
+  const double h = 1e-4;
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    Eigen::VectorXd xp = x, xm = x;
+    xp(i) += h;
+    xm(i) -= h;
+    const double fd = (problem.BudgetConstraint(xp) - problem.BudgetConstraint(xm)) / (2.0 * h);
+    EXPECT_NEAR(g(i), fd, 1e-9 * std::max(1.0, std::abs(fd))) << "variable " << i;
+  }
+  // The budget enters the violation, relative to B.
+  const int n = initial.num_control_points();
+  const MotionPolytope polytope = BuildMotionPolytope(
+      initial.order(), n, initial.knot_spacing(), MotionLimits{}, initial.control_points().col(0),
+      initial.control_points().col(n - 1), false);
+  EXPECT_DOUBLE_EQ(problem.MaxViolation(2.0 * x),
+                   std::max(polytope.MaxViolation(2.0 * x),
+                            problem.KnotAccelerationCost(2.0 * x) / budget - 1.0));
+  EXPECT_NEAR(problem.KnotAccelerationCost(2.0 * x), 4.0 * KnotAccelerationCost(initial), 1e-9);
+}
+
+// A budget between the start's knot cost and the unconstrained plan's holds exactly, and
+// the planner spends it; the metric still improves on the start.
+TEST(PlanningTest, BudgetedPlanHoldsItsBudgetAndSpendsIt) {
+  const FlatTrajectory<double> initial = Initial(3);
+  PlannerOptions options;
+  options.solver.max_iterations = 150;
+  const PlanResult free = PlanTrajectory(options, initial, Rig());
+  const double J0 = KnotAccelerationCost(initial);
+  ASSERT_GT(free.knot_cost_final, 1.5 * J0);
+  options.accel_budget = 1.2 * J0;
+  const PlanResult budgeted = PlanTrajectory(options, initial, Rig());
+  EXPECT_NEAR(budgeted.knot_cost_initial, J0, 1e-12 * J0);
+  EXPECT_NEAR(budgeted.knot_cost_final, KnotAccelerationCost(budgeted.trajectory), 1e-12 * J0);
+  EXPECT_LE(budgeted.knot_cost_final, options.accel_budget * (1.0 + 1e-6));
+  EXPECT_GE(budgeted.knot_cost_final, 0.9 * options.accel_budget);
+  EXPECT_GT(budgeted.metric_final, budgeted.metric_initial);
+  EXPECT_LE(budgeted.constraints.max_violation(), 1e-6) << budgeted.constraints.worst;
+  EXPECT_NEAR(budgeted.constraints.budget, budgeted.knot_cost_final / options.accel_budget - 1.0,
+              1e-12);
+  ExpectDenseSamplesWithinLimits(budgeted.trajectory, options.limits);
+}
+
+TEST(PlanningTest, ImpossibleOrMeaninglessBudgetsAreClearErrors) {
+  const auto error = [](const PlannerOptions& o) {
+    try {
+      PlanTrajectory(o, Initial(3), Rig());
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  PlannerOptions o;
+  o.method = PlannerMethod::kMinimumAcceleration;
+  o.accel_budget = 5.0;
+  EXPECT_THAT(error(o), HasSubstr("accel_budget = 5"));
+  o = {};
+  o.accel_budget = -1.0;
+  EXPECT_THAT(error(o), HasSubstr("accel_budget = -1"));
+  o = {};
+  o.accel_budget = 1e-3;  // far below the least knot cost from this start to this end
+  o.solver.max_iterations = 60;
+  EXPECT_THAT(error(o), HasSubstr("below the least knot acceleration cost"));
 }
 
 }  // namespace

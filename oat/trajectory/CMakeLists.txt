@@ -1,5 +1,5 @@
 oat_module(trajectory
-  SOURCES motion_constraints.cc random_trajectory.cc sampling.cc trajectory_io.cc
+  SOURCES acceleration_cost.cc motion_constraints.cc random_trajectory.cc sampling.cc trajectory_io.cc
   DEPS oat::spline oat::common)
 
 oat_test(trajectory_test

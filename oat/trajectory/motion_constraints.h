@@ -9,6 +9,8 @@
 ///     |y_j − y_start| ≤ ε for the first k control points, |y_j − y_end| ≤ ε for the last k.
 
 #include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <limits>
 #include <string>
 
 #include "oat/common/archive.h"
@@ -45,6 +47,9 @@ struct ConstraintReport {
   double acceleration = 0.0;
   double start = 0.0;
   double end = 0.0;
+  /// J_knot / B − 1 of a planner's acceleration budget B (PlanTrajectory fills it; −inf
+  /// where there is no budget).
+  double budget = -std::numeric_limits<double>::infinity();
   std::string worst;  ///< which constraint is worst, e.g. "velocity[y] at control point 3"
 
   double max_violation() const;
@@ -55,6 +60,26 @@ struct ConstraintReport {
 ConstraintReport CheckMotionConstraints(const FlatTrajectory<double>& trajectory,
                                         const MotionLimits& limits, const Eigen::Vector4d& y_start,
                                         const Eigen::Vector4d& y_end);
+
+/// The constraints of the header comment as a polytope over the stacked control points
+/// x = C.reshaped() (point by point, 4N): variable bounds x_lower ≤ x ≤ x_upper (the ε
+/// boxes of the first and last k points, and the start's yaw everywhere with `fix_yaw`;
+/// ±inf elsewhere) and linear rows g_lower ≤ A x ≤ g_upper (velocity rows (c_i − c_{i−1}) /
+/// Δt, i ≥ 1, then acceleration rows (c_i − 2c_{i−1} + c_{i−2}) / Δt², i ≥ 2, four axes
+/// each). The planners' constraint set and the cost-matched sampler's domain.
+struct MotionPolytope {
+  Eigen::VectorXd x_lower, x_upper;
+  Eigen::SparseMatrix<double, Eigen::RowMajor> A;
+  Eigen::VectorXd g_lower, g_upper;
+
+  /// The largest violation of any bound or row at x (≤ 0 when feasible).
+  double MaxViolation(const Eigen::VectorXd& x) const;
+};
+
+/// The polytope of N control points of order k, Δt apart, from `y_start` to `y_end`.
+MotionPolytope BuildMotionPolytope(int order, int num_points, double dt, const MotionLimits& limits,
+                                   const Eigen::Vector4d& y_start, const Eigen::Vector4d& y_end,
+                                   bool fix_yaw);
 
 /// Name of flat axis i ("x", "y", "z", "yaw").
 const char* FlatAxisName(int axis);

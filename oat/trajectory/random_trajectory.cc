@@ -1,9 +1,15 @@
 #include "oat/trajectory/random_trajectory.h"
 
+#include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "oat/common/constants.h"
+#include "oat/trajectory/acceleration_cost.h"
 
 namespace oat {
 namespace {
@@ -125,6 +131,185 @@ RandomTrajectory GenerateRandomTrajectory(const RandomTrajectoryOptions& options
       " and limits.a_max = " + ToString(options.limits.a_max.transpose()) + " using " +
       std::to_string(n) + " control points " + ToString(options.knot_spacing) +
       " s apart; raise the limits, add control points or shrink the box");
+}
+
+void CostMatchedOptions::Validate() const {
+  if (!(std::isfinite(target_cost) && target_cost > 0.0)) {
+    ThrowFieldError("target_cost", target_cost, "must be finite and > 0 [m²/s⁴]");
+  }
+  if (!(tolerance > 0.0 && tolerance < 1.0)) {
+    ThrowFieldError("tolerance", tolerance, "must be in (0, 1)");
+  }
+  if (burn_in < 0 || burn_in > 100000000) {
+    ThrowFieldError("burn_in", burn_in, "must be in [0, 1e8]");
+  }
+  if (max_approach_steps < 1 || max_approach_steps > 100000000) {
+    ThrowFieldError("max_approach_steps", max_approach_steps, "must be in [1, 1e8]");
+  }
+}
+
+namespace internal {
+
+ShellHitAndRun::ShellHitAndRun(const MotionPolytope& polytope, Eigen::MatrixXd D, Eigen::MatrixXd F,
+                               Eigen::VectorXd x, std::uint64_t seed)
+    : polytope_(polytope), D_(std::move(D)), F_(std::move(F)), x_(std::move(x)), rng_(seed) {
+  Refresh();
+}
+
+void ShellHitAndRun::Refresh() {
+  Ax_ = polytope_.A * x_;
+  Dx_ = D_ * x_;
+  steps_since_refresh_ = 0;
+}
+
+void ShellHitAndRun::Step(double lower, double upper) {
+  const Eigen::Index n = x_.size();
+  z_.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) z_(i) = rng_.Gaussian();
+  d_.noalias() = F_ * z_;
+  // The chord of the linear constraints: t with lo ≤ v + t w ≤ hi for every bound and row.
+  double t_min = -std::numeric_limits<double>::infinity();
+  double t_max = std::numeric_limits<double>::infinity();
+  const auto cut = [&](double v, double w, double lo, double hi) {
+    if (w == 0.0) return;
+    double a = (lo - v) / w, b = (hi - v) / w;
+    if (a > b) std::swap(a, b);
+    t_min = std::max(t_min, std::min(a, 0.0));  // 0: the current point, feasible up to rounding
+    t_max = std::min(t_max, std::max(b, 0.0));
+  };
+  for (Eigen::Index i = 0; i < n; ++i) {
+    cut(x_(i), d_(i), polytope_.x_lower(i), polytope_.x_upper(i));
+  }
+  Ad_ = polytope_.A * d_;
+  for (Eigen::Index r = 0; r < Ad_.size(); ++r) {
+    cut(Ax_(r), Ad_(r), polytope_.g_lower(r), polytope_.g_upper(r));
+  }
+  // The shell: J(t) = α t² + β t + γ within [L, U].
+  Dd_ = D_ * d_;
+  const double alpha = Dd_.squaredNorm(), beta = 2.0 * Dx_.dot(Dd_), gamma = Dx_.squaredNorm();
+  // Roots of α t² + β t + (γ − c), sorted; false when there are none.
+  const auto roots = [&](double c, double* r1, double* r2) {
+    const double disc = beta * beta - 4.0 * alpha * (gamma - c);
+    if (!(alpha > 0.0) || disc <= 0.0) return false;
+    const double q = -0.5 * (beta + std::copysign(std::sqrt(disc), beta));
+    *r1 = q / alpha;
+    *r2 = q != 0.0 ? (gamma - c) / q : -*r1;
+    if (*r1 > *r2) std::swap(*r1, *r2);
+    return true;
+  };
+  double r1 = 0.0, r2 = 0.0;
+  if (roots(upper, &r1, &r2)) {
+    t_min = std::max(t_min, std::min(r1, 0.0));
+    t_max = std::min(t_max, std::max(r2, 0.0));
+  }
+  if (!(std::isfinite(t_min) && std::isfinite(t_max))) {
+    throw Error("cost-matched sampler: the feasible set is unbounded along a direction");
+  }
+  // Cut out (s1, s2), where J < L, leaving up to two pieces [t_min, a] and [b, t_max].
+  double a = t_max, b = t_max;
+  double s1 = 0.0, s2 = 0.0;
+  if (roots(lower, &s1, &s2) && s2 > t_min && s1 < t_max) {
+    a = std::max(t_min, std::min(s1, t_max));
+    b = std::min(t_max, std::max(s2, t_min));
+  }
+  const double first = a - t_min, second = t_max - b;
+  if (!(first + second > 0.0)) return;  // a degenerate chord: stay
+  const double u = rng_.Uniform01() * (first + second);
+  const double t = u < first ? t_min + u : b + (u - first);
+  x_ += t * d_;
+  Ax_ += t * Ad_;
+  Dx_ += t * Dd_;
+  if (++steps_since_refresh_ == 256) Refresh();  // against drift of the running products
+}
+
+Eigen::MatrixXd PolytopeDirectionFactor(const MotionPolytope& polytope) {
+  const Eigen::Index n = polytope.x_lower.size();
+  std::vector<bool> fixed(static_cast<size_t>(n), false);
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n, n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double w = polytope.x_upper(i) - polytope.x_lower(i);
+    if (w == 0.0) fixed[static_cast<size_t>(i)] = true;
+    if (std::isfinite(w) && w > 0.0) M(i, i) += 1.0 / (w * w);
+  }
+  const Eigen::MatrixXd A = polytope.A;
+  for (Eigen::Index r = 0; r < A.rows(); ++r) {
+    const double w = polytope.g_upper(r) - polytope.g_lower(r);
+    if (std::isfinite(w) && w > 0.0)
+      M.selfadjointView<Eigen::Lower>().rankUpdate(A.row(r).transpose(), 1.0 / (w * w));
+  }
+  M.triangularView<Eigen::StrictlyUpper>() = M.transpose();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (fixed[static_cast<size_t>(i)]) {
+      M.row(i).setZero();
+      M.col(i).setZero();
+      M(i, i) = 1.0;
+    }
+  }
+  const Eigen::LLT<Eigen::MatrixXd> llt(M);
+  if (llt.info() != Eigen::Success) throw Error("cost-matched sampler: the polytope is unbounded");
+  Eigen::MatrixXd F = llt.solve(Eigen::MatrixXd::Identity(n, n)).llt().matrixL();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (fixed[static_cast<size_t>(i)]) F.row(i).setZero();
+  }
+  return F;
+}
+
+}  // namespace internal
+
+CostMatchedTrajectory SampleCostMatchedTrajectory(const FlatTrajectory<double>& from,
+                                                  const MotionLimits& limits,
+                                                  const CostMatchedOptions& options) {
+  try {
+    options.Validate();
+    limits.Validate();
+  } catch (const Error& e) {
+    throw Error(std::string("cost-matched sampler: ") + e.what());
+  }
+  const int n = from.num_control_points(), k = from.order();
+  const Eigen::Vector4d start = from.control_points().col(0);
+  const Eigen::Vector4d end = from.control_points().col(n - 1);
+  const MotionPolytope polytope =
+      BuildMotionPolytope(k, n, from.knot_spacing(), limits, start, end, /*fix_yaw=*/false);
+  Eigen::VectorXd x = from.control_points().reshaped();
+  const double violation = polytope.MaxViolation(x);
+  if (!(violation <= 1e-9)) {
+    throw Error("cost-matched sampler: the start trajectory violates the limits by " +
+                ToString(violation));
+  }
+  internal::ShellHitAndRun chain(polytope, KnotAccelerationMatrix(from),
+                                 internal::PolytopeDirectionFactor(polytope), std::move(x),
+                                 options.seed);
+  const double lower = (1.0 - options.tolerance) * options.target_cost;
+  const double upper = (1.0 + options.tolerance) * options.target_cost;
+  CostMatchedTrajectory result{from, 0.0, 0};
+  double best = chain.cost();  // the closest cost to the shell met on the way
+  while (chain.cost() < lower || chain.cost() > upper) {
+    if (result.approach_steps == options.max_approach_steps) {
+      throw Error(
+          "cost-matched sampler: no trajectory with J_knot within " +
+          ToString(100.0 * options.tolerance) + " % of " + ToString(options.target_cost) +
+          " m²/s⁴ reached in max_approach_steps = " + std::to_string(options.max_approach_steps) +
+          " steps (closest " + ToString(best) + ", start " + ToString(KnotAccelerationCost(from)) +
+          ", envelope " + ToString(KnotAccelerationEnvelope(from, limits)) +
+          "); the target may be beyond what the limits allow");
+    }
+    // Climb within {J ≥ J(x)}, or descend within {J ≤ J(x)}, never leaving the other bound.
+    const double J = chain.cost();
+    if (J < lower) {
+      chain.Step(J, upper);
+    } else {
+      chain.Step(lower, J);
+    }
+    best = std::abs(chain.cost() - options.target_cost) < std::abs(best - options.target_cost)
+               ? chain.cost()
+               : best;
+    ++result.approach_steps;
+  }
+  for (int i = 0; i < options.burn_in; ++i) chain.Step(lower, upper);
+  result.trajectory =
+      FlatTrajectory<double>(k, from.t0(), from.knot_spacing(), chain.x().reshaped(4, n));
+  result.cost = KnotAccelerationCost(result.trajectory);
+  return result;
 }
 
 }  // namespace oat

@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <string>
 
+#include "oat/common/random.h"
 #include "oat/trajectory/flat_trajectory.h"
 #include "oat/trajectory/motion_constraints.h"
 
@@ -79,5 +80,91 @@ struct RandomTrajectory {
 
 /// Throws Error if the options are invalid or no feasible trajectory is found.
 RandomTrajectory GenerateRandomTrajectory(const RandomTrajectoryOptions& options);
+
+/// Cost-matched random trajectories: the study's control "is it the metric, or just the
+/// motion?" (docs/experiment.md). A draw is uniform over the feasible trajectories of a
+/// given knot acceleration cost,
+///
+///     S = { x ∈ motion polytope (start, end, limits) : (1 − τ) J* ≤ J_knot(x) ≤ (1 + τ) J* },
+///
+/// by hit-and-run (Smith 1984): from x, a random direction d, then a point uniform on the
+/// chord {x + t d} ∩ S, which is an interval of the linear constraints cut by the quadratic
+/// shell into at most two pieces. The polytope is long in smooth directions and thin in
+/// rough ones (the acceleration rows) and in the ε boxes, so directions are d = F z, z
+/// standard normal, with F Fᵀ = M⁻¹ and M = Σ_r a_r a_rᵀ / w_r² over every row and bound of
+/// width w_r: hit-and-run in the coordinates where the polytope is round (any fixed F keeps
+/// the target uniform). This cuts the chain's autocorrelation time in the control points
+/// from about 15 000 steps to about 1 500 (docs/experiment.md). The chain starts at `from`:
+/// if its cost is outside the shell it first climbs (or descends) by hit-and-run within
+/// {J_knot ≥ J(x)} (or ≤) until it enters, then takes `burn_in` steps inside S. The
+/// experiment starts it at the planner's own trajectory when it matches a planner's cost
+/// (already in S), and at the trial's random trajectory when it matches a multiple of its
+/// cost; the climb is slow near the largest cost the limits allow.
+/// The random generator's trajectories sit at a small fraction of the motion envelope; this
+/// one reaches any cost the limits allow.
+struct CostMatchedOptions {
+  /// J* [m²/s⁴]; set by the caller (the experiment: a planner's cost on the same trial).
+  double target_cost = 0.0;
+  /// τ: the accepted relative deviation from J*.
+  double tolerance = 0.1;
+  /// Hit-and-run steps inside S after it is reached.
+  int burn_in = 20000;
+  /// Steps allowed to reach S from the start before giving up.
+  int max_approach_steps = 200000;
+  /// Seed of the chain's random stream; set by the caller.
+  std::uint64_t seed = 0;
+
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("tolerance", &tolerance);
+    a->Visit("burn_in", &burn_in);
+    a->Visit("max_approach_steps", &max_approach_steps);
+  }
+  /// Throws Error naming the first invalid field.
+  void Validate() const;
+};
+
+struct CostMatchedTrajectory {
+  FlatTrajectory<double> trajectory;
+  double cost = 0.0;       ///< its J_knot [m²/s⁴]
+  int approach_steps = 0;  ///< steps taken to reach S
+};
+
+/// A draw from S for the layout, start (first control point) and end (last) of `from`,
+/// which must satisfy `limits`. Throws Error if S is not reached within
+/// max_approach_steps (the target is then beyond what the limits allow, or nearly so).
+CostMatchedTrajectory SampleCostMatchedTrajectory(const FlatTrajectory<double>& from,
+                                                  const MotionLimits& limits,
+                                                  const CostMatchedOptions& options);
+
+namespace internal {
+
+/// The hit-and-run chain of SampleCostMatchedTrajectory over {x ∈ polytope :
+/// L ≤ ‖D x‖² ≤ U}, exposed for tests on shapes of known area.
+class ShellHitAndRun {
+ public:
+  /// `x` must lie in the polytope; directions are d = F z, z standard normal (F: n × n; a
+  /// zero row keeps a coordinate fixed).
+  ShellHitAndRun(const MotionPolytope& polytope, Eigen::MatrixXd D, Eigen::MatrixXd F,
+                 Eigen::VectorXd x, std::uint64_t seed);
+  /// One step within L ≤ ‖D x‖² ≤ U (the current x must satisfy them).
+  void Step(double lower, double upper);
+  const Eigen::VectorXd& x() const { return x_; }
+  double cost() const { return Dx_.squaredNorm(); }
+
+ private:
+  void Refresh();
+  const MotionPolytope& polytope_;
+  Eigen::MatrixXd D_, F_;
+  Eigen::VectorXd x_, Ax_, Dx_, z_, d_, Ad_, Dd_;
+  Random rng_;
+  int steps_since_refresh_ = 0;
+};
+
+/// F of the header comment: F Fᵀ = M⁻¹ over the coordinates of non-zero width (the rows of
+/// the others are zero).
+Eigen::MatrixXd PolytopeDirectionFactor(const MotionPolytope& polytope);
+
+}  // namespace internal
 
 }  // namespace oat

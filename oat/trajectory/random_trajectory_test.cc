@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "oat/trajectory/acceleration_cost.h"
+
 namespace oat {
 namespace {
 
@@ -115,6 +117,100 @@ TEST(RandomTrajectoryTest, InvalidOptionsNameTheField) {
   o = {};
   o.order = 1;
   EXPECT_THROW(GenerateRandomTrajectory(o), Error);
+}
+
+}  // namespace
+}  // namespace oat
+
+namespace oat {
+namespace {
+
+// The knot acceleration cost as a quadratic form ‖D x‖² equals its direct evaluation from
+// the spline, and never exceeds the envelope the limits imply.
+TEST(KnotAccelerationCostTest, MatrixFormEqualsTheSplineEvaluationAndStaysInTheEnvelope) {
+  RandomTrajectoryOptions options;
+  for (std::uint64_t seed = 0; seed < 10; ++seed) {
+    options.seed = seed;
+    const FlatTrajectory<double> t = GenerateRandomTrajectory(options).trajectory;
+    const double direct = KnotAccelerationCost(t);
+    const Eigen::VectorXd x = t.control_points().reshaped();
+    EXPECT_NEAR((KnotAccelerationMatrix(t) * x).squaredNorm(), direct, 1e-12 * direct);
+    EXPECT_GT(direct, 0.0);
+    EXPECT_LT(direct, KnotAccelerationEnvelope(t, options.limits));
+  }
+  // 10 interior knots of 15 points of order 5, ‖(4, 4, 3)‖² = 41 each.
+  EXPECT_DOUBLE_EQ(
+      KnotAccelerationEnvelope(GenerateRandomTrajectory(options).trajectory, options.limits),
+      410.0);
+}
+
+// Hit-and-run is uniform: in the annulus 0.5 ≤ r ≤ 0.9 inside the square [−1, 1]², r² is
+// uniform on [0.25, 0.81] and each quadrant holds a quarter of the samples.
+TEST(CostMatchedSamplerTest, HitAndRunIsUniformOverAnAnnulus) {
+  MotionPolytope square;
+  square.x_lower = Eigen::Vector2d(-1.0, -1.0);
+  square.x_upper = Eigen::Vector2d(1.0, 1.0);
+  square.A.resize(0, 2);
+  internal::ShellHitAndRun chain(square, Eigen::Matrix2d::Identity(), Eigen::Matrix2d::Identity(),
+                                 Eigen::Vector2d(0.7, 0.0), 7);
+  const int samples = 4000, thin = 10;
+  int inner = 0, first_quadrant = 0;
+  for (int i = 0; i < samples; ++i) {
+    for (int s = 0; s < thin; ++s) chain.Step(0.25, 0.81);
+    const double r2 = chain.cost();
+    ASSERT_GE(r2, 0.25 - 1e-12);
+    ASSERT_LE(r2, 0.81 + 1e-12);
+    inner += r2 < 0.53 ? 1 : 0;  // half of the annulus's area
+    first_quadrant += chain.x().x() > 0.0 && chain.x().y() > 0.0 ? 1 : 0;
+  }
+  // Binomial σ: √(0.25 / 4000) = 0.0079 and √(0.1875 / 4000) = 0.0068; 4σ bands.
+  EXPECT_NEAR(inner / double(samples), 0.5, 0.032);
+  EXPECT_NEAR(first_quadrant / double(samples), 0.25, 0.028);
+}
+
+TEST(CostMatchedSamplerTest, DrawsFeasibleTrajectoriesAtTheTargetCost) {
+  RandomTrajectoryOptions random;
+  random.seed = 3;
+  const RandomTrajectory r = GenerateRandomTrajectory(random);
+  const double J0 = KnotAccelerationCost(r.trajectory);
+  for (const double factor : {0.5, 2.0, 4.0, 6.0}) {
+    CostMatchedOptions options;
+    options.target_cost = factor * J0;
+    options.seed = 11;
+    const CostMatchedTrajectory m =
+        SampleCostMatchedTrajectory(r.trajectory, random.limits, options);
+    SCOPED_TRACE(factor);
+    EXPECT_NEAR(m.cost / options.target_cost, 1.0, options.tolerance + 1e-12);
+    EXPECT_DOUBLE_EQ(m.cost, KnotAccelerationCost(m.trajectory));
+    const ConstraintReport report =
+        CheckMotionConstraints(m.trajectory, random.limits, random.start, r.end);
+    EXPECT_TRUE(report.Satisfied()) << report.worst;
+    // Not the start: the chain moved every free control point.
+    EXPECT_GT((m.trajectory.control_points() - r.trajectory.control_points()).cwiseAbs().minCoeff(),
+              0.0);
+    // Reproducible from the seed; another seed draws another trajectory.
+    EXPECT_EQ(SampleCostMatchedTrajectory(r.trajectory, random.limits, options)
+                  .trajectory.control_points(),
+              m.trajectory.control_points());
+    options.seed = 12;
+    EXPECT_NE(SampleCostMatchedTrajectory(r.trajectory, random.limits, options)
+                  .trajectory.control_points(),
+              m.trajectory.control_points());
+  }
+}
+
+TEST(CostMatchedSamplerTest, AnUnreachableCostIsAClearError) {
+  RandomTrajectoryOptions random;
+  const RandomTrajectory r = GenerateRandomTrajectory(random);
+  CostMatchedOptions options;
+  options.target_cost = 2.0 * KnotAccelerationEnvelope(r.trajectory, random.limits);
+  options.max_approach_steps = 2000;
+  EXPECT_THAT([&] { SampleCostMatchedTrajectory(r.trajectory, random.limits, options); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("max_approach_steps = 2000")));
+  options.target_cost = 10.0;
+  options.tolerance = 1.5;
+  EXPECT_THAT([&] { SampleCostMatchedTrajectory(r.trajectory, random.limits, options); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("tolerance = 1.5")));
 }
 
 }  // namespace
