@@ -16,6 +16,7 @@ packages=(
   libbenchmark-dev         # Google Benchmark
   libtbb-dev               # parallel experiment runner
   python3-matplotlib python3-numpy # figures
+  python3-scipy python3-statsmodels # the study's statistics (python/experiment_statistics.py)
   python3-yaml             # the CLI test reads run records
   parallel                 # GNU parallel, for sharded experiments
 )

@@ -13,6 +13,7 @@ target_compile_definitions(oat PRIVATE OAT_PYTHON_DIR="${PROJECT_SOURCE_DIR}/pyt
                                        OAT_INSTALLED_PYTHON_DIR="${CMAKE_INSTALL_FULL_DATADIR}/oat/python")
 install(TARGETS oat)
 install(FILES ${PROJECT_SOURCE_DIR}/python/experiment_figures.py ${PROJECT_SOURCE_DIR}/python/oat_files.py
+              ${PROJECT_SOURCE_DIR}/python/experiment_statistics.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/oat/python)
 
 if(OAT_BUILD_TESTS)
@@ -24,7 +25,12 @@ if(OAT_BUILD_TESTS)
                                             $<TARGET_FILE:oat>)
   add_test(NAME experiment_figures_test
            COMMAND bash ${PROJECT_SOURCE_DIR}/python/experiment_figures_test.sh ${PROJECT_SOURCE_DIR}/python)
+  # The statistics of an experiment directory (scipy, statsmodels) on synthetic data with known
+  # answers: power, null p-values, bootstrap coverage, Holm, Wilson, and end to end.
+  add_test(NAME experiment_statistics_test
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/python/experiment_statistics_test.py)
   # The longest tests (25-30 s under the sanitizers) start first, so that a parallel CTest
   # run does not end on one of them alone.
-  set_tests_properties(cli_test experiment_cli_test experiment_figures_test PROPERTIES COST 1000)
+  set_tests_properties(cli_test experiment_cli_test experiment_figures_test experiment_statistics_test
+                       PROPERTIES COST 1000)
 endif()

@@ -88,29 +88,46 @@ std::string Quote(const std::string& s) {
   return out + "'";
 }
 
-/// Draws the figures with python/experiment_figures.py; a warning, not an error, if Debian's
-/// Python or matplotlib is missing (the numbers are all written already).
-void DrawFigures(const std::string& dir) {
-  std::string script;
+/// The path of one of OAT's Python scripts, from the source tree or the installed copy, or
+/// empty.
+std::string PythonScript(const std::string& name) {
   for (const char* candidate : {OAT_PYTHON_DIR, OAT_INSTALLED_PYTHON_DIR}) {
-    const fs::path path = fs::path(candidate) / "experiment_figures.py";
-    if (candidate[0] != '\0' && fs::exists(path)) {
-      script = path.string();
-      break;
-    }
+    const fs::path path = fs::path(candidate) / name;
+    if (candidate[0] != '\0' && fs::exists(path)) return path.string();
   }
-  const std::string command = "/usr/bin/python3 " + Quote(script) + " " + Quote(dir);
+  return "";
+}
+
+/// Runs python/`name` with `arguments` under Debian's Python; a warning, not an error, if it
+/// or its packages are missing or it fails (the numbers are all written already). Returns
+/// whether it ran and succeeded.
+bool RunPythonScript(const std::string& name, const std::string& arguments, const char* what) {
+  const std::string script = PythonScript(name);
   if (script.empty() || !fs::exists("/usr/bin/python3")) {
     std::fprintf(stderr,
-                 "oat: warning: figures not drawn (no /usr/bin/python3 or no "
-                 "experiment_figures.py); run python/experiment_figures.py %s\n",
-                 dir.c_str());
-    return;
+                 "oat: warning: %s not written (no /usr/bin/python3 or no %s); run python/%s %s\n",
+                 what, name.c_str(), name.c_str(), arguments.c_str());
+    return false;
   }
+  const std::string command = "/usr/bin/python3 " + Quote(script) + " " + arguments;
   if (std::system((command + " >/dev/null").c_str()) != 0) {
-    std::fprintf(stderr, "oat: warning: drawing the figures failed: %s\n", command.c_str());
-  } else {
+    std::fprintf(stderr, "oat: warning: writing the %s failed: %s\n", what, command.c_str());
+    return false;
+  }
+  return true;
+}
+
+/// The figures (python/experiment_figures.py) unless `no_figures`, and the statistics
+/// (python/experiment_statistics.py: statistics.csv, the report's statistics section and,
+/// unless `no_figures`, their figures), seeded by the study's seed.
+void Analyse(const std::string& dir, std::uint64_t seed, bool no_figures) {
+  if (!no_figures && RunPythonScript("experiment_figures.py", Quote(dir), "figures")) {
     std::printf("wrote %s/figures/*.png, *.pdf\n", dir.c_str());
+  }
+  const std::string arguments =
+      Quote(dir) + " --seed " + std::to_string(seed) + (no_figures ? " --no-figures" : "");
+  if (RunPythonScript("experiment_statistics.py", arguments, "statistics")) {
+    std::printf("wrote %s/statistics.csv and the statistics of report.md\n", dir.c_str());
   }
 }
 
@@ -141,7 +158,7 @@ void RunExperimentCommand(const ExperimentArgs& args, const Context& context) {
   std::printf("%d runs: %d done before, %d failed, %d trajectories planned, %.1f s\n", summary.runs,
               summary.skipped, summary.failed, summary.plans, summary.wall_time);
   PrintTable(args.output);
-  if (!args.no_figures) DrawFigures(args.output);
+  Analyse(args.output, options.seed, args.no_figures);
   std::printf("wrote %s/{summary.csv,table.md,report.md}\n", args.output.c_str());
   if (summary.failed > 0) {
     std::fprintf(stderr, "oat: warning: %d runs failed; their errors are in %s/runs/*/*.yaml\n",
@@ -163,7 +180,7 @@ void RunMerge(const ExperimentArgs& args, const Context& context) {
   int missing = 0;
   experiment::CollectRuns(options, args.merge_output, &missing);
   PrintTable(args.merge_output);
-  if (!args.no_figures) DrawFigures(args.merge_output);
+  Analyse(args.merge_output, options.seed, args.no_figures);
   std::printf("merged %zu directories into %s", args.sources.size(), args.merge_output.c_str());
   if (missing > 0) std::printf(" (%d runs still missing)", missing);
   std::printf("\n");
@@ -184,7 +201,8 @@ void AddExperimentCommand(CLI::App& app, const Context& context) {
   cmd->add_option("--shard", args->shard, "Run only slice I of N of the run list, e.g. 2/4")
       ->capture_default_str();
   cmd->add_option("-j,--jobs", args->jobs, "Worker threads (default: the config's, 0 = all cores)");
-  cmd->add_flag("--no-figures", args->no_figures, "Do not run python/experiment_figures.py");
+  cmd->add_flag("--no-figures", args->no_figures,
+                "Do not draw the figures (the statistics are still computed)");
   cmd->require_subcommand(0, 1);
   args->merge = cmd->add_subcommand("merge", "Combine shard directories into one report");
   args->merge->add_option("directories", args->sources, "Shard directories")->required();

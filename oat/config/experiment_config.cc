@@ -40,7 +40,9 @@ experiment::ExperimentOptions ReadExperimentOptions(const YAML::Node& root,
     for (size_t i = 0; i < methods.size(); ++i) {
       const YAML::Node m = methods[i];
       const std::string mat = at + "[" + std::to_string(i) + "]";
-      yaml::CheckKeys(m, mat, {"name", "label", "paper", "planner", "observability", "rig"});
+      yaml::CheckKeys(m, mat,
+                      {"name", "label", "paper", "planner", "observability", "rig", "budget_factor",
+                       "match", "landmarks"});
       experiment::MethodSpec spec;
       spec.name = yaml::ReadString(yaml::Require(m, "name", mat), yaml::Field(mat, "name"));
       spec.label = m["label"] ? yaml::ReadString(m["label"], yaml::Field(mat, "label")) : spec.name;
@@ -64,6 +66,23 @@ experiment::ExperimentOptions ReadExperimentOptions(const YAML::Node& root,
       if (!spec.plan && m["rig"]) {
         throw Error(yaml::Field(mat, "rig") + ": only a planner plans for a rig");
       }
+      if (m["budget_factor"]) {
+        spec.budget_factor =
+            yaml::ReadDouble(m["budget_factor"], yaml::Field(mat, "budget_factor"));
+      }
+      if (m["landmarks"]) {
+        const YAML::Node levels = m["landmarks"];
+        const std::string lat = yaml::Field(mat, "landmarks");
+        if (!levels.IsSequence()) throw Error(lat + ": expected a list of landmark levels");
+        for (size_t l = 0; l < levels.size(); ++l) {
+          spec.landmark_levels.push_back(
+              yaml::ReadInt(levels[l], lat + "[" + std::to_string(l) + "]"));
+        }
+      }
+      if (m["match"]) {
+        spec.match.emplace();
+        ReadYaml(m["match"], yaml::Field(mat, "match"), &*spec.match);
+      }
       o.methods.push_back(spec);
     }
   } else {
@@ -73,6 +92,7 @@ experiment::ExperimentOptions ReadExperimentOptions(const YAML::Node& root,
       m.planner.observability.metric.marginal = marginal || observability.metric.marginal;
     }
   }
+  o.observability = observability;
   if (root["random_trajectory"]) {
     o.random_trajectory = ReadRandomTrajectoryOptions(root["random_trajectory"],
                                                       yaml::Field(where, "random_trajectory"));

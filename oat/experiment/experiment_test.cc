@@ -175,6 +175,70 @@ TEST(Protocol, BadOptionsNameTheField) {
   EXPECT_THROW(options.Validate(), Error);
 }
 
+// A cost-matched method goes to the shard of the method it matches, so that it finds that
+// trajectory there; a method's own levels filter the run list.
+TEST(Protocol, ShardsKeepACostMatchedMethodWithItsTarget) {
+  ExperimentOptions options;
+  MethodSpec matched{"random_matched",
+                     "Random (matched)",
+                     false,
+                     false,
+                     {},
+                     std::nullopt,
+                     0.0,
+                     CostMatch{"deterministic", 0.0, {}},
+                     {400}};
+  options.methods.push_back(matched);
+  ASSERT_NO_THROW(options.Validate());
+  const int m = static_cast<int>(options.methods.size()) - 1;
+  EXPECT_EQ(options.Dependency(m), 2);
+  EXPECT_EQ(options.Dependency(2), -1);
+  const std::vector<RunSpec> all = RunList(options);
+  EXPECT_EQ(all.size(), 6u * (6u * 3u + 1u));
+  for (const RunSpec& r : all) {
+    if (r.method == m) {
+      EXPECT_EQ(r.landmarks, 400);
+    }
+  }
+  for (int i = 1; i <= 4; ++i) {
+    const std::vector<RunSpec> runs =
+        ShardRuns(options, Shard::Parse(std::to_string(i) + "/4", "s"));
+    std::set<std::pair<int, int>> pairs;
+    for (const RunSpec& r : runs) pairs.insert({r.trial, r.method});
+    for (const RunSpec& r : runs) {
+      if (r.method == m) {
+        EXPECT_TRUE(pairs.count({r.trial, 2})) << "trial " << r.trial;
+      }
+    }
+  }
+  EXPECT_NE(options.MatchSeed(0, m), options.MatchSeed(1, m));
+}
+
+TEST(Protocol, BudgetsAndCostMatchesAreValidated) {
+  const auto error = [](const ExperimentOptions& o) { return ErrorOf([&] { o.Validate(); }); };
+  ExperimentOptions o;
+  o.methods[1].budget_factor = 2.0;  // mma
+  EXPECT_THAT(error(o), HasSubstr("methods[1].budget_factor = 2"));
+  o = ExperimentOptions();
+  o.methods[2].budget_factor = 2.0;
+  o.methods[2].planner.accel_budget = 5.0;
+  EXPECT_THAT(error(o), HasSubstr("not both"));
+  o = ExperimentOptions();
+  o.methods[0].match = CostMatch{"nope", 0.0, {}};
+  EXPECT_THAT(error(o), HasSubstr("methods[0].match.method = 'nope'"));
+  o.methods[0].match = CostMatch{"deterministic", 2.0, {}};
+  EXPECT_THAT(error(o), HasSubstr("exactly one of"));
+  o.methods[0].match = CostMatch{"", 2.0, {}};
+  o.methods[0].match->sampler.burn_in = -1;
+  EXPECT_THAT(error(o), HasSubstr("methods[0].match.burn_in = -1"));
+  o = ExperimentOptions();
+  o.methods[2].match = CostMatch{"", 2.0, {}};
+  EXPECT_THAT(error(o), HasSubstr("only a random method"));
+  o = ExperimentOptions();
+  o.methods[0].landmark_levels = {40, 41};
+  EXPECT_THAT(error(o), HasSubstr("methods[0].landmarks = 41"));
+}
+
 /// One trial, two levels, short trajectories, the random and MMA methods (fast planners).
 ExperimentOptions Tiny() {
   ExperimentOptions options;

@@ -4,11 +4,62 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 
 #include "oat/common/error.h"
 
 namespace oat::experiment {
+
+const std::vector<std::string>& TrajectoryMetricNames() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (const char* information : {"e2log", "stochastic"}) {
+      for (const char* block : {"subblock", "marginal"}) {
+        for (const char* kind : {"trace", "min_eig", "log_det"}) {
+          out.push_back(std::string(information) + "_" + block + "_" + kind);
+        }
+      }
+    }
+    return out;
+  }();
+  return names;
+}
+
+std::vector<double> TrajectoryMetrics(const ObservabilityOptions& base,
+                                      const FlatTrajectory<double>& trajectory,
+                                      const sensor::Calibration& rig,
+                                      const sensor::PriorStdDevs& prior) {
+  std::vector<double> values;
+  for (const InformationMethod method :
+       {InformationMethod::kDeterministic, InformationMethod::kStochastic}) {
+    ObservabilityOptions options = base;
+    options.method = method;
+    // One information matrix per method; the six metrics are scalars of it.
+    std::optional<InformationReport> report;
+    try {
+      report = ObservabilityObjective(options, rig, prior, trajectory)
+                   .Report(trajectory.control_points());
+    } catch (const Error&) {
+    }
+    for (const bool marginal : {false, true}) {
+      for (const MetricKind kind : {MetricKind::kTrace, MetricKind::kMinEig, MetricKind::kLogDet}) {
+        MetricOptions metric = base.metric;
+        metric.marginal = marginal;
+        metric.kind = kind;
+        double value = std::numeric_limits<double>::quiet_NaN();
+        if (report) {
+          try {
+            value = EvaluateMetric(report->information, report->selection, metric);
+          } catch (const Error&) {
+          }
+        }
+        values.push_back(value);
+      }
+    }
+  }
+  return values;
+}
 
 double SumSquaredError(const std::vector<Eigen::Vector3d>& errors) {
   double sum = 0.0;

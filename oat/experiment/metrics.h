@@ -17,10 +17,24 @@
 #include <string>
 #include <vector>
 
+#include "oat/objective/trajectory_objective.h"
 #include "oat/trajectory/acceleration_cost.h"  // KnotAccelerationCost
 #include "oat/trajectory/flat_trajectory.h"
 
 namespace oat::experiment {
+
+/// The names of the observability metrics recorded for every trajectory of a study, in
+/// order: "<information>_<block>_<kind>" with information e2log (deterministic) or
+/// stochastic, block subblock or marginal, kind trace, min_eig or log_det (12 in all).
+const std::vector<std::string>& TrajectoryMetricNames();
+
+/// Their values for `trajectory` (NaN where one cannot be evaluated, e.g. log_det of a
+/// singular selection), each with `base`'s order, window, selection and noise weighting,
+/// for the rig's nominal extrinsics: what the study correlates with the error reached.
+std::vector<double> TrajectoryMetrics(const ObservabilityOptions& base,
+                                      const FlatTrajectory<double>& trajectory,
+                                      const sensor::Calibration& rig,
+                                      const sensor::PriorStdDevs& prior);
 
 double SumSquaredError(const std::vector<Eigen::Vector3d>& errors);
 
@@ -37,6 +51,8 @@ struct RunRow {
   Eigen::Vector3d final_err_p = Eigen::Vector3d::Zero();  ///< [m]
   double final_err_p_norm = 0.0;                          ///< [m]
   double final_err_q_deg = 0.0;                           ///< [deg]
+  /// TrajectoryMetrics of the run's trajectory (NaN where not recorded).
+  std::vector<double> metrics;
 };
 
 /// Fills normalized_cost and cost_x_error of the ok rows: the reference is the largest,

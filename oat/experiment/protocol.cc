@@ -1,6 +1,7 @@
 #include "oat/experiment/protocol.h"
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 
 #include "oat/common/error.h"
@@ -10,15 +11,17 @@ namespace oat::experiment {
 
 std::vector<MethodSpec> DefaultMethods() {
   std::vector<MethodSpec> methods;
-  MethodSpec random{"random", "Random", true, false, {}, std::nullopt};
+  MethodSpec random{"random", "Random", true, false, {}, std::nullopt, 0.0, std::nullopt, {}};
   methods.push_back(random);
-  MethodSpec mma{"mma", "Min. Max. Accel.", true, true, {}, std::nullopt};
+  MethodSpec mma{"mma", "Min. Max. Accel.", true, true, {}, std::nullopt, 0.0, std::nullopt, {}};
   mma.planner.method = PlannerMethod::kMinimumAcceleration;
   methods.push_back(mma);
-  MethodSpec deterministic{"deterministic", "Deterministic", true, true, {}, std::nullopt};
+  MethodSpec deterministic{
+      "deterministic", "Deterministic", true, true, {}, std::nullopt, 0.0, std::nullopt, {}};
   deterministic.planner.method = PlannerMethod::kDeterministic;
   methods.push_back(deterministic);
-  MethodSpec stochastic{"stochastic", "Stochastic", true, true, {}, std::nullopt};
+  MethodSpec stochastic{"stochastic", "Stochastic", true,         true, {},
+                        std::nullopt, 0.0,          std::nullopt, {}};
   stochastic.planner.method = PlannerMethod::kStochastic;
   methods.push_back(stochastic);
   // OAT's two beside the paper's: the same planners on the marginal information of p_IC.
@@ -60,6 +63,48 @@ void ExperimentOptions::Validate() const {
       }
     };
     if (m.plan) nested("planner", m.planner);
+    if (!(std::isfinite(m.budget_factor) && m.budget_factor >= 0.0)) {
+      ThrowFieldError(field + ".budget_factor", m.budget_factor, "must be finite and >= 0");
+    }
+    if (m.budget_factor > 0.0) {
+      if (!m.plan || m.planner.method == PlannerMethod::kMinimumAcceleration) {
+        ThrowFieldError(field + ".budget_factor", m.budget_factor,
+                        "a budget needs an observability planner (deterministic or stochastic)");
+      }
+      if (m.planner.accel_budget > 0.0) {
+        throw Error(field + ": give budget_factor or planner.accel_budget, not both");
+      }
+    }
+    for (const int level : m.landmark_levels) {
+      if (levels.count(level) == 0) {
+        ThrowFieldError(field + ".landmarks", level, "must be one of experiment.landmarks");
+      }
+    }
+    if (std::set<int>(m.landmark_levels.begin(), m.landmark_levels.end()).size() !=
+        m.landmark_levels.size()) {
+      throw Error(field + ".landmarks: a level is listed twice");
+    }
+    if (m.match) {
+      if (m.plan) throw Error(field + ".match: only a random method (planner: none) is matched");
+      const CostMatch& c = *m.match;
+      if (!c.method.empty() == (c.factor > 0.0)) {
+        throw Error(field + ".match: give exactly one of method (a planner's name) and factor > 0");
+      }
+      if (!(std::isfinite(c.factor) && c.factor >= 0.0)) {
+        ThrowFieldError(field + ".match.factor", c.factor, "must be finite and > 0");
+      }
+      if (!c.method.empty()) {
+        const auto target = std::find_if(methods.begin(), methods.end(),
+                                         [&](const MethodSpec& o) { return o.name == c.method; });
+        if (target == methods.end() || !target->plan) {
+          throw Error(field + ".match.method = '" + c.method +
+                      "': must name a planned method of this study");
+        }
+      }
+      CostMatchedOptions sampler = c.sampler;
+      sampler.target_cost = 1.0;  // set per trial
+      nested("match", sampler);
+    }
     if (m.rig) {
       if (!m.plan) throw Error(field + ".rig: only a planner plans for a rig");
       nested("rig", *m.rig);
@@ -82,6 +127,20 @@ std::uint64_t ExperimentOptions::TrajectorySeed(int trial) const {
 std::uint64_t ExperimentOptions::ExtrinsicsSeed(int trial) const {
   return DeriveSeed(seed, "trial/" + std::to_string(trial) + "/extrinsics");
 }
+std::uint64_t ExperimentOptions::MatchSeed(int trial, int method) const {
+  return DeriveSeed(seed, "trial/" + std::to_string(trial) + "/matched/" +
+                              methods.at(static_cast<size_t>(method)).name);
+}
+
+int ExperimentOptions::Dependency(int method) const {
+  const MethodSpec& m = methods.at(static_cast<size_t>(method));
+  if (!m.match || m.match->method.empty()) return -1;
+  for (size_t i = 0; i < methods.size(); ++i) {
+    if (methods[i].name == m.match->method) return static_cast<int>(i);
+  }
+  return -1;
+}
+
 std::uint64_t ExperimentOptions::SensorSeed(int trial, int landmarks) const {
   return DeriveSeed(seed,
                     "trial/" + std::to_string(trial) + "/sensors/" + std::to_string(landmarks));
@@ -104,8 +163,11 @@ std::vector<RunSpec> RunList(const ExperimentOptions& options) {
   std::vector<RunSpec> runs;
   for (int trial = 0; trial < options.trials; ++trial) {
     for (int method = 0; method < static_cast<int>(options.methods.size()); ++method) {
-      for (const int landmarks : options.landmark_levels)
-        runs.push_back({trial, method, landmarks});
+      const std::vector<int>& own = options.methods[static_cast<size_t>(method)].landmark_levels;
+      for (const int landmarks : options.landmark_levels) {
+        if (own.empty() || std::find(own.begin(), own.end(), landmarks) != own.end())
+          runs.push_back({trial, method, landmarks});
+      }
     }
   }
   return runs;
@@ -134,7 +196,8 @@ std::vector<RunSpec> ShardRuns(const ExperimentOptions& options, const Shard& sh
   std::vector<RunSpec> runs;
   const int methods = static_cast<int>(options.methods.size());
   for (const RunSpec& run : RunList(options)) {
-    const int pair = run.trial * methods + run.method;
+    const int dependency = options.Dependency(run.method);
+    const int pair = run.trial * methods + (dependency >= 0 ? dependency : run.method);
     if (pair % shard.count == shard.index - 1) runs.push_back(run);
   }
   return runs;

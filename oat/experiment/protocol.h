@@ -23,7 +23,25 @@
 
 namespace oat::experiment {
 
-/// One compared method: the trial's random trajectory itself, or a planner run from it.
+/// A random trajectory drawn at a matched acceleration cost (the study's `random_matched`
+/// control; SampleCostMatchedTrajectory): J* is the knot acceleration cost of `method`'s
+/// trajectory on the same trial, or `factor` × the trial's random trajectory's.
+struct CostMatch {
+  std::string method;   ///< a planned method's name, or empty
+  double factor = 0.0;  ///< > 0 when `method` is empty
+  CostMatchedOptions sampler;
+
+  /// method, factor and the sampler's tolerance, burn_in, max_approach_steps, in one map.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("method", &method);
+    a->Visit("factor", &factor);
+    sampler.Serialize(a);
+  }
+};
+
+/// One compared method: the trial's random trajectory itself, a planner run from it, or a
+/// random trajectory at a matched cost.
 struct MethodSpec {
   std::string name;    ///< file-safe id: [a-z0-9_]+, unique
   std::string label;   ///< for tables and figures
@@ -34,6 +52,14 @@ struct MethodSpec {
   /// plan for a mis-specified IMU). Its nominal extrinsics are replaced by the trial's
   /// initial guess, as the simulated rig's are (ExperimentOptions::PlannerRig).
   std::optional<sensor::Calibration> rig;
+  /// > 0: the planner's accel_budget is this factor × the knot acceleration cost of the
+  /// trial's random trajectory (the start of every plan), so that a sweep of budgets runs
+  /// from random's own cost upwards on every trial.
+  double budget_factor = 0.0;
+  /// For plan = false: fly a cost-matched random trajectory instead of the trial's.
+  std::optional<CostMatch> match;
+  /// The landmark levels this method flies at, a subset of the study's (empty: all).
+  std::vector<int> landmark_levels;
 };
 
 /// The paper's four methods plus the deterministic and stochastic planners on the marginal
@@ -50,6 +76,9 @@ struct ExperimentOptions {
   /// Vehicle and sensors; seed, landmarks and the initial extrinsics are set per run.
   sim::SimulationOptions simulation;
   estimation::MsckfOptions estimator;
+  /// The file's top-level `observability:`, the defaults of every planner, and the options
+  /// with which every trajectory's metrics are recorded (TrajectoryMetrics).
+  ObservabilityOptions observability;
   double sample_rate = 50.0;  ///< [Hz] of the sampled trajectory files the figures read
   int jobs = 0;               ///< worker threads; 0: one per core
 
@@ -76,6 +105,11 @@ struct ExperimentOptions {
   std::uint64_t ExtrinsicsSeed(int trial) const;
   /// The same for every method within a trial and landmark level.
   std::uint64_t SensorSeed(int trial, int landmarks) const;
+  /// The cost-matched sampler's chain of `method` in `trial`.
+  std::uint64_t MatchSeed(int trial, int method) const;
+  /// The index of the method whose trajectory `method` needs first (its CostMatch::method),
+  /// or −1.
+  int Dependency(int method) const;
   /// T_IC_true perturbed by the prior σ: the planners' nominal and the estimator's start.
   sensor::RigidTransform InitialExtrinsics(int trial) const;
   /// The rig method `method` plans for in `trial`: the simulated sensors' rig (or the
@@ -90,12 +124,13 @@ struct RunSpec {
   int landmarks = 0;
 };
 
-/// Every run, ordered by trial, method, landmark level.
+/// Every run, ordered by trial, method, landmark level (each method at its own levels).
 std::vector<RunSpec> RunList(const ExperimentOptions& options);
 
 /// A shard "I/N" (1 ≤ I ≤ N): the runs of the (trial, method) pairs p with p mod N = I − 1,
-/// numbering pairs in run-list order. Whole pairs go to one shard, so every trajectory is
-/// planned exactly once across the shards.
+/// numbering pairs in run-list order; a cost-matched method counts as the pair of the
+/// method it matches, so that it finds that trajectory in its own shard. Whole pairs go to
+/// one shard, so every trajectory is planned exactly once across the shards.
 struct Shard {
   int index = 1;
   int count = 1;

@@ -1,6 +1,8 @@
 // The report files of an experiment directory, and merging shard directories.
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -27,6 +29,53 @@ constexpr const char* kPaperTable =
     "| Deterministic | 1.00 | 4.32 | **0.85** | **0.59** | 4.32 | 0.85 | 0.59 |\n"
     "| Stochastic | 0.10 | **4.27** | 0.96 | 0.70 | 0.43 | 0.10 | 0.07 |\n";
 
+/// The headline: the final |p_IC| error per method and level, median and mean over the
+/// trials [mm]. The paper's SSE over the whole flight is dominated by the first second,
+/// before the filter's first update (docs/experiment.md).
+std::string FinalErrorMarkdown(const std::vector<RunRow>& rows, const ExperimentOptions& options,
+                               const std::vector<int>& levels) {
+  std::string md =
+      "## Final extrinsic translation error\n\n|p̂_IC − p_IC| at the end of the flight [mm]: "
+      "median (mean) over the trials that finished, and their number.\n\n| method |";
+  std::string rule = "|---|";
+  for (const int level : levels) {
+    md += ' ';
+    md += std::to_string(level);
+    md += " landmarks |";
+    rule += "---|";
+  }
+  md += '\n';
+  md += rule;
+  md += '\n';
+  for (const MethodSpec& m : options.methods) {
+    md += "| ";
+    md += m.label;
+    md += " |";
+    for (const int level : levels) {
+      std::vector<double> errors;
+      for (const RunRow& r : rows) {
+        if (r.ok && r.method == m.name && r.landmarks == level) {
+          errors.push_back(1e3 * r.final_err_p_norm);
+        }
+      }
+      if (errors.empty()) {
+        md += " – |";
+        continue;
+      }
+      std::sort(errors.begin(), errors.end());
+      const size_t n = errors.size();
+      const double median = n % 2 == 1 ? errors[n / 2] : 0.5 * (errors[n / 2 - 1] + errors[n / 2]);
+      double mean = 0.0;
+      for (const double e : errors) mean += e / static_cast<double>(n);
+      char cell[96];
+      std::snprintf(cell, sizeof(cell), " %.1f (%.1f), n = %zu |", median, mean, n);
+      md += cell;
+    }
+    md += "\n";
+  }
+  return md;
+}
+
 }  // namespace
 
 std::vector<TableRow> WriteReport(const ExperimentOptions& options, const std::string& dir) {
@@ -34,14 +83,20 @@ std::vector<TableRow> WriteReport(const ExperimentOptions& options, const std::s
   std::vector<RunRow> rows = CollectRuns(options, dir, &missing);
   NormalizeCosts(&rows);
 
-  std::string methods_csv = "name,label,paper\n";
+  std::string methods_csv =
+      "name,label,paper,planner,marginal,budget_factor,match_method,match_factor\n";
   std::vector<std::pair<std::string, std::string>> methods;
   for (const MethodSpec& m : options.methods) {
     std::string label = m.label;
     for (char& c : label) {
       if (c == ',') c = ';';
     }
-    methods_csv += m.name + "," + label + "," + (m.paper ? "1" : "0") + "\n";
+    methods_csv += m.name + "," + label + "," + (m.paper ? "1" : "0") + "," +
+                   (m.plan ? std::string(PlannerMethodName(m.planner.method)) : "none") + "," +
+                   (m.plan && m.planner.observability.metric.marginal ? "1" : "0") + "," +
+                   (m.budget_factor > 0.0 ? Number(m.budget_factor) : "") + "," +
+                   (m.match ? m.match->method : "") + "," +
+                   (m.match && m.match->factor > 0.0 ? Number(m.match->factor) : "") + "\n";
     methods.emplace_back(m.name, m.label);
   }
   WriteFileAtomically((fs::path(dir) / "methods.csv").string(), methods_csv);
@@ -59,9 +114,13 @@ std::vector<TableRow> WriteReport(const ExperimentOptions& options, const std::s
         summary += ',';
         summary += Number(v);
       }
+      for (const double v : r.metrics) {  // empty where not recorded or not finite
+        summary += ',';
+        if (std::isfinite(v)) summary += Number(v);
+      }
     } else {
       ++failed;
-      summary += ",,,,,,,,,";
+      summary += std::string(9 + TrajectoryMetricNames().size(), ',');
     }
     summary += "\n";
   }
@@ -84,6 +143,12 @@ std::vector<TableRow> WriteReport(const ExperimentOptions& options, const std::s
       Number((options.random_trajectory.num_control_points - options.random_trajectory.order + 1) *
              options.random_trajectory.knot_spacing) +
       " s.\n\n";
+  report += FinalErrorMarkdown(rows, options, levels);
+  report +=
+      "\n<!-- oat-statistics:begin -->\n## Statistics\n\nNot computed yet: "
+      "python/experiment_statistics.py DIR writes them here and to statistics.csv (oat "
+      "experiment runs it when /usr/bin/python3 has numpy, scipy and statsmodels).\n"
+      "<!-- oat-statistics:end -->\n\n";
   report +=
       "## Table I, this run\n\nNormalised cost: the finite-difference knot-acceleration cost, "
       "divided by the mean cost of the most expensive method. SSE: Σ‖p̂_IC − p_IC‖² over the "

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <mutex>
 
@@ -90,15 +91,21 @@ FlatTrajectory<double> TrialTrajectory(const ExperimentOptions& options, const s
   if (method.plan) {
     const sensor::Calibration rig = options.PlannerRig(method_index, trial);
     const sensor::RigidTransform& T_IC = rig.T_IC_initial;
-    PlanResult plan =
-        plan_in_worker
-            ? PlanTrajectoryInWorker(method.planner, initial, rig, options.estimator.prior)
-            : PlanTrajectory(method.planner, initial, rig, options.estimator.prior);
+    PlannerOptions planner = method.planner;
+    if (method.budget_factor > 0.0) {
+      planner.accel_budget = method.budget_factor * KnotAccelerationCost(initial);
+      metadata["accel_budget"] = yaml::Number(planner.accel_budget);
+    }
+    PlanResult plan = plan_in_worker
+                          ? PlanTrajectoryInWorker(planner, initial, rig, options.estimator.prior)
+                          : PlanTrajectory(planner, initial, rig, options.estimator.prior);
     const double violation = plan.constraints.max_violation();
     if (!(violation <= kMaxPlannedViolation)) {
-      throw Error("planner " + method.name +
-                  " returned a trajectory violating its constraints by " + ToString(violation) +
-                  " (status " + std::string(SolverStatusName(plan.solver.status)) + ")");
+      throw Error(
+          "planner " + method.name + " returned a trajectory violating its " +
+          (plan.constraints.worst.empty() ? std::string("constraints") : plan.constraints.worst) +
+          " by " + ToString(violation) + " (status " +
+          std::string(SolverStatusName(plan.solver.status)) + ")");
     }
     metadata["planner_status"] = std::string(SolverStatusName(plan.solver.status));
     metadata["iterations"] = plan.solver.iterations;
@@ -107,6 +114,39 @@ FlatTrajectory<double> TrialTrajectory(const ExperimentOptions& options, const s
     metadata["nominal_extrinsics"] = WriteYaml(T_IC);
     trajectory = std::move(plan.trajectory);
     *planned = true;
+  } else if (method.match) {
+    // A random draw at the target's cost: from the target's own trajectory, which lies in
+    // the cost shell already, or from the trial's random trajectory for a multiple of its cost.
+    const CostMatch& match = *method.match;
+    CostMatchedOptions sampler = match.sampler;
+    sampler.seed = options.MatchSeed(trial, method_index);
+    FlatTrajectory<double> from = initial;
+    if (!match.method.empty()) {
+      bool target_planned = false;
+      try {
+        from = TrialTrajectory(options, dir, trial, options.Dependency(method_index),
+                               plan_in_worker, &target_planned);
+      } catch (const std::exception& e) {
+        throw Error("the trajectory of " + match.method + ", whose cost it matches: " + e.what());
+      }
+      sampler.target_cost = KnotAccelerationCost(from);
+    } else {
+      sampler.target_cost = match.factor * KnotAccelerationCost(initial);
+    }
+    const MotionLimits& limits =
+        match.method.empty()
+            ? options.random_trajectory.limits
+            : options.methods[static_cast<size_t>(options.Dependency(method_index))].planner.limits;
+    const CostMatchedTrajectory draw = SampleCostMatchedTrajectory(
+        from, initial, initial.control_points().col(0),
+        initial.control_points().col(initial.num_control_points() - 1), limits, sampler);
+    metadata["matched_to"] =
+        match.method.empty() ? ToString(match.factor) + " x random" : match.method;
+    metadata["target_cost"] = yaml::Number(sampler.target_cost);
+    metadata["cost"] = yaml::Number(draw.cost);
+    metadata["approach_steps"] = draw.approach_steps;
+    metadata["sampler_seed"] = sampler.seed;
+    trajectory = draw.trajectory;
   }
   const std::string csv = path.substr(0, path.size() - 5) + ".csv";
   WriteFileAtomically(csv, SamplesToCsv(SampleTrajectory(trajectory, options.sample_rate)));
@@ -116,7 +156,8 @@ FlatTrajectory<double> TrialTrajectory(const ExperimentOptions& options, const s
 
 /// Flies, estimates and evaluates one run; writes its CSV, then its status.
 void RunOne(const ExperimentOptions& options, const std::string& dir, const RunSpec& run,
-            const FlatTrajectory<double>& trajectory, const std::string& method_config) {
+            const FlatTrajectory<double>& trajectory, const std::vector<double>& metrics,
+            const std::string& method_config) {
   const auto start = std::chrono::steady_clock::now();
   const MethodSpec& method = options.methods[static_cast<size_t>(run.method)];
   const std::string stem = Join(dir, RunStem(options, run));
@@ -167,6 +208,11 @@ void RunOne(const ExperimentOptions& options, const std::string& dir, const RunS
   status["rms_position_error"] = yaml::Number(s.rms_position_error);
   status["mean_nees_pose"] = yaml::Number(s.mean_nees_pose);
   status["mean_nees_extrinsics"] = yaml::Number(s.mean_nees_extrinsics);
+  YAML::Node metric_node;
+  for (size_t i = 0; i < metrics.size(); ++i) {
+    metric_node[TrajectoryMetricNames()[i]] = yaml::Number(metrics[i]);
+  }
+  status["metrics"] = metric_node;
   status["tracking_rms"] = yaml::Number(flight.tracking.rms_position_error);
   status["saturated_steps"] = flight.tracking.saturated_steps;
   status["estimator"] = estimator_summary.BriefReport();
@@ -201,16 +247,25 @@ YAML::Node ResolvedConfiguration(const ExperimentOptions& options) {
     node["name"] = m.name;
     node["label"] = m.label;
     node["paper"] = m.paper;
+    if (!m.landmark_levels.empty()) {
+      YAML::Node levels(YAML::NodeType::Sequence);
+      for (const int level : m.landmark_levels) levels.push_back(level);
+      levels.SetStyle(YAML::EmitterStyle::Flow);
+      node["landmarks"] = levels;
+    }
     if (m.plan) {
       node["planner"] = WriteYaml(m.planner);
       node["observability"] = WriteYaml(m.planner.observability);
       if (m.rig) node["rig"] = WriteYaml(*m.rig);
+      if (m.budget_factor > 0.0) node["budget_factor"] = yaml::Number(m.budget_factor);
     } else {
       node["planner"] = "none";
+      if (m.match) node["match"] = WriteYaml(*m.match);
     }
     methods.push_back(node);
   }
   root["methods"] = methods;
+  root["observability"] = WriteYaml(options.observability);
   for (const char* key : {"random_trajectory", "simulation", "estimator"}) root[key] = fields[key];
   return root;
 }
@@ -277,20 +332,25 @@ ExperimentSummary RunExperiment(const ExperimentOptions& options, const std::str
   const int jobs = options.jobs > 0 ? options.jobs : tbb::info::default_concurrency();
   // One job: nothing runs beside a plan, which is then made in this process.
   const bool plan_in_workers = jobs > 1;
-  tbb::task_arena arena(jobs);
-  arena.execute([&] {
+  // A group whose method matches another's cost needs that trajectory: such groups run
+  // after all others.
+  const auto run_groups = [&](const std::vector<const std::vector<RunSpec>*>& groups_to_run) {
     tbb::parallel_for(
-        tbb::blocked_range<size_t>(0, work.size(), 1),
+        tbb::blocked_range<size_t>(0, groups_to_run.size(), 1),
         [&](const tbb::blocked_range<size_t>& range) {
           for (size_t g = range.begin(); g != range.end(); ++g) {
-            const std::vector<RunSpec>& group = work[g];
+            const std::vector<RunSpec>& group = *groups_to_run[g];
+            const int trial = group.front().trial, method = group.front().method;
             std::optional<FlatTrajectory<double>> trajectory;
+            std::vector<double> metrics;
             std::string plan_error;
             try {
               bool planned = false;
-              trajectory = TrialTrajectory(options, dir, group.front().trial, group.front().method,
-                                           plan_in_workers, &planned);
+              trajectory = TrialTrajectory(options, dir, trial, method, plan_in_workers, &planned);
               if (planned) ++plans;
+              metrics =
+                  TrajectoryMetrics(options.observability, *trajectory,
+                                    options.PlannerRig(method, trial), options.estimator.prior);
             } catch (const std::exception& e) {
               plan_error = std::string("trajectory: ") + e.what();
             }
@@ -298,7 +358,7 @@ ExperimentSummary RunExperiment(const ExperimentOptions& options, const std::str
             for (const RunSpec& run : group) {
               try {
                 if (!trajectory) throw Error(plan_error);
-                RunOne(options, dir, run, *trajectory,
+                RunOne(options, dir, run, *trajectory, metrics,
                        method_configs[static_cast<size_t>(run.method)]);
               } catch (const std::exception& e) {
                 ++failed;
@@ -309,6 +369,15 @@ ExperimentSummary RunExperiment(const ExperimentOptions& options, const std::str
           }
         },
         tbb::simple_partitioner());
+  };
+  std::vector<const std::vector<RunSpec>*> independent, dependent;
+  for (const std::vector<RunSpec>& group : work) {
+    (options.Dependency(group.front().method) >= 0 ? dependent : independent).push_back(&group);
+  }
+  tbb::task_arena arena(jobs);
+  arena.execute([&] {
+    run_groups(independent);
+    run_groups(dependent);
   });
   summary.failed = failed;
   summary.plans = plans;
@@ -344,6 +413,13 @@ std::vector<RunRow> CollectRuns(const ExperimentOptions& options, const std::str
                                               path + ": final_err_p_norm");
       row.final_err_q_deg = yaml::ReadDouble(yaml::Require(status, "final_err_q_deg", path),
                                              path + ": final_err_q_deg");
+      // Runs of older versions recorded no metrics.
+      const YAML::Node metrics = status["metrics"];
+      for (const std::string& name : TrajectoryMetricNames()) {
+        row.metrics.push_back(metrics && metrics.IsMap() && metrics[name]
+                                  ? yaml::ReadDouble(metrics[name], path + ": metrics." + name)
+                                  : std::numeric_limits<double>::quiet_NaN());
+      }
     }
     rows.push_back(row);
   }
@@ -352,8 +428,11 @@ std::vector<RunRow> CollectRuns(const ExperimentOptions& options, const std::str
 }
 
 std::string SummaryCsvHeader() {
-  return "trial,method,landmarks,status,acceleration_cost,normalized_cost,sse_p_IC,cost_x_error,"
-         "final_err_px,final_err_py,final_err_pz,final_err_p_norm,final_err_q_deg";
+  std::string header =
+      "trial,method,landmarks,status,acceleration_cost,normalized_cost,sse_p_IC,cost_x_error,"
+      "final_err_px,final_err_py,final_err_pz,final_err_p_norm,final_err_q_deg";
+  for (const std::string& name : TrajectoryMetricNames()) header += ",metric_" + name;
+  return header;
 }
 
 }  // namespace oat::experiment

@@ -149,6 +149,10 @@ void CostMatchedOptions::Validate() const {
 }
 
 namespace internal {
+namespace {
+/// The largest violation of the limits accepted in the sampler's start [m, m/s, m/s²].
+constexpr double kStartTolerance = 1e-6;
+}  // namespace
 
 ShellHitAndRun::ShellHitAndRun(const MotionPolytope& polytope, Eigen::MatrixXd D, Eigen::MatrixXd F,
                                Eigen::VectorXd x, std::uint64_t seed)
@@ -257,6 +261,9 @@ Eigen::MatrixXd PolytopeDirectionFactor(const MotionPolytope& polytope) {
 }  // namespace internal
 
 CostMatchedTrajectory SampleCostMatchedTrajectory(const FlatTrajectory<double>& from,
+                                                  const FlatTrajectory<double>& interior,
+                                                  const Eigen::Vector4d& y_start,
+                                                  const Eigen::Vector4d& y_end,
                                                   const MotionLimits& limits,
                                                   const CostMatchedOptions& options) {
   try {
@@ -266,15 +273,29 @@ CostMatchedTrajectory SampleCostMatchedTrajectory(const FlatTrajectory<double>& 
     throw Error(std::string("cost-matched sampler: ") + e.what());
   }
   const int n = from.num_control_points(), k = from.order();
-  const Eigen::Vector4d start = from.control_points().col(0);
-  const Eigen::Vector4d end = from.control_points().col(n - 1);
   const MotionPolytope polytope =
-      BuildMotionPolytope(k, n, from.knot_spacing(), limits, start, end, /*fix_yaw=*/false);
-  Eigen::VectorXd x = from.control_points().reshaped();
-  const double violation = polytope.MaxViolation(x);
-  if (!(violation <= 1e-9)) {
+      BuildMotionPolytope(k, n, from.knot_spacing(), limits, y_start, y_end, /*fix_yaw=*/false);
+  if (interior.num_control_points() != n || interior.order() != k) {
+    throw Error("cost-matched sampler: the interior trajectory has another layout");
+  }
+  const Eigen::VectorXd x_from = from.control_points().reshaped();
+  const Eigen::VectorXd x_in = interior.control_points().reshaped();
+  const double violation = polytope.MaxViolation(x_from);
+  if (!(violation <= internal::kStartTolerance)) {
     throw Error("cost-matched sampler: the start trajectory violates the limits by " +
-                ToString(violation));
+                ToString(violation) + " (more than " + ToString(internal::kStartTolerance) + ")");
+  }
+  Eigen::VectorXd x;
+  for (const double lambda : {1e-3, 1e-2, 0.05, 0.2, 0.5}) {
+    x = (1.0 - lambda) * x_from + lambda * x_in;
+    if (polytope.MaxViolation(x) < 0.0) break;
+    x.resize(0);
+  }
+  if (x.size() == 0) {
+    throw Error(
+        "cost-matched sampler: no start strictly inside the limits between the "
+        "trajectory and the interior one (their margin " +
+        ToString(-polytope.MaxViolation(x_in)) + ")");
   }
   internal::ShellHitAndRun chain(polytope, KnotAccelerationMatrix(from),
                                  internal::PolytopeDirectionFactor(polytope), std::move(x),

@@ -130,10 +130,18 @@ struct CostMatchedTrajectory {
   int approach_steps = 0;  ///< steps taken to reach S
 };
 
-/// A draw from S for the layout, start (first control point) and end (last) of `from`,
-/// which must satisfy `limits`. Throws Error if S is not reached within
-/// max_approach_steps (the target is then beyond what the limits allow, or nearly so).
+/// A draw from S for the layout of `from`, which must satisfy `limits` between `y_start`
+/// and `y_end` (the centres of the ε boxes, as in CheckMotionConstraints) to 1e-6, a
+/// planner's tolerance. A plan sits on many of its constraints at once, where almost every
+/// chord is a single point, so the chain starts a little inside, at (1 − λ) from + λ
+/// interior for the smallest λ of 10⁻³, 10⁻², 0.05, 0.2, 0.5 that is strictly feasible; `interior`
+/// (the trial's random trajectory) must be strictly inside the limits. Throws Error if there is no
+/// such λ, or if S is not reached within max_approach_steps (the target is then beyond what the
+/// limits allow, or nearly so).
 CostMatchedTrajectory SampleCostMatchedTrajectory(const FlatTrajectory<double>& from,
+                                                  const FlatTrajectory<double>& interior,
+                                                  const Eigen::Vector4d& y_start,
+                                                  const Eigen::Vector4d& y_end,
                                                   const MotionLimits& limits,
                                                   const CostMatchedOptions& options);
 

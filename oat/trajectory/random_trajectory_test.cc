@@ -177,8 +177,8 @@ TEST(CostMatchedSamplerTest, DrawsFeasibleTrajectoriesAtTheTargetCost) {
     CostMatchedOptions options;
     options.target_cost = factor * J0;
     options.seed = 11;
-    const CostMatchedTrajectory m =
-        SampleCostMatchedTrajectory(r.trajectory, random.limits, options);
+    const CostMatchedTrajectory m = SampleCostMatchedTrajectory(r.trajectory, r.trajectory, r.start,
+                                                                r.end, random.limits, options);
     SCOPED_TRACE(factor);
     EXPECT_NEAR(m.cost / options.target_cost, 1.0, options.tolerance + 1e-12);
     EXPECT_DOUBLE_EQ(m.cost, KnotAccelerationCost(m.trajectory));
@@ -189,11 +189,13 @@ TEST(CostMatchedSamplerTest, DrawsFeasibleTrajectoriesAtTheTargetCost) {
     EXPECT_GT((m.trajectory.control_points() - r.trajectory.control_points()).cwiseAbs().minCoeff(),
               0.0);
     // Reproducible from the seed; another seed draws another trajectory.
-    EXPECT_EQ(SampleCostMatchedTrajectory(r.trajectory, random.limits, options)
+    EXPECT_EQ(SampleCostMatchedTrajectory(r.trajectory, r.trajectory, r.start, r.end, random.limits,
+                                          options)
                   .trajectory.control_points(),
               m.trajectory.control_points());
     options.seed = 12;
-    EXPECT_NE(SampleCostMatchedTrajectory(r.trajectory, random.limits, options)
+    EXPECT_NE(SampleCostMatchedTrajectory(r.trajectory, r.trajectory, r.start, r.end, random.limits,
+                                          options)
                   .trajectory.control_points(),
               m.trajectory.control_points());
   }
@@ -205,12 +207,20 @@ TEST(CostMatchedSamplerTest, AnUnreachableCostIsAClearError) {
   CostMatchedOptions options;
   options.target_cost = 2.0 * KnotAccelerationEnvelope(r.trajectory, random.limits);
   options.max_approach_steps = 2000;
-  EXPECT_THAT([&] { SampleCostMatchedTrajectory(r.trajectory, random.limits, options); },
-              ::testing::ThrowsMessage<Error>(HasSubstr("max_approach_steps = 2000")));
+  EXPECT_THAT(
+      [&] {
+        SampleCostMatchedTrajectory(r.trajectory, r.trajectory, r.start, r.end, random.limits,
+                                    options);
+      },
+      ::testing::ThrowsMessage<Error>(HasSubstr("max_approach_steps = 2000")));
   options.target_cost = 10.0;
   options.tolerance = 1.5;
-  EXPECT_THAT([&] { SampleCostMatchedTrajectory(r.trajectory, random.limits, options); },
-              ::testing::ThrowsMessage<Error>(HasSubstr("tolerance = 1.5")));
+  EXPECT_THAT(
+      [&] {
+        SampleCostMatchedTrajectory(r.trajectory, r.trajectory, r.start, r.end, random.limits,
+                                    options);
+      },
+      ::testing::ThrowsMessage<Error>(HasSubstr("tolerance = 1.5")));
 }
 
 }  // namespace
