@@ -1,6 +1,6 @@
 # The decision-grade study (docs/experiment.md): the paper's protocol (configs/paper.yaml)
 # with 100 trials, a cost-matched random control and a sweep of acceleration budgets.
-#   oat experiment configs/study.yaml -o out/study        (about 25 minutes on 2 cores)
+#   oat experiment configs/study.yaml -o out/study        (18 minutes on 2 cores)
 # Every trial draws one random feasible trajectory from the fixed start to a random end and a
 # perturbed extrinsic guess; every method starts from that trajectory and plans for that
 # guess; every run flies the MuJoCo quadrotor, simulates the IMU and stereo camera and

@@ -397,9 +397,14 @@ class Study:
             fail(f"{path}: no successful runs")
         self.trials = sorted({k[0] for k in self.runs}, key=trial_key)
         self.levels = sorted({k[2] for k in self.runs})
+        # One warning per method, not per run: a study of thousands of runs stays readable.
+        by_method = {}
         for trial, method, landmarks in self.failed:
-            where = f", {landmarks} landmarks" if landmarks is not None else ""
-            warn(f"trial {trial}, {method}{where} failed; skipped")
+            by_method.setdefault(method, []).append((trial, landmarks))
+        for method, runs in by_method.items():
+            trials = sorted({t for t, _ in runs}, key=trial_key)
+            shown = ", ".join(str(t) for t in trials[:8]) + (", ..." if len(trials) > 8 else "")
+            warn(f"{method}: {len(runs)} failed run(s) skipped (trials {shown})")
 
     def _add_row(self, path, line, row):
         method, trial = field(row, "method"), field(row, "trial")

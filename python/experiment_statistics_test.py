@@ -426,7 +426,7 @@ class EndToEnd(unittest.TestCase):
         self.assertEqual(wrote, [f"wrote {os.path.join(self.exp, name)}"
                                  for name in ("statistics.csv", "statistics.md", "report.md")])
         self.assertEqual(len(self.first.stdout.splitlines()), 3)
-        self.assertIn("trial 3, stochastic_marginal, 40 landmarks failed; skipped",
+        self.assertIn("stochastic_marginal: 1 failed run(s) skipped (trials 3)",
                       self.first.stderr)
         self.assertFalse([f for f in os.listdir(self.exp) if ".tmp" in f])
 
