@@ -17,6 +17,10 @@ option(OAT_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 # visual-inertial model and take the longest to compile; OFF leaves them out (for a quick
 # local build: scripts/test.sh always builds them, in both passes).
 option(OAT_HEAVY_TESTS "Build the template-heavy observability and model tests" ON)
+# With OAT_BUILD_TESTS: OFF leaves out every GoogleTest program and keeps the command-line,
+# Python and benchmark smoke tests (scripts/test.sh builds the unit tests once, in the
+# sanitizer pass; docs/building.md).
+option(OAT_UNIT_TESTS "Build the GoogleTest programs" ON)
 option(OAT_WERROR "Treat compiler warnings as errors" OFF)
 option(OAT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 # Precompiled third-party and standard headers (Eigen, yaml-cpp, GoogleTest, CLI11): 1-3 s

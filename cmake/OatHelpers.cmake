@@ -72,13 +72,13 @@ function(oat_module name)
 endfunction()
 
 # oat_test(NAME SOURCES... DEPS ... [COMPILE_OPTIONS ...] [HEAVY]): a GoogleTest program
-# registered with CTest. HEAVY marks the autodiff-template-heavy programs: OAT_HEAVY_TESTS=OFF
-# leaves them out, and they use no precompiled header (see oat_module). Under OAT_SANITIZE
+# registered with CTest (unless OAT_UNIT_TESTS=OFF). HEAVY marks the autodiff-template-heavy
+# programs: OAT_HEAVY_TESTS=OFF leaves them out, and they use no precompiled header (see oat_module). Under OAT_SANITIZE
 # test programs carry no debug info. COMPILE_OPTIONS are
 # added after the build type's flags (for example -O1).
 function(oat_test name)
   cmake_parse_arguments(ARG "HEAVY" "" "SOURCES;DEPS;COMPILE_OPTIONS" ${ARGN})
-  if(NOT OAT_BUILD_TESTS OR (ARG_HEAVY AND NOT OAT_HEAVY_TESTS))
+  if(NOT OAT_BUILD_TESTS OR NOT OAT_UNIT_TESTS OR (ARG_HEAVY AND NOT OAT_HEAVY_TESTS))
     return()
   endif()
   add_executable(${name} ${ARG_SOURCES})

@@ -2,11 +2,13 @@
 # Configures (without building) every combination of OAT's documented CMake options, so that
 # an option combination that does not configure can never land unseen again (it once broke
 # the README's main job). Two configurations run at a time; each takes about a second.
+# Combinations that differ only in options without effect (the test selections without
+# OAT_BUILD_TESTS) are configured once.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 options=(OAT_BUILD_TESTS OAT_BUILD_BENCHMARKS OAT_HEAVY_TESTS OAT_SANITIZE OAT_WERROR
-         OAT_PRECOMPILED_HEADERS)
+         OAT_PRECOMPILED_HEADERS OAT_UNIT_TESTS)
 gen=()
 command -v ninja >/dev/null 2>&1 && gen=(-G Ninja)
 scratch=$(mktemp -d)
@@ -28,10 +30,15 @@ configure_one() {
 }
 
 failed=0
+checked=0
 pids=()
 for ((mask = 0; mask < combos; ++mask)); do
+  # Without OAT_BUILD_TESTS (bit 0) the two test-selection options (bits 2 and 6) do
+  # nothing: configure that case once, with both off.
+  if (((mask & 1) == 0 && (mask & ((1 << 2) | (1 << 6))) != 0)); then continue; fi
   configure_one "$mask" &
   pids+=($!)
+  checked=$((checked + 1))
   if ((${#pids[@]} >= 2)); then
     wait "${pids[0]}" || failed=$((failed + 1))
     pids=("${pids[@]:1}")
@@ -40,7 +47,7 @@ done
 for pid in "${pids[@]}"; do wait "$pid" || failed=$((failed + 1)); done
 
 if ((failed > 0)); then
-  echo "check_configure: $failed of $combos option combinations failed to configure" >&2
+  echo "check_configure: $failed of $checked option combinations failed to configure" >&2
   exit 1
 fi
-echo "check_configure: all $combos combinations of ${options[*]} configure"
+echo "check_configure: all $checked distinct combinations of ${options[*]} configure"

@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # Installs dependencies, builds with warnings as errors, and runs every test:
-#   1. the release build: the unit and CLI tests (the template-heavy math tests only in 3.,
-#      see below) and a smoke run of each benchmark, and
-#      alongside it, every combination of the documented CMake options configures
-#      (scripts/check_configure.sh);
+#   1. the release build (-O3 -Werror: the library, the CLI, the benchmarks): the command-line
+#      and Python tests and a smoke run of each benchmark, and alongside it, every
+#      combination of the documented CMake options configures (scripts/check_configure.sh);
 #   2. a consumer project built against the installed package (find_package(oat));
-#   3. the whole test suite again, built with AddressSanitizer + UndefinedBehaviorSanitizer.
+#   3. the sanitizer build (AddressSanitizer + UndefinedBehaviorSanitizer): every unit test,
+#      the template-heavy math tests among them, and the command-line tests again.
+# The unit tests are built once, in 3., to keep .ci/run within 15 minutes on two cores; with
+# OAT_SKIP_SANITIZERS=1 the release build builds and runs them instead (docs/building.md).
 # Prints the wall time of each phase. OAT_SKIP_INSTALL=1 skips the package installation,
 # OAT_SKIP_SANITIZERS=1 the sanitizer pass. The release build is build/release, shared with
 # scripts/main.sh; incremental development: scripts/dev.sh (docs/building.md).
@@ -41,9 +43,11 @@ check_pid=$!
 # The template-heavy math tests (OAT_HEAVY_TESTS) are compiled at -O1 in either build, so
 # they are built and run once, in the sanitizer build (unless OAT_SKIP_SANITIZERS=1).
 heavy=OFF
-[ "${OAT_SKIP_SANITIZERS:-0}" = 1 ] && heavy=ON
+unit=OFF
+if [ "${OAT_SKIP_SANITIZERS:-0}" = 1 ]; then heavy=ON; unit=ON; fi
 cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DOAT_WERROR=ON \
-  -DOAT_BUILD_TESTS=ON -DOAT_BUILD_BENCHMARKS=ON -DOAT_HEAVY_TESTS="$heavy" -DOAT_SANITIZE=OFF \
+  -DOAT_BUILD_TESTS=ON -DOAT_UNIT_TESTS="$unit" -DOAT_BUILD_BENCHMARKS=ON \
+  -DOAT_HEAVY_TESTS="$heavy" -DOAT_SANITIZE=OFF \
   -DCMAKE_INSTALL_PREFIX="$PWD/build/ci-install"
 cmake --build build/release --parallel "$jobs"
 check_status=0
@@ -66,7 +70,7 @@ if [ "${OAT_SKIP_SANITIZERS:-0}" != 1 ]; then
   phase "sanitizer build (address, undefined)"
   cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DOAT_WERROR=ON -DOAT_SANITIZE=ON \
-    -DOAT_BUILD_TESTS=ON -DOAT_BUILD_BENCHMARKS=OFF -DOAT_HEAVY_TESTS=ON
+    -DOAT_BUILD_TESTS=ON -DOAT_UNIT_TESTS=ON -DOAT_BUILD_BENCHMARKS=OFF -DOAT_HEAVY_TESTS=ON
   cmake --build build/asan --parallel "$jobs"
 
   phase "sanitizer tests"

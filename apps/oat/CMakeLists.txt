@@ -23,14 +23,17 @@ if(OAT_BUILD_TESTS)
   # The experiment end to end: files, kill and resume, GNU parallel shards and merge.
   add_test(NAME experiment_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiment_test.sh
                                             $<TARGET_FILE:oat>)
-  add_test(NAME experiment_figures_test
-           COMMAND bash ${PROJECT_SOURCE_DIR}/python/experiment_figures_test.sh ${PROJECT_SOURCE_DIR}/python)
-  # The statistics of an experiment directory (scipy, statsmodels) on synthetic data with known
-  # answers: power, null p-values, bootstrap coverage, Holm, Wilson, and end to end.
-  add_test(NAME experiment_statistics_test
-           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/python/experiment_statistics_test.py)
-  # The longest tests (25-30 s under the sanitizers) start first, so that a parallel CTest
-  # run does not end on one of them alone.
-  set_tests_properties(cli_test experiment_cli_test experiment_figures_test experiment_statistics_test
-                       PROPERTIES COST 1000)
+  set_tests_properties(cli_test experiment_cli_test PROPERTIES COST 1000)
+  # The Python scripts' own tests do not depend on how the C++ is built: the sanitizer pass
+  # leaves them to the other build.
+  if(NOT OAT_SANITIZE)
+    add_test(NAME experiment_figures_test
+             COMMAND bash ${PROJECT_SOURCE_DIR}/python/experiment_figures_test.sh
+                     ${PROJECT_SOURCE_DIR}/python)
+    # The statistics of an experiment directory (scipy, statsmodels) on synthetic data with
+    # known answers: power, null p-values, bootstrap coverage, Holm, Wilson, and end to end.
+    add_test(NAME experiment_statistics_test
+             COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/python/experiment_statistics_test.py)
+    set_tests_properties(experiment_figures_test experiment_statistics_test PROPERTIES COST 1000)
+  endif()
 endif()

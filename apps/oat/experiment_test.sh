@@ -21,7 +21,7 @@ methods:
     planner: {method: deterministic, solver: {max_iterations: 20}}
   - name: deterministic_b2
     label: Deterministic (budget 2x)
-    planner: {method: deterministic, solver: {max_iterations: 20}}
+    planner: {method: deterministic, solver: {max_iterations: 10}}
     budget_factor: 2
     landmarks: [4]
   - {name: random_matched, label: Random (cost of Det.), planner: none,

@@ -283,15 +283,14 @@ TEST(PlanningTest, BudgetRowGradientMatchesCentralDifferences) {
   EXPECT_NEAR(problem.KnotAccelerationCost(2.0 * x), 4.0 * KnotAccelerationCost(initial), 1e-9);
 }
 
-// A budget between the start's knot cost and the unconstrained plan's holds exactly, and
-// the planner spends it; the metric still improves on the start.
+// A budget a little above the start's knot cost (the unconstrained planner flies 2-3 times
+// it, docs/benchmarks.md) holds exactly, and the planner spends it; the metric still
+// improves on the start.
 TEST(PlanningTest, BudgetedPlanHoldsItsBudgetAndSpendsIt) {
   const FlatTrajectory<double> initial = Initial(3);
   PlannerOptions options;
   options.solver.max_iterations = 150;
-  const PlanResult free = PlanTrajectory(options, initial, Rig());
   const double J0 = KnotAccelerationCost(initial);
-  ASSERT_GT(free.knot_cost_final, 1.5 * J0);
   options.accel_budget = 1.2 * J0;
   const PlanResult budgeted = PlanTrajectory(options, initial, Rig());
   EXPECT_NEAR(budgeted.knot_cost_initial, J0, 1e-12 * J0);

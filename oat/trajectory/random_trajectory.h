@@ -94,7 +94,7 @@ RandomTrajectory GenerateRandomTrajectory(const RandomTrajectoryOptions& options
 /// standard normal, with F Fᵀ = M⁻¹ and M = Σ_r a_r a_rᵀ / w_r² over every row and bound of
 /// width w_r: hit-and-run in the coordinates where the polytope is round (any fixed F keeps
 /// the target uniform). This cuts the chain's autocorrelation time in the control points
-/// from about 15 000 steps to about 1 500 (docs/experiment.md). The chain starts at `from`:
+/// from about 12 000 steps to about 1 700 (docs/experiment.md). The chain starts at `from`:
 /// if its cost is outside the shell it first climbs (or descends) by hit-and-run within
 /// {J_knot ≥ J(x)} (or ≤) until it enters, then takes `burn_in` steps inside S. The
 /// experiment starts it at the planner's own trajectory when it matches a planner's cost

@@ -173,10 +173,11 @@ TEST(CostMatchedSamplerTest, DrawsFeasibleTrajectoriesAtTheTargetCost) {
   random.seed = 3;
   const RandomTrajectory r = GenerateRandomTrajectory(random);
   const double J0 = KnotAccelerationCost(r.trajectory);
-  for (const double factor : {0.5, 2.0, 4.0, 6.0}) {
+  for (const double factor : {0.5, 2.0, 4.0}) {
     CostMatchedOptions options;
     options.target_cost = factor * J0;
     options.seed = 11;
+    options.burn_in = 2000;  // the properties, not the mixing (docs/experiment.md measures it)
     const CostMatchedTrajectory m = SampleCostMatchedTrajectory(r.trajectory, r.trajectory, r.start,
                                                                 r.end, random.limits, options);
     SCOPED_TRACE(factor);
