@@ -7,7 +7,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-options=(OAT_BUILD_TESTS OAT_BUILD_BENCHMARKS OAT_HEAVY_TESTS OAT_SANITIZE OAT_WERROR
+# OAT_WERROR only adds compiler flags and cannot break a configuration: it is left ON.
+options=(OAT_BUILD_TESTS OAT_BUILD_BENCHMARKS OAT_HEAVY_TESTS OAT_SANITIZE
          OAT_PRECOMPILED_HEADERS OAT_UNIT_TESTS)
 gen=()
 command -v ninja >/dev/null 2>&1 && gen=(-G Ninja)
@@ -17,7 +18,7 @@ trap 'rm -rf "$scratch"' EXIT
 n=${#options[@]}
 combos=$((1 << n))
 configure_one() {
-  local mask=$1 flags=() i
+  local mask=$1 flags=(-DOAT_WERROR=ON) i
   for ((i = 0; i < n; ++i)); do
     if (((mask >> i) & 1)); then flags+=("-D${options[i]}=ON"); else flags+=("-D${options[i]}=OFF"); fi
   done
@@ -33,9 +34,11 @@ failed=0
 checked=0
 pids=()
 for ((mask = 0; mask < combos; ++mask)); do
-  # Without OAT_BUILD_TESTS (bit 0) the two test-selection options (bits 2 and 6) do
-  # nothing: configure that case once, with both off.
-  if (((mask & 1) == 0 && (mask & ((1 << 2) | (1 << 6))) != 0)); then continue; fi
+  # Without OAT_BUILD_TESTS (bit 0) the two test selections (OAT_HEAVY_TESTS, bit 2, and
+  # OAT_UNIT_TESTS, bit 5) do nothing, and without OAT_UNIT_TESTS neither does
+  # OAT_HEAVY_TESTS: configure each such case once, with the idle options off.
+  if (((mask & 1) == 0 && (mask & ((1 << 2) | (1 << 5))) != 0)); then continue; fi
+  if (((mask & (1 << 5)) == 0 && (mask & (1 << 2)) != 0)); then continue; fi
   configure_one "$mask" &
   pids+=($!)
   checked=$((checked + 1))

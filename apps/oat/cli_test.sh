@@ -75,6 +75,13 @@ fails_with "optimize needs an init" "exactly one of" "$oat" optimize -o "$dir/x.
 fails_with "optimize bad method" "--method = 'fast'" "$oat" optimize --method fast --random-seed 1 -o "$dir/x.yaml"
 printf 'planner:\n  limits: {v_max: [0.05, 0.05, 0.05, 0.05]}\n' > "$dir/slow.yaml"
 fails_with "optimize infeasible" "infeasible" "$oat" optimize --init "$dir/t.yaml" --config "$dir/slow.yaml" -o "$dir/x.yaml"
+# The acceleration budget: it holds, is recorded, and an impossible one names the least cost.
+check "optimize with a budget" "$oat" optimize --random-seed 3 --accel-budget 12 --max-iterations 40 -o "$dir/bud.yaml"
+check "budget recorded" grep -q "accel_budget: 12" "$dir/bud.yaml"
+check "budget held" /usr/bin/python3 -c "import sys, yaml; m = yaml.safe_load(open(sys.argv[1]))['metadata']; sys.exit(m['knot_acceleration_cost_final'] > 12 * (1 + 1e-6))" "$dir/bud.yaml"
+fails_with "optimize budget below the least cost" "below the least knot acceleration cost" \
+  "$oat" optimize --random-seed 3 --accel-budget 0.001 --max-iterations 30 -o "$dir/x.yaml"
+fails_with "optimize negative budget" "accel_budget = -5" "$oat" optimize --random-seed 3 --accel-budget -5 -o "$dir/x.yaml"
 
 fails_with "missing file" "nope.yaml" "$oat" trajectory sample "$dir/nope.yaml" -o "$dir/x.csv"
 fails_with "bad rate" "rate = -1" "$oat" trajectory sample "$dir/t.yaml" --rate -1 -o "$dir/x.csv"

@@ -33,6 +33,7 @@ struct ExperimentArgs {
   std::string config_path, output, shard = "1/1";
   int jobs = -1;
   bool no_figures = false;
+  bool no_statistics = false;
   std::vector<std::string> sources;
   std::string merge_output;
   CLI::App* merge = nullptr;
@@ -119,11 +120,12 @@ bool RunPythonScript(const std::string& name, const std::string& arguments, cons
 
 /// The figures (python/experiment_figures.py) unless `no_figures`, and the statistics
 /// (python/experiment_statistics.py: statistics.csv, the report's statistics section and,
-/// unless `no_figures`, their figures), seeded by the study's seed.
-void Analyse(const std::string& dir, std::uint64_t seed, bool no_figures) {
+/// unless `no_figures`, their figures) unless `no_statistics`, seeded by the study's seed.
+void Analyse(const std::string& dir, std::uint64_t seed, bool no_figures, bool no_statistics) {
   if (!no_figures && RunPythonScript("experiment_figures.py", Quote(dir), "figures")) {
     std::printf("wrote %s/figures/*.png, *.pdf\n", dir.c_str());
   }
+  if (no_statistics) return;
   const std::string arguments =
       Quote(dir) + " --seed " + std::to_string(seed) + (no_figures ? " --no-figures" : "");
   if (RunPythonScript("experiment_statistics.py", arguments, "statistics")) {
@@ -158,7 +160,7 @@ void RunExperimentCommand(const ExperimentArgs& args, const Context& context) {
   std::printf("%d runs: %d done before, %d failed, %d trajectories planned, %.1f s\n", summary.runs,
               summary.skipped, summary.failed, summary.plans, summary.wall_time);
   PrintTable(args.output);
-  Analyse(args.output, options.seed, args.no_figures);
+  Analyse(args.output, options.seed, args.no_figures, args.no_statistics);
   std::printf("wrote %s/{summary.csv,table.md,report.md}\n", args.output.c_str());
   if (summary.failed > 0) {
     std::fprintf(stderr, "oat: warning: %d runs failed; their errors are in %s/runs/*/*.yaml\n",
@@ -180,7 +182,7 @@ void RunMerge(const ExperimentArgs& args, const Context& context) {
   int missing = 0;
   experiment::CollectRuns(options, args.merge_output, &missing);
   PrintTable(args.merge_output);
-  Analyse(args.merge_output, options.seed, args.no_figures);
+  Analyse(args.merge_output, options.seed, args.no_figures, args.no_statistics);
   std::printf("merged %zu directories into %s", args.sources.size(), args.merge_output.c_str());
   if (missing > 0) std::printf(" (%d runs still missing)", missing);
   std::printf("\n");
@@ -203,11 +205,15 @@ void AddExperimentCommand(CLI::App& app, const Context& context) {
   cmd->add_option("-j,--jobs", args->jobs, "Worker threads (default: the config's, 0 = all cores)");
   cmd->add_flag("--no-figures", args->no_figures,
                 "Do not draw the figures (the statistics are still computed)");
+  cmd->add_flag("--no-statistics", args->no_statistics,
+                "Do not run python/experiment_statistics.py (statistics.csv and the report's "
+                "statistics section)");
   cmd->require_subcommand(0, 1);
   args->merge = cmd->add_subcommand("merge", "Combine shard directories into one report");
   args->merge->add_option("directories", args->sources, "Shard directories")->required();
   args->merge->add_option("-o,--output", args->merge_output, "Merged directory")->required();
   args->merge->add_flag("--no-figures", args->no_figures, "Do not draw the figures");
+  args->merge->add_flag("--no-statistics", args->no_statistics, "Do not compute the statistics");
   args->merge->callback([args, &context] { RunMerge(*args, context); });
   cmd->callback([args, &context] { RunExperimentCommand(*args, context); });
 }

@@ -72,7 +72,8 @@ grep -q "tasks" "$dir/full.log" || fail "no progress bar"
   "$dir/full/experiment.run.yaml" --experiment || fail "experiment record lacks fields"
 
 # 2. Kill mid-way (SIGKILL once the first run has finished), then resume.
-"$oat" experiment "$dir/tiny.yaml" -o "$dir/killed" --no-figures >"$dir/killed.log" 2>&1 &
+# (The statistics are checked on the full and the merged runs; the others skip them.)
+"$oat" experiment "$dir/tiny.yaml" -o "$dir/killed" --no-figures --no-statistics >"$dir/killed.log" 2>&1 &
 pid=$!
 for _ in $(seq 1 600); do
   ls "$dir"/killed/runs/trial_*/*.yaml >/dev/null 2>&1 && break
@@ -83,17 +84,19 @@ wait "$pid" 2>/dev/null
 finished=$(ls "$dir"/killed/runs/trial_*/*.yaml 2>/dev/null | wc -l)
 [ "$finished" -lt 18 ] || fail "the kill came too late to test resuming ($finished runs done)"
 # A SIGKILL may land inside an atomic write and leave its temporary; the resume removes it.
-if ! "$oat" experiment "$dir/tiny.yaml" -o "$dir/killed" --no-figures >"$dir/resume.log" 2>&1; then
+if ! "$oat" experiment "$dir/tiny.yaml" -o "$dir/killed" --no-figures --no-statistics >"$dir/resume.log" 2>&1; then
   fail "resume"; cat "$dir/resume.log"
 fi
 find "$dir/killed" -name '*.tmp.*' | grep -q . && fail "a resumed run left a temporary file"
 grep -q "done before" "$dir/resume.log" || fail "resume log"
+grep -q "Not computed yet" "$dir/killed/report.md" || fail "--no-statistics computed the statistics"
+[ -e "$dir/killed/statistics.csv" ] && fail "--no-statistics wrote statistics.csv"
 cmp -s "$dir/full/summary.csv" "$dir/killed/summary.csv" || {
   fail "resumed summary differs"; diff "$dir/full/summary.csv" "$dir/killed/summary.csv"; }
 
 # 3. Two shards with GNU parallel, then merge.
 parallel --halt now,fail=1 "$oat" experiment "$dir/tiny.yaml" -o "$dir/shard{}" --shard {}/2 \
-  --no-figures -j 1 ::: 1 2 >"$dir/shards.log" 2>&1 || { fail "sharded runs"; cat "$dir/shards.log"; }
+  --no-figures --no-statistics -j 1 ::: 1 2 >"$dir/shards.log" 2>&1 || { fail "sharded runs"; cat "$dir/shards.log"; }
 [ "$(grep -c ',ok,' "$dir/shard1/summary.csv")" -lt 18 ] || fail "shard 1 ran every run"
 if ! "$oat" experiment merge "$dir/shard1" "$dir/shard2" -o "$dir/merged" >"$dir/merge.log" 2>&1; then
   fail "merge"; cat "$dir/merge.log"
@@ -125,7 +128,7 @@ printf 'methods:\n  - {name: random, planner: none, match: {factor: 2, tolerance
 expect_error "methods[0].match.tolerance = 3" experiment "$dir/bad6.yaml" -o "$dir/x"
 printf 'experiment: {trials: 3, seed: 4, landmarks: [4, 20]}\n' > "$dir/other.yaml"
 expect_error "holds a different experiment" experiment "$dir/other.yaml" -o "$dir/full"
-"$oat" experiment "$dir/other.yaml" -o "$dir/other" --shard 1/12 --no-figures >/dev/null 2>&1 || fail "other study"
+"$oat" experiment "$dir/other.yaml" -o "$dir/other" --shard 1/12 --no-figures --no-statistics >/dev/null 2>&1 || fail "other study"
 expect_error "records a different experiment" experiment merge "$dir/full" "$dir/other" -o "$dir/y"
 # Two finished copies of one run must agree (but for their run time).
 cp -r "$dir/shard1" "$dir/shard1b"

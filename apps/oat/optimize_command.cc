@@ -129,8 +129,7 @@ void AddOptimizeCommand(CLI::App& app, const Context& context) {
   args->budget_opt =
       cmd->add_option("--accel-budget", args->accel_budget,
                       "Bound the plan's knot acceleration cost J_knot [m^2/s^4] (the study's "
-                      "acceleration cost) by B, an exact constraint; 0: none")
-          ->check(CLI::NonNegativeNumber);
+                      "acceleration cost) by B, an exact constraint; 0: none");
   cmd->add_flag("-v,--verbose", args->verbose, "Ipopt's per-iteration log");
   cmd->add_option("-o,--output", args->output, "Trajectory file to write")->required();
   cmd->callback([args, &context] { RunOptimize(*args, context); });
