@@ -235,6 +235,12 @@ TEST(Protocol, BudgetsAndCostMatchesAreValidated) {
   o.methods[2].match = CostMatch{"", 2.0, {}};
   EXPECT_THAT(error(o), HasSubstr("only a random method"));
   o = ExperimentOptions();
+  o.methods[2].budget_factor = 1e-320;  // a denormal: J / B would overflow
+  EXPECT_THAT(error(o), HasSubstr("methods[2].budget_factor = 1e-320"));
+  o = ExperimentOptions();
+  o.methods[0].match = CostMatch{"", -2.0, {}};
+  EXPECT_THAT(error(o), HasSubstr("methods[0].match.factor = -2"));
+  o = ExperimentOptions();
   o.methods[0].landmark_levels = {40, 41};
   EXPECT_THAT(error(o), HasSubstr("methods[0].landmarks = 41"));
 }
@@ -348,6 +354,30 @@ TEST(Runner, AFailingPlannerFailsItsRunsOnly) {
   EXPECT_NE(status.find("status: failed"), std::string::npos);
   EXPECT_NE(status.find("trajectory:"), std::string::npos) << status;
   EXPECT_NE(ReadFile((dir / "summary.csv").string()).find("0,mma,4,failed"), std::string::npos);
+}
+
+// A matched method whose target's plan failed fails too, without planning the target again.
+TEST(Runner, AMatchedMethodFailsWithItsTarget) {
+  const fs::path dir = fs::temp_directory_path() / "oat_experiment_test_matched_fail";
+  fs::remove_all(dir);
+  ExperimentOptions options = Tiny();
+  options.landmark_levels = {4};
+  options.methods[1].planner.limits.v_max = Eigen::Vector4d::Constant(1e-3);  // infeasible
+  options.methods.push_back({"random_matched",
+                             "Random (matched)",
+                             false,
+                             false,
+                             {},
+                             std::nullopt,
+                             0.0,
+                             CostMatch{"mma", 0.0, {}},
+                             {}});
+  const ExperimentSummary summary = RunExperiment(options, dir.string(), {}, "experiment_test");
+  EXPECT_EQ(summary.failed, 2);
+  EXPECT_EQ(summary.plans, 0);
+  EXPECT_THAT(ReadFile((dir / "runs/trial_0/random_matched_lm4.yaml").string()),
+              HasSubstr("the trajectory of mma, whose cost it matches, is missing"));
+  EXPECT_FALSE(fs::exists(dir / "trajectories/trial_0/mma.yaml"));
 }
 
 }  // namespace

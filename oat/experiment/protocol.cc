@@ -63,8 +63,9 @@ void ExperimentOptions::Validate() const {
       }
     };
     if (m.plan) nested("planner", m.planner);
-    if (!(std::isfinite(m.budget_factor) && m.budget_factor >= 0.0)) {
-      ThrowFieldError(field + ".budget_factor", m.budget_factor, "must be finite and >= 0");
+    if (!(m.budget_factor == 0.0 || (m.budget_factor >= 1e-6 && m.budget_factor <= 1e6))) {
+      ThrowFieldError(field + ".budget_factor", m.budget_factor,
+                      "must be 0 (no budget) or in [1e-6, 1e6]");
     }
     if (m.budget_factor > 0.0) {
       if (!m.plan || m.planner.method == PlannerMethod::kMinimumAcceleration) {
@@ -87,11 +88,11 @@ void ExperimentOptions::Validate() const {
     if (m.match) {
       if (m.plan) throw Error(field + ".match: only a random method (planner: none) is matched");
       const CostMatch& c = *m.match;
+      if (!(c.factor == 0.0 || (c.factor >= 1e-6 && c.factor <= 1e6))) {
+        ThrowFieldError(field + ".match.factor", c.factor, "must be in [1e-6, 1e6] (or absent)");
+      }
       if (!c.method.empty() == (c.factor > 0.0)) {
         throw Error(field + ".match: give exactly one of method (a planner's name) and factor > 0");
-      }
-      if (!(std::isfinite(c.factor) && c.factor >= 0.0)) {
-        ThrowFieldError(field + ".match.factor", c.factor, "must be finite and > 0");
       }
       if (!c.method.empty()) {
         const auto target = std::find_if(methods.begin(), methods.end(),

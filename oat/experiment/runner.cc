@@ -122,13 +122,15 @@ FlatTrajectory<double> TrialTrajectory(const ExperimentOptions& options, const s
     sampler.seed = options.MatchSeed(trial, method_index);
     FlatTrajectory<double> from = initial;
     if (!match.method.empty()) {
-      bool target_planned = false;
-      try {
-        from = TrialTrajectory(options, dir, trial, options.Dependency(method_index),
-                               plan_in_worker, &target_planned);
-      } catch (const std::exception& e) {
-        throw Error("the trajectory of " + match.method + ", whose cost it matches: " + e.what());
+      // The target ran before (RunExperiment's second phase, in the same shard): read its
+      // trajectory, never plan it again here; a target that failed fails this method too.
+      const std::string target =
+          Join(dir, TrajectoryPath(options, trial, options.Dependency(method_index)));
+      if (!fs::exists(target)) {
+        throw Error("the trajectory of " + match.method + ", whose cost it matches, is missing: " +
+                    "its plan failed (see its runs in runs/trial_" + std::to_string(trial) + "/)");
       }
+      from = ReadTrajectoryFile(target);
       sampler.target_cost = KnotAccelerationCost(from);
     } else {
       sampler.target_cost = match.factor * KnotAccelerationCost(initial);

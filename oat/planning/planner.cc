@@ -69,9 +69,7 @@ PlanResult PlanTrajectory(const PlannerOptions& options, const FlatTrajectory<do
     least.knot_acceleration = true;
     const PlanningProblem minimum(initial, start, end, options.limits, options.fix_yaw, least,
                                   nullptr);
-    SolverOptions quiet = options.solver;
-    quiet.print_level = 0;
-    quiet.output_file.clear();
+    SolverOptions quiet;  // its own defaults: the user's iteration or time limit is the plan's
     SolverSummary summary;
     const double lowest =
         minimum.KnotAccelerationCost(SolveWithIpopt(minimum, x0, quiet, &summary));

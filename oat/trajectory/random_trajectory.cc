@@ -192,9 +192,12 @@ void ShellHitAndRun::Step(double lower, double upper) {
   Dd_ = D_ * d_;
   const double alpha = Dd_.squaredNorm(), beta = 2.0 * Dx_.dot(Dd_), gamma = Dx_.squaredNorm();
   // Roots of α t² + β t + (γ − c), sorted; false when there are none.
-  const auto roots = [&](double c, double* r1, double* r2) {
-    const double disc = beta * beta - 4.0 * alpha * (gamma - c);
-    if (!(alpha > 0.0) || disc <= 0.0) return false;
+  // For the upper bound γ ≤ c, so disc ≥ β² ≥ 0 but for rounding: `at_least_tangent` keeps a
+  // (rounded) negative disc as the tangent point t = −β / 2α instead of dropping the bound.
+  const auto roots = [&](double c, double* r1, double* r2, bool at_least_tangent = false) {
+    double disc = beta * beta - 4.0 * alpha * (gamma - c);
+    if (at_least_tangent) disc = std::max(disc, 0.0);
+    if (!(alpha > 0.0) || disc < 0.0 || (disc == 0.0 && !at_least_tangent)) return false;
     const double q = -0.5 * (beta + std::copysign(std::sqrt(disc), beta));
     *r1 = q / alpha;
     *r2 = q != 0.0 ? (gamma - c) / q : -*r1;
@@ -202,7 +205,7 @@ void ShellHitAndRun::Step(double lower, double upper) {
     return true;
   };
   double r1 = 0.0, r2 = 0.0;
-  if (roots(upper, &r1, &r2)) {
+  if (roots(upper, &r1, &r2, /*at_least_tangent=*/true)) {
     t_min = std::max(t_min, std::min(r1, 0.0));
     t_max = std::min(t_max, std::max(r2, 0.0));
   }
@@ -285,23 +288,45 @@ CostMatchedTrajectory SampleCostMatchedTrajectory(const FlatTrajectory<double>& 
     throw Error("cost-matched sampler: the start trajectory violates the limits by " +
                 ToString(violation) + " (more than " + ToString(internal::kStartTolerance) + ")");
   }
+  // Strictly inside every bound and row of non-zero width (a zero-width bound, ε = 0, is an
+  // equality the chain keeps: its direction component is zero).
+  const auto strict_violation = [&](const Eigen::VectorXd& v) {
+    double worst = -std::numeric_limits<double>::infinity();
+    for (Eigen::Index i = 0; i < v.size(); ++i) {
+      const double lo = polytope.x_lower(i), hi = polytope.x_upper(i);
+      worst = std::max(worst, lo == hi ? std::abs(v(i) - lo) - internal::kStartTolerance
+                                       : std::max(lo - v(i), v(i) - hi));
+    }
+    const Eigen::VectorXd g = polytope.A * v;
+    for (Eigen::Index r = 0; r < g.size(); ++r) {
+      worst = std::max({worst, polytope.g_lower(r) - g(r), g(r) - polytope.g_upper(r)});
+    }
+    return worst;
+  };
   Eigen::VectorXd x;
   for (const double lambda : {1e-3, 1e-2, 0.05, 0.2, 0.5}) {
     x = (1.0 - lambda) * x_from + lambda * x_in;
-    if (polytope.MaxViolation(x) < 0.0) break;
+    if (strict_violation(x) < 0.0) break;
     x.resize(0);
   }
   if (x.size() == 0) {
     throw Error(
         "cost-matched sampler: no start strictly inside the limits between the "
         "trajectory and the interior one (their margin " +
-        ToString(-polytope.MaxViolation(x_in)) + ")");
+        ToString(-strict_violation(x_in)) + ")");
   }
   internal::ShellHitAndRun chain(polytope, KnotAccelerationMatrix(from),
                                  internal::PolytopeDirectionFactor(polytope), std::move(x),
                                  options.seed);
   const double lower = (1.0 - options.tolerance) * options.target_cost;
   const double upper = (1.0 + options.tolerance) * options.target_cost;
+  const double envelope = KnotAccelerationEnvelope(from, limits);
+  if (lower > envelope) {
+    throw Error("cost-matched sampler: the target J_knot " + ToString(options.target_cost) +
+                " m²/s⁴ (less " + ToString(100.0 * options.tolerance) +
+                " %) exceeds the largest cost the limits allow, the envelope " +
+                ToString(envelope) + " m²/s⁴");
+  }
   CostMatchedTrajectory result{from, 0.0, 0};
   double best = chain.cost();  // the closest cost to the shell met on the way
   while (chain.cost() < lower || chain.cost() > upper) {
@@ -311,8 +336,7 @@ CostMatchedTrajectory SampleCostMatchedTrajectory(const FlatTrajectory<double>& 
           ToString(100.0 * options.tolerance) + " % of " + ToString(options.target_cost) +
           " m²/s⁴ reached in max_approach_steps = " + std::to_string(options.max_approach_steps) +
           " steps (closest " + ToString(best) + ", start " + ToString(KnotAccelerationCost(from)) +
-          ", envelope " + ToString(KnotAccelerationEnvelope(from, limits)) +
-          "); the target may be beyond what the limits allow");
+          ", envelope " + ToString(envelope) + "); the target may be beyond what the limits allow");
     }
     // Climb within {J ≥ J(x)}, or descend within {J ≤ J(x)}, never leaving the other bound.
     const double J = chain.cost();
@@ -321,9 +345,9 @@ CostMatchedTrajectory SampleCostMatchedTrajectory(const FlatTrajectory<double>& 
     } else {
       chain.Step(lower, J);
     }
-    best = std::abs(chain.cost() - options.target_cost) < std::abs(best - options.target_cost)
-               ? chain.cost()
-               : best;
+    // Closeness in ratio: a huge target makes every absolute difference the same number.
+    const auto distance = [&](double J) { return std::abs(std::log(J / options.target_cost)); };
+    if (distance(chain.cost()) < distance(best)) best = chain.cost();
     ++result.approach_steps;
   }
   for (int i = 0; i < options.burn_in; ++i) chain.Step(lower, upper);

@@ -202,18 +202,36 @@ TEST(CostMatchedSamplerTest, DrawsFeasibleTrajectoriesAtTheTargetCost) {
   }
 }
 
+// ε = 0 on an axis makes its boundary control points equalities: the chain keeps them.
+TEST(CostMatchedSamplerTest, AZeroEpsilonKeepsThoseControlPointsFixed) {
+  RandomTrajectoryOptions random;
+  random.limits.epsilon(kYaw) = 0.0;
+  const RandomTrajectory r = GenerateRandomTrajectory(random);
+  CostMatchedOptions options;
+  options.target_cost = 2.0 * KnotAccelerationCost(r.trajectory);
+  options.burn_in = 2000;
+  const CostMatchedTrajectory m = SampleCostMatchedTrajectory(r.trajectory, r.trajectory, r.start,
+                                                              r.end, random.limits, options);
+  EXPECT_NEAR(m.cost / options.target_cost, 1.0, options.tolerance + 1e-12);
+  EXPECT_EQ(m.trajectory.control_points()(kYaw, 0), r.start(kYaw));
+  EXPECT_EQ(m.trajectory.control_points()(kYaw, m.trajectory.num_control_points() - 1),
+            r.end(kYaw));
+}
+
 TEST(CostMatchedSamplerTest, AnUnreachableCostIsAClearError) {
   RandomTrajectoryOptions random;
   const RandomTrajectory r = GenerateRandomTrajectory(random);
   CostMatchedOptions options;
+  // Beyond the envelope: refused at once.
   options.target_cost = 2.0 * KnotAccelerationEnvelope(r.trajectory, random.limits);
+  const auto draw = [&] {
+    SampleCostMatchedTrajectory(r.trajectory, r.trajectory, r.start, r.end, random.limits, options);
+  };
+  EXPECT_THAT(draw, ::testing::ThrowsMessage<Error>(HasSubstr("exceeds the largest cost")));
+  // Within the envelope but far beyond what the chain reaches in 2000 steps.
+  options.target_cost = 0.9 * KnotAccelerationEnvelope(r.trajectory, random.limits);
   options.max_approach_steps = 2000;
-  EXPECT_THAT(
-      [&] {
-        SampleCostMatchedTrajectory(r.trajectory, r.trajectory, r.start, r.end, random.limits,
-                                    options);
-      },
-      ::testing::ThrowsMessage<Error>(HasSubstr("max_approach_steps = 2000")));
+  EXPECT_THAT(draw, ::testing::ThrowsMessage<Error>(HasSubstr("max_approach_steps = 2000")));
   options.target_cost = 10.0;
   options.tolerance = 1.5;
   EXPECT_THAT(
