@@ -11,19 +11,22 @@ namespace oat::experiment {
 
 std::vector<MethodSpec> DefaultMethods() {
   std::vector<MethodSpec> methods;
-  MethodSpec random{"random", "Random", true, false, {}, std::nullopt, 0.0, std::nullopt, {}};
-  methods.push_back(random);
-  MethodSpec mma{"mma", "Min. Max. Accel.", true, true, {}, std::nullopt, 0.0, std::nullopt, {}};
-  mma.planner.method = PlannerMethod::kMinimumAcceleration;
-  methods.push_back(mma);
-  MethodSpec deterministic{
-      "deterministic", "Deterministic", true, true, {}, std::nullopt, 0.0, std::nullopt, {}};
-  deterministic.planner.method = PlannerMethod::kDeterministic;
-  methods.push_back(deterministic);
-  MethodSpec stochastic{"stochastic", "Stochastic", true,         true, {},
-                        std::nullopt, 0.0,          std::nullopt, {}};
-  stochastic.planner.method = PlannerMethod::kStochastic;
-  methods.push_back(stochastic);
+  const auto method = [&](const char* name, const char* label, bool plan, PlannerMethod planner) {
+    MethodSpec m;
+    m.name = name;
+    m.label = label;
+    m.paper = true;
+    m.plan = plan;
+    m.planner.method = planner;
+    methods.push_back(m);
+    return m;
+  };
+  method("random", "Random", false, PlannerMethod::kDeterministic);
+  method("mma", "Min. Max. Accel.", true, PlannerMethod::kMinimumAcceleration);
+  const MethodSpec deterministic =
+      method("deterministic", "Deterministic", true, PlannerMethod::kDeterministic);
+  const MethodSpec stochastic =
+      method("stochastic", "Stochastic", true, PlannerMethod::kStochastic);
   // OAT's two beside the paper's: the same planners on the marginal information of p_IC.
   for (const MethodSpec& paper : {deterministic, stochastic}) {
     MethodSpec marginal = paper;
@@ -95,9 +98,8 @@ void ExperimentOptions::Validate() const {
         throw Error(field + ".match: give exactly one of method (a planner's name) and factor > 0");
       }
       if (!c.method.empty()) {
-        const auto target = std::find_if(methods.begin(), methods.end(),
-                                         [&](const MethodSpec& o) { return o.name == c.method; });
-        if (target == methods.end() || !target->plan) {
+        const int target = Dependency(static_cast<int>(i));
+        if (target < 0 || !methods[static_cast<size_t>(target)].plan) {
           throw Error(field + ".match.method = '" + c.method +
                       "': must name a planned method of this study");
         }

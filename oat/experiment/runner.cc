@@ -121,24 +121,22 @@ FlatTrajectory<double> TrialTrajectory(const ExperimentOptions& options, const s
     CostMatchedOptions sampler = match.sampler;
     sampler.seed = options.MatchSeed(trial, method_index);
     FlatTrajectory<double> from = initial;
-    if (!match.method.empty()) {
+    // The target's limits for a planner's cost, the random generator's for a multiple of its.
+    MotionLimits limits = options.random_trajectory.limits;
+    if (const int target = options.Dependency(method_index); target >= 0) {
       // The target ran before (RunExperiment's second phase, in the same shard): read its
       // trajectory, never plan it again here; a target that failed fails this method too.
-      const std::string target =
-          Join(dir, TrajectoryPath(options, trial, options.Dependency(method_index)));
-      if (!fs::exists(target)) {
+      const std::string path = Join(dir, TrajectoryPath(options, trial, target));
+      if (!fs::exists(path)) {
         throw Error("the trajectory of " + match.method + ", whose cost it matches, is missing: " +
                     "its plan failed (see its runs in runs/trial_" + std::to_string(trial) + "/)");
       }
-      from = ReadTrajectoryFile(target);
+      from = ReadTrajectoryFile(path);
       sampler.target_cost = KnotAccelerationCost(from);
+      limits = options.methods[static_cast<size_t>(target)].planner.limits;
     } else {
       sampler.target_cost = match.factor * KnotAccelerationCost(initial);
     }
-    const MotionLimits& limits =
-        match.method.empty()
-            ? options.random_trajectory.limits
-            : options.methods[static_cast<size_t>(options.Dependency(method_index))].planner.limits;
     const CostMatchedTrajectory draw = SampleCostMatchedTrajectory(
         from, initial, initial.control_points().col(0),
         initial.control_points().col(initial.num_control_points() - 1), limits, sampler);

@@ -123,9 +123,10 @@ MotionPolytope BuildMotionPolytope(int order, int num_points, double dt, const M
   return p;
 }
 
-double MotionPolytope::MaxViolation(const Eigen::VectorXd& x) const {
+double MotionPolytope::MaxViolation(const Eigen::VectorXd& x, bool skip_equalities) const {
   double worst = -std::numeric_limits<double>::infinity();
   for (Eigen::Index i = 0; i < x.size(); ++i) {
+    if (skip_equalities && x_lower(i) == x_upper(i)) continue;
     worst = std::max({worst, x_lower(i) - x(i), x(i) - x_upper(i)});
   }
   const Eigen::VectorXd g = A * x;

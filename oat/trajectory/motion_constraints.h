@@ -72,8 +72,10 @@ struct MotionPolytope {
   Eigen::SparseMatrix<double, Eigen::RowMajor> A;
   Eigen::VectorXd g_lower, g_upper;
 
-  /// The largest violation of any bound or row at x (≤ 0 when feasible).
-  double MaxViolation(const Eigen::VectorXd& x) const;
+  /// The largest violation of any bound or row at x (≤ 0 when feasible). With
+  /// `skip_equalities`, bounds of zero width (ε = 0, a fixed yaw) are left out, so that a
+  /// negative value means strictly inside every inequality.
+  double MaxViolation(const Eigen::VectorXd& x, bool skip_equalities = false) const;
 };
 
 /// The polytope of N control points of order k, Δt apart, from `y_start` to `y_end`.

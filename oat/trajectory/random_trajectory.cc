@@ -288,20 +288,10 @@ CostMatchedTrajectory SampleCostMatchedTrajectory(const FlatTrajectory<double>& 
     throw Error("cost-matched sampler: the start trajectory violates the limits by " +
                 ToString(violation) + " (more than " + ToString(internal::kStartTolerance) + ")");
   }
-  // Strictly inside every bound and row of non-zero width (a zero-width bound, ε = 0, is an
-  // equality the chain keeps: its direction component is zero).
+  // Strictly inside every inequality; a zero-width bound (ε = 0) is an equality the chain
+  // keeps (its direction component is zero), which the start meets to kStartTolerance.
   const auto strict_violation = [&](const Eigen::VectorXd& v) {
-    double worst = -std::numeric_limits<double>::infinity();
-    for (Eigen::Index i = 0; i < v.size(); ++i) {
-      const double lo = polytope.x_lower(i), hi = polytope.x_upper(i);
-      worst = std::max(worst, lo == hi ? std::abs(v(i) - lo) - internal::kStartTolerance
-                                       : std::max(lo - v(i), v(i) - hi));
-    }
-    const Eigen::VectorXd g = polytope.A * v;
-    for (Eigen::Index r = 0; r < g.size(); ++r) {
-      worst = std::max({worst, polytope.g_lower(r) - g(r), g(r) - polytope.g_upper(r)});
-    }
-    return worst;
+    return polytope.MaxViolation(v, /*skip_equalities=*/true);
   };
   Eigen::VectorXd x;
   for (const double lambda : {1e-3, 1e-2, 0.05, 0.2, 0.5}) {
@@ -328,6 +318,8 @@ CostMatchedTrajectory SampleCostMatchedTrajectory(const FlatTrajectory<double>& 
                 ToString(envelope) + " m²/s⁴");
   }
   CostMatchedTrajectory result{from, 0.0, 0};
+  // Closeness in ratio: a huge target makes every absolute difference the same number.
+  const auto distance = [&](double cost) { return std::abs(std::log(cost / options.target_cost)); };
   double best = chain.cost();  // the closest cost to the shell met on the way
   while (chain.cost() < lower || chain.cost() > upper) {
     if (result.approach_steps == options.max_approach_steps) {
@@ -345,8 +337,6 @@ CostMatchedTrajectory SampleCostMatchedTrajectory(const FlatTrajectory<double>& 
     } else {
       chain.Step(lower, J);
     }
-    // Closeness in ratio: a huge target makes every absolute difference the same number.
-    const auto distance = [&](double J) { return std::abs(std::log(J / options.target_cost)); };
     if (distance(chain.cost()) < distance(best)) best = chain.cost();
     ++result.approach_steps;
   }
