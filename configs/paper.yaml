@@ -4,7 +4,8 @@
 # from it the MMA, deterministic (E2LOG) and stochastic plans; each flown in the MuJoCo
 # simulation at 4, 40 and 400 landmarks per frame and estimated by the MSCKF with online
 # IMU-camera calibration. OAT adds the two observability planners on the marginal
-# (Schur-complement) information of p_IC beside the paper's four (docs/experiment.md).
+# (Schur-complement) information of p_IC beside the paper's four, and both planners on the
+# landmark model (docs/experiment.md).
 # Every key not given here keeps its built-in default; `oat experiment` writes the fully
 # resolved configuration to DIR/experiment.run.yaml.
 
@@ -35,6 +36,39 @@ methods:
     label: Stochastic (marginal p_IC)
     planner: {method: stochastic}
     observability: {metric: {marginal: true}}
+  # Beyond the paper: the planners on the landmark model (docs/math.md §13), each planning
+  # for the landmark count it flies at, on the A-optimal criterion (the predicted variance of
+  # p_IC); 60 Ipopt iterations reach within 3 % of 300's.
+  - name: deterministic_landmarks_4
+    label: Deterministic (landmarks; A-opt.)
+    planner: {method: deterministic, solver: {max_iterations: 60}}
+    landmarks: [4]
+    observability: {model: landmarks, metric: {kind: a_optimal, marginal: true}}
+  - name: deterministic_landmarks_40
+    label: Deterministic (landmarks; A-opt.)
+    planner: {method: deterministic, solver: {max_iterations: 60}}
+    landmarks: [40]
+    observability: {model: landmarks, metric: {kind: a_optimal, marginal: true}}
+  - name: deterministic_landmarks_400
+    label: Deterministic (landmarks; A-opt.)
+    planner: {method: deterministic, solver: {max_iterations: 60}}
+    landmarks: [400]
+    observability: {model: landmarks, metric: {kind: a_optimal, marginal: true}}
+  - name: stochastic_landmarks_4
+    label: Stochastic (landmarks; A-opt.)
+    planner: {method: stochastic, solver: {max_iterations: 60}}
+    landmarks: [4]
+    observability: {model: landmarks, metric: {kind: a_optimal, marginal: true}}
+  - name: stochastic_landmarks_40
+    label: Stochastic (landmarks; A-opt.)
+    planner: {method: stochastic, solver: {max_iterations: 60}}
+    landmarks: [40]
+    observability: {model: landmarks, metric: {kind: a_optimal, marginal: true}}
+  - name: stochastic_landmarks_400
+    label: Stochastic (landmarks; A-opt.)
+    planner: {method: stochastic, solver: {max_iterations: 60}}
+    landmarks: [400]
+    observability: {model: landmarks, metric: {kind: a_optimal, marginal: true}}
 
 random_trajectory:         # the paper's fifteen knots; start (0, 0, 2, 0)
   num_control_points: 15

@@ -146,6 +146,43 @@ methods:
     landmarks: [400]
     budget_factor: 8
     observability: {metric: {marginal: true}}
+  # The planners on the landmark model (docs/math.md §13), each planning for the landmark
+  # count it flies at, on the A-optimal criterion (the predicted variance of p_IC); free and
+  # held to the random trajectory's cost. 60 Ipopt iterations reach within 3 % of 300's.
+  - name: stochastic_landmarks_4
+    label: Stochastic (landmarks; A-opt.)
+    planner: {method: stochastic, solver: {max_iterations: 60}}
+    landmarks: [4]
+    observability: {model: landmarks, metric: {kind: a_optimal, marginal: true}}
+  - name: stochastic_landmarks_40
+    label: Stochastic (landmarks; A-opt.)
+    planner: {method: stochastic, solver: {max_iterations: 60}}
+    landmarks: [40]
+    observability: {model: landmarks, metric: {kind: a_optimal, marginal: true}}
+  - name: stochastic_landmarks_400
+    label: Stochastic (landmarks; A-opt.)
+    planner: {method: stochastic, solver: {max_iterations: 60}}
+    landmarks: [400]
+    observability: {model: landmarks, metric: {kind: a_optimal, marginal: true}}
+  - name: stochastic_landmarks_b1_4
+    label: Stoch. landmarks (budget 1x)
+    planner: {method: stochastic, solver: {max_iterations: 60}}
+    landmarks: [4]
+    budget_factor: 1
+    observability: {model: landmarks, metric: {kind: a_optimal, marginal: true}}
+  - name: stochastic_landmarks_b1_40
+    label: Stoch. landmarks (budget 1x)
+    planner: {method: stochastic, solver: {max_iterations: 60}}
+    landmarks: [40]
+    budget_factor: 1
+    observability: {model: landmarks, metric: {kind: a_optimal, marginal: true}}
+  - name: stochastic_landmarks_b1_400
+    label: Stoch. landmarks (budget 1x)
+    planner: {method: stochastic, solver: {max_iterations: 60}}
+    landmarks: [400]
+    budget_factor: 1
+    observability: {model: landmarks, metric: {kind: a_optimal, marginal: true}}
+
 
 random_trajectory:         # the paper's fifteen knots; start (0, 0, 2, 0)
   num_control_points: 15

@@ -9,7 +9,8 @@ statistic's name), so equal inputs give byte-identical statistics.csv and statis
     experiment_statistics.py DIR [--seed S] [--no-figures] [--reference random] [--resamples 2000]
 
 Input, DIR/:
-  methods.csv   name,label[,paper,planner,marginal,budget_factor,match_method,match_factor],
+  methods.csv   name,label[,paper,planner,marginal,budget_factor,match_method,match_factor,
+                model],
                 display order. planner: none (a random trajectory) | mma | deterministic |
                 stochastic; marginal 0|1 (the planner optimises the marginal p_IC information);
                 budget_factor F: the planner's acceleration cost was held to <= F x the cost
@@ -56,7 +57,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # experiment_fig
 PROG = os.path.basename(sys.argv[0])
 
 METHOD_COLUMNS = ("name", "label")  # and, read as empty if absent: planner, marginal,
-#                                     budget_factor, match_method, match_factor
+#                                     budget_factor, match_method, match_factor, model
 SUMMARY_COLUMNS = ("trial", "method", "landmarks", "status", "acceleration_cost", "sse_p_IC",
                    "final_err_p_norm", "final_err_q_deg")
 METRIC_INFOS = ("e2log", "stochastic")
@@ -64,6 +65,13 @@ METRIC_BLOCKS = ("subblock", "marginal")
 METRIC_KINDS = ("trace", "min_eig", "log_det")
 METRIC_COLUMNS = tuple(f"metric_{i}_{b}_{k}" for i in METRIC_INFOS for b in METRIC_BLOCKS
                        for k in METRIC_KINDS)
+AXES = ("x", "y", "z")
+SIGMA_COLUMNS = tuple(f"{source}_sigma_{block}{axis}{unit}"
+                      for source in ("final", "predicted")
+                      for block, unit in (("p", ""), ("q", "_deg")) for axis in AXES)
+# The landmark model's validation targets (docs/observability.md, "Predicted accuracy").
+PREDICTION_RATIO_TARGET = (0.67, 1.5)   # median predicted / MSCKF sigma, every level
+PREDICTION_RHO_TARGET = 0.6             # Spearman's rho of predicted sigma and |error|, 400
 PLANNERS = ("none", "mma", "deterministic", "stochastic")
 # (planner, marginal) of the method names of directories older than the planner column.
 LEGACY_METHODS = {"random": ("none", False), "mma": ("mma", False),
@@ -268,6 +276,7 @@ class Method:
     budget_factor: float
     match_method: str
     match_factor: float
+    model: str = "pose"   # a planner's observation model: pose or landmarks
 
     @property
     def matched(self):
@@ -287,6 +296,11 @@ class Run:
     sse: float      # sum of squared p_IC errors [m^2]
     cost: float     # acceleration cost [m^2/s^4]
     metrics: dict   # metric column -> value (nan if empty)
+    # Per axis, nan where summary.csv does not have them (directories before issue 15): the
+    # final p_IC error [m], the MSCKF's final sigma and the landmark model's predicted sigma of
+    # p_IC [m] and q_IC [deg].
+    err_axes: tuple = (NAN, NAN, NAN)
+    sigmas: dict = None   # SIGMA_COLUMNS -> value
 
 
 def trial_key(trial):
@@ -358,10 +372,13 @@ def read_methods(path):
             planner = legacy[0]
         marginal = marginal == "1" if marginal else bool(legacy and legacy[1])
         match_method = field(row, "match_method") or None
+        model = field(row, "model") or "pose"
+        if model not in ("pose", "landmarks"):
+            fail(f"{path}:{line}: column model: '{model}' is neither pose nor landmarks")
         methods.append(Method(
             name, field(row, "label") or name, planner, marginal,
             optional_float(row.get("budget_factor"), path, line, "budget_factor"), match_method,
-            optional_float(row.get("match_factor"), path, line, "match_factor")))
+            optional_float(row.get("match_factor"), path, line, "match_factor"), model))
     names = [m.name for m in methods]
     for line, m in enumerate(methods, start=2):
         if names.count(m.name) > 1:
@@ -388,6 +405,7 @@ class Study:
         path = os.path.join(directory, "summary.csv")
         rows, columns = read_table(path, SUMMARY_COLUMNS)
         self.metric_columns = [c for c in METRIC_COLUMNS if c in columns]
+        self.has_sigmas = all(c in columns for c in SIGMA_COLUMNS)
         self.runs = {}      # (trial, method, landmarks) -> Run
         self.costs = {}     # (trial, method) -> acceleration cost of its trajectory
         self.failed = []    # (trial, method, landmarks or None)
@@ -429,8 +447,12 @@ class Study:
         key = (trial, method, int(landmarks))
         if key in self.runs:
             fail(f"{path}:{line}: a second run of trial {trial}, {method}, {landmarks} landmarks")
+        err_axes = tuple(metric_value(field(row, f"final_err_p{a}"), path, line,
+                                      f"final_err_p{a}") for a in AXES)
+        sigmas = {c: metric_value(field(row, c), path, line, c) for c in SIGMA_COLUMNS}
         self.runs[key] = Run(numbers["final_err_p_norm"], numbers["final_err_q_deg"],
-                             numbers["sse_p_IC"], numbers["acceleration_cost"], metrics)
+                             numbers["sse_p_IC"], numbers["acceleration_cost"], metrics,
+                             err_axes, sigmas)
         self.costs.setdefault((trial, method), numbers["acceleration_cost"])
 
     def ok(self, method, level):
@@ -591,6 +613,89 @@ def spearman_rows(study, seed, n_resamples):
     return rows
 
 
+def median_range(values):
+    """Estimate(median, 5th percentile, 95th percentile, n) of the finite values: the median
+    and its 90 % range (the prediction section's statistic "median_range90")."""
+    v = finite(values)
+    if v.size == 0:
+        return Estimate(NAN)
+    return Estimate(float(np.median(v)), float(np.percentile(v, 5)),
+                    float(np.percentile(v, 95)), int(v.size))
+
+
+def rms(values):
+    v = finite(values)
+    return float(np.sqrt(np.mean(v * v))) if v.size else NAN
+
+
+def prediction_rows(study, seed, n_resamples):
+    """The landmark model's predicted sigma against the MSCKF's own final sigma and against
+    the error reached, per level, over every run (docs/experiment_statistics.md)."""
+    rows = []
+    if not study.has_sigmas:
+        return rows
+    for level in study.levels:
+        runs = [study.runs[k] for k in sorted(study.runs, key=lambda k: (
+            trial_key(k[0]), [m.name for m in study.methods].index(k[1]))) if k[2] == level]
+        runs = [r for r in runs if math.isfinite(r.sigmas["predicted_sigma_px"])]
+        if not runs:
+            continue
+
+        def add(method, other, quantity, statistic, estimate, test=False):
+            rows.append(estimate_row("prediction", level, method, other, quantity, statistic,
+                                     estimate, test=test))
+
+        for block in ("p", "q"):
+            unit = "" if block == "p" else "_deg"
+            ratios = [r.sigmas[f"predicted_sigma_{block}{a}{unit}"] /
+                      r.sigmas[f"final_sigma_{block}{a}{unit}"] for r in runs for a in AXES]
+            add("", "", f"sigma_{block}_predicted_over_msckf", "median_range90",
+                median_range(ratios))
+            for a in AXES:
+                add("", a, f"sigma_{block}_predicted_over_msckf", "median_range90",
+                    median_range([r.sigmas[f"predicted_sigma_{block}{a}{unit}"] /
+                                  r.sigmas[f"final_sigma_{block}{a}{unit}"] for r in runs]))
+        # Per axis: the median predicted and MSCKF sigma and the RMS error reached [mm].
+        for a, axis in enumerate(AXES):
+            add("", axis, "predicted_sigma_p_mm", "median",
+                Estimate(MM * float(np.median([r.sigmas[f"predicted_sigma_p{axis}"]
+                                               for r in runs])), n=len(runs)))
+            add("", axis, "msckf_sigma_p_mm", "median",
+                Estimate(MM * float(np.median([r.sigmas[f"final_sigma_p{axis}"] for r in runs])),
+                         n=len(runs)))
+            add("", axis, "err_p_mm", "rms",
+                Estimate(MM * rms([r.err_axes[a] for r in runs]), n=len(runs)))
+        # The RMS error each method reached against the RMS of its predicted sigma, per axis.
+        ratios = []
+        for m in study.methods:
+            own = [r for t, r in study.ok(m.name, level)
+                   if math.isfinite(r.sigmas["predicted_sigma_px"])]
+            if len(own) < 2:
+                continue
+            for a, axis in enumerate(AXES):
+                ratio = quotient(rms([r.err_axes[a] for r in own]),
+                                 rms([r.sigmas[f"predicted_sigma_p{axis}"] for r in own]))
+                ratios.append(ratio)
+                add(m.name, axis, "rms_err_over_rms_predicted_p", "ratio",
+                    Estimate(ratio, n=len(own)))
+        add("", "", "rms_err_over_rms_predicted_p", "median_range90", median_range(ratios))
+        # Does the predicted sigma rank the trajectories by the error they reach?
+        predicted = [math.sqrt(sum(r.sigmas[f"predicted_sigma_p{a}"] ** 2 for a in AXES))
+                     for r in runs]
+        errors = [r.err_p for r in runs]
+        key = seed_key("prediction", level, "", "", "predicted_sigma_p", "spearman_rho")
+        add("", "", "predicted_sigma_p", "spearman_rho",
+            spearman(predicted, errors, seed, key, n_resamples), test=True)
+        msckf = [math.sqrt(sum(r.sigmas[f"final_sigma_p{a}"] ** 2 for a in AXES)) for r in runs]
+        key = seed_key("prediction", level, "", "", "msckf_sigma_p", "spearman_rho")
+        add("", "", "msckf_sigma_p", "spearman_rho",
+            spearman(msckf, errors, seed, key, n_resamples), test=True)
+        add("", "", "predicted_sigma_p_norm_mm", "median",
+            Estimate(MM * float(np.median(predicted)), n=len(runs)))
+        add("", "", "err_p_mm", "median", Estimate(MM * float(np.median(errors)), n=len(runs)))
+    return rows
+
+
 def finite(values):
     """The finite entries of `values` as an array."""
     values = np.asarray(values, float)
@@ -605,7 +710,8 @@ def quotient(a, b):
 def analyse(study, seed, n_resamples):
     """Every statistic of statistics.csv, in its order."""
     return (summary_rows(study, seed, n_resamples) + paired_rows(study, seed, n_resamples) +
-            target_rows(study) + spearman_rows(study, seed, n_resamples))
+            target_rows(study) + spearman_rows(study, seed, n_resamples) +
+            prediction_rows(study, seed, n_resamples))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -845,6 +951,83 @@ def spearman_table(study, results):
     return lines
 
 
+def prediction_table(study, results):
+    lines = ["### Predicted accuracy: the landmark model against the estimator", ""]
+    levels = [lv for lv in study.levels
+              if results.get("prediction", lv, "", "", "predicted_sigma_p", "spearman_rho")]
+    if not levels:
+        return lines + ["summary.csv has no predicted_sigma_* columns (a directory before "
+                        "issue 15): the prediction is not validated."]
+
+    def get(level, quantity, statistic, method="", other=""):
+        return results.get("prediction", level, method, other, quantity, statistic)
+
+    def median_cell(row, digits=3):
+        if row is None or not math.isfinite(row.value):
+            return NOT_COMPUTABLE
+        return f"{sig(row.value, digits)} [{sig(row.ci_low, 2)}, {sig(row.ci_high, 2)}]"
+
+    def axes_cell(level, quantity, statistic):
+        values = [get(level, quantity, statistic, other=a) for a in AXES]
+        return " / ".join(sig(v.value, 3) if v and math.isfinite(v.value) else "–"
+                          for v in values)
+
+    header = ["", *[f"{lv} landmarks (n = {get(lv, 'predicted_sigma_p', 'spearman_rho').n})"
+                    for lv in levels]]
+    lines += ["For every run, the landmark model (docs/math.md §13) predicts the posterior σ of "
+              "p_IC and q_IC per axis from the trajectory alone, at the run's landmark count; "
+              "the MSCKF reports its own final σ; the run reaches an error. Ratios are the "
+              "median [5th, 95th percentile] over runs and axes (the 90 % range, not a "
+              "confidence interval); ρ is Spearman's with its 95 % bootstrap CI. Axes are the "
+              "IMU frame's x / y / z.", "",
+              "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    rows = [
+        ("predicted σ(p_IC) / MSCKF σ", lambda lv: median_cell(
+            get(lv, "sigma_p_predicted_over_msckf", "median_range90"))),
+        ("predicted σ(q_IC) / MSCKF σ", lambda lv: median_cell(
+            get(lv, "sigma_q_predicted_over_msckf", "median_range90"))),
+        ("RMS error / RMS predicted σ (per method and axis)", lambda lv: median_cell(
+            get(lv, "rms_err_over_rms_predicted_p", "median_range90"))),
+        ("ρ(predicted σ, \|error\|)", lambda lv: with_interval(
+            get(lv, "predicted_sigma_p", "spearman_rho"), 2)),
+        ("ρ(MSCKF σ, \|error\|), for comparison", lambda lv: with_interval(
+            get(lv, "msckf_sigma_p", "spearman_rho"), 2)),
+        ("median predicted σ x / y / z [mm]", lambda lv: axes_cell(
+            lv, "predicted_sigma_p_mm", "median")),
+        ("median MSCKF σ x / y / z [mm]", lambda lv: axes_cell(lv, "msckf_sigma_p_mm", "median")),
+        ("RMS error x / y / z [mm]", lambda lv: axes_cell(lv, "err_p_mm", "rms")),
+    ]
+    for name, cell_of in rows:
+        lines.append("| " + " | ".join([name] + [cell_of(lv) for lv in levels]) + " |")
+    lines.append("")
+    # The targets, and the landmark-count finding.
+    lo, hi = PREDICTION_RATIO_TARGET
+    for lv in levels:
+        row = get(lv, "sigma_p_predicted_over_msckf", "median_range90")
+        met = row is not None and lo <= row.value <= hi
+        lines.append(f"- {lv} landmarks: median predicted/MSCKF σ(p_IC) {sig(row.value, 3)}, "
+                     f"target [{lo}, {hi}]: {'met' if met else '**missed**'}.")
+    rho = get(400, "predicted_sigma_p", "spearman_rho") if 400 in levels else None
+    if rho is not None:
+        met = math.isfinite(rho.value) and rho.value >= PREDICTION_RHO_TARGET
+        lines.append(f"- 400 landmarks: ρ(predicted σ, |error|) = {with_interval(rho, 2)}, "
+                     f"target ≥ {PREDICTION_RHO_TARGET}: {'met' if met else '**missed**'}.")
+    for lv in levels:
+        pred = [get(lv, "predicted_sigma_p_mm", "median", other=a) for a in AXES]
+        err = [get(lv, "err_p_mm", "rms", other=a) for a in AXES]
+        hardest_pred = AXES[int(np.argmax([r.value for r in pred]))]
+        hardest_err = AXES[int(np.argmax([r.value for r in err]))]
+        lines.append(f"- {lv} landmarks: the hardest axis is {hardest_pred} by the prediction "
+                     f"and {hardest_err} by the RMS error reached.")
+    if 4 in levels and 40 in levels:
+        pred = quotient(get(4, "predicted_sigma_p_norm_mm", "median").value,
+                        get(40, "predicted_sigma_p_norm_mm", "median").value)
+        err = quotient(get(4, "err_p_mm", "median").value, get(40, "err_p_mm", "median").value)
+        lines.append(f"- From 40 to 4 landmarks the median predicted |σ(p_IC)| grows "
+                     f"{sig(pred, 3)}×; the median error reached grows {sig(err, 3)}×.")
+    return lines
+
+
 def cost_accuracy_paragraphs(study, results):
     """Per level: does a planner held to the reference's own cost (budget factor 1) calibrate
     better than the reference, and does any planner beat the random trajectory of equal cost."""
@@ -921,6 +1104,7 @@ def statistics_markdown(study, results, seed, n_resamples, figures):
         lines += summary_table(study, results, level) + [""]
     lines += comparison_table(study, results) + [""]
     lines += spearman_table(study, results) + [""]
+    lines += prediction_table(study, results) + [""]
     lines += cost_accuracy_paragraphs(study, results) + [""]
     match = matching_lines(study, results)
     if match:
@@ -999,6 +1183,8 @@ def method_colour(m, colours):
         return "tab:orange"
     if m.is_planner:
         family = m.planner + ("_marginal" if m.marginal else "")
+        if m.model == "landmarks":
+            return "tab:brown"
         return colours.get(family, "tab:purple")
     return "tab:gray"
 
@@ -1038,7 +1224,7 @@ def plot_pareto(study, results, out_dir, plt, colours, save):
     families = {}
     for m in study.methods:
         if m.is_planner and m.planner != "mma":
-            families.setdefault((m.planner, m.marginal), []).append(m)
+            families.setdefault((m.planner, m.marginal, m.model), []).append(m)
     matched = [m.name for m in study.methods if m.matched]
     singles = [m for m in study.methods if not m.matched and (
         not m.is_planner or m.planner == "mma") and m.name != ref]
@@ -1046,11 +1232,16 @@ def plot_pareto(study, results, out_dir, plt, colours, save):
         if matched:
             order = sorted(matched, key=lambda n: (point(level, n) or (math.inf,))[0])
             draw(ax, level, [ref] + order, "tab:orange", "random, cost-matched", "D", True)
-        for (planner, marginal), members in families.items():
+        for (planner, marginal, model), members in families.items():
+            # A landmark-model family holds one method per level: those of this level.
+            members = [m for m in members if point(level, m.name)]
+            if not members:
+                continue
             budgeted = sorted((m for m in members if m.budget_factor is not None),
                               key=lambda m: m.budget_factor)
             free = [m for m in members if m.budget_factor is None]
-            label = free[0].label if free else planner + (" (marginal)" if marginal else "")
+            label = free[0].label if free else planner + (" (marginal)" if marginal else "") + (
+                ", landmarks" if model == "landmarks" else "")
             colour = method_colour(free[0] if free else members[0], colours)
             draw(ax, level, [m.name for m in budgeted + free], colour, label, "o", True)
         for m in singles:

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "apps/oat/commands.h"
+#include "oat/common/constants.h"
 #include "oat/common/file_io.h"
 #include "oat/common/format.h"
 #include "oat/common/run_record.h"
@@ -19,14 +20,28 @@ namespace {
 
 struct MetricArgs {
   std::string input, config_path, calibration, output;
-  std::string method, metric, lie_method;
+  std::string method, metric, lie_method, model;
   std::vector<std::string> selection;
-  bool marginal = false;
+  bool marginal = false, predict = false;
+  int landmarks = 0;
   int order = ObservabilityOptions{}.order;
   double window = ObservabilityOptions{}.window;
   std::vector<double> p_IC, q_IC;
-  CLI::Option *order_opt, *window_opt, *marginal_opt, *p_opt, *q_opt;
+  CLI::Option *order_opt, *window_opt, *marginal_opt, *p_opt, *q_opt, *landmarks_opt;
 };
+
+// A block's σ in the units a reader thinks in: mm for positions, degrees for attitudes.
+struct DisplayUnit {
+  double scale;
+  const char* name;
+};
+DisplayUnit UnitOf(std::string_view block) {
+  if (block == "p_WI" || block == "p_IC") return {1e3, "mm"};
+  if (block == "q_WI" || block == "q_IC") return {kRadToDeg, "deg"};
+  if (block == "v_W") return {1e3, "mm/s"};
+  if (block == "b_g") return {kRadToDeg, "deg/s"};
+  return {1.0, "m/s^2"};  // b_a
+}
 
 std::string Number(double x) {
   if (!std::isfinite(x)) return "null";  // JSON has no nan or inf
@@ -43,9 +58,18 @@ std::string Matrix(const Eigen::MatrixXd& M) {
   return out + "]";
 }
 
-std::string ReportJson(const InformationReport& report, const ObservabilityOptions& options) {
+std::string ReportJson(const InformationReport& report, const ObservabilityOptions& options,
+                       const Eigen::VectorXd* predicted) {
   std::string out = "{\n";
   out += "  \"method\": \"" + std::string(InformationMethodName(options.method)) + "\",\n";
+  out += "  \"model\": \"" + std::string(EnumName(options.model)) + "\",\n";
+  if (predicted != nullptr) {
+    out += "  \"predicted_std\": [";  // SI: m, rad, m/s, rad/s, m/s²
+    for (Eigen::Index i = 0; i < predicted->size(); ++i) {
+      out += (i ? ", " : "") + Number((*predicted)(i));
+    }
+    out += "],\n";
+  }
   out += "  \"metric_kind\": \"" + std::string(MetricKindName(options.metric.kind)) + "\",\n";
   out += std::string("  \"marginal\": ") + (options.metric.marginal ? "true" : "false") + ",\n";
   out += "  \"metric\": " + Number(report.metric) + ",\n";
@@ -83,7 +107,16 @@ void RunMetric(const MetricArgs& args, const Context& context) {
   if (!args.lie_method.empty()) {
     options.lie_method = ParseEnum<LieMethod>(args.lie_method, "--lie-method");
   }
+  if (!args.model.empty()) options.model = ParseEnum<ObservationModel>(args.model, "--model");
+  if (args.landmarks_opt->count() > 0) {
+    options.model = ObservationModel::kLandmarks;
+    options.landmarks.per_frame = args.landmarks;
+  }
   if (!args.selection.empty()) options.selection = args.selection;
+  if (args.predict) {
+    options = PredictionOptions(options);
+    if (args.selection.empty()) options.selection = {"p_IC", "q_IC"};
+  }
   if (args.marginal_opt->count() > 0) options.metric.marginal = true;
   if (args.order_opt->count() > 0) options.order = args.order;
   if (args.window_opt->count() > 0) options.window = args.window;
@@ -108,8 +141,28 @@ void RunMetric(const MetricArgs& args, const Context& context) {
     std::printf("%s%s", i ? ", " : "", options.selection[i].c_str());
   }
   std::printf("] over %d windows: %.10g\n", objective.num_windows(), report.metric);
+  Eigen::VectorXd predicted;
+  if (args.predict) {
+    predicted = PredictedStdDevs(report);
+    std::printf("predicted posterior sigma after %.6g s (%s model", trajectory.duration(),
+                std::string(EnumName(options.model)).c_str());
+    if (options.model == ObservationModel::kLandmarks) {
+      std::printf(", %d landmarks per frame", options.landmarks.per_frame);
+    }
+    std::printf("):\n");
+    int i = 0;
+    for (const std::string& name : options.selection) {
+      const DisplayUnit unit = UnitOf(name);
+      std::printf("  %-5s", name.c_str());
+      for (const char* axis : {"x", "y", "z"}) {
+        std::printf("  %s %.4g %s", axis, unit.scale * predicted(i++), unit.name);
+      }
+      std::printf("\n");
+    }
+  }
   if (!args.output.empty()) {
-    WriteFileAtomically(args.output, ReportJson(report, options));
+    WriteFileAtomically(args.output,
+                        ReportJson(report, options, args.predict ? &predicted : nullptr));
     YAML::Node resolved;
     resolved["input"] = args.input;
     resolved["observability"] = config::ToYaml(options);
@@ -136,7 +189,17 @@ void AddMetricCommand(CLI::App& app, const Context& context) {
                    "The rig: a dataset's calibration.yaml (replaces the config's rig:)")
       ->check(CLI::ExistingFile);
   metric->add_option("--method", args->method, "deterministic (default) or stochastic");
-  metric->add_option("--metric", args->metric, "trace (default), min_eig, log_det, inverse_cond");
+  metric->add_option("--metric", args->metric,
+                     "trace (default), min_eig, log_det, inverse_cond, a_optimal");
+  metric->add_option("--model", args->model,
+                     "pose (the paper's, default) or landmarks (stereo pixels of unknown "
+                     "landmarks)");
+  args->landmarks_opt =
+      metric->add_option("--landmarks", args->landmarks,
+                         "Landmarks per frame of the landmark model (implies --model landmarks)");
+  metric->add_flag("--predict", args->predict,
+                   "Print the predicted posterior sigma of each selected state (mm, deg): the "
+                   "stochastic information with noise weighting; default selection p_IC q_IC");
   metric->add_option("--select", args->selection,
                      "Tangent blocks: p_WI q_WI v_W b_g b_a p_IC q_IC (default p_IC)");
   args->marginal_opt =

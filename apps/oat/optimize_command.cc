@@ -21,11 +21,12 @@ namespace {
 
 struct OptimizeArgs {
   std::string method, init, config_path, calibration, output;
-  std::string seed;
+  std::string seed, model;
+  int landmarks = 0;
   int max_iterations = SolverOptions{}.max_iterations;
   double accel_budget = 0.0;
   bool verbose = false;
-  CLI::Option *seed_opt, *iter_opt, *budget_opt;
+  CLI::Option *seed_opt, *iter_opt, *budget_opt, *landmarks_opt;
 };
 
 void RunOptimize(const OptimizeArgs& args, const Context& context) {
@@ -49,6 +50,13 @@ void RunOptimize(const OptimizeArgs& args, const Context& context) {
     }
   }
   if (!args.method.empty()) options.method = ParsePlannerMethod(args.method, "--method");
+  if (!args.model.empty()) {
+    options.observability.model = ParseEnum<ObservationModel>(args.model, "--model");
+  }
+  if (args.landmarks_opt->count() > 0) {
+    options.observability.model = ObservationModel::kLandmarks;
+    options.observability.landmarks.per_frame = args.landmarks;
+  }
   if (args.iter_opt->count() > 0) options.solver.max_iterations = args.max_iterations;
   if (args.budget_opt->count() > 0) options.accel_budget = args.accel_budget;
   if (args.verbose) options.solver.print_level = 5;
@@ -130,6 +138,11 @@ void AddOptimizeCommand(CLI::App& app, const Context& context) {
       cmd->add_option("--accel-budget", args->accel_budget,
                       "Bound the plan's knot acceleration cost J_knot [m^2/s^4] (the study's "
                       "acceleration cost) by B, an exact constraint; 0: none");
+  cmd->add_option("--model", args->model,
+                  "Observation model: pose (the paper's, default) or landmarks");
+  args->landmarks_opt =
+      cmd->add_option("--landmarks", args->landmarks,
+                      "Landmarks per frame of the landmark model (implies --model landmarks)");
   cmd->add_flag("-v,--verbose", args->verbose, "Ipopt's per-iteration log");
   cmd->add_option("-o,--output", args->output, "Trajectory file to write")->required();
   cmd->callback([args, &context] { RunOptimize(*args, context); });

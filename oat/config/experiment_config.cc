@@ -27,11 +27,18 @@ experiment::ExperimentOptions ReadExperimentOptions(const YAML::Node& root,
   if (root["simulation"]) {
     o.simulation = ReadSimulationOptions(root["simulation"], yaml::Field(where, "simulation"));
   }
+  // The landmark model's depth range defaults to the simulated camera's (docs/experiment.md).
   ObservabilityOptions observability;
+  observability.landmarks.min_depth = o.simulation.camera.min_depth;
+  observability.landmarks.max_depth = o.simulation.camera.max_depth;
   if (root["observability"]) {
-    observability =
-        ReadObservabilityOptions(root["observability"], yaml::Field(where, "observability"));
+    observability = ReadObservabilityOptions(root["observability"],
+                                             yaml::Field(where, "observability"), observability);
   }
+  const auto gives_per_frame = [](const YAML::Node& node) {
+    return node && node.IsMap() && node["landmarks"] && node["landmarks"].IsMap() &&
+           node["landmarks"]["per_frame"];
+  };
   if (const YAML::Node methods = root["methods"]) {
     const std::string at = yaml::Field(where, "methods");
     if (!methods.IsSequence() || methods.size() == 0)
@@ -78,6 +85,13 @@ experiment::ExperimentOptions ReadExperimentOptions(const YAML::Node& root,
           spec.landmark_levels.push_back(
               yaml::ReadInt(levels[l], lat + "[" + std::to_string(l) + "]"));
         }
+      }
+      // A landmark-model planner that flies at one level plans for that level's landmark
+      // count unless its observability: (or the file's) gives one.
+      if (spec.plan && spec.planner.observability.model == ObservationModel::kLandmarks &&
+          spec.landmark_levels.size() == 1 && !gives_per_frame(m["observability"]) &&
+          !gives_per_frame(root["observability"])) {
+        spec.planner.observability.landmarks.per_frame = spec.landmark_levels.front();
       }
       if (m["match"]) {
         spec.match.emplace();

@@ -26,6 +26,31 @@ const std::vector<std::string>& TrajectoryMetricNames() {
   return names;
 }
 
+const std::vector<std::string>& SigmaColumnNames() {
+  static const std::vector<std::string> names = {
+      "final_sigma_px",         "final_sigma_py",         "final_sigma_pz",
+      "final_sigma_qx_deg",     "final_sigma_qy_deg",     "final_sigma_qz_deg",
+      "predicted_sigma_px",     "predicted_sigma_py",     "predicted_sigma_pz",
+      "predicted_sigma_qx_deg", "predicted_sigma_qy_deg", "predicted_sigma_qz_deg"};
+  return names;
+}
+
+Eigen::Matrix<double, 6, 1> PredictedExtrinsicStdDevs(const ObservabilityOptions& base,
+                                                      const FlatTrajectory<double>& trajectory,
+                                                      const sensor::Calibration& rig,
+                                                      const sensor::PriorStdDevs& prior,
+                                                      int landmarks, double min_depth,
+                                                      double max_depth) {
+  ObservabilityOptions options = PredictionOptions(base);
+  options.model = ObservationModel::kLandmarks;
+  options.landmarks.per_frame = landmarks;
+  options.landmarks.min_depth = min_depth;
+  options.landmarks.max_depth = max_depth;
+  options.selection = {"p_IC", "q_IC"};
+  const ObservabilityObjective objective(options, rig, prior, trajectory);
+  return PredictedStdDevs(objective.Report(trajectory.control_points()));
+}
+
 std::vector<double> TrajectoryMetrics(const ObservabilityOptions& base,
                                       const FlatTrajectory<double>& trajectory,
                                       const sensor::Calibration& rig,

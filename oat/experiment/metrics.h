@@ -36,6 +36,23 @@ std::vector<double> TrajectoryMetrics(const ObservabilityOptions& base,
                                       const sensor::Calibration& rig,
                                       const sensor::PriorStdDevs& prior);
 
+/// The σ columns of summary.csv, in order: the MSCKF's own final σ and the landmark model's
+/// predicted σ of p_IC [m] and θ_IC [deg] per axis: final_sigma_p{x,y,z},
+/// final_sigma_q{x,y,z}_deg, predicted_sigma_p{x,y,z}, predicted_sigma_q{x,y,z}_deg (12).
+const std::vector<std::string>& SigmaColumnNames();
+
+/// The landmark model's predicted posterior σ of p_IC (x, y, z) [m] and θ_IC (x, y, z) [rad]
+/// after `trajectory` (docs/math.md §13): PredictionOptions of `base` (its order, window and
+/// landmark grid) with model landmarks, N = `landmarks` per frame and the camera's depth range
+/// [min_depth, max_depth], for the rig's nominal extrinsics. Throws Error where it cannot be
+/// evaluated.
+Eigen::Matrix<double, 6, 1> PredictedExtrinsicStdDevs(const ObservabilityOptions& base,
+                                                      const FlatTrajectory<double>& trajectory,
+                                                      const sensor::Calibration& rig,
+                                                      const sensor::PriorStdDevs& prior,
+                                                      int landmarks, double min_depth,
+                                                      double max_depth);
+
 double SumSquaredError(const std::vector<Eigen::Vector3d>& errors);
 
 /// One run's figures (a row of summary.csv).
@@ -53,6 +70,8 @@ struct RunRow {
   double final_err_q_deg = 0.0;                           ///< [deg]
   /// TrajectoryMetrics of the run's trajectory (NaN where not recorded).
   std::vector<double> metrics;
+  /// The SigmaColumnNames values (NaN where not recorded).
+  std::vector<double> sigmas;
 };
 
 /// Fills normalized_cost and cost_x_error of the ok rows: the reference is the largest,

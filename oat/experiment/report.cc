@@ -84,7 +84,7 @@ std::vector<TableRow> WriteReport(const ExperimentOptions& options, const std::s
   NormalizeCosts(&rows);
 
   std::string methods_csv =
-      "name,label,paper,planner,marginal,budget_factor,match_method,match_factor\n";
+      "name,label,paper,planner,marginal,budget_factor,match_method,match_factor,model\n";
   std::vector<std::pair<std::string, std::string>> methods;
   for (const MethodSpec& m : options.methods) {
     std::string label = m.label;
@@ -96,7 +96,8 @@ std::vector<TableRow> WriteReport(const ExperimentOptions& options, const std::s
                    (m.plan && m.planner.observability.metric.marginal ? "1" : "0") + "," +
                    (m.budget_factor > 0.0 ? Number(m.budget_factor) : "") + "," +
                    (m.match ? m.match->method : "") + "," +
-                   (m.match && m.match->factor > 0.0 ? Number(m.match->factor) : "") + "\n";
+                   (m.match && m.match->factor > 0.0 ? Number(m.match->factor) : "") + "," +
+                   (m.plan ? std::string(EnumName(m.planner.observability.model)) : "") + "\n";
     methods.emplace_back(m.name, m.label);
   }
   WriteFileAtomically((fs::path(dir) / "methods.csv").string(), methods_csv);
@@ -114,13 +115,18 @@ std::vector<TableRow> WriteReport(const ExperimentOptions& options, const std::s
         summary += ',';
         summary += Number(v);
       }
-      for (const double v : r.metrics) {  // empty where not recorded or not finite
-        summary += ',';
-        if (std::isfinite(v)) summary += Number(v);
-      }
+      // Empty where not recorded or not finite.
+      const auto append = [&summary](const std::vector<double>& values, size_t count) {
+        for (size_t i = 0; i < count; ++i) {
+          summary += ',';
+          if (i < values.size() && std::isfinite(values[i])) summary += Number(values[i]);
+        }
+      };
+      append(r.metrics, TrajectoryMetricNames().size());
+      append(r.sigmas, SigmaColumnNames().size());
     } else {
       ++failed;
-      summary += std::string(9 + TrajectoryMetricNames().size(), ',');
+      summary += std::string(9 + TrajectoryMetricNames().size() + SigmaColumnNames().size(), ',');
     }
     summary += "\n";
   }

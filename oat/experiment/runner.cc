@@ -181,6 +181,20 @@ void RunOne(const ExperimentOptions& options, const std::string& dir, const RunS
       estimation::EvaluateEstimates(estimates, flight.dataset);
   if (evaluation.samples.empty()) throw Error("the estimator produced no estimates");
 
+  // The landmark model's prediction for this flight (at its landmark count), beside the
+  // filter's own final σ and the error reached (docs/observability.md, "Predicted accuracy").
+  YAML::Node predicted;
+  try {
+    const Eigen::Matrix<double, 6, 1> sigma = PredictedExtrinsicStdDevs(
+        options.observability, trajectory, options.PlannerRig(run.method, run.trial),
+        options.estimator.prior, run.landmarks, sim_options.camera.min_depth,
+        sim_options.camera.max_depth);
+    predicted["p_IC"] = yaml::VectorNode(Eigen::Vector3d(sigma.head<3>()));
+    predicted["q_IC"] = yaml::VectorNode(Eigen::Vector3d(sigma.tail<3>()));
+  } catch (const Error& e) {
+    predicted["error"] = e.what();
+  }
+
   std::string csv = "t,err_px,err_py,err_pz,sigma_px,sigma_py,sigma_pz,err_q_deg,sigma_q_deg\n";
   std::vector<Eigen::Vector3d> errors;
   for (size_t k = 0; k < evaluation.samples.size(); ++k) {
@@ -205,6 +219,14 @@ void RunOne(const ExperimentOptions& options, const std::string& dir, const RunS
   status["final_err_p"] = yaml::VectorNode(s.final_p_IC_error);
   status["final_err_p_norm"] = yaml::Number(s.final_p_IC_error_norm);
   status["final_err_q_deg"] = yaml::Number(s.final_q_IC_error * kRadToDeg);
+  {
+    const auto& P = estimates.back().covariance;
+    status["final_sigma_p_IC"] = yaml::VectorNode(
+        Eigen::Vector3d(P.block<3, 3>(15, 15).diagonal().cwiseMax(0.0).cwiseSqrt()));
+    status["final_sigma_q_IC"] = yaml::VectorNode(
+        Eigen::Vector3d(P.block<3, 3>(18, 18).diagonal().cwiseMax(0.0).cwiseSqrt()));
+  }
+  status["predicted_sigma"] = predicted;
   status["rms_position_error"] = yaml::Number(s.rms_position_error);
   status["mean_nees_pose"] = yaml::Number(s.mean_nees_pose);
   status["mean_nees_extrinsics"] = yaml::Number(s.mean_nees_extrinsics);
@@ -413,7 +435,20 @@ std::vector<RunRow> CollectRuns(const ExperimentOptions& options, const std::str
                                               path + ": final_err_p_norm");
       row.final_err_q_deg = yaml::ReadDouble(yaml::Require(status, "final_err_q_deg", path),
                                              path + ": final_err_q_deg");
-      // Runs of older versions recorded no metrics.
+      // Runs of older versions recorded no metrics or σ.
+      row.sigmas.assign(SigmaColumnNames().size(), std::numeric_limits<double>::quiet_NaN());
+      const auto read3 = [&](const YAML::Node& node, const std::string& field, double scale,
+                             size_t at) {
+        if (!node || !node.IsSequence()) return;
+        const Eigen::VectorXd v = yaml::ReadVector(node, path + ": " + field, 3);
+        for (int i = 0; i < 3; ++i) row.sigmas[at + i] = scale * v(i);
+      };
+      read3(status["final_sigma_p_IC"], "final_sigma_p_IC", 1.0, 0);
+      read3(status["final_sigma_q_IC"], "final_sigma_q_IC", kRadToDeg, 3);
+      if (const YAML::Node p = status["predicted_sigma"]; p && p.IsMap()) {
+        read3(p["p_IC"], "predicted_sigma.p_IC", 1.0, 6);
+        read3(p["q_IC"], "predicted_sigma.q_IC", kRadToDeg, 9);
+      }
       const YAML::Node metrics = status["metrics"];
       for (const std::string& name : TrajectoryMetricNames()) {
         row.metrics.push_back(metrics && metrics.IsMap() && metrics[name]
@@ -432,6 +467,7 @@ std::string SummaryCsvHeader() {
       "trial,method,landmarks,status,acceleration_cost,normalized_cost,sse_p_IC,cost_x_error,"
       "final_err_px,final_err_py,final_err_pz,final_err_p_norm,final_err_q_deg";
   for (const std::string& name : TrajectoryMetricNames()) header += ",metric_" + name;
+  for (const std::string& name : SigmaColumnNames()) header += "," + name;
   return header;
 }
 

@@ -17,12 +17,17 @@ oat::sensor::Calibration Rig() {
 }
 
 void Run(benchmark::State& state, oat::InformationMethod method, bool gradient, bool marginal,
-         bool reference = false) {
+         bool reference = false, bool landmarks = false, int grid = 2) {
   const oat::FlatTrajectory<double> traj =
       oat::GenerateRandomTrajectory(oat::RandomTrajectoryOptions{}).trajectory;
   oat::ObservabilityOptions options;
   options.method = method;
   options.metric.marginal = marginal;
+  if (landmarks) {
+    options.model = oat::ObservationModel::kLandmarks;
+    options.landmarks.grid = grid;
+    options.metric.kind = oat::MetricKind::kAOptimal;
+  }
   const oat::ObservabilityObjective objective(options, Rig(), {}, traj);
   Eigen::Matrix4Xd g;
   for (auto _ : state) {
@@ -56,6 +61,24 @@ void BM_StochasticObjectiveAndGradient(benchmark::State& s) {
 void BM_StochasticMarginalObjectiveAndGradient(benchmark::State& s) {
   Run(s, oat::InformationMethod::kStochastic, true, true);
 }
+// The landmark model (docs/math.md §13), M = grid³ representative landmarks, on the
+// A-optimal marginal of p_IC (the study's landmark planners): target ≤ 10× the pose model's.
+void BM_LandmarkE2logObjective(benchmark::State& s) {
+  Run(s, oat::InformationMethod::kDeterministic, false, true, false, true);
+}
+void BM_LandmarkE2logObjectiveAndGradient(benchmark::State& s) {
+  Run(s, oat::InformationMethod::kDeterministic, true, true, false, true);
+}
+void BM_LandmarkStochasticObjective(benchmark::State& s) {
+  Run(s, oat::InformationMethod::kStochastic, false, true, false, true);
+}
+void BM_LandmarkStochasticObjectiveAndGradient(benchmark::State& s) {
+  Run(s, oat::InformationMethod::kStochastic, true, true, false, true);
+}
+void BM_LandmarkStochasticObjectiveAndGradientGrid(benchmark::State& s) {
+  Run(s, oat::InformationMethod::kStochastic, true, true, false, true,
+      static_cast<int>(s.range(0)));
+}
 // The implementation before issue 13 (ObservabilityObjective::EvaluateReference), measured in
 // the same run for the ratios of docs/benchmarks.md.
 void BM_Reference_E2logObjective(benchmark::State& s) {
@@ -86,6 +109,14 @@ BENCHMARK(BM_E2logMarginalObjectiveAndGradient)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_StochasticObjective)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_StochasticObjectiveAndGradient)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_StochasticMarginalObjectiveAndGradient)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LandmarkE2logObjective)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LandmarkE2logObjectiveAndGradient)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LandmarkStochasticObjective)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LandmarkStochasticObjectiveAndGradient)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LandmarkStochasticObjectiveAndGradientGrid)
+    ->Arg(1)
+    ->Arg(3)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Reference_E2logObjective)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Reference_E2logObjectiveAndGradient)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Reference_E2logMarginalObjective)->Unit(benchmark::kMicrosecond);

@@ -1,5 +1,6 @@
 #include "oat/objective/trajectory_objective.h"
 
+#include <Eigen/Cholesky>
 #include <array>
 #include <cmath>
 #include <mutex>
@@ -208,6 +209,13 @@ Eigen::MatrixXd FullTransition(const TransitionBlock& T) {
 
 void ObservabilityOptions::Validate() const {
   ValidateFields(*this);
+  if (model == ObservationModel::kLandmarks) {
+    try {
+      landmarks.Validate();
+    } catch (const Error& e) {
+      throw Error(std::string("landmarks.") + e.what());
+    }
+  }
   if (selection.empty()) throw Error("selection: must name at least one block");
   for (size_t i = 0; i < selection.size(); ++i) {
     for (size_t j = 0; j < i; ++j) {
@@ -261,7 +269,11 @@ void CheckRig(const ObservabilityOptions& o, const sensor::Calibration& rig,
                       "must be > 0 for the stochastic method (B_0 = P_0⁻¹)");
     }
   }
-  if (o.weight_by_measurement_noise &&
+  if (o.model == ObservationModel::kLandmarks && !(rig.pixel_noise > 0.0)) {
+    ThrowFieldError("observability rig: camera.pixel_noise", rig.pixel_noise,
+                    "must be > 0 for the landmark model (its pixels are weighted by 1 / σ²)");
+  }
+  if (o.model == ObservationModel::kPose && o.weight_by_measurement_noise &&
       !(rig.pose_position_noise > 0.0 && rig.pose_orientation_noise > 0.0)) {
     fail(
         "pose_sensor.position_noise, pose_sensor.orientation_noise: must be > 0 to weight by "
@@ -285,6 +297,11 @@ struct ObservabilityObjective::Impl {
   std::vector<int> selection;                 // tangent indices
   double dt = 0.0;                            // IMU period
   std::unique_ptr<ImuIntervalFilter> filter;  // the stochastic recursion
+  // The landmark model: its information per window, with each window's coefficients
+  // (E2logCoefficients, or the IntervalCoefficients of the window's camera times).
+  std::unique_ptr<LandmarkInformation> landmark_model;
+  std::vector<Eigen::MatrixXd> landmark_coefficients;
+  double landmark_scale = 1.0;  // H / L: the share of the N landmarks each window starts
 
   // What one stochastic evaluation allocates, kept between calls: reallocating it at every
   // iterate cost the planners tens of thousands of page faults per plan. A call that finds
@@ -421,7 +438,8 @@ struct ObservabilityObjective::Impl {
     }
     ChainAttitudeToControlPoints(d, window_weights[n], 1.0, gradient);
   }
-  // Fills *windows (and *partials), reusing their storage.
+  // Fills *windows (and *partials), reusing their storage: the pose model's O_n, or the
+  // landmark model's information increment I_n.
   void FilterWindows(const Eigen::Matrix4Xd& c, std::vector<ImuIntervalFilter::Window>* windows,
                      std::vector<std::vector<PartialRows>>* partials) const {
     windows->resize(starts.size());
@@ -429,8 +447,74 @@ struct ObservabilityObjective::Impl {
     for (size_t n = 0; n < starts.size(); ++n) {
       const int i = static_cast<int>(n);
       (*windows)[n].T = WindowTransition(c, i, partials ? &(*partials)[n] : nullptr);
-      (*windows)[n].O_n = ClosedFormO(WindowState(c, i), nominal, options.order);
+      if (landmark_model) {
+        (*windows)[n].O_n.resize(0, Vi::kTangentDim);
+        (*windows)[n].information = LandmarkWindow(c, i);
+      } else {
+        (*windows)[n].O_n = ClosedFormO(WindowState(c, i), nominal, options.order);
+      }
     }
+  }
+
+  // The landmark model (docs/math.md §13): I_n from the flat state at the window start, and
+  // its reverse through the flatness map's jets.
+  template <typename T>
+  static LandmarkWindowState<T> LandmarkState(const FlatState<T>& x) {
+    return {x.R_WI, x.v_W, x.omega_I, x.a_m};
+  }
+  Eigen::MatrixXd LandmarkWindow(const Eigen::Matrix4Xd& c, int n) const {
+    return landmark_scale *
+           landmark_model->Window(LandmarkState(WindowState(c, n)), landmark_coefficients[n]);
+  }
+  // The 14 flat-output jets of a state without the position's three (which the landmark
+  // information does not depend on): LandmarkJet variable i is LocalJet variable 3 + i.
+  static LandmarkJet WithoutPosition(const LocalJet& x) {
+    LandmarkJet y(x.a);
+    if (x.n == 0) return y;
+    y.n = kLandmarkJetSize;
+    for (int i = 0; i < kLandmarkJetSize; ++i) y.v[i] = x.derivative(3 + i);
+    return y;
+  }
+  void AccumulateLandmarkWindow(const Eigen::Matrix4Xd& c, int n, const Eigen::MatrixXd& I_bar,
+                                Eigen::Matrix4Xd* gradient) const {
+    const FlatState<LocalJet> x =
+        FlatnessMap(SeededFlatOutputs(FlatOutputs(c, window_weights[n], starts[n])),
+                    AngularAcceleration::kSkip);
+    const auto drop = [](const LocalJet& e) { return WithoutPosition(e); };
+    const LandmarkWindowState<LandmarkJet> state{x.R_WI.unaryExpr(drop), x.v_W.unaryExpr(drop),
+                                                 x.omega_I.unaryExpr(drop), x.a_m.unaryExpr(drop)};
+    const std::array<double, kLandmarkJetSize> g =
+        landmark_model->Adjoint(state, landmark_coefficients[n], landmark_scale * I_bar);
+    std::array<double, kFlatParams> full{};
+    for (int i = 0; i < kLandmarkJetSize; ++i) full[3 + i] = g[i];
+    ChainToControlPoints(full, window_weights[n], 1.0, gradient);
+  }
+  double EvaluateLandmarks(const Eigen::Matrix4Xd& c, Eigen::Matrix4Xd* gradient) const {
+    const int N = static_cast<int>(starts.size());
+    if (options.method == InformationMethod::kDeterministic) {
+      Eigen::MatrixXd A = Eigen::MatrixXd::Zero(21, 21);
+      for (int n = 0; n < N; ++n) A += LandmarkWindow(c, n);
+      if (gradient == nullptr) return EvaluateMetric(A, selection, options.metric);
+      Eigen::MatrixXd G_bar;
+      const double J = EvaluateMetric(A, selection, options.metric, &G_bar);
+      for (int n = 0; n < N; ++n) AccumulateLandmarkWindow(c, n, G_bar, gradient);
+      return J;
+    }
+    const std::unique_lock<std::mutex> lock(workspace_mutex, std::try_to_lock);
+    Workspace own;
+    Workspace& w = lock.owns_lock() ? workspace : own;
+    FilterWindows(c, &w.windows, gradient != nullptr ? &w.partials : nullptr);
+    const Eigen::MatrixXd B =
+        filter->Information(w.windows, nullptr, gradient != nullptr ? &w.tape : nullptr);
+    if (gradient == nullptr) return EvaluateMetric(B, selection, options.metric);
+    Eigen::MatrixXd B_bar;
+    const double J = EvaluateMetric(B, selection, options.metric, &B_bar);
+    filter->Backward(w.windows, w.tape, B_bar, &w.adjoint);
+    for (int n = 0; n < N; ++n) {
+      AccumulateLandmarkWindow(c, n, Eigen::MatrixXd(w.adjoint.information[n]), gradient);
+      AccumulateTransition(c, n, w.adjoint.T[n], w.partials[n], gradient);
+    }
+    return J;
   }
 
   // Reverse through window n's transition product, contracting Φ̄ (given on its rows p, θ, v
@@ -554,6 +638,29 @@ ObservabilityObjective::ObservabilityObjective(ObservabilityOptions options,
   }
   m.W1 = KroneckerWeight(E2logCoefficients(m.options.order, m.options.window), Lambda);
 
+  const bool landmarks = m.options.model == ObservationModel::kLandmarks;
+  if (landmarks) {
+    try {
+      m.landmark_model =
+          std::make_unique<LandmarkInformation>(rig, m.options.landmarks, m.options.order);
+    } catch (const Error& e) {
+      throw Error(std::string("observability rig: ") + e.what());
+    }
+  }
+  // A landmark is tracked for L from its window's start, to the trajectory's end at most.
+  const double track = landmarks && m.options.landmarks.track_length > 0.0
+                           ? m.options.landmarks.track_length
+                           : m.options.window;
+  m.landmark_scale = m.options.window / track;
+  const double end = layout.duration();  // relative to t0
+  const auto track_of = [&](size_t n) {
+    return std::min(track, end - static_cast<double>(n) * m.options.window);
+  };
+  if (landmarks && m.options.method == InformationMethod::kDeterministic) {
+    for (size_t n = 0; n < m.starts.size(); ++n) {
+      m.landmark_coefficients.push_back(E2logCoefficients(m.options.order, track_of(n)));
+    }
+  }
   if (m.options.method == InformationMethod::kStochastic) {
     m.dt = 1.0 / rig.imu_rate;
     const int steps = static_cast<int>(std::round(m.options.window * rig.imu_rate));
@@ -562,11 +669,17 @@ ObservabilityObjective::ObservabilityObjective(ObservabilityOptions options,
       for (int k = 0; k < steps; ++k) {
         m.imu_weights[n].push_back(WeightsAt(spline, m.starts[n] + k * m.dt, 3));
       }
-      m.W2.push_back(KroneckerWeight(
-          IntervalCoefficients(
-              m.options.order,
-              MeasurementOffsets(rig.camera_rate, static_cast<int>(n), m.options.window)),
-          Lambda));
+      const Eigen::MatrixXd coefficients = IntervalCoefficients(
+          m.options.order,
+          MeasurementOffsets(rig.camera_rate, static_cast<int>(n), m.options.window));
+      if (landmarks) {
+        m.landmark_coefficients.push_back(IntervalCoefficients(
+            m.options.order, MeasurementOffsets(rig.camera_rate, static_cast<int>(n),
+                                                m.options.window, track_of(n))));
+        m.W2.emplace_back(0, 0);  // no pose term: the landmark information instead
+      } else {
+        m.W2.push_back(KroneckerWeight(coefficients, Lambda));
+      }
     }
     m.noise = Eigen::MatrixXd::Zero(21, 21);
     m.noise.diagonal().head<ImuErrorDynamics<double>::kDim>() = ImuNoiseIntensity(rig.imu_noise);
@@ -593,6 +706,7 @@ double ObservabilityObjective::Evaluate(const Eigen::Matrix4Xd& c,
   m.CheckLayout(c);
   const int N = static_cast<int>(m.starts.size());
   if (gradient != nullptr) *gradient = Eigen::Matrix4Xd::Zero(4, c.cols());
+  if (m.landmark_model) return m.EvaluateLandmarks(c, gradient);
 
   if (m.options.method == InformationMethod::kDeterministic) {
     const std::vector<int> columns = m.Columns();
@@ -643,6 +757,9 @@ double ObservabilityObjective::EvaluateReference(const Eigen::Matrix4Xd& c,
                                                  Eigen::Matrix4Xd* gradient) const {
   const Impl& m = *impl_;
   m.CheckLayout(c);
+  if (m.landmark_model) {
+    throw Error("EvaluateReference: the pose model only (model: landmarks has no reference path)");
+  }
   const int N = static_cast<int>(m.starts.size());
   if (gradient != nullptr) *gradient = Eigen::Matrix4Xd::Zero(4, c.cols());
 
@@ -695,7 +812,17 @@ InformationReport ObservabilityObjective::Report(const Eigen::Matrix4Xd& c) cons
   InformationReport report;
   report.window_starts = m.starts;
   report.selection = m.selection;
-  if (m.options.method == InformationMethod::kDeterministic) {
+  if (m.landmark_model && m.options.method == InformationMethod::kDeterministic) {
+    report.information = Eigen::MatrixXd::Zero(21, 21);
+    for (int n = 0; n < static_cast<int>(m.starts.size()); ++n) {
+      report.per_window.push_back(m.LandmarkWindow(c, n));
+      report.information += report.per_window.back();
+    }
+  } else if (m.landmark_model) {
+    std::vector<ImuIntervalFilter::Window> windows;
+    m.FilterWindows(c, &windows, nullptr);
+    report.information = m.filter->Information(windows, &report.per_window);
+  } else if (m.options.method == InformationMethod::kDeterministic) {
     report.information = Eigen::MatrixXd::Zero(21, 21);
     for (int n = 0; n < static_cast<int>(m.starts.size()); ++n) {
       const Eigen::MatrixXd O = ClosedFormO(m.WindowState(c, n), m.nominal, m.options.order);
@@ -709,6 +836,27 @@ InformationReport ObservabilityObjective::Report(const Eigen::Matrix4Xd& c) cons
   }
   report.metric = EvaluateMetric(report.information, m.selection, m.options.metric);
   return report;
+}
+
+ObservabilityOptions PredictionOptions(ObservabilityOptions options) {
+  options.method = InformationMethod::kStochastic;
+  options.weight_by_measurement_noise = true;
+  return options;
+}
+
+Eigen::VectorXd PredictedStdDevs(const InformationReport& report) {
+  MetricOptions marginal;
+  marginal.marginal = true;
+  marginal.marginal_regularization = 0.0;
+  const Eigen::MatrixXd A = SelectedInformation(report.information, report.selection, marginal);
+  const Eigen::LLT<Eigen::MatrixXd> llt(A);
+  if (llt.info() != Eigen::Success) {
+    throw Error(
+        "predicted σ: the marginal information of the selection is not positive definite (the "
+        "selection is unobservable; use the stochastic method, whose prior bounds it)");
+  }
+  const Eigen::MatrixXd P = llt.solve(Eigen::MatrixXd::Identity(A.rows(), A.cols()));
+  return P.diagonal().cwiseMax(0.0).cwiseSqrt();
 }
 
 }  // namespace oat

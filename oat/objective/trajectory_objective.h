@@ -39,6 +39,7 @@
 #include <string>
 #include <vector>
 
+#include "oat/observability/landmark_information.h"
 #include "oat/observability/lie_derivatives.h"
 #include "oat/observability/metrics.h"
 #include "oat/sensor/calibration.h"
@@ -60,9 +61,24 @@ inline InformationMethod ParseInformationMethod(std::string_view text,
   return ParseEnum<InformationMethod>(text, field);
 }
 
+/// What the camera is modelled to measure: the paper's indirect pose (h₁ = p + R p_IC,
+/// h₂ = q ⊗ q_IC), or the stereo pixels of landmarks that are themselves unknown
+/// (oat/observability/landmark_information.h; docs/math.md §13).
+enum class ObservationModel { kPose, kLandmarks };
+template <>
+struct EnumNames<ObservationModel> {
+  static constexpr std::array<std::pair<ObservationModel, std::string_view>, 2> kValues{
+      {{ObservationModel::kPose, "pose"}, {ObservationModel::kLandmarks, "landmarks"}}};
+};
+
 struct ObservabilityOptions {
   /// E²LOG (Preiss et al.) or the interval information filter (Frey et al.).
   InformationMethod method = InformationMethod::kDeterministic;
+  /// The paper's pose measurement, or the landmark-based stereo model.
+  ObservationModel model = ObservationModel::kPose;
+  /// The landmark distribution of the landmark model (ignored by the pose model). Its
+  /// pixels are always weighted by the rig's pixel noise.
+  LandmarkModelOptions landmarks;
   /// Highest Lie derivative order r (0 … 4).
   int order = 2;
   /// Window length H [s] (the paper's 0.2 s). With the stochastic method, H times the rig's
@@ -82,6 +98,8 @@ struct ObservabilityOptions {
   template <typename Archive>
   void Serialize(Archive* a) {
     a->Visit("method", &method);
+    a->Visit("model", &model);
+    a->Visit("landmarks", &landmarks);
     a->Visit("order", &order, InRange{0, kMaxLieOrder});
     a->Visit("window", &window, Positive());
     a->Visit("lie_method", &lie_method);
@@ -102,6 +120,17 @@ struct InformationReport {
   std::vector<int> selection;               ///< tangent indices the metric acts on
   double metric = 0.0;
 };
+
+/// `options` as a prediction uses them (docs/math.md §13): the stochastic method, with the
+/// outputs weighted by their measurement noise.
+ObservabilityOptions PredictionOptions(ObservabilityOptions options);
+
+/// The predicted posterior standard deviation of each selected tangent coordinate
+/// (report.selection order; SI units, radians for attitudes): the square roots of the
+/// diagonal of the inverse of the marginal information of the selection, which for the
+/// stochastic method is the selection's block of B_Ξ⁻¹. Throws Error if that information is
+/// not positive definite.
+Eigen::VectorXd PredictedStdDevs(const InformationReport& report);
 
 class ObservabilityObjective {
  public:
@@ -125,6 +154,8 @@ class ObservabilityObjective {
   /// The same J and gradient by the implementation before issue 13: jets through the Lie
   /// derivatives for O and the covariance-form recursion of information.h. Several times
   /// slower; kept as the reference that the tests hold Evaluate() to (docs/benchmarks.md).
+  /// The pose model only (the landmark model's reference is the generic Taylor-mode O of
+  /// StereoLandmarkModel and central differences, in the tests); throws Error otherwise.
   double EvaluateReference(const Eigen::Matrix4Xd& control_points,
                            Eigen::Matrix4Xd* gradient = nullptr) const;
 

@@ -7,6 +7,7 @@
 
 #include "oat/common/test_jacobian.h"
 #include "oat/model/visual_inertial_model.h"
+#include "oat/objective/test_objective.h"
 #include "oat/observability/information.h"
 #include "oat/observability/visual_inertial_observability.h"
 #include "oat/observability/weights.h"
@@ -24,14 +25,7 @@ FlatTrajectory<double> TestTrajectory(std::uint64_t seed = 4, int num_points = 1
   return GenerateRandomTrajectory(options).trajectory;
 }
 
-// The default rig with a nominal camera mounting away from the identity.
-sensor::Calibration TestRig() {
-  sensor::Calibration rig;
-  rig.T_IC_initial.p = Eigen::Vector3d(0.08, -0.03, 0.05);
-  rig.T_IC_initial.q = Eigen::Quaterniond(Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitZ()) *
-                                          Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitX()));
-  return rig;
-}
+using testing::TestRig;
 
 // The VI state and input at t, straight from the trajectory (independent of the objective's
 // cached weights).
@@ -129,20 +123,25 @@ struct GradientCase {
   std::vector<std::string> selection;
   int order = 2;
   bool noise_weighted = false;
+  ObservationModel model = ObservationModel::kPose;
 };
 
 void PrintTo(const GradientCase& c, std::ostream* os) {
   *os << InformationMethodName(c.method) << " " << MetricKindName(c.kind)
       << (c.marginal ? " marginal" : "") << " of " << c.selection.size()
-      << " block(s), r = " << c.order << (c.noise_weighted ? ", R⁻¹-weighted" : "");
+      << " block(s), r = " << c.order << (c.noise_weighted ? ", R⁻¹-weighted" : "")
+      << (c.model == ObservationModel::kLandmarks ? ", landmark model" : "");
 }
 
 class ObjectiveGradientTest : public ::testing::TestWithParam<GradientCase> {};
 
 TEST_P(ObjectiveGradientTest, MatchesCentralDifferences) {
   const GradientCase& gc = GetParam();
-  const FlatTrajectory<double> traj = TestTrajectory(6);
+  // The landmark model on a shorter trajectory: its evaluations cost 5–10× the pose model's.
+  const bool landmarks = gc.model == ObservationModel::kLandmarks;
+  const FlatTrajectory<double> traj = landmarks ? TestTrajectory(3, 10) : TestTrajectory(6);
   ObservabilityOptions options;
+  options.model = gc.model;
   options.method = gc.method;
   options.metric.kind = gc.kind;
   options.metric.marginal = gc.marginal;
@@ -182,8 +181,31 @@ INSTANTIATE_TEST_SUITE_P(
         // cancel, see TraceOfTheCameraOffsetIsMotionInvariant).
         GradientCase{InformationMethod::kDeterministic, MetricKind::kTrace, false, {"p_IC"}, 1},
         GradientCase{InformationMethod::kDeterministic, MetricKind::kLogDet, true, {"p_IC"}, 4},
+        GradientCase{InformationMethod::kStochastic, MetricKind::kTrace, false, {"p_IC"}, 2, true},
         GradientCase{
-            InformationMethod::kStochastic, MetricKind::kTrace, false, {"p_IC"}, 2, true}));
+            InformationMethod::kStochastic, MetricKind::kAOptimal, true, {"p_IC"}, 2, true},
+        // The landmark model (landmark_objective_test.cc has its own oracles).
+        GradientCase{InformationMethod::kDeterministic,
+                     MetricKind::kLogDet,
+                     true,
+                     {"p_IC"},
+                     2,
+                     false,
+                     ObservationModel::kLandmarks},
+        GradientCase{InformationMethod::kStochastic,
+                     MetricKind::kTrace,
+                     false,
+                     {"p_IC", "q_IC"},
+                     2,
+                     false,
+                     ObservationModel::kLandmarks},
+        GradientCase{InformationMethod::kStochastic,
+                     MetricKind::kAOptimal,
+                     true,
+                     {"p_IC"},
+                     3,
+                     false,
+                     ObservationModel::kLandmarks}));
 
 // The closed-form path (written-out O, structured information-form recursion) against the
 // implementation it replaced (jets through the Lie derivatives, covariance-form

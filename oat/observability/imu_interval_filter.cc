@@ -46,8 +46,7 @@ ImuIntervalFilter::ImuIntervalFilter(const Eigen::Matrix<double, kN, 1>& prior_s
   CheckPositive("window", window);
   for (size_t n = 0; n < W2.size(); ++n) {
     const Eigen::MatrixXd& w = W2[n];
-    if (w.rows() != w.cols() || w.rows() < 1 || w.rows() > O::MaxRowsAtCompileTime ||
-        !w.allFinite()) {
+    if (w.rows() != w.cols() || w.rows() > O::MaxRowsAtCompileTime || !w.allFinite()) {
       ThrowFieldError("W2[" + std::to_string(n) + "] (rows)", w.rows(),
                       "must be a finite square matrix of at most " +
                           std::to_string(O::MaxRowsAtCompileTime) + " rows");
@@ -55,6 +54,10 @@ ImuIntervalFilter::ImuIntervalFilter(const Eigen::Matrix<double, kN, 1>& prior_s
     // W2 = Lᵀ L from a pivoted LDLᵀ, dropping pivots below 1e-14 of the largest: W2 is a Gram
     // matrix of the measurement times, of rank (measurements per window) × m when that is
     // below m(r+1) (two camera times and 21 rows at the defaults).
+    if (w.rows() == 0) {  // no O term in this window
+      W2_factor_.emplace_back(0, 0);
+      continue;
+    }
     const Eigen::LDLT<Eigen::MatrixXd> ldlt(0.5 * (w + w.transpose()));
     const Eigen::VectorXd d = ldlt.vectorD();
     const double largest = d.cwiseAbs().maxCoeff();
@@ -108,7 +111,13 @@ ImuIntervalFilter::Matrix ImuIntervalFilter::Information(const std::vector<Windo
       throw Error("stochastic window " + std::to_string(n) + ": " + what);
     };
     if (w.O_n.rows() != L.cols()) fail("O and W2 sizes differ");
-    if (!w.T.allFinite() || !w.O_n.allFinite()) fail("non-finite entries (NaN or inf)");
+    if (!w.T.allFinite() || !w.O_n.allFinite() || !w.information.allFinite()) {
+      fail("non-finite entries (NaN or inf)");
+    }
+    const bool has_information = w.information.size() > 0;
+    if (has_information && (w.information.rows() != kN || w.information.cols() != kN)) {
+      fail("the information increment must be 21 x 21");
+    }
     const Dense T = w.T;
     // E = √H Φ S^{1/2}: column j is √(H s_k) Φ[:, k], k = 3 + j; its rows p, θ, v come from
     // T, its rows b_g, b_a are the diagonal √(H s_k) (k ≥ 9), its extrinsic rows zero.
@@ -139,6 +148,7 @@ ImuIntervalFilter::Matrix ImuIntervalFilter::Information(const std::vector<Windo
     const Dense LO = L * Dense(w.O_n);  // Oᵀ W2 O = (L O)ᵀ (L O)
     Dense Y = B_plus;
     Y.noalias() += LO.transpose() * LO;
+    if (has_information) Y += Symmetrized(w.information);
     // Φ⁻¹'s block: [A⁻¹, −A⁻¹ T_b] with A = T's p, θ, v columns, T_b its bias columns.
     const Eigen::PartialPivLU<Dense> lu(T.leftCols(kMoving));
     if (!(std::abs(lu.determinant()) > 0.0)) fail("transition Φ is singular");
@@ -173,6 +183,7 @@ void ImuIntervalFilter::Backward(const std::vector<Window>& windows, const Tape&
   Adjoint& adjoint = *out;
   adjoint.T.resize(N);
   adjoint.O_n.resize(N);
+  adjoint.information.resize(N);
   Dense B_bar = Symmetrized(B_bar_in);  // ∂J/∂B_{n+1}
   for (size_t i = N; i-- > 0;) {
     const Window& w = windows[i];
@@ -189,6 +200,7 @@ void ImuIntervalFilter::Backward(const std::vector<Window>& windows, const Tape&
     const Dense& L = W2_factor_[i];
     const Dense LOY = L * (Dense(w.O_n) * Y_bar);
     adjoint.O_n[i] = 2.0 * L.transpose() * LOY;
+    adjoint.information[i] = w.information.size() > 0 ? Y_bar : Dense(0, 0);
     // (P⁺)⁻¹ = (B⁻¹ + E Eᵀ)⁻¹ with K = B E M⁻¹ and V = Ȳ K:  Ē = −2 (P⁺)⁻¹ V, and
     // B̄_n = Gᵀ Ȳ G with G = I − K Eᵀ, i.e. Ȳ − E Vᵀ − V Eᵀ + E (Kᵀ V) Eᵀ. Only Ē's rows p,
     // θ, v reach Φ̄, and E's rows beyond the IMU's 15 are zero.

@@ -45,15 +45,20 @@ class ImuIntervalFilter {
   using Transition = Eigen::Matrix<double, kMoving, kImu>;  ///< rows p, θ, v of Φ_n
   using O = VisualInertialO<double>;
 
-  /// One window: its transition block T_n and observability matrix O_n.
+  /// One window: its transition block T_n and observability matrix O_n, and optionally an
+  /// information increment I_n (21 × 21, empty if none) added to Y with Oᵀ W2 O:
+  /// Y = (P⁺)⁻¹ + Oᵀ W2 O + I_n. A window whose W2 is empty (0 × 0) has no O term (O_n with
+  /// 0 rows); the landmark model (landmark_information.h) gives its information this way.
   struct Window {
     Transition T;
     O O_n;
+    Dense information;
   };
 
   /// `prior_sigma`: the 21 σ of P_0 (B_0 = P_0⁻¹); `noise`: the diagonal of G Q_c Gᵀ over
   /// the IMU error state (its p entries must be 0); `window`: H [s]; `W2`: each window's
-  /// interval weight, m(r+1) square. Throws Error for a non-positive σ or a negative noise.
+  /// interval weight, m(r+1) square (or 0 × 0: no O term). Throws Error for a non-positive σ or a
+  /// negative noise.
   ImuIntervalFilter(const Eigen::Matrix<double, kN, 1>& prior_sigma,
                     const Eigen::Matrix<double, kImu, 1>& noise, double window,
                     std::vector<Eigen::MatrixXd> W2);
@@ -75,10 +80,11 @@ class ImuIntervalFilter {
                      std::vector<Eigen::MatrixXd>* history = nullptr, Tape* tape = nullptr) const;
 
   /// Given B̄ = ∂J/∂B_Ξ and the tape of Information() on the same windows, the gradients
-  /// of J with respect to each T_n and O_n.
+  /// of J with respect to each T_n, O_n and I_n (Ī_n = Ȳ_n, symmetric).
   struct Adjoint {
     std::vector<Transition> T;
     std::vector<O> O_n;
+    std::vector<Dense> information;
   };
   /// Fills *adjoint, reusing its storage (the planners call this at every iterate).
   void Backward(const std::vector<Window>& windows, const Tape& tape, const Matrix& B_bar,

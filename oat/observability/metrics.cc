@@ -126,6 +126,41 @@ double MetricOfSelected(const Eigen::MatrixXd& A, const MetricOptions& options,
       return 2.0 * llt.matrixLLT().diagonal().array().log().sum();
     }
 
+    case MetricKind::kAOptimal: {
+      // −tr(X), X = (A + εI)⁻¹ = L⁻ᵀ L⁻¹ with A + εI = L Lᵀ, so tr X = ‖L⁻¹‖²_F ≥ 0;
+      // dJ = tr(X dA X), so ∂/∂A = X X = (A + εI)⁻².
+      Eigen::MatrixXd A_eps = A;
+      A_eps.diagonal().array() += options.log_det_epsilon;
+      const Eigen::LLT<Eigen::MatrixXd> llt(A_eps);
+      if (llt.info() != Eigen::Success) {
+        const double lambda_1 =
+            Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(A, Eigen::EigenvaluesOnly)
+                .eigenvalues()(0);
+        ThrowFieldError("log_det_epsilon", options.log_det_epsilon,
+                        "A + epsilon I is not positive definite (the smallest eigenvalue of the "
+                        "selected information is " +
+                            ToString(lambda_1) +
+                            ", not above -epsilon), so a_optimal, -tr((A + epsilon I)^-1), is "
+                            "undefined");
+      }
+      const Eigen::MatrixXd L_inv = llt.matrixL().solve(Eigen::MatrixXd::Identity(k, k));
+      const double J = -L_inv.squaredNorm();
+      Eigen::MatrixXd X_squared;
+      if (G_A != nullptr) {
+        const Eigen::MatrixXd X = L_inv.transpose() * L_inv;
+        X_squared = X * X;
+        X_squared = (0.5 * (X_squared + X_squared.transpose())).eval();
+      }
+      if (!std::isfinite(J) || (G_A != nullptr && !X_squared.allFinite())) {
+        ThrowFieldError("log_det_epsilon", options.log_det_epsilon,
+                        "A + epsilon I is numerically singular, so a_optimal, "
+                        "-tr((A + epsilon I)^-1), or its gradient overflows; increase "
+                        "log_det_epsilon");
+      }
+      if (G_A != nullptr) *G_A = std::move(X_squared);
+      return J;
+    }
+
     case MetricKind::kMinEig:
     case MetricKind::kInverseCond: {
       const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(

@@ -13,7 +13,10 @@
 ///   min_eig       λ₁
 ///   log_det       log det(A + ε I)                 (ε = MetricOptions::log_det_epsilon)
 ///   inverse_cond  λ₁ / λ_k
-/// Planning maximises the metric.
+///   a_optimal     −tr((A + ε I)⁻¹)                 (the same ε)
+/// Planning maximises the metric. a_optimal is minus the A-optimality criterion: −Σσ², the
+/// negated sum of the marginal variances of the selected states (m² for p_IC), so that, like
+/// every kind, larger is better.
 ///
 /// A is ordered as the selection (A(p, q) couples selection[p] and selection[q]); the
 /// selection may be in any order and non-contiguous, R is every other index, increasing.
@@ -26,6 +29,7 @@
 ///   min_eig       v₁ v₁ᵀ
 ///   log_det       (A + ε I)⁻¹
 ///   inverse_cond  (λ_k v₁ v₁ᵀ − λ₁ v_k v_kᵀ) / λ_k²
+///   a_optimal     (A + ε I)⁻² = X X,  X = (A + ε I)⁻¹
 /// scattered into rows and columns S for the sub-block. For the marginal, with
 /// K = M_RR + δ I and F = M_SR K⁻¹, the envelope identity
 /// d(M_SS − M_SR K⁻¹ M_RS) = E dM Eᵀ with E = [I, −F] gives Ḡ = Eᵀ Ḡ_A E; because δ
@@ -44,17 +48,18 @@
 
 namespace oat {
 
-enum class MetricKind { kTrace, kMinEig, kLogDet, kInverseCond };
+enum class MetricKind { kTrace, kMinEig, kLogDet, kInverseCond, kAOptimal };
 template <>
 struct EnumNames<MetricKind> {
-  static constexpr std::array<std::pair<MetricKind, std::string_view>, 4> kValues{
+  static constexpr std::array<std::pair<MetricKind, std::string_view>, 5> kValues{
       {{MetricKind::kTrace, "trace"},
        {MetricKind::kMinEig, "min_eig"},
        {MetricKind::kLogDet, "log_det"},
-       {MetricKind::kInverseCond, "inverse_cond"}}};
+       {MetricKind::kInverseCond, "inverse_cond"},
+       {MetricKind::kAOptimal, "a_optimal"}}};
 };
 
-/// "trace", "min_eig", "log_det", "inverse_cond".
+/// "trace", "min_eig", "log_det", "inverse_cond", "a_optimal".
 inline std::string_view MetricKindName(MetricKind kind) { return EnumName(kind); }
 /// Inverse of MetricKindName; throws Error naming `field` and the value otherwise.
 inline MetricKind ParseMetricKind(std::string_view text, std::string_view field = "metric") {
@@ -66,8 +71,10 @@ struct MetricOptions {
   MetricKind kind = MetricKind::kTrace;
   /// Act on the Schur-complement (marginal) information instead of the sub-block.
   bool marginal = false;
-  /// ε in log det(A + ε I), so that a singular selection gives a finite value. Absolute,
-  /// so it should be small against the scale of M's eigenvalues.
+  /// ε in log det(A + ε I) (log_det) and in −tr((A + ε I)⁻¹) (a_optimal): one ε serves
+  /// both kinds, so that a singular selection gives a finite value. Absolute, so it should be
+  /// small against the scale of M's eigenvalues. (The name predates a_optimal; it is a config
+  /// key.)
   double log_det_epsilon = 1e-9;
   /// Relative regularisation of M_RR in the Schur complement: M_RR + δ I with
   /// δ = marginal_regularization · max(1, tr(M_RR) / |R|), so that states that are
@@ -91,8 +98,8 @@ Eigen::MatrixXd SelectedInformation(const Eigen::MatrixXd& M, const std::vector<
 
 /// J(M); if `gradient` is not null, also Ḡ = ∂J/∂M (n × n, symmetric). Throws Error for an
 /// empty, out-of-range or repeated selection, a non-square or non-finite M, a negative
-/// option, a singular M_RR + δ I (marginal), or log_det where A + ε I is not positive
-/// definite.
+/// option, a singular M_RR + δ I (marginal), log_det or a_optimal where A + ε I is not
+/// positive definite, or a_optimal where it is so near singular that J or Ḡ overflows.
 double EvaluateMetric(const Eigen::MatrixXd& M, const std::vector<int>& selection,
                       const MetricOptions& options, Eigen::MatrixXd* gradient = nullptr);
 

@@ -19,7 +19,7 @@ namespace oat {
 namespace {
 
 constexpr MetricKind kAllKinds[] = {MetricKind::kTrace, MetricKind::kMinEig, MetricKind::kLogDet,
-                                    MetricKind::kInverseCond};
+                                    MetricKind::kInverseCond, MetricKind::kAOptimal};
 
 MetricOptions Options(MetricKind kind, bool marginal) {
   MetricOptions options;
@@ -55,6 +55,15 @@ Eigen::MatrixXd RandomSpd(unsigned seed, const Eigen::VectorXd& eigenvalues) {
 Eigen::MatrixXd TestMatrix(unsigned seed = 7) {
   Eigen::VectorXd eigenvalues(6);
   eigenvalues << 1, 2, 3, 5, 8, 13;
+  return RandomSpd(seed, eigenvalues);
+}
+
+/// A random n × n SPD matrix with eigenvalues uniform in [lo, hi].
+Eigen::MatrixXd RandomSpdMatrix(unsigned seed, int n, double lo, double hi) {
+  std::mt19937 rng(seed + 1000);
+  std::uniform_real_distribution<double> uniform(lo, hi);
+  Eigen::VectorXd eigenvalues(n);
+  for (int i = 0; i < n; ++i) eigenvalues(i) = uniform(rng);
   return RandomSpd(seed, eigenvalues);
 }
 
@@ -125,12 +134,21 @@ TEST(MetricKindTest, NamesRoundTripThroughParse) {
   EXPECT_EQ(MetricKindName(MetricKind::kMinEig), "min_eig");
   EXPECT_EQ(MetricKindName(MetricKind::kLogDet), "log_det");
   EXPECT_EQ(MetricKindName(MetricKind::kInverseCond), "inverse_cond");
+  EXPECT_EQ(MetricKindName(MetricKind::kAOptimal), "a_optimal");
   for (const MetricKind kind : kAllKinds) EXPECT_EQ(ParseMetricKind(MetricKindName(kind)), kind);
 }
 
+TEST(MetricKindTest, AOptimalRoundTripsThroughParse) {
+  EXPECT_EQ(ParseMetricKind("a_optimal"), MetricKind::kAOptimal);
+  EXPECT_EQ(ParseMetricKind(MetricKindName(MetricKind::kAOptimal)), MetricKind::kAOptimal);
+  EXPECT_EQ(MetricKindName(ParseMetricKind("a_optimal", "planner.metric")), "a_optimal");
+  ExpectErrorMentioning([] { ParseMetricKind("A_optimal"); }, {"metric", "A_optimal"});
+}
+
 TEST(MetricKindTest, ParseRejectsUnknownNameNamingFieldValueAndValidNames) {
-  ExpectErrorMentioning([] { ParseMetricKind("max_eig"); },
-                        {"metric", "max_eig", "trace", "min_eig", "log_det", "inverse_cond"});
+  ExpectErrorMentioning(
+      [] { ParseMetricKind("max_eig"); },
+      {"metric", "max_eig", "trace", "min_eig", "log_det", "inverse_cond", "a_optimal"});
   ExpectErrorMentioning([] { ParseMetricKind("Trace", "planner.metric"); },
                         {"planner.metric", "Trace"});
 }
@@ -201,6 +219,32 @@ TEST(MetricSubBlockTest, InverseCondOfZeroInformationIsZeroWithZeroGradient) {
   EXPECT_TRUE(G.isZero(0.0));
 }
 
+TEST(MetricSubBlockTest, AOptimalOfDiagonalIsMinusSumOfReciprocals) {
+  Eigen::VectorXd d(6);
+  d << 0.5, 2.0, 3.0, 1e-3, 7.0, 0.0;
+  const Eigen::MatrixXd M = d.asDiagonal();
+  // The default ε and a large one, so that a missing or doubled ε is visible.
+  for (const double eps : {1e-9, 0.25}) {
+    MetricOptions options = Options(MetricKind::kAOptimal, false);
+    options.log_det_epsilon = eps;
+    SCOPED_TRACE("epsilon " + std::to_string(eps));
+    const double expected = -(1.0 / (d(0) + eps) + 1.0 / (d(1) + eps));
+    Eigen::MatrixXd G;
+    EXPECT_NEAR(EvaluateMetric(M, {0, 1}, options, &G), expected, 1e-14 * std::abs(expected));
+    EXPECT_NEAR(EvaluateMetric(M, {1, 0}, options), expected, 1e-14 * std::abs(expected));
+    // Ḡ = (A + εI)⁻²: positive, since more information is better.
+    for (int i = 0; i < 2; ++i) {
+      const double expected_G = 1.0 / ((d(i) + eps) * (d(i) + eps));
+      EXPECT_NEAR(G(i, i), expected_G, 1e-14 * expected_G) << i;
+    }
+    EXPECT_EQ(G(0, 1), 0.0);
+    EXPECT_NEAR(G.sum(), G(0, 0) + G(1, 1), 1e-14 * G.sum());
+    // A tiny and a zero eigenvalue: finite, −(1/(1e-3 + ε) + 1/ε).
+    const double singular = -(1.0 / (1e-3 + eps) + 1.0 / eps);
+    EXPECT_NEAR(EvaluateMetric(M, {3, 5}, options), singular, 1e-13 * std::abs(singular));
+  }
+}
+
 TEST(MetricSubBlockTest, SelectionOrderPermutesSelectedMatrixButNotTheMetric) {
   const Eigen::MatrixXd M = TestMatrix();
   for (const bool marginal : {false, true}) {
@@ -261,6 +305,31 @@ TEST(MetricMarginalTest, EqualsInverseOfSelectedBlockOfInverse) {
     EXPECT_LT(
         (SelectedInformation(M, selection, Options(MetricKind::kTrace, true)) - expected).norm(),
         1e-8 * M.norm());
+  }
+}
+
+TEST(MetricMarginalTest, AOptimalIsMinusTraceOfSelectedBlockOfInverse) {
+  // Schur complement: (M_SS − M_SR M_RR⁻¹ M_RS)⁻¹ = (M⁻¹)_SS, so J = −tr((M⁻¹)_SS) at δ = 0,
+  // ε = 0: minus the summed marginal variances.
+  MetricOptions options = Options(MetricKind::kAOptimal, true);
+  options.marginal_regularization = 0.0;
+  options.log_det_epsilon = 0.0;
+  for (unsigned seed = 0; seed < 5; ++seed) {
+    const Eigen::MatrixXd M = RandomSpdMatrix(seed, 7, 0.2, 20.0);
+    const Eigen::MatrixXd M_inv = Eigen::FullPivLU<Eigen::MatrixXd>(M).inverse();
+    for (const std::vector<int>& selection :
+         {std::vector<int>{4, 1}, std::vector<int>{6, 0, 3}, std::vector<int>{2}}) {
+      SCOPED_TRACE(Describe(options, selection) + " seed " + std::to_string(seed));
+      double expected = 0.0;
+      for (const int i : selection) expected -= M_inv(i, i);
+      const double J = EvaluateMetric(M, selection, options);
+      EXPECT_LE(std::abs(J - expected), 1e-10 * std::abs(expected)) << J << " vs " << expected;
+      // And differs from the sub-block's −tr(M_SS⁻¹), which ignores the other states.
+      MetricOptions sub_block = options;
+      sub_block.marginal = false;
+      EXPECT_GT(std::abs(EvaluateMetric(M, selection, sub_block) - expected),
+                1e-6 * std::abs(expected));
+    }
   }
 }
 
@@ -389,6 +458,23 @@ TEST(MetricGradientTest, LogDetMatchesCentralDifferencesWithLargeEpsilon) {
   ExpectGradientMatchesCentralDifferences(TestMatrix(), {5, 0, 3}, options);
 }
 
+TEST(MetricGradientTest, AOptimalMatchesCentralDifferencesOnRandomSpdMatrices) {
+  for (unsigned seed = 0; seed < 4; ++seed) {
+    const Eigen::MatrixXd M = RandomSpdMatrix(seed, 6, 0.5, 10.0);
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    for (const bool marginal : {false, true}) {
+      for (const double eps : {1e-9, 0.5}) {  // a large ε makes a wrong ε visible
+        MetricOptions options = Options(MetricKind::kAOptimal, marginal);
+        options.log_det_epsilon = eps;
+        SCOPED_TRACE("epsilon " + std::to_string(eps));
+        for (const std::vector<int>& selection : GradientSelections()) {
+          ExpectGradientMatchesCentralDifferences(M, selection, options);
+        }
+      }
+    }
+  }
+}
+
 TEST(MetricGradientTest, IsSymmetric) {
   const Eigen::MatrixXd M = TestMatrix(3);
   for (const bool marginal : {false, true}) {
@@ -493,6 +579,46 @@ TEST(MetricErrorTest, LogDetOfIndefiniteSelectionThrows) {
         EvaluateMetric(M, {0, 1}, Options(MetricKind::kLogDet, false));
       },
       {"log_det_epsilon", "positive definite"});
+}
+
+TEST(MetricErrorTest, AOptimalOfIndefiniteSelectionThrows) {
+  Eigen::Matrix2d M;
+  M << 1.0, 0.0, 0.0, -1.0;
+  ExpectErrorMentioning(
+      [&] {
+        EvaluateMetric(M, {0, 1}, Options(MetricKind::kAOptimal, false));
+      },
+      {"a_optimal", "log_det_epsilon", "positive definite", "-1"});
+  // The marginal of [[1, 2], [2, 1]] on {0} is 1 − 4 = −3 (δ = 0), with or without gradient.
+  Eigen::Matrix2d N;
+  N << 1.0, 2.0, 2.0, 1.0;
+  MetricOptions options = Options(MetricKind::kAOptimal, true);
+  options.marginal_regularization = 0.0;
+  Eigen::MatrixXd G;
+  ExpectErrorMentioning([&] { EvaluateMetric(N, {0}, options, &G); },
+                        {"a_optimal", "positive definite", "-3"});
+  // A zero selection at ε = 0 is not positive definite either: an Error, not −inf or NaN.
+  MetricOptions no_epsilon = Options(MetricKind::kAOptimal, false);
+  no_epsilon.log_det_epsilon = 0.0;
+  ExpectErrorMentioning(
+      [&] {
+        EvaluateMetric(Eigen::MatrixXd::Zero(3, 3), {0, 2}, no_epsilon);
+      },
+      {"a_optimal", "positive definite"});
+}
+
+TEST(MetricErrorTest, AOptimalThatOverflowsThrowsInsteadOfReturningInfinity) {
+  // Positive definite, but 1/1e-310 overflows: J would be −inf.
+  MetricOptions options = Options(MetricKind::kAOptimal, false);
+  options.log_det_epsilon = 0.0;
+  Eigen::MatrixXd M = Eigen::MatrixXd::Identity(3, 3);
+  M(1, 1) = 1e-310;
+  ExpectErrorMentioning([&] { EvaluateMetric(M, {0, 1}, options); }, {"a_optimal", "singular"});
+  // J = −(1 + 1e200) is finite but its gradient 1e400 is not.
+  M(1, 1) = 1e-200;
+  EXPECT_TRUE(std::isfinite(EvaluateMetric(M, {0, 1}, options)));
+  Eigen::MatrixXd G;
+  ExpectErrorMentioning([&] { EvaluateMetric(M, {0, 1}, options, &G); }, {"a_optimal", "gradient"});
 }
 
 }  // namespace

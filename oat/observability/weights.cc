@@ -65,10 +65,16 @@ std::vector<double> WindowStarts(double t0, double duration, double window) {
 }
 
 std::vector<double> MeasurementOffsets(double rate, int window_index, double window) {
+  return MeasurementOffsets(rate, window_index, window, window);
+}
+
+std::vector<double> MeasurementOffsets(double rate, int window_index, double window,
+                                       double length) {
   CheckPositive("camera_rate", rate);
   CheckPositive("window", window);
+  CheckPositive("length", length);
   if (window_index < 0) ThrowFieldError("window_index", window_index, "must be >= 0");
-  if (window * rate > 1e6) {
+  if (length * rate > 1e6) {
     ThrowFieldError("camera_rate", rate, "gives more than 1e6 measurements per window");
   }
   const double start = window_index * window;  // t̄_n − t0
@@ -78,7 +84,7 @@ std::vector<double> MeasurementOffsets(double rate, int window_index, double win
   std::vector<double> taus;
   for (;; ++k) {
     const double tau = static_cast<double>(k) / rate - start;
-    if (tau * rate >= window * rate - tolerance) break;
+    if (tau * rate >= length * rate - tolerance) break;
     taus.push_back(std::max(tau, 0.0));
   }
   return taus;

@@ -34,5 +34,8 @@ std::vector<double> WindowStarts(double t0, double duration, double window);
 /// the result does not depend on how large t0 is. Throws Error for a non-positive rate or
 /// more than 1e6 measurements per window.
 std::vector<double> MeasurementOffsets(double rate, int window_index, double window);
+/// The same over [t̄_n, t̄_n + length) instead of the window (a landmark track that outlives
+/// its window, landmark_information.h).
+std::vector<double> MeasurementOffsets(double rate, int window_index, double window, double length);
 
 }  // namespace oat

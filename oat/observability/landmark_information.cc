@@ -1,0 +1,471 @@
+#include "oat/observability/landmark_information.h"
+
+#include <Eigen/Cholesky>
+#include <cmath>
+#include <string>
+
+#include "oat/common/constants.h"
+#include "oat/common/error.h"
+#include "oat/common/so3.h"
+#include "oat/model/system_model.h"
+#include "oat/observability/weights.h"
+
+namespace oat {
+namespace {
+
+constexpr int kTangent = 24;  // δz (21) and δℓ (3)
+constexpr int kOutputs = 4;   // u_l, v_l, u_r, v_r
+
+template <typename T>
+using Vec3 = Eigen::Matrix<T, 3, 1>;
+template <typename T>
+using Mat3 = Eigen::Matrix<T, 3, 3>;
+
+// A jet over the 24 tangent directions with value `a` and zero derivatives.
+template <typename T>
+Jet<T, kTangent> Seed(const T& a) {
+  Jet<T, kTangent> j;
+  j.a = a;
+  j.n = kTangent;
+  for (int i = 0; i < kTangent; ++i) j.v[i] = T(0.0);
+  return j;
+}
+
+// value + Σ_b M_b δ_b: a 3-vector of jets whose derivative columns at offset_b are M_b.
+template <typename T>
+struct Seeded {
+  Vec3<Jet<T, kTangent>> x;
+  explicit Seeded(const Vec3<T>& value) {
+    for (int i = 0; i < 3; ++i) x(i) = Seed(value(i));
+  }
+  Seeded& With(int offset, const Mat3<T>& M) {
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) x(i).v[offset + j] += M(i, j);
+    }
+    return *this;
+  }
+};
+
+// The k-th derivatives Q_k of a ratio X/Z from those of X and Z (Leibniz):
+// Q_k = (X_k − Σ_{m=1}^{k} C(k, m) Z_m Q_{k−m}) / Z_0.
+template <typename S, size_t D>
+std::array<S, D> RatioSeries(const std::array<S, D>& X, const std::array<S, D>& Z, int order) {
+  std::array<S, D> Q;
+  const S inverse = S(1.0) / Z[0];
+  for (int k = 0; k <= order; ++k) {
+    S q = X[k];
+    double binomial = 1.0;  // C(k, m)
+    for (int m = 1; m <= k; ++m) {
+      binomial = binomial * (k - m + 1) / m;
+      q -= binomial * Z[m] * Q[k - m];
+    }
+    Q[k] = q * inverse;
+  }
+  return Q;
+}
+
+}  // namespace
+
+void LandmarkModelOptions::Validate() const {
+  ValidateFields(*this);
+  if (!(max_depth >= min_depth)) {
+    ThrowFieldError("max_depth", max_depth, "must be >= min_depth = " + ToString(min_depth));
+  }
+}
+
+namespace {
+
+// The camera-frame series of a landmark and its Jacobian (docs/math.md §13): c^(k) for
+// k = 0 … r and B = ∂[c^(0); …; c^(r)]/∂δ, 3(r+1) × 24, rows k·3 + axis, in closed form:
+//   e^(0) = y₀ = R_WIᵀ(ℓ − p):  ∂/∂δp = −R_WIᵀ, ∂/∂δθ = [y₀]×, ∂/∂δℓ = R_WIᵀ
+//   e^(1) = −v_b:               ∂/∂δv = −R_WIᵀ, ∂/∂δθ = −[v_b]×
+//   e^(2) = −â − g_b:           ∂/∂δθ = −[g_b]×, ∂/∂δb_a = I
+//   e^(m) = −Ŵ^{m−2} â:         ∂/∂δb_a = Ŵ^{m−2}, ∂/∂δb_g = D_{m−2}(â)
+//   d^(k) = Σ_m C(k, m) (−Ŵ)^{k−m} e^(m),  ∂((−Ŵ)^j x)/∂δb_g = −(−1)^j D_j(x)
+//   c^(k) = R_ICᵀ (d^(k) − [k = 0] p_IC):  ∂/∂δp_IC = −[k = 0] R_ICᵀ, ∂/∂δθ_IC = [c^(k)]×
+// with D_j(x) = ∂(Ŵ^j x)/∂ω̂ = −[Ŵ^{j−1} x]× + Ŵ D_{j−1}(x), D_0 = 0.
+template <typename T>
+struct CameraSeries {
+  std::array<Vec3<T>, kMaxLieOrder + 1> c;
+  Eigen::Matrix<T, Eigen::Dynamic, 24> B;
+};
+
+// A 3 × 24 Jacobian as its eight 3 × 3 tangent blocks (p, θ, v, b_g, b_a, p_IC, θ_IC, ℓ),
+// with a mask of the non-zero ones: the products below touch only those.
+template <typename T>
+struct Blocks {
+  std::array<Mat3<T>, 8> b;
+  unsigned mask = 0;
+  void Set(int block, const Mat3<T>& m) {
+    b[block] = m;
+    mask |= 1u << block;
+  }
+  void Add(int block, const Mat3<T>& m) {
+    if ((mask >> block) & 1u) {
+      b[block] += m;
+    } else {
+      Set(block, m);
+    }
+  }
+  // this += s · M X (M = I when `identity`)
+  void AddProduct(double s, const Mat3<T>& M, bool identity, const Blocks& X) {
+    for (int i = 0; i < 8; ++i) {
+      if (((X.mask >> i) & 1u) == 0) continue;
+      if (identity) {
+        Add(i, s == 1.0 ? X.b[i] : Mat3<T>(s * X.b[i]));
+      } else {
+        Add(i, Mat3<T>(s * (M * X.b[i])));
+      }
+    }
+  }
+};
+
+// R X for a constant R: each product by the cheaper double × T.
+template <typename T>
+Mat3<T> ConstantTimes(const Eigen::Matrix3d& R, const Mat3<T>& X) {
+  Mat3<T> out;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      T sum = R(i, 0) * X(0, j);
+      sum += R(i, 1) * X(1, j);
+      sum += R(i, 2) * X(2, j);
+      out(i, j) = sum;
+    }
+  }
+  return out;
+}
+
+template <typename T>
+CameraSeries<T> CameraSeriesOf(const LandmarkWindowState<T>& x, const Eigen::Vector3d& p_C,
+                               const sensor::RigidTransform& T_IC, int order) {
+  using M3 = Mat3<T>;
+  enum { kP, kTheta, kV, kBg, kBa, kPic, kThetaIc, kL };
+  const M3 I = M3::Identity();
+  const M3 Rt = x.R_WI.transpose();
+  const Eigen::Matrix3d R_IC = T_IC.q.normalized().toRotationMatrix();
+  const Vec3<T> y0 = (R_IC * p_C + T_IC.p).template cast<T>();
+  const Vec3<T> v_b = Rt * x.v_W;
+  const Vec3<T> g_b = Rt * GravityW().cast<T>();
+  const M3 W = Skew<T>(x.omega);
+  const M3 minus_W = -W;
+  // D_j(v) by recursion.
+  const auto D = [&](const Vec3<T>& v, int j) {
+    M3 d = M3::Zero();
+    Vec3<T> W_v = v;  // Ŵ^{i−1} v
+    for (int i = 1; i <= j; ++i) {
+      d = (-Skew<T>(W_v) + W * d).eval();
+      W_v = (W * W_v).eval();
+    }
+    return d;
+  };
+  std::array<Vec3<T>, kMaxLieOrder + 1> e;
+  std::array<Blocks<T>, kMaxLieOrder + 1> de;
+  e[0] = y0;
+  de[0].Set(kP, -Rt);
+  de[0].Set(kTheta, Skew<T>(y0));
+  de[0].Set(kL, Rt);
+  if (order >= 1) {
+    e[1] = -v_b;
+    de[1].Set(kV, -Rt);
+    de[1].Set(kTheta, -Skew<T>(v_b));
+  }
+  if (order >= 2) {
+    e[2] = -(x.accel + g_b);
+    de[2].Set(kTheta, -Skew<T>(g_b));
+    de[2].Set(kBa, I);
+  }
+  M3 W_power = I;  // Ŵ^{m−2}
+  for (int m = 3; m <= order; ++m) {
+    W_power = (W * W_power).eval();
+    e[m] = -(W_power * x.accel);
+    de[m].Set(kBa, W_power);
+    de[m].Set(kBg, D(x.accel, m - 2));
+  }
+  CameraSeries<T> out;
+  out.B.setZero(3 * (order + 1), kTangent);
+  const Eigen::Matrix3d R_CI_value = R_IC.transpose();
+  const M3 R_CI = R_CI_value.cast<T>();
+  std::array<M3, kMaxLieOrder + 1> powers;  // (−Ŵ)^j
+  powers[0] = I;
+  for (int j = 1; j <= order; ++j) powers[j] = (minus_W * powers[j - 1]).eval();
+  for (int k = 0; k <= order; ++k) {
+    Vec3<T> d = Vec3<T>::Zero();
+    Blocks<T> dd;
+    double binomial = 1.0;  // C(k, m), from m = k down
+    for (int m = k; m >= 0; --m) {
+      const int j = k - m;
+      if (j > 0) binomial = binomial * (m + 1) / j;
+      d += binomial * (powers[j] * e[m]);
+      dd.AddProduct(binomial, powers[j], j == 0, de[m]);
+      if (j > 0) dd.Add(kBg, M3((j % 2 == 0 ? -binomial : binomial) * D(e[m], j)));  // −(−1)^j
+    }
+    Vec3<T> c = R_CI * d;
+    if (k == 0) {
+      c -= R_CI * T_IC.p.cast<T>();
+      dd.Set(kPic, -I);  // R_CI applied below
+    }
+    for (int i = 0; i < 8; ++i) {
+      if ((dd.mask >> i) & 1u) {
+        out.B.template block<3, 3>(3 * k, 3 * i) = ConstantTimes(R_CI_value, dd.b[i]);
+      }
+    }
+    out.B.template block<3, 3>(3 * k, 3 * kThetaIc) = Skew<T>(c);
+    out.c[k] = c;
+  }
+  return out;
+}
+
+// A ratio series Q = X/Z (RatioSeries) and its Jacobians ∂Q_k/∂X_i and ∂Q_k/∂Z_i, by
+// differentiating the recursion:
+//   ∂Q_k/∂X_i = ([i = k] − Σ_{m=1}^{k} C(k, m) Z_m ∂Q_{k−m}/∂X_i) / Z_0
+//   ∂Q_k/∂Z_i = (−[1 ≤ i ≤ k] C(k, i) Q_{k−i} − Σ_{m=1}^{k} C(k, m) Z_m ∂Q_{k−m}/∂Z_i
+//                − [i = 0] Q_k) / Z_0
+template <typename T>
+struct Ratio {
+  using Square = Eigen::Matrix<T, kMaxLieOrder + 1, kMaxLieOrder + 1>;
+  std::array<T, kMaxLieOrder + 1> Q;
+  Square dX, dZ;  // (k, i)
+};
+
+template <typename T>
+Ratio<T> RatioWithJacobian(const std::array<T, kMaxLieOrder + 1>& X,
+                           const std::array<T, kMaxLieOrder + 1>& Z, int order) {
+  Ratio<T> r;
+  r.dX.setZero();
+  r.dZ.setZero();
+  const T inverse = T(1.0) / Z[0];
+  double C[kMaxLieOrder + 1][kMaxLieOrder + 1] = {};
+  for (int k = 0; k <= order; ++k) {
+    C[k][0] = 1.0;
+    for (int m = 1; m <= k; ++m) C[k][m] = C[k][m - 1] * (k - m + 1) / m;
+  }
+  for (int k = 0; k <= order; ++k) {
+    T q = X[k];
+    for (int m = 1; m <= k; ++m) q -= C[k][m] * Z[m] * r.Q[k - m];
+    r.Q[k] = q * inverse;
+    for (int i = 0; i <= k; ++i) {
+      T dx = T(i == k ? 1.0 : 0.0);
+      T dz = i == 0 ? T(-r.Q[k]) : T(-(C[k][i] * r.Q[k - i]));
+      for (int m = 1; m <= k - i; ++m) {
+        dx -= C[k][m] * Z[m] * r.dX(k - m, i);
+      }
+      for (int m = 1; m <= k; ++m) {
+        if (k - m >= i) dz -= C[k][m] * Z[m] * r.dZ(k - m, i);
+      }
+      r.dX(k, i) = dx * inverse;
+      r.dZ(k, i) = dz * inverse;
+    }
+  }
+  return r;
+}
+
+// A = ∂[pixels^(0); …; pixels^(r)]/∂[c^(0); …; c^(r)], 4(r+1) × 3(r+1): the perspective
+// division term by term (the right camera sees x − b).
+template <typename T>
+Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic> PixelSeriesJacobian(
+    const std::array<Vec3<T>, kMaxLieOrder + 1>& c, const sensor::PinholeCamera& camera,
+    double baseline, int order) {
+  std::array<T, kMaxLieOrder + 1> x, y, z, one;
+  for (int k = 0; k <= order; ++k) {
+    x[k] = c[k](0);
+    y[k] = c[k](1);
+    z[k] = c[k](2);
+    one[k] = T(k == 0 ? 1.0 : 0.0);
+  }
+  const Ratio<T> qx = RatioWithJacobian(x, z, order);
+  const Ratio<T> qy = RatioWithJacobian(y, z, order);
+  const Ratio<T> q1 = RatioWithJacobian(one, z, order);
+  Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic> A(kOutputs * (order + 1), 3 * (order + 1));
+  A.setConstant(T(0.0));
+  for (int k = 0; k <= order; ++k) {
+    for (int i = 0; i <= k; ++i) {  // ∂/∂c^(i): only i ≤ k
+      A(k * kOutputs + 0, 3 * i + 0) = camera.fx * qx.dX(k, i);
+      A(k * kOutputs + 0, 3 * i + 2) = camera.fx * qx.dZ(k, i);
+      A(k * kOutputs + 1, 3 * i + 1) = camera.fy * qy.dX(k, i);
+      A(k * kOutputs + 1, 3 * i + 2) = camera.fy * qy.dZ(k, i);
+      A(k * kOutputs + 2, 3 * i + 0) = camera.fx * qx.dX(k, i);
+      A(k * kOutputs + 2, 3 * i + 2) = camera.fx * (qx.dZ(k, i) - baseline * q1.dZ(k, i));
+    }
+    A.row(k * kOutputs + 3) = A.row(k * kOutputs + 1);
+  }
+  return A;
+}
+
+void CheckLandmark(int order, const Eigen::Vector3d& p_C) {
+  if (order < 0 || order > kMaxLieOrder) {
+    ThrowFieldError("order", order, "Lie derivative order must be in [0, 4]");
+  }
+  if (!(p_C.z() > 0.0)) ThrowFieldError("landmark depth", p_C.z(), "must be > 0");
+}
+
+template <typename T>
+void CheckDepth(const CameraSeries<T>& series) {
+  if (!(ScalarValue(series.c[0](2)) > 0.0)) {
+    ThrowFieldError("landmark depth in the camera", ScalarValue(series.c[0](2)), "must be > 0");
+  }
+}
+
+}  // namespace
+
+template <typename T>
+Eigen::Matrix<T, Eigen::Dynamic, 24> LandmarkObservabilityMatrix(
+    const LandmarkWindowState<T>& x, const Eigen::Vector3d& p_C, const sensor::RigidTransform& T_IC,
+    const sensor::PinholeCamera& camera, double baseline, int order) {
+  CheckLandmark(order, p_C);
+  const CameraSeries<T> series = CameraSeriesOf(x, p_C, T_IC, order);
+  CheckDepth(series);
+  return PixelSeriesJacobian(series.c, camera, baseline, order) * series.B;
+}
+
+template Eigen::Matrix<double, Eigen::Dynamic, 24> LandmarkObservabilityMatrix<double>(
+    const LandmarkWindowState<double>&, const Eigen::Vector3d&, const sensor::RigidTransform&,
+    const sensor::PinholeCamera&, double, int);
+template Eigen::Matrix<LandmarkJet, Eigen::Dynamic, 24> LandmarkObservabilityMatrix<LandmarkJet>(
+    const LandmarkWindowState<LandmarkJet>&, const Eigen::Vector3d&, const sensor::RigidTransform&,
+    const sensor::PinholeCamera&, double, int);
+
+LandmarkSet RepresentativeLandmarks(const sensor::PinholeCamera& camera,
+                                    const LandmarkModelOptions& options) {
+  options.Validate();
+  // Gauss–Legendre nodes and weights on [−1, 1] (Abramowitz & Stegun, Table 25.4).
+  static const std::array<std::vector<std::pair<double, double>>, 5> kRules{{
+      {{0.0, 2.0}},
+      {{-0.5773502691896258, 1.0}, {0.5773502691896258, 1.0}},
+      {{-0.7745966692414834, 5.0 / 9.0}, {0.0, 8.0 / 9.0}, {0.7745966692414834, 5.0 / 9.0}},
+      {{-0.8611363115940526, 0.3478548451374538},
+       {-0.3399810435848563, 0.6521451548625461},
+       {0.3399810435848563, 0.6521451548625461},
+       {0.8611363115940526, 0.3478548451374538}},
+      {{-0.9061798459386640, 0.2369268850561891},
+       {-0.5384693101056831, 0.4786286704993665},
+       {0.0, 0.5688888888888889},
+       {0.5384693101056831, 0.4786286704993665},
+       {0.9061798459386640, 0.2369268850561891}},
+  }};
+  const auto& rule = kRules[static_cast<size_t>(options.grid - 1)];
+  const auto map = [](double node, double lo, double hi) {
+    return 0.5 * (lo + hi) + 0.5 * (hi - lo) * node;
+  };
+  LandmarkSet set;
+  for (const auto& [nu, wu] : rule) {
+    for (const auto& [nv, wv] : rule) {
+      for (const auto& [nd, wd] : rule) {
+        const Eigen::Vector2d pixel(map(nu, 0.0, camera.width), map(nv, 0.0, camera.height));
+        const double depth = map(nd, options.min_depth, options.max_depth);
+        set.p_C.push_back(depth * camera.Unproject(pixel));
+        set.weight.push_back(options.per_frame * wu * wv * wd / 8.0);
+      }
+    }
+  }
+  return set;
+}
+
+LandmarkInformation::LandmarkInformation(const sensor::Calibration& rig,
+                                         const LandmarkModelOptions& options, int order)
+    : camera_(rig.camera), baseline_(rig.baseline), T_IC_(rig.T_IC_initial), order_(order) {
+  options.Validate();
+  if (!(rig.pixel_noise > 0.0) || !std::isfinite(rig.pixel_noise)) {
+    ThrowFieldError("camera.pixel_noise", rig.pixel_noise,
+                    "must be > 0 for the landmark model (its weight is 1 / σ²)");
+  }
+  if (!(rig.camera.fx > 0.0 && rig.camera.fy > 0.0)) {
+    ThrowFieldError("camera.intrinsics (fx)", rig.camera.fx, "focal lengths must be > 0");
+  }
+  if (order < 0 || order > kMaxLieOrder) {
+    ThrowFieldError("order", order, "Lie derivative order must be in [0, 4]");
+  }
+  T_IC_.q.normalize();
+  pixel_information_ = 1.0 / (rig.pixel_noise * rig.pixel_noise);
+  prior_information_ = 1.0 / (options.prior_std * options.prior_std);
+  landmarks_ = RepresentativeLandmarks(rig.camera, options);
+}
+
+void LandmarkInformation::SetLandmarks(LandmarkSet landmarks) {
+  if (landmarks.weight.empty()) landmarks.weight.assign(landmarks.p_C.size(), 1.0);
+  if (landmarks.weight.size() != landmarks.p_C.size()) {
+    ThrowFieldError("landmarks (weights)", landmarks.weight.size(),
+                    "must be one per landmark (" + std::to_string(landmarks.p_C.size()) + ")");
+  }
+  landmarks_ = std::move(landmarks);
+}
+
+namespace {
+
+// One landmark's marginal information Ĩ and, with `E_out`, the E = [I, −K] of its adjoint.
+struct Marginal {
+  Eigen::MatrixXd information;  // 21 × 21
+  Eigen::MatrixXd K;            // 𝒥_zℓ 𝒥_ℓℓ⁻¹, 21 × 3
+  Eigen::MatrixXd WO;           // W O, rows × 24
+};
+
+Marginal Marginalize(const Eigen::MatrixXd& O, const Eigen::MatrixXd& W, double prior) {
+  Marginal m;
+  m.WO.noalias() = W * O;
+  Eigen::MatrixXd joint(kTangent, kTangent);
+  joint.noalias() = O.transpose() * m.WO;
+  joint.bottomRightCorner<3, 3>().diagonal().array() += prior;
+  const Eigen::LLT<Eigen::Matrix3d> llt(Eigen::Matrix3d(joint.bottomRightCorner<3, 3>()));
+  m.K = llt.solve(Eigen::Matrix<double, 3, 21>(joint.bottomLeftCorner<3, 21>())).transpose();
+  m.information = joint.topLeftCorner<21, 21>();
+  m.information.noalias() -= m.K * joint.bottomLeftCorner<3, 21>();
+  m.information = 0.5 * (m.information + m.information.transpose()).eval();
+  return m;
+}
+
+}  // namespace
+
+Eigen::MatrixXd LandmarkInformation::Window(const LandmarkWindowState<double>& x,
+                                            const Eigen::MatrixXd& coefficients) const {
+  const Eigen::MatrixXd W =
+      KroneckerWeight(coefficients, pixel_information_ * Eigen::Matrix4d::Identity());
+  Eigen::MatrixXd I = Eigen::MatrixXd::Zero(21, 21);
+  for (size_t j = 0; j < landmarks_.p_C.size(); ++j) {
+    const Eigen::MatrixXd O = LandmarkObservabilityMatrix<double>(x, landmarks_.p_C[j], T_IC_,
+                                                                  camera_, baseline_, order_);
+    I += landmarks_.weight[j] * Marginalize(O, W, prior_information_).information;
+  }
+  return I;
+}
+
+std::array<double, kLandmarkJetSize> LandmarkInformation::Adjoint(
+    const LandmarkWindowState<LandmarkJet>& x, const Eigen::MatrixXd& coefficients,
+    const Eigen::MatrixXd& I_bar_in) const {
+  const Eigen::MatrixXd W =
+      KroneckerWeight(coefficients, pixel_information_ * Eigen::Matrix4d::Identity());
+  const Eigen::MatrixXd I_bar = 0.5 * (I_bar_in + I_bar_in.transpose());
+  std::array<double, kLandmarkJetSize> g{};
+  const auto value = [](const LandmarkJet& e) { return e.a; };
+  const auto contract = [&g](const auto& jets, const Eigen::MatrixXd& bar) {
+    for (Eigen::Index col = 0; col < jets.cols(); ++col) {
+      for (Eigen::Index r = 0; r < jets.rows(); ++r) {
+        const LandmarkJet& o = jets(r, col);
+        const double b = bar(r, col);
+        for (int p = 0; p < o.n; ++p) g[p] += b * o.v[p];
+      }
+    }
+  };
+  for (size_t j = 0; j < landmarks_.p_C.size(); ++j) {
+    CheckLandmark(order_, landmarks_.p_C[j]);
+    // O = A B: the camera series' Jacobian B in closed form and the division's A, both
+    // with their derivatives; Ō reaches them as Ā = Ō Bᵀ and B̄ = Aᵀ Ō.
+    const CameraSeries<LandmarkJet> series = CameraSeriesOf(x, landmarks_.p_C[j], T_IC_, order_);
+    CheckDepth(series);
+    const Eigen::Matrix<LandmarkJet, Eigen::Dynamic, Eigen::Dynamic> A_jet =
+        PixelSeriesJacobian(series.c, camera_, baseline_, order_);
+    const Eigen::MatrixXd A = A_jet.unaryExpr(value);
+    const Eigen::MatrixXd B = series.B.unaryExpr(value);
+    const Eigen::MatrixXd O = A * B;
+    const Marginal m = Marginalize(O, W, prior_information_);
+    // Ō = 2 w W O Eᵀ Ī E with E = [I, −K]: X = (W O Eᵀ) Ī, Ō = 2w [X, −X K].
+    const Eigen::MatrixXd WOEt = m.WO.leftCols(21) - m.WO.rightCols(3) * m.K.transpose();
+    const Eigen::MatrixXd X = 2.0 * landmarks_.weight[j] * (WOEt * I_bar);
+    Eigen::MatrixXd O_bar(O.rows(), kTangent);
+    O_bar.leftCols(21) = X;
+    O_bar.rightCols(3).noalias() = -X * m.K;
+    contract(A_jet, O_bar * B.transpose());
+    contract(series.B, A.transpose() * O_bar);
+  }
+  return g;
+}
+
+}  // namespace oat

@@ -1,0 +1,143 @@
+#pragma once
+
+/// The information a stereo camera's landmarks carry about the visual-inertial error state
+/// over one window, with the landmarks unknown and marginalised (docs/math.md §13).
+///
+/// Per window n and landmark j, O_j is the observability matrix of StereoLandmarkModel
+/// (oat/model/stereo_landmark_model.h): the Lie derivatives of the four pixel coordinates,
+/// orders 0 … r, differentiated with respect to the 24 tangent directions [δz (21), δℓ (3)].
+/// With the window's weight W = coefficients ⊗ Λ (weights.h; Λ = I₄ / σ_px²) and a prior
+/// σ_ℓ on each landmark, the landmark's joint information and its marginal on δz are
+///
+///     𝒥_j = O_jᵀ W O_j + diag(0₂₁, σ_ℓ⁻² I₃),
+///     Ĩ_j = 𝒥_zz − 𝒥_zℓ 𝒥_ℓℓ⁻¹ 𝒥_ℓz                       (Schur complement)
+///     I_n = Σ_j w_j Ĩ_j,  Σ_j w_j = N (landmarks per frame).
+///
+/// Which landmarks: not fixed positions but the distribution the simulated camera spawns
+/// from (oat/sim/stereo_camera.h): a pixel uniform over the image and a depth uniform in
+/// [min_depth, max_depth], in the left camera at the window start (and tracked for
+/// track_length, below). The expectation
+/// N E[Ĩ] over that distribution is taken by a tensor Gauss–Legendre rule with `grid`
+/// nodes per axis (u, v, depth): M = grid³ representative landmarks of weight N w_u w_v w_d.
+/// Each landmark is seen for one window and marginalised at its end, so I_n does not depend
+/// on the vehicle's position or on the window before it: the interval-filter approximation
+/// of SLAM inference (Frey et al., arXiv 1908.03790), which tracks no landmark's
+/// uncertainty. Because the landmarks are placed relative to the camera, I_n depends on the
+/// motion only through R_WI, v_W, ω̂ and â at the window start.
+///
+/// O_j is written out: forward-mode jets over the 24 tangent directions through the Taylor
+/// coefficients of the pixels (the landmark's position in the IMU frame,
+/// d^(k) = Σ_m C(k, m) (−Ŵ)^{k−m} e^(m) with e^(0) = R_WIᵀ(ℓ − p), e^(1) = −R_WIᵀ v,
+/// e^(2) = −â − R_WIᵀ g, e^(m) = −Ŵ^{m−2} â, then the camera frame and the perspective
+/// division term by term); the tests hold it to the generic Taylor-mode computation on
+/// StereoLandmarkModel. Gradients: Ō_j = 2 w_j W O_j Eᵀ Ī E with E = [I₂₁, −𝒥_zℓ 𝒥_ℓℓ⁻¹]
+/// (the envelope identity of the Schur complement, as in metrics.h), contracted with O_j's
+/// derivatives with respect to the motion by jets over the flat outputs.
+
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+#include "oat/common/archive.h"
+#include "oat/common/jet.h"
+#include "oat/sensor/calibration.h"
+
+namespace oat {
+
+/// The landmark distribution the camera sees, and how finely it is sampled.
+struct LandmarkModelOptions {
+  /// N: landmarks observed per frame (the simulator's camera.landmarks_per_frame).
+  int per_frame = 400;
+  /// The depth range [m] in which the simulator spawns landmarks (camera.min_depth, max_depth).
+  double min_depth = 5.0;
+  double max_depth = 7.0;
+  /// Gauss–Legendre nodes per axis (u, v, depth): grid³ representative landmarks.
+  int grid = 2;
+  /// σ of each landmark's prior position [m]: broad, so that the landmark is learnt from
+  /// the images.
+  double prior_std = 100.0;
+  /// L [s]: how long a landmark is tracked. Each window n starts (H / L) N landmarks, each
+  /// seen at the camera times of [t̄_n, t̄_n + L) (up to the trajectory's end) and
+  /// marginalised then, so that every frame sees N tracked landmarks when L spans several
+  /// windows; 0: L = H, each landmark lives one window. The default, 0.4 s, is the track
+  /// length at which the prediction matches the MSCKF's σ (docs/observability.md).
+  double track_length = 0.4;
+
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("per_frame", &per_frame, InRange{1, 1000000});
+    a->Visit("min_depth", &min_depth, Positive());
+    a->Visit("max_depth", &max_depth, Positive());
+    a->Visit("grid", &grid, InRange{1, 5});
+    a->Visit("prior_std", &prior_std, Positive());
+    a->Visit("track_length", &track_length, InRange{0.0, 100.0});
+  }
+  /// Throws Error naming the first invalid field (also max_depth < min_depth).
+  void Validate() const;
+};
+
+/// The motion at a window start that the landmark information depends on.
+template <typename T>
+struct LandmarkWindowState {
+  Eigen::Matrix<T, 3, 3> R_WI;
+  Eigen::Matrix<T, 3, 1> v_W;
+  Eigen::Matrix<T, 3, 1> omega;  ///< ω̂ = ω_m − b_g (body)
+  Eigen::Matrix<T, 3, 1> accel;  ///< â = a_m − b_a (specific force, body)
+};
+
+/// Jets over the flat outputs that shape a window start's motion: v, a, jerk, ψ, ψ̇ (the
+/// landmark information does not depend on the position; oat/objective seeds them).
+inline constexpr int kLandmarkJetSize = 11;
+using LandmarkJet = Jet<double, kLandmarkJetSize>;
+
+/// O of StereoLandmarkModel, 4(r+1) × 24, rows i·4 + output, for a landmark at `p_C` in the
+/// left camera at the window start (so ℓ = p_WI + R_WI (R_IC p_C + p_IC)), nominal extrinsics
+/// T_IC and zero nominal biases. T is double or LandmarkJet. Throws Error for an order outside
+/// [0, 4] or a landmark not in front of the camera.
+template <typename T>
+Eigen::Matrix<T, Eigen::Dynamic, 24> LandmarkObservabilityMatrix(
+    const LandmarkWindowState<T>& x, const Eigen::Vector3d& p_C, const sensor::RigidTransform& T_IC,
+    const sensor::PinholeCamera& camera, double baseline, int order);
+
+/// The representative landmarks: positions in the left camera and weights summing to N.
+struct LandmarkSet {
+  std::vector<Eigen::Vector3d> p_C;
+  std::vector<double> weight;
+};
+/// The grid³ Gauss–Legendre landmarks of the options over the camera's image.
+LandmarkSet RepresentativeLandmarks(const sensor::PinholeCamera& camera,
+                                    const LandmarkModelOptions& options);
+
+class LandmarkInformation {
+ public:
+  /// From the rig: camera intrinsics, baseline and pixel noise (> 0), and the nominal
+  /// extrinsics T_IC_initial. Throws Error naming the field for an invalid one.
+  LandmarkInformation(const sensor::Calibration& rig, const LandmarkModelOptions& options,
+                      int order);
+  /// Replaces the landmarks (for the tests' exact N-landmark sums): each with weight 1 by
+  /// default.
+  void SetLandmarks(LandmarkSet landmarks);
+
+  /// I_n (21 × 21) for the window's coefficients ((r+1) square: E2logCoefficients or
+  /// IntervalCoefficients of weights.h).
+  Eigen::MatrixXd Window(const LandmarkWindowState<double>& x,
+                         const Eigen::MatrixXd& coefficients) const;
+  /// Σ_p ⟨Ī, ∂I_n/∂x_p⟩ for the variables the jets of `x` carry, Ī symmetric 21 × 21.
+  std::array<double, kLandmarkJetSize> Adjoint(const LandmarkWindowState<LandmarkJet>& x,
+                                               const Eigen::MatrixXd& coefficients,
+                                               const Eigen::MatrixXd& I_bar) const;
+
+  const LandmarkSet& landmarks() const { return landmarks_; }
+  int order() const { return order_; }
+
+ private:
+  sensor::PinholeCamera camera_;
+  double baseline_ = 0.0;
+  double pixel_information_ = 0.0;  // 1 / σ_px²
+  double prior_information_ = 0.0;  // 1 / σ_ℓ²
+  sensor::RigidTransform T_IC_;
+  int order_ = 2;
+  LandmarkSet landmarks_;
+};
+
+}  // namespace oat
