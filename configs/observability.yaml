@@ -3,12 +3,20 @@
 # mounting (camera 10 cm ahead of the IMU, looking forward: z_C = x_I).
 observability:
   method: deterministic          # deterministic (E2LOG) | stochastic (interval filter)
+  model: pose                    # pose (the paper's) | landmarks (stereo pixels, docs/math.md §13)
+  landmarks:                     # the landmark model's landmark distribution
+    per_frame: 400               # N landmarks per frame
+    min_depth: 5                 # [m] depth range they are spawned in
+    max_depth: 7
+    grid: 2                      # Gauss-Legendre nodes per axis: grid^3 representative landmarks
+    prior_std: 100               # [m] each landmark's prior
+    track_length: 0.4            # [s] how long a landmark is tracked (0: one window)
   order: 2                       # Lie derivative order r, 0..4
   window: 0.2                    # H [s]
   lie_method: auto               # auto | generic | closed_form
   selection: [p_IC]              # blocks: p_WI q_WI v_W b_g b_a p_IC q_IC
   metric:
-    kind: trace                  # trace | min_eig | log_det | inverse_cond
+    kind: trace                  # trace | min_eig | log_det | inverse_cond | a_optimal
     marginal: false              # true: Schur-complement (marginal) information
     log_det_epsilon: 1e-9
     marginal_regularization: 1e-10

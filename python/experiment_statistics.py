@@ -637,7 +637,15 @@ def prediction_rows(study, seed, n_resamples):
     for level in study.levels:
         runs = [study.runs[k] for k in sorted(study.runs, key=lambda k: (
             trial_key(k[0]), [m.name for m in study.methods].index(k[1]))) if k[2] == level]
-        runs = [r for r in runs if math.isfinite(r.sigmas["predicted_sigma_px"])]
+        # Runs whose twelve σ are all finite and positive (a failed prediction, or an MSCKF
+        # that did not estimate the extrinsics, has none); the rest are counted.
+        usable = [r for r in runs if all(math.isfinite(r.sigmas[c]) and r.sigmas[c] > 0
+                                         for c in SIGMA_COLUMNS)]
+        rows.append(estimate_row("prediction", level, "", "", "runs_without_prediction",
+                                 "count", Estimate(float(len(runs) - len(usable)),
+                                                   n=len(runs))))
+        runs = usable
+        usable_ids = {id(r) for r in runs}
         if not runs:
             continue
 
@@ -647,14 +655,16 @@ def prediction_rows(study, seed, n_resamples):
 
         for block in ("p", "q"):
             unit = "" if block == "p" else "_deg"
-            ratios = [r.sigmas[f"predicted_sigma_{block}{a}{unit}"] /
-                      r.sigmas[f"final_sigma_{block}{a}{unit}"] for r in runs for a in AXES]
+            ratios = [quotient(r.sigmas[f"predicted_sigma_{block}{a}{unit}"],
+                               r.sigmas[f"final_sigma_{block}{a}{unit}"])
+                      for r in runs for a in AXES]
             add("", "", f"sigma_{block}_predicted_over_msckf", "median_range90",
                 median_range(ratios))
             for a in AXES:
                 add("", a, f"sigma_{block}_predicted_over_msckf", "median_range90",
-                    median_range([r.sigmas[f"predicted_sigma_{block}{a}{unit}"] /
-                                  r.sigmas[f"final_sigma_{block}{a}{unit}"] for r in runs]))
+                    median_range([quotient(r.sigmas[f"predicted_sigma_{block}{a}{unit}"],
+                                           r.sigmas[f"final_sigma_{block}{a}{unit}"])
+                                  for r in runs]))
         # Per axis: the median predicted and MSCKF sigma and the RMS error reached [mm].
         for a, axis in enumerate(AXES):
             add("", axis, "predicted_sigma_p_mm", "median",
@@ -668,8 +678,7 @@ def prediction_rows(study, seed, n_resamples):
         # The RMS error each method reached against the RMS of its predicted sigma, per axis.
         ratios = []
         for m in study.methods:
-            own = [r for t, r in study.ok(m.name, level)
-                   if math.isfinite(r.sigmas["predicted_sigma_px"])]
+            own = [r for t, r in study.ok(m.name, level) if id(r) in usable_ids]
             if len(own) < 2:
                 continue
             for a, axis in enumerate(AXES):
@@ -686,6 +695,20 @@ def prediction_rows(study, seed, n_resamples):
         key = seed_key("prediction", level, "", "", "predicted_sigma_p", "spearman_rho")
         add("", "", "predicted_sigma_p", "spearman_rho",
             spearman(predicted, errors, seed, key, n_resamples), test=True)
+        # The most any σ can reach: ρ when every error is drawn from N(0, diag σ²) of the
+        # prediction itself (a perfect predictor), median and 95 % range of 200 draws. Its own
+        # fixed stream (seed 0): a Monte Carlo of the data, not a bootstrap, so --seed leaves
+        # it unchanged.
+        sigma = np.array([[r.sigmas[f"predicted_sigma_p{a}"] for a in AXES] for r in runs])
+        if len(runs) >= 3:
+            rng = bootstrap_rng(0, seed_key("prediction", level, "", "", "predicted_sigma_p",
+                                            "spearman_rho_ceiling"))
+            draws = [stats.spearmanr(np.linalg.norm(sigma, axis=1),
+                                     np.linalg.norm(rng.standard_normal(sigma.shape) * sigma,
+                                                    axis=1))[0] for _ in range(200)]
+            add("", "", "predicted_sigma_p", "spearman_rho_ceiling",
+                Estimate(float(np.median(draws)), float(np.percentile(draws, 2.5)),
+                         float(np.percentile(draws, 97.5)), len(runs)))
         msckf = [math.sqrt(sum(r.sigmas[f"final_sigma_p{a}"] ** 2 for a in AXES)) for r in runs]
         key = seed_key("prediction", level, "", "", "msckf_sigma_p", "spearman_rho")
         add("", "", "msckf_sigma_p", "spearman_rho",
@@ -978,8 +1001,10 @@ def prediction_table(study, results):
               "p_IC and q_IC per axis from the trajectory alone, at the run's landmark count; "
               "the MSCKF reports its own final σ; the run reaches an error. Ratios are the "
               "median [5th, 95th percentile] over runs and axes (the 90 % range, not a "
-              "confidence interval); ρ is Spearman's with its 95 % bootstrap CI. Axes are the "
-              "IMU frame's x / y / z.", "",
+              "confidence interval); ρ is Spearman's with its 95 % bootstrap CI over runs (the "
+              "methods of a trial share its sensor seed and extrinsic guess, so the interval is "
+              "narrower than one that resamples trials). Axes are the IMU frame's x / y / z.",
+              "",
               "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     rows = [
         ("predicted σ(p_IC) / MSCKF σ", lambda lv: median_cell(
@@ -988,9 +1013,11 @@ def prediction_table(study, results):
             get(lv, "sigma_q_predicted_over_msckf", "median_range90"))),
         ("RMS error / RMS predicted σ (per method and axis)", lambda lv: median_cell(
             get(lv, "rms_err_over_rms_predicted_p", "median_range90"))),
-        ("ρ(predicted σ, \|error\|)", lambda lv: with_interval(
+        (r"ρ(predicted σ, \|error\|)", lambda lv: with_interval(
             get(lv, "predicted_sigma_p", "spearman_rho"), 2)),
-        ("ρ(MSCKF σ, \|error\|), for comparison", lambda lv: with_interval(
+        (r"ρ a perfect prediction would reach (errors drawn from N(0, σ²))",
+         lambda lv: with_interval(get(lv, "predicted_sigma_p", "spearman_rho_ceiling"), 2)),
+        (r"ρ(MSCKF σ, \|error\|), for comparison", lambda lv: with_interval(
             get(lv, "msckf_sigma_p", "spearman_rho"), 2)),
         ("median predicted σ x / y / z [mm]", lambda lv: axes_cell(
             lv, "predicted_sigma_p_mm", "median")),
@@ -1000,6 +1027,11 @@ def prediction_table(study, results):
     for name, cell_of in rows:
         lines.append("| " + " | ".join([name] + [cell_of(lv) for lv in levels]) + " |")
     lines.append("")
+    skipped = [(lv, get(lv, "runs_without_prediction", "count")) for lv in levels]
+    skipped = [(lv, int(r.value)) for lv, r in skipped if r is not None and r.value > 0]
+    if skipped:
+        lines += ["Runs without a usable prediction or MSCKF σ, left out: " +
+                  ", ".join(f"{n} at {lv} landmarks" for lv, n in skipped) + ".", ""]
     # The targets, and the landmark-count finding.
     lo, hi = PREDICTION_RATIO_TARGET
     for lv in levels:
@@ -1010,8 +1042,11 @@ def prediction_table(study, results):
     rho = get(400, "predicted_sigma_p", "spearman_rho") if 400 in levels else None
     if rho is not None:
         met = math.isfinite(rho.value) and rho.value >= PREDICTION_RHO_TARGET
+        ceiling = get(400, "predicted_sigma_p", "spearman_rho_ceiling")
         lines.append(f"- 400 landmarks: ρ(predicted σ, |error|) = {with_interval(rho, 2)}, "
-                     f"target ≥ {PREDICTION_RHO_TARGET}: {'met' if met else '**missed**'}.")
+                     f"target ≥ {PREDICTION_RHO_TARGET}: {'met' if met else '**missed**'}"
+                     + (f" (a perfect prediction would reach {with_interval(ceiling, 2)})"
+                        if ceiling is not None else "") + ".")
     for lv in levels:
         pred = [get(lv, "predicted_sigma_p_mm", "median", other=a) for a in AXES]
         err = [get(lv, "err_p_mm", "rms", other=a) for a in AXES]

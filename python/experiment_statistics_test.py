@@ -257,6 +257,9 @@ ERROR_FACTOR = {"random": 1.0, "mma": 5.0, "deterministic": 0.5, "deterministic_
 COST_FACTOR = {"random": 1.0, "mma": 0.3, "deterministic": 3.5, "deterministic_b1": 0.97,
                "deterministic_b2": 1.95, "stochastic_marginal": 6.0}
 LEVELS = {4: 0.020, 40: 0.010, 400: 0.006}  # random's median final |p_IC error| [m]
+# The fabricated σ: the MSCKF's tracks each run's expected error; the prediction is a fixed
+# multiple of it (p_IC, q_IC), so the ratios are known exactly.
+PREDICTED_OVER_MSCKF = {"p": 1.25, "q": 0.8}
 SUMMARY_HEADER = ["trial", "method", "landmarks", "metric_e2log_subblock_trace", "status",
                   "acceleration_cost", "normalized_cost", "sse_p_IC", "cost_x_error",
                   "final_err_px", "final_err_py", "final_err_pz", "final_err_p_norm",
@@ -278,6 +281,8 @@ def fabricate(directory, trials, failed=(), seed=5, legacy=False):
             "planner", "marginal", "budget_factor", "match_method", "match_factor"]))
         writer.writerows(m[:3] if legacy else m for m in methods)
     header = [c for c in SUMMARY_HEADER if not (legacy and c.startswith("metric_"))]
+    if not legacy:
+        header += list(es.SIGMA_COLUMNS)
     rows = []
     for trial in range(trials):
         j_random = 7.0 * math.exp(rng.normal(0, 0.3))
@@ -305,6 +310,14 @@ def fabricate(directory, trials, failed=(), seed=5, legacy=False):
                                final_err_px=axes[0], final_err_py=axes[1], final_err_pz=axes[2],
                                final_err_p_norm=error, final_err_q_deg=20 * error)
                     row.update(metrics)
+                    expected = scale * ERROR_FACTOR[name] * math.exp(trial_effect)
+                    for block, share, unit in (("p", (0.5, 0.55, 0.45), ""),
+                                               ("q", (10.0, 11.0, 9.0), "_deg")):
+                        for axis, part in zip(es.AXES, share):
+                            msckf = expected * part
+                            row[f"final_sigma_{block}{axis}{unit}"] = msckf
+                            row[f"predicted_sigma_{block}{axis}{unit}"] = (
+                                PREDICTED_OVER_MSCKF[block] * msckf)
                 rows.append(row)
     with open(os.path.join(directory, "summary.csv"), "w", newline="") as f:
         writer = csv.DictWriter(f, header, restval="", extrasaction="ignore",
@@ -587,6 +600,37 @@ class EndToEnd(unittest.TestCase):
         self.assertIn("not significant (within the spread)", md)
         self.assertTrue(os.path.isfile(os.path.join(self.path("tiny"), "figures", "pareto.png")))
 
+    def test_prediction(self):
+        for level in LEVELS:
+            for block in ("p", "q"):
+                row = self.get("prediction", level, "", "", f"sigma_{block}_predicted_over_msckf",
+                               "median_range90")
+                for column in ("value", "ci_low", "ci_high"):
+                    self.assertAlmostEqual(float(row[column]), PREDICTED_OVER_MSCKF[block],
+                                           places=4)
+            # The prediction tracks each run's expected error: a positive rank correlation
+            # with the error reached, clearly above 0 over 30 trials x 8 methods.
+            rho = self.get("prediction", level, "", "", "predicted_sigma_p", "spearman_rho")
+            self.assertGreater(float(rho["value"]), 0.5)
+            ceiling = self.get("prediction", level, "", "", "predicted_sigma_p",
+                               "spearman_rho_ceiling")
+            self.assertTrue(float(ceiling["ci_low"]) <= float(ceiling["value"]) <=
+                            float(ceiling["ci_high"]) <= 1.0)
+            self.assertGreater(float(ceiling["value"]), 0.0)
+            self.assertLess(float(rho["p_value"]), 1e-6)
+            # Per axis: the predicted median is the MSCKF's times the factor.
+            pred = self.get("prediction", level, "", "x", "predicted_sigma_p_mm", "median")
+            msckf = self.get("prediction", level, "", "x", "msckf_sigma_p_mm", "median")
+            self.assertAlmostEqual(float(pred["value"]) / float(msckf["value"]),
+                                   PREDICTED_OVER_MSCKF["p"], places=4)
+            ratio = self.get("prediction", level, "", "", "rms_err_over_rms_predicted_p",
+                             "median_range90")
+            self.assertTrue(0.1 < float(ratio["value"]) < 10)
+        md = self.md1
+        self.assertIn("### Predicted accuracy: the landmark model against the estimator", md)
+        self.assertIn("median predicted/MSCKF σ(p_IC) 1.25, target [0.67, 1.5]: met.", md)
+        self.assertIn("From 40 to 4 landmarks the median predicted |σ(p_IC)| grows", md)
+
     def test_older_directory(self):
         legacy = run_here(self.path("legacy"), "--no-figures", "--resamples", "100")
         self.assertEqual(legacy.returncode, 0, legacy.stderr)
@@ -596,6 +640,8 @@ class EndToEnd(unittest.TestCase):
         self.assertTrue([r for r in rows if r["section"] == "paired"])
         md = read(os.path.join(self.path("legacy"), "statistics.md"))
         self.assertIn("summary.csv has no metric_* columns", md)
+        self.assertIn("summary.csv has no predicted_sigma_* columns", md)
+        self.assertFalse([r for r in rows if r["section"] == "prediction"])
         self.assertIn("No planner ran at budget factor 1", md)
 
 

@@ -60,6 +60,16 @@ fails_with "metric bad order" "order = 9" "$oat" metric "$dir/t.yaml" --order 9
 printf 'observability:\n  windw: 0.2\n' > "$dir/obs.yaml"
 fails_with "metric unknown config key" "observability.windw: unknown key" \
   "$oat" metric "$dir/t.yaml" --config "$dir/obs.yaml"
+# the landmark model and the predicted accuracy
+check "metric predict" "$oat" metric "$dir/t.yaml" --predict --landmarks 40 -o "$dir/p.json"
+check "metric predict prints mm and deg" sh -c "\"$oat\" metric \"$dir/t.yaml\" --predict | grep -q 'p_IC .* mm' && \"$oat\" metric \"$dir/t.yaml\" --predict | grep -q 'q_IC .* deg'"
+check "metric predict JSON" /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d['model']=='landmarks' and len(d['predicted_std'])==6 and all(0<s<0.05 for s in d['predicted_std'][:3])" "$dir/p.json"
+check "metric landmark model a_optimal" "$oat" metric "$dir/t.yaml" --model landmarks --method stochastic \
+  --metric a_optimal --marginal
+fails_with "metric bad model" "--model = 'camera'" "$oat" metric "$dir/t.yaml" --model camera
+fails_with "metric no landmarks" "landmarks.per_frame = 0" "$oat" metric "$dir/t.yaml" --landmarks 0
+printf 'observability:\n  model: landmarks\n  landmarks: {min_depth: 9}\n' > "$dir/lm.yaml"
+fails_with "metric depth range" "landmarks.max_depth = 7" "$oat" metric "$dir/t.yaml" --config "$dir/lm.yaml"
 
 # oat optimize
 check "optimize mma from a seed" "$oat" optimize --method mma --random-seed 3 -o "$dir/mma.yaml"
@@ -68,6 +78,9 @@ check "optimize stochastic" "$oat" optimize --method stochastic --init "$dir/t.y
   --max-iterations 5 -o "$dir/sto.yaml"
 check "optimized file is read by sample" "$oat" trajectory sample "$dir/det.yaml" -o "$dir/det.csv"
 check "optimized file is read by metric" "$oat" metric "$dir/sto.yaml" --method stochastic
+check "optimize on the landmark model" "$oat" optimize --method stochastic --model landmarks \
+  --landmarks 40 --init "$dir/t.yaml" --max-iterations 3 -o "$dir/lm_sto.yaml"
+check "landmark plan records its model" grep -q "model: landmarks" "$dir/lm_sto.yaml.run.yaml"
 check "optimize record" grep -q "method: deterministic" "$dir/det.yaml.run.yaml"
 check "optimize record has every field" covers "$dir/det.yaml.run.yaml" planner observability rig prior
 check "optimize from a seed records its generator" covers "$dir/mma.yaml.run.yaml" random_trajectory

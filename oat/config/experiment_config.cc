@@ -86,12 +86,15 @@ experiment::ExperimentOptions ReadExperimentOptions(const YAML::Node& root,
               yaml::ReadInt(levels[l], lat + "[" + std::to_string(l) + "]"));
         }
       }
-      // A landmark-model planner that flies at one level plans for that level's landmark
-      // count unless its observability: (or the file's) gives one.
+      // A landmark-model planner that flies at one level (its own, or the study's only one)
+      // plans for that level's landmark count unless its observability: (or the file's)
+      // gives one.
+      const std::vector<int>& levels =
+          spec.landmark_levels.empty() ? o.landmark_levels : spec.landmark_levels;
       if (spec.plan && spec.planner.observability.model == ObservationModel::kLandmarks &&
-          spec.landmark_levels.size() == 1 && !gives_per_frame(m["observability"]) &&
+          levels.size() == 1 && !gives_per_frame(m["observability"]) &&
           !gives_per_frame(root["observability"])) {
-        spec.planner.observability.landmarks.per_frame = spec.landmark_levels.front();
+        spec.planner.observability.landmarks.per_frame = levels.front();
       }
       if (m["match"]) {
         spec.match.emplace();

@@ -1,9 +1,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <set>
+#include <sstream>
 
 #include "oat/common/error.h"
 #include "oat/common/file_io.h"
@@ -279,6 +281,34 @@ TEST(Runner, TinyExperimentWritesEveryFileAndResumes) {
   const std::string summary = ReadFile((dir / "summary.csv").string());
   EXPECT_EQ(std::count(summary.begin(), summary.end(), '\n'), 5);
   EXPECT_EQ(summary.find("failed"), std::string::npos) << summary;
+  // Every run records the MSCKF's final σ and the landmark model's prediction, per axis.
+  {
+    std::istringstream lines(summary);
+    std::string header, row;
+    std::getline(lines, header);
+    std::getline(lines, row);
+    const auto split = [](const std::string& text) {
+      std::vector<std::string> fields;
+      std::stringstream ss(text);
+      for (std::string f; std::getline(ss, f, ',');) fields.push_back(f);
+      return fields;
+    };
+    const std::vector<std::string> names = split(header), values = split(row);
+    // Neither can exceed the prior: 5 cm and 1 degree.
+    for (const auto& [column, bound] :
+         std::vector<std::pair<std::string, double>>{{"final_sigma_px", 0.05},
+                                                     {"final_sigma_qz_deg", 1.0},
+                                                     {"predicted_sigma_py", 0.05},
+                                                     {"predicted_sigma_qx_deg", 1.0}}) {
+      const auto at = std::find(names.begin(), names.end(), column);
+      ASSERT_NE(at, names.end()) << column;
+      const size_t i = static_cast<size_t>(at - names.begin());
+      ASSERT_LT(i, values.size()) << column;
+      const double v = std::stod(values[i]);
+      EXPECT_GT(v, 0.0) << column;
+      EXPECT_LE(v, bound * (1.0 + 1e-9)) << column;
+    }
+  }
 
   // Remove one finished run as a killed run would have left it (no status file): a restart
   // runs just that one and reproduces the same summary.

@@ -185,10 +185,12 @@ void RunOne(const ExperimentOptions& options, const std::string& dir, const RunS
   // filter's own final σ and the error reached (docs/observability.md, "Predicted accuracy").
   YAML::Node predicted;
   try {
+    // The flown sensors (not a method's own planning rig) with the trial's nominal extrinsics.
+    sensor::Calibration flown = options.simulation.calibration;
+    flown.T_IC_initial = options.InitialExtrinsics(run.trial);
     const Eigen::Matrix<double, 6, 1> sigma = PredictedExtrinsicStdDevs(
-        options.observability, trajectory, options.PlannerRig(run.method, run.trial),
-        options.estimator.prior, run.landmarks, sim_options.camera.min_depth,
-        sim_options.camera.max_depth);
+        options.observability, trajectory, flown, options.estimator.prior, run.landmarks,
+        sim_options.camera.min_depth, sim_options.camera.max_depth);
     predicted["p_IC"] = yaml::VectorNode(Eigen::Vector3d(sigma.head<3>()));
     predicted["q_IC"] = yaml::VectorNode(Eigen::Vector3d(sigma.tail<3>()));
   } catch (const Error& e) {

@@ -131,9 +131,11 @@ TEST(LandmarkPrediction, HoverMatchesAKalmanFilterWithLandmarkStates) {
             << (predicted.array() / same_timing.array()).transpose() << "; plain "
             << (predicted.array() / plain.array()).transpose() << "\n";
   for (int i = 0; i < 9; ++i) {
-    EXPECT_NEAR(predicted(i) / same_timing(i), 1.0, 1e-3)
+    // Measured: within 1e-6 (extrinsics) and 7e-4 (velocity: the Lie series against the
+    // exact Φ(τ) over a window).
+    EXPECT_NEAR(predicted(i) / same_timing(i), 1.0, i < 6 ? 1e-5 : 1e-3)
         << "coordinate " << i << ": predicted " << predicted(i) << ", Kalman " << same_timing(i);
-    EXPECT_NEAR(predicted(i) / plain(i), 1.0, i < 6 ? 1e-3 : 0.05)
+    EXPECT_NEAR(predicted(i) / plain(i), 1.0, i < 6 ? 1e-4 : 0.05)
         << "coordinate " << i << ": predicted " << predicted(i) << ", Kalman " << plain(i);
     EXPECT_LE(predicted(i), plain(i) * 1.001) << "coordinate " << i;
   }
@@ -143,6 +145,25 @@ TEST(LandmarkPrediction, HoverMatchesAKalmanFilterWithLandmarkStates) {
   const Eigen::VectorXd more =
       PredictedStdDevs(ObservabilityObjective(options, rig, prior, hover).Report(c));
   EXPECT_LT(more(3), 0.8 * predicted(3));
+}
+
+// The interval filter counts frames: tracks of 0.25 s and 0.3 s both see the camera at
+// τ = 0, 0.1, 0.2 s, so the window starts the same share of landmarks (2 frames of 3) and the
+// predictions are equal; a 0.4 s track (4 frames) predicts less σ than a 0.2 s one (2 frames).
+TEST(LandmarkPrediction, TracksCountCameraFrames) {
+  const FlatTrajectory<double> traj = ShortTrajectory();
+  ObservabilityOptions options = PredictionOptions({});
+  options.model = ObservationModel::kLandmarks;
+  options.landmarks.per_frame = 40;
+  const auto sigma = [&](double track) {
+    options.landmarks.track_length = track;
+    return Eigen::VectorXd(PredictedStdDevs(
+        ObservabilityObjective(options, TestRig(), {}, traj).Report(traj.control_points())));
+  };
+  const Eigen::VectorXd a = sigma(0.25), b = sigma(0.3);
+  EXPECT_LE((a - b).norm(), 1e-12 * a.norm()) << a.transpose() << " / " << b.transpose();
+  EXPECT_LT(sigma(0.4).norm(), sigma(0.2).norm());
+  EXPECT_EQ(sigma(0.0), sigma(0.2));  // 0: one window
 }
 
 TEST(LandmarkPrediction, BadOptionsNameTheField) {

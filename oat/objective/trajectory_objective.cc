@@ -301,7 +301,7 @@ struct ObservabilityObjective::Impl {
   // (E2logCoefficients, or the IntervalCoefficients of the window's camera times).
   std::unique_ptr<LandmarkInformation> landmark_model;
   std::vector<Eigen::MatrixXd> landmark_coefficients;
-  double landmark_scale = 1.0;  // H / L: the share of the N landmarks each window starts
+  std::vector<double> landmark_scale;  // per window: the share of the N landmarks it starts
 
   // What one stochastic evaluation allocates, kept between calls: reallocating it at every
   // iterate cost the planners tens of thousands of page faults per plan. A call that finds
@@ -463,7 +463,7 @@ struct ObservabilityObjective::Impl {
     return {x.R_WI, x.v_W, x.omega_I, x.a_m};
   }
   Eigen::MatrixXd LandmarkWindow(const Eigen::Matrix4Xd& c, int n) const {
-    return landmark_scale *
+    return landmark_scale[n] *
            landmark_model->Window(LandmarkState(WindowState(c, n)), landmark_coefficients[n]);
   }
   // The 14 flat-output jets of a state without the position's three (which the landmark
@@ -484,7 +484,7 @@ struct ObservabilityObjective::Impl {
     const LandmarkWindowState<LandmarkJet> state{x.R_WI.unaryExpr(drop), x.v_W.unaryExpr(drop),
                                                  x.omega_I.unaryExpr(drop), x.a_m.unaryExpr(drop)};
     const std::array<double, kLandmarkJetSize> g =
-        landmark_model->Adjoint(state, landmark_coefficients[n], landmark_scale * I_bar);
+        landmark_model->Adjoint(state, landmark_coefficients[n], landmark_scale[n] * I_bar);
     std::array<double, kFlatParams> full{};
     for (int i = 0; i < kLandmarkJetSize; ++i) full[3 + i] = g[i];
     ChainToControlPoints(full, window_weights[n], 1.0, gradient);
@@ -651,7 +651,6 @@ ObservabilityObjective::ObservabilityObjective(ObservabilityOptions options,
   const double track = landmarks && m.options.landmarks.track_length > 0.0
                            ? m.options.landmarks.track_length
                            : m.options.window;
-  m.landmark_scale = m.options.window / track;
   const double end = layout.duration();  // relative to t0
   const auto track_of = [&](size_t n) {
     return std::min(track, end - static_cast<double>(n) * m.options.window);
@@ -659,6 +658,7 @@ ObservabilityObjective::ObservabilityObjective(ObservabilityOptions options,
   if (landmarks && m.options.method == InformationMethod::kDeterministic) {
     for (size_t n = 0; n < m.starts.size(); ++n) {
       m.landmark_coefficients.push_back(E2logCoefficients(m.options.order, track_of(n)));
+      m.landmark_scale.push_back(m.options.window / track);  // N per unit time
     }
   }
   if (m.options.method == InformationMethod::kStochastic) {
@@ -673,9 +673,16 @@ ObservabilityObjective::ObservabilityObjective(ObservabilityOptions options,
           m.options.order,
           MeasurementOffsets(rig.camera_rate, static_cast<int>(n), m.options.window));
       if (landmarks) {
+        // N landmarks per frame: the window's frames over an (uncut) track's.
+        const int i = static_cast<int>(n);
+        const double frames =
+            static_cast<double>(MeasurementOffsets(rig.camera_rate, i, m.options.window).size());
+        const double per_track = static_cast<double>(
+            MeasurementOffsets(rig.camera_rate, i, m.options.window, track).size());
+        m.landmark_scale.push_back(per_track > 0.0 ? frames / per_track : 0.0);
         m.landmark_coefficients.push_back(IntervalCoefficients(
-            m.options.order, MeasurementOffsets(rig.camera_rate, static_cast<int>(n),
-                                                m.options.window, track_of(n))));
+            m.options.order,
+            MeasurementOffsets(rig.camera_rate, i, m.options.window, track_of(n))));
         m.W2.emplace_back(0, 0);  // no pose term: the landmark information instead
       } else {
         m.W2.push_back(KroneckerWeight(coefficients, Lambda));
@@ -848,13 +855,17 @@ Eigen::VectorXd PredictedStdDevs(const InformationReport& report) {
   MetricOptions marginal;
   marginal.marginal = true;
   marginal.marginal_regularization = 0.0;
-  const Eigen::MatrixXd A = SelectedInformation(report.information, report.selection, marginal);
-  const Eigen::LLT<Eigen::MatrixXd> llt(A);
-  if (llt.info() != Eigen::Success) {
-    throw Error(
-        "predicted σ: the marginal information of the selection is not positive definite (the "
-        "selection is unobservable; use the stochastic method, whose prior bounds it)");
+  const std::string unobservable =
+      "predicted σ: the marginal information of the selection is not positive definite (the "
+      "selection or another state is unobservable; the stochastic method's prior bounds them)";
+  Eigen::MatrixXd A;
+  try {
+    A = SelectedInformation(report.information, report.selection, marginal);
+  } catch (const Error&) {
+    throw Error(unobservable);
   }
+  const Eigen::LLT<Eigen::MatrixXd> llt(A);
+  if (llt.info() != Eigen::Success) throw Error(unobservable);
   const Eigen::MatrixXd P = llt.solve(Eigen::MatrixXd::Identity(A.rows(), A.cols()));
   return P.diagonal().cwiseMax(0.0).cwiseSqrt();
 }

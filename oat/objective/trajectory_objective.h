@@ -15,6 +15,13 @@
 ///                   times, and B_0 = P_0⁻¹ from the estimator's prior.
 /// and J = metric(A_Ξ or B_Ξ) on the selected blocks (metrics.h). Planning maximises J.
 ///
+/// With `model: landmarks` the measurement is not the paper's pose but the stereo pixels of
+/// unknown landmarks drawn from the camera's distribution (docs/math.md §13): the pose term
+/// Oᵀ W O of each window is replaced by the landmark information I_n of
+/// oat/observability/landmark_information.h, in E²LOG and in the interval filter alike, with
+/// its gradient through the flatness map's jets. PredictionOptions and PredictedStdDevs turn
+/// either model's information into the predicted posterior σ of the selected states.
+///
 /// How (since issue 13; docs/math.md §2, §5, §12): O_n is the VI model's observability
 /// matrix written out (VisualInertialObservabilityMatrix), B_Ξ the information-form filter
 /// of imu_interval_filter.h. Gradients: O_n carries its derivatives with respect to the 8

@@ -21,49 +21,6 @@ using Vec3 = Eigen::Matrix<T, 3, 1>;
 template <typename T>
 using Mat3 = Eigen::Matrix<T, 3, 3>;
 
-// A jet over the 24 tangent directions with value `a` and zero derivatives.
-template <typename T>
-Jet<T, kTangent> Seed(const T& a) {
-  Jet<T, kTangent> j;
-  j.a = a;
-  j.n = kTangent;
-  for (int i = 0; i < kTangent; ++i) j.v[i] = T(0.0);
-  return j;
-}
-
-// value + Σ_b M_b δ_b: a 3-vector of jets whose derivative columns at offset_b are M_b.
-template <typename T>
-struct Seeded {
-  Vec3<Jet<T, kTangent>> x;
-  explicit Seeded(const Vec3<T>& value) {
-    for (int i = 0; i < 3; ++i) x(i) = Seed(value(i));
-  }
-  Seeded& With(int offset, const Mat3<T>& M) {
-    for (int i = 0; i < 3; ++i) {
-      for (int j = 0; j < 3; ++j) x(i).v[offset + j] += M(i, j);
-    }
-    return *this;
-  }
-};
-
-// The k-th derivatives Q_k of a ratio X/Z from those of X and Z (Leibniz):
-// Q_k = (X_k − Σ_{m=1}^{k} C(k, m) Z_m Q_{k−m}) / Z_0.
-template <typename S, size_t D>
-std::array<S, D> RatioSeries(const std::array<S, D>& X, const std::array<S, D>& Z, int order) {
-  std::array<S, D> Q;
-  const S inverse = S(1.0) / Z[0];
-  for (int k = 0; k <= order; ++k) {
-    S q = X[k];
-    double binomial = 1.0;  // C(k, m)
-    for (int m = 1; m <= k; ++m) {
-      binomial = binomial * (k - m + 1) / m;
-      q -= binomial * Z[m] * Q[k - m];
-    }
-    Q[k] = q * inverse;
-  }
-  return Q;
-}
-
 }  // namespace
 
 void LandmarkModelOptions::Validate() const {
@@ -107,14 +64,14 @@ struct Blocks {
       Set(block, m);
     }
   }
-  // this += s · M X (M = I when `identity`)
-  void AddProduct(double s, const Mat3<T>& M, bool identity, const Blocks& X) {
+  // this += M X, or += X when `identity` (M = I).
+  void AddProduct(const Mat3<T>& M, bool identity, const Blocks& X) {
     for (int i = 0; i < 8; ++i) {
       if (((X.mask >> i) & 1u) == 0) continue;
       if (identity) {
-        Add(i, s == 1.0 ? X.b[i] : Mat3<T>(s * X.b[i]));
+        Add(i, X.b[i]);
       } else {
-        Add(i, Mat3<T>(s * (M * X.b[i])));
+        Add(i, Mat3<T>(M * X.b[i]));
       }
     }
   }
@@ -196,7 +153,8 @@ CameraSeries<T> CameraSeriesOf(const LandmarkWindowState<T>& x, const Eigen::Vec
       const int j = k - m;
       if (j > 0) binomial = binomial * (m + 1) / j;
       d += binomial * (powers[j] * e[m]);
-      dd.AddProduct(binomial, powers[j], j == 0, de[m]);
+      // j = 0 has C(k, k) = 1 and (−Ŵ)⁰ = I.
+      dd.AddProduct(j == 0 ? powers[0] : M3(binomial * powers[j]), j == 0, de[m]);
       if (j > 0) dd.Add(kBg, M3((j % 2 == 0 ? -binomial : binomial) * D(e[m], j)));  // −(−1)^j
     }
     Vec3<T> c = R_CI * d;
@@ -368,8 +326,11 @@ LandmarkInformation::LandmarkInformation(const sensor::Calibration& rig,
     ThrowFieldError("camera.pixel_noise", rig.pixel_noise,
                     "must be > 0 for the landmark model (its weight is 1 / σ²)");
   }
-  if (!(rig.camera.fx > 0.0 && rig.camera.fy > 0.0)) {
+  if (!(rig.camera.fx > 0.0)) {
     ThrowFieldError("camera.intrinsics (fx)", rig.camera.fx, "focal lengths must be > 0");
+  }
+  if (!(rig.camera.fy > 0.0)) {
+    ThrowFieldError("camera.intrinsics (fy)", rig.camera.fy, "focal lengths must be > 0");
   }
   if (order < 0 || order > kMaxLieOrder) {
     ThrowFieldError("order", order, "Lie derivative order must be in [0, 4]");
@@ -405,6 +366,11 @@ Marginal Marginalize(const Eigen::MatrixXd& O, const Eigen::MatrixXd& W, double 
   joint.noalias() = O.transpose() * m.WO;
   joint.bottomRightCorner<3, 3>().diagonal().array() += prior;
   const Eigen::LLT<Eigen::Matrix3d> llt(Eigen::Matrix3d(joint.bottomRightCorner<3, 3>()));
+  if (llt.info() != Eigen::Success) {
+    throw Error(
+        "landmark information: a landmark's information is not positive definite (check "
+        "landmarks.prior_std and the camera's intrinsics)");
+  }
   m.K = llt.solve(Eigen::Matrix<double, 3, 21>(joint.bottomLeftCorner<3, 21>())).transpose();
   m.information = joint.topLeftCorner<21, 21>();
   m.information.noalias() -= m.K * joint.bottomLeftCorner<3, 21>();

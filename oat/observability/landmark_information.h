@@ -18,12 +18,13 @@
 /// [min_depth, max_depth], in the left camera at the window start (and tracked for
 /// track_length, below). The expectation
 /// N E[Ĩ] over that distribution is taken by a tensor Gauss–Legendre rule with `grid`
-/// nodes per axis (u, v, depth): M = grid³ representative landmarks of weight N w_u w_v w_d.
-/// Each landmark is seen for one window and marginalised at its end, so I_n does not depend
-/// on the vehicle's position or on the window before it: the interval-filter approximation
-/// of SLAM inference (Frey et al., arXiv 1908.03790), which tracks no landmark's
-/// uncertainty. Because the landmarks are placed relative to the camera, I_n depends on the
-/// motion only through R_WI, v_W, ω̂ and â at the window start.
+/// nodes per axis (u, v, depth): M = grid³ representative landmarks of weight
+/// N w_u w_v w_d / 8 (the weights on [−1, 1] sum to 2 per axis). Each landmark is seen over
+/// its track (the coefficients' camera times) and marginalised at its end, so I_n does not
+/// depend on the vehicle's position or on any other track: the interval-filter
+/// approximation of SLAM inference (Frey et al., arXiv 1908.03790), which tracks no
+/// landmark's uncertainty. Because the landmarks are placed relative to the camera, I_n
+/// depends on the motion only through R_WI, v_W, ω̂ and â at the track's start.
 ///
 /// O_j is written out: forward-mode jets over the 24 tangent directions through the Taylor
 /// coefficients of the pixels (the landmark's position in the IMU frame,
@@ -56,11 +57,12 @@ struct LandmarkModelOptions {
   /// σ of each landmark's prior position [m]: broad, so that the landmark is learnt from
   /// the images.
   double prior_std = 100.0;
-  /// L [s]: how long a landmark is tracked. Each window n starts (H / L) N landmarks, each
-  /// seen at the camera times of [t̄_n, t̄_n + L) (up to the trajectory's end) and
-  /// marginalised then, so that every frame sees N tracked landmarks when L spans several
-  /// windows; 0: L = H, each landmark lives one window. The default, 0.4 s, is the track
-  /// length at which the prediction matches the MSCKF's σ (docs/observability.md).
+  /// L [s]: how long a landmark is tracked. Each window n starts a share of the N
+  /// landmarks (H / L of them for E²LOG; for the interval filter, the window's camera frames
+  /// over a track's, so that N landmarks are observed per frame on average), each seen at
+  /// the camera times of [t̄_n, t̄_n + L) (up to the trajectory's end) and marginalised
+  /// then; 0: L = H, each landmark lives one window. The default, 0.4 s, is the track length
+  /// at which the prediction matches the MSCKF's σ (docs/decisions.md).
   double track_length = 0.4;
 
   template <typename Archive>

@@ -1,0 +1,71 @@
+#include "oat/config/experiment_config.h"
+
+#include <gtest/gtest.h>
+
+#include "oat/common/yaml.h"
+
+namespace oat::config {
+namespace {
+
+experiment::ExperimentOptions Read(const std::string& text) {
+  return ReadExperimentOptions(yaml::Parse(text, "cfg"), "cfg");
+}
+
+// A landmark-model planner flown at one level plans for that level's landmark count, and its
+// depth range is the simulated camera's, unless the configuration gives them.
+TEST(ExperimentConfigTest, LandmarkPlannersFollowTheirLevelAndTheSimulatedCamera) {
+  const experiment::ExperimentOptions o = Read(R"(
+experiment: {trials: 1, landmarks: [4, 40]}
+simulation: {min_depth: 3, max_depth: 9}
+methods:
+  - {name: random, planner: none}
+  - name: lm4
+    planner: {method: stochastic}
+    landmarks: [4]
+    observability: {model: landmarks}
+  - name: lm_fixed
+    planner: {method: stochastic}
+    landmarks: [40]
+    observability: {model: landmarks, landmarks: {per_frame: 7, max_depth: 8}}
+  - name: lm_all
+    planner: {method: deterministic}
+    observability: {model: landmarks}
+)");
+  ASSERT_EQ(o.methods.size(), 4u);
+  const LandmarkModelOptions& lm4 = o.methods[1].planner.observability.landmarks;
+  EXPECT_EQ(o.methods[1].planner.observability.model, ObservationModel::kLandmarks);
+  EXPECT_EQ(lm4.per_frame, 4);
+  EXPECT_EQ(lm4.min_depth, 3.0);
+  EXPECT_EQ(lm4.max_depth, 9.0);
+  const LandmarkModelOptions& fixed = o.methods[2].planner.observability.landmarks;
+  EXPECT_EQ(fixed.per_frame, 7);
+  EXPECT_EQ(fixed.min_depth, 3.0);
+  EXPECT_EQ(fixed.max_depth, 8.0);
+  // At every level: the default N.
+  EXPECT_EQ(o.methods[3].planner.observability.landmarks.per_frame,
+            LandmarkModelOptions{}.per_frame);
+  EXPECT_EQ(o.observability.landmarks.min_depth, 3.0);
+}
+
+TEST(ExperimentConfigTest, BadLandmarkOptionsNameTheField) {
+  try {
+    Read(R"(
+methods:
+  - name: lm
+    planner: {method: stochastic}
+    observability: {model: landmarks, landmarks: {grid: 9}}
+)");
+    FAIL() << "accepted grid 9";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("landmarks.grid = 9"), std::string::npos) << e.what();
+  }
+  try {
+    Read("observability: {model: camera}\n");
+    FAIL() << "accepted model camera";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("model"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace oat::config
