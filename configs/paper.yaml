@@ -36,23 +36,14 @@ methods:
     label: Stochastic (marginal p_IC)
     planner: {method: stochastic}
     observability: {metric: {marginal: true}}
-  # Beyond the paper: the planners on the landmark model (docs/math.md §13), each planning
-  # for the landmark count it flies at, on the A-optimal criterion (the predicted variance of
-  # p_IC); 60 Ipopt iterations reach within 3 % of 300's.
-  - name: deterministic_landmarks_4
+  # Beyond the paper: the planners on the landmark model (docs/math.md §13) on the A-optimal
+  # criterion (the predicted variance of p_IC). The deterministic one's plan does not depend
+  # on the landmark count (its information is linear in N), so one method flies every level;
+  # the stochastic one plans for the count it flies at. 60 Ipopt iterations reach within 3 %
+  # of 300's.
+  - name: deterministic_landmarks
     label: Deterministic (landmarks; A-opt.)
     planner: {method: deterministic, solver: {max_iterations: 60}}
-    landmarks: [4]
-    observability: {model: landmarks, metric: {kind: a_optimal, marginal: true}}
-  - name: deterministic_landmarks_40
-    label: Deterministic (landmarks; A-opt.)
-    planner: {method: deterministic, solver: {max_iterations: 60}}
-    landmarks: [40]
-    observability: {model: landmarks, metric: {kind: a_optimal, marginal: true}}
-  - name: deterministic_landmarks_400
-    label: Deterministic (landmarks; A-opt.)
-    planner: {method: deterministic, solver: {max_iterations: 60}}
-    landmarks: [400]
     observability: {model: landmarks, metric: {kind: a_optimal, marginal: true}}
   - name: stochastic_landmarks_4
     label: Stochastic (landmarks; A-opt.)

@@ -1,6 +1,6 @@
 # The decision-grade study (docs/experiment.md): the paper's protocol (configs/paper.yaml)
 # with 100 trials, a cost-matched random control and a sweep of acceleration budgets.
-#   oat experiment configs/study.yaml -o out/study        (18 minutes on 2 cores)
+#   oat experiment configs/study.yaml -o out/study        (21 minutes on 2 cores)
 # Every trial draws one random feasible trajectory from the fixed start to a random end and a
 # perturbed extrinsic guess; every method starts from that trajectory and plans for that
 # guess; every run flies the MuJoCo quadrotor, simulates the IMU and stereo camera and
@@ -20,7 +20,9 @@
 #     bounded by 1, 2, 4, 8 times the trial's random trajectory's cost (an exact NLP
 #     constraint), from random's own cost up to the unconstrained plans' (3-15x random).
 #     The sweep flies at 400 landmarks only (`landmarks: [400]`), to keep the study within
-#     30 minutes; remove those lines to fly it at every level.
+#     30 minutes; remove those lines to fly it at every level;
+#   - stochastic_landmarks[_b1]_<N>: the stochastic planner on the landmark model (docs/math.md
+#     §13), planning for the N it flies at, free and held to random's cost.
 
 experiment:
   trials: 100

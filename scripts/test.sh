@@ -66,10 +66,11 @@ cmake --build build/consumer
 build/consumer/oat_consumer
 
 if [ "${OAT_SKIP_SANITIZERS:-0}" != 1 ]; then
-  # -O1 -g1: line tables for the sanitizers' stack traces, at a fraction of full -g's cost.
+  # -O1 without debug info: a report names the functions of its stack (symbols, frame
+  # pointers kept), not their lines; rebuild build/asan with -g1 for lines (docs/building.md).
   phase "sanitizer build (address, undefined)"
   cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DOAT_WERROR=ON -DOAT_SANITIZE=ON \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g0" -DOAT_WERROR=ON -DOAT_SANITIZE=ON \
     -DOAT_BUILD_TESTS=ON -DOAT_UNIT_TESTS=ON -DOAT_BUILD_BENCHMARKS=OFF -DOAT_HEAVY_TESTS=ON
   cmake --build build/asan --parallel "$jobs"
 

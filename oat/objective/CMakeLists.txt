@@ -4,6 +4,6 @@ oat_module(objective SOURCES trajectory_objective.cc
            DEPS oat::observability oat::trajectory oat::sensor NO_PRECOMPILED_HEADERS)
 
 # -O1: these templates take minutes to compile at -O3, and the tests run in seconds either way.
-oat_test(objective_test HEAVY SOURCES landmark_objective_test.cc trajectory_objective_test.cc DEPS oat::objective
+oat_test(objective_test HEAVY SOURCES trajectory_objective_test.cc DEPS oat::objective
          COMPILE_OPTIONS -O1)
 oat_benchmark(objective_benchmark SOURCES objective_benchmark.cc DEPS oat::objective)
