@@ -489,31 +489,15 @@ struct ObservabilityObjective::Impl {
     for (int i = 0; i < kLandmarkJetSize; ++i) full[3 + i] = g[i];
     ChainToControlPoints(full, window_weights[n], 1.0, gradient);
   }
-  double EvaluateLandmarks(const Eigen::Matrix4Xd& c, Eigen::Matrix4Xd* gradient) const {
+  // E²LOG on the landmark model: A_Ξ = Σ_n I_n (the stochastic one shares Evaluate's filter).
+  double EvaluateLandmarkE2log(const Eigen::Matrix4Xd& c, Eigen::Matrix4Xd* gradient) const {
     const int N = static_cast<int>(starts.size());
-    if (options.method == InformationMethod::kDeterministic) {
-      Eigen::MatrixXd A = Eigen::MatrixXd::Zero(21, 21);
-      for (int n = 0; n < N; ++n) A += LandmarkWindow(c, n);
-      if (gradient == nullptr) return EvaluateMetric(A, selection, options.metric);
-      Eigen::MatrixXd G_bar;
-      const double J = EvaluateMetric(A, selection, options.metric, &G_bar);
-      for (int n = 0; n < N; ++n) AccumulateLandmarkWindow(c, n, G_bar, gradient);
-      return J;
-    }
-    const std::unique_lock<std::mutex> lock(workspace_mutex, std::try_to_lock);
-    Workspace own;
-    Workspace& w = lock.owns_lock() ? workspace : own;
-    FilterWindows(c, &w.windows, gradient != nullptr ? &w.partials : nullptr);
-    const Eigen::MatrixXd B =
-        filter->Information(w.windows, nullptr, gradient != nullptr ? &w.tape : nullptr);
-    if (gradient == nullptr) return EvaluateMetric(B, selection, options.metric);
-    Eigen::MatrixXd B_bar;
-    const double J = EvaluateMetric(B, selection, options.metric, &B_bar);
-    filter->Backward(w.windows, w.tape, B_bar, &w.adjoint);
-    for (int n = 0; n < N; ++n) {
-      AccumulateLandmarkWindow(c, n, Eigen::MatrixXd(w.adjoint.information[n]), gradient);
-      AccumulateTransition(c, n, w.adjoint.T[n], w.partials[n], gradient);
-    }
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(21, 21);
+    for (int n = 0; n < N; ++n) A += LandmarkWindow(c, n);
+    if (gradient == nullptr) return EvaluateMetric(A, selection, options.metric);
+    Eigen::MatrixXd G_bar;
+    const double J = EvaluateMetric(A, selection, options.metric, &G_bar);
+    for (int n = 0; n < N; ++n) AccumulateLandmarkWindow(c, n, G_bar, gradient);
     return J;
   }
 
@@ -669,23 +653,20 @@ ObservabilityObjective::ObservabilityObjective(ObservabilityOptions options,
       for (int k = 0; k < steps; ++k) {
         m.imu_weights[n].push_back(WeightsAt(spline, m.starts[n] + k * m.dt, 3));
       }
-      const Eigen::MatrixXd coefficients = IntervalCoefficients(
-          m.options.order,
-          MeasurementOffsets(rig.camera_rate, static_cast<int>(n), m.options.window));
+      const int i = static_cast<int>(n);
+      const std::vector<double> offsets = MeasurementOffsets(rig.camera_rate, i, m.options.window);
       if (landmarks) {
         // N landmarks per frame: the window's frames over an (uncut) track's.
-        const int i = static_cast<int>(n);
-        const double frames =
-            static_cast<double>(MeasurementOffsets(rig.camera_rate, i, m.options.window).size());
         const double per_track = static_cast<double>(
             MeasurementOffsets(rig.camera_rate, i, m.options.window, track).size());
-        m.landmark_scale.push_back(per_track > 0.0 ? frames / per_track : 0.0);
+        m.landmark_scale.push_back(per_track > 0.0 ? static_cast<double>(offsets.size()) / per_track
+                                                   : 0.0);
         m.landmark_coefficients.push_back(IntervalCoefficients(
             m.options.order,
             MeasurementOffsets(rig.camera_rate, i, m.options.window, track_of(n))));
         m.W2.emplace_back(0, 0);  // no pose term: the landmark information instead
       } else {
-        m.W2.push_back(KroneckerWeight(coefficients, Lambda));
+        m.W2.push_back(KroneckerWeight(IntervalCoefficients(m.options.order, offsets), Lambda));
       }
     }
     m.noise = Eigen::MatrixXd::Zero(21, 21);
@@ -713,7 +694,9 @@ double ObservabilityObjective::Evaluate(const Eigen::Matrix4Xd& c,
   m.CheckLayout(c);
   const int N = static_cast<int>(m.starts.size());
   if (gradient != nullptr) *gradient = Eigen::Matrix4Xd::Zero(4, c.cols());
-  if (m.landmark_model) return m.EvaluateLandmarks(c, gradient);
+  if (m.landmark_model && m.options.method == InformationMethod::kDeterministic) {
+    return m.EvaluateLandmarkE2log(c, gradient);
+  }
 
   if (m.options.method == InformationMethod::kDeterministic) {
     const std::vector<int> columns = m.Columns();
@@ -754,7 +737,11 @@ double ObservabilityObjective::Evaluate(const Eigen::Matrix4Xd& c,
   const std::vector<std::vector<PartialRows>>& partials = w.partials;
   const std::vector<int> columns = AllColumns(Vi::kTangentDim);
   for (int n = 0; n < N; ++n) {
-    m.AccumulateClosedFormO(m.WindowOJetClosedForm(c, n), adjoint.O_n[n], columns, n, gradient);
+    if (m.landmark_model) {
+      m.AccumulateLandmarkWindow(c, n, Eigen::MatrixXd(adjoint.information[n]), gradient);
+    } else {
+      m.AccumulateClosedFormO(m.WindowOJetClosedForm(c, n), adjoint.O_n[n], columns, n, gradient);
+    }
     m.AccumulateTransition(c, n, adjoint.T[n], partials[n], gradient);
   }
   return J;
@@ -825,10 +812,6 @@ InformationReport ObservabilityObjective::Report(const Eigen::Matrix4Xd& c) cons
       report.per_window.push_back(m.LandmarkWindow(c, n));
       report.information += report.per_window.back();
     }
-  } else if (m.landmark_model) {
-    std::vector<ImuIntervalFilter::Window> windows;
-    m.FilterWindows(c, &windows, nullptr);
-    report.information = m.filter->Information(windows, &report.per_window);
   } else if (m.options.method == InformationMethod::kDeterministic) {
     report.information = Eigen::MatrixXd::Zero(21, 21);
     for (int n = 0; n < static_cast<int>(m.starts.size()); ++n) {
