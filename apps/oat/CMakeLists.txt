@@ -20,17 +20,18 @@ if(OAT_BUILD_TESTS)
   # End-to-end checks of the command line: exit codes, files written, error messages.
   add_test(NAME cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:oat>
                                 ${PROJECT_SOURCE_DIR})
-  # The experiment end to end: files, kill and resume, GNU parallel shards and merge.
-  add_test(NAME experiment_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiment_test.sh
-                                            $<TARGET_FILE:oat>)
-  set_tests_properties(cli_test experiment_cli_test PROPERTIES COST 1000)
-  # The hardening cases (bounds, atomic results, the experiment's lock: docs/file_formats.md)
-  # check messages and exit codes, the same in either build: the release pass runs them (the
-  # atomic units and the lock are unit-tested, and the parsers fuzzed, under the sanitizers).
+  set_tests_properties(cli_test PROPERTIES COST 1000)
+  # The experiment end to end (files, kill and resume, GNU parallel shards and merge) and the
+  # hardening cases (bounds, atomic results, the experiment's lock: docs/file_formats.md)
+  # check files, messages and exit codes, the same in either build: the release pass runs
+  # them. Under the sanitizers, cli_test drives every command once, and the runner, the
+  # atomic units and the lock are unit-tested and the parsers fuzzed (docs/building.md).
   if(NOT OAT_SANITIZE)
+    add_test(NAME experiment_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiment_test.sh
+                                              $<TARGET_FILE:oat>)
     add_test(NAME hardening_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hardening_test.sh
                                              $<TARGET_FILE:oat>)
-    set_tests_properties(hardening_cli_test PROPERTIES COST 1000)
+    set_tests_properties(experiment_cli_test hardening_cli_test PROPERTIES COST 1000)
   endif()
   # The Python scripts' own tests do not depend on how the C++ is built: the sanitizer pass
   # leaves them to the other build.
