@@ -46,6 +46,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(mujoco REQUIRED)
 find_package(TBB REQUIRED)
+find_package(Ceres 2.1 REQUIRED)
 
 # Warnings and sanitizers apply to our own targets only, through this interface target.
 add_library(oat_build_flags INTERFACE)

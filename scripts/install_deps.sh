@@ -7,6 +7,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git clang-format
   libeigen3-dev            # linear algebra, autodiff (unsupported/AutoDiff)
   coinor-libipopt-dev      # nonlinear programming (planning)
+  libceres-dev             # nonlinear least squares (the batch estimator)
   libmujoco-dev            # rigid-body physics (sim)
   libqhull-dev             # Debian's mujoco CMake config names /usr/include/libqhull_r
   libyaml-cpp-dev          # configuration and trajectory files

@@ -53,6 +53,30 @@ Eigen::Matrix<T, 3, 1> QuaternionLog(const Eigen::Quaternion<T>& q_in) {
   return T(2) * atan2(imag, q.w()) / imag * q.vec();
 }
 
+/// The right Jacobian of SO(3), J_r(φ): Exp(φ + δ) ≈ Exp(φ) Exp(J_r(φ) δ) for small δ,
+///
+///     J_r(φ) = I − (1 − cos θ)/θ² [φ]× + (θ − sin θ)/θ³ [φ]×²,   θ = ‖φ‖,
+///
+/// by its Taylor series I − ½ [φ]× + ⅙ [φ]×² below θ² = 1e-10.
+template <typename T>
+Eigen::Matrix<T, 3, 3> RightJacobian(const Eigen::Matrix<T, 3, 1>& phi) {
+  using std::cos;
+  using std::sin;
+  using std::sqrt;
+  const T angle_sq = phi.squaredNorm();
+  const Eigen::Matrix<T, 3, 3> S = Skew(phi);
+  T a, b;
+  if (angle_sq < T(1e-10)) {
+    a = T(0.5) - angle_sq / T(24);
+    b = T(1) / T(6) - angle_sq / T(120);
+  } else {
+    const T angle = sqrt(angle_sq);
+    a = (T(1) - cos(angle)) / angle_sq;
+    b = (angle - sin(angle)) / (angle_sq * angle);
+  }
+  return Eigen::Matrix<T, 3, 3>::Identity() - a * S + b * S * S;
+}
+
 /// Angle in [0, π] of the rotation between a and b.
 template <typename T>
 T RotationAngle(const Eigen::Quaternion<T>& a, const Eigen::Quaternion<T>& b) {

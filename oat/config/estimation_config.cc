@@ -19,14 +19,18 @@ estimation::EstimatorOptions ReadEstimatorOptions(const YAML::Node& node,
   // The MSCKF's keys are read (and unknown ones refused) without the pose EKF's section.
   YAML::Node msckf = YAML::Clone(node);
   const bool has_pose = node.IsMap() && node["pose_ekf"];
+  const bool has_batch = node.IsMap() && node["batch"];
   if (has_pose) msckf.remove("pose_ekf");
+  if (has_batch) msckf.remove("batch");
   estimation::EstimatorOptions o;
   o.msckf = ReadMsckfOptions(msckf, where);
-  // One run uses one filter, so the fields both filters have are given once.
+  // One run uses one estimator, so the fields they share are given once.
   o.pose_ekf.calibrate_extrinsics = o.msckf.calibrate_extrinsics;
   o.pose_ekf.prior = o.msckf.prior;
   o.pose_ekf.propagation = o.msckf.propagation;
+  o.batch = SharedBatchOptions(o.msckf);
   if (has_pose) ReadYaml(node["pose_ekf"], yaml::Field(where, "pose_ekf"), &o.pose_ekf);
+  if (has_batch) ReadYaml(node["batch"], yaml::Field(where, "batch"), &o.batch);
   try {
     o.Validate();
   } catch (const Error& e) {
@@ -35,10 +39,24 @@ estimation::EstimatorOptions ReadEstimatorOptions(const YAML::Node& node,
   return o;
 }
 
+estimation::BatchOptions SharedBatchOptions(const estimation::MsckfOptions& msckf,
+                                            estimation::BatchOptions batch) {
+  batch.calibrate_extrinsics = msckf.calibrate_extrinsics;
+  batch.pixel_noise_scale = msckf.pixel_noise_scale;
+  batch.prior = msckf.prior;
+  batch.propagation = msckf.propagation;
+  return batch;
+}
+
 YAML::Node ToYaml(const estimation::EstimatorOptions& o, sensor::SensorMode mode) {
-  // The shared fields as the filter that runs has them (ReadEstimatorOptions gives both).
+  // The shared fields as the estimator that runs has them (ReadEstimatorOptions gives all).
   estimation::MsckfOptions shared = o.msckf;
-  if (mode == sensor::SensorMode::kPose) {
+  if (o.estimator == estimation::EstimatorKind::kBatch) {
+    shared.calibrate_extrinsics = o.batch.calibrate_extrinsics;
+    shared.pixel_noise_scale = o.batch.pixel_noise_scale;
+    shared.prior = o.batch.prior;
+    shared.propagation = o.batch.propagation;
+  } else if (mode == sensor::SensorMode::kPose) {
     shared.calibrate_extrinsics = o.pose_ekf.calibrate_extrinsics;
     shared.prior = o.pose_ekf.prior;
     shared.propagation = o.pose_ekf.propagation;
@@ -47,6 +65,9 @@ YAML::Node ToYaml(const estimation::EstimatorOptions& o, sensor::SensorMode mode
   YAML::Node pose = WriteYaml(o.pose_ekf);
   for (const char* key : {"calibrate_extrinsics", "prior", "propagation"}) pose.remove(key);
   node["pose_ekf"] = pose;
+  YAML::Node batch = WriteYaml(o.batch);
+  for (const char* key : kBatchSharedKeys) batch.remove(key);
+  node["batch"] = batch;
   return node;
 }
 

@@ -17,11 +17,16 @@
 ///                triangulation: {max_iterations: 10, max_condition: 1e4, min_depth: 0.1,
 ///                                max_depth: 100, max_rms_reprojection_error: 4}}
 ///       pose_ekf: {chi2_gate: false, chi2_confidence: 0.999, noise_scale: 1}
+///       batch: {initialisation: imu, robust_loss: none, loss_scale: 3,
+///               linear_solver: sparse_schur, max_iterations: 100,
+///               function_tolerance: 1e-12, gradient_tolerance: 1e-12,
+///               parameter_tolerance: 1e-12, threads: 1, covariance: true,
+///               triangulation: {…}}
 ///
-/// The `pose_ekf` section belongs to EstimatorOptions only (`oat estimate`). It may hold any
-/// field of PoseEkfOptions; those both filters have (calibrate_extrinsics, prior,
-/// propagation) default to the keys above, since one run uses one filter, and are written
-/// there only.
+/// The `pose_ekf` and `batch` sections belong to EstimatorOptions only (`oat estimate`). Each
+/// may hold any field of PoseEkfOptions / BatchOptions; the fields they share with the MSCKF
+/// (calibrate_extrinsics, prior, propagation, and the batch's pixel_noise_scale) default to
+/// the keys above, since one run uses one estimator, and are written there only.
 
 #include <yaml-cpp/yaml.h>
 
@@ -37,7 +42,15 @@ estimation::MsckfOptions ReadMsckfOptions(const YAML::Node& node, std::string_vi
                                           estimation::MsckfOptions defaults = {});
 YAML::Node ToYaml(const estimation::MsckfOptions& options);
 
-/// The estimator section above, pose_ekf included (validated as EstimatorOptions).
+/// The fields the batch estimator shares with the MSCKF, which default to the MSCKF's.
+inline constexpr const char* kBatchSharedKeys[] = {"calibrate_extrinsics", "pixel_noise_scale",
+                                                   "prior", "propagation"};
+/// `batch` with those fields set from `msckf`.
+estimation::BatchOptions SharedBatchOptions(const estimation::MsckfOptions& msckf,
+                                            estimation::BatchOptions batch = {});
+
+/// The estimator section above, pose_ekf and batch included (validated as EstimatorOptions;
+/// the choice of estimator, EstimatorOptions::estimator, is the caller's).
 estimation::EstimatorOptions ReadEstimatorOptions(const YAML::Node& node, std::string_view where);
 /// The estimator section of a run of the `mode` filter: every field it uses (the shared ones
 /// from that filter's options) and the other filter's own, so that ReadEstimatorOptions

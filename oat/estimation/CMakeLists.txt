@@ -1,7 +1,11 @@
 oat_module(estimation
-  SOURCES chi_squared.cc estimate.cc estimate_io.cc estimator.cc evaluation.cc filter_driver.cc
-          msckf.cc pose_ekf.cc propagator.cc state.cc triangulation.cc updater.cc
-  DEPS oat::model oat::sensor oat::common)
+  SOURCES batch_estimator.cc chi_squared.cc estimate.cc estimate_io.cc estimator.cc evaluation.cc
+          filter_driver.cc msckf.cc pose_ekf.cc preintegration.cc propagator.cc state.cc
+          triangulation.cc updater.cc
+  DEPS oat::model oat::sensor oat::common Ceres::ceres)
+# Ceres's automatic differentiation makes the batch estimator the module's heaviest file: alone,
+# so that the other core compiles the rest meanwhile.
+set_source_files_properties(batch_estimator.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 # The synthetic datasets of the tests and benchmarks, compiled once for both. They may use
 # oat::trajectory for their synthetic trajectory (test_datasets.h); the library may not.
@@ -12,9 +16,10 @@ if(OAT_BUILD_TESTS OR OAT_BUILD_BENCHMARKS)
   oat_use_precompiled_headers(oat_estimation_test_datasets oat_pch)
 endif()
 oat_test(estimation_test
-  SOURCES chi_squared_test.cc estimate_io_test.cc evaluation_test.cc msckf_test.cc
-          pose_ekf_test.cc propagator_test.cc triangulation_test.cc updater_test.cc
-  DEPS oat_estimation_test_datasets)
+  SOURCES batch_estimator_test.cc chi_squared_test.cc estimate_io_test.cc evaluation_test.cc
+          msckf_test.cc pose_ekf_test.cc preintegration_test.cc propagator_test.cc
+          triangulation_test.cc updater_test.cc
+  DEPS oat_estimation_test_datasets GTest::gmock)
 if(TARGET estimation_test)
   # Two unity batches instead of one: the single batch of all eight files was the longest
   # compile of the build (about 90 s under the sanitizers), with the other core idle.

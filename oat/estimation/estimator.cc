@@ -22,6 +22,7 @@ void Prefixed(const std::string& prefix, F&& f) {
 void EstimatorOptions::Validate() const {
   Prefixed("msckf.", [&] { msckf.Validate(); });
   Prefixed("pose_ekf.", [&] { pose_ekf.Validate(); });
+  Prefixed("batch.", [&] { batch.Validate(); });
 }
 
 EstimatorRun RunEstimator(const sensor::Dataset& dataset, const EstimatorOptions& options) {
@@ -33,7 +34,16 @@ EstimatorRun RunEstimator(const sensor::Dataset& dataset, const EstimatorOptions
   options.Validate();
   EstimatorRun run;
   run.mode = dataset.calibration.mode;
-  if (run.mode == sensor::SensorMode::kStereo) {
+  if (options.estimator == EstimatorKind::kBatch) {
+    std::vector<EstimateSample> msckf;
+    if (options.batch.initialisation == BatchInitialisation::kMsckf) {
+      msckf = RunMsckf(dataset, options.msckf, initial, &run.msckf);
+      run.warnings = run.msckf.warnings;
+    }
+    run.estimates = RunBatch(dataset, options.batch, initial, &run.batch, &msckf);
+    run.report = run.batch.BriefReport();
+    run.warnings.insert(run.warnings.end(), run.batch.warnings.begin(), run.batch.warnings.end());
+  } else if (run.mode == sensor::SensorMode::kStereo) {
     run.estimates = RunMsckf(dataset, options.msckf, initial, &run.msckf);
     run.report = run.msckf.BriefReport();
     run.warnings = run.msckf.warnings;

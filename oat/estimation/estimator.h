@@ -1,8 +1,9 @@
 #pragma once
 
-/// One entry point for `oat estimate`: the estimator that fits the dataset's sensor — the
-/// MSCKF for stereo data, the pose EKF for pose data — from the ground-truth initial state
-/// of docs/math.md §10 (or a given one).
+/// One entry point for `oat estimate`: the filter that fits the dataset's sensor — the
+/// MSCKF for stereo data, the pose EKF for pose data — or the batch estimator (stereo data;
+/// batch_estimator.h), from the ground-truth initial state of docs/math.md §10 (or a given
+/// one).
 ///
 ///     const oat::sensor::Dataset dataset = oat::sensor::ReadDataset(dir);
 ///     const oat::estimation::EstimatorRun run = oat::estimation::RunEstimator(dataset, {});
@@ -12,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "oat/estimation/batch_estimator.h"
 #include "oat/estimation/estimate.h"
 #include "oat/estimation/msckf.h"
 #include "oat/estimation/pose_ekf.h"
@@ -19,9 +21,27 @@
 
 namespace oat::estimation {
 
+enum class EstimatorKind {
+  kFilter,  ///< the MSCKF (stereo datasets) or the pose EKF (pose datasets)
+  kBatch,   ///< the batch estimator (stereo datasets)
+};
+
+}  // namespace oat::estimation
+
+template <>
+struct oat::EnumNames<oat::estimation::EstimatorKind> {
+  static constexpr std::array<std::pair<estimation::EstimatorKind, std::string_view>, 2> kValues{
+      {{estimation::EstimatorKind::kFilter, "filter"},
+       {estimation::EstimatorKind::kBatch, "batch"}}};
+};
+
+namespace oat::estimation {
+
 struct EstimatorOptions {
-  MsckfOptions msckf;       ///< used for stereo datasets
-  PoseEkfOptions pose_ekf;  ///< used for pose datasets
+  EstimatorKind estimator = EstimatorKind::kFilter;
+  MsckfOptions msckf;       ///< the filter for stereo datasets (and the batch's kMsckf start)
+  PoseEkfOptions pose_ekf;  ///< the filter for pose datasets
+  BatchOptions batch;       ///< with EstimatorKind::kBatch
 
   /// Throws Error naming the field ("msckf.max_clones = 1: must be >= 2").
   void Validate() const;
@@ -32,12 +52,14 @@ struct EstimatorRun {
   std::vector<EstimateSample> estimates;
   MsckfSummary msckf;       ///< filled for stereo datasets
   PoseEkfSummary pose_ekf;  ///< filled for pose datasets
+  BatchSummary batch;       ///< filled by the batch estimator
   std::string report;       ///< the summary's BriefReport()
   std::vector<std::string> warnings;
 };
 
-/// Runs RunMsckf or RunPoseEkf by dataset.calibration.mode from
-/// InitialStateFromGroundTruth(dataset). Throws Error as those do.
+/// Runs RunMsckf or RunPoseEkf by dataset.calibration.mode, or RunBatch (after the MSCKF
+/// when the batch starts from its estimates), from InitialStateFromGroundTruth(dataset).
+/// Throws Error as those do.
 EstimatorRun RunEstimator(const sensor::Dataset& dataset, const EstimatorOptions& options);
 /// The same from a given initial state.
 EstimatorRun RunEstimator(const sensor::Dataset& dataset, const EstimatorOptions& options,

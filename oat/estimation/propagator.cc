@@ -26,6 +26,10 @@ Derivative Dynamics(const Eigen::Vector4d& q_coeffs, const Eigen::Vector3d& v,
   return {v, (q_raw * w).coeffs(), q.toRotationMatrix() * accel_hat + GravityW()};
 }
 
+std::string Seconds(double t) { return ToString(t) + " s"; }
+
+}  // namespace
+
 ImuInput Lerp(const ImuInput& a, const ImuInput& b, double s) {
   return {a.gyro + s * (b.gyro - a.gyro), a.accel + s * (b.accel - a.accel)};
 }
@@ -35,10 +39,6 @@ ImuInput InputAt(const sensor::ImuSample& a, const sensor::ImuSample& b, double 
   const double s = span > 0.0 ? std::clamp((t - a.t) / span, 0.0, 1.0) : 0.0;
   return Lerp({a.gyro, a.accel}, {b.gyro, b.accel}, s);
 }
-
-std::string Seconds(double t) { return ToString(t) + " s"; }
-
-}  // namespace
 
 void PropagatorOptions::Validate(const std::string& prefix) const {
   const auto field = [&](std::string_view name) { return JoinFieldPath(prefix, name); };

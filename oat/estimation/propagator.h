@@ -113,6 +113,11 @@ struct ImuInput {
   Eigen::Vector3d accel = Eigen::Vector3d::Zero();
 };
 
+/// a + s (b − a).
+ImuInput Lerp(const ImuInput& a, const ImuInput& b, double s);
+/// The inputs at time t, linear between samples a and b (clamped to [a.t, b.t]).
+ImuInput InputAt(const sensor::ImuSample& a, const sensor::ImuSample& b, double t);
+
 /// One RK4 step of the mean over dt with the inputs linear from u0 (at 0) to u1 (at dt).
 ImuState Rk4Step(const ImuState& x, const ImuInput& u0, const ImuInput& u1, double dt);
 

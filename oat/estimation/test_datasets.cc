@@ -44,6 +44,7 @@ sensor::Dataset MakeSyntheticDataset(const SyntheticOptions& options) {
   sensor::Dataset d;
   sensor::Calibration& calib = d.calibration;
   calib.mode = options.mode;
+  calib.imu_rate = options.imu_rate;
   calib.T_IC_true = TrueExtrinsics();
   calib.T_IC_initial = calib.T_IC_true;
   if (options.perturb_extrinsics) {

@@ -27,6 +27,8 @@ struct SyntheticOptions {
   double duration = 6.0;  ///< [s], at most the trajectory's
   sensor::SensorMode mode = sensor::SensorMode::kStereo;
   int landmarks_per_frame = 40;
+  /// [Hz] the IMU's (the calibration's default: 400 Hz).
+  double imu_rate = 400.0;
   bool imu_noise = true;    ///< white noise and bias random walks of the calibration
   bool pixel_noise = true;  ///< σ = calibration.pixel_noise
   bool pose_noise = true;   ///< σ of the calibration's pose sensor

@@ -1,0 +1,525 @@
+#include "oat/estimation/batch_estimator.h"
+
+#include <ceres/covariance.h>
+#include <ceres/loss_function.h>
+#include <ceres/problem.h>
+#include <ceres/solver.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <utility>
+
+#include "oat/common/error.h"
+#include "oat/common/limits.h"
+#include "oat/estimation/batch_residuals.h"
+#include "oat/estimation/preintegration.h"
+
+namespace oat::estimation {
+
+namespace batch {
+
+ImuFactor::ImuFactor(const ImuPreintegration& p)
+    : dt_(p.dt()),
+      delta_q_(p.delta_q()),
+      delta_v_(p.delta_v()),
+      delta_p_(p.delta_p()),
+      b_g_(p.b_g()),
+      b_a_(p.b_a()),
+      dR_dbg_(p.dR_dbg()),
+      dv_dbg_(p.dv_dbg()),
+      dv_dba_(p.dv_dba()),
+      dp_dbg_(p.dp_dbg()),
+      dp_dba_(p.dp_dba()) {
+  // L with L Lᵀ = Σ⁻¹: the transpose of the Cholesky factor of the information, so that
+  // ‖L r‖² = rᵀ Σ⁻¹ r.
+  const Eigen::Matrix<double, 9, 9> information =
+      p.covariance().inverse().selfadjointView<Eigen::Lower>();
+  const Eigen::LLT<Eigen::Matrix<double, 9, 9>> llt(0.5 * (information + information.transpose()));
+  if (llt.info() != Eigen::Success || !information.allFinite()) {
+    throw Error("IMU factor over " + ToString(p.dt()) +
+                " s: the preintegration covariance is not positive definite (is an IMU noise "
+                "density zero?)");
+  }
+  sqrt_information_ = llt.matrixU();
+}
+
+BiasRandomWalkFactor::BiasRandomWalkFactor(double dt, double gyro_random_walk,
+                                           double accel_random_walk)
+    : inv_sigma_g_(1.0 / (gyro_random_walk * std::sqrt(dt))),
+      inv_sigma_a_(1.0 / (accel_random_walk * std::sqrt(dt))) {}
+
+ReprojectionFactor::ReprojectionFactor(const sensor::PinholeCamera& camera, double baseline,
+                                       int camera_index, const Eigen::Vector2d& pixel, double sigma)
+    : fx_(camera.fx),
+      fy_(camera.fy),
+      cx_(camera.cx),
+      cy_(camera.cy),
+      offset_x_(camera_index == 1 ? baseline : 0.0),
+      inv_sigma_(1.0 / sigma),
+      pixel_(pixel) {}
+
+PosePriorFactor::PosePriorFactor(const Eigen::Vector3d& p0, const Eigen::Quaterniond& q0,
+                                 double sigma_p, double sigma_theta)
+    : p0_(p0), q0_(q0), inv_sigma_p_(1.0 / sigma_p), inv_sigma_theta_(1.0 / sigma_theta) {}
+
+SpeedBiasPriorFactor::SpeedBiasPriorFactor(const Eigen::Matrix<double, 9, 1>& x0,
+                                           const Eigen::Matrix<double, 9, 1>& sigma)
+    : x0_(x0), inv_sigma_(sigma.cwiseInverse()) {}
+
+}  // namespace batch
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+/// Every parameter block in one allocation, in the layout of batch_residuals.h: per frame
+/// the pose and the speed and biases, then T_IC (as a last pose), then the landmarks. One
+/// allocation, because Ceres orders blocks by address (within an elimination group, and in
+/// the covariance's columns): separate ones would be ordered differently from run to run,
+/// and so would the sums over them (TheSameInputGivesTheSameBits).
+class Parameters {
+ public:
+  static constexpr int kFrameSize = batch::kPoseSize + batch::kSpeedBiasSize;
+
+  Parameters(int frames, size_t landmarks)
+      : frames_(frames),
+        x_(static_cast<size_t>(frames + 1) * kFrameSize + batch::kLandmarkSize * landmarks) {}
+
+  double* pose(int k) { return &x_[static_cast<size_t>(k) * kFrameSize]; }
+  double* sb(int k) { return pose(k) + batch::kPoseSize; }
+  double* extrinsic() { return pose(frames_); }
+  double* point(size_t i) {
+    return &x_[static_cast<size_t>(frames_ + 1) * kFrameSize + batch::kLandmarkSize * i];
+  }
+
+ private:
+  int frames_;
+  std::vector<double> x_;
+};
+
+void SetPose(const Eigen::Vector3d& p, const Eigen::Quaterniond& q, double* block) {
+  Eigen::Map<Eigen::Vector3d>{block} = p;
+  Eigen::Map<Eigen::Quaterniond>{block + 3} = q.normalized();
+}
+
+Eigen::Vector3d PositionOf(const double* block) { return Eigen::Map<const Eigen::Vector3d>(block); }
+Eigen::Quaterniond RotationOf(const double* block) {
+  return Eigen::Map<const Eigen::Quaterniond>(block + 3);
+}
+
+void SetImuState(const ImuState& x, double* pose, double* sb) {
+  SetPose(x.p_WI, x.q_WI, pose);
+  Eigen::Map<Eigen::Vector3d>{sb} = x.v_W;
+  Eigen::Map<Eigen::Vector3d>{sb + 3} = x.b_g;
+  Eigen::Map<Eigen::Vector3d>{sb + 6} = x.b_a;
+}
+
+ImuState GetImuState(const double* pose, const double* sb) {
+  ImuState x;
+  x.p_WI = PositionOf(pose);
+  x.q_WI = RotationOf(pose);
+  x.v_W = Eigen::Map<const Eigen::Vector3d>(sb);
+  x.b_g = Eigen::Map<const Eigen::Vector3d>(sb + 3);
+  x.b_a = Eigen::Map<const Eigen::Vector3d>(sb + 6);
+  return x;
+}
+
+/// One feature observation, by frame index.
+struct Observation {
+  int frame = 0;
+  int camera = 0;
+  Eigen::Vector2d pixel;
+};
+
+std::string TerminationName(ceres::TerminationType type) {
+  return ceres::TerminationTypeToString(type);
+}
+
+}  // namespace
+
+void BatchOptions::Validate() const {
+  CheckPositive("pixel_noise_scale", pixel_noise_scale);
+  CheckPositive("loss_scale", loss_scale);
+  if (max_iterations < 1 || max_iterations > 10000) {
+    ThrowFieldError("max_iterations", max_iterations, "must be in [1, 10000]");
+  }
+  CheckPositive("function_tolerance", function_tolerance);
+  CheckPositive("gradient_tolerance", gradient_tolerance);
+  CheckPositive("parameter_tolerance", parameter_tolerance);
+  if (threads < 1 || threads > limits::kMaxJobs) {
+    ThrowFieldError("threads", threads, "must be in [1, " + std::to_string(limits::kMaxJobs) + "]");
+  }
+  prior.Validate("prior");
+  propagation.Validate("propagation");
+  triangulation.Validate("triangulation");
+}
+
+std::string BatchSummary::Status() const {
+  return converged ? "converged" : "not converged (" + termination + ": " + message + ")";
+}
+
+std::string BatchSummary::BriefReport() const {
+  char times[160];
+  std::snprintf(times, sizeof times, "cost %.6g -> %.6g; solve %.3f s, covariance %.3f s",
+                initial_cost, final_cost, solve_time, covariance_time);
+  return "batch: " + std::to_string(frames) + " frames, " + std::to_string(landmarks) +
+         " landmarks (" + std::to_string(landmarks_rejected) + " rejected), " +
+         std::to_string(observations) + " observations, initialised from " +
+         std::string(EnumName(initialisation)) + "; " + std::to_string(iterations) +
+         " iterations, " + Status() + "; " + times;
+}
+
+std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const BatchOptions& options,
+                                     const InitialState& initial, BatchSummary* summary_out,
+                                     const std::vector<EstimateSample>* msckf_estimates) {
+  const auto start = Clock::now();
+  options.Validate();
+  const sensor::Calibration& rig = dataset.calibration;
+  rig.Validate();
+  if (rig.mode != sensor::SensorMode::kStereo) {
+    throw Error("the batch estimator needs a stereo dataset (sensor: stereo); this one is " +
+                sensor::SensorModeName(rig.mode));
+  }
+  if (dataset.imu.empty()) throw Error("the batch estimator needs IMU samples (imu.csv is empty)");
+  if (options.initialisation == BatchInitialisation::kMsckf && msckf_estimates == nullptr) {
+    throw Error("batch initialisation 'msckf': no MSCKF estimates given");
+  }
+  if (!(rig.pixel_noise > 0.0)) {
+    throw Error("camera.pixel_noise = " + ToString(rig.pixel_noise) +
+                ": the batch estimator weighs pixels by 1/σ, so it must be > 0");
+  }
+  BatchSummary summary;
+  summary.initialisation = options.initialisation;
+
+  // The frames at or after the initial time.
+  std::vector<const sensor::FeatureFrame*> frames;
+  for (const sensor::FeatureFrame& f : dataset.frames) {
+    if (f.t >= initial.t) frames.push_back(&f);
+  }
+  if (frames.size() < 2) {
+    throw Error("the batch estimator needs at least two feature frames at or after t = " +
+                ToString(initial.t) + " s; the dataset has " + std::to_string(frames.size()));
+  }
+  const int n = static_cast<int>(frames.size());
+  summary.frames = n;
+
+  // Preintegrations between consecutive frames at zero biases (the prior's mean).
+  std::vector<ImuPreintegration> preintegrations;
+  preintegrations.reserve(static_cast<size_t>(n - 1));
+  PreintegrationStats imu_stats;
+  for (int k = 0; k + 1 < n; ++k) {
+    if (!(frames[k + 1]->t > frames[k]->t)) {
+      throw Error("feature frames at t = " + ToString(frames[k]->t) +
+                  " s: times must increase (two frames at one time?)");
+    }
+    preintegrations.push_back(PreintegrateInterval(dataset.imu, frames[k]->t, frames[k + 1]->t,
+                                                   Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                                                   rig, options.propagation, &imu_stats));
+  }
+  summary.imu_gaps = imu_stats.gaps;
+  summary.longest_imu_gap = imu_stats.longest_gap;
+  if (imu_stats.gaps > 0) {
+    summary.warnings.push_back(std::to_string(imu_stats.gaps) + " IMU gap(s), the longest " +
+                               ToString(imu_stats.longest_gap) +
+                               " s: integrated across with the noise variances inflated x" +
+                               ToString(options.propagation.gap_noise_inflation));
+  }
+
+  // Tracks by landmark id.
+  std::map<std::uint64_t, std::vector<Observation>> tracks;
+  for (int k = 0; k < n; ++k) {
+    const sensor::FeatureFrame& frame = *frames[static_cast<size_t>(k)];
+    for (const sensor::FeatureObservation& o : frame.observations) {
+      if (o.camera != 0 && o.camera != 1) {
+        throw Error("feature frame at t = " + ToString(frame.t) + " s: camera index " +
+                    std::to_string(o.camera) + " (must be 0 or 1)");
+      }
+      if (!o.pixel.allFinite()) {
+        throw Error("feature frame at t = " + ToString(frame.t) + " s: landmark " +
+                    std::to_string(o.landmark_id) + " has a non-finite pixel");
+      }
+      std::vector<Observation>& track = tracks[o.landmark_id];
+      const bool duplicate = std::any_of(track.begin(), track.end(), [&](const Observation& x) {
+        return x.frame == k && x.camera == o.camera;
+      });
+      if (duplicate) {
+        ++summary.duplicate_observations;
+        continue;
+      }
+      track.push_back({k, o.camera, o.pixel});
+    }
+  }
+
+  // Initial values.
+  Parameters params(n, tracks.size());
+  double* const extrinsic = params.extrinsic();
+  SetPose(initial.T_IC.p, initial.T_IC.q, extrinsic);
+  {
+    // The state at the first frame: the initial state propagated to it (it is the initial
+    // time itself when the initial state comes from InitialStateFromGroundTruth).
+    ImuState x = initial.imu;
+    if (frames[0]->t > initial.t) {
+      x = PreintegrateInterval(dataset.imu, initial.t, frames[0]->t, x.b_g, x.b_a, rig,
+                               options.propagation)
+              .Predict(x);
+    }
+    const ImuState first = x;
+    std::map<double, const EstimateSample*> by_time;
+    if (options.initialisation == BatchInitialisation::kMsckf) {
+      for (const EstimateSample& e : *msckf_estimates) by_time[e.t] = &e;
+      if (!msckf_estimates->empty()) {
+        SetPose(msckf_estimates->back().p_IC, msckf_estimates->back().q_IC, extrinsic);
+      }
+    }
+    for (int k = 0; k < n; ++k) {
+      x = k == 0 ? first : preintegrations[static_cast<size_t>(k - 1)].Predict(x);
+      const auto it = by_time.find(frames[static_cast<size_t>(k)]->t);
+      if (it != by_time.end()) {
+        const EstimateSample& e = *it->second;
+        x = {e.p_WI, e.q_WI, e.v_W, e.b_g, e.b_a};
+      }
+      SetImuState(x, params.pose(k), params.sb(k));
+    }
+  }
+
+  // Landmarks triangulated from the initial poses.
+  const sensor::RigidTransform T_IC0{PositionOf(extrinsic), RotationOf(extrinsic)};
+  const auto camera_pose = [&](int frame, int camera) {
+    const double* pose = params.pose(frame);
+    const sensor::RigidTransform T_WI{PositionOf(pose), RotationOf(pose)};
+    sensor::RigidTransform T_WC = T_WI * T_IC0;
+    if (camera == 1) T_WC = T_WC * rig.T_C0C1();
+    return T_WC;
+  };
+  std::vector<std::pair<std::uint64_t, Eigen::Vector3d>> landmarks;
+  landmarks.reserve(tracks.size());
+  std::vector<TriangulationView> views;
+  for (const auto& [id, track] : tracks) {
+    views.clear();
+    for (const Observation& o : track) {
+      const sensor::RigidTransform T_WC = camera_pose(o.frame, o.camera);
+      views.push_back({T_WC.q.toRotationMatrix(), T_WC.p, o.pixel});
+    }
+    const TriangulationResult result = Triangulate(rig.camera, views, options.triangulation);
+    if (result.ok()) {
+      landmarks.emplace_back(id, result.p_W);
+    } else {
+      ++summary.landmarks_rejected;
+    }
+  }
+  summary.landmarks = static_cast<long>(landmarks.size());
+  if (landmarks.empty()) {
+    throw Error("the batch estimator triangulated no landmark (" +
+                std::to_string(summary.landmarks_rejected) +
+                " rejected): the frames see too little parallax");
+  }
+
+  // The problem.
+  ceres::Problem::Options problem_options;
+  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  batch::PoseManifold pose_manifold;
+  std::unique_ptr<ceres::LossFunction> loss;
+  if (options.robust_loss == RobustLoss::kHuber) {
+    loss = std::make_unique<ceres::HuberLoss>(options.loss_scale);
+  } else if (options.robust_loss == RobustLoss::kCauchy) {
+    loss = std::make_unique<ceres::CauchyLoss>(options.loss_scale);
+  }
+  for (int k = 0; k < n; ++k) {
+    problem.AddParameterBlock(params.pose(k), batch::kPoseSize, &pose_manifold);
+    problem.AddParameterBlock(params.sb(k), batch::kSpeedBiasSize);
+  }
+  problem.AddParameterBlock(extrinsic, batch::kPoseSize, &pose_manifold);
+  if (!options.calibrate_extrinsics) problem.SetParameterBlockConstant(extrinsic);
+
+  // Priors: the first state around the initial one (biases around zero), T_IC around its
+  // initial value.
+  const PriorStdDevs& prior = options.prior;
+  problem.AddResidualBlock(
+      batch::PosePriorFactor::Create(PositionOf(params.pose(0)), RotationOf(params.pose(0)),
+                                     prior.position, prior.orientation),
+      nullptr, params.pose(0));
+  {
+    Eigen::Matrix<double, 9, 1> x0, sigma;
+    x0 << Eigen::Map<const Eigen::Vector3d>(params.sb(0)), Eigen::Vector3d::Zero(),
+        Eigen::Vector3d::Zero();
+    sigma << Eigen::Vector3d::Constant(prior.velocity), Eigen::Vector3d::Constant(prior.gyro_bias),
+        Eigen::Vector3d::Constant(prior.accel_bias);
+    problem.AddResidualBlock(batch::SpeedBiasPriorFactor::Create(x0, sigma), nullptr, params.sb(0));
+  }
+  if (options.calibrate_extrinsics) {
+    problem.AddResidualBlock(batch::PosePriorFactor::Create(initial.T_IC.p, initial.T_IC.q,
+                                                            rig.prior_std_p_IC, rig.prior_std_q_IC),
+                             nullptr, extrinsic);
+  }
+
+  // The IMU and bias random-walk factors.
+  const double noise = options.propagation.noise_scale;
+  for (int k = 0; k + 1 < n; ++k) {
+    const ImuPreintegration& p = preintegrations[static_cast<size_t>(k)];
+    problem.AddResidualBlock(batch::ImuFactor::Create(p), nullptr, params.pose(k), params.sb(k),
+                             params.pose(k + 1), params.sb(k + 1));
+    problem.AddResidualBlock(
+        batch::BiasRandomWalkFactor::Create(p.dt(), rig.imu_noise.gyro_random_walk * noise,
+                                            rig.imu_noise.accel_random_walk * noise),
+        nullptr, params.sb(k), params.sb(k + 1));
+  }
+
+  // The reprojections.
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  const double sigma_px = rig.pixel_noise * options.pixel_noise_scale;
+  for (size_t i = 0; i < landmarks.size(); ++i) {
+    Eigen::Map<Eigen::Vector3d>{params.point(i)} = landmarks[i].second;
+    for (const Observation& o : tracks[landmarks[i].first]) {
+      problem.AddResidualBlock(
+          batch::ReprojectionFactor::Create(rig.camera, rig.baseline, o.camera, o.pixel, sigma_px),
+          loss.get(), params.pose(o.frame), extrinsic, params.point(i));
+      ++summary.observations;
+    }
+    ordering->AddElementToGroup(params.point(i), 0);
+  }
+  for (int k = 0; k < n; ++k) {
+    ordering->AddElementToGroup(params.pose(k), 1);
+    ordering->AddElementToGroup(params.sb(k), 1);
+  }
+  ordering->AddElementToGroup(extrinsic, 1);
+
+  // The solve.
+  ceres::Solver::Options solver;
+  solver.minimizer_type = ceres::TRUST_REGION;
+  solver.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  solver.linear_solver_type = options.linear_solver == BatchLinearSolver::kSparseSchur
+                                  ? ceres::SPARSE_SCHUR
+                                  : ceres::DENSE_SCHUR;
+  solver.linear_solver_ordering = ordering;
+  solver.max_num_iterations = options.max_iterations;
+  solver.function_tolerance = options.function_tolerance;
+  solver.gradient_tolerance = options.gradient_tolerance;
+  solver.parameter_tolerance = options.parameter_tolerance;
+  solver.num_threads = options.threads;
+  // Eigen's sparse Cholesky, not CHOLMOD: CHOLMOD's BLAS may run threads of its own, which
+  // changed the last bits from one run to the next (TheSameInputGivesTheSameBits).
+  solver.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+  solver.logging_type = ceres::SILENT;
+  std::string why;
+  if (!solver.IsValid(&why)) throw Error("batch estimator: Ceres refuses the options: " + why);
+  ceres::Solver::Summary result;
+  ceres::Solve(solver, &problem, &result);
+  summary.iterations = static_cast<int>(result.iterations.size());
+  summary.initial_cost = result.initial_cost;
+  summary.final_cost = result.final_cost;
+  summary.termination = TerminationName(result.termination_type);
+  summary.message = result.message;
+  summary.solve_time = result.total_time_in_seconds;
+  summary.converged = result.termination_type == ceres::CONVERGENCE;
+  if (result.termination_type == ceres::FAILURE || result.termination_type == ceres::USER_FAILURE ||
+      !std::isfinite(result.final_cost)) {
+    throw Error("batch estimator: the solve failed (" + summary.termination + ": " +
+                result.message + ")");
+  }
+  if (!summary.converged) {
+    summary.warnings.push_back("the batch solve did not converge in " +
+                               std::to_string(summary.iterations) + " iterations (" +
+                               summary.termination + ": " + result.message +
+                               "); its estimates are the last iterate");
+  }
+
+  // Marginal covariances, in the tangent order of estimate.h: pose [δp δθ], speed and
+  // biases [δv δb_g δb_a], T_IC [δp_IC δθ_IC].
+  std::vector<Matrix21d> covariances(static_cast<size_t>(n), Matrix21d::Zero());
+  if (options.covariance) {
+    const auto covariance_start = Clock::now();
+    ceres::Covariance::Options covariance_options;
+    covariance_options.num_threads = options.threads;
+    covariance_options.algorithm_type = ceres::SPARSE_QR;
+    // SuiteSparseQR: Eigen's sparse QR took 15 times as long.
+    covariance_options.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+    ceres::Covariance covariance(covariance_options);
+    std::vector<std::pair<const double*, const double*>> pairs;
+    for (int k = 0; k < n; ++k) {
+      const double* pose = params.pose(k);
+      const double* sb = params.sb(k);
+      pairs.emplace_back(pose, pose);
+      pairs.emplace_back(pose, sb);
+      pairs.emplace_back(sb, sb);
+      if (options.calibrate_extrinsics) {
+        pairs.emplace_back(pose, extrinsic);
+        pairs.emplace_back(sb, extrinsic);
+      }
+    }
+    if (options.calibrate_extrinsics) pairs.emplace_back(extrinsic, extrinsic);
+    const bool computed = covariance.Compute(pairs, &problem);
+    if (!computed) {
+      throw Error(
+          "batch estimator: the covariance could not be computed (the information matrix is "
+          "rank deficient or ill-conditioned)");
+    }
+    Eigen::Matrix<double, 6, 6, Eigen::RowMajor> extrinsic_cov =
+        Eigen::Matrix<double, 6, 6, Eigen::RowMajor>::Zero();
+    if (options.calibrate_extrinsics) {
+      covariance.GetCovarianceBlockInTangentSpace(extrinsic, extrinsic, extrinsic_cov.data());
+    }
+    for (int k = 0; k < n; ++k) {
+      const double* pose = params.pose(k);
+      const double* sb = params.sb(k);
+      Eigen::Matrix<double, 6, 6, Eigen::RowMajor> pp;
+      Eigen::Matrix<double, 6, 9, Eigen::RowMajor> ps;
+      Eigen::Matrix<double, 9, 9, Eigen::RowMajor> ss;
+      covariance.GetCovarianceBlockInTangentSpace(pose, pose, pp.data());
+      covariance.GetCovarianceBlockInTangentSpace(pose, sb, ps.data());
+      covariance.GetCovarianceBlockInTangentSpace(sb, sb, ss.data());
+      Matrix21d& P = covariances[static_cast<size_t>(k)];
+      P.block<6, 6>(0, 0) = pp;
+      P.block<6, 9>(0, 6) = ps;
+      P.block<9, 6>(6, 0) = ps.transpose();
+      P.block<9, 9>(6, 6) = ss;
+      if (options.calibrate_extrinsics) {
+        Eigen::Matrix<double, 6, 6, Eigen::RowMajor> pe;
+        Eigen::Matrix<double, 9, 6, Eigen::RowMajor> se;
+        covariance.GetCovarianceBlockInTangentSpace(pose, extrinsic, pe.data());
+        covariance.GetCovarianceBlockInTangentSpace(sb, extrinsic, se.data());
+        P.block<6, 6>(0, 15) = pe;
+        P.block<6, 6>(15, 0) = pe.transpose();
+        P.block<9, 6>(6, 15) = se;
+        P.block<6, 9>(15, 6) = se.transpose();
+        P.block<6, 6>(15, 15) = extrinsic_cov;
+      }
+      P = (0.5 * (P + P.transpose())).eval();
+    }
+    summary.covariance_time = Since(covariance_start);
+  }
+
+  std::vector<EstimateSample> estimates(static_cast<size_t>(n));
+  const Eigen::Vector3d p_IC = PositionOf(extrinsic);
+  const Eigen::Quaterniond q_IC = RotationOf(extrinsic).normalized();
+  for (int k = 0; k < n; ++k) {
+    const ImuState x = GetImuState(params.pose(k), params.sb(k));
+    EstimateSample& e = estimates[static_cast<size_t>(k)];
+    e.t = frames[static_cast<size_t>(k)]->t;
+    e.p_WI = x.p_WI;
+    e.q_WI = x.q_WI.normalized();
+    e.v_W = x.v_W;
+    e.b_g = x.b_g;
+    e.b_a = x.b_a;
+    e.p_IC = p_IC;
+    e.q_IC = q_IC;
+    e.covariance = covariances[static_cast<size_t>(k)];
+    if (!e.p_WI.allFinite() || !e.v_W.allFinite() || !e.p_IC.allFinite() ||
+        !e.covariance.allFinite()) {
+      throw Error("batch estimator: non-finite estimate at t = " + ToString(e.t) + " s");
+    }
+  }
+  summary.total_time = Since(start);
+  if (summary_out) *summary_out = std::move(summary);
+  return estimates;
+}
+
+}  // namespace oat::estimation

@@ -1,0 +1,386 @@
+#include "oat/estimation/batch_estimator.h"
+
+#include <ceres/gradient_checker.h>
+#include <ceres/manifold_test_utils.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+#include "oat/common/constants.h"
+#include "oat/common/random.h"
+#include "oat/common/so3.h"
+#include "oat/common/test_errors.h"
+#include "oat/estimation/batch_residuals.h"
+#include "oat/estimation/chi_squared.h"
+#include "oat/estimation/estimator.h"
+#include "oat/estimation/evaluation.h"
+#include "oat/estimation/msckf.h"
+#include "oat/estimation/test_datasets.h"
+
+namespace oat::estimation {
+namespace {
+
+using oat::testing::ErrorOf;
+using testing::MakeSyntheticDataset;
+using testing::SyntheticOptions;
+
+bool Contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+/// A random pose block: p ~ N(0, 1) m, q uniform-ish.
+std::vector<double> RandomPose(Random* rng) {
+  const Eigen::Vector3d p = rng->Gaussian<3>();
+  const Eigen::Quaterniond q = QuaternionExp(Eigen::Vector3d(rng->Gaussian<3>()));
+  return {p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w()};
+}
+
+std::vector<double> RandomVector(Random* rng, int n, double scale) {
+  std::vector<double> x(static_cast<size_t>(n));
+  for (double& v : x) v = scale * rng->Gaussian();
+  return x;
+}
+
+/// ceres::GradientChecker: the cost function's (automatic) Jacobians in the tangent spaces
+/// against central differences. Each block's largest difference must be below 1e-6 of its
+/// largest entry (the checker's own per-entry relative test fails on entries that are zero
+/// up to rounding, 1e-13 against 1e-11).
+void ExpectGradientsMatch(const ceres::CostFunction& cost,
+                          const std::vector<const ceres::Manifold*>& manifolds,
+                          const std::vector<std::vector<double>>& blocks, const char* name) {
+  ceres::NumericDiffOptions numeric;
+  numeric.relative_step_size = 1e-6;
+  const ceres::GradientChecker checker(&cost, &manifolds, numeric);
+  std::vector<const double*> parameters;
+  for (const std::vector<double>& b : blocks) parameters.push_back(b.data());
+  ceres::GradientChecker::ProbeResults results;
+  checker.Probe(parameters.data(), 1e-6, &results);
+  ASSERT_TRUE(results.return_value) << name;
+  ASSERT_EQ(results.local_jacobians.size(), blocks.size());
+  double worst = 0.0;
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    const ceres::Matrix& J = results.local_jacobians[b];
+    const ceres::Matrix& N = results.local_numeric_jacobians[b];
+    const double scale = std::max(J.cwiseAbs().maxCoeff(), 1e-12);
+    const double error = (J - N).cwiseAbs().maxCoeff() / scale;
+    worst = std::max(worst, error);
+    EXPECT_LT(error, 1e-6) << name << ", block " << b << "\n" << J << "\n" << N;
+    EXPECT_GT(J.cwiseAbs().maxCoeff(), 0.0) << name << ", block " << b;
+  }
+  std::printf("%s: largest Jacobian difference %.1e of the block's largest entry\n", name, worst);
+}
+
+TEST(BatchResidualsTest, TheRightPerturbedPoseManifoldIsAManifold) {
+  using namespace ceres;  // the matchers of EXPECT_THAT_MANIFOLD_INVARIANTS_HOLD
+  const batch::PoseManifold manifold;
+  Random rng(3);
+  for (int trial = 0; trial < 3; ++trial) {
+    const std::vector<double> a = RandomPose(&rng), b = RandomPose(&rng);
+    const Vector x = Eigen::Map<const Vector>(a.data(), 7);
+    const Vector y = Eigen::Map<const Vector>(b.data(), 7);
+    const Vector delta = 0.3 * Vector(rng.Gaussian<6>());
+    EXPECT_THAT_MANIFOLD_INVARIANTS_HOLD(manifold, x, delta, y, 1e-9);
+  }
+  // And its perturbation is the right one: Plus(q, δ) = q ⊗ Exp(δ).
+  const std::vector<double> a = RandomPose(&rng);
+  const double delta[6] = {0, 0, 0, 0.1, -0.2, 0.3};
+  double out[7];
+  manifold.Plus(a.data(), delta, out);
+  const Eigen::Quaterniond expected = Eigen::Map<const Eigen::Quaterniond>(a.data() + 3) *
+                                      QuaternionExp(Eigen::Vector3d(0.1, -0.2, 0.3));
+  EXPECT_LT(
+      RotationAngle(Eigen::Quaterniond(Eigen::Map<const Eigen::Quaterniond>(out + 3)), expected),
+      1e-14);
+}
+
+TEST(BatchResidualsTest, EveryResidualsJacobianMatchesCentralDifferences) {
+  const batch::PoseManifold pose_manifold;
+  Random rng(11);
+  SyntheticOptions o;
+  o.duration = 1.0;
+  o.landmarks_per_frame = 4;
+  const sensor::Dataset d = MakeSyntheticDataset(o);
+  const ImuPreintegration preintegration = PreintegrateInterval(
+      d.imu, 0.2, 0.3, Eigen::Vector3d(0.01, 0, 0), Eigen::Vector3d(0, 0.1, 0), d.calibration, {});
+  {
+    const std::unique_ptr<ceres::CostFunction> cost(batch::ImuFactor::Create(preintegration));
+    for (int trial = 0; trial < 3; ++trial) {
+      ExpectGradientsMatch(*cost, {&pose_manifold, nullptr, &pose_manifold, nullptr},
+                           {RandomPose(&rng), RandomVector(&rng, 9, 0.1), RandomPose(&rng),
+                            RandomVector(&rng, 9, 0.1)},
+                           "IMU factor");
+    }
+  }
+  {
+    const std::unique_ptr<ceres::CostFunction> cost(
+        batch::BiasRandomWalkFactor::Create(0.1, 3.88e-5, 6e-3));
+    ExpectGradientsMatch(*cost, {nullptr, nullptr},
+                         {RandomVector(&rng, 9, 0.1), RandomVector(&rng, 9, 0.1)},
+                         "bias random walk");
+  }
+  for (const int camera : {0, 1}) {
+    const std::unique_ptr<ceres::CostFunction> cost(batch::ReprojectionFactor::Create(
+        d.calibration.camera, d.calibration.baseline, camera, Eigen::Vector2d(300, 200), 1.0));
+    // The vehicle at the origin, the camera looking along the IMU's x, a landmark ahead.
+    const std::vector<double> pose{0.1, -0.2, 0.05, 0, 0, 0.0998, 0.995};
+    const sensor::RigidTransform T = testing::TrueExtrinsics();
+    const std::vector<double> extrinsic{T.p.x(), T.p.y(), T.p.z(), T.q.x(),
+                                        T.q.y(), T.q.z(), T.q.w()};
+    ExpectGradientsMatch(*cost, {&pose_manifold, &pose_manifold, nullptr},
+                         {pose, extrinsic, {5.0, 1.0, 0.5}},
+                         camera == 0 ? "reprojection, left" : "reprojection, right");
+  }
+  {
+    // Within 0.5 rad of the prior's mean, where a prior is evaluated (Log is discontinuous
+    // at π, which a random pair of rotations may approach).
+    const Eigen::Quaterniond q0 = QuaternionExp(Eigen::Vector3d(0.1, 0.2, 0.3));
+    const std::unique_ptr<ceres::CostFunction> cost(
+        batch::PosePriorFactor::Create(Eigen::Vector3d(1, 2, 3), q0, 0.01, 0.02));
+    const Eigen::Quaterniond q = q0 * QuaternionExp(Eigen::Vector3d(0.3, -0.2, 0.25));
+    ExpectGradientsMatch(*cost, {&pose_manifold}, {{1.1, 2.2, 2.9, q.x(), q.y(), q.z(), q.w()}},
+                         "pose prior");
+  }
+  {
+    const std::unique_ptr<ceres::CostFunction> cost(batch::SpeedBiasPriorFactor::Create(
+        Eigen::Matrix<double, 9, 1>::Constant(0.1), Eigen::Matrix<double, 9, 1>::Constant(0.2)));
+    ExpectGradientsMatch(*cost, {nullptr}, {RandomVector(&rng, 9, 0.1)}, "speed-bias prior");
+  }
+}
+
+TEST(BatchResidualsTest, TheImuFactorIsZeroAtThePredictedState) {
+  // Its residual vanishes where the preintegration's own prediction puts state j, for
+  // biases away from the linearisation point too (the prediction uses the same correction).
+  SyntheticOptions o;
+  o.duration = 1.0;
+  o.landmarks_per_frame = 4;
+  const sensor::Dataset d = MakeSyntheticDataset(o);
+  const ImuPreintegration p = PreintegrateInterval(d.imu, 0.2, 0.3, Eigen::Vector3d::Zero(),
+                                                   Eigen::Vector3d::Zero(), d.calibration, {});
+  const ImuState x_i{Eigen::Vector3d(1, 2, 3), QuaternionExp(Eigen::Vector3d(0.1, -0.3, 0.2)),
+                     Eigen::Vector3d(0.5, -0.1, 0.2), Eigen::Vector3d(0.002, 0, -0.001),
+                     Eigen::Vector3d(0.02, 0.01, 0)};
+  const ImuState x_j = p.Predict(x_i);
+  const auto pose = [](const ImuState& x) {
+    return std::vector<double>{x.p_WI.x(), x.p_WI.y(), x.p_WI.z(), x.q_WI.x(),
+                               x.q_WI.y(), x.q_WI.z(), x.q_WI.w()};
+  };
+  const auto sb = [](const ImuState& x) {
+    return std::vector<double>{x.v_W.x(), x.v_W.y(), x.v_W.z(), x.b_g.x(), x.b_g.y(),
+                               x.b_g.z(), x.b_a.x(), x.b_a.y(), x.b_a.z()};
+  };
+  const batch::ImuFactor factor(p);
+  const std::vector<double> a = pose(x_i), b = sb(x_i), c = pose(x_j), e = sb(x_j);
+  double r[9];
+  ASSERT_TRUE(factor(a.data(), b.data(), c.data(), e.data(), r));
+  const Eigen::Map<Eigen::Matrix<double, 9, 1>> residual(r);
+  EXPECT_LT(residual.norm(), 1e-6);
+}
+
+sensor::Dataset NoiseFreeDataset(double imu_rate) {
+  SyntheticOptions o;
+  o.landmarks_per_frame = 40;
+  o.imu_rate = imu_rate;
+  o.imu_noise = o.pixel_noise = false;
+  o.perturb_extrinsics = true;  // T_IC starts 5 cm / 1° per axis (σ) off
+  return MakeSyntheticDataset(o);
+}
+
+TEST(BatchEstimatorTest, NoiseFreeDataConvergesToTheTruthFromEitherInitialisation) {
+  // Exact IMU samples and pixels, T_IC_initial off by the prior's draw. The T_IC prior (σ 5 cm,
+  // 1°) would pull the optimum towards T_IC_initial by ~(σ_posterior/σ_prior)² of the offset
+  // (1e-5 m: p_IC is seen through the IMU's noise), so here it is made uninformative (σ 10 m,
+  // 1 rad), and the pixels are weighted as exact (σ 1e-3 px). What is left is the
+  // preintegration's model of the inputs, linear between samples (preintegration_test.cc),
+  // O(Δt²): 1e-6 m on p_IC at the rig's 400 Hz (measured 9.96e-7 with the prior at the
+  // truth), 4e-8 m at 2 kHz. The 1e-6 m bound is checked at 2 kHz, from the IMU integration
+  // and from the MSCKF's estimates; 400 Hz is held to 3e-6 m.
+  for (const double rate : {2000.0, 400.0}) {
+    sensor::Dataset d = NoiseFreeDataset(rate);
+    d.calibration.prior_std_p_IC = 10.0;
+    d.calibration.prior_std_q_IC = 1.0;
+    const InitialState initial = InitialStateFromGroundTruth(d);
+    const std::vector<EstimateSample> msckf = RunMsckf(d, {}, initial);
+    for (const BatchInitialisation init :
+         {BatchInitialisation::kImu, BatchInitialisation::kMsckf}) {
+      if (rate == 400.0 && init == BatchInitialisation::kMsckf) continue;
+      BatchOptions options;
+      options.initialisation = init;
+      options.pixel_noise_scale = 1e-3;
+      BatchSummary summary;
+      const std::vector<EstimateSample> estimates = RunBatch(d, options, initial, &summary, &msckf);
+      ASSERT_EQ(estimates.size(), d.frames.size());
+      EXPECT_TRUE(summary.converged) << summary.Status();
+      const Evaluation ev = EvaluateEstimates(estimates, d);
+      std::printf(
+          "noise-free, IMU at %.0f Hz, from %s: p_IC error %.2e m, q_IC error %.2e rad, final "
+          "position error %.2e m; %d iterations\n",
+          rate, std::string(EnumName(init)).c_str(), ev.summary.final_p_IC_error_norm,
+          ev.summary.final_q_IC_error, ev.summary.final_position_error, summary.iterations);
+      const double bound = rate == 2000.0 ? 1e-6 : 3e-6;
+      EXPECT_LT(ev.summary.final_p_IC_error_norm, bound) << rate;
+      EXPECT_LT(ev.summary.final_q_IC_error, bound) << rate;
+      EXPECT_LT(ev.summary.final_position_error, 10 * bound) << rate;
+      // Rejected: tracks of one stereo pair alone (no parallax), at the ends of the flight.
+      EXPECT_LT(summary.landmarks_rejected, summary.landmarks / 5);
+    }
+  }
+}
+
+TEST(BatchEstimatorTest, BothInitialisationsReachTheSameOptimumOnNoisyData) {
+  SyntheticOptions o;
+  o.landmarks_per_frame = 40;
+  o.seed = 5;
+  const sensor::Dataset d = MakeSyntheticDataset(o);
+  const InitialState initial = InitialStateFromGroundTruth(d);
+  const std::vector<EstimateSample> msckf = RunMsckf(d, {}, initial);
+  BatchOptions options;
+  BatchSummary from_imu, from_msckf;
+  const std::vector<EstimateSample> a = RunBatch(d, options, initial, &from_imu);
+  options.initialisation = BatchInitialisation::kMsckf;
+  const std::vector<EstimateSample> b = RunBatch(d, options, initial, &from_msckf, &msckf);
+  std::printf("imu: %s\nmsckf: %s\n", from_imu.BriefReport().c_str(),
+              from_msckf.BriefReport().c_str());
+  EXPECT_TRUE(from_imu.converged);
+  EXPECT_TRUE(from_msckf.converged);
+  // (The MSCKF's start is not the cheaper one: its filtered states jump at each update, which
+  // the IMU factors between them price highly.)
+  EXPECT_NEAR(from_imu.final_cost, from_msckf.final_cost, 1e-6 * from_imu.final_cost);
+  EXPECT_LT((a.back().p_IC - b.back().p_IC).norm(), 1e-6);
+}
+
+TEST(BatchEstimatorTest, IsConsistentAndNoWorseThanTheMsckfOverTwentyMonteCarloRuns) {
+  // The MSCKF's Monte Carlo (msckf_test.cc): 20 runs, 40 landmarks, 6 s, the initial state
+  // drawn from the prior and the true initial biases from the bias prior. The NEES of T_IC
+  // (6 dof) from the batch's marginal covariance, averaged over the runs, inside the 95 %
+  // band [4.58, 7.61]; and the batch's median |p_IC error| no larger than the MSCKF's on the
+  // same data (the batch optimum uses every measurement at once).
+  const int runs = 20;
+  double nees = 0.0, pose_nees = 0.0;
+  std::vector<double> batch_errors, msckf_errors;
+  for (int run = 0; run < runs; ++run) {
+    SyntheticOptions o;
+    o.landmarks_per_frame = 40;
+    o.seed = 100 + run;
+    const BatchOptions options;
+    Random rng(DeriveSeed(o.seed, "bias"));
+    o.initial_gyro_bias = options.prior.gyro_bias * rng.Gaussian<3>();
+    o.initial_accel_bias = options.prior.accel_bias * rng.Gaussian<3>();
+    const sensor::Dataset d = MakeSyntheticDataset(o);
+    const InitialState initial = testing::PerturbedInitialState(d, options.prior, o.seed);
+    BatchSummary summary;
+    const Evaluation batch = EvaluateEstimates(RunBatch(d, options, initial, &summary), d);
+    const Evaluation msckf = EvaluateEstimates(RunMsckf(d, {}, initial), d);
+    ASSERT_TRUE(summary.converged) << "run " << run << ": " << summary.Status();
+    ASSERT_TRUE(batch.samples.back().has_nees_extrinsics);
+    nees += batch.samples.back().nees_extrinsics / runs;
+    pose_nees += batch.samples.back().nees_pose / runs;
+    batch_errors.push_back(batch.summary.final_p_IC_error_norm);
+    msckf_errors.push_back(msckf.summary.final_p_IC_error_norm);
+  }
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  };
+  const NeesBand band = AverageNeesBand(runs, 6);
+  std::printf(
+      "batch over %d runs: NEES of T_IC %.2f, of the final pose %.2f (band [%.2f, %.2f]); "
+      "median |p_IC error| batch %.2f mm, MSCKF %.2f mm\n",
+      runs, nees, pose_nees, band.lower, band.upper, 1e3 * median(batch_errors),
+      1e3 * median(msckf_errors));
+  EXPECT_TRUE(band.Contains(nees)) << nees;
+  EXPECT_TRUE(band.Contains(pose_nees)) << pose_nees;
+  EXPECT_LE(median(batch_errors), median(msckf_errors));
+}
+
+TEST(BatchEstimatorTest, FixedExtrinsicsStayAtTheirInitialValue) {
+  SyntheticOptions o;
+  o.duration = 2.0;
+  const sensor::Dataset d = MakeSyntheticDataset(o);
+  BatchOptions options;
+  options.calibrate_extrinsics = false;
+  const std::vector<EstimateSample> estimates =
+      RunBatch(d, options, InitialStateFromGroundTruth(d));
+  for (const EstimateSample& e : estimates) {
+    EXPECT_EQ(e.p_IC, d.calibration.T_IC_initial.p);
+    EXPECT_LT(RotationAngle(e.q_IC, d.calibration.T_IC_initial.q), 1e-15);
+    EXPECT_EQ((e.covariance.block<6, 21>(15, 0).norm()), 0.0);
+    EXPECT_GT(e.covariance(0, 0), 0.0);
+  }
+}
+
+TEST(BatchEstimatorTest, ANonConvergedSolveIsReportedNotHidden) {
+  SyntheticOptions o;
+  o.duration = 2.0;
+  const sensor::Dataset d = MakeSyntheticDataset(o);
+  BatchOptions options;
+  options.max_iterations = 1;
+  BatchSummary summary;
+  const std::vector<EstimateSample> estimates =
+      RunBatch(d, options, InitialStateFromGroundTruth(d), &summary);
+  EXPECT_FALSE(summary.converged);
+  EXPECT_EQ(summary.termination, "NO_CONVERGENCE");
+  EXPECT_TRUE(Contains(summary.BriefReport(), "not converged (NO_CONVERGENCE"));
+  ASSERT_EQ(summary.warnings.size(), 1u);
+  EXPECT_TRUE(Contains(summary.warnings[0], "did not converge in"));
+  // Through RunEstimator, the warning reaches the run's warnings (and the CLI's stderr).
+  EstimatorOptions through;
+  through.estimator = EstimatorKind::kBatch;
+  through.batch.max_iterations = 1;
+  const EstimatorRun run = RunEstimator(d, through);
+  EXPECT_FALSE(run.batch.converged);
+  EXPECT_TRUE(std::any_of(run.warnings.begin(), run.warnings.end(),
+                          [](const std::string& w) { return Contains(w, "did not converge"); }));
+}
+
+TEST(BatchEstimatorTest, BadInputsAreErrorsThatNameThem) {
+  SyntheticOptions o;
+  o.duration = 1.0;
+  const sensor::Dataset d = MakeSyntheticDataset(o);
+  const InitialState initial = InitialStateFromGroundTruth(d);
+  BatchOptions options;
+  options.max_iterations = 0;
+  EXPECT_TRUE(Contains(ErrorOf([&] { RunBatch(d, options, initial); }),
+                       "max_iterations = 0: must be in [1, 10000]"));
+  options = {};
+  options.prior.velocity = -1;
+  EXPECT_TRUE(Contains(ErrorOf([&] { RunBatch(d, options, initial); }), "prior.velocity = -1"));
+  options = {};
+  options.initialisation = BatchInitialisation::kMsckf;
+  EXPECT_TRUE(Contains(ErrorOf([&] { RunBatch(d, options, initial); }), "no MSCKF estimates"));
+  SyntheticOptions po = o;
+  po.mode = sensor::SensorMode::kPose;
+  const sensor::Dataset pose = MakeSyntheticDataset(po);
+  EXPECT_TRUE(Contains(ErrorOf([&] { RunBatch(pose, {}, InitialStateFromGroundTruth(pose)); }),
+                       "needs a stereo dataset"));
+  sensor::Dataset one = d;
+  one.frames.resize(1);
+  EXPECT_TRUE(
+      Contains(ErrorOf([&] { RunBatch(one, {}, initial); }), "at least two feature frames"));
+  sensor::Dataset bad = d;
+  bad.frames[3].observations[0].camera = 2;
+  EXPECT_TRUE(Contains(ErrorOf([&] { RunBatch(bad, {}, initial); }), "camera index 2"));
+  bad = d;
+  bad.imu.clear();
+  EXPECT_TRUE(Contains(ErrorOf([&] { RunBatch(bad, {}, initial); }), "needs IMU samples"));
+}
+
+TEST(BatchEstimatorTest, TheSameInputGivesTheSameBits) {
+  SyntheticOptions o;
+  o.duration = 2.0;
+  const sensor::Dataset d = MakeSyntheticDataset(o);
+  const InitialState initial = InitialStateFromGroundTruth(d);
+  const std::vector<EstimateSample> a = RunBatch(d, {}, initial);
+  const std::vector<EstimateSample> b = RunBatch(d, {}, initial);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a[k].p_WI, b[k].p_WI);
+    EXPECT_EQ(a[k].p_IC, b[k].p_IC);
+    EXPECT_EQ(a[k].covariance, b[k].covariance);
+  }
+}
+
+}  // namespace
+}  // namespace oat::estimation
