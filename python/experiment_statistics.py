@@ -21,7 +21,8 @@ Input, DIR/:
   summary.csv   one row per run, columns found by name: trial,method,landmarks,status,
                 acceleration_cost [m^2/s^4],sse_p_IC [m^2],final_err_p_norm [m],
                 final_err_q_deg [deg], and optionally the twelve metric columns
-                metric_<e2log|stochastic>_<subblock|marginal>_<trace|min_eig|log_det>.
+                metric_<e2log|stochastic>_<subblock|marginal>_<trace|min_eig|log_det>, and
+                optionally batch_status and batch_final_err_p_norm [m] (the batch estimator).
                 Runs whose status is not ok are skipped with a warning.
   report.md     (optional) gets the statistics section between the marker lines
                 <!-- oat-statistics:begin --> and <!-- oat-statistics:end -->, which are
@@ -29,7 +30,8 @@ Input, DIR/:
 
 Output, DIR/ (each written atomically, one line per file on stdout):
   statistics.csv  one row per statistic: section,level,method,other,quantity,statistic,value,
-                  ci_low,ci_high,n,p_value,p_holm. Sections summary, paired, target, spearman.
+                  ci_low,ci_high,n,p_value,p_holm. Sections summary, paired, target, spearman,
+                  prediction, estimator (with batch runs).
                   An empty field: not applicable; nan: not computable (n too small).
   statistics.md   the Markdown section "## Statistics" (tables and the cost-accuracy text)
   report.md       the same section inserted between the markers
@@ -301,6 +303,9 @@ class Run:
     # p_IC [m] and q_IC [deg].
     err_axes: tuple = (NAN, NAN, NAN)
     sigmas: dict = None   # SIGMA_COLUMNS -> value
+    # The batch estimator's final |p_IC error| [m] on the same flight (issue 17's columns
+    # batch_status, batch_final_err_p_norm): nan unless it ran and converged.
+    batch_err_p: float = NAN
 
 
 def trial_key(trial):
@@ -450,9 +455,13 @@ class Study:
         err_axes = tuple(metric_value(field(row, f"final_err_p{a}"), path, line,
                                       f"final_err_p{a}") for a in AXES)
         sigmas = {c: metric_value(field(row, c), path, line, c) for c in SIGMA_COLUMNS}
+        batch = NAN
+        if row.get("batch_status") == "ok":
+            batch = metric_value(field(row, "batch_final_err_p_norm"), path, line,
+                                 "batch_final_err_p_norm")
         self.runs[key] = Run(numbers["final_err_p_norm"], numbers["final_err_q_deg"],
                              numbers["sse_p_IC"], numbers["acceleration_cost"], metrics,
-                             err_axes, sigmas)
+                             err_axes, sigmas, batch)
         self.costs.setdefault((trial, method), numbers["acceleration_cost"])
 
     def ok(self, method, level):
@@ -583,6 +592,45 @@ def paired_rows(study, seed, n_resamples):
     tested = [r for r in rows if r.quantity == "final_err_p_ratio"]
     for row, adjusted in zip(tested, holm([r.p_value for r in tested])):
         row.p_holm = float(adjusted)
+    return rows
+
+
+def estimator_rows(study, seed, n_resamples):
+    """The batch estimator against the MSCKF on the same flights (docs/experiment.md, "Two
+    estimators"), when summary.csv has batch runs: per level and method the paired ratio
+    e_MSCKF / e_batch (other = "batch"), and, under the batch estimator, every method against
+    the reference (other = the reference), each with its Wilcoxon p; Holm over each family."""
+    rows = []
+    if not any(math.isfinite(r.batch_err_p) for r in study.runs.values()):
+        return rows
+    ref = study.reference
+    for level in study.levels:
+        for m in study.methods:
+            runs = [r for _, r in study.ok(m.name, level) if math.isfinite(r.batch_err_p)]
+            values = [r.batch_err_p * MM for r in runs]
+            key = seed_key("estimator", level, m.name, "", "batch_final_err_p_mm", "median")
+            rows.append(estimate_row("estimator", level, m.name, "", "batch_final_err_p_mm",
+                                     "median", location(values, "median", seed, key,
+                                                        n_resamples)))
+            key = seed_key("estimator", level, m.name, "batch", "msckf_over_batch", "median")
+            rows.append(estimate_row("estimator", level, m.name, "batch", "msckf_over_batch",
+                                     "median", paired_comparison(
+                                         [r.err_p for r in runs], [r.batch_err_p for r in runs],
+                                         seed, key, n_resamples), test=True))
+            if m.name == ref:
+                continue
+            both = [t for t in study.trials if (t, m.name, level) in study.runs and
+                    (t, ref, level) in study.runs]
+            a = [study.runs[(t, m.name, level)].batch_err_p for t in both]
+            b = [study.runs[(t, ref, level)].batch_err_p for t in both]
+            key = seed_key("estimator", level, m.name, ref, "batch_err_p_ratio", "median")
+            rows.append(estimate_row("estimator", level, m.name, ref, "batch_err_p_ratio",
+                                     "median", paired_comparison(a, b, seed, key, n_resamples),
+                                     test=True))
+    for quantity in ("msckf_over_batch", "batch_err_p_ratio"):
+        tested = [r for r in rows if r.quantity == quantity]
+        for row, adjusted in zip(tested, holm([r.p_value for r in tested])):
+            row.p_holm = float(adjusted)
     return rows
 
 
@@ -734,7 +782,8 @@ def analyse(study, seed, n_resamples):
     """Every statistic of statistics.csv, in its order."""
     return (summary_rows(study, seed, n_resamples) + paired_rows(study, seed, n_resamples) +
             target_rows(study) + spearman_rows(study, seed, n_resamples) +
-            prediction_rows(study, seed, n_resamples))
+            prediction_rows(study, seed, n_resamples) +
+            estimator_rows(study, seed, n_resamples))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -947,6 +996,38 @@ def comparison_table(study, results):
     return lines
 
 
+def estimator_table(study, results):
+    """The batch estimator's section, or nothing when the study did not run it."""
+    if not any(r.section == "estimator" for r in results.rows):
+        return []
+    ref = study.reference
+    lines = ["### MSCKF against the batch estimator", "",
+             "The same flights estimated by the MSCKF and by the batch estimator (docs/"
+             "estimation.md, \"The batch estimator\"), over the runs whose batch solve converged. "
+             "e_M/e_B: the median over trials of the paired ratio of the final |p_IC| errors, "
+             "MSCKF over batch (above 1: the batch calibrates better); under the batch, e_A/e_ref "
+             f"is each method against {cell(study.label(ref))} on the batch's errors (below 1: "
+             "the method's gain holds under a batch calibrator). p: two-sided Wilcoxon "
+             "signed-rank test of the log ratio; p_Holm: corrected within each column's family. "
+             "[95 % bootstrap CI].", "",
+             "| landmarks | method | n | batch \\|e\\| [mm] | e_M/e_B | p_Holm | "
+             f"e_A/e_ref, batch | p_Holm |", "|---|---|---|---|---|---|---|---|"]
+    for level in study.levels:
+        for m in study.methods:
+            ratio = results.get("estimator", level, m.name, "batch", "msckf_over_batch", "median")
+            if ratio is None or ratio.n == 0:
+                continue
+            median = results.get("estimator", level, m.name, "", "batch_final_err_p_mm", "median")
+            versus = results.get("estimator", level, m.name, ref, "batch_err_p_ratio", "median")
+            lines.append("| " + " | ".join([
+                str(level), cell(study.label(m.name)), str(ratio.n), with_interval(median),
+                with_interval(ratio), f"{p_text(ratio.p_holm)} {mark(ratio.p_holm)}".rstrip(),
+                with_interval(versus) if versus else "–",
+                f"{p_text(versus.p_holm)} {mark(versus.p_holm)}".rstrip() if versus else "–"])
+                + " |")
+    return lines
+
+
 def spearman_table(study, results):
     lines = ["### Do the metrics predict the error?", ""]
     if not study.metric_columns:
@@ -1140,6 +1221,9 @@ def statistics_markdown(study, results, seed, n_resamples, figures):
     lines += comparison_table(study, results) + [""]
     lines += spearman_table(study, results) + [""]
     lines += prediction_table(study, results) + [""]
+    estimators = estimator_table(study, results)
+    if estimators:
+        lines += estimators + [""]
     lines += cost_accuracy_paragraphs(study, results) + [""]
     match = matching_lines(study, results)
     if match:

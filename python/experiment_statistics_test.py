@@ -380,6 +380,47 @@ def drop_column(path, column):
         writer.writerows(rows)
 
 
+class BatchEstimator(unittest.TestCase):
+    """The estimator section: a fabricated study whose batch errors are the MSCKF's halved, so
+    every paired ratio e_MSCKF / e_batch is 2 exactly, and one batch run did not converge."""
+
+    def test_ratios_counts_and_markdown(self):
+        tmp = tempfile.mkdtemp(prefix="oat_statistics_batch_")
+        try:
+            directory = os.path.join(tmp, "exp")
+            fabricate(directory, 12)
+            path = os.path.join(directory, "summary.csv")
+            with open(path, newline="") as f:
+                rows = list(csv.DictReader(f))
+            for row in rows:
+                row["batch_status"] = "ok"
+                row["batch_final_err_p_norm"] = repr(float(row["final_err_p_norm"]) / 2)
+            rows[0]["batch_status"] = "not_converged"  # trial 0, random, 4 landmarks
+            with open(path, "w", newline="") as f:
+                writer = csv.DictWriter(f, list(rows[0]), lineterminator="\n")
+                writer.writeheader()
+                writer.writerows(rows)
+            result = run_here(directory, "--no-figures", "--resamples", "200")
+            self.assertEqual(result.returncode, 0, result.stderr)
+            stats, _ = read_statistics(directory)
+            ratio = stats[("estimator", "40", "deterministic", "batch", "msckf_over_batch",
+                           "median")]
+            self.assertAlmostEqual(float(ratio["value"]), 2.0, places=12)
+            self.assertEqual(ratio["n"], "12")
+            self.assertLess(float(ratio["p_value"]), 0.001)  # 12 equal signs: 2 / 2^12
+            left_out = stats[("estimator", "4", "random", "batch", "msckf_over_batch", "median")]
+            self.assertEqual(left_out["n"], "11")
+            # Under the batch, the known effect deterministic / random = 0.5 is seen again.
+            versus = stats[("estimator", "400", "deterministic", "random", "batch_err_p_ratio",
+                            "median")]
+            self.assertLess(float(versus["value"]), 0.8)
+            md = read(os.path.join(directory, "statistics.md"))
+            self.assertIn("### MSCKF against the batch estimator", md)
+            self.assertIn("| 40 | Deterministic | 12 |", md)
+        finally:
+            shutil.rmtree(tmp)
+
+
 class EndToEnd(unittest.TestCase):
     """Fabricated directories through the script as a subprocess. All runs are made up front,
     in two rounds of concurrent processes; the tests check their results."""

@@ -154,6 +154,24 @@ fails_with "estimate NaN in the IMU" "imu.csv:5: column 'wx' = 'nan'" "$oat" est
 check "a failed estimate writes nothing" test ! -e "$dir/x.csv"
 printf 'estimator:\n  max_clone: 3\n' > "$dir/est_bad.yaml"
 fails_with "estimate unknown key" "estimator.max_clone: unknown key" "$oat" estimate "$dir/ds" --config "$dir/est_bad.yaml" -o "$dir/x.csv"
+# The batch estimator (--estimator batch): the same CSV, its solve in the record, its options
+# through estimator.batch, and a run repeated bit for bit from its resolved record.
+check "estimate batch" "$oat" estimate "$dir/ds" --estimator batch -o "$dir/estb.csv"
+check "batch rows" test "$(wc -l < "$dir/estb.csv")" -eq 57
+check "batch record names it" grep -q "filter: batch" "$dir/estb.csv.run.yaml"
+check "batch record has the solve" grep -q "status: converged" "$dir/estb.csv.run.yaml"
+check "evaluate batch" "$oat" evaluate "$dir/ds" "$dir/estb.csv"
+printf 'estimator:\n  batch: {robust_loss: huber, loss_scale: 2}\n' > "$dir/est_batch.yaml"
+check "batch with options" "$oat" estimate "$dir/ds" --estimator batch --config "$dir/est_batch.yaml" -o "$dir/estb2.csv"
+check "batch options recorded" grep -q "robust_loss: huber" "$dir/estb2.csv.run.yaml"
+sed -n '/^  estimator:/,/^  batch_solve:/p' "$dir/estb2.csv.run.yaml" | sed '$d' | sed 's/^  //' > "$dir/estb_resolved.yaml"
+check "batch from the resolved record" "$oat" estimate "$dir/ds" --estimator batch --config "$dir/estb_resolved.yaml" -o "$dir/estb3.csv"
+check "the resolved record repeats the batch run" cmp "$dir/estb2.csv" "$dir/estb3.csv"
+fails_with "batch on a pose dataset" "needs a stereo dataset" "$oat" estimate "$dir/dp" --estimator batch -o "$dir/x.csv"
+fails_with "unknown estimator" "--estimator = 'kalman'" "$oat" estimate "$dir/ds" --estimator kalman -o "$dir/x.csv"
+printf 'estimator:\n  batch: {max_iterations: 0}\n' > "$dir/est_batch_bad.yaml"
+fails_with "batch bad option" "estimator.batch.max_iterations = 0" "$oat" estimate "$dir/ds" --estimator batch --config "$dir/est_batch_bad.yaml" -o "$dir/x.csv"
+check "a failed batch writes nothing" test ! -e "$dir/x.csv"
 
 if [ "$failures" -ne 0 ]; then echo "$failures CLI check(s) failed"; exit 1; fi
 echo "all CLI checks passed"

@@ -1,6 +1,7 @@
 // oat estimate: run the MSCKF (stereo datasets) or the pose EKF (pose datasets) over a
-// sensor dataset and write the estimates; oat evaluate: their errors against the dataset's
-// ground truth, and the filter's consistency (NEES).
+// sensor dataset, or the batch estimator (stereo datasets, --estimator batch), and write the
+// estimates; oat evaluate: their errors against the dataset's ground truth, and the
+// estimator's consistency (NEES).
 
 #include <cmath>
 #include <cstdio>
@@ -21,6 +22,7 @@ namespace {
 
 struct EstimateArgs {
   std::string dataset, output, config_path;
+  std::string estimator = "filter";
   bool fixed_extrinsics = false;
 };
 
@@ -38,18 +40,32 @@ void RunEstimate(const EstimateArgs& args, const Context& context) {
       options = config::ReadEstimatorOptions(root["estimator"], yaml::Field(where, "estimator"));
     }
   }
+  options.estimator = ParseEnum<estimation::EstimatorKind>(args.estimator, "--estimator");
   if (args.fixed_extrinsics) {
     options.msckf.calibrate_extrinsics = false;
     options.pose_ekf.calibrate_extrinsics = false;
+    options.batch.calibrate_extrinsics = false;
   }
   const sensor::Dataset dataset = sensor::ReadDataset(args.dataset);
   const estimation::EstimatorRun run = estimation::RunEstimator(dataset, options);
   const bool stereo = run.mode == sensor::SensorMode::kStereo;
-  std::printf("%s: %s\n", stereo ? "msckf" : "pose ekf", run.report.c_str());
+  const bool batch = options.estimator == estimation::EstimatorKind::kBatch;
+  const char* name = batch ? "batch" : stereo ? "msckf" : "pose_ekf";
+  std::printf("%s: %s\n", batch ? "batch" : stereo ? "msckf" : "pose ekf", run.report.c_str());
   for (const std::string& w : run.warnings) std::fprintf(stderr, "oat: warning: %s\n", w.c_str());
   YAML::Node resolved;
   resolved["dataset"] = args.dataset;
-  resolved["filter"] = stereo ? "msckf" : "pose_ekf";
+  resolved["filter"] = name;
+  if (batch) {
+    // The solve's outcome, beside the options: a run that did not converge says so here too.
+    YAML::Node solve;
+    solve["status"] = run.batch.converged ? "converged" : "not_converged";
+    solve["termination"] = run.batch.termination;
+    solve["iterations"] = run.batch.iterations;
+    solve["initial_cost"] = yaml::Number(run.batch.initial_cost);
+    solve["final_cost"] = yaml::Number(run.batch.final_cost);
+    resolved["batch_solve"] = solve;
+  }
   resolved["estimator"] = config::ToYaml(options, run.mode);
   WriteResultWithRecord(args.output, estimation::EstimatesToCsv(run.estimates),
                         context.command_line, resolved);
@@ -94,11 +110,17 @@ void AddEstimateCommands(CLI::App& app, const Context& context) {
   auto est = std::make_shared<EstimateArgs>();
   CLI::App* cmd = app.add_subcommand(
       "estimate",
-      "Run the MSCKF (stereo) or pose EKF (pose) with online T_IC calibration on a dataset");
+      "Run the MSCKF (stereo) or pose EKF (pose), or the batch estimator (--estimator batch), "
+      "with online T_IC calibration on a dataset");
   cmd->add_option("dataset", est->dataset, "Dataset folder (oat simulate -o)")->required();
   cmd->add_option("--config", est->config_path,
-                  "YAML with an estimator: section (docs/estimation.md; pose_ekf: for pose data)")
+                  "YAML with an estimator: section (docs/estimation.md; pose_ekf: for pose data, "
+                  "batch: for the batch estimator)")
       ->check(CLI::ExistingFile);
+  cmd->add_option("--estimator", est->estimator,
+                  "filter: the MSCKF (stereo) or pose EKF (pose); batch: the Ceres batch "
+                  "estimator over the whole recording (stereo; docs/estimation.md)");
+
   cmd->add_flag("--fixed-extrinsics", est->fixed_extrinsics, "Keep T_IC at its initial guess");
   cmd->add_option("-o,--output", est->output, "Estimates CSV to write")->required();
   cmd->callback([est, &context] { RunEstimate(*est, context); });

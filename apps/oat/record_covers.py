@@ -26,9 +26,13 @@ def main(argv):
     config = yaml.safe_load(open(argv[2]))["config"]
     gaps = []
     if argv[3:] == ["--experiment"]:
-        # The pose EKF's own section is `oat estimate`'s; a study runs the MSCKF.
-        estimator = {k: v for k, v in defaults["estimator"].items() if k != "pose_ekf"}
+        # The pose EKF's own section is `oat estimate`'s; a study runs the MSCKF, and the
+        # batch estimator from its own top-level `batch:` when experiment.estimators lists it.
+        estimator = {k: v for k, v in defaults["estimator"].items()
+                     if k not in ("pose_ekf", "batch")}
         gaps += missing(estimator, config["estimator"], "estimator.")
+        if "batch" in config:
+            gaps += missing(defaults["estimator"]["batch"], config["batch"], "batch.")
         for section in ("random_trajectory", "simulation"):
             gaps += missing(defaults[section], config[section], section + ".")
         for method in config["methods"]:

@@ -106,6 +106,54 @@ TEST(EstimationConfigTest, ThePoseEkfTakesTheSharedFieldsFromTheEstimatorSection
   EXPECT_EQ(d.pose_ekf.chi2_confidence, estimation::PoseEkfOptions().chi2_confidence);
 }
 
+TEST(EstimationConfigTest, EveryBatchFieldRoundTripsAndTheSharedOnesComeFromTheSection) {
+  estimation::EstimatorOptions o;
+  o.estimator = estimation::EstimatorKind::kBatch;
+  estimation::BatchOptions& b = o.batch;
+  b.calibrate_extrinsics = false;
+  b.initialisation = estimation::BatchInitialisation::kMsckf;
+  b.pixel_noise_scale = 1.5;
+  b.robust_loss = estimation::RobustLoss::kCauchy;
+  b.loss_scale = 2.5;
+  b.linear_solver = estimation::BatchLinearSolver::kDenseSchur;
+  b.max_iterations = 17;
+  b.function_tolerance = 1e-9;
+  b.gradient_tolerance = 1e-11;
+  b.parameter_tolerance = 1e-10;
+  b.threads = 2;
+  b.covariance = false;
+  b.prior.velocity = 4e-3;
+  b.propagation.noise_scale = 1.25;
+  b.triangulation.max_condition = 3e5;
+  const std::string text = yaml::Emit(ToYaml(o, sensor::SensorMode::kStereo));
+  estimation::EstimatorOptions back = ReadEstimatorOptions(yaml::Parse(text, "t"), "estimator");
+  back.estimator = estimation::EstimatorKind::kBatch;  // the caller's choice (--estimator)
+  EXPECT_EQ(yaml::Emit(ToYaml(back, sensor::SensorMode::kStereo)), text);
+  EXPECT_FALSE(back.batch.calibrate_extrinsics);
+  EXPECT_EQ(back.batch.initialisation, estimation::BatchInitialisation::kMsckf);
+  EXPECT_EQ(back.batch.pixel_noise_scale, 1.5);
+  EXPECT_EQ(back.batch.robust_loss, estimation::RobustLoss::kCauchy);
+  EXPECT_EQ(back.batch.linear_solver, estimation::BatchLinearSolver::kDenseSchur);
+  EXPECT_EQ(back.batch.max_iterations, 17);
+  EXPECT_EQ(back.batch.threads, 2);
+  EXPECT_FALSE(back.batch.covariance);
+  EXPECT_EQ(back.batch.prior.velocity, 4e-3);
+  EXPECT_EQ(back.batch.propagation.noise_scale, 1.25);
+  EXPECT_EQ(back.batch.triangulation.max_condition, 3e5);
+  // The shared keys are written once, in the section, not in its batch: subsection.
+  const YAML::Node node = yaml::Parse(text, "t");
+  EXPECT_FALSE(node["batch"]["prior"]);
+  EXPECT_EQ(node["prior"]["velocity"].as<double>(), 4e-3);
+  // Without a batch: subsection, the batch estimator takes the section's shared keys and
+  // its own defaults (the loose triangulation included).
+  const estimation::EstimatorOptions d = ReadEstimatorOptions(
+      yaml::Parse("{pixel_noise_scale: 2, prior: {velocity: 0.01}}", "t"), "estimator");
+  EXPECT_EQ(d.batch.pixel_noise_scale, 2.0);
+  EXPECT_EQ(d.batch.prior.velocity, 0.01);
+  EXPECT_EQ(d.batch.triangulation.max_condition, 1e6);
+  EXPECT_EQ(d.msckf.update.triangulation.max_condition, 1e4);
+}
+
 TEST(EstimationConfigTest, BadEstimatorSectionsNameTheField) {
   const auto error = [](const std::string& text) {
     try {
@@ -124,6 +172,10 @@ TEST(EstimationConfigTest, BadEstimatorSectionsNameTheField) {
               HasSubstr("propagation.gap_policy = 'skip'"));
   EXPECT_THAT(error("update: {triangulation: {min_depth: -1}}"),
               HasSubstr("update.triangulation.min_depth = -1"));
+  EXPECT_THAT(error("batch: {solver: lm}"), HasSubstr("estimator.batch.solver: unknown key"));
+  EXPECT_THAT(error("batch: {robust_loss: tukey}"), HasSubstr("batch.robust_loss = 'tukey'"));
+  EXPECT_THAT(error("batch: {threads: 0}"), HasSubstr("estimator.batch.threads = 0"));
+  EXPECT_THAT(error("batch: 5"), HasSubstr("estimator.batch"));
 }
 
 }  // namespace

@@ -13,9 +13,9 @@ namespace oat::config {
 
 experiment::ExperimentOptions ReadExperimentOptions(const YAML::Node& root,
                                                     const std::string& where) {
-  yaml::CheckKeys(
-      root, where,
-      {"experiment", "observability", "methods", "random_trajectory", "simulation", "estimator"});
+  yaml::CheckKeys(root, where,
+                  {"experiment", "observability", "methods", "random_trajectory", "simulation",
+                   "estimator", "batch"});
   experiment::ExperimentOptions o;
   if (root["experiment"]) {
     // The experiment: section through ExperimentOptions' field list; the other sections
@@ -117,6 +117,8 @@ experiment::ExperimentOptions ReadExperimentOptions(const YAML::Node& root,
   if (root["estimator"]) {
     o.estimator = ReadMsckfOptions(root["estimator"], yaml::Field(where, "estimator"));
   }
+  o.batch = SharedBatchOptions(o.estimator);
+  if (root["batch"]) ReadYaml(root["batch"], yaml::Field(where, "batch"), &o.batch);
   try {
     o.Validate();
   } catch (const Error& e) {

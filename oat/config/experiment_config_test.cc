@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "oat/common/error.h"
 #include "oat/common/yaml.h"
 
 namespace oat::config {
@@ -45,6 +46,36 @@ methods:
   EXPECT_EQ(o.methods[3].planner.observability.landmarks.per_frame,
             LandmarkModelOptions{}.per_frame);
   EXPECT_EQ(o.observability.landmarks.min_depth, 3.0);
+}
+
+TEST(ExperimentConfigTest, TheBatchSectionDefaultsToTheEstimatorsSharedFields) {
+  const experiment::ExperimentOptions o = Read(R"(
+experiment: {trials: 1, estimators: [msckf, batch]}
+estimator: {prior: {velocity: 0.02}, pixel_noise_scale: 1.5}
+batch: {robust_loss: huber, initialisation: msckf}
+)");
+  EXPECT_TRUE(o.RunsBatch());
+  EXPECT_EQ(o.batch.prior.velocity, 0.02);
+  EXPECT_EQ(o.batch.pixel_noise_scale, 1.5);
+  EXPECT_EQ(o.batch.robust_loss, estimation::RobustLoss::kHuber);
+  EXPECT_EQ(o.batch.initialisation, estimation::BatchInitialisation::kMsckf);
+  EXPECT_FALSE(Read("experiment: {trials: 1}").RunsBatch());
+  const auto error = [](const std::string& text) {
+    try {
+      Read(text);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error("batch: {max_iteration: 3}").find("batch.max_iteration: unknown key"),
+            std::string::npos)
+      << error("batch: {max_iteration: 3}");
+  EXPECT_NE(error("experiment: {estimators: [ekf]}").find("experiment.estimators[0] = 'ekf'"),
+            std::string::npos)
+      << error("experiment: {estimators: [ekf]}");
+  EXPECT_NE(error("experiment: {estimators: [batch]}").find("must be [msckf] or [msckf, batch]"),
+            std::string::npos);
 }
 
 TEST(ExperimentConfigTest, BadLandmarkOptionsNameTheField) {

@@ -123,14 +123,16 @@ struct BatchOptions {
   PriorStdDevs prior;
   /// IMU gaps and the noise scale, as the MSCKF's propagation.
   PropagatorOptions propagation;
-  /// Landmark initialisation from the initial poses. Its reprojection gate is off by
-  /// default (1e6 px): T_IC's initial guess alone (1° at 6 m) puts a landmark's views tens
-  /// of pixels apart, and the solve, not the start, should decide (robust_loss is for
-  /// outliers).
+  /// Landmark initialisation from the initial poses. Its gates are looser than the MSCKF's:
+  /// the reprojection gate is off (1e6 px), since T_IC's initial guess alone (1° at 6 m)
+  /// puts a landmark's views tens of pixels apart and the solve, not the start, should
+  /// decide (robust_loss is for outliers); and max_condition is 1e6, so that a landmark seen
+  /// by one stereo pair only (condition ~1e4 at 6 m over the 11 cm baseline) is kept.
   TriangulationOptions triangulation = InitialTriangulation();
 
   static TriangulationOptions InitialTriangulation() {
     TriangulationOptions o;
+    o.max_condition = 1e6;
     o.max_rms_reprojection_error = 1e6;
     return o;
   }

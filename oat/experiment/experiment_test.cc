@@ -10,6 +10,7 @@
 #include "oat/common/error.h"
 #include "oat/common/file_io.h"
 #include "oat/common/test_errors.h"
+#include "oat/common/yaml.h"
 #include "oat/experiment/metrics.h"
 #include "oat/experiment/protocol.h"
 #include "oat/experiment/runner.h"
@@ -408,6 +409,53 @@ TEST(Runner, AMatchedMethodFailsWithItsTarget) {
   EXPECT_THAT(ReadFile((dir / "runs/trial_0/random_matched_lm4.yaml").string()),
               HasSubstr("the trajectory of mma, whose cost it matches, is missing"));
   EXPECT_FALSE(fs::exists(dir / "trajectories/trial_0/mma.yaml"));
+}
+
+}  // namespace
+}  // namespace oat::experiment
+
+namespace oat::experiment {
+namespace {
+
+TEST(Runner, TheBatchEstimatorRunsBesideTheMsckfWhenListed) {
+  // estimators: [msckf, batch] on the tiny study at 20 landmarks: every run status gets a
+  // batch section, summary.csv its columns, report.md the comparison table; the study of the
+  // MSCKF alone writes neither the key nor the section into its configuration.
+  const fs::path dir = fs::temp_directory_path() / "oat_experiment_test_batch";
+  fs::remove_all(dir);
+  ExperimentOptions options = Tiny();
+  options.landmark_levels = {20};
+  EXPECT_FALSE(ResolvedConfiguration(options)["experiment"]["estimators"]);
+  EXPECT_FALSE(ResolvedConfiguration(options)["batch"]);
+  options.estimators = {StudyEstimator::kMsckf, StudyEstimator::kBatch};
+  EXPECT_TRUE(ResolvedConfiguration(options)["batch"]);
+  const ExperimentSummary summary = RunExperiment(options, dir.string(), {}, "experiment_test");
+  EXPECT_EQ(summary.failed, 0);
+  const YAML::Node status = yaml::ParseFile((dir / "runs/trial_0/random_lm20.yaml").string());
+  ASSERT_TRUE(status["batch"]) << yaml::Emit(status);
+  EXPECT_EQ(status["batch"]["status"].as<std::string>(), "ok") << yaml::Emit(status["batch"]);
+  const double batch_error = status["batch"]["final_err_p_norm"].as<double>();
+  EXPECT_GT(batch_error, 0.0);
+  EXPECT_LT(batch_error, 0.1);  // from a 5 cm / 1° (per axis) guess
+  const std::string csv = ReadFile((dir / "summary.csv").string());
+  EXPECT_NE(csv.find(",batch_status,batch_final_err_p_norm,"), std::string::npos);
+  const std::string report = ReadFile((dir / "report.md").string());
+  EXPECT_NE(report.find("## MSCKF against the batch estimator"), std::string::npos);
+  EXPECT_NE(report.find("| Random | 20 |"), std::string::npos) << report;
+  fs::remove_all(dir);
+}
+
+TEST(Protocol, TheEstimatorsListIsMsckfThenOptionallyBatch) {
+  ExperimentOptions o;
+  o.estimators = {StudyEstimator::kBatch};
+  EXPECT_THAT(oat::testing::ErrorOf([&] { o.Validate(); }),
+              ::testing::HasSubstr("experiment.estimators: must be [msckf] or [msckf, batch]"));
+  o.estimators = {StudyEstimator::kMsckf, StudyEstimator::kBatch, StudyEstimator::kBatch};
+  EXPECT_THROW(o.Validate(), Error);
+  o = ExperimentOptions();
+  o.batch.max_iterations = 0;
+  EXPECT_THAT(oat::testing::ErrorOf([&] { o.Validate(); }),
+              ::testing::HasSubstr("batch.max_iterations = 0"));
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 /// product the product of those two means (as the paper's numbers are: 0.20 × 4.50 = 0.90).
 
 #include <Eigen/Core>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -72,7 +73,19 @@ struct RunRow {
   std::vector<double> metrics;
   /// The SigmaColumnNames values (NaN where not recorded).
   std::vector<double> sigmas;
+  /// The batch estimator's run (ExperimentOptions::estimators): its status (empty: not run;
+  /// ok, not_converged or failed) and, unless failed, its final errors and σ of p_IC.
+  std::string batch_status;
+  double batch_err_p_norm = std::numeric_limits<double>::quiet_NaN();  ///< [m]
+  double batch_err_q_deg = std::numeric_limits<double>::quiet_NaN();   ///< [deg]
+  Eigen::Vector3d batch_sigma_p =
+      Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());  ///< [m]
 };
+
+/// The summary.csv columns of the batch estimator, after the σ columns.
+inline constexpr const char* kBatchColumns[] = {"batch_status",          "batch_final_err_p_norm",
+                                                "batch_final_err_q_deg", "batch_final_sigma_px",
+                                                "batch_final_sigma_py",  "batch_final_sigma_pz"};
 
 /// Fills normalized_cost and cost_x_error of the ok rows: the reference is the largest,
 /// over methods, of the mean acceleration cost over that method's ok (trial) rows.

@@ -40,6 +40,11 @@ std::vector<MethodSpec> DefaultMethods() {
   return methods;
 }
 
+bool ExperimentOptions::RunsBatch() const {
+  return std::find(estimators.begin(), estimators.end(), StudyEstimator::kBatch) !=
+         estimators.end();
+}
+
 void ExperimentOptions::Validate() const {
   if (trials < 1) ThrowFieldError("experiment.trials", trials, "must be >= 1");
   if (landmark_levels.empty()) throw Error("experiment.landmarks: must list at least one level");
@@ -121,6 +126,17 @@ void ExperimentOptions::Validate() const {
   }
   simulation.Validate();
   estimator.Validate();
+  if (estimators.empty() || estimators.front() != StudyEstimator::kMsckf ||
+      (estimators.size() > 1 && estimators[1] != StudyEstimator::kBatch) || estimators.size() > 2) {
+    throw Error(
+        "experiment.estimators: must be [msckf] or [msckf, batch] (the study's figures are the "
+        "MSCKF's; the batch estimator runs beside it)");
+  }
+  try {
+    batch.Validate();
+  } catch (const Error& e) {
+    throw Error(std::string("batch.") + e.what());
+  }
   CheckPositive("experiment.sample_rate", sample_rate);
   if (jobs < 0 || jobs > limits::kMaxJobs) {
     ThrowFieldError("experiment.jobs", jobs,

@@ -16,10 +16,26 @@
 #include <string>
 #include <vector>
 
+#include "oat/estimation/batch_estimator.h"
 #include "oat/estimation/msckf.h"
 #include "oat/planning/planner.h"
 #include "oat/sim/simulator.h"
 #include "oat/trajectory/random_trajectory.h"
+
+namespace oat::experiment {
+
+/// The estimators a study runs on every flight: the MSCKF always (the study's figures are
+/// its), the batch estimator too when listed (docs/experiment.md, "Two estimators").
+enum class StudyEstimator { kMsckf, kBatch };
+
+}  // namespace oat::experiment
+
+template <>
+struct oat::EnumNames<oat::experiment::StudyEstimator> {
+  static constexpr std::array<std::pair<experiment::StudyEstimator, std::string_view>, 2> kValues{
+      {{experiment::StudyEstimator::kMsckf, "msckf"},
+       {experiment::StudyEstimator::kBatch, "batch"}}};
+};
 
 namespace oat::experiment {
 
@@ -76,6 +92,12 @@ struct ExperimentOptions {
   /// Vehicle and sensors; seed, landmarks and the initial extrinsics are set per run.
   sim::SimulationOptions simulation;
   estimation::MsckfOptions estimator;
+  /// experiment.estimators: [msckf] or [msckf, batch].
+  std::vector<StudyEstimator> estimators{StudyEstimator::kMsckf};
+  /// The batch estimator's options (`batch:`), with the fields it shares with the MSCKF
+  /// (calibrate_extrinsics, pixel_noise_scale, prior, propagation) defaulting to
+  /// `estimator:`'s (oat/config/estimation_config.h).
+  estimation::BatchOptions batch;
   /// The file's top-level `observability:`, the defaults of every planner, and the options
   /// with which every trajectory's metrics are recorded (TrajectoryMetrics).
   ObservabilityOptions observability;
@@ -93,11 +115,15 @@ struct ExperimentOptions {
       g->Visit("landmarks", &landmark_levels);
       g->Visit("jobs", &jobs);
       g->Visit("sample_rate", &sample_rate);
+      g->Visit("estimators", &estimators);
     });
     a->Visit("random_trajectory", &random_trajectory);
     a->Visit("simulation", &simulation);
     a->Visit("estimator", &estimator);
+    a->Visit("batch", &batch);
   }
+  /// Whether `batch` is in `estimators`.
+  bool RunsBatch() const;
   /// Throws Error naming the first invalid field.
   void Validate() const;
 

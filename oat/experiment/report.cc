@@ -30,6 +30,54 @@ constexpr const char* kPaperTable =
     "| Deterministic | 1.00 | 4.32 | **0.85** | **0.59** | 4.32 | 0.85 | 0.59 |\n"
     "| Stochastic | 0.10 | **4.27** | 0.96 | 0.70 | 0.43 | 0.10 | 0.07 |\n";
 
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/// With the batch estimator in the study: per method and level, the final |p_IC| error under
+/// each estimator (median over the trials both finished) and the median of the paired ratio
+/// MSCKF / batch; the confidence intervals and tests are the statistics section's.
+std::string EstimatorMarkdown(const std::vector<RunRow>& rows, const ExperimentOptions& options,
+                              const std::vector<int>& levels) {
+  std::string md =
+      "## MSCKF against the batch estimator\n\nThe final |p̂_IC − p_IC| [mm] of the same flights "
+      "under the MSCKF and under the batch estimator (docs/estimation.md, \"The batch "
+      "estimator\"): medians over the trials where both finished and the batch converged, the "
+      "median of the paired ratio MSCKF / batch (> 1: the batch calibrates better), and the "
+      "number of pairs (with the batch runs that did not converge or failed, left out).\n\n"
+      "| method | landmarks | MSCKF | batch | MSCKF / batch | n (not converged, failed) |\n"
+      "|---|---|---|---|---|---|\n";
+  for (const MethodSpec& m : options.methods) {
+    for (const int level : levels) {
+      std::vector<double> msckf, batch, ratio;
+      int not_converged = 0, failed = 0;
+      for (const RunRow& r : rows) {
+        if (!r.ok || r.method != m.name || r.landmarks != level) continue;
+        if (r.batch_status == "not_converged") ++not_converged;
+        if (r.batch_status == "failed") ++failed;
+        if (r.batch_status != "ok") continue;
+        msckf.push_back(1e3 * r.final_err_p_norm);
+        batch.push_back(1e3 * r.batch_err_p_norm);
+        if (r.batch_err_p_norm > 0.0) ratio.push_back(r.final_err_p_norm / r.batch_err_p_norm);
+      }
+      char line[256];
+      if (msckf.empty()) {
+        std::snprintf(line, sizeof line, "| %s | %d | – | – | – | 0 (%d, %d) |\n", m.label.c_str(),
+                      level, not_converged, failed);
+      } else {
+        std::snprintf(line, sizeof line, "| %s | %d | %.2f | %.2f | %.2f | %zu (%d, %d) |\n",
+                      m.label.c_str(), level, Median(msckf), Median(batch),
+                      ratio.empty() ? std::nan("") : Median(ratio), msckf.size(), not_converged,
+                      failed);
+      }
+      md += line;
+    }
+  }
+  return md + "\n";
+}
+
 /// The headline: the final |p_IC| error per method and level, median and mean over the
 /// trials [mm]. The paper's SSE over the whole flight is dominated by the first second,
 /// before the filter's first update (docs/experiment.md).
@@ -127,9 +175,16 @@ std::vector<TableRow> WriteReport(const ExperimentOptions& options, const std::s
       };
       append(r.metrics, TrajectoryMetricNames().size());
       append(r.sigmas, SigmaColumnNames().size());
+      summary += ',';
+      summary += r.batch_status;
+      append({r.batch_err_p_norm, r.batch_err_q_deg, r.batch_sigma_p.x(), r.batch_sigma_p.y(),
+              r.batch_sigma_p.z()},
+             std::size(kBatchColumns) - 1);
     } else {
       ++failed;
-      summary += std::string(9 + TrajectoryMetricNames().size() + SigmaColumnNames().size(), ',');
+      summary += std::string(
+          9 + TrajectoryMetricNames().size() + SigmaColumnNames().size() + std::size(kBatchColumns),
+          ',');
     }
     summary += "\n";
   }
@@ -153,6 +208,7 @@ std::vector<TableRow> WriteReport(const ExperimentOptions& options, const std::s
              options.random_trajectory.knot_spacing) +
       " s.\n\n";
   report += FinalErrorMarkdown(rows, options, levels);
+  if (options.RunsBatch()) report += "\n" + EstimatorMarkdown(rows, options, levels);
   report +=
       "\n<!-- oat-statistics:begin -->\n## Statistics\n\nNot computed yet: "
       "python/experiment_statistics.py DIR writes them here and to statistics.csv (oat "

@@ -185,6 +185,46 @@ FlatTrajectory<double> TrialTrajectory(const ExperimentOptions& options, const s
   return trajectory;
 }
 
+/// final_err_p, final_err_p_norm, final_err_q_deg and the final σ of p_IC and q_IC per axis,
+/// into a run status (or its batch: section).
+void RecordFinalExtrinsics(const estimation::EvaluationSummary& s,
+                           const estimation::EstimateSample& last, YAML::Node* node) {
+  (*node)["final_err_p"] = yaml::VectorNode(s.final_p_IC_error);
+  (*node)["final_err_p_norm"] = yaml::Number(s.final_p_IC_error_norm);
+  (*node)["final_err_q_deg"] = yaml::Number(s.final_q_IC_error * kRadToDeg);
+  const auto& P = last.covariance;
+  (*node)["final_sigma_p_IC"] =
+      yaml::VectorNode(Eigen::Vector3d(P.block<3, 3>(15, 15).diagonal().cwiseMax(0.0).cwiseSqrt()));
+  (*node)["final_sigma_q_IC"] =
+      yaml::VectorNode(Eigen::Vector3d(P.block<3, 3>(18, 18).diagonal().cwiseMax(0.0).cwiseSqrt()));
+}
+
+/// The batch estimator on a run's flight, as the run status's `batch:` section: status ok,
+/// not_converged (the last iterate's figures, still recorded) or failed (with the error; the
+/// run itself stays ok, its MSCKF figures are valid); the final errors and σ of T_IC as the
+/// MSCKF's are recorded; the solve's iterations and times.
+YAML::Node BatchStatus(const estimation::BatchOptions& options, const sensor::Dataset& dataset,
+                       const estimation::InitialState& initial,
+                       const std::vector<estimation::EstimateSample>& msckf) {
+  YAML::Node node;
+  try {
+    estimation::BatchSummary summary;
+    const std::vector<estimation::EstimateSample> estimates =
+        estimation::RunBatch(dataset, options, initial, &summary, &msckf);
+    const estimation::Evaluation evaluation = estimation::EvaluateEstimates(estimates, dataset);
+    node["status"] = summary.converged ? "ok" : "not_converged";
+    RecordFinalExtrinsics(evaluation.summary, estimates.back(), &node);
+    node["iterations"] = summary.iterations;
+    node["solve_s"] = yaml::Number(summary.solve_time);
+    node["covariance_s"] = yaml::Number(summary.covariance_time);
+    node["report"] = summary.BriefReport();
+  } catch (const Error& e) {
+    node["status"] = "failed";
+    node["error"] = e.what();
+  }
+  return node;
+}
+
 /// Flies, estimates and evaluates one run; writes its CSV, then its status.
 void RunOne(const ExperimentOptions& options, const std::string& dir, const RunSpec& run,
             const FlatTrajectory<double>& trajectory, const std::vector<double>& metrics,
@@ -206,12 +246,15 @@ void RunOne(const ExperimentOptions& options, const std::string& dir, const RunS
 
   const sim::SimulationResult flight = sim::Simulate(trajectory, sim_options);
   estimation::MsckfSummary estimator_summary;
-  const std::vector<estimation::EstimateSample> estimates = estimation::RunMsckf(
-      flight.dataset, options.estimator, estimation::InitialStateFromGroundTruth(flight.dataset),
-      &estimator_summary);
+  const estimation::InitialState initial = estimation::InitialStateFromGroundTruth(flight.dataset);
+  const std::vector<estimation::EstimateSample> estimates =
+      estimation::RunMsckf(flight.dataset, options.estimator, initial, &estimator_summary);
   const estimation::Evaluation evaluation =
       estimation::EvaluateEstimates(estimates, flight.dataset);
   if (evaluation.samples.empty()) throw Error("the estimator produced no estimates");
+  if (options.RunsBatch()) {
+    status["batch"] = BatchStatus(options.batch, flight.dataset, initial, estimates);
+  }
 
   // The landmark model's prediction for this flight (at its landmark count), beside the
   // filter's own final σ and the error reached (docs/observability.md, "Predicted accuracy").
@@ -250,16 +293,7 @@ void RunOne(const ExperimentOptions& options, const std::string& dir, const RunS
   status["status"] = "ok";
   status["acceleration_cost"] = yaml::Number(KnotAccelerationCost(trajectory));
   status["sse_p_IC"] = yaml::Number(SumSquaredError(errors));
-  status["final_err_p"] = yaml::VectorNode(s.final_p_IC_error);
-  status["final_err_p_norm"] = yaml::Number(s.final_p_IC_error_norm);
-  status["final_err_q_deg"] = yaml::Number(s.final_q_IC_error * kRadToDeg);
-  {
-    const auto& P = estimates.back().covariance;
-    status["final_sigma_p_IC"] = yaml::VectorNode(
-        Eigen::Vector3d(P.block<3, 3>(15, 15).diagonal().cwiseMax(0.0).cwiseSqrt()));
-    status["final_sigma_q_IC"] = yaml::VectorNode(
-        Eigen::Vector3d(P.block<3, 3>(18, 18).diagonal().cwiseMax(0.0).cwiseSqrt()));
-  }
+  RecordFinalExtrinsics(s, estimates.back(), &status);
   status["predicted_sigma"] = predicted;
   status["rms_position_error"] = yaml::Number(s.rms_position_error);
   status["mean_nees_pose"] = yaml::Number(s.mean_nees_pose);
@@ -310,6 +344,9 @@ YAML::Node ResolvedConfiguration(const ExperimentOptions& options) {
   YAML::Node root;
   const YAML::Node fields = WriteYaml(options);
   root["experiment"] = fields["experiment"];
+  // A study of the MSCKF alone writes no `estimators` or `batch` (its configuration, and so
+  // its study digest, stay those of the versions before the batch estimator).
+  if (!options.RunsBatch()) root["experiment"].remove("estimators");
   root["experiment"].remove("jobs");
   YAML::Node methods(YAML::NodeType::Sequence);
   for (const MethodSpec& m : options.methods) {
@@ -337,6 +374,7 @@ YAML::Node ResolvedConfiguration(const ExperimentOptions& options) {
   root["methods"] = methods;
   root["observability"] = WriteYaml(options.observability);
   for (const char* key : {"random_trajectory", "simulation", "estimator"}) root[key] = fields[key];
+  if (options.RunsBatch()) root["batch"] = fields["batch"];
   return root;
 }
 
@@ -413,7 +451,7 @@ ExperimentSummary RunExperiment(const ExperimentOptions& options, const std::str
     YAML::Node config;
     if (resolved_config && resolved_config.IsMap()) {
       if (resolved_config["methods"]) config["method"] = YAML::Clone(resolved_config["methods"][m]);
-      for (const char* key : {"simulation", "estimator"}) {
+      for (const char* key : {"simulation", "estimator", "batch"}) {
         if (resolved_config[key]) config[key] = YAML::Clone(resolved_config[key]);
       }
     }
@@ -538,6 +576,18 @@ std::vector<RunRow> CollectRuns(const ExperimentOptions& options, const std::str
         read3(p["p_IC"], "predicted_sigma.p_IC", 1.0, 6);
         read3(p["q_IC"], "predicted_sigma.q_IC", kRadToDeg, 9);
       }
+      if (const YAML::Node b = status["batch"]; b && b.IsMap()) {
+        row.batch_status =
+            yaml::ReadString(yaml::Require(b, "status", path), path + ": batch.status");
+        if (row.batch_status != "failed") {
+          row.batch_err_p_norm = yaml::ReadDouble(yaml::Require(b, "final_err_p_norm", path),
+                                                  path + ": batch.final_err_p_norm");
+          row.batch_err_q_deg = yaml::ReadDouble(yaml::Require(b, "final_err_q_deg", path),
+                                                 path + ": batch.final_err_q_deg");
+          row.batch_sigma_p = yaml::ReadVector(yaml::Require(b, "final_sigma_p_IC", path),
+                                               path + ": batch.final_sigma_p_IC", 3);
+        }
+      }
       const YAML::Node metrics = status["metrics"];
       for (const std::string& name : TrajectoryMetricNames()) {
         row.metrics.push_back(metrics && metrics.IsMap() && metrics[name]
@@ -557,6 +607,10 @@ std::string SummaryCsvHeader() {
       "final_err_px,final_err_py,final_err_pz,final_err_p_norm,final_err_q_deg";
   for (const std::string& name : TrajectoryMetricNames()) header += ",metric_" + name;
   for (const std::string& name : SigmaColumnNames()) header += "," + name;
+  for (const char* name : kBatchColumns) {
+    header += ',';
+    header += name;
+  }
   return header;
 }
 
