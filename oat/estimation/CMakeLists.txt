@@ -2,7 +2,8 @@ oat_module(estimation
   SOURCES batch_estimator.cc chi_squared.cc estimate.cc estimate_io.cc estimator.cc evaluation.cc
           filter_driver.cc msckf.cc pose_ekf.cc preintegration.cc propagator.cc state.cc
           triangulation.cc updater.cc
-  DEPS oat::model oat::sensor oat::common Ceres::ceres)
+  DEPS oat::model oat::sensor oat::common
+  PRIVATE_DEPS Ceres::ceres)
 # Ceres's automatic differentiation makes the batch estimator the module's heaviest file: alone,
 # so that the other core compiles the rest meanwhile.
 set_source_files_properties(batch_estimator.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
@@ -19,7 +20,7 @@ oat_test(estimation_test
   SOURCES batch_estimator_test.cc chi_squared_test.cc estimate_io_test.cc evaluation_test.cc
           msckf_test.cc pose_ekf_test.cc preintegration_test.cc propagator_test.cc
           triangulation_test.cc updater_test.cc
-  DEPS oat_estimation_test_datasets GTest::gmock)
+  DEPS oat_estimation_test_datasets Ceres::ceres GTest::gmock)
 if(TARGET estimation_test)
   # Two unity batches instead of one: the single batch of all eight files was the longest
   # compile of the build (about 90 s under the sanitizers), with the other core idle.

@@ -453,6 +453,11 @@ TEST(Protocol, TheEstimatorsListIsMsckfThenOptionallyBatch) {
   o.estimators = {StudyEstimator::kMsckf, StudyEstimator::kBatch, StudyEstimator::kBatch};
   EXPECT_THROW(o.Validate(), Error);
   o = ExperimentOptions();
+  o.estimators = {StudyEstimator::kMsckf, StudyEstimator::kBatch};
+  o.batch.covariance = false;
+  EXPECT_THAT(oat::testing::ErrorOf([&] { o.Validate(); }),
+              ::testing::HasSubstr("batch.covariance = false"));
+  o = ExperimentOptions();
   o.batch.max_iterations = 0;
   EXPECT_THAT(oat::testing::ErrorOf([&] { o.Validate(); }),
               ::testing::HasSubstr("batch.max_iterations = 0"));

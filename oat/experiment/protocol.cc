@@ -137,6 +137,11 @@ void ExperimentOptions::Validate() const {
   } catch (const Error& e) {
     throw Error(std::string("batch.") + e.what());
   }
+  if (RunsBatch() && !batch.covariance) {
+    throw Error(
+        "batch.covariance = false: a study evaluates the batch estimates, which needs their "
+        "covariance (NEES, final σ); leave it on");
+  }
   CheckPositive("experiment.sample_rate", sample_rate);
   if (jobs < 0 || jobs > limits::kMaxJobs) {
     ThrowFieldError("experiment.jobs", jobs,

@@ -51,6 +51,8 @@ std::string EstimatorMarkdown(const std::vector<RunRow>& rows, const ExperimentO
       "|---|---|---|---|---|---|\n";
   for (const MethodSpec& m : options.methods) {
     for (const int level : levels) {
+      const std::vector<int>& own = m.landmark_levels;
+      if (!own.empty() && std::find(own.begin(), own.end(), level) == own.end()) continue;
       std::vector<double> msckf, batch, ratio;
       int not_converged = 0, failed = 0;
       for (const RunRow& r : rows) {
