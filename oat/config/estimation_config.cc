@@ -30,7 +30,18 @@ estimation::EstimatorOptions ReadEstimatorOptions(const YAML::Node& node,
   o.pose_ekf.propagation = o.msckf.propagation;
   o.batch = SharedBatchOptions(o.msckf);
   if (has_pose) ReadYaml(node["pose_ekf"], yaml::Field(where, "pose_ekf"), &o.pose_ekf);
-  if (has_batch) ReadYaml(node["batch"], yaml::Field(where, "batch"), &o.batch);
+  if (has_batch) {
+    // Given twice, a shared field would make the record (which writes it once, in the
+    // section) run another MSCKF when the batch starts from one.
+    const YAML::Node batch = node["batch"];
+    for (const char* key : kBatchSharedKeys) {
+      if (batch.IsMap() && batch[key]) {
+        throw Error(yaml::Field(yaml::Field(where, "batch"), key) +
+                    ": give it in the section itself, where it serves every estimator");
+      }
+    }
+    ReadYaml(batch, yaml::Field(where, "batch"), &o.batch);
+  }
   try {
     o.Validate();
   } catch (const Error& e) {

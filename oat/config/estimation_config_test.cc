@@ -176,6 +176,8 @@ TEST(EstimationConfigTest, BadEstimatorSectionsNameTheField) {
   EXPECT_THAT(error("batch: {robust_loss: tukey}"), HasSubstr("batch.robust_loss = 'tukey'"));
   EXPECT_THAT(error("batch: {threads: 0}"), HasSubstr("estimator.batch.threads = 0"));
   EXPECT_THAT(error("batch: 5"), HasSubstr("estimator.batch"));
+  EXPECT_THAT(error("batch: {prior: {velocity: 1}}"),
+              HasSubstr("estimator.batch.prior: give it in the section itself"));
 }
 
 }  // namespace

@@ -118,7 +118,14 @@ experiment::ExperimentOptions ReadExperimentOptions(const YAML::Node& root,
     o.estimator = ReadMsckfOptions(root["estimator"], yaml::Field(where, "estimator"));
   }
   o.batch = SharedBatchOptions(o.estimator);
-  if (root["batch"]) ReadYaml(root["batch"], yaml::Field(where, "batch"), &o.batch);
+  if (root["batch"]) {
+    ReadYaml(root["batch"], yaml::Field(where, "batch"), &o.batch);
+    if (!o.RunsBatch()) {
+      throw Error(yaml::Field(where, "batch") +
+                  ": given, but experiment.estimators does not list batch (add estimators: "
+                  "[msckf, batch])");
+    }
+  }
   try {
     o.Validate();
   } catch (const Error& e) {

@@ -71,6 +71,8 @@ batch: {robust_loss: huber, initialisation: msckf}
   EXPECT_NE(error("batch: {max_iteration: 3}").find("batch.max_iteration: unknown key"),
             std::string::npos)
       << error("batch: {max_iteration: 3}");
+  EXPECT_NE(error("batch: {max_iterations: 3}").find("does not list batch"), std::string::npos)
+      << error("batch: {max_iterations: 3}");
   EXPECT_NE(error("experiment: {estimators: [ekf]}").find("experiment.estimators[0] = 'ekf'"),
             std::string::npos)
       << error("experiment: {estimators: [ekf]}");

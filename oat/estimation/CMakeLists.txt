@@ -28,7 +28,7 @@ if(TARGET estimation_test)
 endif()
 oat_benchmark(estimation_benchmark SOURCES estimation_benchmark.cc
   DEPS oat_estimation_test_datasets SMOKE_FILTER "/4$")
-# The batch estimator on the simulator's default flight (docs/benchmarks.md target 11): the
+# The batch estimator on the simulator's default flight (docs/benchmarks.md target 9): the
 # benchmark, not the library, flies it with oat/sim.
 oat_benchmark(batch_benchmark SOURCES batch_benchmark.cc DEPS oat::estimation oat::sim oat::trajectory
   SMOKE_FILTER "BM_BatchSolve/40$")

@@ -1,4 +1,4 @@
-// docs/benchmarks.md target 11: the batch estimator (batch_estimator.h) on the simulator's
+// docs/benchmarks.md target 9: the batch estimator (batch_estimator.h) on the simulator's
 // default flight, the default random trajectory (5.5 s) flown by oat/sim at 40 and 400
 // landmarks per frame (simulated once, outside the timed loop). Budgets: the solve in ≤ 0.5 s
 // at 40 landmarks and ≤ 2 s at 400 (BM_BatchSolve: covariance off); BM_Batch adds the

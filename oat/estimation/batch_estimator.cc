@@ -33,15 +33,16 @@ ImuFactor::ImuFactor(const ImuPreintegration& p)
       dv_dba_(p.dv_dba()),
       dp_dbg_(p.dp_dbg()),
       dp_dba_(p.dp_dba()) {
-  // L with L Lᵀ = Σ⁻¹: the transpose of the Cholesky factor of the information, so that
-  // ‖L r‖² = rᵀ Σ⁻¹ r.
+  // S = Lᵀ, the upper Cholesky factor of the information Σ⁻¹ = L Lᵀ: Sᵀ S = Σ⁻¹, so that
+  // ‖S r‖² = rᵀ Σ⁻¹ r.
   const Eigen::Matrix<double, 9, 9> information =
       p.covariance().inverse().selfadjointView<Eigen::Lower>();
   const Eigen::LLT<Eigen::Matrix<double, 9, 9>> llt(0.5 * (information + information.transpose()));
   if (llt.info() != Eigen::Success || !information.allFinite()) {
     throw Error("IMU factor over " + ToString(p.dt()) +
-                " s: the preintegration covariance is not positive definite (is an IMU noise "
-                "density zero?)");
+                " s: the preintegration covariance is not positive definite (are "
+                "imu.gyro_noise_density and imu.accel_noise_density > 0, and the frame interval "
+                "longer than one IMU period?)");
   }
   sqrt_information_ = llt.matrixU();
 }
@@ -191,9 +192,22 @@ std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const Batch
   if (options.initialisation == BatchInitialisation::kMsckf && msckf_estimates == nullptr) {
     throw Error("batch initialisation 'msckf': no MSCKF estimates given");
   }
-  if (!(rig.pixel_noise > 0.0)) {
-    throw Error("camera.pixel_noise = " + ToString(rig.pixel_noise) +
-                ": the batch estimator weighs pixels by 1/σ, so it must be > 0");
+  // Every residual is weighted by 1/σ: a σ of zero (allowed in calibration.yaml, where the
+  // MSCKF only adds it to a covariance) would make the weights infinite.
+  const auto check_sigma = [](const char* field, double sigma, const char* what) {
+    if (!(sigma > 0.0)) {
+      throw Error(std::string(field) + " = " + ToString(sigma) +
+                  ": the batch estimator weighs its " + what + " by 1/σ, so it must be > 0");
+    }
+  };
+  check_sigma("camera.pixel_noise", rig.pixel_noise, "pixels");
+  check_sigma("imu.gyro_noise_density", rig.imu_noise.gyro_noise_density, "IMU factors");
+  check_sigma("imu.accel_noise_density", rig.imu_noise.accel_noise_density, "IMU factors");
+  check_sigma("imu.gyro_random_walk", rig.imu_noise.gyro_random_walk, "bias random walk");
+  check_sigma("imu.accel_random_walk", rig.imu_noise.accel_random_walk, "bias random walk");
+  if (options.calibrate_extrinsics) {
+    check_sigma("extrinsics.prior_std_p_IC", rig.prior_std_p_IC, "T_IC prior");
+    check_sigma("extrinsics.prior_std_q_IC", rig.prior_std_q_IC, "T_IC prior");
   }
   BatchSummary summary;
   summary.initialisation = options.initialisation;
@@ -213,15 +227,23 @@ std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const Batch
   // Preintegrations between consecutive frames at zero biases (the prior's mean).
   std::vector<ImuPreintegration> preintegrations;
   preintegrations.reserve(static_cast<size_t>(n - 1));
+  std::vector<bool> interval_has_gap;
   PreintegrationStats imu_stats;
   for (int k = 0; k + 1 < n; ++k) {
     if (!(frames[k + 1]->t > frames[k]->t)) {
       throw Error("feature frames at t = " + ToString(frames[k]->t) +
                   " s: times must increase (two frames at one time?)");
     }
+    const long gaps_before = imu_stats.gaps;
     preintegrations.push_back(PreintegrateInterval(dataset.imu, frames[k]->t, frames[k + 1]->t,
                                                    Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
                                                    rig, options.propagation, &imu_stats));
+    interval_has_gap.push_back(imu_stats.gaps > gaps_before);
+  }
+  if (imu_stats.extrapolations > 0) {
+    summary.warnings.push_back(std::to_string(imu_stats.extrapolations) +
+                               " frame interval(s) reach past the IMU samples: the nearest "
+                               "sample was held there");
   }
   summary.imu_gaps = imu_stats.gaps;
   summary.longest_imu_gap = imu_stats.longest_gap;
@@ -261,20 +283,23 @@ std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const Batch
   Parameters params(n, tracks.size());
   double* const extrinsic = params.extrinsic();
   SetPose(initial.T_IC.p, initial.T_IC.q, extrinsic);
+  // The state at the first frame: the initial state propagated to it (it is the initial
+  // time itself when the initial state comes from InitialStateFromGroundTruth). The prior
+  // is centred there, whatever the initialisation.
+  ImuState first = initial.imu;
+  if (frames[0]->t > initial.t) {
+    first = PreintegrateInterval(dataset.imu, initial.t, frames[0]->t, first.b_g, first.b_a, rig,
+                                 options.propagation)
+                .Predict(first);
+  }
   {
-    // The state at the first frame: the initial state propagated to it (it is the initial
-    // time itself when the initial state comes from InitialStateFromGroundTruth).
-    ImuState x = initial.imu;
-    if (frames[0]->t > initial.t) {
-      x = PreintegrateInterval(dataset.imu, initial.t, frames[0]->t, x.b_g, x.b_a, rig,
-                               options.propagation)
-              .Predict(x);
-    }
-    const ImuState first = x;
+    ImuState x = first;
     std::map<double, const EstimateSample*> by_time;
     if (options.initialisation == BatchInitialisation::kMsckf) {
       for (const EstimateSample& e : *msckf_estimates) by_time[e.t] = &e;
-      if (!msckf_estimates->empty()) {
+      // Its T_IC only when the batch estimates T_IC too: held, T_IC stays at its initial
+      // value.
+      if (!msckf_estimates->empty() && options.calibrate_extrinsics) {
         SetPose(msckf_estimates->back().p_IC, msckf_estimates->back().q_IC, extrinsic);
       }
     }
@@ -287,6 +312,12 @@ std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const Batch
       }
       SetImuState(x, params.pose(k), params.sb(k));
     }
+  }
+
+  if (summary.duplicate_observations > 0) {
+    summary.warnings.push_back(std::to_string(summary.duplicate_observations) +
+                               " duplicate observation(s) (one landmark twice in one camera "
+                               "and frame): the first kept");
   }
 
   // Landmarks triangulated from the initial poses.
@@ -322,10 +353,7 @@ std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const Batch
   }
 
   // The problem.
-  ceres::Problem::Options problem_options;
-  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(problem_options);
+  // The manifold and the loss outlive the problem that uses them (it does not own them).
   batch::PoseManifold pose_manifold;
   std::unique_ptr<ceres::LossFunction> loss;
   if (options.robust_loss == RobustLoss::kHuber) {
@@ -333,6 +361,10 @@ std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const Batch
   } else if (options.robust_loss == RobustLoss::kCauchy) {
     loss = std::make_unique<ceres::CauchyLoss>(options.loss_scale);
   }
+  ceres::Problem::Options problem_options;
+  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
   for (int k = 0; k < n; ++k) {
     problem.AddParameterBlock(params.pose(k), batch::kPoseSize, &pose_manifold);
     problem.AddParameterBlock(params.sb(k), batch::kSpeedBiasSize);
@@ -340,17 +372,15 @@ std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const Batch
   problem.AddParameterBlock(extrinsic, batch::kPoseSize, &pose_manifold);
   if (!options.calibrate_extrinsics) problem.SetParameterBlockConstant(extrinsic);
 
-  // Priors: the first state around the initial one (biases around zero), T_IC around its
-  // initial value.
+  // Priors: the first state around the initial one (the MSCKF's: its biases are the initial
+  // state's, zero from InitialStateFromGroundTruth), T_IC around its initial value.
   const PriorStdDevs& prior = options.prior;
   problem.AddResidualBlock(
-      batch::PosePriorFactor::Create(PositionOf(params.pose(0)), RotationOf(params.pose(0)),
-                                     prior.position, prior.orientation),
+      batch::PosePriorFactor::Create(first.p_WI, first.q_WI, prior.position, prior.orientation),
       nullptr, params.pose(0));
   {
     Eigen::Matrix<double, 9, 1> x0, sigma;
-    x0 << Eigen::Map<const Eigen::Vector3d>(params.sb(0)), Eigen::Vector3d::Zero(),
-        Eigen::Vector3d::Zero();
+    x0 << first.v_W, first.b_g, first.b_a;
     sigma << Eigen::Vector3d::Constant(prior.velocity), Eigen::Vector3d::Constant(prior.gyro_bias),
         Eigen::Vector3d::Constant(prior.accel_bias);
     problem.AddResidualBlock(batch::SpeedBiasPriorFactor::Create(x0, sigma), nullptr, params.sb(0));
@@ -367,9 +397,14 @@ std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const Batch
     const ImuPreintegration& p = preintegrations[static_cast<size_t>(k)];
     problem.AddResidualBlock(batch::ImuFactor::Create(p), nullptr, params.pose(k), params.sb(k),
                              params.pose(k + 1), params.sb(k + 1));
+    // Across an IMU gap the bias walk's variance is inflated as the white noise's is (the
+    // propagator's rule).
+    const double walk = noise * (interval_has_gap[static_cast<size_t>(k)]
+                                     ? std::sqrt(options.propagation.gap_noise_inflation)
+                                     : 1.0);
     problem.AddResidualBlock(
-        batch::BiasRandomWalkFactor::Create(p.dt(), rig.imu_noise.gyro_random_walk * noise,
-                                            rig.imu_noise.accel_random_walk * noise),
+        batch::BiasRandomWalkFactor::Create(p.dt(), rig.imu_noise.gyro_random_walk * walk,
+                                            rig.imu_noise.accel_random_walk * walk),
         nullptr, params.sb(k), params.sb(k + 1));
   }
 
@@ -413,7 +448,8 @@ std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const Batch
   if (!solver.IsValid(&why)) throw Error("batch estimator: Ceres refuses the options: " + why);
   ceres::Solver::Summary result;
   ceres::Solve(solver, &problem, &result);
-  summary.iterations = static_cast<int>(result.iterations.size());
+  // Ceres's iterations list starts with iteration 0, the initial evaluation.
+  summary.iterations = result.num_successful_steps + result.num_unsuccessful_steps;
   summary.initial_cost = result.initial_cost;
   summary.final_cost = result.final_cost;
   summary.termination = TerminationName(result.termination_type);
@@ -459,8 +495,9 @@ std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const Batch
     const bool computed = covariance.Compute(pairs, &problem);
     if (!computed) {
       throw Error(
-          "batch estimator: the covariance could not be computed (the information matrix is "
-          "rank deficient or ill-conditioned)");
+          "batch estimator: ceres::Covariance could not compute the covariance (the "
+          "information matrix is rank deficient or ill-conditioned, or its sparse QR "
+          "failed); covariance: false skips it");
     }
     Eigen::Matrix<double, 6, 6, Eigen::RowMajor> extrinsic_cov =
         Eigen::Matrix<double, 6, 6, Eigen::RowMajor>::Zero();

@@ -70,7 +70,7 @@ enum class RobustLoss {
 
 /// Ceres's linear solver for the Gauss–Newton step; the landmarks are eliminated first.
 enum class BatchLinearSolver {
-  kSparseSchur,  ///< the reduced camera system factorised sparse (CHOLMOD)
+  kSparseSchur,  ///< the reduced camera system factorised sparse (Eigen's Cholesky)
   kDenseSchur,   ///< the same, dense
 };
 
@@ -176,7 +176,7 @@ struct BatchSummary {
   bool converged = false;
   double solve_time = 0.0;       ///< [s] Ceres's own, wall clock
   double covariance_time = 0.0;  ///< [s]
-  double total_time = 0.0;       ///< [s] with the initialisation (and an MSCKF run)
+  double total_time = 0.0;       ///< [s] of RunBatch (an MSCKF run before it not included)
   std::vector<std::string> warnings;
 
   /// "converged" or "not converged (NO_CONVERGENCE: …)".

@@ -59,7 +59,7 @@ using Vector3 = Eigen::Matrix<T, 3, 1>;
 ///     r_v = R_iᵀ (v_j − v_i − g Δt) − (Δv + J_v^g δb_g + J_v^a δb_a)
 ///     r_p = R_iᵀ (p_j − p_i − v_i Δt − ½ g Δt²) − (Δp + J_p^g δb_g + J_p^a δb_a)
 ///
-/// with δb the biases of i minus the preintegration's, whitened by L with LLᵀ = Σ⁻¹.
+/// with δb the biases of i minus the preintegration's, whitened by S with SᵀS = Σ⁻¹.
 /// Blocks: pose_i, speed_bias_i, pose_j, speed_bias_j.
 class ImuFactor {
  public:

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
 #include <cstdio>
 
 #include "oat/common/error.h"
@@ -169,6 +170,14 @@ TEST(PreintegrationTest, CovarianceMatchesAMonteCarloOfNoisySamples) {
   for (int k = 0; k < 9; ++k) {
     EXPECT_NEAR(sampled[k] / propagated[k], 1.0, 0.2) << "coordinate " << k;
   }
+  // The couplings too (the diagonal cannot see the sign of δθ -> δv, δp): whitened by the
+  // propagated covariance, P = L Lᵀ, the sample covariance L⁻¹ S L⁻ᵀ is the identity up to
+  // sampling (off-diagonal correlations of 400 draws have σ 0.05): every entry within 0.25.
+  const Eigen::LLT<Matrix9d> llt(mean.covariance());
+  ASSERT_EQ(llt.info(), Eigen::Success);
+  const Matrix9d L_inv = llt.matrixL().solve(Matrix9d::Identity());
+  const Matrix9d whitened = L_inv * (sum / draws) * L_inv.transpose();
+  EXPECT_LT((whitened - Matrix9d::Identity()).cwiseAbs().maxCoeff(), 0.25) << whitened;
 }
 
 TEST(PreintegrationTest, RightJacobianMatchesFiniteDifferencesOfExp) {
