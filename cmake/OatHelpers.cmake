@@ -17,7 +17,9 @@ function(oat_precompiled_header_targets)
   add_library(oat_pch OBJECT ${source})
   target_link_libraries(oat_pch PRIVATE Eigen3::Eigen yaml-cpp oat_build_flags)
   target_precompile_headers(oat_pch PRIVATE ${OAT_PCH_HEADERS})
-  if(OAT_BUILD_TESTS)
+  # Only the GoogleTest programs use it: a release pass with OAT_UNIT_TESTS=OFF does not
+  # compile it (27 s of CPU for nothing, scripts/test.sh).
+  if(OAT_BUILD_TESTS AND OAT_UNIT_TESTS)
     add_library(oat_test_pch OBJECT ${source})
     target_link_libraries(oat_test_pch PRIVATE Eigen3::Eigen yaml-cpp GTest::gtest GTest::gmock
                                                oat_build_flags)

@@ -1,5 +1,6 @@
 #include "oat/estimation/batch_estimator.h"
 
+#include <ceres/autodiff_cost_function.h>
 #include <ceres/covariance.h>
 #include <ceres/loss_function.h>
 #include <ceres/problem.h>
@@ -69,6 +70,38 @@ PosePriorFactor::PosePriorFactor(const Eigen::Vector3d& p0, const Eigen::Quatern
 SpeedBiasPriorFactor::SpeedBiasPriorFactor(const Eigen::Matrix<double, 9, 1>& x0,
                                            const Eigen::Matrix<double, 9, 1>& sigma)
     : x0_(x0), inv_sigma_(sigma.cwiseInverse()) {}
+
+ceres::CostFunction* ImuFactor::Create(const ImuPreintegration& preintegration) {
+  return new ceres::AutoDiffCostFunction<ImuFactor, 9, kPoseSize, kSpeedBiasSize, kPoseSize,
+                                         kSpeedBiasSize>(new ImuFactor(preintegration));
+}
+
+ceres::CostFunction* BiasRandomWalkFactor::Create(double dt, double gyro_random_walk,
+                                                  double accel_random_walk) {
+  return new ceres::AutoDiffCostFunction<BiasRandomWalkFactor, 6, kSpeedBiasSize, kSpeedBiasSize>(
+      new BiasRandomWalkFactor(dt, gyro_random_walk, accel_random_walk));
+}
+
+ceres::CostFunction* ReprojectionFactor::Create(const sensor::PinholeCamera& camera,
+                                                double baseline, int camera_index,
+                                                const Eigen::Vector2d& pixel, double sigma) {
+  return new ceres::AutoDiffCostFunction<ReprojectionFactor, 2, kPoseSize, kPoseSize,
+                                         kLandmarkSize>(
+      new ReprojectionFactor(camera, baseline, camera_index, pixel, sigma));
+}
+
+ceres::CostFunction* PosePriorFactor::Create(const Eigen::Vector3d& p0,
+                                             const Eigen::Quaterniond& q0, double sigma_p,
+                                             double sigma_theta) {
+  return new ceres::AutoDiffCostFunction<PosePriorFactor, 6, kPoseSize>(
+      new PosePriorFactor(p0, q0, sigma_p, sigma_theta));
+}
+
+ceres::CostFunction* SpeedBiasPriorFactor::Create(const Eigen::Matrix<double, 9, 1>& x0,
+                                                  const Eigen::Matrix<double, 9, 1>& sigma) {
+  return new ceres::AutoDiffCostFunction<SpeedBiasPriorFactor, 9, kSpeedBiasSize>(
+      new SpeedBiasPriorFactor(x0, sigma));
+}
 
 }  // namespace batch
 

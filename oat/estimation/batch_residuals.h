@@ -12,8 +12,8 @@
 /// information matrix), so that the cost is ½ Σ ‖r‖² of the negative log-likelihood.
 /// A separate header so that the tests check each one's Jacobian (ceres::GradientChecker).
 
-#include <ceres/autodiff_cost_function.h>
 #include <ceres/autodiff_manifold.h>
+#include <ceres/cost_function.h>
 #include <ceres/manifold.h>
 #include <ceres/product_manifold.h>
 
@@ -87,10 +87,8 @@ class ImuFactor {
     return true;
   }
 
-  static ceres::CostFunction* Create(const ImuPreintegration& preintegration) {
-    return new ceres::AutoDiffCostFunction<ImuFactor, 9, kPoseSize, kSpeedBiasSize, kPoseSize,
-                                           kSpeedBiasSize>(new ImuFactor(preintegration));
-  }
+  /// The autodiff cost function (defined in batch_estimator.cc, where it is instantiated once).
+  static ceres::CostFunction* Create(const ImuPreintegration& preintegration);
 
  private:
   double dt_;
@@ -115,10 +113,8 @@ class BiasRandomWalkFactor {
     return true;
   }
 
-  static ceres::CostFunction* Create(double dt, double gyro_random_walk, double accel_random_walk) {
-    return new ceres::AutoDiffCostFunction<BiasRandomWalkFactor, 6, kSpeedBiasSize, kSpeedBiasSize>(
-        new BiasRandomWalkFactor(dt, gyro_random_walk, accel_random_walk));
-  }
+  /// The autodiff cost function (defined in batch_estimator.cc, where it is instantiated once).
+  static ceres::CostFunction* Create(double dt, double gyro_random_walk, double accel_random_walk);
 
  private:
   double inv_sigma_g_, inv_sigma_a_;
@@ -149,12 +145,9 @@ class ReprojectionFactor {
     return true;
   }
 
+  /// The autodiff cost function (defined in batch_estimator.cc, where it is instantiated once).
   static ceres::CostFunction* Create(const sensor::PinholeCamera& camera, double baseline,
-                                     int camera_index, const Eigen::Vector2d& pixel, double sigma) {
-    return new ceres::AutoDiffCostFunction<ReprojectionFactor, 2, kPoseSize, kPoseSize,
-                                           kLandmarkSize>(
-        new ReprojectionFactor(camera, baseline, camera_index, pixel, sigma));
-  }
+                                     int camera_index, const Eigen::Vector2d& pixel, double sigma);
 
  private:
   double fx_, fy_, cx_, cy_, offset_x_, inv_sigma_;
@@ -180,11 +173,9 @@ class PosePriorFactor {
     return true;
   }
 
+  /// The autodiff cost function (defined in batch_estimator.cc, where it is instantiated once).
   static ceres::CostFunction* Create(const Eigen::Vector3d& p0, const Eigen::Quaterniond& q0,
-                                     double sigma_p, double sigma_theta) {
-    return new ceres::AutoDiffCostFunction<PosePriorFactor, 6, kPoseSize>(
-        new PosePriorFactor(p0, q0, sigma_p, sigma_theta));
-  }
+                                     double sigma_p, double sigma_theta);
 
  private:
   Eigen::Vector3d p0_;
@@ -204,11 +195,9 @@ class SpeedBiasPriorFactor {
     return true;
   }
 
+  /// The autodiff cost function (defined in batch_estimator.cc, where it is instantiated once).
   static ceres::CostFunction* Create(const Eigen::Matrix<double, 9, 1>& x0,
-                                     const Eigen::Matrix<double, 9, 1>& sigma) {
-    return new ceres::AutoDiffCostFunction<SpeedBiasPriorFactor, 9, kSpeedBiasSize>(
-        new SpeedBiasPriorFactor(x0, sigma));
-  }
+                                     const Eigen::Matrix<double, 9, 1>& sigma);
 
  private:
   Eigen::Matrix<double, 9, 1> x0_, inv_sigma_;
