@@ -61,8 +61,12 @@ if(OAT_SANITIZE)
   # double the sanitizer build's compile time (docs/building.md): vptr (OAT makes no
   # polymorphic downcasts), null (AddressSanitizer reports a null dereference with its stack)
   # and alignment (Eigen's own alignment assertions are on: the pass is built without NDEBUG).
-  target_compile_options(oat_build_flags INTERFACE -fsanitize=address,undefined
-                         -fno-sanitize=vptr,null,alignment -fno-sanitize-recover=all
+  # A target with the property OAT_UNINSTRUMENTED (the heavy tests, cmake/OatHelpers.cmake)
+  # compiles its own code without them: a -fno-sanitize of its own would come before these
+  # interface flags on the command line, and the later flag wins.
+  set(oat_sanitize_flags "-fsanitize=address$<COMMA>undefined;-fno-sanitize=vptr$<COMMA>null$<COMMA>alignment;-fno-sanitize-recover=all")
+  target_compile_options(oat_build_flags INTERFACE
+                         "$<$<NOT:$<BOOL:$<TARGET_PROPERTY:OAT_UNINSTRUMENTED>>>:${oat_sanitize_flags}>"
                          -fno-omit-frame-pointer)
   target_link_options(oat_build_flags INTERFACE -fsanitize=address,undefined)
 endif()

@@ -98,7 +98,9 @@ function(oat_test name)
       # Their own code is not instrumented (a third of the sanitizer build's compile time and
       # most of its test time): the library code they call is, and the planning, experiment
       # and CLI tests exercise it again (docs/building.md, "After issue 16").
-      target_compile_options(${name} PRIVATE -fno-sanitize=address,undefined)
+      # (The interface's flags are left out by this property; a -fno-sanitize here came
+      # before them on the command line and lost: issue 16 believed these uninstrumented.)
+      set_target_properties(${name} PROPERTIES OAT_UNINSTRUMENTED ON)
     endif()
   else()
     oat_use_precompiled_headers(${name} oat_test_pch)
