@@ -16,6 +16,7 @@
 #include "oat/common/error.h"
 #include "oat/common/limits.h"
 #include "oat/estimation/batch_residuals.h"
+#include "oat/estimation/msckf.h"
 #include "oat/estimation/preintegration.h"
 
 namespace oat::estimation {
@@ -172,11 +173,14 @@ struct Observation {
   Eigen::Vector2d pixel;
 };
 
-std::string TerminationName(ceres::TerminationType type) {
-  return ceres::TerminationTypeToString(type);
-}
-
 }  // namespace
+
+void CheckBatchSensor(sensor::SensorMode mode) {
+  if (mode != sensor::SensorMode::kStereo) {
+    throw Error("the batch estimator needs a stereo dataset (sensor: stereo); this one is " +
+                sensor::SensorModeName(mode));
+  }
+}
 
 void BatchOptions::Validate() const {
   CheckPositive("pixel_noise_scale", pixel_noise_scale);
@@ -217,10 +221,7 @@ std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const Batch
   options.Validate();
   const sensor::Calibration& rig = dataset.calibration;
   rig.Validate();
-  if (rig.mode != sensor::SensorMode::kStereo) {
-    throw Error("the batch estimator needs a stereo dataset (sensor: stereo); this one is " +
-                sensor::SensorModeName(rig.mode));
-  }
+  CheckBatchSensor(rig.mode);
   if (dataset.imu.empty()) throw Error("the batch estimator needs IMU samples (imu.csv is empty)");
   if (options.initialisation == BatchInitialisation::kMsckf && msckf_estimates == nullptr) {
     throw Error("batch initialisation 'msckf': no MSCKF estimates given");
@@ -291,19 +292,14 @@ std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const Batch
   std::map<std::uint64_t, std::vector<Observation>> tracks;
   for (int k = 0; k < n; ++k) {
     const sensor::FeatureFrame& frame = *frames[static_cast<size_t>(k)];
+    CheckFeatureFrame(frame, "feature frame at t = " + ToString(frame.t) + " s");
     for (const sensor::FeatureObservation& o : frame.observations) {
-      if (o.camera != 0 && o.camera != 1) {
-        throw Error("feature frame at t = " + ToString(frame.t) + " s: camera index " +
-                    std::to_string(o.camera) + " (must be 0 or 1)");
-      }
-      if (!o.pixel.allFinite()) {
-        throw Error("feature frame at t = " + ToString(frame.t) + " s: landmark " +
-                    std::to_string(o.landmark_id) + " has a non-finite pixel");
-      }
       std::vector<Observation>& track = tracks[o.landmark_id];
-      const bool duplicate = std::any_of(track.begin(), track.end(), [&](const Observation& x) {
-        return x.frame == k && x.camera == o.camera;
-      });
+      // Frames are added in order: only the track's last entries can be this frame's.
+      bool duplicate = false;
+      for (auto it = track.rbegin(); it != track.rend() && it->frame == k; ++it) {
+        duplicate = duplicate || it->camera == o.camera;
+      }
       if (duplicate) {
         ++summary.duplicate_observations;
         continue;
@@ -485,7 +481,7 @@ std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const Batch
   summary.iterations = result.num_successful_steps + result.num_unsuccessful_steps;
   summary.initial_cost = result.initial_cost;
   summary.final_cost = result.final_cost;
-  summary.termination = TerminationName(result.termination_type);
+  summary.termination = ceres::TerminationTypeToString(result.termination_type);
   summary.message = result.message;
   summary.solve_time = result.total_time_in_seconds;
   summary.converged = result.termination_type == ceres::CONVERGENCE;

@@ -185,6 +185,9 @@ struct BatchSummary {
   std::string BriefReport() const;
 };
 
+/// Throws Error unless `mode` is stereo, the only sensor the batch estimator reads.
+void CheckBatchSensor(sensor::SensorMode mode);
+
 /// Runs the batch estimator (header comment) from `initial` (the IMU state at the first
 /// frame and T_IC's initial value, as for the MSCKF). With kMsckf, `msckf_estimates` holds the
 /// MSCKF's estimates to start from (matched to the frames by time; a frame without one is

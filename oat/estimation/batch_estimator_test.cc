@@ -363,7 +363,7 @@ TEST(BatchEstimatorTest, BadInputsAreErrorsThatNameThem) {
       Contains(ErrorOf([&] { RunBatch(one, {}, initial); }), "at least two feature frames"));
   sensor::Dataset bad = d;
   bad.frames[3].observations[0].camera = 2;
-  EXPECT_TRUE(Contains(ErrorOf([&] { RunBatch(bad, {}, initial); }), "camera index 2"));
+  EXPECT_TRUE(Contains(ErrorOf([&] { RunBatch(bad, {}, initial); }), "camera = 2: must be 0 or 1"));
   bad = d;
   bad.imu.clear();
   EXPECT_TRUE(Contains(ErrorOf([&] { RunBatch(bad, {}, initial); }), "needs IMU samples"));

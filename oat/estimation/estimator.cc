@@ -35,10 +35,7 @@ EstimatorRun RunEstimator(const sensor::Dataset& dataset, const EstimatorOptions
   EstimatorRun run;
   run.mode = dataset.calibration.mode;
   if (options.estimator == EstimatorKind::kBatch) {
-    if (run.mode != sensor::SensorMode::kStereo) {
-      throw Error("the batch estimator needs a stereo dataset (sensor: stereo); this one is " +
-                  sensor::SensorModeName(run.mode));
-    }
+    CheckBatchSensor(run.mode);  // before an MSCKF start would fail on pose data
     std::vector<EstimateSample> msckf;
     if (options.batch.initialisation == BatchInitialisation::kMsckf) {
       msckf = RunMsckf(dataset, options.msckf, initial, &run.msckf);

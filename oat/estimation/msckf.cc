@@ -46,6 +46,10 @@ StereoFrameUpdater::StereoFrameUpdater(const sensor::Calibration& calibration,
                PixelSigma(calibration, options)) {}
 
 void StereoFrameUpdater::Check(const sensor::FeatureFrame& frame, const std::string& where) const {
+  CheckFeatureFrame(frame, where);
+}
+
+void CheckFeatureFrame(const sensor::FeatureFrame& frame, const std::string& where) {
   for (std::size_t i = 0; i < frame.observations.size(); ++i) {
     const sensor::FeatureObservation& o = frame.observations[i];
     const std::string obs = where + ": observation " + std::to_string(i) + " (landmark " +

@@ -107,6 +107,11 @@ class StereoFrameUpdater {
 
 extern template class FilterDriver<StereoFrameUpdater>;
 
+/// Throws Error "<where>: observation i (landmark id): camera = c: must be 0 or 1" (or u, v
+/// not finite): the checks of a stereo feature frame that both the MSCKF and the batch
+/// estimator make.
+void CheckFeatureFrame(const sensor::FeatureFrame& frame, const std::string& where);
+
 /// The MSCKF: the filter driver with the stereo feature updater, fed frames by AddFrame.
 class Msckf : public FilterDriver<StereoFrameUpdater> {
  public:

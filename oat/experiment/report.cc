@@ -113,9 +113,8 @@ std::string FinalErrorMarkdown(const std::vector<RunRow>& rows, const Experiment
         md += " – |";
         continue;
       }
-      std::sort(errors.begin(), errors.end());
       const size_t n = errors.size();
-      const double median = n % 2 == 1 ? errors[n / 2] : 0.5 * (errors[n / 2 - 1] + errors[n / 2]);
+      const double median = Median(errors);
       double mean = 0.0;
       for (const double e : errors) mean += e / static_cast<double>(n);
       char cell[96];
