@@ -29,6 +29,13 @@ option(OAT_FUZZ "Build and run the libFuzzer targets (needs clang)" OFF)
 # saved on each ordinary source file (docs/building.md). OAT's own headers are never
 # precompiled, so a missing include of one of them still fails to compile.
 option(OAT_PRECOMPILED_HEADERS "Precompile the third-party headers" ON)
+# The Python package `oat` (pybind11; docs/python.md). Not with OAT_SANITIZE: an
+# instrumented extension module needs the sanitizer runtime preloaded into Python.
+option(OAT_PYTHON "Build the Python bindings (import oat)" ON)
+if(OAT_PYTHON AND OAT_SANITIZE)
+  message(STATUS "OAT_PYTHON is off under OAT_SANITIZE")
+  set(OAT_PYTHON OFF)
+endif()
 
 # Unity builds: each target compiles its sources in batches of up to eight per translation
 # unit, which removes the repeated parsing and template instantiation they share
@@ -57,14 +64,16 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   target_compile_options(oat_build_flags INTERFACE -Wno-restrict)
 endif()
 if(OAT_SANITIZE)
-  # Three UBSan checks are left out; on this Eigen- and template-heavy code they more than
-  # double the sanitizer build's compile time (docs/building.md): vptr (OAT makes no
-  # polymorphic downcasts), null (AddressSanitizer reports a null dereference with its stack)
-  # and alignment (Eigen's own alignment assertions are on: the pass is built without NDEBUG).
+  # Four UBSan checks are left out; on this Eigen- and template-heavy code they cost more
+  # compile time than they add checks (docs/building.md): vptr (OAT makes no polymorphic
+  # downcasts), null (AddressSanitizer reports a null dereference with its stack), alignment
+  # (Eigen's own alignment assertions are on: the pass is built without NDEBUG) and
+  # object-size (an access outside its object, which AddressSanitizer finds on the heap, the
+  # stack and in globals; it alone cost 22 % of the compile time, issue 18).
   # A target with the property OAT_UNINSTRUMENTED (the heavy tests, cmake/OatHelpers.cmake)
   # compiles its own code without them: a -fno-sanitize of its own would come before these
   # interface flags on the command line, and the later flag wins.
-  set(oat_sanitize_flags "-fsanitize=address$<COMMA>undefined;-fno-sanitize=vptr$<COMMA>null$<COMMA>alignment;-fno-sanitize-recover=all")
+  set(oat_sanitize_flags "-fsanitize=address$<COMMA>undefined;-fno-sanitize=vptr$<COMMA>null$<COMMA>alignment$<COMMA>object-size;-fno-sanitize-recover=all")
   target_compile_options(oat_build_flags INTERFACE
                          "$<$<NOT:$<BOOL:$<TARGET_PROPERTY:OAT_UNINSTRUMENTED>>>:${oat_sanitize_flags}>"
                          -fno-omit-frame-pointer)
@@ -94,6 +103,9 @@ oat_precompiled_header_targets()
 
 add_subdirectory(oat)
 add_subdirectory(apps/oat)
+if(OAT_PYTHON)
+  add_subdirectory(python)
+endif()
 if(OAT_FUZZ)
   add_subdirectory(fuzz)
 endif()

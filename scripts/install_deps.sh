@@ -19,6 +19,8 @@ packages=(
   python3-matplotlib python3-numpy # figures
   python3-scipy python3-statsmodels # the study's statistics (python/experiment_statistics.py)
   python3-yaml             # the CLI test reads run records
+  pybind11-dev python3-dev # the Python package `oat` (python/, docs/python.md)
+  python3-pytest           # its tests
   parallel                 # GNU parallel, for sharded experiments
   clang-14 libclang-rt-14-dev # the sanitizer pass and libFuzzer (fuzz/), LeakSanitizer
   util-linux               # flock(1), for the experiment directory lock's CLI test

@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Installs dependencies, builds with warnings as errors, and runs every test:
-#   1. the release build (-O3 -Werror: the library, the CLI, the benchmarks): the command-line
-#      and Python tests and a smoke run of each benchmark, and alongside it, every
+#   1. the release build (-O3 -Werror: the library, the CLI, the benchmarks, the Python package
+#      oat): the command-line tests, the Python scripts' tests and the package's pytest suite,
+#      and a smoke run of each benchmark, and alongside it, every
 #      combination of the documented CMake options configures (scripts/check_configure.sh);
-#   2. a consumer project built against the installed package (find_package(oat));
+#   2. a consumer project built against the installed package (find_package(oat)), and the
+#      installed Python package imported;
 #   3. the sanitizer build (clang, AddressSanitizer + UndefinedBehaviorSanitizer): every unit
 #      test, the template-heavy math tests among them, and the command-line tests again;
 #      then each parser's libFuzzer target for 15 s (fuzz/README.md).
@@ -48,7 +50,7 @@ unit=OFF
 if [ "${OAT_SKIP_SANITIZERS:-0}" = 1 ]; then heavy=ON; unit=ON; fi
 cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DOAT_WERROR=ON \
   -DOAT_BUILD_TESTS=ON -DOAT_UNIT_TESTS="$unit" -DOAT_BUILD_BENCHMARKS=ON \
-  -DOAT_HEAVY_TESTS="$heavy" -DOAT_SANITIZE=OFF \
+  -DOAT_HEAVY_TESTS="$heavy" -DOAT_SANITIZE=OFF -DOAT_PYTHON=ON \
   -DCMAKE_INSTALL_PREFIX="$PWD/build/ci-install"
 cmake --build build/release --parallel "$jobs"
 check_status=0
@@ -65,6 +67,10 @@ cmake --install build/release >/dev/null
 cmake -S examples/consumer -B build/consumer -G Ninja -DCMAKE_PREFIX_PATH="$PWD/build/ci-install"
 cmake --build build/consumer
 build/consumer/oat_consumer
+# The installed Python package, imported from its install folder alone.
+package=$(dirname "$(find build/ci-install -path '*/oat/__init__.py' | head -1)")
+(cd /tmp && PYTHONPATH="$(dirname "$package")" /usr/bin/python3 -c \
+  'import oat; print("installed oat", oat.__version__, "metric", oat.metric(oat.random_trajectory(seed=1)).value)')
 
 if [ "${OAT_SKIP_SANITIZERS:-0}" != 1 ]; then
   # clang, so that the same build holds the libFuzzer targets (fuzz/README.md); -O1 without
@@ -74,7 +80,7 @@ if [ "${OAT_SKIP_SANITIZERS:-0}" != 1 ]; then
   cmake -S . -B build/sanitize -G Ninja -DCMAKE_CXX_COMPILER=clang++-14 \
     -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g0" \
     -DOAT_WERROR=ON -DOAT_SANITIZE=ON -DOAT_FUZZ=ON -DOAT_BUILD_TESTS=ON -DOAT_UNIT_TESTS=ON \
-    -DOAT_BUILD_BENCHMARKS=OFF -DOAT_HEAVY_TESTS=ON
+    -DOAT_BUILD_BENCHMARKS=OFF -DOAT_HEAVY_TESTS=ON -DOAT_PYTHON=OFF
   cmake --build build/sanitize --parallel "$jobs"
 
   phase "sanitizer tests"

@@ -15,7 +15,6 @@
 #include "oat/common/error.h"
 #include "oat/common/file_io.h"
 #include "oat/common/limits.h"
-#include "oat/common/run_record.h"
 #include "oat/common/yaml.h"
 #include "oat/config/experiment_config.h"
 #include "oat/experiment/runner.h"
@@ -190,12 +189,13 @@ void RunMerge(const ExperimentArgs& args, const Context& context) {
   if (args.sources.empty()) throw Error("oat experiment merge: give the shard directories");
   // The study is the one the first directory records; the library checks every directory
   // against it.
-  const std::string first = RunRecordPath((fs::path(args.sources.front()) / "experiment").string());
-  if (!fs::exists(first))
-    throw Error("oat experiment merge: " + first + ": not found (not an experiment directory?)");
-  const YAML::Node record = yaml::ParseFile(first);
-  const experiment::ExperimentOptions options =
-      config::ReadExperimentOptions(yaml::Require(record, "config", first), first + ": config:");
+  const experiment::ExperimentOptions options = [&] {
+    try {
+      return config::ReadRecordedExperiment(args.sources.front());
+    } catch (const Error& e) {
+      throw Error(std::string("oat experiment merge: ") + e.what());
+    }
+  }();
   // Held through the analysis (MergeExperiments shares it); a refused merge leaves no
   // output directory behind.
   const bool existed = fs::exists(args.merge_output);

@@ -1,6 +1,9 @@
 #include "oat/config/experiment_config.h"
 
+#include <filesystem>
+
 #include "oat/common/error.h"
+#include "oat/common/run_record.h"
 #include "oat/common/yaml.h"
 #include "oat/common/yaml_archive.h"
 #include "oat/config/estimation_config.h"
@@ -132,6 +135,16 @@ experiment::ExperimentOptions ReadExperimentOptions(const YAML::Node& root,
     throw Error(where + " " + e.what());
   }
   return o;
+}
+
+experiment::ExperimentOptions ReadRecordedExperiment(const std::string& directory) {
+  const std::string record =
+      RunRecordPath((std::filesystem::path(directory) / "experiment").string());
+  if (!std::filesystem::exists(record)) {
+    throw Error(record + ": not found (not an experiment directory?)");
+  }
+  return ReadExperimentOptions(yaml::Require(yaml::ParseFile(record), "config", record),
+                               record + ": config:");
 }
 
 }  // namespace oat::config

@@ -27,4 +27,9 @@ namespace oat::config {
 experiment::ExperimentOptions ReadExperimentOptions(const YAML::Node& root,
                                                     const std::string& where);
 
+/// The study an experiment directory records (its experiment.run.yaml's `config:`): what
+/// `oat experiment merge` merges. Throws Error naming the record if it is missing or
+/// unreadable.
+experiment::ExperimentOptions ReadRecordedExperiment(const std::string& directory);
+
 }  // namespace oat::config

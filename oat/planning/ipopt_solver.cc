@@ -3,9 +3,11 @@
 #include <IpIpoptApplication.hpp>
 #include <IpTNLP.hpp>
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <utility>
 #include <vector>
@@ -363,11 +365,20 @@ Eigen::VectorXd SolveWithIpopt(const PlanningProblem& problem, const Eigen::Vect
     }
   }
   if (!options.output_file.empty()) {
+    // Ipopt's Initialize fails without saying why when it cannot open the file.
+    if (std::FILE* f = std::fopen(options.output_file.c_str(), "a")) {
+      std::fclose(f);
+    } else {
+      throw Error("solver options: output_file = '" + options.output_file +
+                  "': cannot be written (" + std::strerror(errno) + ")");
+    }
     o->SetStringValue("output_file", options.output_file);
     o->SetIntegerValue("file_print_level", std::max(options.print_level, 5));
   }
   Ipopt::ApplicationReturnStatus status = app->Initialize();
-  if (status != Ipopt::Solve_Succeeded) throw Error("Ipopt failed to initialise");
+  if (status != Ipopt::Solve_Succeeded) {
+    throw Error("Ipopt failed to initialise (" + std::string(IpoptStatusName(status)) + ")");
+  }
   status = app->OptimizeTNLP(Ipopt::GetRawPtr(tnlp));
 
   s.status = MapStatus(status);

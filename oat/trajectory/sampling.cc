@@ -15,10 +15,27 @@ std::vector<TrajectorySample> SampleTrajectory(const FlatTrajectory<double>& tra
                         "samples over " + ToString(trajectory.duration()) + " s",
                         limits::kMaxSamples, sizeof(TrajectorySample) + 200.0);
   const auto count = static_cast<long>(intervals) + 1;
-  std::vector<TrajectorySample> samples;
-  samples.reserve(static_cast<size_t>(count));
+  std::vector<double> times(static_cast<size_t>(count));
   for (long i = 0; i < count; ++i) {
-    const double t = std::min(trajectory.t0() + i * period, trajectory.t_end());
+    times[static_cast<size_t>(i)] = std::min(trajectory.t0() + i * period, trajectory.t_end());
+  }
+  return SampleTrajectoryAt(trajectory, times);
+}
+
+std::vector<TrajectorySample> SampleTrajectoryAt(const FlatTrajectory<double>& trajectory,
+                                                 const std::vector<double>& times) {
+  limits::CheckWorkSize("times", std::to_string(times.size()) + " times",
+                        static_cast<double>(times.size()), "samples", limits::kMaxSamples,
+                        sizeof(TrajectorySample) + 200.0);
+  std::vector<TrajectorySample> samples;
+  samples.reserve(times.size());
+  for (size_t i = 0; i < times.size(); ++i) {
+    const double t = times[i];
+    if (!(t >= trajectory.t0() && t <= trajectory.t_end())) {
+      ThrowFieldError("times[" + std::to_string(i) + "]", t,
+                      "must be in the trajectory's [t0, t_end] = [" + ToString(trajectory.t0()) +
+                          ", " + ToString(trajectory.t_end()) + "] s");
+    }
     TrajectorySample sample{t, trajectory.StateAt(t)};
     if (!samples.empty() && samples.back().state.q_WI.dot(sample.state.q_WI) < 0.0) {
       sample.state.q_WI.coeffs() *= -1.0;

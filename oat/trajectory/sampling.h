@@ -22,6 +22,12 @@ struct TrajectorySample {
 std::vector<TrajectorySample> SampleTrajectory(const FlatTrajectory<double>& trajectory,
                                                double rate_hz);
 
+/// Samples at the given times, each in [t0, t_end] (Error naming "times[i]" otherwise; at
+/// most limits::kMaxSamples of them), in the given order; quaternion signs are kept
+/// continuous from one sample to the next, as in SampleTrajectory.
+std::vector<TrajectorySample> SampleTrajectoryAt(const FlatTrajectory<double>& trajectory,
+                                                 const std::vector<double>& times);
+
 /// CSV with a header row: t, p_WI, q_WI (x y z w), v_W, a_W, omega_I, alpha_I, a_m, thrust.
 std::string SamplesToCsv(const std::vector<TrajectorySample>& samples);
 

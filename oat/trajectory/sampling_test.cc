@@ -57,5 +57,46 @@ TEST(SamplingTest, RejectsBadRates) {
   EXPECT_THROW(SampleTrajectory(traj, 1e12), Error);
 }
 
+TEST(SamplingTest, SamplesAtGivenTimesInTheirOrder) {
+  const FlatTrajectory<double> traj = oat::testing::WigglyTrajectory();
+  const auto grid = SampleTrajectory(traj, 10.0);
+  std::vector<double> times;
+  for (const TrajectorySample& s : grid) times.push_back(s.t);
+  const auto at = SampleTrajectoryAt(traj, times);
+  ASSERT_EQ(at.size(), grid.size());
+  for (size_t i = 0; i < grid.size(); ++i) {
+    EXPECT_EQ(at[i].t, grid[i].t);
+    EXPECT_EQ(at[i].state.p_WI, grid[i].state.p_WI);
+    EXPECT_EQ(at[i].state.q_WI.coeffs(), grid[i].state.q_WI.coeffs());
+  }
+  // Any order, repeats allowed; each sample is the state at its time, signs continuous.
+  const auto shuffled = SampleTrajectoryAt(traj, {4.0, 0.3, 0.3, traj.t_end(), traj.t0()});
+  ASSERT_EQ(shuffled.size(), 5u);
+  for (size_t i = 0; i < shuffled.size(); ++i) {
+    EXPECT_LT((shuffled[i].state.p_WI - traj.StateAt(shuffled[i].t).p_WI).norm(), 1e-15);
+    if (i > 0) {
+      EXPECT_GE(shuffled[i].state.q_WI.dot(shuffled[i - 1].state.q_WI), 0.0);
+    }
+  }
+  EXPECT_TRUE(SampleTrajectoryAt(traj, {}).empty());
+}
+
+TEST(SamplingTest, RejectsTimesOutsideTheTrajectory) {
+  const FlatTrajectory<double> traj = oat::testing::WigglyTrajectory();
+  const auto message = [&](std::vector<double> times) {
+    try {
+      SampleTrajectoryAt(traj, times);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  ASSERT_EQ(traj.t0(), 0.25);
+  EXPECT_EQ(message({0.25, 6.0}),
+            "times[1] = 6: must be in the trajectory's [t0, t_end] = [0.25, 5.75] s");
+  EXPECT_EQ(message({0.2}).substr(0, 15), "times[0] = 0.2:");
+  EXPECT_EQ(message({std::numeric_limits<double>::quiet_NaN()}).substr(0, 14), "times[0] = nan");
+}
+
 }  // namespace
 }  // namespace oat

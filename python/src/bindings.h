@@ -1,0 +1,55 @@
+#pragma once
+
+// Shared pieces of the Python module `oat` (python/src/module.cc): the conversions between
+// Python objects and YAML nodes that every options class is built on, numpy helpers, and
+// the functions that bind each part of the library. docs/python.md describes the module.
+
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Core>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace oat::python {
+
+namespace py = pybind11;
+
+/// A Python value as a YAML node, for the strict readers of oat/common/yaml_archive.h: None,
+/// bool, int, float (numpy scalars too), str, a mapping, a sequence or numpy array, or an
+/// options object of this module (its fields). Anything else throws oat::Error naming `field`.
+YAML::Node ToYamlNode(py::handle value, const std::string& field);
+
+/// A YAML node as Python values: maps as dict, sequences as list, scalars as bool, int,
+/// float, None or str (in that order of trial; the writers emit numbers exactly).
+py::object FromYamlNode(const YAML::Node& node);
+
+/// `base` with `overrides`' keys merged in, map into map; any other node replaces.
+YAML::Node MergeYaml(const YAML::Node& base, const YAML::Node& overrides);
+
+/// A read-only numpy view of `count` records of `stride` bytes, each holding `shape` doubles
+/// (`shape` empty: one double) starting `offset` bytes into the record at `data`; `owner`
+/// keeps the memory alive.
+py::array RecordView(const void* data, size_t count, size_t stride, size_t offset,
+                     std::vector<py::ssize_t> shape, py::handle owner);
+
+/// An (N, 4) array of control points (x, y, z, yaw per row) as OAT's 4 x N matrix; oat::Error
+/// naming `field` for another shape or type.
+Eigen::Matrix4Xd ControlPointsArg(py::handle value, const std::string& field);
+/// OAT's 4 x N control points as an (N, 4) array.
+py::array_t<double> ControlPointsArray(const Eigen::Matrix4Xd& points);
+/// types.SimpleNamespace(**fields).
+py::object Namespace(const py::dict& fields);
+
+void BindOptions(py::module_& m);
+void BindTrajectory(py::module_& m);
+void BindObservability(py::module_& m);
+void BindPlanning(py::module_& m);
+void BindSensing(py::module_& m);
+void BindExperiment(py::module_& m);
+
+}  // namespace oat::python

@@ -1,0 +1,145 @@
+// oat.run_experiment and oat.merge_experiments: a study (docs/experiments.md) from a YAML
+// path, a dict or an ExperimentOptions, run, resumed or merged as `oat experiment` does.
+
+#include <filesystem>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "oat/common/error.h"
+#include "oat/common/file_io.h"
+#include "oat/common/yaml.h"
+#include "oat/config/experiment_config.h"
+#include "oat/experiment/runner.h"
+#include "python/src/options.h"
+
+namespace oat::python {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+experiment::ExperimentOptions StudyArg(py::handle config, const py::dict& fields) {
+  if (PyUnicode_Check(config.ptr()) || py::hasattr(config, "__fspath__")) {
+    const std::string path = py::str(py::module_::import("os").attr("fspath")(config));
+    const YAML::Node root = yaml::ParseFile(path);
+    experiment::ExperimentOptions options = config::ReadExperimentOptions(root, path + ":");
+    return fields.empty() ? options
+                          : ToOptions<experiment::ExperimentOptions>(py::cast(options), fields);
+  }
+  return ToOptions<experiment::ExperimentOptions>(config, fields);
+}
+
+std::string CommandLine(const std::string& what) { return "python: oat." + what; }
+
+// DirectoryLock excludes other processes only (within one, its locks share), so two Python
+// threads are kept off one directory here: the second call raises instead of running the
+// same runs twice at once.
+class ThreadClaim {
+ public:
+  explicit ThreadClaim(const std::string& directory)
+      : key_(fs::weakly_canonical(fs::absolute(directory)).string()) {
+    const std::lock_guard<std::mutex> guard(Mutex());
+    if (!Claimed().insert(key_).second) {
+      throw Error(directory + ": another thread of this process is running a study in it");
+    }
+  }
+  ~ThreadClaim() {
+    const std::lock_guard<std::mutex> guard(Mutex());
+    Claimed().erase(key_);
+  }
+  ThreadClaim(const ThreadClaim&) = delete;
+  ThreadClaim& operator=(const ThreadClaim&) = delete;
+
+ private:
+  static std::mutex& Mutex() {
+    static std::mutex mutex;
+    return mutex;
+  }
+  static std::set<std::string>& Claimed() {
+    static std::set<std::string> claimed;
+    return claimed;
+  }
+  std::string key_;
+};
+
+}  // namespace
+
+void BindExperiment(py::module_& m) {
+  m.def(
+      "run_experiment",
+      [](py::handle config, const std::string& output, const std::string& shard,
+         std::optional<int> jobs, py::object progress, py::kwargs fields) {
+        experiment::ExperimentOptions options = StudyArg(config, fields);
+        if (jobs) options.jobs = *jobs;
+        options.Validate();
+        const experiment::Shard s = experiment::Shard::Parse(shard, "shard");
+        experiment::ProgressCallback callback;
+        if (!progress.is_none()) {
+          callback = [progress](int done, int total) {
+            py::gil_scoped_acquire acquire;
+            progress(done, total);
+          };
+        }
+        experiment::ExperimentSummary summary;
+        {
+          py::gil_scoped_release release;
+          const ThreadClaim claim(output);
+          summary = experiment::RunExperiment(options, output, s, CommandLine("run_experiment"),
+                                              callback);
+        }
+        py::dict out;
+        out["runs"] = summary.runs;
+        out["skipped"] = summary.skipped;
+        out["failed"] = summary.failed;
+        out["plans"] = summary.plans;
+        out["wall_time"] = summary.wall_time;
+        out["failures"] = summary.failures;
+        out["directory"] = output;
+        out["report"] = (fs::path(output) / "report.md").string();
+        out["summary_csv"] = (fs::path(output) / "summary.csv").string();
+        return Namespace(out);
+      },
+      py::arg("config"), py::arg("output"), py::arg("shard") = "1/1", py::arg("jobs") = py::none(),
+      py::arg("progress") = py::none(),
+      "Runs a study into the folder `output`, as `oat experiment CONFIG -o OUTPUT` does, and "
+      "resumes it when the folder holds it already (finished runs are kept). config: an "
+      "experiment file's path, a dict of its root (experiment:, methods:, ...) or an "
+      "ExperimentOptions; keyword arguments override root sections (experiment={'trials': "
+      "4}). shard 'I/N' runs one slice; jobs threads (0: all cores); progress(done, total) is "
+      "called as runs finish. Failed runs are recorded, not raised: see `failed` and "
+      "`failures` in the returned namespace. Figures and statistics are not drawn: run "
+      "python/experiment_figures.py and python/experiment_statistics.py on the folder. The GIL "
+      "is released while it runs.");
+  m.def(
+      "merge_experiments",
+      [](const std::vector<std::string>& sources, const std::string& output) {
+        if (sources.empty()) throw Error("merge_experiments: give the shard directories");
+        const experiment::ExperimentOptions options = config::ReadRecordedExperiment(sources[0]);
+        py::gil_scoped_release release;
+        const ThreadClaim claim(output);
+        const bool existed = fs::exists(output);
+        const DirectoryLock lock(output);
+        try {
+          experiment::MergeExperiments(options, sources, output, CommandLine("merge_experiments"));
+        } catch (const Error&) {
+          std::error_code ec;
+          if (!existed) fs::remove(output, ec);  // only if still empty
+          throw;
+        }
+      },
+      py::arg("sources"), py::arg("output"),
+      "Merges shard folders of one study into `output`, as `oat experiment merge` does.");
+  m.def(
+      "experiment_configuration",
+      [](py::handle config) {
+        return yaml::Emit(experiment::ResolvedConfiguration(StudyArg(config, py::dict())));
+      },
+      py::arg("config"),
+      "The study's fully resolved configuration as YAML: what its experiment.run.yaml "
+      "records and what resume and merge compare.");
+}
+
+}  // namespace oat::python

@@ -1,0 +1,426 @@
+// The options classes (python/src/options.h): one Python class per options struct, all made
+// by one template from the struct's YAML reader and writer, so that every class reads and
+// writes exactly what the CLI's configuration files hold (docs/python.md, "Options").
+
+#include "python/src/options.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "oat/common/error.h"
+#include "oat/common/format.h"
+#include "oat/common/yaml.h"
+#include "oat/common/yaml_archive.h"
+#include "oat/config/estimation_config.h"
+#include "oat/config/experiment_config.h"
+#include "oat/config/observability_config.h"
+#include "oat/config/planning_config.h"
+#include "oat/config/simulation_config.h"
+#include "oat/config/trajectory_config.h"
+#include "oat/estimation/estimator.h"
+#include "oat/experiment/protocol.h"
+#include "oat/experiment/runner.h"
+#include "oat/planning/planner.h"
+#include "oat/sim/simulator.h"
+#include "oat/trajectory/random_trajectory.h"
+
+namespace oat::python {
+
+// ---------------------------------------------------------------------------------------
+// Python <-> YAML.
+
+namespace {
+
+std::string TypeName(py::handle value) { return py::str(py::type::of(value).attr("__name__")); }
+
+// An options object of this module (Bind below): it has both.
+bool IsOptionsObject(py::handle value) {
+  return py::hasattr(value, "to_dict") && py::hasattr(value, "to_yaml");
+}
+
+}  // namespace
+
+YAML::Node ToYamlNode(py::handle value, const std::string& field) {
+  if (value.is_none()) return YAML::Node(YAML::NodeType::Null);
+  PyObject* object = value.ptr();
+  // bool before int: Python's bool is an int, numpy's bool_ is neither.
+  if (py::isinstance<py::array>(value) && py::reinterpret_borrow<py::array>(value).ndim() == 0) {
+    return ToYamlNode(value.attr("item")(), field);  // a numpy scalar array
+  }
+  if (PyBool_Check(object) || TypeName(value) == "bool_") {
+    return YAML::Node(static_cast<bool>(PyObject_IsTrue(object)));
+  }
+  if (PyLong_Check(object) ||
+      (PyIndex_Check(object) && !PyFloat_Check(object) && !py::isinstance<py::array>(value))) {
+    // Exact for any integer, also beyond 64 bits (the reader then names the field).
+    PyObject* index = PyNumber_Index(object);
+    if (index == nullptr) throw py::error_already_set();
+    return YAML::Node(std::string(py::str(py::reinterpret_steal<py::object>(index))));
+  }
+  if (PyFloat_Check(object) || (TypeName(value).rfind("float", 0) == 0 && PyNumber_Check(object))) {
+    return yaml::Number(py::cast<double>(value));
+  }
+  if (PyUnicode_Check(object)) return YAML::Node(py::cast<std::string>(value));
+  if (IsOptionsObject(value)) return ToYamlNode(value.attr("to_dict")(), field);
+  if (PyDict_Check(object)) {
+    YAML::Node map(YAML::NodeType::Map);
+    for (const auto& [key, item] : py::reinterpret_borrow<py::dict>(value)) {
+      if (!PyUnicode_Check(key.ptr())) {
+        throw Error(field + ": keys must be strings, got " + TypeName(key) + " " +
+                    std::string(py::repr(key)));
+      }
+      const std::string name = py::cast<std::string>(key);
+      map[name] = ToYamlNode(item, yaml::Field(field, name));
+    }
+    return map;
+  }
+  if (py::isinstance<py::array>(value) || PyList_Check(object) || PyTuple_Check(object)) {
+    YAML::Node list(YAML::NodeType::Sequence);
+    const py::sequence items = py::isinstance<py::array>(value)
+                                   ? py::sequence(value.attr("tolist")())
+                                   : py::reinterpret_borrow<py::sequence>(value);
+    for (size_t i = 0; i < items.size(); ++i) {
+      list.push_back(ToYamlNode(items[i], field + "[" + std::to_string(i) + "]"));
+    }
+    list.SetStyle(YAML::EmitterStyle::Flow);
+    return list;
+  }
+  throw Error(field + " = " + std::string(py::repr(value)) + ": cannot be read (a " +
+              TypeName(value) + "; expected a number, string, bool, list, dict or None)");
+}
+
+namespace {
+
+// Whether all of `text` parses as a double.
+bool Parses(const std::string& text, double* value) {
+  char* end = nullptr;
+  *value = std::strtod(text.c_str(), &end);
+  return !text.empty() && *end == '\0';
+}
+
+}  // namespace
+
+py::object FromYamlNode(const YAML::Node& node) {
+  if (!node || node.IsNull()) return py::none();
+  if (node.IsMap()) {
+    py::dict out;
+    for (const auto& entry : node) out[py::str(entry.first.Scalar())] = FromYamlNode(entry.second);
+    return out;
+  }
+  if (node.IsSequence()) {
+    py::list out;
+    for (const auto& item : node) out.append(FromYamlNode(item));
+    return out;
+  }
+  const std::string text = node.Scalar();
+  if (node.Tag() == "!") return py::str(text);  // quoted in the file: a string
+  if (text == "true") return py::bool_(true);
+  if (text == "false") return py::bool_(false);
+  if (text == "~" || text == "null") return py::none();
+  // Integers of any size (a seed may exceed 2^63): Python's int reads the digits.
+  const size_t digits = text[0] == '-' || text[0] == '+' ? 1 : 0;
+  if (text.size() > digits && text.find_first_not_of("0123456789", digits) == std::string::npos) {
+    return py::reinterpret_steal<py::object>(PyLong_FromString(text.c_str(), nullptr, 10));
+  }
+  double number = 0.0;
+  if (text.find_first_of("0123456789") != std::string::npos &&
+      text.find_first_not_of("+-.0123456789eE") == std::string::npos && Parses(text, &number)) {
+    return py::float_(number);
+  }
+  if (text == "inf" || text == "+inf" || text == ".inf") return py::float_(INFINITY);
+  if (text == "-inf" || text == "-.inf") return py::float_(-INFINITY);
+  return py::str(text);
+}
+
+YAML::Node MergeYaml(const YAML::Node& base, const YAML::Node& overrides) {
+  if (!base || !base.IsMap() || !overrides.IsMap()) return YAML::Clone(overrides);
+  YAML::Node out = YAML::Clone(base);
+  for (const auto& entry : overrides) {
+    const std::string key = entry.first.Scalar();
+    out[key] = out[key] ? MergeYaml(out[key], entry.second) : YAML::Clone(entry.second);
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------
+// One options class per struct.
+
+namespace {
+
+/// How a struct is read and written: its Python name, the configuration key it sits under,
+/// its reader (over the struct's defaults, validated, errors prefixed with `where`) and its
+/// writer (every field). Specialised below for every bound struct.
+template <typename T>
+struct Traits;
+
+// The structs with a field list and no reader of their own in oat/config.
+template <Serializable T>
+T ReadFields(const YAML::Node& node, const std::string& where) {
+  T options;
+  ReadYaml(node, where, &options);
+  try {
+    if constexpr (requires { options.Validate(); }) {
+      options.Validate();
+    } else {
+      ValidateFields(options);
+    }
+  } catch (const Error& e) {
+    throw Error(yaml::Field(where, e.what()));
+  }
+  return options;
+}
+
+#define OAT_CONFIG_OPTIONS(Type, python_name, key, doc, read, write)        \
+  template <>                                                               \
+  struct Traits<Type> {                                                     \
+    static constexpr const char* kName = python_name;                       \
+    static constexpr const char* kSection = key;                            \
+    static constexpr const char* kDoc = doc;                                \
+    static Type Read(const YAML::Node& node, const std::string& where) {    \
+      return read(node, where);                                             \
+    }                                                                       \
+    static YAML::Node Write(const Type& options) { return write(options); } \
+  };
+#define OAT_FIELD_LIST_OPTIONS(Type, python_name, key, doc) \
+  OAT_CONFIG_OPTIONS(Type, python_name, key, doc, ReadFields<Type>, WriteYaml)
+
+OAT_FIELD_LIST_OPTIONS(MetricOptions, "MetricOptions", "metric",
+                       "The scalar metric of an information matrix: kind (trace | min_eig | "
+                       "log_det | inverse_cond | a_optimal), marginal (Schur complement onto "
+                       "the selection) and its numerical guards (docs/math.md §5).")
+OAT_FIELD_LIST_OPTIONS(LandmarkModelOptions, "LandmarkModelOptions", "landmarks",
+                       "The landmark observation model: per_frame landmarks at a depth range "
+                       "[m], seeded (docs/math.md, the landmark model).")
+OAT_FIELD_LIST_OPTIONS(SolverOptions, "SolverOptions", "solver",
+                       "Ipopt's settings: tolerances, max_iterations, max_cpu_time [s], "
+                       "lbfgs_memory, print_level.")
+OAT_FIELD_LIST_OPTIONS(sim::StereoCameraOptions, "StereoCameraOptions", "simulation",
+                       "The simulated stereo camera's landmarks and tracking.")
+OAT_FIELD_LIST_OPTIONS(sim::LeeControllerOptions, "LeeControllerOptions", "controller",
+                       "The geometric (Lee) controller's gains.")
+OAT_FIELD_LIST_OPTIONS(estimation::PropagatorOptions, "PropagatorOptions", "propagation",
+                       "IMU propagation: integrator and the policy for gaps in the IMU stream.")
+OAT_FIELD_LIST_OPTIONS(estimation::UpdaterOptions, "UpdaterOptions", "updater",
+                       "The MSCKF's update: chi-squared gate and compression.")
+OAT_FIELD_LIST_OPTIONS(estimation::TriangulationOptions, "TriangulationOptions", "triangulation",
+                       "Landmark triangulation: Gauss-Newton iterations and gates.")
+OAT_FIELD_LIST_OPTIONS(estimation::PoseEkfOptions, "PoseEkfOptions", "pose_ekf",
+                       "The pose EKF (pose-sensor datasets).")
+OAT_FIELD_LIST_OPTIONS(estimation::BatchOptions, "BatchOptions", "batch",
+                       "The Ceres batch estimator: initialisation, robust loss, solver, "
+                       "covariance (docs/math.md, the batch estimator).")
+OAT_FIELD_LIST_OPTIONS(sensor::RigidTransform, "RigidTransform", "extrinsics",
+                       "A rigid transform: p_IC [m] and q_IC (x, y, z, w).")
+
+// The estimator section of a stereo run (ToYaml writes the shared fields from the filter of
+// the dataset's mode; the MSCKF's here).
+YAML::Node WriteEstimator(const estimation::EstimatorOptions& o) {
+  return config::ToYaml(o, sensor::SensorMode::kStereo);
+}
+experiment::ExperimentOptions ReadExperiment(const YAML::Node& node, const std::string& where) {
+  if (!node || node.IsNull()) return experiment::ExperimentOptions{};
+  return config::ReadExperimentOptions(node, where + ":");
+}
+YAML::Node WriteExperiment(const experiment::ExperimentOptions& o) {
+  YAML::Node root = experiment::ResolvedConfiguration(o);
+  root["experiment"]["jobs"] = o.jobs;  // left out of the study's identity, not of its options
+  return root;
+}
+
+OAT_CONFIG_OPTIONS(ObservabilityOptions, "ObservabilityOptions", "observability",
+                   "What the planners maximise: method (deterministic E2LOG | stochastic "
+                   "interval filter), model (pose | landmarks), Lie-derivative order, window "
+                   "[s], selection of tangent blocks (p_WI q_WI v_W b_g b_a p_IC q_IC) and "
+                   "the metric (docs/math.md §4-§6).",
+                   config::ReadObservabilityOptions, config::ToYaml)
+OAT_CONFIG_OPTIONS(sensor::Calibration, "Calibration", "rig",
+                   "The sensor rig: IMU rate [Hz] and noise densities, stereo cameras "
+                   "(intrinsics [px], baseline [m], rate [Hz], pixel noise [px]) or the pose "
+                   "sensor, and the extrinsics T_IC (true, initial, prior sigma).",
+                   config::ReadRig, config::RigToYaml)
+OAT_CONFIG_OPTIONS(sensor::PriorStdDevs, "PriorStdDevs", "prior",
+                   "Prior standard deviations of the initial IMU state: position [m], "
+                   "orientation [rad], velocity [m/s], gyro_bias [rad/s], accel_bias [m/s^2].",
+                   config::ReadPrior, config::ToYaml)
+OAT_CONFIG_OPTIONS(PlannerOptions, "PlannerOptions", "planner",
+                   "A planner: method (deterministic | stochastic | mma), acceleration "
+                   "weight and budget, motion limits, fix_yaw and Ipopt's settings; the metric "
+                   "is in ObservabilityOptions.",
+                   config::ReadPlannerOptions, config::ToYaml)
+OAT_CONFIG_OPTIONS(MotionLimits, "MotionLimits", "limits",
+                   "Per-axis limits of the flat outputs: v_max [m/s, m/s, m/s, rad/s], a_max "
+                   "[m/s^2 ..., rad/s^2] and the control-point margin epsilon.",
+                   config::ReadMotionLimits, config::ToYaml)
+OAT_CONFIG_OPTIONS(RandomTrajectoryOptions, "RandomTrajectoryOptions", "random_trajectory",
+                   "Random feasible trajectories: seed, order, number of control points, knot "
+                   "spacing [s], start and end box [m, rad], excursion, limits.",
+                   config::ReadRandomTrajectoryOptions, config::ToYaml)
+OAT_CONFIG_OPTIONS(sim::SimulationOptions, "SimulationOptions", "simulation",
+                   "The closed-loop simulation: vehicle model, sensors (rates [Hz], noise), "
+                   "landmarks, true and initial extrinsics, controller, seed.",
+                   config::ReadSimulationOptions, config::ToYaml)
+OAT_CONFIG_OPTIONS(estimation::MsckfOptions, "MsckfOptions", "estimator",
+                   "The MSCKF: clones, prior, propagation, update, triangulation, "
+                   "calibrate_extrinsics.",
+                   config::ReadMsckfOptions, config::ToYaml)
+OAT_CONFIG_OPTIONS(estimation::EstimatorOptions, "EstimatorOptions", "estimator",
+                   "The estimator section: the MSCKF's fields at its top level, pose_ekf: and "
+                   "batch: beneath; which estimator runs is estimate()'s `estimator` argument.",
+                   config::ReadEstimatorOptions, WriteEstimator)
+OAT_CONFIG_OPTIONS(experiment::ExperimentOptions, "ExperimentOptions", "",
+                   "A whole study: the root of an experiment file (experiment:, methods:, "
+                   "simulation:, estimator:, ...; docs/experiments.md).",
+                   ReadExperiment, WriteExperiment)
+
+template <typename T>
+T FromNode(const YAML::Node& node) {
+  return Traits<T>::Read(node, Traits<T>::kName);
+}
+
+template <typename T>
+py::dict ToDict(const T& options) {
+  return py::reinterpret_borrow<py::dict>(FromYamlNode(Traits<T>::Write(options)));
+}
+
+template <typename T>
+void Bind(py::module_& m) {
+  using Tr = Traits<T>;
+  const std::string name = Tr::kName;
+  const std::string doc =
+      std::string(Tr::kDoc) +
+      "\n\nBuilt from a dict and/or keyword arguments of its fields (nested sections as dicts or "
+      "options objects); absent fields keep their defaults. An unknown key, a wrong type or an "
+      "invalid value raises oat.Error (a ValueError) naming the field, as the CLI does. "
+      "to_yaml() is the '" +
+      std::string(Tr::kSection) +
+      ":' section of a configuration file, and from_yaml() reads one. Attributes read and "
+      "set single fields (a nested section reads as a dict).";
+  py::class_<T> cls(m, Tr::kName, doc.c_str());
+  cls.def(py::init([](py::object fields, py::kwargs overrides) {
+            return ToOptions<T>(fields, overrides);
+          }),
+          py::arg("fields") = py::none(), "From a dict of fields and/or keyword arguments.");
+  cls.def_property_readonly_static(
+      "section", [](py::object) { return Tr::kSection; },
+      "The configuration key this section sits under.");
+  cls.def_static(
+      "from_yaml",
+      [](const std::string& text) { return FromNode<T>(yaml::Parse(text, Tr::kName)); },
+      py::arg("text"), "Reads the YAML text of the section (what to_yaml() writes).");
+  cls.def(
+      "to_yaml", [](const T& self) { return yaml::Emit(Tr::Write(self)); },
+      "Every field as YAML: the section of a configuration file the CLI reads.");
+  cls.def("to_dict", &ToDict<T>, "Every field as a dict (nested sections as dicts).");
+  cls.def(
+      "replace",
+      [](const T& self, py::kwargs overrides) { return ToOptions<T>(py::cast(self), overrides); },
+      "A copy with the given fields changed.");
+  cls.def("__repr__", [name](const T& self) {
+    std::string out = name + "(";
+    bool first = true;
+    for (const auto& [key, value] : ToDict(self)) {
+      out += (first ? "" : ", ") + std::string(py::str(key)) + "=" + std::string(py::repr(value));
+      first = false;
+    }
+    return out + ")";
+  });
+  cls.def("__eq__", [](const T& self, py::object other) {
+    return py::isinstance<T>(other) &&
+           yaml::Emit(Tr::Write(self)) == yaml::Emit(Tr::Write(other.cast<const T&>()));
+  });
+  cls.def("__getattr__", [name](const T& self, const std::string& field) -> py::object {
+    const py::dict fields = ToDict(self);
+    if (!fields.contains(field)) {
+      throw py::attribute_error("'" + name + "' has no field '" + field + "'");
+    }
+    return fields[py::str(field)];
+  });
+  cls.def("__setattr__", [](T& self, const std::string& field, py::object value) {
+    py::dict change;
+    change[py::str(field)] = value;
+    self = ToOptions<T>(py::cast(self), change);
+  });
+  cls.def("__dir__", [](const T& self) {
+    py::list names;
+    for (const auto& [key, value] : ToDict(self)) names.append(key);
+    for (const char* method : {"from_yaml", "to_yaml", "to_dict", "replace", "section"}) {
+      names.append(method);
+    }
+    return names;
+  });
+  cls.def("__copy__", [](const T& self) { return T(self); });
+  cls.def("__deepcopy__", [](const T& self, py::dict) { return T(self); });
+  cls.def(py::pickle(
+      [](const T& self) { return yaml::Emit(Tr::Write(self)); },
+      [](const std::string& text) { return FromNode<T>(yaml::Parse(text, Tr::kName)); }));
+}
+
+}  // namespace
+
+template <typename T>
+T ToOptions(py::handle value, const py::dict& overrides) {
+  using Tr = Traits<T>;
+  if (py::isinstance<T>(value) && overrides.empty()) return value.cast<T>();
+  YAML::Node node(YAML::NodeType::Map);
+  if (py::isinstance<T>(value)) {
+    node = Tr::Write(value.cast<const T&>());
+  } else if (PyDict_Check(value.ptr())) {
+    node = ToYamlNode(value, Tr::kName);
+  } else if (!value.is_none()) {
+    throw Error(std::string(Tr::kName) + ": expected " + Tr::kName + ", a dict or None, got " +
+                TypeName(value) + " " + std::string(py::repr(value)));
+  }
+  if (!overrides.empty()) node = MergeYaml(node, ToYamlNode(overrides, Tr::kName));
+  return FromNode<T>(node);
+}
+
+#define OAT_INSTANTIATE(Type) template Type ToOptions<Type>(py::handle, const py::dict&);
+OAT_INSTANTIATE(MetricOptions)
+OAT_INSTANTIATE(LandmarkModelOptions)
+OAT_INSTANTIATE(SolverOptions)
+OAT_INSTANTIATE(sim::StereoCameraOptions)
+OAT_INSTANTIATE(sim::LeeControllerOptions)
+OAT_INSTANTIATE(estimation::PropagatorOptions)
+OAT_INSTANTIATE(estimation::UpdaterOptions)
+OAT_INSTANTIATE(estimation::TriangulationOptions)
+OAT_INSTANTIATE(estimation::PoseEkfOptions)
+OAT_INSTANTIATE(estimation::BatchOptions)
+OAT_INSTANTIATE(sensor::RigidTransform)
+OAT_INSTANTIATE(ObservabilityOptions)
+OAT_INSTANTIATE(sensor::Calibration)
+OAT_INSTANTIATE(sensor::PriorStdDevs)
+OAT_INSTANTIATE(PlannerOptions)
+OAT_INSTANTIATE(MotionLimits)
+OAT_INSTANTIATE(RandomTrajectoryOptions)
+OAT_INSTANTIATE(sim::SimulationOptions)
+OAT_INSTANTIATE(estimation::MsckfOptions)
+OAT_INSTANTIATE(estimation::EstimatorOptions)
+OAT_INSTANTIATE(experiment::ExperimentOptions)
+
+void BindOptions(py::module_& m) {
+  Bind<ObservabilityOptions>(m);
+  Bind<MetricOptions>(m);
+  Bind<LandmarkModelOptions>(m);
+  Bind<sensor::Calibration>(m);
+  Bind<sensor::RigidTransform>(m);
+  Bind<sensor::PriorStdDevs>(m);
+  Bind<PlannerOptions>(m);
+  Bind<SolverOptions>(m);
+  Bind<MotionLimits>(m);
+  Bind<RandomTrajectoryOptions>(m);
+  Bind<sim::SimulationOptions>(m);
+  Bind<sim::StereoCameraOptions>(m);
+  Bind<sim::LeeControllerOptions>(m);
+  Bind<estimation::EstimatorOptions>(m);
+  Bind<estimation::MsckfOptions>(m);
+  Bind<estimation::PoseEkfOptions>(m);
+  Bind<estimation::BatchOptions>(m);
+  Bind<estimation::PropagatorOptions>(m);
+  Bind<estimation::UpdaterOptions>(m);
+  Bind<estimation::TriangulationOptions>(m);
+  Bind<experiment::ExperimentOptions>(m);
+}
+
+}  // namespace oat::python

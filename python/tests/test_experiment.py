@@ -1,0 +1,52 @@
+"""oat.run_experiment and oat.merge_experiments: a tiny study from a dict and from a file,
+resumed, sharded and merged, against `oat experiment`."""
+
+import pytest
+
+import oat
+
+TINY = {
+    "experiment": {"trials": 2, "seed": 4, "landmarks": [4], "jobs": 2},
+    "methods": [
+        {"name": "random", "label": "Random", "paper": True, "planner": "none"},
+        {"name": "mma", "label": "Min. Max. Accel.", "paper": True, "planner": {"method": "mma"}},
+    ],
+    "random_trajectory": {"num_control_points": 11},
+}
+
+
+def test_run_resume_shard_and_merge(cli, tmp_path):
+    study = oat.ExperimentOptions(TINY)
+    (tmp_path / "tiny.yaml").write_text(study.to_yaml())
+    done = []
+    summary = oat.run_experiment(TINY, str(tmp_path / "py"), progress=lambda d, t: done.append((d, t)))
+    assert (summary.runs, summary.failed, summary.skipped) == (4, 0, 0)
+    assert done and done[-1][0] == done[-1][1]  # called to the end
+    again = oat.run_experiment(str(tmp_path / "tiny.yaml"), str(tmp_path / "py"))
+    assert (again.runs, again.skipped) == (4, 4)  # resumed: nothing reruns
+    cli("experiment", tmp_path / "tiny.yaml", "-o", tmp_path / "cli", "--no-figures",
+        "--no-statistics")
+    py_rows = sorted(line.split(",")[:3] for line in
+                     (tmp_path / "py" / "summary.csv").read_text().splitlines()[1:])
+    cli_rows = sorted(line.split(",")[:3] for line in
+                      (tmp_path / "cli" / "summary.csv").read_text().splitlines()[1:])
+    assert py_rows == cli_rows
+    for name in ("runs/trial_0/random_lm4.csv", "runs/trial_1/mma_lm4.csv",
+                 "trajectories/trial_1/mma.yaml"):
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes()
+    for i in (1, 2):
+        oat.run_experiment(study, str(tmp_path / f"s{i}"), shard=f"{i}/2", jobs=1)
+    oat.merge_experiments([str(tmp_path / "s1"), str(tmp_path / "s2")], str(tmp_path / "merged"))
+    assert ((tmp_path / "merged" / "runs/trial_1/mma_lm4.csv").read_bytes() ==
+            (tmp_path / "py" / "runs/trial_1/mma_lm4.csv").read_bytes())
+
+
+def test_bad_studies_raise(tmp_path):
+    with pytest.raises(oat.Error, match=r"experiment\.landmarks"):
+        oat.run_experiment({"experiment": {"landmarks": [0]}}, str(tmp_path / "x"))
+    with pytest.raises(oat.Error, match="shard"):
+        oat.run_experiment(TINY, str(tmp_path / "x"), shard="3/2")
+    with pytest.raises(oat.Error, match="not found"):
+        oat.merge_experiments([str(tmp_path / "nothing")], str(tmp_path / "m"))
+    with pytest.raises(oat.Error, match="unknown key"):
+        oat.run_experiment({"experimnet": {}}, str(tmp_path / "x"))

@@ -1,0 +1,182 @@
+"""oat.optimize, oat.simulate, oat.estimate and oat.evaluate against the CLI's files, bit
+for bit; their errors; and the GIL released in long calls."""
+
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import oat
+
+from conftest import SHORT
+
+
+def test_optimize_matches_the_cli(cli, tmp_path, short_trajectory):
+    short_trajectory.write(str(tmp_path / "t.yaml"))
+    cli("optimize", "--init", tmp_path / "t.yaml", "--method", "stochastic", "--max-iterations",
+        8, "-o", tmp_path / "p.yaml")
+    from_cli = oat.read_trajectory(str(tmp_path / "p.yaml"))
+    plan, summary = oat.optimize(short_trajectory, method="stochastic",
+                                 solver={"max_iterations": 8})
+    np.testing.assert_array_equal(plan.control_points, from_cli.control_points)
+    assert summary.iterations <= 8 and summary.status == "iteration_limit"
+    assert summary.ipopt_status == "Maximum_Iterations_Exceeded" and not summary.succeeded
+    assert summary.metric_final == oat.metric(plan, method="stochastic").value
+    assert summary.metric_initial == oat.metric(short_trajectory, method="stochastic").value
+    assert summary.constraints["max_violation"] <= 1e-6
+    assert summary.wall_time > 0 and summary.report
+
+
+def test_optimize_errors_keep_ipopts_messages(short_trajectory):
+    with pytest.raises(oat.Error, match=r"PlannerOptions\.method = 'newton'"):
+        oat.optimize(short_trajectory, method="newton")
+    with pytest.raises(oat.Error, match="solver options: output_file = '/nonexistent/dir/ipopt.out': cannot be written"):
+        oat.optimize(short_trajectory, solver={"output_file": "/nonexistent/dir/ipopt.out",
+                                               "max_iterations": 1})
+
+
+def test_simulation_matches_the_cli(cli, tmp_path, simulated):
+    dataset, folder, trajectory_file = simulated
+    cli("simulate", trajectory_file, "--seed", 3, "--landmarks", 40, "-o", tmp_path / "cli")
+    for name in ("imu.csv", "features.csv", "ground_truth.csv", "landmarks.csv"):
+        assert (folder / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    assert dataset.tracking["rms_position_error"] < 0.05
+    assert dataset.mode == "stereo" and "frames" in repr(dataset)
+
+
+def test_dataset_views(simulated):
+    dataset, folder, _ = simulated
+    read = oat.read_dataset(str(folder))
+    for name in ("imu_t", "gyro", "accel", "frame_t"):
+        np.testing.assert_array_equal(getattr(read, name), getattr(dataset, name))
+    imu = np.loadtxt(folder / "imu.csv", delimiter=",", skiprows=1)
+    np.testing.assert_array_equal(dataset.imu_t, imu[:, 0])
+    np.testing.assert_array_equal(np.column_stack([dataset.gyro, dataset.accel]), imu[:, 1:7])
+    truth = dataset.ground_truth
+    assert truth.q_WI.shape == (len(truth.t), 4)
+    assert np.allclose(np.linalg.norm(truth.q_WI, axis=1), 1.0)
+    features = dataset.features
+    assert len(features.t) == len(features.pixel) > 0
+    assert set(np.unique(features.camera)) == {0, 1}
+    np.testing.assert_array_equal(features.t, dataset.frame_t[features.frame])
+    assert dataset.landmarks.p_W.shape == (len(dataset.landmarks.id), 3)
+    assert not dataset.gyro.flags.writeable  # views of the recording, read-only
+    assert np.shares_memory(dataset.gyro, dataset.gyro)
+    gyro = dataset.gyro
+    del dataset  # the view keeps the recording alive
+    assert np.isfinite(gyro).all()
+    assert read.calibration.camera["rate"] == 10
+    assert read.tracking is None
+
+
+def test_estimation_and_evaluation_match_the_cli(cli, tmp_path, simulated):
+    dataset, folder, _ = simulated
+    cli("estimate", folder, "-o", tmp_path / "e.csv")
+    cli("evaluate", folder, tmp_path / "e.csv", "-o", tmp_path / "err.csv")
+    estimates = oat.estimate(dataset)  # in memory
+    estimates.write(str(tmp_path / "py.csv"))
+    assert (tmp_path / "py.csv").read_bytes() == (tmp_path / "e.csv").read_bytes()
+    from_folder = oat.estimate(str(folder))
+    np.testing.assert_array_equal(from_folder.p_IC, estimates.p_IC)
+    evaluation = oat.evaluate(estimates, dataset)
+    evaluation.write(str(tmp_path / "py_err.csv"))
+    assert (tmp_path / "py_err.csv").read_bytes() == (tmp_path / "err.csv").read_bytes()
+    from_files = oat.evaluate(str(tmp_path / "e.csv"), str(folder)).summary
+    assert from_files["report"] == evaluation.summary["report"]
+    np.testing.assert_array_equal(from_files["final_p_IC_error"], evaluation.summary["final_p_IC_error"])
+    assert estimates.estimator == "msckf" and len(estimates) == len(estimates.t)
+    assert estimates.covariance.shape == (len(estimates), 21, 21)
+    np.testing.assert_array_equal(estimates.covariance[-1], estimates.covariance[-1].T)
+    final = evaluation.summary["final_p_IC_error_norm"]
+    true_p_IC = np.array(dataset.calibration.extrinsics["true"]["p_IC"])
+    assert final == pytest.approx(np.linalg.norm(estimates.p_IC[-1] - true_p_IC), abs=1e-12)
+    assert evaluation.p_IC_error_norm[-1] == final
+    assert np.isnan(evaluation.nees_extrinsics).sum() == 0
+
+
+def test_batch_and_pose_estimators(short_trajectory):
+    stereo = oat.simulate(short_trajectory, seed=5, landmarks_per_frame=20)
+    batch = oat.estimate(stereo, estimator="batch", batch={"covariance": False})
+    assert batch.estimator == "batch" and batch.batch["converged"]
+    assert batch.batch["iterations"] >= 1
+    pose = oat.simulate(short_trajectory, seed=5, sensor="pose")
+    assert pose.mode == "pose" and len(pose.poses.t) > 0
+    ekf = oat.estimate(pose)
+    assert ekf.estimator == "pose_ekf" and ekf.batch is None
+    fixed = oat.estimate(pose, calibrate_extrinsics=False)
+    np.testing.assert_array_equal(fixed.p_IC, np.tile(fixed.p_IC[0], (len(fixed), 1)))
+    with pytest.raises(oat.Error, match="pose"):
+        oat.estimate(pose, estimator="batch")
+
+
+def test_sensing_errors(tmp_path, simulated):
+    dataset, _, _ = simulated
+    with pytest.raises(oat.Error, match=r"EstimatorOptions\.max_clones = 1"):
+        oat.estimate(dataset, max_clones=1)
+    with pytest.raises(oat.Error, match="estimator = 'kalman': expected filter or batch"):
+        oat.estimate(dataset, estimator="kalman")
+    with pytest.raises(oat.Error, match="calibration.yaml"):
+        oat.read_dataset(str(tmp_path))
+    with pytest.raises(oat.Error, match="dataset: expected an oat.Dataset"):
+        oat.estimate(3)
+    with pytest.raises(oat.Error, match=r"SimulationOptions\.landmarks_per_frame = -1"):
+        oat.simulate(oat.random_trajectory(**SHORT), landmarks_per_frame=-1)
+
+
+def _progress_while(call):
+    """How many times this thread ran Python while `call` ran in another thread."""
+    started, done = threading.Event(), threading.Event()
+    failure = []
+
+    def worker():
+        started.set()
+        try:
+            call()
+        except Exception as e:  # noqa: BLE001 - reported below
+            failure.append(e)
+        done.set()
+
+    thread = threading.Thread(target=worker)
+    begin = time.perf_counter()
+    thread.start()
+    started.wait()
+    count = 0
+    while not done.is_set():
+        count += 1
+    thread.join()
+    assert not failure, failure
+    return count, time.perf_counter() - begin
+
+
+@pytest.mark.parametrize("name", ["optimize", "simulate", "estimate"])
+def test_long_calls_release_the_gil(name, short_trajectory, simulated):
+    dataset = simulated[0]
+    calls = {
+        "optimize": lambda: oat.optimize(short_trajectory, method="stochastic",
+                                         solver={"max_iterations": 15}),
+        "simulate": lambda: oat.simulate(short_trajectory, landmarks_per_frame=40),
+        "estimate": lambda: [oat.estimate(dataset) for _ in range(5)],
+    }
+    count, seconds = _progress_while(calls[name])
+    # Holding the GIL, the call would leave this thread a few switch intervals (5 ms) at
+    # most: a few thousand loop turns. Released, it runs throughout.
+    assert seconds > 0.05
+    assert count > 20000 * seconds, (count, seconds)
+
+
+def test_the_example_runs(tmp_path):
+    """examples/python/calibration_trajectory.py end to end, on a short flight."""
+    import os
+    import subprocess
+    import sys
+
+    source = os.environ.get("OAT_SOURCE_DIR")
+    if not source:
+        pytest.skip("OAT_SOURCE_DIR is not set (run the tests through CTest)")
+    figure = tmp_path / "example.png"
+    done = subprocess.run([sys.executable, os.path.join(source, "examples/python/calibration_trajectory.py"),
+                           str(figure), "--iterations", "5", "--control-points", "12"],
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert "final |p_IC error|" in done.stdout and figure.stat().st_size > 10000
