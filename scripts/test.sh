@@ -68,7 +68,7 @@ cmake -S examples/consumer -B build/consumer -G Ninja -DCMAKE_PREFIX_PATH="$PWD/
 cmake --build build/consumer
 build/consumer/oat_consumer
 # The installed Python package, imported from its install folder alone.
-package=$(dirname "$(find build/ci-install -path '*/oat/__init__.py' | head -1)")
+package=$PWD/$(dirname "$(find build/ci-install -path '*/oat/__init__.py' | head -1)")
 (cd /tmp && PYTHONPATH="$(dirname "$package")" /usr/bin/python3 -c \
   'import oat; print("installed oat", oat.__version__, "metric", oat.metric(oat.random_trajectory(seed=1)).value)')
 
