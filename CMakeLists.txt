@@ -70,7 +70,7 @@ if(OAT_SANITIZE)
   # (Eigen's own alignment assertions are on: the pass is built without NDEBUG) and
   # object-size (an access outside its object, which AddressSanitizer finds on the heap, the
   # stack and in globals; it alone cost 22 % of the compile time, issue 18).
-  # A target with the property OAT_UNINSTRUMENTED (the heavy tests, cmake/OatHelpers.cmake)
+  # A target with the property OAT_UNINSTRUMENTED (the test programs, cmake/OatHelpers.cmake)
   # compiles its own code without them: a -fno-sanitize of its own would come before these
   # interface flags on the command line, and the later flag wins.
   set(oat_sanitize_flags "-fsanitize=address$<COMMA>undefined;-fno-sanitize=vptr$<COMMA>null$<COMMA>alignment$<COMMA>object-size;-fno-sanitize-recover=all")

@@ -25,6 +25,8 @@ function(oat_precompiled_header_targets)
                                                oat_build_flags)
     target_precompile_headers(oat_test_pch PRIVATE ${OAT_PCH_HEADERS} <gtest/gtest.h>
                               <gmock/gmock.h>)
+    # Compiled as the tests that use it are (oat_test: not instrumented).
+    set_target_properties(oat_test_pch PROPERTIES OAT_UNINSTRUMENTED ON)
   endif()
 endfunction()
 
@@ -88,20 +90,19 @@ function(oat_test name)
   target_compile_options(${name} PRIVATE ${ARG_COMPILE_OPTIONS})
   if(OAT_SANITIZE)
     # No debug info for the test programs under the sanitizers: it costs a fifth of their
-    # compile time (information_test.cc: 80.5 -> 62.7 s), and a report still names the
-    # test's functions (symbols) and gives file and line in the library, which keeps -g1.
+    # compile time (information_test.cc: 80.5 -> 62.7 s); a report names the functions of
+    # its stack by their symbols.
     target_compile_options(${name} PRIVATE -g0)
+    # The test programs' own code is not instrumented; the library, the CLI and the fuzz
+    # targets are, and every test runs against the instrumented library with the sanitizers'
+    # runtime (heap checks, leaks) linked in. Instrumenting the tests' own code cost a third
+    # of the sanitizer build's compile time (issues 16 and 18, docs/building.md). The
+    # interface's flags are left out by this property: a -fno-sanitize of the test's own
+    # would come before them on the command line and lose.
+    set_target_properties(${name} PROPERTIES OAT_UNINSTRUMENTED ON)
   endif()
   if(ARG_HEAVY)
     set_target_properties(${name} PROPERTIES UNITY_BUILD OFF)
-    if(OAT_SANITIZE)
-      # Their own code is not instrumented (a third of the sanitizer build's compile time and
-      # most of its test time): the library code they call is, and the planning, experiment
-      # and CLI tests exercise it again (docs/building.md, "After issue 16").
-      # (The interface's flags are left out by this property; a -fno-sanitize here came
-      # before them on the command line and lost: issue 16 believed these uninstrumented.)
-      set_target_properties(${name} PROPERTIES OAT_UNINSTRUMENTED ON)
-    endif()
   else()
     oat_use_precompiled_headers(${name} oat_test_pch)
   endif()

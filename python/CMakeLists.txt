@@ -20,8 +20,9 @@ pybind11_add_module(oat_python MODULE NO_EXTRAS src/module.cc src/options.cc src
 target_link_libraries(oat_python PRIVATE oat::config oat::experiment oat::estimation oat::sim
                                          oat::sensor oat::planning oat::objective
                                          oat::observability oat::trajectory oat_build_flags)
-# The bindings are thin glue over the library: -O1 compiles them in half the time of -O3,
-# and a call's cost is the library's (docs/python.md, "Overhead").
+# The module is compiled as the library is (-O3): at -O1 the linker kept the module's slower
+# copies of the library's inline functions, and the metric cost 60 % more from Python than
+# from C++ (docs/python.md, "Overhead").
 # The library's calls within the module bind at link time (-Bsymbolic), as in an executable,
 # not through the PLT: otherwise the metric costs 10-20 % more from Python than from C++.
 target_link_options(oat_python PRIVATE -Wl,-Bsymbolic)

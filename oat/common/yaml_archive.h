@@ -137,6 +137,10 @@ class YamlReader {
   template <typename T>
   static void Read(const YAML::Node& n, const std::string& field, std::optional<T>* v,
                    bool require_all) {
+    if (n.IsNull()) {  // `key: ~` unsets an optional (the writer leaves an unset one out)
+      v->reset();
+      return;
+    }
     if (!v->has_value()) v->emplace();
     Read(n, field, &**v, require_all);
   }

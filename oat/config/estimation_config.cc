@@ -29,18 +29,25 @@ estimation::EstimatorOptions ReadEstimatorOptions(const YAML::Node& node,
   o.pose_ekf.prior = o.msckf.prior;
   o.pose_ekf.propagation = o.msckf.propagation;
   o.batch = SharedBatchOptions(o.msckf);
-  if (has_pose) ReadYaml(node["pose_ekf"], yaml::Field(where, "pose_ekf"), &o.pose_ekf);
-  if (has_batch) {
-    // Given twice, a shared field would make the record (which writes it once, in the
-    // section) run another MSCKF when the batch starts from one.
-    const YAML::Node batch = node["batch"];
-    for (const char* key : kBatchSharedKeys) {
-      if (batch.IsMap() && batch[key]) {
-        throw Error(yaml::Field(yaml::Field(where, "batch"), key) +
+  // A shared field is given once, in the section itself: the record writes it there only,
+  // so a second value in pose_ekf: or batch: would be lost from it (and, for the batch,
+  // would run another MSCKF when the batch starts from one).
+  const auto refuse_shared = [&](const char* section, const auto& keys) {
+    const YAML::Node sub = node[section];
+    for (const char* key : keys) {
+      if (sub.IsMap() && sub[key]) {
+        throw Error(yaml::Field(yaml::Field(where, section), key) +
                     ": give it in the section itself, where it serves every estimator");
       }
     }
-    ReadYaml(batch, yaml::Field(where, "batch"), &o.batch);
+  };
+  if (has_pose) {
+    refuse_shared("pose_ekf", kPoseEkfSharedKeys);
+    ReadYaml(node["pose_ekf"], yaml::Field(where, "pose_ekf"), &o.pose_ekf);
+  }
+  if (has_batch) {
+    refuse_shared("batch", kBatchSharedKeys);
+    ReadYaml(node["batch"], yaml::Field(where, "batch"), &o.batch);
   }
   try {
     o.Validate();
@@ -74,7 +81,7 @@ YAML::Node ToYaml(const estimation::EstimatorOptions& o, sensor::SensorMode mode
   }
   YAML::Node node = WriteYaml(shared);
   YAML::Node pose = WriteYaml(o.pose_ekf);
-  for (const char* key : {"calibrate_extrinsics", "prior", "propagation"}) pose.remove(key);
+  for (const char* key : kPoseEkfSharedKeys) pose.remove(key);
   node["pose_ekf"] = pose;
   YAML::Node batch = WriteYaml(o.batch);
   for (const char* key : kBatchSharedKeys) batch.remove(key);

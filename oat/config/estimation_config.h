@@ -24,9 +24,10 @@
 ///               triangulation: {…}}
 ///
 /// The `pose_ekf` and `batch` sections belong to EstimatorOptions only (`oat estimate`). Each
-/// may hold any field of PoseEkfOptions / BatchOptions; the fields they share with the MSCKF
-/// (calibrate_extrinsics, prior, propagation, and the batch's pixel_noise_scale) default to
-/// the keys above, since one run uses one estimator, and are written there only.
+/// may hold any field of PoseEkfOptions / BatchOptions but those they share with the MSCKF
+/// (calibrate_extrinsics, prior, propagation, and the batch's pixel_noise_scale): these are
+/// given once, by the keys above, since one run uses one estimator, and are written there
+/// only; in a sub-section they are an error.
 
 #include <yaml-cpp/yaml.h>
 
@@ -45,6 +46,9 @@ YAML::Node ToYaml(const estimation::MsckfOptions& options);
 /// The fields the batch estimator shares with the MSCKF, which default to the MSCKF's.
 inline constexpr const char* kBatchSharedKeys[] = {"calibrate_extrinsics", "pixel_noise_scale",
                                                    "prior", "propagation"};
+/// The fields the pose EKF shares with the MSCKF, likewise.
+inline constexpr const char* kPoseEkfSharedKeys[] = {"calibrate_extrinsics", "prior",
+                                                     "propagation"};
 /// `batch` with those fields set from `msckf`.
 estimation::BatchOptions SharedBatchOptions(const estimation::MsckfOptions& msckf,
                                             estimation::BatchOptions batch = {});

@@ -167,6 +167,12 @@ TEST(EstimationConfigTest, BadEstimatorSectionsNameTheField) {
   EXPECT_THAT(error("pose_ekf: {gate: true}"), HasSubstr("estimator.pose_ekf.gate: unknown key"));
   EXPECT_THAT(error("pose_ekf: {chi2_confidence: 2}"),
               HasSubstr("estimator.pose_ekf.chi2_confidence = 2"));
+  // A shared field belongs to the section itself: given in pose_ekf: it would be lost from
+  // the record.
+  EXPECT_THAT(error("pose_ekf: {calibrate_extrinsics: false}"),
+              HasSubstr("estimator.pose_ekf.calibrate_extrinsics: give it in the section"));
+  EXPECT_THAT(error("pose_ekf: {prior: {velocity: 1}}"),
+              HasSubstr("estimator.pose_ekf.prior: give it in the section"));
   EXPECT_THAT(error("update: {compression: lu}"), HasSubstr("update.compression = 'lu'"));
   EXPECT_THAT(error("propagation: {gap_policy: skip}"),
               HasSubstr("propagation.gap_policy = 'skip'"));

@@ -31,6 +31,10 @@ TEST(SimulationConfig, GivenInitialExtrinsicsAreKept) {
   const sim::SimulationOptions o = ReadSimulationOptions(node, "simulation");
   ASSERT_TRUE(o.initial_extrinsics.has_value());
   EXPECT_EQ(o.initial_extrinsics->p.x(), 0.12);
+  // `initial: ~` unsets them again (the guess is then drawn), over a given one too.
+  const sim::SimulationOptions unset =
+      ReadSimulationOptions(yaml::Parse("extrinsics: {initial: ~}", "t"), "simulation", o);
+  EXPECT_FALSE(unset.initial_extrinsics.has_value());
 }
 
 void ExpectError(const std::string& text, const std::string& needle) {

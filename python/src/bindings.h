@@ -42,6 +42,8 @@ py::array RecordView(const void* data, size_t count, size_t stride, size_t offse
 Eigen::Matrix4Xd ControlPointsArg(py::handle value, const std::string& field);
 /// OAT's 4 x N control points as an (N, 4) array.
 py::array_t<double> ControlPointsArray(const Eigen::Matrix4Xd& points);
+/// A str or os.PathLike as a path; oat::Error naming `field` for anything else or ''.
+std::string PathArg(py::handle value, const std::string& field);
 /// types.SimpleNamespace(**fields).
 py::object Namespace(const py::dict& fields);
 

@@ -21,13 +21,19 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// A study from an experiment file's path (with `fields` merged into its root before it is
+// read, as an edit of the file would be), a dict of its root, or an ExperimentOptions.
 experiment::ExperimentOptions StudyArg(py::handle config, const py::dict& fields) {
+  if (config.is_none()) {
+    throw Error(
+        "config: give an experiment file's path, a dict of its root or an "
+        "ExperimentOptions (configs/paper.yaml is the paper's protocol)");
+  }
   if (PyUnicode_Check(config.ptr()) || py::hasattr(config, "__fspath__")) {
-    const std::string path = py::str(py::module_::import("os").attr("fspath")(config));
-    const YAML::Node root = yaml::ParseFile(path);
-    experiment::ExperimentOptions options = config::ReadExperimentOptions(root, path + ":");
-    return fields.empty() ? options
-                          : ToOptions<experiment::ExperimentOptions>(py::cast(options), fields);
+    const std::string path = PathArg(config, "config");
+    YAML::Node root = yaml::ParseFile(path);
+    if (!fields.empty()) root = MergeYaml(root, ToYamlNode(fields, path + ":"));
+    return config::ReadExperimentOptions(root, path + ":");
   }
   return ToOptions<experiment::ExperimentOptions>(config, fields);
 }
@@ -70,8 +76,13 @@ class ThreadClaim {
 void BindExperiment(py::module_& m) {
   m.def(
       "run_experiment",
-      [](py::handle config, const std::string& output, const std::string& shard,
+      [](py::handle config, py::handle output_path, const std::string& shard,
          std::optional<int> jobs, py::object progress, py::kwargs fields) {
+        if (!progress.is_none() && !PyCallable_Check(progress.ptr())) {
+          throw Error("progress: expected a callable progress(done, total) or None, got " +
+                      std::string(py::repr(progress)));
+        }
+        const std::string output = PathArg(output_path, "output");
         experiment::ExperimentOptions options = StudyArg(config, fields);
         if (jobs) options.jobs = *jobs;
         options.Validate();
@@ -109,14 +120,24 @@ void BindExperiment(py::module_& m) {
       "experiment file's path, a dict of its root (experiment:, methods:, ...) or an "
       "ExperimentOptions; keyword arguments override root sections (experiment={'trials': "
       "4}). shard 'I/N' runs one slice; jobs threads (0: all cores); progress(done, total) is "
-      "called as runs finish. Failed runs are recorded, not raised: see `failed` and "
+      "called as the study's steps finish (trajectories planned and runs flown; not at all "
+      "when nothing is left to run). Failed runs are recorded, not raised: see `failed` and "
       "`failures` in the returned namespace. Figures and statistics are not drawn: run "
       "python/experiment_figures.py and python/experiment_statistics.py on the folder. The GIL "
       "is released while it runs.");
   m.def(
       "merge_experiments",
-      [](const std::vector<std::string>& sources, const std::string& output) {
+      [](const py::iterable& source_paths, py::handle output_path) {
+        if (PyUnicode_Check(source_paths.ptr())) {
+          throw Error("sources: expected a list of shard folders, got the string " +
+                      std::string(py::repr(source_paths)));
+        }
+        std::vector<std::string> sources;
+        for (const py::handle source : source_paths) {
+          sources.push_back(PathArg(source, "sources[" + std::to_string(sources.size()) + "]"));
+        }
         if (sources.empty()) throw Error("merge_experiments: give the shard directories");
+        const std::string output = PathArg(output_path, "output");
         const experiment::ExperimentOptions options = config::ReadRecordedExperiment(sources[0]);
         py::gil_scoped_release release;
         const ThreadClaim claim(output);
@@ -134,8 +155,8 @@ void BindExperiment(py::module_& m) {
       "Merges shard folders of one study into `output`, as `oat experiment merge` does.");
   m.def(
       "experiment_configuration",
-      [](py::handle config) {
-        return yaml::Emit(experiment::ResolvedConfiguration(StudyArg(config, py::dict())));
+      [](py::handle config, py::kwargs fields) {
+        return yaml::Emit(experiment::ResolvedConfiguration(StudyArg(config, fields)));
       },
       py::arg("config"),
       "The study's fully resolved configuration as YAML: what its experiment.run.yaml "

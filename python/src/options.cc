@@ -4,8 +4,10 @@
 
 #include "python/src/options.h"
 
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -35,19 +37,42 @@ namespace {
 
 std::string TypeName(py::handle value) { return py::str(py::type::of(value).attr("__name__")); }
 
-// An options object of this module (Bind below): it has both.
-bool IsOptionsObject(py::handle value) {
-  return py::hasattr(value, "to_dict") && py::hasattr(value, "to_yaml");
+// The options classes of this module (Bind below registers each).
+std::vector<py::handle>& OptionsClasses() {
+  static std::vector<py::handle> classes;
+  return classes;
 }
+
+bool IsOptionsObject(py::handle value) {
+  for (const py::handle cls : OptionsClasses()) {
+    if (py::isinstance(value, cls)) return true;
+  }
+  return false;
+}
+
+// Deeper than this, a value is not options (a self-containing list would recurse forever).
+constexpr int kMaxDepth = 32;
+
+YAML::Node ToYamlNode(py::handle value, const std::string& field, int depth);
 
 }  // namespace
 
 YAML::Node ToYamlNode(py::handle value, const std::string& field) {
+  return ToYamlNode(value, field, 0);
+}
+
+namespace {
+
+YAML::Node ToYamlNode(py::handle value, const std::string& field, int depth) {
+  if (depth > kMaxDepth) {
+    throw Error(field + ": nested more than " + std::to_string(kMaxDepth) +
+                " levels deep (a list or dict that contains itself?)");
+  }
   if (value.is_none()) return YAML::Node(YAML::NodeType::Null);
   PyObject* object = value.ptr();
   // bool before int: Python's bool is an int, numpy's bool_ is neither.
   if (py::isinstance<py::array>(value) && py::reinterpret_borrow<py::array>(value).ndim() == 0) {
-    return ToYamlNode(value.attr("item")(), field);  // a numpy scalar array
+    return ToYamlNode(value.attr("item")(), field, depth + 1);  // a numpy scalar array
   }
   if (PyBool_Check(object) || TypeName(value) == "bool_") {
     return YAML::Node(static_cast<bool>(PyObject_IsTrue(object)));
@@ -63,7 +88,7 @@ YAML::Node ToYamlNode(py::handle value, const std::string& field) {
     return yaml::Number(py::cast<double>(value));
   }
   if (PyUnicode_Check(object)) return YAML::Node(py::cast<std::string>(value));
-  if (IsOptionsObject(value)) return ToYamlNode(value.attr("to_dict")(), field);
+  if (IsOptionsObject(value)) return ToYamlNode(value.attr("to_dict")(), field, depth + 1);
   if (PyDict_Check(object)) {
     YAML::Node map(YAML::NodeType::Map);
     for (const auto& [key, item] : py::reinterpret_borrow<py::dict>(value)) {
@@ -72,7 +97,7 @@ YAML::Node ToYamlNode(py::handle value, const std::string& field) {
                     std::string(py::repr(key)));
       }
       const std::string name = py::cast<std::string>(key);
-      map[name] = ToYamlNode(item, yaml::Field(field, name));
+      map[name] = ToYamlNode(item, yaml::Field(field, name), depth + 1);
     }
     return map;
   }
@@ -82,7 +107,7 @@ YAML::Node ToYamlNode(py::handle value, const std::string& field) {
                                    ? py::sequence(value.attr("tolist")())
                                    : py::reinterpret_borrow<py::sequence>(value);
     for (size_t i = 0; i < items.size(); ++i) {
-      list.push_back(ToYamlNode(items[i], field + "[" + std::to_string(i) + "]"));
+      list.push_back(ToYamlNode(items[i], field + "[" + std::to_string(i) + "]", depth + 1));
     }
     list.SetStyle(YAML::EmitterStyle::Flow);
     return list;
@@ -91,48 +116,78 @@ YAML::Node ToYamlNode(py::handle value, const std::string& field) {
               TypeName(value) + "; expected a number, string, bool, list, dict or None)");
 }
 
-namespace {
-
-// Whether all of `text` parses as a double.
-bool Parses(const std::string& text, double* value) {
-  char* end = nullptr;
-  *value = std::strtod(text.c_str(), &end);
-  return !text.empty() && *end == '\0';
-}
-
 }  // namespace
 
-py::object FromYamlNode(const YAML::Node& node) {
-  if (!node || node.IsNull()) return py::none();
-  if (node.IsMap()) {
-    py::dict out;
-    for (const auto& entry : node) out[py::str(entry.first.Scalar())] = FromYamlNode(entry.second);
-    return out;
-  }
-  if (node.IsSequence()) {
-    py::list out;
-    for (const auto& item : node) out.append(FromYamlNode(item));
-    return out;
-  }
-  const std::string text = node.Scalar();
-  if (node.Tag() == "!") return py::str(text);  // quoted in the file: a string
+namespace {
+
+// A scalar's text as a Python value: bool, None, int (any size: a seed may exceed 2^63),
+// float (-0 stays -0.0), or else the text itself.
+py::object ScalarValue(const std::string& text) {
   if (text == "true") return py::bool_(true);
   if (text == "false") return py::bool_(false);
   if (text == "~" || text == "null") return py::none();
-  // Integers of any size (a seed may exceed 2^63): Python's int reads the digits.
-  const size_t digits = text[0] == '-' || text[0] == '+' ? 1 : 0;
-  if (text.size() > digits && text.find_first_not_of("0123456789", digits) == std::string::npos) {
+  if (text == "-0") return py::float_(-0.0);
+  const size_t sign = !text.empty() && (text[0] == '-' || text[0] == '+') ? 1 : 0;
+  if (text.size() > sign && text.find_first_not_of("0123456789", sign) == std::string::npos) {
     return py::reinterpret_steal<py::object>(PyLong_FromString(text.c_str(), nullptr, 10));
   }
-  double number = 0.0;
   if (text.find_first_of("0123456789") != std::string::npos &&
-      text.find_first_not_of("+-.0123456789eE") == std::string::npos && Parses(text, &number)) {
-    return py::float_(number);
+      text.find_first_not_of("+-.0123456789eE") == std::string::npos) {
+    double number = 0.0;
+    const char* begin = text.data() + (text[0] == '+' ? 1 : 0);  // from_chars takes no '+'
+    const auto [end, error] = std::from_chars(begin, text.data() + text.size(), number);
+    if (error == std::errc() && end == text.data() + text.size()) return py::float_(number);
   }
   if (text == "inf" || text == "+inf" || text == ".inf") return py::float_(INFINITY);
   if (text == "-inf" || text == "-.inf") return py::float_(-INFINITY);
   return py::str(text);
 }
+
+// Whether `text` would read back as something other than that string.
+bool LooksTyped(const std::string& text) { return !PyUnicode_Check(ScalarValue(text).ptr()); }
+
+py::object FromYamlNode(const YAML::Node& node, const std::set<std::string>* string_keys) {
+  if (!node || node.IsNull()) return py::none();
+  if (node.IsMap()) {
+    py::dict out;
+    for (const auto& entry : node) {
+      const std::string key = entry.first.Scalar();
+      // A string field whose value looks like a number, a bool or null stays a string.
+      if (string_keys != nullptr && entry.second.IsScalar() && string_keys->count(key) > 0) {
+        out[py::str(key)] = py::str(entry.second.Scalar());
+      } else {
+        out[py::str(key)] = FromYamlNode(entry.second, string_keys);
+      }
+    }
+    return out;
+  }
+  if (node.IsSequence()) {
+    py::list out;
+    for (const auto& item : node) out.append(FromYamlNode(item, string_keys));
+    return out;
+  }
+  if (node.Tag() == "!") return py::str(node.Scalar());  // quoted in the file: a string
+  return ScalarValue(node.Scalar());
+}
+
+// The keys whose values are strings in `node` (the defaults of an options struct): those
+// whose text does not read as a number, a bool or null.
+void CollectStringKeys(const YAML::Node& node, std::set<std::string>* keys) {
+  if (node.IsMap()) {
+    for (const auto& entry : node) {
+      if (entry.second.IsScalar() && !LooksTyped(entry.second.Scalar())) {
+        keys->insert(entry.first.Scalar());
+      }
+      CollectStringKeys(entry.second, keys);
+    }
+  } else if (node.IsSequence()) {
+    for (const auto& item : node) CollectStringKeys(item, keys);
+  }
+}
+
+}  // namespace
+
+py::object FromYamlNode(const YAML::Node& node) { return FromYamlNode(node, nullptr); }
 
 YAML::Node MergeYaml(const YAML::Node& base, const YAML::Node& overrides) {
   if (!base || !base.IsMap() || !overrides.IsMap()) return YAML::Clone(overrides);
@@ -271,7 +326,7 @@ OAT_CONFIG_OPTIONS(estimation::EstimatorOptions, "EstimatorOptions", "estimator"
                    config::ReadEstimatorOptions, WriteEstimator)
 OAT_CONFIG_OPTIONS(experiment::ExperimentOptions, "ExperimentOptions", "",
                    "A whole study: the root of an experiment file (experiment:, methods:, "
-                   "simulation:, estimator:, ...; docs/experiments.md).",
+                   "simulation:, estimator:, ...; docs/experiment.md).",
                    ReadExperiment, WriteExperiment)
 
 template <typename T>
@@ -279,9 +334,21 @@ T FromNode(const YAML::Node& node) {
   return Traits<T>::Read(node, Traits<T>::kName);
 }
 
+// The string fields of T, from its defaults (every field is written).
+template <typename T>
+const std::set<std::string>& StringKeys() {
+  static const std::set<std::string> keys = [] {
+    std::set<std::string> k;
+    CollectStringKeys(Traits<T>::Write(T{}), &k);
+    return k;
+  }();
+  return keys;
+}
+
 template <typename T>
 py::dict ToDict(const T& options) {
-  return py::reinterpret_borrow<py::dict>(FromYamlNode(Traits<T>::Write(options)));
+  return py::reinterpret_borrow<py::dict>(
+      FromYamlNode(Traits<T>::Write(options), &StringKeys<T>()));
 }
 
 template <typename T>
@@ -292,12 +359,14 @@ void Bind(py::module_& m) {
       std::string(Tr::kDoc) +
       "\n\nBuilt from a dict and/or keyword arguments of its fields (nested sections as dicts or "
       "options objects); absent fields keep their defaults. An unknown key, a wrong type or an "
-      "invalid value raises oat.Error (a ValueError) naming the field, as the CLI does. "
-      "to_yaml() is the '" +
-      std::string(Tr::kSection) +
-      ":' section of a configuration file, and from_yaml() reads one. Attributes read and "
-      "set single fields (a nested section reads as a dict).";
+      "invalid value raises oat.Error (a ValueError) naming the field, as the CLI does. " +
+      (std::string(Tr::kSection).empty() ? std::string("to_yaml() is a whole experiment file")
+                                         : "to_yaml() is the '" + std::string(Tr::kSection) +
+                                               ":' section of a configuration file") +
+      ", and from_yaml() reads one. Attributes read and set single fields (a nested section "
+      "reads as a dict: assign a dict to change it).";
   py::class_<T> cls(m, Tr::kName, doc.c_str());
+  OptionsClasses().push_back(cls);
   cls.def(py::init([](py::object fields, py::kwargs overrides) {
             return ToOptions<T>(fields, overrides);
           }),

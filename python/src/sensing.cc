@@ -140,7 +140,7 @@ py::dict BatchDict(const estimation::BatchSummary& s) {
 const sensor::Dataset& DatasetArg(py::handle value, std::optional<sensor::Dataset>* storage) {
   if (py::isinstance<Dataset>(value)) return value.cast<const Dataset&>().data;
   if (PyUnicode_Check(value.ptr()) || py::hasattr(value, "__fspath__")) {
-    const std::string path = py::str(py::module_::import("os").attr("fspath")(value));
+    const std::string path = PathArg(value, "dataset");
     py::gil_scoped_release release;
     storage->emplace(sensor::ReadDataset(path));
     return **storage;
@@ -153,8 +153,7 @@ const std::vector<estimation::EstimateSample>& EstimatesArg(
     py::handle value, std::optional<std::vector<estimation::EstimateSample>>* storage) {
   if (py::isinstance<Estimates>(value)) return value.cast<const Estimates&>().samples;
   if (PyUnicode_Check(value.ptr()) || py::hasattr(value, "__fspath__")) {
-    storage->emplace(
-        estimation::ReadEstimates(py::str(py::module_::import("os").attr("fspath")(value))));
+    storage->emplace(estimation::ReadEstimates(PathArg(value, "estimates")));
     return **storage;
   }
   throw Error("estimates: expected an oat.Estimates or an estimates CSV's path, got " +
@@ -187,7 +186,8 @@ void BindDataset(py::module_& m) {
           "The rig (a Calibration; T_IC_true and the estimator's initial guess T_IC_initial).")
       .def_property_readonly(
           "metadata", [](const Dataset& d) { return FromYamlNode(d.data.metadata); },
-          "Provenance (seed, trajectory, ...), as calibration.yaml's metadata: holds it.")
+          "Provenance, as calibration.yaml's metadata: holds it: what `oat simulate` recorded "
+          "for a dataset read from a folder; empty for one simulated here.")
       .def_property_readonly(
           "tracking",
           [](const Dataset& d) -> py::object {
@@ -272,9 +272,10 @@ void BindDataset(py::module_& m) {
           "The map: id (a copy) and p_W [m] (a view).")
       .def(
           "write",
-          [](const Dataset& d, const std::string& folder) {
+          [](const Dataset& d, py::handle folder) {
+            const std::string path = PathArg(folder, "folder");
             py::gil_scoped_release release;
-            sensor::WriteDataset(folder, d.data);
+            sensor::WriteDataset(path, d.data);
           },
           py::arg("folder"),
           "Writes the dataset folder (as one unit: an existing dataset there is replaced "
@@ -291,9 +292,10 @@ void BindDataset(py::module_& m) {
 
   m.def(
       "read_dataset",
-      [](const std::string& folder) {
+      [](py::handle folder) {
+        const std::string path = PathArg(folder, "folder");
         py::gil_scoped_release release;
-        return Dataset{sensor::ReadDataset(folder), std::nullopt};
+        return Dataset{sensor::ReadDataset(path), std::nullopt};
       },
       py::arg("folder"), "Reads a dataset folder (what `oat simulate` writes).");
   m.def(
@@ -349,8 +351,8 @@ void BindEstimates(py::module_& m) {
       .def("__len__", [](const Estimates& e) { return e.samples.size(); })
       .def(
           "write",
-          [](const Estimates& e, const std::string& path) {
-            estimation::WriteEstimates(path, e.samples);
+          [](const Estimates& e, py::handle path) {
+            estimation::WriteEstimates(PathArg(path, "path"), e.samples);
           },
           py::arg("path"), "Writes the estimates CSV (what `oat estimate -o` writes).")
       .def("__repr__", [](const Estimates& e) {
@@ -359,8 +361,9 @@ void BindEstimates(py::module_& m) {
 
   m.def(
       "read_estimates",
-      [](const std::string& path) {
-        return Estimates{estimation::ReadEstimates(path), "file", "", {}, std::nullopt};
+      [](py::handle path) {
+        return Estimates{
+            estimation::ReadEstimates(PathArg(path, "path")), "file", "", {}, std::nullopt};
       },
       py::arg("path"), "Reads an estimates CSV.");
   m.def(
@@ -392,7 +395,7 @@ void BindEstimates(py::module_& m) {
         return out;
       },
       py::arg("dataset"), py::arg("estimator") = "filter", py::arg("options") = py::none(),
-      py::arg("calibrate_extrinsics") = true,
+      py::arg("calibrate_extrinsics").noconvert() = true,
       "Runs an estimator on a Dataset or a dataset folder, as `oat estimate` does: "
       "estimator='filter' (the MSCKF on stereo data, the pose EKF on pose data) or 'batch' "
       "(the Ceres batch estimator); options is an EstimatorOptions or dict, keyword "
@@ -456,8 +459,8 @@ void BindEvaluation(py::module_& m) {
           "NEES of T_IC (K,) (a copy), NaN where T_IC was not estimated.")
       .def(
           "write",
-          [](const Errors& e, const std::string& path) {
-            estimation::WriteErrors(path, e.evaluation);
+          [](const Errors& e, py::handle path) {
+            estimation::WriteErrors(PathArg(path, "path"), e.evaluation);
           },
           py::arg("path"), "Writes the errors CSV (what `oat evaluate -o` writes).")
       .def("__repr__", [](const Errors& e) {

@@ -19,16 +19,13 @@ namespace oat::python {
 using Trajectory = FlatTrajectory<double>;
 
 Eigen::Matrix4Xd ControlPointsArg(py::handle value, const std::string& field) {
-  py::array_t<double, py::array::c_style | py::array::forcecast> array;
-  try {
-    array = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(value);
-  } catch (const py::error_already_set&) {
-    array = {};
-  }
-  if (!array) {
+  const py::array raw = py::array::ensure(value);
+  const char kind = raw ? raw.dtype().kind() : 'O';
+  if (kind != 'f' && kind != 'i' && kind != 'u') {
     throw Error(field + ": expected an (N, 4) array of numbers, got " +
                 std::string(py::repr(py::type::of(value))));
   }
+  const auto array = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(raw);
   if (array.ndim() != 2 || array.shape(1) != 4) {
     std::string shape = "(";
     for (py::ssize_t i = 0; i < array.ndim(); ++i) {
@@ -55,17 +52,31 @@ py::array_t<double> ControlPointsArray(const Eigen::Matrix4Xd& points) {
   return out;
 }
 
+std::string PathArg(py::handle value, const std::string& field) {
+  if (!PyUnicode_Check(value.ptr()) && !py::hasattr(value, "__fspath__")) {
+    throw Error(field + ": expected a path (str or os.PathLike), got " +
+                std::string(py::repr(py::type::of(value))));
+  }
+  const std::string path = py::str(py::module_::import("os").attr("fspath")(value));
+  if (path.empty()) throw Error(field + ": expected a path, got ''");
+  return path;
+}
+
 py::object Namespace(const py::dict& fields) {
   return py::module_::import("types").attr("SimpleNamespace")(**fields);
 }
 
 namespace {
 
+// A number or 1-D array of real numbers (not None, strings or complex numbers).
 std::vector<double> TimesArg(py::handle times) {
-  const auto array = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(times);
-  if (!array || array.ndim() > 1) {
-    throw Error("times: expected a number or a 1-D array of times [s]");
+  const py::array raw = py::array::ensure(times);
+  const char kind = raw ? raw.dtype().kind() : 'O';
+  if (!raw || raw.ndim() > 1 || (kind != 'f' && kind != 'i' && kind != 'u')) {
+    throw Error("times: expected a number or a 1-D array of times [s], got " +
+                std::string(py::repr(times)).substr(0, 80));
   }
+  const auto array = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(raw);
   return std::vector<double>(array.data(), array.data() + array.size());
 }
 
@@ -231,7 +242,8 @@ void BindTrajectory(py::module_& m) {
             return SamplesObject(SampleTrajectory(self, rate_hz));
           },
           py::arg("rate_hz"),
-          "Samples at t0 + i / rate_hz [Hz] up to t_end: the rows of `oat sample --rate`.")
+          "Samples at t0 + i / rate_hz [Hz] up to t_end: the rows of `oat trajectory sample "
+          "--rate`.")
       .def_property_readonly(
           "acceleration_cost", &KnotAccelerationCost,
           "J_knot [m^2/s^4]: the study's acceleration cost, the sum of squared knot "
@@ -244,7 +256,9 @@ void BindTrajectory(py::module_& m) {
           py::arg("text"), "Parses a trajectory file's text.")
       .def(
           "write",
-          [](const Trajectory& self, const std::string& path) { WriteTrajectoryFile(path, self); },
+          [](const Trajectory& self, py::handle path) {
+            WriteTrajectoryFile(PathArg(path, "path"), self);
+          },
           py::arg("path"), "Writes the trajectory file (atomically).")
       .def("__repr__", [](const Trajectory& self) {
         return "Trajectory(order=" + std::to_string(self.order()) + ", " +
@@ -254,12 +268,14 @@ void BindTrajectory(py::module_& m) {
                " s)";
       });
 
-  m.def("read_trajectory", &ReadTrajectoryFile, py::arg("path"),
-        "Reads a trajectory file (what `oat random`, `oat optimize` write).");
+  m.def(
+      "read_trajectory", [](py::handle path) { return ReadTrajectoryFile(PathArg(path, "path")); },
+      py::arg("path"),
+      "Reads a trajectory file (what `oat trajectory random`, `oat optimize` write).");
   m.def(
       "write_trajectory",
-      [](const std::string& path, const Trajectory& trajectory) {
-        WriteTrajectoryFile(path, trajectory);
+      [](py::handle path, const Trajectory& trajectory) {
+        WriteTrajectoryFile(PathArg(path, "path"), trajectory);
       },
       py::arg("path"), py::arg("trajectory"), "Writes a trajectory file (atomically).");
   m.def(
@@ -270,7 +286,7 @@ void BindTrajectory(py::module_& m) {
         return GenerateRandomTrajectory(o).trajectory;
       },
       py::arg("options") = py::none(),
-      "A random feasible trajectory, as `oat random` draws it: options is a "
+      "A random feasible trajectory, as `oat trajectory random` draws it: options is a "
       "RandomTrajectoryOptions or dict, keyword arguments override its fields (seed=..., "
       "num_control_points=..., limits=...). The same seed gives the same trajectory.");
 }

@@ -50,3 +50,34 @@ def test_bad_studies_raise(tmp_path):
         oat.merge_experiments([str(tmp_path / "nothing")], str(tmp_path / "m"))
     with pytest.raises(oat.Error, match="unknown key"):
         oat.run_experiment({"experimnet": {}}, str(tmp_path / "x"))
+
+
+def test_overrides_of_a_file_are_an_edit_of_it(tmp_path):
+    import yaml
+
+    # The study as a person writes it (a resolved configuration would hold every method's
+    # sections already, which a root default no longer reaches).
+    (tmp_path / "tiny.yaml").write_text(yaml.safe_dump(TINY))
+    edited = dict(TINY, observability={"window": 0.4})
+    expected = oat.experiment_configuration(edited)
+    assert "window: 0.4" in expected
+    assert oat.experiment_configuration(str(tmp_path / "tiny.yaml"),
+                                        observability={"window": 0.4}) == expected
+
+
+def test_bad_arguments_raise_before_anything_runs(tmp_path):
+    with pytest.raises(oat.Error, match="progress: expected a callable"):
+        oat.run_experiment(TINY, str(tmp_path / "x"), progress=3)
+    with pytest.raises(oat.Error, match="config: give an experiment file's path"):
+        oat.run_experiment(None, str(tmp_path / "x"))
+    with pytest.raises(oat.Error, match="output: expected a path, got ''"):
+        oat.run_experiment(TINY, "")
+    with pytest.raises(oat.Error, match="sources: expected a list of shard folders"):
+        oat.merge_experiments(str(tmp_path / "s1"), str(tmp_path / "m"))
+    assert not (tmp_path / "x").exists()
+
+    def fails(done, total):
+        raise KeyError("from the callback")
+
+    with pytest.raises(KeyError, match="from the callback"):
+        oat.run_experiment(TINY, str(tmp_path / "y"), progress=fails)

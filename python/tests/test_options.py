@@ -125,3 +125,63 @@ def test_experiment_options_are_the_study():
     assert study.experiment["landmarks"] == [4]
     assert oat.ExperimentOptions.from_yaml(study.to_yaml()) == study
     assert "jobs" not in oat.experiment_configuration(study).split("methods:")[0]
+
+
+def test_self_containing_values_raise_instead_of_recursing():
+    loop = []
+    loop.append(loop)
+    with pytest.raises(oat.Error, match=r"MotionLimits\.v_max.*nested more than 32 levels"):
+        oat.MotionLimits(v_max=loop)
+    d = {}
+    d["a"] = d
+    with pytest.raises(oat.Error, match="nested more than"):
+        oat.PlannerOptions(solver=d)
+
+    class DuckOptions:  # has the methods' names but is not an options class
+        to_yaml = None
+
+        def to_dict(self):
+            return self
+
+    with pytest.raises(oat.Error, match=r"PlannerOptions\.limits = .*cannot be read"):
+        oat.PlannerOptions(limits=DuckOptions())
+
+
+@pytest.mark.parametrize("text", ["007", "1e3", "true", "null", "-0", "2.50", ""])
+def test_string_fields_stay_strings(text):
+    o = oat.SolverOptions(output_file=text)
+    assert o.output_file == text and o.to_dict()["output_file"] == text
+    assert oat.SolverOptions(o.to_dict()) == o
+
+
+def test_non_default_values_round_trip():
+    rng = np.random.default_rng(1)
+    for value in [0.0, 5e-324, 1 / 3, 1e300, *rng.uniform(0, 1e3, 20)]:
+        o = oat.PlannerOptions(acceleration_weight=value, accel_budget=value)
+        assert oat.PlannerOptions(o.to_dict()) == o
+        assert oat.PlannerOptions.from_yaml(o.to_yaml()) == o
+        assert pickle.loads(pickle.dumps(o)) == o
+    w = oat.PlannerOptions(acceleration_weight=-0.0)
+    assert np.signbit(w.acceleration_weight) and oat.PlannerOptions(w.to_dict()) == w
+    sim = oat.SimulationOptions(seed=2**63 + 5, model_file="007.xml", landmarks_per_frame=40,
+                                extrinsics={"initial": {"p_IC": [0.1, 0.02, 0.0],
+                                                        "q_IC": [0, 0, 0, 1]}})
+    assert oat.SimulationOptions(sim.to_dict()) == sim
+    assert eval(repr(sim), {"SimulationOptions": oat.SimulationOptions}) == sim
+
+
+def test_null_unsets_an_optional_field():
+    sim = oat.SimulationOptions(extrinsics={"initial": {"p_IC": [0.1, 0, 0]}})
+    assert "initial" in sim.extrinsics
+    sim.extrinsics = {"initial": None}
+    assert "initial" not in sim.extrinsics  # drawn from the prior again
+    assert sim == oat.SimulationOptions()
+
+
+def test_shared_estimator_fields_are_given_once():
+    with pytest.raises(oat.Error, match=r"EstimatorOptions\.pose_ekf\.calibrate_extrinsics: give it in the section"):
+        oat.EstimatorOptions(pose_ekf={"calibrate_extrinsics": False})
+    with pytest.raises(oat.Error, match=r"EstimatorOptions\.batch\.prior: give it in the section"):
+        oat.EstimatorOptions(batch={"prior": {"velocity": 1}})
+    o = oat.EstimatorOptions(calibrate_extrinsics=False, pose_ekf={"noise_scale": 3})
+    assert oat.EstimatorOptions(o.to_dict()) == o and o.pose_ekf["noise_scale"] == 3

@@ -180,3 +180,85 @@ def test_the_example_runs(tmp_path):
                           capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     assert "final |p_IC error|" in done.stdout and figure.stat().st_size > 10000
+
+
+def test_views_hold_their_owner_and_read_the_files(tmp_path, simulated):
+    import gc
+    import pathlib
+
+    _, folder, _ = simulated
+    dataset = oat.read_dataset(pathlib.Path(folder))  # os.PathLike works as str does
+    gyro = dataset.gyro
+    assert gyro.base is dataset
+    saved = gyro.copy()
+    del dataset
+    gc.collect()
+    junk = [np.random.default_rng(i).standard_normal(len(saved) * 3) for i in range(50)]
+    np.testing.assert_array_equal(gyro, saved)  # still the recording's memory
+    del junk
+
+    estimates = oat.estimate(folder)
+    path = tmp_path / "e.csv"
+    estimates.write(path)
+    table = np.genfromtxt(path, delimiter=",", names=True)
+    columns = table.dtype.names
+    rows = np.array(table.tolist())
+    got = np.column_stack([estimates.t, estimates.p_WI, estimates.q_WI, estimates.v_W,
+                           estimates.b_g, estimates.b_a, estimates.p_IC, estimates.q_IC])
+    np.testing.assert_array_equal(got, rows[:, :24])
+    # The covariance's lower triangle, P_i_j with j <= i, row by row.
+    for i, j in [(0, 0), (4, 1), (16, 15), (20, 3), (20, 20)]:
+        k = columns.index(f"P_{i}_{j}")
+        np.testing.assert_array_equal(estimates.covariance[:, i, j], rows[:, k])
+        np.testing.assert_array_equal(estimates.covariance[:, j, i], rows[:, k])
+
+
+def test_bad_arrays_and_arguments(short_trajectory, simulated):
+    with pytest.raises(oat.Error, match="times: expected a number or a 1-D array"):
+        short_trajectory.sample(None)
+    with pytest.raises(oat.Error, match="times: expected"):
+        short_trajectory.sample(np.array([0.1 + 1j]))
+    with pytest.raises(oat.Error, match="times: expected"):
+        short_trajectory.sample(np.zeros((2, 2)))
+    with pytest.raises(oat.Error, match="control_points: expected an"):
+        oat.Trajectory(np.zeros((12, 4), dtype=complex))
+    with pytest.raises(oat.Error, match="path: expected a path"):
+        oat.read_trajectory(3)
+    with pytest.raises(TypeError):
+        oat.estimate(simulated[0], calibrate_extrinsics=None)
+    with pytest.raises(oat.Error, match="estimates: expected an oat.Estimates"):
+        oat.evaluate(simulated[0], simulated[0])
+
+
+def test_every_remaining_attribute(simulated, tmp_path):
+    import copy as copy_module
+
+    dataset, _, _ = simulated
+    assert dataset.metadata is None or isinstance(dataset.metadata, dict)
+    truth = dataset.ground_truth
+    for name in ("p_WI", "v_W", "a_W", "omega_I", "b_g", "b_a"):
+        assert getattr(truth, name).shape == (len(truth.t), 3)
+    assert np.allclose(truth.b_g[0], 0) and np.allclose(truth.b_a[0], 0)
+    # The ground truth's velocity is the derivative of its position.
+    dt = np.diff(truth.t)
+    assert np.allclose(np.diff(truth.p_WI, axis=0) / dt[:, None], 0.5 * (truth.v_W[1:] + truth.v_W[:-1]), atol=2e-3)
+    pose = oat.simulate(oat.random_trajectory(seed=2, num_control_points=10), sensor="pose")
+    assert pose.poses.p_WC.shape == (len(pose.poses.t), 3)
+    assert np.allclose(np.linalg.norm(pose.poses.q_WC, axis=1), 1.0)
+    estimates = oat.estimate(dataset)
+    assert isinstance(estimates.report, str) and estimates.report
+    assert isinstance(estimates.warnings, list)
+    assert "Estimates(msckf" in repr(estimates)
+    evaluation = oat.evaluate(estimates, dataset)
+    for name in ("position_error", "velocity_error", "p_IC_error"):
+        assert getattr(evaluation, name).shape == (len(evaluation.t), 3)
+    for name in ("orientation_error", "q_IC_error", "nees_pose", "nees_extrinsics"):
+        assert getattr(evaluation, name).shape == (len(evaluation.t),)
+    assert "Evaluation(" in repr(evaluation)
+    with pytest.raises(oat.Error, match="missing.csv"):
+        oat.read_estimates(tmp_path / "missing.csv")
+    limits = oat.MotionLimits()
+    assert copy_module.copy(limits) == limits
+    t = oat.random_trajectory(seed=4)
+    assert t.acceleration_cost > 0
+    assert oat.Trajectory(np.tile([0.0, 0.0, 2.0, 0.0], (10, 1))).acceleration_cost == 0.0
