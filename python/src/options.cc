@@ -7,6 +7,8 @@
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
+#include <functional>
+#include <memory>
 #include <set>
 #include <string>
 #include <vector>
@@ -345,16 +347,116 @@ const std::set<std::string>& StringKeys() {
   return keys;
 }
 
-template <typename T>
-py::dict ToDict(const T& options) {
-  return py::reinterpret_borrow<py::dict>(
-      FromYamlNode(Traits<T>::Write(options), &StringKeys<T>()));
+// What the methods common to every options class need of one class: its names, and its
+// struct's YAML writer and reader behind a type-erased interface, so that the methods are
+// compiled once for all classes (DefineMethods), not once per struct.
+struct OptionsKind {
+  std::string name;
+  std::string section;
+  const std::set<std::string>* string_keys;
+  std::function<YAML::Node(py::handle self)> write;   // every field
+  std::function<py::object(const YAML::Node&)> read;  // a new object, validated
+  std::function<void(py::handle self, py::handle other)> assign;
+};
+
+py::dict KindDict(const OptionsKind& kind, py::handle self) {
+  return py::reinterpret_borrow<py::dict>(FromYamlNode(kind.write(self), kind.string_keys));
+}
+
+py::object KindRead(const OptionsKind& kind, const YAML::Node& base, py::handle overrides) {
+  return kind.read(MergeYaml(base, ToYamlNode(overrides, kind.name, 0)));
+}
+
+void DefineMethods(py::handle cls, std::shared_ptr<const OptionsKind> kind) {
+  const auto method = [&](const char* name, py::cpp_function f) { py::setattr(cls, name, f); };
+  py::setattr(cls, "section", py::str(kind->section));
+  py::setattr(
+      cls, "from_yaml",
+      py::reinterpret_steal<py::object>(PyStaticMethod_New(
+          py::cpp_function(
+              [kind](const std::string& text) { return kind->read(yaml::Parse(text, kind->name)); },
+              py::name("from_yaml"), py::arg("text"),
+              "Reads the YAML text of the section (what to_yaml() writes).")
+              .ptr())));
+  method("to_yaml",
+         py::cpp_function([kind](py::object self) { return yaml::Emit(kind->write(self)); },
+                          py::is_method(cls), py::name("to_yaml"),
+                          "Every field as YAML: the section of a configuration file the CLI "
+                          "reads."));
+  method("to_dict", py::cpp_function([kind](py::object self) { return KindDict(*kind, self); },
+                                     py::is_method(cls), py::name("to_dict"),
+                                     "Every field as a dict (nested sections as dicts)."));
+  method("replace",
+         py::cpp_function(
+             [kind](py::object self, py::kwargs overrides) {
+               return KindRead(*kind, kind->write(self), overrides);
+             },
+             py::is_method(cls), py::name("replace"), "A copy with the given fields changed."));
+  method("__repr__", py::cpp_function(
+                         [kind](py::object self) {
+                           std::string out = kind->name + "(";
+                           bool first = true;
+                           for (const auto& [key, value] : KindDict(*kind, self)) {
+                             out += (first ? "" : ", ") + std::string(py::str(key)) + "=" +
+                                    std::string(py::repr(value));
+                             first = false;
+                           }
+                           return out + ")";
+                         },
+                         py::is_method(cls), py::name("__repr__")));
+  method("__eq__", py::cpp_function(
+                       [kind, cls](py::object self, py::object other) {
+                         return py::isinstance(other, cls) &&
+                                yaml::Emit(kind->write(self)) == yaml::Emit(kind->write(other));
+                       },
+                       py::is_method(cls), py::name("__eq__")));
+  py::setattr(cls, "__hash__", py::none());  // mutable: not hashable
+  method("__getattr__",
+         py::cpp_function(
+             [kind](py::object self, const std::string& field) -> py::object {
+               const py::dict fields = KindDict(*kind, self);
+               if (!fields.contains(field)) {
+                 throw py::attribute_error("'" + kind->name + "' has no field '" + field + "'");
+               }
+               return fields[py::str(field)];
+             },
+             py::is_method(cls), py::name("__getattr__")));
+  method("__setattr__", py::cpp_function(
+                            [kind](py::object self, const std::string& field, py::object value) {
+                              py::dict change;
+                              change[py::str(field)] = value;
+                              kind->assign(self, KindRead(*kind, kind->write(self), change));
+                            },
+                            py::is_method(cls), py::name("__setattr__")));
+  method("__dir__",
+         py::cpp_function(
+             [kind](py::object self) {
+               py::list names;
+               for (const auto& [key, value] : KindDict(*kind, self)) {
+                 names.append(key);
+               }
+               for (const char* name : {"from_yaml", "to_yaml", "to_dict", "replace", "section"}) {
+                 names.append(name);
+               }
+               return names;
+             },
+             py::is_method(cls), py::name("__dir__")));
+  const auto copy = [kind](py::object self) { return kind->read(kind->write(self)); };
+  method("__copy__", py::cpp_function(copy, py::is_method(cls), py::name("__copy__")));
+  method("__deepcopy__",
+         py::cpp_function([copy](py::object self, py::object) { return copy(self); },
+                          py::is_method(cls), py::name("__deepcopy__")));
+  // Pickled as the dict of its fields, which the class's constructor reads back exactly.
+  method("__reduce__", py::cpp_function(
+                           [kind, cls](py::object self) {
+                             return py::make_tuple(cls, py::make_tuple(KindDict(*kind, self)));
+                           },
+                           py::is_method(cls), py::name("__reduce__")));
 }
 
 template <typename T>
 void Bind(py::module_& m) {
   using Tr = Traits<T>;
-  const std::string name = Tr::kName;
   const std::string doc =
       std::string(Tr::kDoc) +
       "\n\nBuilt from a dict and/or keyword arguments of its fields (nested sections as dicts or "
@@ -371,59 +473,16 @@ void Bind(py::module_& m) {
             return ToOptions<T>(fields, overrides);
           }),
           py::arg("fields") = py::none(), "From a dict of fields and/or keyword arguments.");
-  cls.def_property_readonly_static(
-      "section", [](py::object) { return Tr::kSection; },
-      "The configuration key this section sits under.");
-  cls.def_static(
-      "from_yaml",
-      [](const std::string& text) { return FromNode<T>(yaml::Parse(text, Tr::kName)); },
-      py::arg("text"), "Reads the YAML text of the section (what to_yaml() writes).");
-  cls.def(
-      "to_yaml", [](const T& self) { return yaml::Emit(Tr::Write(self)); },
-      "Every field as YAML: the section of a configuration file the CLI reads.");
-  cls.def("to_dict", &ToDict<T>, "Every field as a dict (nested sections as dicts).");
-  cls.def(
-      "replace",
-      [](const T& self, py::kwargs overrides) { return ToOptions<T>(py::cast(self), overrides); },
-      "A copy with the given fields changed.");
-  cls.def("__repr__", [name](const T& self) {
-    std::string out = name + "(";
-    bool first = true;
-    for (const auto& [key, value] : ToDict(self)) {
-      out += (first ? "" : ", ") + std::string(py::str(key)) + "=" + std::string(py::repr(value));
-      first = false;
-    }
-    return out + ")";
-  });
-  cls.def("__eq__", [](const T& self, py::object other) {
-    return py::isinstance<T>(other) &&
-           yaml::Emit(Tr::Write(self)) == yaml::Emit(Tr::Write(other.cast<const T&>()));
-  });
-  cls.def("__getattr__", [name](const T& self, const std::string& field) -> py::object {
-    const py::dict fields = ToDict(self);
-    if (!fields.contains(field)) {
-      throw py::attribute_error("'" + name + "' has no field '" + field + "'");
-    }
-    return fields[py::str(field)];
-  });
-  cls.def("__setattr__", [](T& self, const std::string& field, py::object value) {
-    py::dict change;
-    change[py::str(field)] = value;
-    self = ToOptions<T>(py::cast(self), change);
-  });
-  cls.def("__dir__", [](const T& self) {
-    py::list names;
-    for (const auto& [key, value] : ToDict(self)) names.append(key);
-    for (const char* method : {"from_yaml", "to_yaml", "to_dict", "replace", "section"}) {
-      names.append(method);
-    }
-    return names;
-  });
-  cls.def("__copy__", [](const T& self) { return T(self); });
-  cls.def("__deepcopy__", [](const T& self, py::dict) { return T(self); });
-  cls.def(py::pickle(
-      [](const T& self) { return yaml::Emit(Tr::Write(self)); },
-      [](const std::string& text) { return FromNode<T>(yaml::Parse(text, Tr::kName)); }));
+  auto kind = std::make_shared<OptionsKind>();
+  kind->name = Tr::kName;
+  kind->section = Tr::kSection;
+  kind->string_keys = &StringKeys<T>();
+  kind->write = [](py::handle self) { return Tr::Write(self.cast<const T&>()); };
+  kind->read = [](const YAML::Node& node) { return py::cast(FromNode<T>(node)); };
+  kind->assign = [](py::handle self, py::handle other) {
+    self.cast<T&>() = other.cast<const T&>();
+  };
+  DefineMethods(cls, kind);
 }
 
 }  // namespace
