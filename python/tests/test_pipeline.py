@@ -149,20 +149,32 @@ def _progress_while(call):
     return count, time.perf_counter() - begin
 
 
+@pytest.fixture(scope="module")
+def long_flight():
+    """A 28 s flight and its 400-landmark recording: calls long enough to watch (0.3-0.6 s)."""
+    trajectory = oat.random_trajectory(seed=7, num_control_points=60)
+    return trajectory, oat.simulate(trajectory, seed=3)
+
+
 @pytest.mark.parametrize("name", ["optimize", "simulate", "estimate"])
-def test_long_calls_release_the_gil(name, short_trajectory, simulated):
-    dataset = simulated[0]
+def test_long_calls_release_the_gil(name, long_flight):
+    trajectory, dataset = long_flight
     calls = {
-        "optimize": lambda: oat.optimize(short_trajectory, method="stochastic",
-                                         solver={"max_iterations": 15}),
-        "simulate": lambda: oat.simulate(short_trajectory, landmarks_per_frame=40),
-        "estimate": lambda: [oat.estimate(dataset) for _ in range(5)],
+        "optimize": lambda: oat.optimize(oat.random_trajectory(seed=7), method="stochastic",
+                                         observability={"model": "landmarks"},
+                                         solver={"max_iterations": 20}),
+        "simulate": lambda: oat.simulate(trajectory),
+        "estimate": lambda: oat.estimate(dataset),
     }
+    # This thread's loop rate while the other one sleeps (time.sleep releases the GIL) ...
+    idle_count, idle_seconds = _progress_while(lambda: time.sleep(0.2))
+    idle_rate = idle_count / idle_seconds
+    # ... and while the other one is in the call. Holding the GIL, a call leaves this thread
+    # only the Python around it: Trajectory.sample_rate, which holds it, gave 0.5-1.4 % of the
+    # idle rate; released, the loop runs at close to the idle rate throughout.
     count, seconds = _progress_while(calls[name])
-    # Holding the GIL, the call would leave this thread a few switch intervals (5 ms) at
-    # most: a few thousand loop turns. Released, it runs throughout.
-    assert seconds > 0.05
-    assert count > 20000 * seconds, (count, seconds)
+    assert seconds > 0.1
+    assert count / seconds > 0.25 * idle_rate, (count, seconds, idle_rate)
 
 
 def test_the_example_runs(tmp_path):
