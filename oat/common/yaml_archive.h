@@ -237,13 +237,18 @@ void ReadYaml(const YAML::Node& node, std::string_view where, T* options,
   reader.ReadFields(options);
 }
 
-/// `defaults` with the fields `node` names read over them, then validated: errors name the
+/// `defaults` with the fields `node` names read over them, then validated (by the struct's
+/// Validate(), or by its field list's constraints for a struct without one): errors name the
 /// field with `where` ("cfg.yaml: simulation.camera.rate = -1: must be > 0").
 template <Serializable T>
 T ReadValidated(const YAML::Node& node, std::string_view where, T options) {
   ReadYaml(node, where, &options);
   try {
-    options.Validate();
+    if constexpr (requires { options.Validate(); }) {
+      options.Validate();
+    } else {
+      ValidateFields(options);
+    }
   } catch (const Error& e) {
     throw Error(yaml::Field(where, e.what()));
   }

@@ -1,4 +1,4 @@
-// oat.run_experiment and oat.merge_experiments: a study (docs/experiments.md) from a YAML
+// oat.run_experiment and oat.merge_experiments: a study (docs/experiment.md) from a YAML
 // path, a dict or an ExperimentOptions, run, resumed or merged as `oat experiment` does.
 
 #include <filesystem>

@@ -1,4 +1,4 @@
-// The Python module oat._oat, which the package oat (python/oat/__init__.py) re-exports:
+// The Python module oat._oat, which the package oat (python/package/oat/__init__.py) re-exports:
 // the library's trajectories, metrics, planners, simulator, estimators and studies, with
 // numpy arrays in and out (docs/python.md).
 

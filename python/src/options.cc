@@ -215,18 +215,7 @@ struct Traits;
 // The structs with a field list and no reader of their own in oat/config.
 template <Serializable T>
 T ReadFields(const YAML::Node& node, const std::string& where) {
-  T options;
-  ReadYaml(node, where, &options);
-  try {
-    if constexpr (requires { options.Validate(); }) {
-      options.Validate();
-    } else {
-      ValidateFields(options);
-    }
-  } catch (const Error& e) {
-    throw Error(yaml::Field(where, e.what()));
-  }
-  return options;
+  return ReadValidated(node, where, T{});
 }
 
 #define OAT_CONFIG_OPTIONS(Type, python_name, key, doc, read, write)        \

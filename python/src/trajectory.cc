@@ -18,10 +18,21 @@ namespace oat::python {
 
 using Trajectory = FlatTrajectory<double>;
 
+namespace {
+
+// Whether `array` (from py::array::ensure, null if the value was no array) holds real numbers:
+// floats or integers, not bools, strings, complex numbers or objects.
+bool IsRealArray(const py::array& array) {
+  if (!array) return false;
+  const char kind = array.dtype().kind();
+  return kind == 'f' || kind == 'i' || kind == 'u';
+}
+
+}  // namespace
+
 Eigen::Matrix4Xd ControlPointsArg(py::handle value, const std::string& field) {
   const py::array raw = py::array::ensure(value);
-  const char kind = raw ? raw.dtype().kind() : 'O';
-  if (kind != 'f' && kind != 'i' && kind != 'u') {
+  if (!IsRealArray(raw)) {
     throw Error(field + ": expected an (N, 4) array of numbers, got " +
                 std::string(py::repr(py::type::of(value))));
   }
@@ -71,8 +82,7 @@ namespace {
 // A number or 1-D array of real numbers (not None, strings or complex numbers).
 std::vector<double> TimesArg(py::handle times) {
   const py::array raw = py::array::ensure(times);
-  const char kind = raw ? raw.dtype().kind() : 'O';
-  if (!raw || raw.ndim() > 1 || (kind != 'f' && kind != 'i' && kind != 'u')) {
+  if (!IsRealArray(raw) || raw.ndim() > 1) {
     throw Error("times: expected a number or a 1-D array of times [s], got " +
                 std::string(py::repr(times)).substr(0, 80));
   }
@@ -138,8 +148,8 @@ ObjectiveArgs ReadObjectiveArgs(py::handle observability, py::handle rig, py::ha
           ToOptions<sensor::Calibration>(rig), ToOptions<sensor::PriorStdDevs>(prior)};
 }
 
-Eigen::Matrix4Xd PointsOr(const ObservabilityObjective& objective, const Trajectory& layout,
-                          py::handle control_points) {
+// `control_points`, or the layout's own for None; they must be as many as the layout's.
+Eigen::Matrix4Xd PointsOr(const Trajectory& layout, py::handle control_points) {
   if (control_points.is_none()) return layout.control_points();
   Eigen::Matrix4Xd points = ControlPointsArg(control_points, "control_points");
   if (points.cols() != layout.num_control_points()) {
@@ -147,7 +157,6 @@ Eigen::Matrix4Xd PointsOr(const ObservabilityObjective& objective, const Traject
                 " rows; the objective's trajectory has " +
                 std::to_string(layout.num_control_points()));
   }
-  (void)objective;
   return points;
 }
 
@@ -307,7 +316,7 @@ void BindObservability(py::module_& m) {
       .def(
           "value",
           [](const Objective& self, py::handle control_points) {
-            const Eigen::Matrix4Xd points = PointsOr(self.objective, self.layout, control_points);
+            const Eigen::Matrix4Xd points = PointsOr(self.layout, control_points);
             py::gil_scoped_release release;
             return self.objective.Evaluate(points);
           },
@@ -317,7 +326,7 @@ void BindObservability(py::module_& m) {
       .def(
           "value_and_gradient",
           [](const Objective& self, py::handle control_points) {
-            const Eigen::Matrix4Xd points = PointsOr(self.objective, self.layout, control_points);
+            const Eigen::Matrix4Xd points = PointsOr(self.layout, control_points);
             Eigen::Matrix4Xd gradient;
             double value = 0.0;
             {
@@ -332,7 +341,7 @@ void BindObservability(py::module_& m) {
       .def(
           "report",
           [](const Objective& self, py::handle control_points) {
-            const Eigen::Matrix4Xd points = PointsOr(self.objective, self.layout, control_points);
+            const Eigen::Matrix4Xd points = PointsOr(self.layout, control_points);
             InformationReport report;
             {
               py::gil_scoped_release release;
