@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -15,7 +16,10 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <sstream>
+#include <thread>
+#include <utility>
 
 #include "oat/common/error.h"
 
@@ -25,6 +29,18 @@ namespace {
 
 constexpr const char* kJournalSuffix = ".commit";
 constexpr const char* kRecordSuffix = ".run.yaml";
+/// The journal's first and last lines: a file without both is not a journal OAT wrote (OAT
+/// writes it whole, by WriteFileAtomically).
+constexpr std::string_view kJournalHeader =
+    "# OAT commit journal 2: rename each staged file into place";
+constexpr std::string_view kJournalEnd = "# end of journal";
+/// A journal lists the few files of one result set (a report writes five): 64 entries of at
+/// most 255-byte names are under 33 kB.
+constexpr std::uintmax_t kMaxJournalBytes = 64 * 1024;
+constexpr std::size_t kMaxJournalEntries = 64;
+/// How long a writer waits for another writer of the same folder (which holds the folder for
+/// the milliseconds of its renames) before it gives up naming the folder.
+constexpr auto kWriterLockWait = std::chrono::seconds(10);
 
 /// The injected write failure (FailWriteAfterForTesting): writes left before it, or -1.
 std::atomic<int>& WritesBeforeFailure() {
@@ -43,6 +59,28 @@ void MaybeInjectFailure(const std::string& path) {
 
 std::string ErrnoText() { return std::strerror(errno); }
 
+/// A file descriptor closed on scope exit.
+class Fd {
+ public:
+  explicit Fd(int fd = -1) : fd_(fd) {}
+  ~Fd() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  Fd(Fd&& other) noexcept : fd_(std::exchange(other.fd_, -1)) {}
+  Fd& operator=(Fd&& other) noexcept {
+    if (this != &other) {
+      if (fd_ >= 0) ::close(fd_);
+      fd_ = std::exchange(other.fd_, -1);
+    }
+    return *this;
+  }
+  int get() const { return fd_; }
+  explicit operator bool() const { return fd_ >= 0; }
+
+ private:
+  int fd_;
+};
+
 void CreateParent(const fs::path& target) {
   if (!target.has_parent_path()) return;
   std::error_code ec;
@@ -56,9 +94,10 @@ void CreateParent(const fs::path& target) {
 /// Writes `contents` to a new temporary beside `path` (mode 0644, fsynced) and returns its
 /// name; throws Error naming `path`, leaving no temporary, on failure.
 std::string WriteTemporary(const std::string& path, const std::string& contents) {
+  CheckPathText(path, "file");
   CreateParent(fs::path(path));
   MaybeInjectFailure(path);
-  std::string tmp = path + ".tmp.XXXXXX";
+  std::string tmp = path + std::string(kStagedInfix) + "XXXXXX";
   const int fd = mkstemp(tmp.data());
   if (fd < 0) throw Error("file '" + path + "': cannot create temporary file: " + ErrnoText());
   const auto fail = [&](const std::string& what) {
@@ -106,28 +145,318 @@ std::string PrimaryOf(const std::string& path) {
   return path;
 }
 
+/// The folder a path's file lives in ("." for a bare name).
+fs::path FolderOf(const std::string& path) {
+  const fs::path parent = fs::path(path).parent_path();
+  return parent.empty() ? fs::path(".") : parent;
+}
+
+/// Reads the whole of the open regular file `fd` (its size `size`), refusing more than
+/// `max_bytes` even if it grew since it was measured.
+std::string ReadOpenFile(int fd, std::uintmax_t size, std::uintmax_t max_bytes,
+                         const std::string& path) {
+  std::string text;
+  text.reserve(static_cast<size_t>(std::min(size, max_bytes)));
+  char buffer[1 << 16];
+  while (true) {
+    const ssize_t n = ::read(fd, buffer, sizeof(buffer));
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw Error("file '" + path + "': read failed: " + ErrnoText());
+    }
+    if (n == 0) return text;
+    if (text.size() + static_cast<size_t>(n) > max_bytes) {
+      throw Error("file '" + path + "': more than the " + std::to_string(max_bytes) +
+                  " bytes this kind of file may hold (docs/file_formats.md, \"Limits\")");
+    }
+    text.append(buffer, static_cast<size_t>(n));
+  }
+}
+
+/// Opens `path` for reading without blocking (a FIFO in a file's place is refused, not waited
+/// on) and checks that it is a regular file of at most `max_bytes`; `follow` = false refuses
+/// a symbolic link too. Returns an invalid Fd for a missing file when `missing_ok`.
+Fd OpenRegular(const std::string& path, std::uintmax_t max_bytes, bool follow, bool missing_ok,
+               std::uintmax_t* size, int dir_fd = AT_FDCWD) {
+  const int flags = O_RDONLY | O_NONBLOCK | O_CLOEXEC | (follow ? 0 : O_NOFOLLOW);
+  Fd fd(::openat(dir_fd, path.c_str(), flags));
+  if (!fd) {
+    if ((errno == ENOENT || errno == ENOTDIR) && missing_ok) return Fd();
+    if (errno == ELOOP && !follow) throw Error("file '" + path + "': is a symbolic link");
+    if (errno == ENOENT || errno == ENOTDIR) {
+      throw Error("file '" + path + "': does not exist or is not a regular file");
+    }
+    throw Error("file '" + path + "': cannot be opened for reading: " + ErrnoText());
+  }
+  struct stat info {};
+  if (::fstat(fd.get(), &info) != 0) {
+    throw Error("file '" + path + "': cannot stat it: " + ErrnoText());
+  }
+  if (!S_ISREG(info.st_mode)) {
+    throw Error("file '" + path + "': does not exist or is not a regular file");
+  }
+  const auto bytes = static_cast<std::uintmax_t>(info.st_size);
+  if (bytes > max_bytes) {
+    throw Error("file '" + path + "': " + std::to_string(bytes) + " bytes, more than the " +
+                std::to_string(max_bytes) +
+                " this kind of file may hold (docs/file_formats.md, \"Limits\")");
+  }
+  // Back to blocking reads (O_NONBLOCK only kept open(2) from waiting on a FIFO).
+  ::fcntl(fd.get(), F_SETFL, ::fcntl(fd.get(), F_GETFL) & ~O_NONBLOCK);
+  *size = bytes;
+  return fd;
+}
+
+/// One rename a journal asks for: plain names in the journal's folder.
+struct JournalEntry {
+  std::string staged, target;
+};
+
+/// A plain file name: no folder, not "." or "..", no control bytes.
+bool IsPlainName(std::string_view name) {
+  if (name.empty() || name == "." || name == ".." || name.size() > 255) return false;
+  return std::none_of(name.begin(), name.end(), [](char c) {
+    return c == '/' || static_cast<unsigned char>(c) < 0x20 || c == 0x7f;
+  });
+}
+
+/// The journal `journal_path`, checked: absent (nullopt), or a regular file (not a symbolic
+/// link, FIFO or folder) of at most kMaxJournalBytes that OAT wrote, whose every entry is a
+/// rename of a staged temporary of a plain file name in the journal's folder onto that file,
+/// where the staged file, if still there, is a regular file and the target is not a folder.
+/// Throws Error naming the journal otherwise.
+std::optional<std::vector<JournalEntry>> ReadJournal(const std::string& journal_path) {
+  const auto refuse = [&](const std::string& what) -> Error {
+    return Error("journal '" + QuotePath(journal_path) + "': " + what +
+                 "; nothing was renamed (remove the journal if OAT did not write it; "
+                 "docs/file_formats.md, \"Atomic results\")");
+  };
+  std::string text;
+  try {
+    std::uintmax_t size = 0;
+    const Fd fd = OpenRegular(journal_path, kMaxJournalBytes, /*follow=*/false,
+                              /*missing_ok=*/true, &size);
+    if (!fd) return std::nullopt;
+    text = ReadOpenFile(fd.get(), size, kMaxJournalBytes, journal_path);
+  } catch (const Error& e) {
+    throw refuse(e.what());  // a symbolic link, a FIFO, a folder, too large
+  }
+  std::vector<std::string_view> lines;
+  for (std::string_view rest = text; !rest.empty();) {
+    const size_t newline = rest.find('\n');
+    if (newline == std::string_view::npos) throw refuse("its last line is cut (no newline)");
+    lines.push_back(rest.substr(0, newline));
+    rest.remove_prefix(newline + 1);
+  }
+  if (lines.size() < 2 || lines.front() != kJournalHeader || lines.back() != kJournalEnd) {
+    throw refuse("is not an OAT commit journal (its first line must be '" +
+                 std::string(kJournalHeader) + "' and its last '" + std::string(kJournalEnd) +
+                 "')");
+  }
+  std::vector<JournalEntry> entries;
+  const fs::path folder = FolderOf(journal_path);
+  for (size_t i = 1; i + 1 < lines.size(); ++i) {
+    const std::string_view line = lines[i];
+    const size_t tab = line.find('\t');
+    const std::string staged(line.substr(0, tab));
+    const std::string target(tab == std::string_view::npos ? "" : line.substr(tab + 1));
+    const std::string where = "line " + std::to_string(i + 1) + " ('" + QuotePath(line) + "')";
+    if (tab == std::string_view::npos) throw refuse(where + " is not 'staged<TAB>target'");
+    if (!IsPlainName(staged) || !IsPlainName(target)) {
+      throw refuse(where +
+                   " names a path outside its own folder: a journal may only name files "
+                   "beside it, by plain name");
+    }
+    if (!IsStagedTemporary(staged, target)) {
+      throw refuse(where + ": '" + staged + "' is not a staged temporary of '" + target + "'");
+    }
+    for (const JournalEntry& other : entries) {
+      if (other.target == target) throw refuse(where + " renames onto '" + target + "' twice");
+    }
+    if (entries.size() == kMaxJournalEntries) {
+      throw refuse("lists more than " + std::to_string(kMaxJournalEntries) + " files");
+    }
+    struct stat info {};
+    if (::lstat((folder / staged).c_str(), &info) == 0) {
+      if (!S_ISREG(info.st_mode)) {
+        throw refuse(where + ": the staged '" + staged +
+                     "' is not a regular file (a symbolic link, folder or FIFO)");
+      }
+    } else if (errno != ENOENT) {
+      throw refuse(where + ": cannot stat '" + staged + "': " + ErrnoText());
+    }
+    if (::lstat((folder / target).c_str(), &info) == 0 && S_ISDIR(info.st_mode)) {
+      throw refuse(where + ": the target '" + target + "' is a folder");
+    }
+    entries.push_back({staged, target});
+  }
+  return entries;
+}
+
+/// Completes the interrupted set of `journal_path`, whose writer holds the folder: renames
+/// what the checked journal lists (an entry whose staged file is gone was renamed already),
+/// then removes the journal.
+void CompleteJournal(const std::string& journal_path) {
+  const std::optional<std::vector<JournalEntry>> entries = ReadJournal(journal_path);
+  if (!entries) return;
+  const fs::path folder = FolderOf(journal_path);
+  const Fd dir(::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
+  if (!dir) throw Error("journal '" + journal_path + "': cannot open its folder: " + ErrnoText());
+  for (const JournalEntry& entry : *entries) {
+    if (::renameat(dir.get(), entry.staged.c_str(), dir.get(), entry.target.c_str()) != 0 &&
+        errno != ENOENT) {
+      throw Error("file '" + (folder / entry.target).string() +
+                  "': completing an interrupted write (" + journal_path +
+                  ") failed: " + ErrnoText());
+    }
+  }
+  ::fsync(dir.get());
+  ::unlinkat(dir.get(), fs::path(journal_path).filename().c_str(), 0);
+}
+
+/// The directories this process holds (by device and inode): the lock's fd, the thread that
+/// holds it and how many DirectoryLock objects of that thread share it. A second lock of a
+/// directory the same thread holds already (a command that locks for its whole run, then the
+/// library call inside it; the same directory named twice) shares the first one; another
+/// thread's is refused, as another process's is by flock.
+struct HeldLock {
+  int fd = -1;
+  int count = 0;
+  std::thread::id owner;
+};
+using LockKey = std::pair<unsigned long, unsigned long>;
+std::mutex held_mutex;  // constant-initialised
+std::map<LockKey, HeldLock>& HeldLocks() {
+  static std::map<LockKey, HeldLock> held;
+  return held;
+}
+
+/// The (device, inode) of the open file `fd`.
+LockKey KeyOf(int fd, const std::string& directory) {
+  struct stat info {};
+  if (::fstat(fd, &info) != 0) {
+    throw Error("directory '" + directory + "': cannot stat it: " + ErrnoText());
+  }
+  return {info.st_dev, info.st_ino};
+}
+
+/// A writer's hold on the folder of a set (WriteFilesAtomically) for the milliseconds of its
+/// write: an exclusive flock on the folder, waited for up to kWriterLockWait; none needed
+/// where this thread holds a DirectoryLock of the folder (the owner's writes).
+class FolderWriteLock {
+ public:
+  explicit FolderWriteLock(const fs::path& folder) {
+    std::error_code ec;
+    fs::create_directories(folder, ec);
+    Fd fd(::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
+    if (!fd) {
+      throw Error("directory '" + folder.string() + "': cannot open it: " + ErrnoText());
+    }
+    const LockKey key = KeyOf(fd.get(), folder.string());
+    {
+      const std::lock_guard<std::mutex> guard(held_mutex);
+      const auto it = HeldLocks().find(key);
+      if (it != HeldLocks().end() && it->second.owner == std::this_thread::get_id()) return;
+    }
+    const auto deadline = std::chrono::steady_clock::now() + kWriterLockWait;
+    while (::flock(fd.get(), LOCK_EX | LOCK_NB) != 0) {
+      if (errno != EWOULDBLOCK && errno != EINTR) {
+        throw Error("directory '" + folder.string() + "': cannot lock it: " + ErrnoText());
+      }
+      if (std::chrono::steady_clock::now() > deadline) {
+        throw Error("directory '" + folder.string() +
+                    "': in use by another oat process or thread (an experiment holds it, or "
+                    "another write did not finish in 10 s); wait for it or write elsewhere");
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    fd_ = std::move(fd);  // closing it releases the flock
+  }
+
+ private:
+  Fd fd_;
+};
+
 }  // namespace
 
 void FailWriteAfterForTesting(int writes) { WritesBeforeFailure() = writes; }
 
-std::string ReadFile(const std::string& path, std::uintmax_t max_bytes) {
-  CompletePendingWrite(path);
-  if (const std::string primary = PrimaryOf(path); primary != path) CompletePendingWrite(primary);
+std::string QuotePath(std::string_view path) {
+  std::string out;
+  for (const char c : path) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte < 0x20 || byte == 0x7f) {
+      char escaped[8];
+      std::snprintf(escaped, sizeof(escaped), "\\x%02X", byte);
+      out += escaped;
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+void CheckPathText(std::string_view path, std::string_view role) {
+  if (path.empty()) throw Error(std::string(role) + ": the path is empty; give a file name");
+  if (path.find('\0') != std::string_view::npos) {
+    throw Error(std::string(role) + " = '" + QuotePath(path) +
+                "': the path holds a NUL byte, which no file name can hold");
+  }
+}
+
+std::string ResolvePath(const std::string& path, std::string_view role) {
+  CheckPathText(path, role);
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) {
-    throw Error("file '" + path + "': does not exist or is not a regular file");
+  const fs::path resolved = fs::weakly_canonical(fs::absolute(path), ec);
+  if (ec) throw Error(std::string(role) + " = '" + path + "': cannot resolve it: " + ec.message());
+  const fs::path cwd = fs::current_path(ec);
+  if (!ec) {
+    const fs::path relative = resolved.lexically_relative(cwd);
+    if (!relative.empty() && *relative.begin() != "..") {
+      // A folder given with a trailing slash keeps it (it names a folder, not a file).
+      const std::string text = relative.string();
+      return path.back() == '/' && text != "." ? text + "/" : text;
+    }
   }
-  if (const std::uintmax_t size = fs::file_size(path, ec); !ec && size > max_bytes) {
-    throw Error("file '" + path + "': " + std::to_string(size) + " bytes, more than the " +
-                std::to_string(max_bytes) +
-                " this kind of file may hold (docs/file_formats.md, \"Limits\")");
+  return resolved.string();
+}
+
+bool IsStagedTemporary(std::string_view name, std::string_view target_name) {
+  constexpr size_t kRandom = 6;
+  if (name.size() <= kStagedInfix.size() + kRandom) return false;
+  const std::string_view stem = name.substr(0, name.size() - kStagedInfix.size() - kRandom);
+  if (name.substr(stem.size(), kStagedInfix.size()) != kStagedInfix) return false;
+  if (!target_name.empty() && stem != target_name) return false;
+  const std::string_view random = name.substr(name.size() - kRandom);
+  return std::all_of(random.begin(), random.end(), [](char c) {
+    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9');
+  });
+}
+
+std::string JournalPath(const std::string& primary) { return primary + kJournalSuffix; }
+
+std::string ReadFile(const std::string& path, std::uintmax_t max_bytes) {
+  CheckPathText(path, "file");
+  // An interrupted set: read this file as the journal's new set has it, renaming nothing.
+  std::string source = path;
+  const fs::path folder = FolderOf(path);
+  const std::string name = fs::path(path).filename().string();
+  if (const auto entries = ReadJournal(JournalPath(PrimaryOf(path)))) {
+    for (const JournalEntry& entry : *entries) {
+      if (entry.target == name) source = (folder / entry.staged).string();
+    }
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error("file '" + path + "': cannot be opened for reading");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) throw Error("file '" + path + "': read failed");
-  return buffer.str();
+  std::uintmax_t size = 0;
+  Fd fd;
+  if (source != path) {
+    // The staged file: a regular file, not a link; gone if the writer renamed it meanwhile.
+    fd = OpenRegular(source, max_bytes, /*follow=*/false, /*missing_ok=*/true, &size);
+  }
+  if (!fd) {
+    source = path;
+    fd = OpenRegular(path, max_bytes, /*follow=*/true, /*missing_ok=*/false, &size);
+  }
+  return ReadOpenFile(fd.get(), size, max_bytes, path);
 }
 
 void WriteFileAtomically(const std::string& path, const std::string& contents) {
@@ -138,64 +467,50 @@ void WriteFilesAtomically(const std::vector<FileContents>& files) {
   if (files.empty()) return;
   if (files.size() == 1) return WriteFileAtomically(files[0].first, files[0].second);
   const std::string& primary = files[0].first;
-  CompletePendingWrite(primary);
+  const fs::path folder = FolderOf(primary);
+  for (const auto& [path, contents] : files) {
+    CheckPathText(path, "file");
+    // A journal names the files of its own folder only.
+    if (FolderOf(path).lexically_normal() != folder.lexically_normal()) {
+      throw Error("file '" + path + "': a set written as one unit lies in one folder ('" +
+                  folder.string() + "')");
+    }
+  }
+  const FolderWriteLock lock(folder);
+  // This writer holds the folder: an interrupted set of the same primary is completed first.
+  CompleteJournal(JournalPath(primary));
   // Every rename after the journal must succeed: a directory in a file's place is refused
   // before anything is staged.
   for (const auto& [path, contents] : files) {
     std::error_code ec;
-    if (fs::is_directory(path, ec) || path.empty() || path.back() == '/') {
+    if (fs::is_directory(path, ec) || path.back() == '/') {
       throw Error("file '" + path + "': is a directory; give a file name");
     }
   }
-  // Stage every file, then write the journal: absolute paths (a reader may run elsewhere),
-  // one "staged<TAB>final" per line. On a failure remove what was staged: nothing is replaced.
+  // Stage every file, then write the journal: plain names (the journal names its own folder's
+  // files only), one "staged<TAB>final" per line. On a failure remove what was staged:
+  // nothing is replaced.
   std::vector<std::string> staged;
   try {
     for (const auto& [path, contents] : files) staged.push_back(WriteTemporary(path, contents));
-    std::string journal = "# OAT commit journal: rename each staged file into place\n";
+    std::string journal = std::string(kJournalHeader) + "\n";
     for (size_t i = 0; i < files.size(); ++i) {
-      journal +=
-          fs::absolute(staged[i]).string() + "\t" + fs::absolute(files[i].first).string() + "\n";
+      journal += fs::path(staged[i]).filename().string() + "\t" +
+                 fs::path(files[i].first).filename().string() + "\n";
     }
-    WriteFileAtomically(primary + kJournalSuffix, journal);
+    journal += std::string(kJournalEnd) + "\n";
+    WriteFileAtomically(JournalPath(primary), journal);
   } catch (const Error&) {
     for (const std::string& tmp : staged) ::unlink(tmp.c_str());
     throw;
   }
   // Committed: from here on the new set is what a reader sees.
-  CompletePendingWrite(primary);
-}
-
-void CompletePendingWrite(const std::string& primary) {
-  const std::string journal_path = primary + kJournalSuffix;
-  std::ifstream in(journal_path, std::ios::binary);
-  if (!in) return;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    const size_t tab = line.find('\t');
-    if (tab == std::string::npos) continue;
-    const std::string staged = line.substr(0, tab), target = line.substr(tab + 1);
-    // Only what WriteFilesAtomically writes: a temporary beside its target, named after it
-    // (a journal from elsewhere cannot rename arbitrary files).
-    const std::string prefix = target + ".tmp.";
-    if (!(staged.size() == prefix.size() + 6 && staged.compare(0, prefix.size(), prefix) == 0 &&
-          staged.find('/', prefix.size()) == std::string::npos)) {
-      throw Error("file '" + primary + "': its journal " + journal_path +
-                  " lists a rename OAT does not make ('" + staged + "' -> '" + target +
-                  "'); remove the journal if you did not write it");
-    }
-    // Another reader may have renamed it already (ENOENT): then it is in place.
-    if (std::rename(staged.c_str(), target.c_str()) != 0 && errno != ENOENT) {
-      throw Error("file '" + target + "': completing an interrupted write (" + journal_path +
-                  ") failed: " + ErrnoText());
-    }
-  }
-  ::unlink(journal_path.c_str());
+  CompleteJournal(JournalPath(primary));
 }
 
 void StagedDirectory::CheckReplaceable(const std::string& directory,
                                        const std::vector<std::string>& own_names) {
+  CheckPathText(directory, "folder");
   std::error_code ec;
   if (fs::exists(fs::symlink_status(directory, ec))) {
     if (fs::is_symlink(fs::symlink_status(directory, ec))) {
@@ -221,6 +536,7 @@ void StagedDirectory::CheckReplaceable(const std::string& directory,
 
 StagedDirectory::StagedDirectory(std::string directory, std::vector<std::string> own_names)
     : directory_(std::move(directory)), own_names_(std::move(own_names)) {
+  CheckPathText(directory_, "folder");
   CheckReplaceable(directory_, own_names_);
   const fs::path target = fs::path(directory_).lexically_normal();
   const std::string base = (target.filename().empty() ? target.parent_path() : target).string();
@@ -284,41 +600,29 @@ void StagedDirectory::Commit() {
   fs::remove_all(staging_, ec);
 }
 
-namespace {
-
-/// The directories this process holds (by device and inode): the lock's fd and how many
-/// DirectoryLock objects share it. A second lock of a directory this process holds already
-/// (a command that locks for its whole run, then the library call inside it; the same
-/// directory named twice) shares the first one.
-struct HeldLock {
-  int fd = -1;
-  int count = 0;
-};
-std::mutex held_mutex;  // constant-initialised
-std::map<std::pair<unsigned long, unsigned long>, HeldLock>& HeldLocks() {
-  static std::map<std::pair<unsigned long, unsigned long>, HeldLock> held;
-  return held;
-}
-
-}  // namespace
-
 DirectoryLock::DirectoryLock(const std::string& directory) {
+  CheckPathText(directory, "directory");
   std::error_code ec;
   fs::create_directories(directory, ec);
   if (ec) throw Error("directory '" + directory + "': cannot create it: " + ec.message());
   const int fd = ::open(directory.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (fd < 0) throw Error("directory '" + directory + "': cannot open it: " + ErrnoText());
-  struct stat info {};
-  if (::fstat(fd, &info) != 0) {
-    const std::string reason = ErrnoText();
+  try {
+    key_ = KeyOf(fd, directory);
+  } catch (const Error&) {
     ::close(fd);
-    throw Error("directory '" + directory + "': cannot stat it: " + reason);
+    throw;
   }
   const std::lock_guard<std::mutex> guard(held_mutex);
-  key_ = {info.st_dev, info.st_ino};
   HeldLock& held = HeldLocks()[key_];
   if (held.count > 0) {
     ::close(fd);
+    if (held.owner != std::this_thread::get_id()) {
+      key_ = {};
+      throw Error("directory '" + directory +
+                  "': in use by another thread of this process (it holds the directory's "
+                  "lock); wait for it to finish or use another directory");
+    }
     ++held.count;
     return;
   }
@@ -327,12 +631,13 @@ DirectoryLock::DirectoryLock(const std::string& directory) {
     const std::string reason = ErrnoText();
     ::close(fd);
     HeldLocks().erase(key_);
+    key_ = {};
     throw Error("directory '" + directory + "': " +
                 (busy ? std::string("in use by another oat process (it holds the directory's "
                                     "lock); wait for it to finish or use another directory")
                       : "cannot lock it: " + reason));
   }
-  held = {fd, 1};
+  held = {fd, 1, std::this_thread::get_id()};
 }
 
 DirectoryLock::~DirectoryLock() {
@@ -341,6 +646,99 @@ DirectoryLock::~DirectoryLock() {
   if (it == HeldLocks().end() || --it->second.count > 0) return;
   ::close(it->second.fd);
   HeldLocks().erase(it);
+}
+
+bool DirectoryLock::Holds(const std::string& directory) const {
+  struct stat info {};
+  return ::stat(directory.c_str(), &info) == 0 && LockKey{info.st_dev, info.st_ino} == key_;
+}
+
+void RecoverDirectory(const DirectoryLock& lock, const std::string& directory,
+                      const std::vector<std::string>& primaries,
+                      const std::vector<std::string>& subfolders) {
+  if (!lock.Holds(directory)) {
+    throw Error("directory '" + directory + "': recovering it needs its lock (DirectoryLock)");
+  }
+  // Every journal is checked before any is completed: a foreign one renames nothing.
+  for (const std::string& name : primaries)
+    ReadJournal(JournalPath((fs::path(directory) / name).string()));
+  for (const std::string& name : primaries)
+    CompleteJournal(JournalPath((fs::path(directory) / name).string()));
+  // What killed writes left: regular files of the staged naming (never a link's target, and
+  // never a staging folder's contents, which are not walked into).
+  const auto remove_stale = [](const fs::directory_entry& entry) {
+    std::error_code ec;
+    if (entry.is_regular_file(ec) && !entry.is_symlink(ec) &&
+        IsStagedTemporary(entry.path().filename().string())) {
+      fs::remove(entry.path(), ec);
+    }
+  };
+  std::error_code ec;
+  for (const fs::directory_entry& entry : fs::directory_iterator(directory, ec))
+    remove_stale(entry);
+  for (const std::string& sub : subfolders) {
+    const fs::path root = fs::path(directory) / sub;
+    if (!fs::is_directory(fs::symlink_status(root, ec))) continue;
+    for (auto it = fs::recursive_directory_iterator(root, ec);
+         it != fs::recursive_directory_iterator(); it.increment(ec)) {
+      if (ec) break;
+      if (it->is_directory(ec) && IsStagedTemporary(it->path().filename().string())) {
+        it.disable_recursion_pending();
+        continue;
+      }
+      remove_stale(*it);
+    }
+  }
+}
+
+void CheckOutputsAreNotInputs(const std::vector<CommandPath>& inputs,
+                              const std::vector<CommandPath>& outputs) {
+  struct Resolved {
+    const CommandPath* path;
+    fs::path resolved;
+    std::optional<LockKey> key;  // when it exists
+  };
+  const auto resolve = [](const CommandPath& p) {
+    CheckPathText(p.path, p.role);
+    std::error_code ec;
+    Resolved r{&p, fs::weakly_canonical(fs::absolute(p.path), ec), std::nullopt};
+    if (ec) r.resolved = fs::absolute(p.path).lexically_normal();
+    struct stat info {};
+    if (::stat(p.path.c_str(), &info) == 0) r.key = LockKey{info.st_dev, info.st_ino};
+    return r;
+  };
+  const auto inside = [](const fs::path& child, const fs::path& folder) {
+    const fs::path relative = child.lexically_relative(folder);
+    return !relative.empty() && *relative.begin() != ".." && relative != ".";
+  };
+  const auto clash = [&](const Resolved& out, const Resolved& other, bool other_is_output) {
+    std::string why;
+    if ((out.key && other.key && *out.key == *other.key) || out.resolved == other.resolved) {
+      why = "is the same file as";
+    } else if (other.path->folder && inside(out.resolved, other.resolved)) {
+      why = "lies inside";
+    } else if (out.path->folder && inside(other.resolved, out.resolved)) {
+      why = "would replace the folder holding";
+    } else {
+      return;
+    }
+    throw Error(out.path->role + " '" + out.path->path + "' " + why + " the " +
+                (other_is_output ? "output " : "input ") + other.path->role + " '" +
+                other.path->path + "'; " +
+                (other_is_output ? "give each output its own path"
+                                 : "an output never overwrites an input: write elsewhere"));
+  };
+  std::vector<Resolved> in, out;
+  for (const CommandPath& p : inputs) {
+    if (!p.path.empty()) in.push_back(resolve(p));
+  }
+  for (const CommandPath& p : outputs) {
+    if (!p.path.empty()) out.push_back(resolve(p));
+  }
+  for (size_t i = 0; i < out.size(); ++i) {
+    for (const Resolved& input : in) clash(out[i], input, false);
+    for (size_t j = 0; j < i; ++j) clash(out[i], out[j], true);
+  }
 }
 
 }  // namespace oat

@@ -4,13 +4,19 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iterator>
+#include <map>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "oat/common/error.h"
@@ -112,19 +118,226 @@ TEST_F(AtomicUnitTest, AFailedWriteOfAnyFileLeavesTheOldSet) {
   EXPECT_EQ(Entries(), (std::vector<std::string>{"r.yaml", "r.yaml.run.yaml"}));
 }
 
-// A kill after the journal, before the renames: a reader of either file completes the set.
-TEST_F(AtomicUnitTest, AnInterruptedSetIsCompletedByItsNextReader) {
+// The journal WriteFilesAtomically writes, for tests that leave a set interrupted.
+std::string Journal(const std::vector<std::pair<std::string, std::string>>& renames) {
+  std::string text = "# OAT commit journal 2: rename each staged file into place\n";
+  for (const auto& [staged, target] : renames) text += staged + "\t" + target + "\n";
+  return text + "# end of journal\n";
+}
+
+// A kill after the journal, before the renames: a reader of either file reads the new set,
+// and renames nothing (reads are pure); the owner of the folder completes it.
+TEST_F(AtomicUnitTest, AnInterruptedSetIsReadNewButCompletedOnlyByAWriter) {
   WriteFilesAtomically({{Path("r.yaml"), "old"}, {Path("r.yaml.run.yaml"), "old record"}});
   WriteFileAtomically(Path("r.yaml.tmp.AAAAAA"), "new");
   WriteFileAtomically(Path("r.yaml.run.yaml.tmp.BBBBBB"), "new record");
   WriteFileAtomically(Path("r.yaml.commit"),
-                      "# journal\n" + fs::absolute(Path("r.yaml.tmp.AAAAAA")).string() + "\t" +
-                          fs::absolute(Path("r.yaml")).string() + "\n" +
-                          fs::absolute(Path("r.yaml.run.yaml.tmp.BBBBBB")).string() + "\t" +
-                          fs::absolute(Path("r.yaml.run.yaml")).string() + "\n");
+                      Journal({{"r.yaml.tmp.AAAAAA", "r.yaml"},
+                               {"r.yaml.run.yaml.tmp.BBBBBB", "r.yaml.run.yaml"}}));
+  const std::vector<std::string> interrupted = Entries();
   EXPECT_EQ(ReadFile(Path("r.yaml.run.yaml")), "new record");  // the record's reader too
   EXPECT_EQ(ReadFile(Path("r.yaml")), "new");
+  EXPECT_EQ(Entries(), interrupted);  // nothing renamed by the reads
+  {
+    const DirectoryLock lock(dir_.string());
+    RecoverDirectory(lock, dir_.string(), {"r.yaml"}, {});
+  }
   EXPECT_EQ(Entries(), (std::vector<std::string>{"r.yaml", "r.yaml.run.yaml"}));
+  EXPECT_EQ(ReadFile(Path("r.yaml")), "new");
+  EXPECT_EQ(ReadFile(Path("r.yaml.run.yaml")), "new record");
+}
+
+// The next writer of the same set completes an interrupted one before writing its own.
+TEST_F(AtomicUnitTest, TheNextWriterOfASetCompletesItsInterruptedWrite) {
+  WriteFileAtomically(Path("r.yaml.tmp.AAAAAA"), "interrupted");
+  WriteFileAtomically(Path("r.yaml.commit"), Journal({{"r.yaml.tmp.AAAAAA", "r.yaml"}}));
+  WriteFilesAtomically({{Path("r.yaml"), "new"}, {Path("r.yaml.run.yaml"), "record"}});
+  EXPECT_EQ(Entries(), (std::vector<std::string>{"r.yaml", "r.yaml.run.yaml"}));
+  EXPECT_EQ(ReadFile(Path("r.yaml")), "new");
+}
+
+// Two writers of one set at once (the "destroys another writer's result"): the set
+// left in place is one writer's whole, and no temporary or journal is left. Without the
+// folder's writer lock, one writer removed the other's journal before it was read, and that
+// writer's set was never renamed.
+TEST_F(AtomicUnitTest, ConcurrentWritersOfOneSetTakeTurns) {
+  constexpr int kWrites = 40;
+  std::vector<std::thread> writers;
+  for (const char* who : {"a", "b"}) {
+    writers.emplace_back([&, who] {
+      for (int i = 0; i < kWrites; ++i) {
+        const std::string tag = std::string(who) + std::to_string(i);
+        WriteFilesAtomically({{Path("r.yaml"), tag}, {Path("r.yaml.run.yaml"), tag + " record"}});
+      }
+    });
+  }
+  for (std::thread& writer : writers) writer.join();
+  EXPECT_EQ(ReadFile(Path("r.yaml.run.yaml")), ReadFile(Path("r.yaml")) + " record");
+  EXPECT_EQ(Entries(), (std::vector<std::string>{"r.yaml", "r.yaml.run.yaml"}));
+}
+
+TEST_F(AtomicUnitTest, RecoveryNeedsTheFoldersLock) {
+  EXPECT_THAT(oat::testing::ErrorOf([&] {
+                const DirectoryLock other(Path("other"));
+                RecoverDirectory(other, dir_.string(), {"r.yaml"}, {});
+              }),
+              ::testing::HasSubstr("needs its lock"));
+}
+
+// Stale temporaries of killed writes go, in the folder and the named subfolders; a user's
+// file of a similar name, a link and a staging folder's contents stay.
+TEST_F(AtomicUnitTest, RecoveryRemovesOnlyStagedTemporaries) {
+  for (const char* name : {"a.csv.tmp.Xy12Z9", "runs/t/b.yaml.tmp.000000", "keep.tmp.12345",
+                           "keep.tmp.ABCDE!", "runs/t/c.yaml", "ds.tmp.ABCDEF/imu.csv"}) {
+    WriteFileAtomically(Path(name), "x");
+  }
+  fs::create_symlink(Path("keep.tmp.12345"), Path("link.tmp.QWERTY"));
+  {
+    const DirectoryLock lock(dir_.string());
+    RecoverDirectory(lock, dir_.string(), {}, {"runs"});
+  }
+  EXPECT_EQ(Entries(), (std::vector<std::string>{"ds.tmp.ABCDEF", "keep.tmp.12345",
+                                                 "keep.tmp.ABCDE!", "link.tmp.QWERTY", "runs"}));
+  EXPECT_TRUE(fs::exists(Path("runs/t/c.yaml")));
+  EXPECT_FALSE(fs::exists(Path("runs/t/b.yaml.tmp.000000")));
+  EXPECT_TRUE(fs::exists(Path("ds.tmp.ABCDEF/imu.csv")));
+}
+
+TEST(StagedTemporaryTest, IsOatsNamingExactly) {
+  EXPECT_TRUE(IsStagedTemporary("r.yaml.tmp.aZ09xY"));
+  EXPECT_TRUE(IsStagedTemporary("r.yaml.tmp.aZ09xY", "r.yaml"));
+  EXPECT_FALSE(IsStagedTemporary("r.yaml.tmp.aZ09xY", "s.yaml"));
+  EXPECT_FALSE(IsStagedTemporary("r.yaml.tmp.aZ09x"));    // five characters
+  EXPECT_FALSE(IsStagedTemporary("r.yaml.tmp.aZ09xYZ"));  // seven
+  EXPECT_FALSE(IsStagedTemporary("r.yaml.tmp.aZ/9xY"));
+  EXPECT_FALSE(IsStagedTemporary(".tmp.ABCDEF"));  // of no file
+  EXPECT_FALSE(IsStagedTemporary("r.yaml.tmp.ABCDEF", "r"));
+}
+
+// Every hostile journal an adversarial pass found is refused by a reader and by the
+// folder's owner alike, naming the journal, and nothing inside or outside the folder is
+// renamed, replaced or read through.
+class HostileJournalTest : public AtomicUnitTest {
+ protected:
+  void SetUp() override {
+    AtomicUnitTest::SetUp();
+    outside_ = dir_.string() + "_outside";  // each test's own, beside its folder
+    fs::create_directories(outside_);
+    WriteFileAtomically((outside_ / "f").string(), "data");
+    WriteFileAtomically((outside_ / "f.tmp.ABCDEF").string(), "evil");
+    WriteFileAtomically(Path("t.yaml"), "trajectory");
+    WriteFileAtomically(Path("t.yaml.tmp.ABCDEF"), "staged");
+  }
+  void TearDown() override {
+    fs::remove_all(outside_);
+    AtomicUnitTest::TearDown();
+  }
+  // Every file below the folder and the outside folder with its contents (links as links).
+  std::map<std::string, std::string> Snapshot() const {
+    std::map<std::string, std::string> files;
+    for (const fs::path& root : {dir_, outside_}) {
+      for (const auto& entry : fs::recursive_directory_iterator(root)) {
+        std::string what;
+        if (entry.is_symlink()) {
+          what = "-> " + fs::read_symlink(entry.path()).string();
+        } else if (entry.is_regular_file() && entry.file_size() > 1000000) {
+          what = "(" + std::to_string(entry.file_size()) + " bytes)";  // the sparse journal
+        } else if (entry.is_regular_file()) {
+          std::ifstream in(entry.path());
+          what = std::string(std::istreambuf_iterator<char>(in), {});
+        } else {
+          what = "(other)";
+        }
+        files[entry.path().string()] = what;
+      }
+    }
+    return files;
+  }
+  // Both ways in are refused, naming the journal, and change nothing.
+  void ExpectRefused(const std::string& why) {
+    const auto before = Snapshot();
+    EXPECT_THAT(oat::testing::ErrorOf([&] { ReadFile(Path("t.yaml")); }),
+                ::testing::AllOf(::testing::HasSubstr("journal '" + Path("t.yaml.commit")),
+                                 ::testing::HasSubstr(why)));
+    EXPECT_THAT(oat::testing::ErrorOf([&] {
+                  const DirectoryLock lock(dir_.string());
+                  RecoverDirectory(lock, dir_.string(), {"t.yaml"}, {});
+                }),
+                ::testing::HasSubstr(why));
+    EXPECT_EQ(Snapshot(), before);
+  }
+  fs::path outside_;
+};
+
+TEST_F(HostileJournalTest, AbsolutePathsElsewhere) {
+  // The reproducer: a journal beside t.yaml that renames v/f.tmp.ABCDEF over v/f.
+  WriteFileAtomically(Path("t.yaml.commit"),
+                      Journal({{(outside_ / "f.tmp.ABCDEF").string(), (outside_ / "f").string()}}));
+  ExpectRefused("outside its own folder");
+}
+
+TEST_F(HostileJournalTest, ParentFolderNames) {
+  const std::string up = "../" + outside_.filename().string() + "/";
+  WriteFileAtomically(Path("t.yaml.commit"), Journal({{up + "f.tmp.ABCDEF", up + "f"}}));
+  ExpectRefused("outside its own folder");
+  WriteFileAtomically(Path("t.yaml.commit"), Journal({{"..", "t.yaml"}}));
+  ExpectRefused("outside its own folder");
+}
+
+TEST_F(HostileJournalTest, ARenameOfAnotherFile) {
+  WriteFileAtomically(Path("victim"), "precious");
+  WriteFileAtomically(Path("t.yaml.commit"), Journal({{"t.yaml.tmp.ABCDEF", "victim"}}));
+  ExpectRefused("is not a staged temporary of 'victim'");
+  WriteFileAtomically(Path("t.yaml.commit"), Journal({{"t.yaml", "victim"}}));
+  ExpectRefused("is not a staged temporary");
+}
+
+TEST_F(HostileJournalTest, AStagedSymbolicLink) {
+  fs::remove(Path("t.yaml.tmp.ABCDEF"));
+  fs::create_symlink(outside_ / "f", Path("t.yaml.tmp.ABCDEF"));
+  WriteFileAtomically(Path("t.yaml.commit"), Journal({{"t.yaml.tmp.ABCDEF", "t.yaml"}}));
+  ExpectRefused("is not a regular file");
+}
+
+TEST_F(HostileJournalTest, AStagedFolderOrATargetFolder) {
+  fs::remove(Path("t.yaml.tmp.ABCDEF"));
+  fs::create_directories(Path("t.yaml.tmp.ABCDEF/inner"));
+  WriteFileAtomically(Path("t.yaml.commit"), Journal({{"t.yaml.tmp.ABCDEF", "t.yaml"}}));
+  ExpectRefused("is not a regular file");
+  fs::create_directories(Path("empty"));
+  WriteFileAtomically(Path("empty.tmp.ABCDEF"), "x");
+  WriteFileAtomically(Path("t.yaml.commit"), Journal({{"empty.tmp.ABCDEF", "empty"}}));
+  ExpectRefused("is a folder");
+}
+
+TEST_F(HostileJournalTest, AJournalThatIsAFifoALinkOrAFolder) {
+  ASSERT_EQ(::mkfifo(Path("t.yaml.commit").c_str(), 0644), 0);
+  ExpectRefused("not a regular file");  // refused at once, not waited on
+  fs::remove(Path("t.yaml.commit"));
+  WriteFileAtomically((outside_ / "journal").string(), Journal({{"t.yaml.tmp.ABCDEF", "t.yaml"}}));
+  fs::create_symlink(outside_ / "journal", Path("t.yaml.commit"));
+  ExpectRefused("symbolic link");
+  fs::remove(Path("t.yaml.commit"));
+  fs::create_directories(Path("t.yaml.commit"));
+  ExpectRefused("not a regular file");
+}
+
+TEST_F(HostileJournalTest, AHugeSparseJournalIsRefusedUnread) {
+  { std::ofstream(Path("t.yaml.commit")) << "x"; }
+  fs::resize_file(Path("t.yaml.commit"), 1ull << 30);  // 1 GB, sparse
+  ExpectRefused("more than the 65536 this kind of file may hold");
+}
+
+TEST_F(HostileJournalTest, ACutOrForeignJournal) {
+  std::string cut = Journal({{"t.yaml.tmp.ABCDEF", "t.yaml"}});
+  cut.resize(cut.size() - 1);  // the last newline gone
+  WriteFileAtomically(Path("t.yaml.commit"), cut);
+  ExpectRefused("its last line is cut");
+  WriteFileAtomically(Path("t.yaml.commit"), "t.yaml.tmp.ABCDEF\tt.yaml\n");  // no header
+  ExpectRefused("is not an OAT commit journal");
+  WriteFileAtomically(Path("t.yaml.commit"),
+                      Journal({{"t.yaml.tmp.ABCDEF", "t.yaml"}, {"t.yaml.tmp.ABCDEF", "t.yaml"}}));
+  ExpectRefused("twice");
 }
 
 TEST_F(AtomicUnitTest, AStagedFolderReplacesTheOldOneWholeOrNotAtAll) {
@@ -197,17 +410,82 @@ TEST_F(AtomicUnitTest, LocksOfOneProcessShareTheDirectory) {
   ::close(fd);
 }
 
-// A journal lists only renames of a temporary beside its target: one from elsewhere cannot
-// rename an arbitrary file over another.
-TEST_F(AtomicUnitTest, AJournalOfForeignRenamesIsRefused) {
-  WriteFileAtomically(Path("victim"), "precious");
-  WriteFileAtomically(Path("evil"), "evil");
-  WriteFileAtomically(Path("r.yaml"), "result");
-  WriteFileAtomically(Path("r.yaml.commit"), fs::absolute(Path("evil")).string() + "\t" +
-                                                 fs::absolute(Path("victim")).string() + "\n");
-  EXPECT_THAT(oat::testing::ErrorOf([&] { ReadFile(Path("r.yaml")); }),
-              ::testing::HasSubstr("lists a rename OAT does not make"));
-  EXPECT_EQ(ReadFile(Path("victim")), "precious");
+// Two threads of one process are excluded as two processes are: flock alone shares a
+// directory between them, the registry beside it does not.
+TEST_F(AtomicUnitTest, AnotherThreadIsRefusedADirectoryThisOneHolds) {
+  const DirectoryLock lock(Path("exp"));
+  std::string error;
+  std::thread other([&] { error = oat::testing::ErrorOf([&] { DirectoryLock(Path("exp")); }); });
+  other.join();
+  EXPECT_THAT(error, ::testing::HasSubstr("in use by another thread of this process"));
+  // The holder's own writes into it are covered by its lock (no wait on itself).
+  WriteFilesAtomically({{Path("exp/r.md"), "report"}, {Path("exp/s.csv"), "summary"}});
+  EXPECT_EQ(ReadFile(Path("exp/r.md")), "report");
+}
+
+TEST_F(AtomicUnitTest, ASetLiesInOneFolder) {
+  EXPECT_THAT(oat::testing::ErrorOf([&] {
+                WriteFilesAtomically({{Path("a/r.yaml"), "x"}, {Path("b/r.yaml.run.yaml"), "y"}});
+              }),
+              ::testing::HasSubstr("lies in one folder"));
+}
+
+TEST_F(AtomicUnitTest, APathWithANulByteIsRefusedAndShownEscaped) {
+  const std::string bad = Path("ds") + std::string("\0/../../x", 9);
+  for (const auto& attempt : std::vector<std::function<void()>>{
+           [&] { ReadFile(bad); }, [&] { WriteFileAtomically(bad, "x"); },
+           [&] {
+             WriteFilesAtomically({{bad, "x"}, {bad + ".run.yaml", "y"}});
+           },
+           [&] { StagedDirectory(bad, {"a.csv"}); }, [&] { DirectoryLock{bad}; }}) {
+    EXPECT_THAT(oat::testing::ErrorOf(attempt),
+                ::testing::HasSubstr("ds\\x00/../../x': the path holds a NUL byte"));
+  }
+  EXPECT_EQ(Entries(), std::vector<std::string>{});
+}
+
+TEST_F(AtomicUnitTest, ResolvedPathsAreWhatIsWritten) {
+  const fs::path cwd = fs::current_path();
+  fs::current_path(dir_);
+  EXPECT_EQ(ResolvePath("X/none/../ds", "-o"), "X/ds");
+  EXPECT_EQ(ResolvePath("./a//b.yaml", "-o"), "a/b.yaml");
+  fs::create_directories("real");
+  fs::create_symlink("real", "link");
+  EXPECT_EQ(ResolvePath("link/out.csv", "-o"), "real/out.csv");
+  EXPECT_EQ(ResolvePath("/abs/x", "-o"), "/abs/x");
+  EXPECT_THAT(oat::testing::ErrorOf([] { ResolvePath("", "-o"); }),
+              ::testing::HasSubstr("-o: the path is empty"));
+  fs::current_path(cwd);
+}
+
+// An output naming an input is refused, however it is spelled, before anything is written.
+TEST_F(AtomicUnitTest, AnOutputThatIsAnInputIsRefused) {
+  WriteFileAtomically(Path("t.yaml"), "trajectory");
+  fs::create_directories(Path("ds"));
+  WriteFileAtomically(Path("ds/imu.csv"), "imu");
+  fs::create_hard_link(Path("t.yaml"), Path("hard.yaml"));
+  fs::create_symlink(Path("t.yaml"), Path("soft.yaml"));
+  const std::vector<CommandPath> inputs{{"trajectory", Path("t.yaml")},
+                                        {"dataset", Path("ds"), true}};
+  const auto refused = [&](const std::string& output, bool folder = false) {
+    return oat::testing::ErrorOf([&] {
+      CheckOutputsAreNotInputs(inputs, {{"-o", output, folder}});
+    });
+  };
+  EXPECT_THAT(refused(Path("t.yaml")),
+              ::testing::HasSubstr("is the same file as the input trajectory"));
+  EXPECT_THAT(refused(Path("ds/../t.yaml")), ::testing::HasSubstr("same file"));
+  EXPECT_THAT(refused(Path("hard.yaml")), ::testing::HasSubstr("same file"));
+  EXPECT_THAT(refused(Path("soft.yaml")), ::testing::HasSubstr("same file"));
+  EXPECT_THAT(refused(Path("ds/imu.csv")), ::testing::HasSubstr("lies inside the input dataset"));
+  EXPECT_THAT(refused(Path("ds/new.csv")), ::testing::HasSubstr("lies inside"));
+  EXPECT_THAT(refused(dir_.string(), true), ::testing::HasSubstr("would replace the folder"));
+  EXPECT_NO_THROW(CheckOutputsAreNotInputs(inputs, {{"-o", Path("out.csv")}}));
+  EXPECT_NO_THROW(CheckOutputsAreNotInputs(inputs, {{"-o", Path("ds2"), true}}));
+  EXPECT_THAT(oat::testing::ErrorOf([&] {
+                CheckOutputsAreNotInputs({}, {{"-o", Path("a.csv")}, {"--tum", Path("a.csv")}});
+              }),
+              ::testing::HasSubstr("the output -o"));
 }
 
 TEST_F(AtomicUnitTest, ADirectoryInAFilesPlaceIsRefusedBeforeAnythingIsStaged) {
