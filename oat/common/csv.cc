@@ -72,8 +72,9 @@ CsvReader::CsvReader(std::string text, std::string source, std::string_view head
   }
 }
 
-CsvReader CsvReader::FromFile(const std::string& path, std::string_view header) {
-  return CsvReader(ReadFile(path), path, header);
+CsvReader CsvReader::FromFile(const std::string& path, std::string_view header,
+                              std::uintmax_t max_bytes) {
+  return CsvReader(ReadFile(path, max_bytes), path, header);
 }
 
 bool CsvReader::Next() {
@@ -152,6 +153,13 @@ std::string_view CsvReader::NextLine() {
                         (end == std::string::npos ? text_.size() : end) - pos_);
   pos_ = end == std::string::npos ? text_.size() : end + 1;
   ++line_;
+  // A file cut inside its last number would read as a shorter number: every line OAT writes
+  // ends with a newline, and a last line without one is refused.
+  if (end == std::string::npos && !line.empty()) {
+    Fail("the last line " + Quote(line) +
+         " does not end with a newline: is the file cut short? (every line of a CSV file "
+         "ends with one)");
+  }
   if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
   return line;
 }

@@ -11,7 +11,8 @@
 ///
 /// Empty lines are skipped and a final '\r' is dropped (files edited on Windows); nothing
 /// else is forgiven: a wrong header, a missing or extra field (as in a truncated last line),
-/// a number that does not parse in full, and NaN or infinity are errors.
+/// a last line without its newline (a file cut inside its last number), a number that does
+/// not parse in full, and NaN or infinity are errors.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -28,8 +29,10 @@ class CsvReader {
   /// Reads `text`, named `source` in errors (usually its path). Throws Error unless the
   /// first line is `header` exactly.
   CsvReader(std::string text, std::string source, std::string_view header);
-  /// Reads the file at `path` (oat::ReadFile), named by its path in errors.
-  static CsvReader FromFile(const std::string& path, std::string_view header);
+  /// Reads the file at `path` (oat::ReadFile) of at most `max_bytes` (checked before it is
+  /// read), named by its path in errors.
+  static CsvReader FromFile(const std::string& path, std::string_view header,
+                            std::uintmax_t max_bytes);
 
   // The fields of the current row point into the text this reader owns.
   CsvReader(const CsvReader&) = delete;
@@ -39,6 +42,8 @@ class CsvReader {
   /// Error unless the line has one field per header column.
   bool Next();
 
+  /// Whether the field in `column` of the current row is empty (a value left out).
+  bool Empty(std::size_t column) const { return fields_.at(column).empty(); }
   /// The field in `column` of the current row as a finite double, parsed in full.
   double Double(std::size_t column) const;
   /// The field as a non-negative integer, parsed in full.

@@ -30,7 +30,7 @@ void ReadAll(const std::string& text) {
 }
 
 TEST(CsvReaderTest, ReadsRowsAndSkipsEmptyLinesAndCarriageReturns) {
-  CsvReader csv("t,n,qx,qy,qz,qw\r\n0.5,3,0,0,0,1\r\n\n-1e-17,18446744073709551615,0,0.6,0,0.8",
+  CsvReader csv("t,n,qx,qy,qz,qw\r\n0.5,3,0,0,0,1\r\n\n-1e-17,18446744073709551615,0,0.6,0,0.8\n",
                 "in.csv", kHeader);
   ASSERT_TRUE(csv.Next());
   EXPECT_EQ(csv.Double(0), 0.5);
@@ -81,9 +81,22 @@ TEST(CsvReaderTest, MissingAndExtraFieldsAreErrorsNamingTheLine) {
             "in.csv:2: has 7 fields: expected 6 (t,n,qx,qy,qz,qw)");
   // A file cut off in its last line, without the final newline.
   EXPECT_EQ(ErrorOf([] { ReadAll("t,n,qx,qy,qz,qw\n0,1,0,0,0,1\n1,1,0,0"); }),
-            "in.csv:3: has 4 fields: expected 6 (t,n,qx,qy,qz,qw)");
+            "in.csv:3: the last line '1,1,0,0' does not end with a newline: is the file cut "
+            "short? (every line of a CSV file ends with one)");
   // Empty lines count for the line number.
   EXPECT_THAT(ErrorOf([] { ReadAll("t,n,qx,qy,qz,qw\n\n\n0,1\n"); }), HasSubstr("in.csv:4: "));
+}
+
+TEST(CsvReaderTest, AFileCutInsideItsLastNumberIsRefusedNotReadAsAShorterNumber) {
+  // "0.125" cut to "0.12" would parse in full; the missing newline gives it away.
+  const std::string whole = "t,n,qx,qy,qz,qw\n0,1,0,0,0,1\n0.125,2,0,0,0,1\n";
+  ReadAll(whole);
+  EXPECT_EQ(ErrorOf([&] { ReadAll(whole.substr(0, whole.size() - 12)); }),
+            "in.csv:3: the last line '0.12' does not end with a newline: is the file cut short? "
+            "(every line of a CSV file ends with one)");
+  EXPECT_THAT(ErrorOf([] { ReadAll("t,n,qx,qy,qz,qw"); }),
+              HasSubstr("in.csv:1: the last line 't,n,qx,qy,qz,qw' does not end with a newline"));
+  ReadAll("t,n,qx,qy,qz,qw\r\n0,1,0,0,0,1\r\n");  // a Windows line end is one too
 }
 
 TEST(CsvReaderTest, BadNumbersNameTheColumnAndTheValueAsWritten) {
@@ -121,13 +134,15 @@ TEST(CsvReaderTest, FromFileNamesThePath) {
   const std::string path =
       (std::filesystem::temp_directory_path() / "oat_csv_reader_test.csv").string();
   WriteFileAtomically(path, "t\n1\nx\n");
-  CsvReader csv = CsvReader::FromFile(path, "t");
+  CsvReader csv = CsvReader::FromFile(path, "t", 1000);
   ASSERT_TRUE(csv.Next());
   EXPECT_EQ(csv.Double(0), 1.0);
   ASSERT_TRUE(csv.Next());
   EXPECT_EQ(ErrorOf([&] { csv.Double(0); }), path + ":3: column 't' = 'x': not a number");
+  // A file larger than its cap is refused before it is read.
+  EXPECT_THAT(ErrorOf([&] { CsvReader::FromFile(path, "t", 5); }), HasSubstr("6 bytes"));
   std::filesystem::remove(path);
-  EXPECT_THAT(ErrorOf([&] { CsvReader::FromFile(path, "t"); }), HasSubstr(path));
+  EXPECT_THAT(ErrorOf([&] { CsvReader::FromFile(path, "t", 1000); }), HasSubstr(path));
 }
 
 }  // namespace

@@ -1,11 +1,17 @@
 #include "oat/common/yaml.h"
 
+#include <yaml-cpp/eventhandler.h>
+
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <map>
 #include <set>
+#include <sstream>
 #include <string>
 #include <type_traits>
+#include <vector>
 
 #include "oat/common/error.h"
 #include "oat/common/file_io.h"
@@ -33,17 +39,145 @@ std::string Scalar(const YAML::Node& node, std::string_view field, std::string_v
 
 }  // namespace
 
-YAML::Node Parse(const std::string& text, std::string_view source) {
-  try {
-    return YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw Error(std::string(source) + ": line " + std::to_string(e.mark.line + 1) + ", column " +
-                std::to_string(e.mark.column + 1) + ": " + e.msg);
+namespace {
+
+/// "<source>: line L, column C: " for a message about the text at `mark`.
+std::string Where(std::string_view source, const YAML::Mark& mark) {
+  return std::string(source) + ": line " + std::to_string(mark.line + 1) + ", column " +
+         std::to_string(mark.column + 1) + ": ";
+}
+
+/// A pass over the parser's events, before any node is built: refuses what would cost more
+/// than the limits allow (docs/file_formats.md, "Limits") — a second document, a nesting
+/// deeper than limits::kMaxYamlDepth, an alias to a node that is still open (a recursive
+/// alias: the node would contain itself), and more than limits::kMaxYamlNodes nodes with
+/// every alias expanded (a reader walks an alias as often as it is used: a kilobyte of nested
+/// aliases can stand for a billion nodes). Its own memory is one count per anchor.
+class LimitChecker : public YAML::EventHandler {
+ public:
+  explicit LimitChecker(std::string_view source) : source_(source) {}
+
+  void OnDocumentStart(const YAML::Mark& mark) override { mark_ = mark; }
+  void OnDocumentEnd() override {}
+  void OnAnchor(const YAML::Mark& /*mark*/, const std::string& name) override {
+    pending_name_ = name;
+  }
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override { Leaf(mark, anchor); }
+  void OnScalar(const YAML::Mark& mark, const std::string& /*tag*/, YAML::anchor_t anchor,
+                const std::string& /*value*/) override {
+    Leaf(mark, anchor);
+  }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    const auto it = anchors_.find(anchor);
+    if (it == anchors_.end()) return;  // yaml-cpp refuses an unknown anchor itself
+    if (it->second.open) {
+      throw Error(Where(source_, mark) + "alias '*" + it->second.name +
+                  "' refers to a node that contains it (a recursive alias): a node may only "
+                  "repeat a node that is complete");
+    }
+    Add(mark, it->second.nodes);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string& /*tag*/, YAML::anchor_t anchor,
+                       YAML::EmitterStyle::value /*style*/) override {
+    Open(mark, anchor);
+  }
+  void OnSequenceEnd() override { Close(); }
+  void OnMapStart(const YAML::Mark& mark, const std::string& /*tag*/, YAML::anchor_t anchor,
+                  YAML::EmitterStyle::value /*style*/) override {
+    Open(mark, anchor);
+  }
+  void OnMapEnd() override { Close(); }
+
+  /// Where the document started.
+  const YAML::Mark& document_mark() const { return mark_; }
+
+ private:
+  struct Anchor {
+    std::string name;
+    double nodes = 0.0;  ///< the anchored node's size, aliases within it expanded
+    bool open = true;    ///< a sequence or map not yet ended
+  };
+  struct Container {
+    YAML::anchor_t anchor;
+    double nodes_before;  ///< the document's count when the container opened
+  };
+
+  void Anchored(YAML::anchor_t anchor, double nodes, bool open) {
+    if (anchor == YAML::NullAnchor) return;
+    anchors_[anchor] = {pending_name_, nodes, open};
+  }
+  void Leaf(const YAML::Mark& mark, YAML::anchor_t anchor) {
+    Anchored(anchor, 1.0, false);
+    Add(mark, 1.0);
+  }
+  void Open(const YAML::Mark& mark, YAML::anchor_t anchor) {
+    if (open_.size() >= static_cast<size_t>(limits::kMaxYamlDepth)) {
+      throw Error(Where(source_, mark) + "nested " + std::to_string(open_.size() + 1) +
+                  " levels deep; the limit is " + std::to_string(limits::kMaxYamlDepth) +
+                  " levels (docs/file_formats.md, \"Limits\")");
+    }
+    Anchored(anchor, 0.0, true);
+    open_.push_back({anchor, nodes_});
+    Add(mark, 1.0);
+  }
+  void Close() {
+    const Container container = open_.back();
+    open_.pop_back();
+    if (container.anchor != YAML::NullAnchor) {
+      Anchor& a = anchors_[container.anchor];
+      a.nodes = nodes_ - container.nodes_before;
+      a.open = false;
+    }
+  }
+  void Add(const YAML::Mark& mark, double nodes) {
+    nodes_ += nodes;
+    if (nodes_ > limits::kMaxYamlNodes) {
+      char count[32];
+      std::snprintf(count, sizeof(count), "%.4g", limits::kMaxYamlNodes);
+      throw Error(Where(source_, mark) + "more than " + count +
+                  " nodes by here, every alias counted as the nodes it repeats (a reader walks "
+                  "it that often); the limit is " +
+                  count + " nodes, " +
+                  limits::ApproximateBytes(limits::kMaxYamlNodes * limits::kYamlBytesPerNode) +
+                  " loaded (docs/file_formats.md, \"Limits\")");
+    }
+  }
+
+  std::string_view source_;
+  YAML::Mark mark_;
+  std::string pending_name_;
+  std::map<YAML::anchor_t, Anchor> anchors_;
+  std::vector<Container> open_;
+  double nodes_ = 0.0;
+};
+
+/// Throws Error unless `text` is one YAML document within the limits of LimitChecker.
+void CheckLimits(const std::string& text, std::string_view source) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  LimitChecker checker(source);
+  if (!parser.HandleNextDocument(checker)) return;
+  if (parser.HandleNextDocument(checker)) {
+    throw Error(
+        std::string(source) + ": line " + std::to_string(checker.document_mark().line + 1) +
+        ": a second YAML document starts here: a file holds one document (the rest would be "
+        "ignored)");
   }
 }
 
-YAML::Node ParseFile(const std::string& path) {
-  return Parse(ReadFile(path, limits::kMaxYamlFileBytes), path);
+}  // namespace
+
+YAML::Node Parse(const std::string& text, std::string_view source) {
+  try {
+    CheckLimits(text, source);
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw Error(Where(source, e.mark) + e.msg);
+  }
+}
+
+YAML::Node ParseFile(const std::string& path, std::uintmax_t max_bytes) {
+  return Parse(ReadFile(path, max_bytes), path);
 }
 
 void CheckKeys(const YAML::Node& node, std::string_view where,

@@ -17,13 +17,22 @@
 #include <string_view>
 #include <vector>
 
+#include "oat/common/limits.h"
+
 namespace oat::yaml {
 
-/// Parses `text`; syntax errors become Error("<source>: line L, column C: ...").
+/// Parses `text`; syntax errors become Error("<source>: line L, column C: ..."). Before any
+/// node is built, refuses (naming the source and the line) what the limits do not admit
+/// (docs/file_formats.md, "Limits"): a second document, nesting deeper than
+/// limits::kMaxYamlDepth, an alias inside the node it names (`a: &s [*s]`), and more than
+/// limits::kMaxYamlNodes nodes with every alias counted as the nodes it repeats (a
+/// kilobyte of nested aliases, "billion laughs", is refused at once).
 YAML::Node Parse(const std::string& text, std::string_view source);
 
-/// Parses the file at `path` (missing or unreadable files give Error naming the path).
-YAML::Node ParseFile(const std::string& path);
+/// Parses the file at `path` (missing or unreadable files give Error naming the path), of at
+/// most `max_bytes` (checked before reading: the cap of its kind, limits::kMax…FileBytes).
+YAML::Node ParseFile(const std::string& path,
+                     std::uintmax_t max_bytes = limits::kMaxConfigFileBytes);
 
 /// Throws unless `node` is a map whose keys are all in `allowed`.
 void CheckKeys(const YAML::Node& node, std::string_view where,

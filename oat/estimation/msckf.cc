@@ -1,6 +1,7 @@
 #include "oat/estimation/msckf.h"
 
 #include <cmath>
+#include <string>
 
 #include "oat/common/error.h"
 
@@ -20,6 +21,15 @@ double PixelSigma(const sensor::Calibration& calibration, const MsckfOptions& op
 
 void MsckfOptions::Validate() const {
   if (max_clones < 2) ThrowFieldError("max_clones", max_clones, "must be >= 2");
+  if (max_clones > kMaxClones) {
+    ThrowFieldError("max_clones", max_clones,
+                    "must be at most " + std::to_string(kMaxClones) +
+                        ": the state is 21 + 6 max_clones wide and each frame's update costs its "
+                        "square or more (" +
+                        std::to_string(kMaxClones) +
+                        " clones: " + std::to_string(21 + 6 * kMaxClones) +
+                        " wide, 50 times the 11-clone default's cost per frame)");
+  }
   CheckPositive("pixel_noise_scale", pixel_noise_scale);
   prior.Validate("prior");
   propagation.Validate("propagation");

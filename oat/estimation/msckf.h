@@ -38,8 +38,12 @@ struct MsckfOptions {
   /// Estimate T_IC online (docs/math.md §10). Off: T_IC stays at the initial value and is
   /// not in the state.
   bool calibrate_extrinsics = true;
-  /// Clones in the sliding window (OpenVINS' 11; docs/math.md §10).
+  /// Clones in the sliding window (OpenVINS' 11; docs/math.md §10), at most kMaxClones.
   int max_clones = 11;
+  /// The state is 21 + 6 max_clones wide, and a frame's update and marginalisation cost its
+  /// square or more: 100 clones (a 10 s window at 10 Hz, far longer than any track) cost
+  /// 50 times the default's per frame; 1000 would cost 5000 times.
+  static constexpr int kMaxClones = 100;
   /// First-estimates Jacobians in propagation and update (keeps yaw and position
   /// unobservable; see docs/estimation.md).
   bool first_estimates_jacobians = true;

@@ -394,6 +394,11 @@ TEST(MsckfTest, InvalidOptionsNameTheField) {
   options.max_clones = 1;
   EXPECT_TRUE(Contains(ErrorOf([&] { Msckf(d.calibration, options, InitialState{}); }),
                        "max_clones = 1: must be >= 2"));
+  options.max_clones = 1000;  // the window's state 6021 wide: refused, with the reason
+  EXPECT_TRUE(Contains(ErrorOf([&] { Msckf(d.calibration, options, InitialState{}); }),
+                       "max_clones = 1000: must be at most 100: the state is 21 + 6 max_clones"));
+  options.max_clones = MsckfOptions::kMaxClones;
+  Msckf(d.calibration, options, InitialState{});
   options = {};
   options.update.chi2_confidence = 1.5;
   EXPECT_TRUE(Contains(ErrorOf([&] { Msckf(d.calibration, options, InitialState{}); }),

@@ -1,12 +1,15 @@
 #include "oat/sensor/dataset.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <string_view>
 
 #include "oat/common/csv.h"
 #include "oat/common/error.h"
 #include "oat/common/file_io.h"
 #include "oat/common/format.h"
+#include "oat/common/limits.h"
 #include "oat/common/yaml.h"
 #include "oat/common/yaml_archive.h"
 
@@ -99,6 +102,64 @@ void CheckMeasurementTimes(const Dataset& d) {
   };
   for (size_t i = 0; i < d.frames.size(); ++i) check("frames", i, d.frames[i].t);
   for (size_t i = 0; i < d.poses.size(); ++i) check("poses", i, d.poses[i].t);
+}
+
+/// Rows of a CSV text (its lines but the header), counted before it is parsed.
+double CountRows(const std::string& text) {
+  const auto lines = static_cast<double>(std::count(text.begin(), text.end(), '\n'));
+  return std::max(lines - 1.0, 0.0);
+}
+
+/// Throws Error unless `file` holds at most `limit` rows, before it is parsed: what its
+/// declared rate gives over the longest flight, or a work bound (`why` says which).
+void CheckRowsBeforeParsing(const std::string& file, double rows, double limit,
+                            const std::string& why) {
+  if (rows <= limit) return;
+  throw Error(file + ": " + ToString(rows) + " rows: more than " + why + ", " + ToString(limit) +
+              " rows (docs/file_formats.md, \"Limits\")");
+}
+
+/// The rows `rate` [Hz] gives over the longest flight (limits::kMaxDuration), at most `bound`.
+double RowsOverLongestFlight(double rate, double bound) {
+  return std::min(std::floor(rate * limits::kMaxDuration) + 1.0, bound);
+}
+
+/// Throws Error unless `count` samples over [first, last] are what the declared `rate`
+/// allows (limits::kRowsPerRateSlack for a real log's jitter): more means the rate in
+/// calibration.yaml is not the data's.
+void CheckRowsAgainstRate(const std::string& file, const std::string& what, size_t count,
+                          double first, double last, const std::string& rate_field, double rate) {
+  const double allowed = std::floor(limits::kRowsPerRateSlack * rate * (last - first)) + 1.0;
+  if (static_cast<double>(count) <= allowed) return;
+  throw Error(file + ": " + std::to_string(count) + " " + what + " over " + ToString(last - first) +
+              " s (t = " + ToString(first) + " to " + ToString(last) + "): more than " +
+              rate_field + " = " + ToString(rate) + " Hz gives, at most " + ToString(allowed) +
+              " (" + ToString(limits::kRowsPerRateSlack) +
+              " x rate x span + 1); is the rate in calibration.yaml the data's?");
+}
+
+/// Throws Error unless the dataset's CSV files together hold at most limits::kMaxDatasetBytes,
+/// before any is read.
+void CheckDatasetSize(const std::string& directory) {
+  double total = 0.0, largest = 0.0;
+  std::string largest_name;
+  for (const char* name : kDatasetFiles) {
+    if (std::string_view(name) == "calibration.yaml") continue;
+    std::error_code ec;
+    const auto size = static_cast<double>(std::filesystem::file_size(Path(directory, name), ec));
+    if (ec) continue;
+    total += size;
+    if (size > largest) {
+      largest = size;
+      largest_name = name;
+    }
+  }
+  if (total <= limits::kMaxDatasetBytes) return;
+  throw Error("dataset '" + directory + "': its CSV files hold " + limits::ApproximateBytes(total) +
+              " (" + largest_name + ": " + ToString(largest) + " bytes); the limit is " +
+              ToString(limits::kMaxDatasetBytes) +
+              " bytes, checked before reading: the rows take about as much again "
+              "(docs/file_formats.md, \"Limits\")");
 }
 
 }  // namespace
@@ -257,7 +318,12 @@ Dataset ParseDataset(const DatasetFiles& files, const std::string& directory) {
   const auto path = [&](const char* name) { return Path(directory, name); };
   Dataset d;
   d.calibration = ParseCalibrationYaml(files.calibration, path("calibration.yaml"), &d.metadata);
+  const Calibration& c = d.calibration;
   {
+    CheckRowsBeforeParsing(path("imu.csv"), CountRows(files.imu),
+                           RowsOverLongestFlight(c.imu_rate, limits::kMaxSamples),
+                           "imu.rate = " + ToString(c.imu_rate) + " Hz gives over the longest " +
+                               "flight (" + ToString(limits::kMaxDuration) + " s)");
     CsvReader csv(files.imu, path("imu.csv"), kImuHeader);
     while (csv.Next()) {
       ImuSample s{csv.Double(0), csv.Vector3(1), csv.Vector3(4)};
@@ -267,7 +333,15 @@ Dataset ParseDataset(const DatasetFiles& files, const std::string& directory) {
       }
       d.imu.push_back(s);
     }
+    if (!d.imu.empty()) {
+      CheckRowsAgainstRate(path("imu.csv"), "samples", d.imu.size(), d.imu.front().t,
+                           d.imu.back().t, "imu.rate", c.imu_rate);
+    }
   }
+  const double camera_rows = RowsOverLongestFlight(c.camera_rate, limits::kMaxSamples);
+  const std::string camera_why = "camera.rate = " + ToString(c.camera_rate) +
+                                 " Hz gives over the longest flight (" +
+                                 ToString(limits::kMaxDuration) + " s)";
   const auto required = [&](const std::optional<std::string>& text, const char* name) {
     if (!text) {
       throw Error("file '" + path(name) + "': does not exist (a " +
@@ -276,7 +350,10 @@ Dataset ParseDataset(const DatasetFiles& files, const std::string& directory) {
     return *text;
   };
   if (d.calibration.mode == SensorMode::kStereo) {
-    CsvReader csv(required(files.features, "features.csv"), path("features.csv"), kFeatureHeader);
+    const std::string& text = required(files.features, "features.csv");
+    CheckRowsBeforeParsing(path("features.csv"), CountRows(text), limits::kMaxMeasurements,
+                           "the feature observations of a flight may be");
+    CsvReader csv(text, path("features.csv"), kFeatureHeader);
     while (csv.Next()) {
       const double t = csv.Double(0);
       const std::uint64_t camera_index = csv.Uint(1);
@@ -296,8 +373,14 @@ Dataset ParseDataset(const DatasetFiles& files, const std::string& directory) {
       }
       d.frames.back().observations.push_back(o);
     }
+    if (!d.frames.empty()) {
+      CheckRowsAgainstRate(path("features.csv"), "frames", d.frames.size(), d.frames.front().t,
+                           d.frames.back().t, "camera.rate", c.camera_rate);
+    }
   } else {
-    CsvReader csv(required(files.poses, "poses.csv"), path("poses.csv"), kPoseHeader);
+    const std::string& text = required(files.poses, "poses.csv");
+    CheckRowsBeforeParsing(path("poses.csv"), CountRows(text), camera_rows, camera_why);
+    CsvReader csv(text, path("poses.csv"), kPoseHeader);
     while (csv.Next()) {
       PoseMeasurement p{csv.Double(0), csv.Vector3(1), csv.Quaternion(4)};
       if (!d.poses.empty() && !(p.t > d.poses.back().t)) {
@@ -306,8 +389,14 @@ Dataset ParseDataset(const DatasetFiles& files, const std::string& directory) {
       }
       d.poses.push_back(p);
     }
+    if (!d.poses.empty()) {
+      CheckRowsAgainstRate(path("poses.csv"), "poses", d.poses.size(), d.poses.front().t,
+                           d.poses.back().t, "camera.rate", c.camera_rate);
+    }
   }
   if (files.ground_truth) {
+    CheckRowsBeforeParsing(path("ground_truth.csv"), CountRows(*files.ground_truth),
+                           limits::kMaxSamples, "the samples of one series may be");
     CsvReader csv(*files.ground_truth, path("ground_truth.csv"), kGroundTruthHeader);
     while (csv.Next()) {
       // The columns in the struct's order; a braced list reads them left to right.
@@ -322,6 +411,8 @@ Dataset ParseDataset(const DatasetFiles& files, const std::string& directory) {
     }
   }
   if (files.landmarks) {
+    CheckRowsBeforeParsing(path("landmarks.csv"), CountRows(*files.landmarks),
+                           limits::kMaxMeasurements, "the feature observations of a flight may be");
     CsvReader csv(*files.landmarks, path("landmarks.csv"), kLandmarkHeader);
     while (csv.Next()) d.landmarks.push_back({csv.Uint(0), csv.Vector3(1)});
   }
@@ -343,15 +434,18 @@ Dataset ReadDataset(const std::string& directory) {
                 "': no calibration.yaml (not a dataset, or an incomplete one; a dataset "
                 "folder is complete once its calibration.yaml is written)");
   }
+  CheckDatasetSize(directory);
   DatasetFiles files;
-  files.calibration = ReadFile(calibration_path);
-  files.imu = ReadFile(Path(directory, "imu.csv"));
+  files.calibration = ReadFile(calibration_path, limits::kMaxCalibrationFileBytes);
+  files.imu = ReadFile(Path(directory, "imu.csv"), limits::kMaxDatasetBytes);
   // Whichever files are there; ParseDataset requires the one the calibration's mode needs.
   for (const auto& [name, text] :
        {std::pair{"features.csv", &files.features}, std::pair{"poses.csv", &files.poses},
         std::pair{"ground_truth.csv", &files.ground_truth},
         std::pair{"landmarks.csv", &files.landmarks}}) {
-    if (std::filesystem::exists(Path(directory, name))) *text = ReadFile(Path(directory, name));
+    if (std::filesystem::exists(Path(directory, name))) {
+      *text = ReadFile(Path(directory, name), limits::kMaxDatasetBytes);
+    }
   }
   return ParseDataset(files, directory);
 }

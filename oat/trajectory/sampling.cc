@@ -13,7 +13,7 @@ std::vector<TrajectorySample> SampleTrajectory(const FlatTrajectory<double>& tra
   const double intervals = std::floor(trajectory.duration() * rate_hz + 1e-9);
   limits::CheckWorkSize("rate", ToString(rate_hz), intervals + 1,
                         "samples over " + ToString(trajectory.duration()) + " s",
-                        limits::kMaxSamples, sizeof(TrajectorySample) + 200.0);
+                        limits::kMaxTrajectorySamples, limits::kBytesPerSample);
   const auto count = static_cast<long>(intervals) + 1;
   std::vector<double> times(static_cast<size_t>(count));
   for (long i = 0; i < count; ++i) {
@@ -25,8 +25,8 @@ std::vector<TrajectorySample> SampleTrajectory(const FlatTrajectory<double>& tra
 std::vector<TrajectorySample> SampleTrajectoryAt(const FlatTrajectory<double>& trajectory,
                                                  const std::vector<double>& times) {
   limits::CheckWorkSize("times", std::to_string(times.size()) + " times",
-                        static_cast<double>(times.size()), "samples", limits::kMaxSamples,
-                        sizeof(TrajectorySample) + 200.0);
+                        static_cast<double>(times.size()), "samples", limits::kMaxTrajectorySamples,
+                        limits::kBytesPerSample);
   std::vector<TrajectorySample> samples;
   samples.reserve(times.size());
   for (size_t i = 0; i < times.size(); ++i) {

@@ -23,7 +23,7 @@ std::vector<TrajectorySample> SampleTrajectory(const FlatTrajectory<double>& tra
                                                double rate_hz);
 
 /// Samples at the given times, each in [t0, t_end] (Error naming "times[i]" otherwise; at
-/// most limits::kMaxSamples of them), in the given order; quaternion signs are kept
+/// most limits::kMaxTrajectorySamples of them), in the given order; quaternion signs are kept
 /// continuous from one sample to the next, as in SampleTrajectory.
 std::vector<TrajectorySample> SampleTrajectoryAt(const FlatTrajectory<double>& trajectory,
                                                  const std::vector<double>& times);

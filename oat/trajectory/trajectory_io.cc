@@ -46,7 +46,7 @@ FlatTrajectory<double> ParseTrajectoryYaml(const std::string& text, const std::s
 }
 
 FlatTrajectory<double> ReadTrajectoryFile(const std::string& path) {
-  return ParseTrajectoryYaml(ReadFile(path, limits::kMaxYamlFileBytes), path);
+  return ParseTrajectoryYaml(ReadFile(path, limits::kMaxTrajectoryFileBytes), path);
 }
 
 std::string TrajectoryToYaml(const FlatTrajectory<double>& trajectory, const YAML::Node& metadata) {

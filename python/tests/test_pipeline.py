@@ -124,6 +124,20 @@ def test_sensing_errors(tmp_path, simulated):
         oat.simulate(oat.random_trajectory(**SHORT), landmarks_per_frame=-1)
 
 
+def test_a_recursive_alias_in_the_metadata_is_an_error_not_a_crash(tmp_path, simulated):
+    # It used to build a node that contains itself, and .metadata crashed the interpreter.
+    import shutil
+    _, folder, _ = simulated
+    shutil.copytree(folder, tmp_path / "ds")
+    calibration = tmp_path / "ds" / "calibration.yaml"
+    assert "metadata:" not in calibration.read_text()  # oat.simulate writes none
+    with open(calibration, "a") as f:
+        f.write("metadata:\n  selfref: &s [*s]\n")
+    with pytest.raises(oat.Error, match=r"calibration\.yaml: line \d+, column \d+: alias '\*s' "
+                                        r"refers to a node that contains it \(a recursive alias\)"):
+        oat.read_dataset(str(tmp_path / "ds")).metadata
+
+
 def _progress_while(call):
     """How many times this thread ran Python while `call` ran in another thread."""
     started, done = threading.Event(), threading.Event()
