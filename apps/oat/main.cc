@@ -5,6 +5,7 @@
 #include <exception>
 #include <new>
 #include <string>
+#include <vector>
 
 #include "apps/oat/commands.h"
 #include "oat/common/error.h"
@@ -28,6 +29,22 @@ int main(int argc, char** argv) {
   oat::cli::AddDefaultsCommand(app, context);
 
   try {
+    // A first word that is no subcommand: say so and list them (CLI11 would say only that
+    // a subcommand is required).
+    if (argc > 1 && argv[1][0] != '-') {
+      const std::vector<CLI::App*> subcommands =
+          app.get_subcommands([](CLI::App*) { return true; });
+      std::string names;
+      bool known = false;
+      for (const CLI::App* sub : subcommands) {
+        known = known || sub->check_name(argv[1]);
+        names += (names.empty() ? "" : ", ") + sub->get_name();
+      }
+      if (!known) {
+        throw oat::Error("unknown subcommand '" + std::string(argv[1]) + "'; the subcommands are " +
+                         names + " (oat --help)");
+      }
+    }
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);

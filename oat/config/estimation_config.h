@@ -16,7 +16,7 @@
 ///                compression: normal_equations,
 ///                triangulation: {max_iterations: 10, max_condition: 1e4, min_depth: 0.1,
 ///                                max_depth: 100, max_rms_reprojection_error: 4}}
-///       pose_ekf: {chi2_gate: false, chi2_confidence: 0.999, noise_scale: 1}
+///       pose_ekf: {chi2_gate: true, chi2_confidence: 0.999, noise_scale: 1}
 ///       batch: {initialisation: imu, robust_loss: none, loss_scale: 3,
 ///               linear_solver: sparse_schur, max_iterations: 100,
 ///               function_tolerance: 1e-12, gradient_tolerance: 1e-12,

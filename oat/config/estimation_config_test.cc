@@ -41,7 +41,7 @@ estimation::EstimatorOptions EveryFieldChanged(sensor::SensorMode mode) {
   o.pose_ekf.calibrate_extrinsics = m.calibrate_extrinsics;
   o.pose_ekf.prior = m.prior;
   o.pose_ekf.propagation = m.propagation;
-  o.pose_ekf.chi2_gate = true;
+  o.pose_ekf.chi2_gate = false;  // the default is on
   o.pose_ekf.chi2_confidence = 0.9;
   o.pose_ekf.noise_scale = 2.5;
   if (mode == sensor::SensorMode::kPose) o.msckf.propagation.noise_scale = 0.5;  // unused
@@ -61,7 +61,7 @@ TEST(EstimationConfigTest, EveryFieldOfEitherFilterRoundTrips) {
     EXPECT_EQ(p.prior.accel_bias, 6e-2);
     EXPECT_EQ(p.propagation.gap_policy, estimation::ImuGapPolicy::kError);
     EXPECT_EQ(p.propagation.noise_scale, 1.25);  // the pose EKF's own, not the MSCKF's 0.5
-    EXPECT_TRUE(p.chi2_gate);
+    EXPECT_FALSE(p.chi2_gate);
     EXPECT_EQ(p.chi2_confidence, 0.9);
     EXPECT_EQ(p.noise_scale, 2.5);
     if (mode == sensor::SensorMode::kPose) continue;
@@ -97,7 +97,7 @@ TEST(EstimationConfigTest, ThePoseEkfTakesTheSharedFieldsFromTheEstimatorSection
   EXPECT_EQ(o.pose_ekf.prior.velocity, 0.01);
   EXPECT_EQ(o.pose_ekf.propagation.noise_scale, 2.0);
   EXPECT_EQ(o.pose_ekf.noise_scale, 3.0);
-  EXPECT_FALSE(o.pose_ekf.chi2_gate);
+  EXPECT_TRUE(o.pose_ekf.chi2_gate);  // the default since issue 28
   // Without a pose_ekf section its own fields keep their defaults.
   const estimation::EstimatorOptions d =
       ReadEstimatorOptions(yaml::Parse("max_clones: 5", "t"), "estimator");
@@ -174,6 +174,12 @@ TEST(EstimationConfigTest, BadEstimatorSectionsNameTheField) {
   EXPECT_THAT(error("pose_ekf: {prior: {velocity: 1}}"),
               HasSubstr("estimator.pose_ekf.prior: give it in the section"));
   EXPECT_THAT(error("update: {compression: lu}"), HasSubstr("update.compression = 'lu'"));
+  // Issue 28: a prior σ outside its plausible range is refused by name (1e-300 squared
+  // underflows, and the metric reported "M(0, 0) = -nan").
+  EXPECT_THAT(error("prior: {position: 1e-300}"),
+              HasSubstr("prior.position = 1e-300: must be in [1e-09, 10000]"));
+  EXPECT_THAT(error("prior: {orientation: 100}"),
+              HasSubstr("prior.orientation = 100: must be in [1e-09, 10]"));
   EXPECT_THAT(error("propagation: {gap_policy: skip}"),
               HasSubstr("propagation.gap_policy = 'skip'"));
   EXPECT_THAT(error("update: {triangulation: {min_depth: -1}}"),

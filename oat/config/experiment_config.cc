@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "oat/common/error.h"
+#include "oat/common/limits.h"
 #include "oat/common/run_record.h"
 #include "oat/common/yaml.h"
 #include "oat/common/yaml_archive.h"
@@ -143,8 +144,9 @@ experiment::ExperimentOptions ReadRecordedExperiment(const std::string& director
   if (!std::filesystem::exists(record)) {
     throw Error(record + ": not found (not an experiment directory?)");
   }
-  return ReadExperimentOptions(yaml::Require(yaml::ParseFile(record), "config", record),
-                               record + ": config:");
+  return ReadExperimentOptions(
+      yaml::Require(yaml::ParseFile(record, limits::kMaxRunRecordBytes), "config", record),
+      record + ": config:");
 }
 
 }  // namespace oat::config

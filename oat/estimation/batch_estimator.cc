@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <memory>
 #include <utility>
@@ -200,7 +201,11 @@ void BatchOptions::Validate() const {
 }
 
 std::string BatchSummary::Status() const {
-  return converged ? "converged" : "not converged (" + termination + ": " + message + ")";
+  std::string status =
+      converged ? "converged" : "not converged (" + termination + ": " + message + ")";
+  if (covariance == BatchCovariance::kRankDeficient)
+    status += "; covariance rank deficient (σ NaN)";
+  return status;
 }
 
 std::string BatchSummary::BriefReport() const {
@@ -257,6 +262,28 @@ std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const Batch
   }
   const int n = static_cast<int>(frames.size());
   summary.frames = n;
+  // The problem's size, before any work: the frames (camera.rate × duration) and the
+  // reprojections (frames × landmarks per frame).
+  const double span = frames.back()->t - frames.front()->t;
+  if (n > kMaxBatchFrames) {
+    throw Error("the batch estimator: " + std::to_string(n) +
+                " feature frames (camera.rate = " + ToString(rig.camera_rate) + " Hz over " +
+                ToString(span) + " s); the limit is " + std::to_string(kMaxBatchFrames) +
+                " (docs/estimation.md, \"Bounds\"): use the MSCKF (--estimator filter), a "
+                "shorter flight or a lower camera rate");
+  }
+  double observation_count = 0.0;
+  for (const sensor::FeatureFrame* f : frames) {
+    observation_count += static_cast<double>(f->observations.size());
+  }
+  if (observation_count > kMaxBatchObservations) {
+    throw Error("the batch estimator: " + ToString(observation_count) + " feature observations (" +
+                std::to_string(n) + " frames, " + ToString(std::round(observation_count / n)) +
+                " landmarks per frame); the limit is " +
+                std::to_string(static_cast<long>(kMaxBatchObservations)) +
+                " (docs/estimation.md, \"Bounds\"): use the MSCKF (--estimator filter), a "
+                "shorter flight or fewer landmarks");
+  }
 
   // Preintegrations between consecutive frames at zero biases (the prior's mean).
   std::vector<ImuPreintegration> preintegrations;
@@ -500,6 +527,7 @@ std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const Batch
   // Marginal covariances, in the tangent order of estimate.h: pose [δp δθ], speed and
   // biases [δv δb_g δb_a], T_IC [δp_IC δθ_IC].
   std::vector<Matrix21d> covariances(static_cast<size_t>(n), Matrix21d::Zero());
+  summary.covariance = options.covariance ? BatchCovariance::kComputed : BatchCovariance::kSkipped;
   if (options.covariance) {
     const auto covariance_start = Clock::now();
     ceres::Covariance::Options covariance_options;
@@ -521,44 +549,48 @@ std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const Batch
       }
     }
     if (options.calibrate_extrinsics) pairs.emplace_back(extrinsic, extrinsic);
-    const bool computed = covariance.Compute(pairs, &problem);
-    if (!computed) {
-      throw Error(
-          "batch estimator: ceres::Covariance could not compute the covariance (the "
-          "information matrix is rank deficient or ill-conditioned, or its sparse QR "
-          "failed); covariance: false skips it");
-    }
-    Eigen::Matrix<double, 6, 6, Eigen::RowMajor> extrinsic_cov =
-        Eigen::Matrix<double, 6, 6, Eigen::RowMajor>::Zero();
-    if (options.calibrate_extrinsics) {
-      covariance.GetCovarianceBlockInTangentSpace(extrinsic, extrinsic, extrinsic_cov.data());
-    }
-    for (int k = 0; k < n; ++k) {
-      const double* pose = params.pose(k);
-      const double* sb = params.sb(k);
-      Eigen::Matrix<double, 6, 6, Eigen::RowMajor> pp;
-      Eigen::Matrix<double, 6, 9, Eigen::RowMajor> ps;
-      Eigen::Matrix<double, 9, 9, Eigen::RowMajor> ss;
-      covariance.GetCovarianceBlockInTangentSpace(pose, pose, pp.data());
-      covariance.GetCovarianceBlockInTangentSpace(pose, sb, ps.data());
-      covariance.GetCovarianceBlockInTangentSpace(sb, sb, ss.data());
-      Matrix21d& P = covariances[static_cast<size_t>(k)];
-      P.block<6, 6>(0, 0) = pp;
-      P.block<6, 9>(0, 6) = ps;
-      P.block<9, 6>(6, 0) = ps.transpose();
-      P.block<9, 9>(6, 6) = ss;
+    if (!covariance.Compute(pairs, &problem)) {
+      // The estimates stand; their σ is unknown, and said so (NaN, never zero).
+      summary.covariance = BatchCovariance::kRankDeficient;
+      summary.warnings.push_back(
+          "the batch covariance is rank deficient (ceres::Covariance refused the information "
+          "matrix of " +
+          std::to_string(n) +
+          " frames): the estimates are written with every covariance entry NaN (σ unknown)");
+      for (Matrix21d& P : covariances) P.setConstant(std::numeric_limits<double>::quiet_NaN());
+    } else {
+      Eigen::Matrix<double, 6, 6, Eigen::RowMajor> extrinsic_cov =
+          Eigen::Matrix<double, 6, 6, Eigen::RowMajor>::Zero();
       if (options.calibrate_extrinsics) {
-        Eigen::Matrix<double, 6, 6, Eigen::RowMajor> pe;
-        Eigen::Matrix<double, 9, 6, Eigen::RowMajor> se;
-        covariance.GetCovarianceBlockInTangentSpace(pose, extrinsic, pe.data());
-        covariance.GetCovarianceBlockInTangentSpace(sb, extrinsic, se.data());
-        P.block<6, 6>(0, 15) = pe;
-        P.block<6, 6>(15, 0) = pe.transpose();
-        P.block<9, 6>(6, 15) = se;
-        P.block<6, 9>(15, 6) = se.transpose();
-        P.block<6, 6>(15, 15) = extrinsic_cov;
+        covariance.GetCovarianceBlockInTangentSpace(extrinsic, extrinsic, extrinsic_cov.data());
       }
-      P = (0.5 * (P + P.transpose())).eval();
+      for (int k = 0; k < n; ++k) {
+        const double* pose = params.pose(k);
+        const double* sb = params.sb(k);
+        Eigen::Matrix<double, 6, 6, Eigen::RowMajor> pp;
+        Eigen::Matrix<double, 6, 9, Eigen::RowMajor> ps;
+        Eigen::Matrix<double, 9, 9, Eigen::RowMajor> ss;
+        covariance.GetCovarianceBlockInTangentSpace(pose, pose, pp.data());
+        covariance.GetCovarianceBlockInTangentSpace(pose, sb, ps.data());
+        covariance.GetCovarianceBlockInTangentSpace(sb, sb, ss.data());
+        Matrix21d& P = covariances[static_cast<size_t>(k)];
+        P.block<6, 6>(0, 0) = pp;
+        P.block<6, 9>(0, 6) = ps;
+        P.block<9, 6>(6, 0) = ps.transpose();
+        P.block<9, 9>(6, 6) = ss;
+        if (options.calibrate_extrinsics) {
+          Eigen::Matrix<double, 6, 6, Eigen::RowMajor> pe;
+          Eigen::Matrix<double, 9, 6, Eigen::RowMajor> se;
+          covariance.GetCovarianceBlockInTangentSpace(pose, extrinsic, pe.data());
+          covariance.GetCovarianceBlockInTangentSpace(sb, extrinsic, se.data());
+          P.block<6, 6>(0, 15) = pe;
+          P.block<6, 6>(15, 0) = pe.transpose();
+          P.block<9, 6>(6, 15) = se;
+          P.block<6, 9>(15, 6) = se.transpose();
+          P.block<6, 6>(15, 15) = extrinsic_cov;
+        }
+        P = (0.5 * (P + P.transpose())).eval();
+      }
     }
     summary.covariance_time = Since(covariance_start);
   }
@@ -579,7 +611,7 @@ std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const Batch
     e.q_IC = q_IC;
     e.covariance = covariances[static_cast<size_t>(k)];
     if (!e.p_WI.allFinite() || !e.v_W.allFinite() || !e.p_IC.allFinite() ||
-        !e.covariance.allFinite()) {
+        (summary.covariance != BatchCovariance::kRankDeficient && !e.covariance.allFinite())) {
       throw Error("batch estimator: non-finite estimate at t = " + ToString(e.t) + " s");
     }
   }

@@ -40,8 +40,11 @@
 /// and counted.
 ///
 /// A solve that does not converge within max_iterations is reported (BatchSummary::status,
-/// converged = false, a warning), not hidden; a numerical failure of the solver or of the
-/// covariance, or a non-finite result, throws Error.
+/// converged = false, a warning), not hidden; so is a covariance that ceres::Covariance
+/// refuses as rank deficient (BatchSummary::covariance = kRankDeficient, a warning): the
+/// estimates are returned with every covariance entry NaN (σ unknown, never zero). A
+/// numerical failure of the solver, or a non-finite estimate, throws Error. The problem's
+/// size is bounded before any work (kMaxBatchFrames, kMaxBatchObservations).
 
 #include <string>
 #include <string_view>
@@ -56,6 +59,12 @@
 
 namespace oat::estimation {
 
+/// Bounds on the batch problem, checked before any work (docs/estimation.md, "Bounds"):
+/// beyond them the solve and its covariance take minutes (a 55 s flight at 400 landmarks,
+/// 2.2e5 observations, took 79 s); the MSCKF has no such bound.
+inline constexpr int kMaxBatchFrames = 1000;
+inline constexpr double kMaxBatchObservations = 1e5;
+
 enum class BatchInitialisation {
   kImu,    ///< IMU integration from the initial state, landmarks triangulated
   kMsckf,  ///< the MSCKF's estimates (run first, with EstimatorOptions::msckf)
@@ -66,6 +75,13 @@ enum class RobustLoss {
   kNone,    ///< ρ(s) = s (least squares; the simulated data has no outliers)
   kHuber,   ///< quadratic within loss_scale σ, linear beyond
   kCauchy,  ///< ρ(s) = c² log(1 + s/c²), c = loss_scale
+};
+
+/// What became of the marginal covariances.
+enum class BatchCovariance {
+  kComputed,       ///< every frame's covariance (and T_IC's) computed
+  kSkipped,        ///< BatchOptions::covariance off: reported as zero
+  kRankDeficient,  ///< ceres::Covariance refused the information matrix: reported as NaN
 };
 
 /// Ceres's linear solver for the Gauss–Newton step; the landmarks are eliminated first.
@@ -88,6 +104,13 @@ struct oat::EnumNames<oat::estimation::RobustLoss> {
       {{estimation::RobustLoss::kNone, "none"},
        {estimation::RobustLoss::kHuber, "huber"},
        {estimation::RobustLoss::kCauchy, "cauchy"}}};
+};
+template <>
+struct oat::EnumNames<oat::estimation::BatchCovariance> {
+  static constexpr std::array<std::pair<estimation::BatchCovariance, std::string_view>, 3> kValues{
+      {{estimation::BatchCovariance::kComputed, "computed"},
+       {estimation::BatchCovariance::kSkipped, "skipped"},
+       {estimation::BatchCovariance::kRankDeficient, "rank_deficient"}}};
 };
 template <>
 struct oat::EnumNames<oat::estimation::BatchLinearSolver> {
@@ -117,7 +140,8 @@ struct BatchOptions {
   /// Threads of the Jacobian evaluation and the Schur elimination. 1 by default: the
   /// elimination sums blocks in thread order, so more threads change the last bits.
   int threads = 1;
-  /// Compute the marginal covariances (off: every covariance is reported as zero).
+  /// Compute the marginal covariances (off: every covariance is reported as zero). A
+  /// rank-deficient information matrix is reported (BatchSummary::covariance), not thrown.
   bool covariance = true;
   /// The initial IMU-state covariance, as the MSCKF's (and the planners') prior.
   PriorStdDevs prior;
@@ -174,12 +198,14 @@ struct BatchSummary {
   std::string termination;  ///< Ceres's termination type (CONVERGENCE, NO_CONVERGENCE …)
   std::string message;      ///< and its message
   bool converged = false;
+  BatchCovariance covariance = BatchCovariance::kComputed;
   double solve_time = 0.0;       ///< [s] Ceres's own, wall clock
   double covariance_time = 0.0;  ///< [s]
   double total_time = 0.0;       ///< [s] of RunBatch (an MSCKF run before it not included)
   std::vector<std::string> warnings;
 
-  /// "converged" or "not converged (NO_CONVERGENCE: …)".
+  /// "converged" or "not converged (NO_CONVERGENCE: …)", then "; covariance rank deficient
+  /// (σ NaN)" when it is.
   std::string Status() const;
   /// One line: frames, landmarks, observations, iterations, costs, status, times.
   std::string BriefReport() const;
@@ -192,7 +218,8 @@ void CheckBatchSensor(sensor::SensorMode mode);
 /// frame and T_IC's initial value, as for the MSCKF). With kMsckf, `msckf_estimates` holds the
 /// MSCKF's estimates to start from (matched to the frames by time; a frame without one is
 /// reached by IMU integration). Throws Error for a pose-mode dataset, a dataset without IMU
-/// samples or with fewer than two frames, invalid options, or a failed solve.
+/// samples, with fewer than two frames or beyond the bounds (kMaxBatchFrames,
+/// kMaxBatchObservations), invalid options, or a failed solve.
 std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const BatchOptions& options,
                                      const InitialState& initial, BatchSummary* summary = nullptr,
                                      const std::vector<EstimateSample>* msckf_estimates = nullptr);

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <vector>
@@ -382,6 +383,67 @@ TEST(BatchEstimatorTest, TheSameInputGivesTheSameBits) {
     EXPECT_EQ(a[k].p_IC, b[k].p_IC);
     EXPECT_EQ(a[k].covariance, b[k].covariance);
   }
+}
+
+// Issue 28: the problem's size is bounded before any work, with a message naming the
+// frames or the observations and how to get under the bound.
+TEST(BatchEstimatorTest, TheProblemSizeIsBoundedBeforeAnyWork) {
+  SyntheticOptions o;
+  o.duration = 1.0;
+  const sensor::Dataset d = MakeSyntheticDataset(o);
+  const InitialState initial = InitialStateFromGroundTruth(d);
+  sensor::Dataset many = d;
+  many.frames.clear();
+  for (int k = 0; k <= kMaxBatchFrames; ++k) {
+    sensor::FeatureFrame f = d.frames[0];
+    f.t = d.frames[0].t + 1e-3 * k;
+    many.frames.push_back(f);
+  }
+  EXPECT_TRUE(Contains(ErrorOf([&] { RunBatch(many, {}, initial); }),
+                       "the batch estimator: 1001 feature frames (camera.rate = 10 Hz over 1 s); "
+                       "the limit is 1000"));
+  sensor::Dataset dense = d;
+  dense.frames.resize(2);
+  for (sensor::FeatureFrame& f : dense.frames) {
+    const sensor::FeatureObservation o0 = f.observations[0];
+    f.observations.assign(60000, o0);
+  }
+  const std::string dense_error = ErrorOf([&] { RunBatch(dense, {}, initial); });
+  EXPECT_TRUE(Contains(dense_error,
+                       "the batch estimator: 120000 feature observations (2 frames, 60000 "
+                       "landmarks per frame); the limit is 100000"))
+      << dense_error;
+}
+
+// A covariance that ceres::Covariance refuses is a status, not an exception: the estimates
+// are returned (and written, and evaluated) with σ NaN. Pixels weighted 1e12 times their
+// due make the Jacobian's columns span 1e15, past SuiteSparseQR's rank tolerance.
+TEST(BatchEstimatorTest, ARankDeficientCovarianceIsReportedWithTheEstimatesKept) {
+  SyntheticOptions o;
+  o.duration = 2.0;
+  const sensor::Dataset d = MakeSyntheticDataset(o);
+  BatchOptions options;
+  options.pixel_noise_scale = 1e-12;
+  options.max_iterations = 5;
+  BatchSummary summary;
+  const std::vector<EstimateSample> estimates =
+      RunBatch(d, options, InitialStateFromGroundTruth(d), &summary);
+  ASSERT_EQ(summary.covariance, BatchCovariance::kRankDeficient) << summary.BriefReport();
+  EXPECT_TRUE(Contains(summary.Status(), "covariance rank deficient (σ NaN)"));
+  EXPECT_TRUE(std::any_of(summary.warnings.begin(), summary.warnings.end(), [](const auto& w) {
+    return Contains(w, "the batch covariance is rank deficient");
+  }));
+  ASSERT_EQ(estimates.size(), static_cast<size_t>(summary.frames));
+  for (const EstimateSample& e : estimates) {
+    EXPECT_TRUE(e.p_WI.allFinite());
+    EXPECT_TRUE(e.covariance.array().isNaN().all());
+  }
+  const Evaluation evaluation = EvaluateEstimates(estimates, d);
+  EXPECT_TRUE(std::isnan(evaluation.summary.mean_nees_pose));
+  EXPECT_FALSE(evaluation.samples.back().has_nees_extrinsics);
+  // Kept, and usable: the solve's estimates (5 iterations of a badly weighted problem) end
+  // within a metre of the truth on this 2 s flight.
+  EXPECT_LT(evaluation.summary.final_position_error, 1.0);
 }
 
 }  // namespace

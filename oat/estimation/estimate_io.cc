@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "oat/common/csv.h"
 #include "oat/common/error.h"
 #include "oat/common/file_io.h"
 #include "oat/common/format.h"
+#include "oat/common/limits.h"
 
 namespace oat::estimation {
 namespace {
@@ -67,14 +69,17 @@ std::string EstimatesToCsv(const std::vector<EstimateSample>& estimates) {
     vec(e.b_a);
     vec(e.p_IC);
     quat(e.q_IC);
+    // A covariance that is not known (NaN: the batch's rank-deficient case) is left out:
+    // its σ and P cells are empty.
+    const bool known = e.covariance.allFinite();
     for (int i = 0; i < kEstimateDim; ++i) {
       out.push_back(',');
-      AppendShortest(&out, std::sqrt(std::max(e.covariance(i, i), 0.0)));
+      if (known) AppendShortest(&out, std::sqrt(std::max(e.covariance(i, i), 0.0)));
     }
     for (int i = 0; i < kEstimateDim; ++i) {
       for (int j = 0; j <= i; ++j) {
         out.push_back(',');
-        AppendShortest(&out, e.covariance(i, j));
+        if (known) AppendShortest(&out, e.covariance(i, j));
       }
     }
     out.push_back('\n');
@@ -100,6 +105,18 @@ std::vector<EstimateSample> ParseEstimatesCsv(const std::string& text, const std
     e.b_a = csv.Vector3(14);
     e.p_IC = csv.Vector3(17);
     e.q_IC = csv.Quaternion(20);
+    if (csv.Empty(kMeanColumns)) {
+      // No covariance (EstimatesToCsv's empty cells): every σ and P cell must be empty.
+      for (int column = kMeanColumns; column < kColumns; ++column) {
+        if (!csv.Empty(static_cast<size_t>(column))) {
+          csv.Fail("column '" + names[static_cast<size_t>(column)] +
+                   "' is set but sigma_px is empty: the covariance is all given or all left out");
+        }
+      }
+      e.covariance.setConstant(std::numeric_limits<double>::quiet_NaN());
+      out.push_back(e);
+      continue;
+    }
     int column = kMeanColumns + kSigmaColumns;
     for (int i = 0; i < kEstimateDim; ++i) {
       for (int j = 0; j <= i; ++j) {
@@ -126,12 +143,18 @@ std::vector<EstimateSample> ParseEstimatesCsv(const std::string& text, const std
   return out;
 }
 
-void WriteEstimates(const std::string& path, const std::vector<EstimateSample>& estimates) {
-  WriteFileAtomically(path, EstimatesToCsv(estimates));
+std::vector<EstimateSample> ReadEstimates(const std::string& path) {
+  std::vector<EstimateSample> estimates =
+      ParseEstimatesCsv(ReadFile(path, limits::kMaxEstimatesFileBytes), path);
+  if (estimates.empty()) {
+    throw Error(path +
+                ": no estimates (the header only): an estimates file has a row per estimate");
+  }
+  return estimates;
 }
 
-std::vector<EstimateSample> ReadEstimates(const std::string& path) {
-  return ParseEstimatesCsv(ReadFile(path), path);
+void WriteEstimates(const std::string& path, const std::vector<EstimateSample>& estimates) {
+  WriteFileAtomically(path, EstimatesToCsv(estimates));
 }
 
 }  // namespace oat::estimation

@@ -8,6 +8,9 @@
 ///                                      dp, dθ, dv, db_g, db_a, dp_IC, dθ_IC)
 ///     P_0_0,P_1_0,P_1_1,P_2_0, …      (231: the lower triangle, row by row)
 ///
+/// A covariance that is not known (every entry NaN: the batch estimator's rank-deficient
+/// case, batch_estimator.h) is written as empty σ and P cells, and read back as NaN.
+///
 /// Numbers in their shortest exact form (std::to_chars), so a file round-trips bit for bit.
 /// Quaternions are stored (x, y, z, w), as everywhere in OAT (docs/architecture.md §3).
 
@@ -30,7 +33,8 @@ std::vector<EstimateSample> ParseEstimatesCsv(const std::string& text, const std
 
 /// Writes atomically (oat/common/file_io.h).
 void WriteEstimates(const std::string& path, const std::vector<EstimateSample>& estimates);
-/// Reads a file written by WriteEstimates (Error naming the path if it cannot be read).
+/// Reads a file written by WriteEstimates (Error naming the path if it cannot be read, or
+/// if it holds no estimate: a header-only file).
 std::vector<EstimateSample> ReadEstimates(const std::string& path);
 
 }  // namespace oat::estimation

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <limits>
 
 #include "oat/common/error.h"
 #include "oat/common/file_io.h"
@@ -130,6 +131,46 @@ TEST(EstimateIoTest, BadFilesGiveFileAndLineErrors) {
             std::string::npos)
       << ParseErrorOf(rebuilt + "\n");
   EXPECT_THROW(ReadEstimates("/nonexistent/estimates.csv"), Error);
+}
+
+// Issue 28: a header-only file is an error naming it (oat evaluate printed RMS 0, NEES 0),
+// and a covariance that is not known (the batch's rank-deficient case) round-trips as empty
+// cells.
+TEST(EstimateIoTest, AHeaderOnlyFileIsAnErrorNamingIt) {
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "oat_estimation_test_empty.csv").string();
+  WriteEstimates(path, {});
+  try {
+    ReadEstimates(path);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ": no estimates (the header only)"),
+              std::string::npos)
+        << e.what();
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(EstimateIoTest, AnUnknownCovarianceIsWrittenAsEmptyCellsAndReadBackAsNan) {
+  std::vector<EstimateSample> a = RandomEstimates(3);
+  a[1].covariance.setConstant(std::numeric_limits<double>::quiet_NaN());
+  const std::string text = EstimatesToCsv(a);
+  EXPECT_EQ(text.find("nan"), std::string::npos);
+  const std::vector<EstimateSample> b = ParseEstimatesCsv(text, "est.csv");
+  ASSERT_EQ(b.size(), 3u);
+  EXPECT_TRUE(b[1].covariance.array().isNaN().all());
+  EXPECT_EQ(b[1].p_WI, a[1].p_WI);
+  EXPECT_EQ(b[2].covariance, a[2].covariance);
+  EXPECT_EQ(EstimatesToCsv(b), text);
+  // Half a covariance is not a missing one.
+  std::string half = text;
+  const size_t row = half.find('\n', half.find('\n') + 1) + 1;  // the second estimate
+  size_t at = row;
+  for (int commas = 0; commas < 24 + 21; ++at) commas += half[at] == ',';
+  half.insert(at, "1");  // P_0_0 of the unknown row
+  EXPECT_NE(ParseErrorOf(half).find("column 'P_0_0' is set but sigma_px is empty"),
+            std::string::npos)
+      << ParseErrorOf(half);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "oat/common/error.h"
 #include "oat/common/file_io.h"
@@ -47,7 +48,7 @@ Evaluation EvaluateEstimates(const std::vector<EstimateSample>& estimates,
   out.samples.reserve(estimates.size());
   EvaluationSummary& s = out.summary;
   double sum_p2 = 0.0, sum_q2 = 0.0, sum_nees_pose = 0.0, sum_nees_ic = 0.0;
-  int count_ic = 0;
+  int count_pose = 0, count_ic = 0;
   for (const EstimateSample& e : estimates) {
     const sensor::GroundTruthSample g = InterpolateGroundTruth(ground_truth, e.t);
     ErrorSample x;
@@ -64,18 +65,25 @@ Evaluation EvaluateEstimates(const std::vector<EstimateSample>& estimates,
         e.covariance.block<3, 3>(kOffsetP, kOffsetTheta),
         e.covariance.block<3, 3>(kOffsetTheta, kOffsetP),
         e.covariance.block<3, 3>(kOffsetTheta, kOffsetTheta);
-    if (!Nees(d_pose, P_pose, &x.nees_pose)) {
+    // A covariance that is not known (NaN: the batch's rank-deficient case) has no NEES.
+    const bool known = e.covariance.allFinite();
+    if (!known) {
+      x.nees_pose = std::numeric_limits<double>::quiet_NaN();
+    } else if (!Nees(d_pose, P_pose, &x.nees_pose)) {
       throw Error("evaluation at t = " + ToString(e.t) +
                   ": the pose covariance is not positive definite");
     }
     const Eigen::Matrix<double, 6, 1> d_ic =
         PoseTangentError(e.p_IC, e.q_IC, T_IC_true.p, T_IC_true.q);
     x.has_nees_extrinsics =
-        Nees(d_ic, e.covariance.block<6, 6>(kOffsetPic, kOffsetPic), &x.nees_extrinsics);
+        known && Nees(d_ic, e.covariance.block<6, 6>(kOffsetPic, kOffsetPic), &x.nees_extrinsics);
     if (!x.has_nees_extrinsics) x.nees_extrinsics = 0.0;
     sum_p2 += x.position_error.squaredNorm();
     sum_q2 += x.orientation_error * x.orientation_error;
-    sum_nees_pose += x.nees_pose;
+    if (known) {
+      sum_nees_pose += x.nees_pose;
+      ++count_pose;
+    }
     if (x.has_nees_extrinsics) {
       sum_nees_ic += x.nees_extrinsics;
       ++count_ic;
@@ -92,7 +100,8 @@ Evaluation EvaluateEstimates(const std::vector<EstimateSample>& estimates,
     s.final_p_IC_error = last.p_IC_error;
     s.final_p_IC_error_norm = last.p_IC_error_norm;
     s.final_q_IC_error = last.q_IC_error;
-    s.mean_nees_pose = sum_nees_pose / s.samples;
+    s.mean_nees_pose =
+        count_pose > 0 ? sum_nees_pose / count_pose : std::numeric_limits<double>::quiet_NaN();
     s.mean_nees_extrinsics = count_ic > 0 ? sum_nees_ic / count_ic : 0.0;
   }
   return out;
@@ -114,10 +123,12 @@ std::string ErrorsToCsv(const Evaluation& evaluation) {
     for (const double v :
          {x.position_error.x(), x.position_error.y(), x.position_error.z(), x.orientation_error,
           x.velocity_error.x(), x.velocity_error.y(), x.velocity_error.z(), x.p_IC_error.x(),
-          x.p_IC_error.y(), x.p_IC_error.z(), x.p_IC_error_norm, x.q_IC_error, x.nees_pose}) {
+          x.p_IC_error.y(), x.p_IC_error.z(), x.p_IC_error_norm, x.q_IC_error}) {
       out.push_back(',');
       AppendShortest(&out, v);
     }
+    out.push_back(',');
+    if (std::isfinite(x.nees_pose)) AppendShortest(&out, x.nees_pose);
     out.push_back(',');
     if (x.has_nees_extrinsics) AppendShortest(&out, x.nees_extrinsics);
     out.push_back('\n');

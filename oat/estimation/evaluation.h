@@ -37,6 +37,8 @@ struct ErrorSample {
   Eigen::Vector3d p_IC_error = Eigen::Vector3d::Zero();      ///< p̂_IC − p_IC [m]
   double p_IC_error_norm = 0.0;                              ///< [m]
   double q_IC_error = 0.0;                                   ///< [rad]
+  /// NaN when the estimate's covariance is not known (all NaN: the batch estimator's
+  /// rank-deficient case); then has_nees_extrinsics is false too.
   double nees_pose = 0.0;
   /// False when the T_IC covariance block is not positive definite (T_IC not estimated).
   bool has_nees_extrinsics = false;
@@ -52,7 +54,7 @@ struct EvaluationSummary {
   double final_p_IC_error_norm = 0.0;   ///< [m]
   double final_q_IC_error = 0.0;        ///< [rad]
   double sum_squared_p_IC_error = 0.0;  ///< Σ_k ‖e_pIC‖² [m²] (the paper's Table I)
-  double mean_nees_pose = 0.0;          ///< over time
+  double mean_nees_pose = 0.0;          ///< over the samples that have it (NaN if none)
   double mean_nees_extrinsics = 0.0;    ///< over the samples that have it
 
   /// One line: RMS position and orientation error, final T_IC errors, Σ‖e_pIC‖², NEES.
@@ -86,7 +88,7 @@ Evaluation EvaluateEstimates(const std::vector<EstimateSample>& estimates,
                              const sensor::Dataset& dataset);
 
 /// CSV of the error samples: t,ex,ey,ez,e_theta,evx,evy,evz,epicx,epicy,epicz,epic,
-/// e_theta_ic,nees_pose,nees_ic (nees_ic empty when not available).
+/// e_theta_ic,nees_pose,nees_ic (nees_pose and nees_ic empty when not available).
 std::string ErrorsToCsv(const Evaluation& evaluation);
 /// Writes ErrorsToCsv atomically.
 void WriteErrors(const std::string& path, const Evaluation& evaluation);

@@ -31,9 +31,12 @@ namespace oat::estimation {
 struct PoseEkfOptions {
   /// Estimate T_IC online; off: T_IC fixed at the initial value.
   bool calibrate_extrinsics = true;
-  /// Mahalanobis gate on each 6-dof residual; off by default, since at 95 % it would
-  /// drop one good pose in twenty and a pose sensor has no outliers to speak of.
-  bool chi2_gate = false;
+  /// Mahalanobis gate on each 6-dof residual: a pose whose r Sᵀ⁻¹ r exceeds the χ²(6)
+  /// quantile at chi2_confidence is rejected (counted in PoseEkfSummary::rejected_chi2). On
+  /// by default since issue 28: one pose 50 m off, let in, left the filter 3.9 m wrong while
+  /// it claimed σ = 2.6 mm. At 0.999 it drops one good pose in a thousand. Off: every pose
+  /// is used.
+  bool chi2_gate = true;
   double chi2_confidence = 0.999;
   /// The σ the filter assumes are the calibration's pose noise times this.
   double noise_scale = 1.0;
@@ -68,8 +71,8 @@ void PoseResidual(const ImuState& imu, const sensor::RigidTransform& T_IC,
 /// (2θ sin θ)) [φ]×², θ = ‖φ‖.
 Eigen::Matrix3d InverseLeftJacobian(const Eigen::Vector3d& phi);
 
-/// The filter driver's updater for pose measurements (filter_driver.h): the optional χ²
-/// gate and the EKF update of the header comment.
+/// The filter driver's updater for pose measurements (filter_driver.h): the χ² gate (on by
+/// default) and the EKF update of the header comment.
 class PoseUpdater {
  public:
   using Options = PoseEkfOptions;

@@ -129,21 +129,34 @@ TEST(PoseEkfTest, IsConsistentOverTwentyMonteCarloRuns) {
   EXPECT_TRUE(band.Contains(extrinsics)) << extrinsics;
 }
 
-TEST(PoseEkfTest, TheOptionalGateRejectsAnOutlierPose) {
+TEST(PoseEkfTest, TheDefaultGateRejectsAnOutlierPoseAndTheEstimateStaysRight) {
   SyntheticOptions o;
   o.mode = sensor::SensorMode::kPose;
   o.duration = 2.0;
   sensor::Dataset d = MakeSyntheticDataset(o);
-  d.poses[12].p_WC += Eigen::Vector3d(0.5, 0.0, 0.0);  // 50 σ
-  PoseEkfOptions gated;
-  gated.chi2_gate = true;
-  PoseEkfSummary with, without;
-  RunPoseEkf(d, gated, InitialStateFromGroundTruth(d), &with);
-  RunPoseEkf(d, {}, InitialStateFromGroundTruth(d), &without);
+  const sensor::Dataset clean = d;
+  d.poses[12].p_WC += Eigen::Vector3d(50.0, 0.0, 0.0);  // issue 28: one pose 50 m off
+  PoseEkfOptions ungated;
+  ungated.chi2_gate = false;
+  PoseEkfSummary with, without, reference;
+  const Evaluation gated_run =
+      EvaluateEstimates(RunPoseEkf(d, {}, InitialStateFromGroundTruth(d), &with), d);
+  const Evaluation ungated_run =
+      EvaluateEstimates(RunPoseEkf(d, ungated, InitialStateFromGroundTruth(d), &without), d);
+  const Evaluation clean_run = EvaluateEstimates(
+      RunPoseEkf(clean, {}, InitialStateFromGroundTruth(clean), &reference), clean);
+  EXPECT_TRUE(PoseEkfOptions().chi2_gate);
   EXPECT_EQ(with.rejected_chi2, 1);
   EXPECT_EQ(with.updates, static_cast<long>(d.poses.size()) - 1);
+  EXPECT_EQ(reference.rejected_chi2, 0);
+  // The outlier left out, the estimate ends where the clean data's does (within a σ of
+  // the pose noise), not metres off.
+  EXPECT_LT(gated_run.summary.final_position_error, clean_run.summary.final_position_error + 0.01);
+  EXPECT_LT(gated_run.summary.final_position_error, 0.05);
+  // Turned off, every pose is used and the outlier drags the estimate away.
   EXPECT_EQ(without.rejected_chi2, 0);
   EXPECT_EQ(without.updates, static_cast<long>(d.poses.size()));
+  EXPECT_GT(ungated_run.summary.final_position_error, 0.5);
 }
 
 TEST(PoseEkfTest, BadPoseMeasurementsAreErrors) {

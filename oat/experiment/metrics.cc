@@ -54,8 +54,11 @@ Eigen::Matrix<double, 6, 1> PredictedExtrinsicStdDevs(const ObservabilityOptions
 std::vector<double> TrajectoryMetrics(const ObservabilityOptions& base,
                                       const FlatTrajectory<double>& trajectory,
                                       const sensor::Calibration& rig,
-                                      const sensor::PriorStdDevs& prior) {
+                                      const sensor::PriorStdDevs& prior, std::string* first_error) {
   std::vector<double> values;
+  const auto note = [&](const std::string& what, const Error& e) {
+    if (first_error != nullptr && first_error->empty()) *first_error = what + ": " + e.what();
+  };
   for (const InformationMethod method :
        {InformationMethod::kDeterministic, InformationMethod::kStochastic}) {
     ObservabilityOptions options = base;
@@ -65,7 +68,8 @@ std::vector<double> TrajectoryMetrics(const ObservabilityOptions& base,
     try {
       report = ObservabilityObjective(options, rig, prior, trajectory)
                    .Report(trajectory.control_points());
-    } catch (const Error&) {
+    } catch (const Error& e) {
+      note(std::string(InformationMethodName(method)), e);
     }
     for (const bool marginal : {false, true}) {
       for (const MetricKind kind : {MetricKind::kTrace, MetricKind::kMinEig, MetricKind::kLogDet}) {
@@ -76,7 +80,10 @@ std::vector<double> TrajectoryMetrics(const ObservabilityOptions& base,
         if (report) {
           try {
             value = EvaluateMetric(report->information, report->selection, metric);
-          } catch (const Error&) {
+          } catch (const Error& e) {
+            note(std::string(InformationMethodName(method)) + " " +
+                     std::string(MetricKindName(kind)) + (marginal ? " (marginal)" : ""),
+                 e);
           }
         }
         values.push_back(value);

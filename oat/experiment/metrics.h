@@ -30,12 +30,15 @@ namespace oat::experiment {
 const std::vector<std::string>& TrajectoryMetricNames();
 
 /// Their values for `trajectory` (NaN where one cannot be evaluated, e.g. log_det of a
-/// singular selection), each with `base`'s order, window, selection and noise weighting,
-/// for the rig's nominal extrinsics: what the study correlates with the error reached.
+/// singular selection, with the first such error's message in `first_error`), each with
+/// `base`'s order, window, selection and noise weighting, for the rig's nominal extrinsics:
+/// what the study correlates with the error reached. A run whose metrics are not all finite
+/// fails (RunExperiment), naming the metric and that error.
 std::vector<double> TrajectoryMetrics(const ObservabilityOptions& base,
                                       const FlatTrajectory<double>& trajectory,
                                       const sensor::Calibration& rig,
-                                      const sensor::PriorStdDevs& prior);
+                                      const sensor::PriorStdDevs& prior,
+                                      std::string* first_error = nullptr);
 
 /// The σ columns of summary.csv, in order: the MSCKF's own final σ and the landmark model's
 /// predicted σ of p_IC [m] and θ_IC [deg] per axis: final_sigma_p{x,y,z},

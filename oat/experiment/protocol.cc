@@ -2,13 +2,77 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <set>
+#include <string_view>
 
 #include "oat/common/error.h"
 #include "oat/common/limits.h"
 #include "oat/common/random.h"
 
 namespace oat::experiment {
+namespace {
+
+/// `text` with control characters written as C escapes (\n, \t, \x01), for a message.
+std::string Escaped(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (byte < 0x20 || byte == 0x7f) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02x", byte);
+      out += hex;
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+/// Throws Error naming `field` unless `label` can stand in methods.csv, the report's tables
+/// and the figures' legends: not empty, and none of the characters that split a CSV row or a
+/// Markdown table cell, end a line, or start matplotlib's mathtext.
+void CheckLabel(const std::string& field, const std::string& label) {
+  if (label.empty()) throw Error(field + " = '': must not be empty");
+  for (const char c : label) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte < 0x20 || byte == 0x7f ||
+        std::string_view(",|\"$\\").find(c) != std::string_view::npos) {
+      throw Error(field + " = '" + Escaped(label) +
+                  "': must not hold a control character (newline, tab ...) or any of , | \" $ "
+                  "\\ (they break methods.csv, the report's tables or the figures)");
+    }
+  }
+}
+
+/// Throws Error naming `field` unless the observability window `window` [s] fits the study's
+/// flight of `flight` s (at least one window, at most limits::kMaxWindows of them) and, for
+/// the stochastic metrics every run records, spans a whole number of periods of the rig's
+/// IMU at `imu_rate` [Hz].
+void CheckStudyWindow(const std::string& field, double window, double flight, double imu_rate) {
+  if (!(window <= flight)) {
+    ThrowFieldError(field, window,
+                    "longer than the study's flight of " + ToString(flight) +
+                        " s (random_trajectory: num_control_points, order, knot_spacing): the "
+                        "metrics need at least one window");
+  }
+  limits::CheckWorkSize(field, ToString(window), flight / window,
+                        "windows over the study's " + ToString(flight) + " s flight",
+                        limits::kMaxWindows);
+  const double steps = window * imu_rate;
+  if (std::abs(steps - std::round(steps)) > 1e-6 || std::round(steps) < 1) {
+    ThrowFieldError(field, window,
+                    "must span a whole number of IMU periods (window x imu.rate = " +
+                        ToString(steps) + " at imu.rate = " + ToString(imu_rate) +
+                        " Hz): the stochastic metrics every run records need it");
+  }
+}
+
+}  // namespace
 
 std::vector<MethodSpec> DefaultMethods() {
   std::vector<MethodSpec> methods;
@@ -64,6 +128,7 @@ void ExperimentOptions::Validate() const {
       throw Error(field + ".name = '" + m.name + "': use lower-case letters, digits and _");
     }
     if (!names.insert(m.name).second) throw Error(field + ".name = '" + m.name + "': listed twice");
+    CheckLabel(field + ".label", m.label);
     const auto nested = [&](const char* what, const auto& options) {
       try {
         options.Validate();
@@ -125,6 +190,18 @@ void ExperimentOptions::Validate() const {
     throw Error(std::string("random_trajectory.") + e.what());
   }
   simulation.Validate();
+  // Every trajectory of the study has the random trajectory's layout (a plan keeps it).
+  const double flight = (random_trajectory.num_control_points - random_trajectory.order + 1) *
+                        random_trajectory.knot_spacing;
+  for (size_t i = 0; i < methods.size(); ++i) {
+    const MethodSpec& m = methods[i];
+    const double imu_rate = (m.rig ? *m.rig : simulation.calibration).imu_rate;
+    CheckStudyWindow("observability.window", observability.window, flight, imu_rate);
+    if (m.plan) {
+      CheckStudyWindow("methods[" + std::to_string(i) + "].planner.observability.window",
+                       m.planner.observability.window, flight, imu_rate);
+    }
+  }
   estimator.Validate();
   if (estimators.empty() || estimators.front() != StudyEstimator::kMsckf ||
       (estimators.size() > 1 && estimators[1] != StudyEstimator::kBatch) || estimators.size() > 2) {
@@ -143,6 +220,14 @@ void ExperimentOptions::Validate() const {
         "covariance (NEES, final σ); leave it on");
   }
   CheckPositive("experiment.sample_rate", sample_rate);
+  // Every run samples its trajectory at sample_rate: bounded here, before any run allocates
+  // them (SampleTrajectory's own bound would stop only the first run, after its flight).
+  const double study_flight = (random_trajectory.num_control_points - random_trajectory.order + 1) *
+                              random_trajectory.knot_spacing;
+  limits::CheckWorkSize("experiment.sample_rate", ToString(sample_rate),
+                        std::floor(study_flight * sample_rate) + 1.0,
+                        "samples over the study's " + ToString(study_flight) + " s flight",
+                        limits::kMaxTrajectorySamples, limits::kBytesPerSample);
   if (jobs < 0 || jobs > limits::kMaxJobs) {
     ThrowFieldError("experiment.jobs", jobs,
                     "must be in [0, " + std::to_string(limits::kMaxJobs) +

@@ -607,8 +607,9 @@ ObservabilityObjective::ObservabilityObjective(ObservabilityOptions options,
                         "windows over " + ToString(layout.duration()) + " s", limits::kMaxWindows);
   m.starts = WindowStarts(layout.t0(), layout.duration(), m.options.window);
   if (m.starts.empty()) {
-    throw Error("observability: trajectory duration " + ToString(layout.duration()) +
-                " s is shorter than one window (" + ToString(m.options.window) + " s)");
+    throw Error("observability.window = " + ToString(m.options.window) +
+                ": longer than the trajectory (" + ToString(layout.duration()) +
+                " s): the metric needs at least one window");
   }
   for (const std::string& name : m.options.selection) {
     const StateBlock& b = FindBlock(Vi::kBlocks, name);

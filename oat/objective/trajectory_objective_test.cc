@@ -337,7 +337,8 @@ TEST(TrajectoryObjectiveTest, BadOptionsNameTheField) {
   EXPECT_THAT(error(o), ::testing::HasSubstr("unknown block 'p_CI'"));
   o = {};
   o.window = 10.0;
-  EXPECT_THAT(error(o), ::testing::HasSubstr("shorter than one window"));
+  EXPECT_THAT(error(o),
+              ::testing::HasSubstr("observability.window = 10: longer than the trajectory"));
   o = {};
   o.selection = {"p_IC", "p_IC"};
   EXPECT_THAT(error(o), ::testing::HasSubstr("named twice"));

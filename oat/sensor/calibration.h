@@ -190,13 +190,18 @@ struct PriorStdDevs {
   double gyro_bias = 1e-2;    ///< [rad/s]
   double accel_bias = 1e-1;   ///< [m/s²]
 
+  /// The plausible range of every σ (docs/estimation.md, "The prior"): from 1e-9 (σ² = 1e-18
+  /// still inverts in double precision; 1e-300 squared underflows to 0 and made the
+  /// information NaN) to a bound far beyond any initial uncertainty.
+  static constexpr double kMinStdDev = 1e-9;
+
   template <typename Archive>
   void Serialize(Archive* a) {
-    a->Visit("position", &position, Positive());
-    a->Visit("orientation", &orientation, Positive());
-    a->Visit("velocity", &velocity, Positive());
-    a->Visit("gyro_bias", &gyro_bias, Positive());
-    a->Visit("accel_bias", &accel_bias, Positive());
+    a->Visit("position", &position, InRange{kMinStdDev, 1e4});
+    a->Visit("orientation", &orientation, InRange{kMinStdDev, 10.0});
+    a->Visit("velocity", &velocity, InRange{kMinStdDev, 1e3});
+    a->Visit("gyro_bias", &gyro_bias, InRange{kMinStdDev, 10.0});
+    a->Visit("accel_bias", &accel_bias, InRange{kMinStdDev, 100.0});
   }
 
   /// σ per tangent coordinate, [δp δθ δv δb_g δb_a] then [δp_IC δθ_IC] (the order of the
@@ -206,7 +211,7 @@ struct PriorStdDevs {
     return WithExtrinsics(rig.prior_std_p_IC, rig.prior_std_q_IC);
   }
 
-  /// Throws Error naming the field ("<prefix>.position = -1: must be > 0").
+  /// Throws Error naming the field ("<prefix>.position = -1: must be in [1e-09, 10000]").
   void Validate(const std::string& prefix = "") const { ValidateFields(*this, prefix); }
 };
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "oat/common/constants.h"
+#include "oat/common/limits.h"
 #include "oat/trajectory/acceleration_cost.h"
 
 namespace oat {
@@ -53,6 +54,23 @@ void RandomTrajectoryOptions::Validate() const {
     }
     if (!(std::isfinite(excursion(i)) && excursion(i) >= 0.0)) {
       throw Error("excursion" + axis + " = " + ToString(excursion(i)) + ": must be >= 0");
+    }
+    // Every control point lies within the start, the end box and the excursion about them:
+    // bounded here, an absurd value is blamed on its option, not on a control point.
+    const double bound = i == kYaw ? limits::kMaxYaw : limits::kMaxPosition;
+    const std::string within =
+        ToString(bound) + (i == kYaw ? " rad" : " m") + " (docs/file_formats.md, \"Limits\")";
+    for (const auto& [name, value] :
+         {std::pair{"start", start(i)}, {"end_min", end_min(i)}, {"end_max", end_max(i)}}) {
+      if (!(std::abs(value) <= bound)) {
+        throw Error(name + axis + " = " + ToString(value) + ": must be within ±" + within);
+      }
+    }
+    const double reach = std::max({std::abs(start(i)), std::abs(end_min(i)), std::abs(end_max(i))});
+    if (!(reach + excursion(i) <= bound)) {
+      throw Error("excursion" + axis + " = " + ToString(excursion(i)) +
+                  ": the free control points would reach " + ToString(reach + excursion(i)) +
+                  "; start, end and excursion must stay within ±" + within);
     }
   }
   if (!(shrink > 0.0 && shrink < 1.0)) {

@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "oat/common/error.h"
 #include "oat/trajectory/acceleration_cost.h"
 
 namespace oat {
@@ -240,6 +241,32 @@ TEST(CostMatchedSamplerTest, AnUnreachableCostIsAClearError) {
                                     options);
       },
       ::testing::ThrowsMessage<Error>(HasSubstr("tolerance = 1.5")));
+}
+
+// Issue 28: an absurd start, end box or excursion is blamed on its option, not on the
+// control point it would have made.
+TEST(RandomTrajectoryTest, AnAbsurdStartEndOrExcursionIsBlamedOnItsOption) {
+  const auto error = [](const RandomTrajectoryOptions& o) {
+    try {
+      o.Validate();
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  RandomTrajectoryOptions o;
+  o.start.x() = 1e308;
+  EXPECT_THAT(error(o), HasSubstr("start[x] = 1e+308: must be within ±1e+05 m"));
+  o = {};
+  o.end_min.y() = -1e308;
+  EXPECT_THAT(error(o), HasSubstr("end_min[y] = -1e+308: must be within ±1e+05 m"));
+  o = {};
+  o.excursion.z() = 1e308;
+  EXPECT_THAT(error(o), HasSubstr("excursion[z] = 1e+308: the free control points would reach"));
+  o = {};
+  o.excursion.x() = 99999.0;  // 3 m of end box + 99999 m
+  EXPECT_THAT(error(o), HasSubstr("excursion[x] = 99999"));
+  EXPECT_EQ(error(RandomTrajectoryOptions()), "no error");
 }
 
 }  // namespace

@@ -44,6 +44,12 @@ Eigen::Matrix4Xd ControlPointsArg(py::handle value, const std::string& field);
 py::array_t<double> ControlPointsArray(const Eigen::Matrix4Xd& points);
 /// A str or os.PathLike as a path; oat::Error naming `field` for anything else or ''.
 std::string PathArg(py::handle value, const std::string& field);
+/// An int argument (numpy integers too); oat::Error naming `field` for a bool (Python's is
+/// an int, but `order=True` is no order), a float or anything else.
+int IntArg(py::handle value, const std::string& field);
+/// A float argument (ints and numpy numbers too); oat::Error naming `field` for a bool, a str
+/// or anything else.
+double FloatArg(py::handle value, const std::string& field);
 /// types.SimpleNamespace(**fields).
 py::object Namespace(const py::dict& fields);
 

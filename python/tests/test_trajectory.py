@@ -92,3 +92,23 @@ def test_bad_layout_and_times_raise(short_trajectory):
         oat.read_trajectory("/nonexistent/not_here.yaml")
     with pytest.raises(oat.Error, match="RandomTrajectoryOptions.num_control_points"):
         oat.random_trajectory(num_control_points=-3)
+
+
+def test_a_bool_is_not_a_number(tmp_path):
+    # Issue 28: Python's bool is an int, but order=True is no order (it was taken as 1).
+    points = np.column_stack([np.linspace(0, 1, 8), np.zeros(8), np.full(8, 2.0), np.zeros(8)])
+    with pytest.raises(oat.Error, match=r"order = True: expected an integer, got a bool"):
+        oat.Trajectory(points, order=True)
+    with pytest.raises(oat.Error, match=r"order = 5.0: expected an integer, got a float"):
+        oat.Trajectory(points, order=5.0)
+    with pytest.raises(oat.Error, match=r"knot_spacing = True: expected a number, got a bool"):
+        oat.Trajectory(points, knot_spacing=True)
+    with pytest.raises(oat.Error, match=r"t0 = False: expected a number, got a bool"):
+        oat.Trajectory(points, t0=False)
+    t = oat.Trajectory(points, order=np.int64(5), knot_spacing=1, t0=np.float64(0.5))
+    assert (t.order, t.knot_spacing, t.t0) == (5, 1.0, 0.5)
+    with pytest.raises(oat.Error, match=r"rate_hz = True: expected a number, got a bool"):
+        t.sample_rate(True)
+    # The options classes refuse a bool for a number too.
+    with pytest.raises(oat.Error, match=r"order"):
+        oat.ObservabilityOptions().order = True
