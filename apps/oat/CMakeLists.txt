@@ -1,4 +1,4 @@
-add_executable(oat main.cc metric_command.cc optimize_command.cc simulate_command.cc estimate_command.cc
+add_executable(oat main.cc commands.cc metric_command.cc optimize_command.cc simulate_command.cc estimate_command.cc
                    experiment_command.cc defaults_command.cc
                    trajectory_commands.cc)
 target_link_libraries(oat PRIVATE oat::config oat::experiment oat::estimation oat::sim oat::sensor oat::planning oat::objective oat::observability oat::trajectory CLI11::CLI11
@@ -31,7 +31,14 @@ if(OAT_BUILD_TESTS)
                                               $<TARGET_FILE:oat>)
     add_test(NAME hardening_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hardening_test.sh
                                              $<TARGET_FILE:oat>)
-    set_tests_properties(experiment_cli_test hardening_cli_test PROPERTIES COST 1000)
+    # The low and unclear cases of issue 28, a line each (a few seconds).
+    add_test(NAME hardening_cases_cli_test
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hardening_cases_test.sh $<TARGET_FILE:oat>)
+    # Issue 28's bounds that bound memory (docs/file_formats.md, "Limits"; a few seconds).
+    add_test(NAME hardening_bounds_cli_test
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hardening_bounds_test.sh $<TARGET_FILE:oat>)
+    set_tests_properties(experiment_cli_test hardening_cli_test hardening_cases_cli_test
+                         hardening_bounds_cli_test PROPERTIES COST 1000)
   endif()
   # The Python scripts' own tests do not depend on how the C++ is built: the sanitizer pass
   # leaves them to the other build.

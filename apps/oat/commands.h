@@ -6,6 +6,9 @@
 
 #include <CLI/CLI.hpp>
 #include <string>
+#include <vector>
+
+#include "oat/common/file_io.h"
 
 namespace oat::cli {
 
@@ -13,6 +16,21 @@ namespace oat::cli {
 struct Context {
   std::string command_line;
 };
+
+/// An output path of a command, resolved in place by PrepareOutputs.
+struct Output {
+  std::string role;       ///< the option that names it, for messages: "-o", "--tum"
+  std::string* path;      ///< resolved in place; an empty optional output is left empty
+  bool folder = false;    ///< a folder written whole (a dataset)
+  bool record = false;    ///< a result with its run record (`<path>.run.yaml`) beside it
+  bool optional = false;  ///< may be left empty (not given); a required one may not
+};
+
+/// First step of every command that writes: resolves each output once (ResolvePath, so that
+/// what is printed is what is written) and refuses, naming both, an output that is one of
+/// `inputs` or lies inside an input folder, an input inside an output folder, and two
+/// outputs (run records included) that are one file (CheckOutputsAreNotInputs).
+void PrepareOutputs(const std::vector<CommandPath>& inputs, const std::vector<Output>& outputs);
 
 void AddTrajectoryCommands(CLI::App& app, const Context& context);
 void AddMetricCommand(CLI::App& app, const Context& context);

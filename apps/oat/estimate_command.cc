@@ -30,7 +30,9 @@ struct EvaluateArgs {
   std::string dataset, estimates, output;
 };
 
-void RunEstimate(const EstimateArgs& args, const Context& context) {
+void RunEstimate(EstimateArgs args, const Context& context) {
+  PrepareOutputs({{"dataset", args.dataset, true}, {"--config", args.config_path}},
+                 {{"-o", &args.output, false, true}});
   estimation::EstimatorOptions options;
   if (!args.config_path.empty()) {
     const YAML::Node root = yaml::ParseFile(args.config_path);
@@ -62,6 +64,7 @@ void RunEstimate(const EstimateArgs& args, const Context& context) {
     solve["status"] = run.batch.converged ? "converged" : "not_converged";
     solve["termination"] = run.batch.termination;
     solve["iterations"] = run.batch.iterations;
+    solve["covariance"] = std::string(EnumName(run.batch.covariance));
     solve["initial_cost"] = yaml::Number(run.batch.initial_cost);
     solve["final_cost"] = yaml::Number(run.batch.final_cost);
     resolved["batch_solve"] = solve;
@@ -78,7 +81,9 @@ void RunEstimate(const EstimateArgs& args, const Context& context) {
   std::printf("wrote %s (%zu estimates)\n", args.output.c_str(), run.estimates.size());
 }
 
-void RunEvaluate(const EvaluateArgs& args, const Context& context) {
+void RunEvaluate(EvaluateArgs args, const Context& context) {
+  PrepareOutputs({{"dataset", args.dataset, true}, {"estimates", args.estimates}},
+                 {{"-o", &args.output, false, true, true}});
   const sensor::Dataset dataset = sensor::ReadDataset(args.dataset);
   const std::vector<estimation::EstimateSample> estimates =
       estimation::ReadEstimates(args.estimates);

@@ -32,7 +32,8 @@ namespace {
 
 struct ExperimentArgs {
   std::string config_path, output, shard = "1/1";
-  int jobs = -1;
+  int jobs = 0;
+  CLI::Option* jobs_opt = nullptr;
   bool no_figures = false;
   bool no_statistics = false;
   std::vector<std::string> sources;
@@ -138,14 +139,18 @@ void PrintTable(const std::string& dir) {
   std::printf("%s", ReadFile((fs::path(dir) / "table.md").string()).c_str());
 }
 
-void RunExperimentCommand(const ExperimentArgs& args, const Context& context) {
+void RunExperimentCommand(ExperimentArgs args, const Context& context) {
   if (args.merge->parsed()) return;
   if (args.output.empty()) throw Error("oat experiment: -o DIR is required");
+  PrepareOutputs({{"config", args.config_path}}, {{"-o", &args.output, true}});
   experiment::ExperimentOptions options =
       args.config_path.empty() ? QuickExperiment()
                                : config::ReadExperimentOptions(yaml::ParseFile(args.config_path),
                                                                args.config_path + ":");
-  if (args.jobs >= 0) options.jobs = args.jobs;
+  if (args.jobs_opt->count() > 0) options.jobs = args.jobs;
+  if (args.jobs_opt->count() > 0 && args.jobs < 0) {
+    ThrowFieldError("--jobs", args.jobs, "must be >= 0 (0: every core)");
+  }
   if (args.jobs > limits::kMaxJobs) {
     ThrowFieldError("--jobs", args.jobs,
                     "must be at most " + std::to_string(limits::kMaxJobs) + " (more than " +
@@ -185,8 +190,9 @@ void RunExperimentCommand(const ExperimentArgs& args, const Context& context) {
   }
 }
 
-void RunMerge(const ExperimentArgs& args, const Context& context) {
+void RunMerge(ExperimentArgs args, const Context& context) {
   if (args.sources.empty()) throw Error("oat experiment merge: give the shard directories");
+  args.merge_output = ResolvePath(args.merge_output, "merge -o");
   // The study is the one the first directory records; the library checks every directory
   // against it.
   const experiment::ExperimentOptions options = [&] {
@@ -230,7 +236,8 @@ void AddExperimentCommand(CLI::App& app, const Context& context) {
                   "Experiment directory (created; resumed if it exists)");
   cmd->add_option("--shard", args->shard, "Run only slice I of N of the run list, e.g. 2/4")
       ->capture_default_str();
-  cmd->add_option("-j,--jobs", args->jobs, "Worker threads (default: the config's, 0 = all cores)");
+  args->jobs_opt = cmd->add_option("-j,--jobs", args->jobs,
+                                   "Worker threads (default: the config's, 0 = all cores)");
   cmd->add_flag("--no-figures", args->no_figures,
                 "Do not draw the figures (the statistics are still computed)");
   cmd->add_flag("--no-statistics", args->no_statistics,

@@ -35,20 +35,21 @@ fails_with "random: failed record write" "injected write failure" \
 check "random: old trajectory kept" cmp "$dir/pair.yaml" "$dir/pair.before"
 check "random: old record kept" cmp "$dir/pair.yaml.run.yaml" "$dir/pair.run.before"
 check "random: no journal or temporary left" test -z "$(ls "$dir"/pair.yaml.* | grep -v run.yaml)"
-# A kill after the journal is written: the next reader completes the set.
+# A kill after the journal is written: a reader reads the new set and renames nothing; the
+# next writer of the set completes it.
+journal_header='# OAT commit journal 2: rename each staged file into place'
 "$oat" trajectory random --seed 6 -o "$dir/new.yaml" >/dev/null
 mv "$dir/new.yaml" "$dir/pair.yaml.tmp.AAAAAA"
 mv "$dir/new.yaml.run.yaml" "$dir/pair.yaml.run.yaml.tmp.BBBBBB"
-printf '# OAT commit journal\n%s\t%s\n%s\t%s\n' "$dir/pair.yaml.tmp.AAAAAA" "$dir/pair.yaml" \
-  "$dir/pair.yaml.run.yaml.tmp.BBBBBB" "$dir/pair.yaml.run.yaml" > "$dir/pair.yaml.commit"
-check "journal: the reader completes the set" "$oat" trajectory sample "$dir/pair.yaml" -o "$dir/s.csv"
-check "journal: new record in place" grep -q "seed: 6" "$dir/pair.yaml.run.yaml"
-check "journal: removed" test ! -e "$dir/pair.yaml.commit"
-printf '%s\t%s\n' "$dir/s.csv" "$dir/pair.yaml" > "$dir/pair.yaml.commit"
-fails_with "journal: a foreign rename is refused" "lists a rename OAT does not make" \
-  "$oat" metric "$dir/pair.yaml"
-check "journal: nothing renamed" test -s "$dir/s.csv"
-rm "$dir/pair.yaml.commit"
+printf '%s\n%s\t%s\n%s\t%s\n# end of journal\n' "$journal_header" pair.yaml.tmp.AAAAAA pair.yaml \
+  pair.yaml.run.yaml.tmp.BBBBBB pair.yaml.run.yaml > "$dir/pair.yaml.commit"
+check "journal: the reader reads the new set" "$oat" trajectory sample "$dir/pair.yaml" -o "$dir/s.csv"
+"$oat" trajectory sample "$dir/pair.yaml.tmp.AAAAAA" -o "$dir/s_new.csv" >/dev/null
+check "journal: ... its new trajectory" cmp "$dir/s.csv" "$dir/s_new.csv"
+check "journal: ... and renames nothing" test -e "$dir/pair.yaml.commit" -a -e "$dir/pair.yaml.tmp.AAAAAA"
+check "journal: the next writer completes it" "$oat" trajectory random --seed 7 -o "$dir/pair.yaml"
+check "journal: completed and removed" test ! -e "$dir/pair.yaml.commit" -a ! -e "$dir/pair.yaml.tmp.AAAAAA"
+check "journal: the writer's record in place" grep -q "seed: 7" "$dir/pair.yaml.run.yaml"
 
 # ---- resource bounds, with the field named ----
 fails_with "knot spacing 1e6" "knot_spacing = 1e+06: must be in [0.001, 3600] s" \
@@ -122,8 +123,85 @@ printf 'rig:\n  imu: {gyro_noise_density: -1}\n' > "$dir/neg_noise.yaml"
 fails_with "negative noise (deterministic)" "imu.gyro_noise_density = -1: must be >= 0" \
   "$oat" optimize --method deterministic --init "$dir/t.yaml" --config "$dir/neg_noise.yaml" -o "$dir/x.yaml"
 printf 'prior:\n  velocity: -1\n' > "$dir/neg_prior.yaml"
-fails_with "negative prior (deterministic)" "prior.velocity = -1: must be > 0" \
+fails_with "negative prior (deterministic)" "prior.velocity = -1: must be in [1e-09, 1000]" \
   "$oat" optimize --method deterministic --init "$dir/t.yaml" --config "$dir/neg_prior.yaml" -o "$dir/x.yaml"
+
+# ---- second pass (issue 28): journals only touch their own folder's files ----
+# The issue's reproducer: a journal beside t.yaml that renames a file elsewhere.
+mkdir -p "$dir/v" && echo data > "$dir/v/f" && echo evil > "$dir/v/f.tmp.ABCDEF"
+printf '#\n%s\t%s\n' "$dir/v/f.tmp.ABCDEF" "$dir/v/f" > "$dir/t.yaml.commit"
+fails_with "journal elsewhere (issue's reproducer): refused" "journal '$dir/t.yaml.commit': is not an OAT commit journal" \
+  "$oat" metric "$dir/t.yaml"
+check "journal elsewhere: nothing renamed" grep -qx data "$dir/v/f"
+printf '%s\n%s\t%s\n# end of journal\n' "$journal_header" "$dir/v/f.tmp.ABCDEF" "$dir/v/f" > "$dir/t.yaml.commit"
+fails_with "journal with absolute paths: refused" "names a path outside its own folder" "$oat" metric "$dir/t.yaml"
+printf '%s\n%s\t%s\n# end of journal\n' "$journal_header" ../v/f.tmp.ABCDEF ../v/f > "$dir/t.yaml.commit"
+fails_with "journal with ../: refused" "names a path outside its own folder" "$oat" metric "$dir/t.yaml"
+fails_with "journal: a write to -o refuses it too" "names a path outside its own folder" \
+  "$oat" trajectory random --seed 3 -o "$dir/t.yaml"
+check "journal with ../: nothing renamed" grep -qx data "$dir/v/f"
+ln -s "$dir/v/f" "$dir/t.yaml.tmp.LINK00"
+printf '%s\n%s\t%s\n# end of journal\n' "$journal_header" t.yaml.tmp.LINK00 t.yaml > "$dir/t.yaml.commit"
+fails_with "journal: a staged link is refused" "is not a regular file" "$oat" metric "$dir/t.yaml"
+cp "$dir/out" "$dir/link.log"
+check "journal: ... and the linked file's text is not shown" sh -c "! grep -qw data '$dir/link.log'"
+rm "$dir/t.yaml.tmp.LINK00" "$dir/t.yaml.commit"
+mkfifo "$dir/t.yaml.commit"
+fails_with "journal: a FIFO is refused, not waited on" "is not a regular file" timeout 10 "$oat" metric "$dir/t.yaml"
+rm "$dir/t.yaml.commit"
+truncate -s 1G "$dir/t.yaml.commit"
+fails_with "journal: a 1 GB sparse journal is refused unread" "more than the 65536" "$oat" metric "$dir/t.yaml"
+rm "$dir/t.yaml.commit"
+cp -r "$dir/ds" "$dir/ds_journal"
+echo evil > "$dir/v/imu.csv.tmp.ABCDEF"
+printf '%s\n%s\t%s\n# end of journal\n' "$journal_header" ../../v/imu.csv.tmp.ABCDEF ../../v/f > "$dir/ds_journal/imu.csv.commit"
+fails_with "journal shipped in a dataset: estimate refuses it" "ds_journal/imu.csv.commit" \
+  "$oat" estimate "$dir/ds_journal" -o "$dir/x.csv"
+check "journal shipped in a dataset: nothing renamed" grep -qx data "$dir/v/f"
+
+# ---- second pass: an output never destroys an input ----
+cp "$dir/t.yaml" "$dir/t.keep"
+fails_with "sample -o its input" "-o '$dir/t.yaml' is the same file as the input trajectory" \
+  "$oat" trajectory sample "$dir/t.yaml" -o "$dir/t.yaml"
+fails_with "metric -o its input" "is the same file as the input trajectory" "$oat" metric "$dir/t.yaml" -o "$dir/t.yaml"
+fails_with "metric -o its input by another spelling" "is the same file as the input trajectory" \
+  "$oat" metric "$dir/t.yaml" -o "$dir/v/../t.yaml"
+ln -s "$dir/t.yaml" "$dir/t_link.yaml"
+fails_with "metric -o a link to its input" "is the same file as the input trajectory" \
+  "$oat" metric "$dir/t.yaml" -o "$dir/t_link.yaml"
+check "the input trajectory is intact" cmp "$dir/t.yaml" "$dir/t.keep"
+"$oat" estimate "$dir/ds" -o "$dir/e.csv" >/dev/null
+cp "$dir/e.csv" "$dir/e.keep"
+fails_with "evaluate -o its estimates" "is the same file as the input estimates" \
+  "$oat" evaluate "$dir/ds" "$dir/e.csv" -o "$dir/e.csv"
+check "the estimates are intact" cmp "$dir/e.csv" "$dir/e.keep"
+cp -r "$dir/ds" "$dir/ds_keep"
+fails_with "estimate -o into its dataset" "lies inside the input dataset" \
+  "$oat" estimate "$dir/ds" -o "$dir/ds/imu.csv"
+check "the dataset is intact" diff -r "$dir/ds" "$dir/ds_keep"
+fails_with "simulate -o over the folder of its trajectory" "would replace the folder holding the input trajectory" \
+  "$oat" simulate "$dir/ds/../t.yaml" -o "$dir"
+printf 'planner:\n  solver: {output_file: %s}\n' "$dir/t.yaml" > "$dir/log_init.yaml"
+fails_with "the solver's log over --init" "planner.solver.output_file '$dir/t.yaml' is the same file as the input --init" \
+  "$oat" optimize --init "$dir/t.yaml" --config "$dir/log_init.yaml" -o "$dir/x.yaml"
+fails_with "--tum over -o" "the output -o" \
+  "$oat" trajectory sample "$dir/t.yaml" -o "$dir/s2.csv" --tum "$dir/s2.csv"
+fails_with "--tum over -o's run record" "--tum '$dir/s2.csv.run.yaml' is the same file as the output -o's run record" \
+  "$oat" trajectory sample "$dir/t.yaml" -o "$dir/s2.csv" --tum "$dir/s2.csv.run.yaml"
+check "the input trajectory is still intact" cmp "$dir/t.yaml" "$dir/t.keep"
+start=$(date +%s)
+fails_with "simulate -o '': refused before the flight" "-o: the path is empty" \
+  "$oat" simulate "$dir/t.yaml" -o ''
+check "simulate -o '': at once" test $(($(date +%s) - start)) -lt 3
+mkdir -p "$dir/X"
+check "simulate -o X/none/../ds" "$oat" simulate "$dir/short.yaml" --landmarks 4 -o "$dir/X/none/../ds_r"
+cp "$dir/out" "$dir/simulate.log"
+check "simulate: prints the path it wrote" grep -q "^wrote $dir/X/ds_r " "$dir/simulate.log"
+check "simulate: wrote it there" test -s "$dir/X/ds_r/imu.csv"
+fails_with "a NUL byte in a path (Python)" "the path holds a NUL byte" /usr/bin/python3 -c \
+  "import sys; sys.path.insert(0, sys.argv[1]); import oat; oat.read_dataset(sys.argv[2]).write(sys.argv[2] + '2\0/../../x')" \
+  "$(dirname "$oat")/../../python" "$dir/ds"
+check "a NUL byte: nothing written" test ! -e "$dir/ds2" -a ! -e "$dir/x"
 
 # ---- oat experiment: one process per directory, every file checked, failures counted ----
 cat > "$dir/one.yaml" <<'YAML'
@@ -159,6 +237,45 @@ fails_with "failed runs: non-zero exit, counted" "1 of 2 runs failed" \
 cp "$dir/out" "$dir/failed.log"
 check "failed runs: named with their file" grep -q "oat: failed run: .*slow_lm4.yaml" "$dir/failed.log"
 check "failed runs: the report is written" test -s "$dir/exp_f/summary.csv"
+
+# ---- second pass: studies that cannot mix ----
+fails_with "-j -5 is refused" "--jobs = -5: must be >= 0" "$oat" experiment "$dir/one.yaml" -j -5 -o "$dir/x_exp"
+check "experiment (another study)" "$oat" experiment "$dir/other.yaml" -o "$dir/exp_o" --no-figures --no-statistics
+mkdir -p "$dir/mixed" && cp -r "$dir/exp_o/runs" "$dir/exp_o/trajectories" "$dir/mixed/"
+: > "$dir/mixed/experiment.run.yaml"
+fails_with "merge into another study's runs (empty record)" "made by a different study" \
+  "$oat" experiment merge "$dir/exp" -o "$dir/mixed" --no-figures --no-statistics
+check "merge into another study's runs: no summary mixing them" test ! -e "$dir/mixed/summary.csv"
+cp -r "$dir/exp" "$dir/shard_bad" && cp "$dir/exp_o/runs/trial_0/random_lm4.yaml" "$dir/shard_bad/runs/trial_0/"
+fails_with "a shard of this study holding another's runs" "shard_bad/runs/trial_0/random_lm4.yaml: made by a different study" \
+  "$oat" experiment merge "$dir/shard_bad" -o "$dir/merged_bad" --no-figures --no-statistics
+check "... leaves no output" test ! -e "$dir/merged_bad"
+cp -r "$dir/exp" "$dir/shard_tmp" && echo junk > "$dir/shard_tmp/runs/trial_0/random_lm4.yaml.tmp.ABCDEF"
+check "merge of a shard with a stale temporary" \
+  "$oat" experiment merge "$dir/shard_tmp" -o "$dir/merged_tmp" --no-figures --no-statistics
+check "... does not copy it" test -z "$(find "$dir/merged_tmp" -name '*.tmp.*')"
+printf '%s\n%s\t%s\n# end of journal\n' "$journal_header" ../../../v/f.tmp.ABCDEF ../../../v/f \
+  > "$dir/shard_tmp/runs/trial_0/random_lm4.yaml.commit"
+fails_with "a journal in a shard is refused by merge" "random_lm4.yaml.commit" \
+  "$oat" experiment merge "$dir/shard_tmp" -o "$dir/merged_j" --no-figures --no-statistics
+check "... nothing renamed" grep -qx data "$dir/v/f"
+"$oat" experiment merge "$dir/exp" -o "$dir/merged_ref" --no-figures --no-statistics >/dev/null
+for k in 0 1 2 3 4 5 6 7; do
+  rm -rf "$dir/merged_k"
+  env OAT_TEST_FAIL_WRITE=$k "$oat" experiment merge "$dir/exp" -o "$dir/merged_k" --no-figures --no-statistics >/dev/null 2>&1
+  if [ -n "$(find "$dir/merged_k" -path '*/runs/*' 2>/dev/null)" ]; then
+    check "merge failed at write $k: no run files without the study's record" \
+      grep -q "^config:" "$dir/merged_k/experiment.run.yaml"
+  fi
+  check "merge failed at write $k: a second merge completes it" \
+    "$oat" experiment merge "$dir/exp" -o "$dir/merged_k" --no-figures --no-statistics
+  check "merge failed at write $k: ... to the clean merge's summary" cmp "$dir/merged_k/summary.csv" "$dir/merged_ref/summary.csv"
+done
+printf '%s\n%s\t%s\n# end of journal\n' "$journal_header" ../v/f.tmp.ABCDEF ../v/f > "$dir/exp/report.md.commit"
+fails_with "a foreign report.md.commit: the resume refuses it" "report.md.commit" \
+  "$oat" experiment "$dir/one.yaml" -o "$dir/exp" --no-figures --no-statistics
+check "... nothing renamed" grep -qx data "$dir/v/f"
+rm "$dir/exp/report.md.commit"
 
 if [ "$failures" -ne 0 ]; then echo "$failures hardening check(s) failed"; exit 1; fi
 echo "all hardening checks passed"

@@ -92,7 +92,11 @@ std::string ReportJson(const InformationReport& report, const ObservabilityOptio
   return out;
 }
 
-void RunMetric(const MetricArgs& args, const Context& context) {
+void RunMetric(MetricArgs args, const Context& context) {
+  PrepareOutputs({{"trajectory", args.input},
+                  {"--config", args.config_path},
+                  {"--calibration", args.calibration}},
+                 {{"-o", &args.output, false, true, true}});
   ObservabilityOptions options;
   sensor::Calibration rig;
   sensor::PriorStdDevs prior;
@@ -121,7 +125,8 @@ void RunMetric(const MetricArgs& args, const Context& context) {
   if (args.order_opt->count() > 0) options.order = args.order;
   if (args.window_opt->count() > 0) options.window = args.window;
   if (!args.calibration.empty()) {
-    rig = sensor::ParseCalibrationYaml(ReadFile(args.calibration), args.calibration, nullptr);
+    rig = sensor::ParseCalibrationYaml(ReadFile(args.calibration, limits::kMaxCalibrationFileBytes),
+                                       args.calibration, nullptr);
   }
   if (args.p_opt->count() > 0)
     rig.T_IC_initial.p = Eigen::Vector3d(args.p_IC[0], args.p_IC[1], args.p_IC[2]);

@@ -29,7 +29,10 @@ struct OptimizeArgs {
   CLI::Option *seed_opt, *iter_opt, *budget_opt, *landmarks_opt;
 };
 
-void RunOptimize(const OptimizeArgs& args, const Context& context) {
+void RunOptimize(OptimizeArgs args, const Context& context) {
+  const std::vector<CommandPath> inputs{
+      {"--init", args.init}, {"--config", args.config_path}, {"--calibration", args.calibration}};
+  PrepareOutputs(inputs, {{"-o", &args.output, false, true}});
   PlannerOptions options;
   sensor::Calibration rig;
   sensor::PriorStdDevs prior;
@@ -60,6 +63,10 @@ void RunOptimize(const OptimizeArgs& args, const Context& context) {
   if (args.iter_opt->count() > 0) options.solver.max_iterations = args.max_iterations;
   if (args.budget_opt->count() > 0) options.accel_budget = args.accel_budget;
   if (args.verbose) options.solver.print_level = 5;
+  // The solver's log is an output too: never an input, nor the plan or its record.
+  PrepareOutputs(inputs,
+                 {{"-o", &args.output, false, true},
+                  {"planner.solver.output_file", &options.solver.output_file, false, false, true}});
   if (args.init.empty() == (args.seed_opt->count() == 0)) {
     throw Error("give exactly one of --init FILE and --random-seed S");
   }
@@ -71,7 +78,8 @@ void RunOptimize(const OptimizeArgs& args, const Context& context) {
   }();
 
   if (!args.calibration.empty()) {
-    rig = sensor::ParseCalibrationYaml(ReadFile(args.calibration), args.calibration, nullptr);
+    rig = sensor::ParseCalibrationYaml(ReadFile(args.calibration, limits::kMaxCalibrationFileBytes),
+                                       args.calibration, nullptr);
   }
   const PlanResult plan = PlanTrajectory(options, initial, rig, prior);
   std::printf("%s: %s\n", std::string(PlannerMethodName(options.method)).c_str(),

@@ -23,7 +23,11 @@ struct SimulateArgs {
   CLI::Option *landmarks_opt, *seed_opt;
 };
 
-void RunSimulate(const SimulateArgs& args, const Context& context) {
+void RunSimulate(SimulateArgs args, const Context& context) {
+  // Before the flight: an empty, misspelt or input-destroying output is refused first.
+  PrepareOutputs(
+      {{"trajectory", args.trajectory}, {"--config", args.config_path}, {"--model", args.model}},
+      {{"-o", &args.output, true}});
   sim::SimulationOptions options;
   if (!args.config_path.empty()) {
     const YAML::Node root = yaml::ParseFile(args.config_path);

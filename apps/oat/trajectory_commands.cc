@@ -45,7 +45,8 @@ struct RandomArgs {
   CLI::Option *seed_opt, *order_opt, *num_opt, *spacing_opt;
 };
 
-void RunRandom(const RandomArgs& args, const Context& context) {
+void RunRandom(RandomArgs args, const Context& context) {
+  PrepareOutputs({{"--config", args.config_path}}, {{"-o", &args.output, false, true}});
   // Defaults, then the config file, then explicit flags.
   RandomTrajectoryOptions options;
   if (!args.config_path.empty()) {
@@ -88,7 +89,9 @@ struct SampleArgs {
   double rate = 100.0;
 };
 
-void RunSample(const SampleArgs& args, const Context& context) {
+void RunSample(SampleArgs args, const Context& context) {
+  PrepareOutputs({{"trajectory", args.input}}, {{"-o", &args.output, false, true},
+                                                {"--tum", &args.tum_output, false, false, true}});
   const FlatTrajectory<double> trajectory = ReadTrajectoryFile(args.input);
   const std::vector<TrajectorySample> samples = SampleTrajectory(trajectory, args.rate);
   YAML::Node resolved;

@@ -463,5 +463,104 @@ TEST(Protocol, TheEstimatorsListIsMsckfThenOptionallyBatch) {
               ::testing::HasSubstr("batch.max_iterations = 0"));
 }
 
+// Issue 28: nothing reported ok that is not. A window longer than the flight, or so short
+// that the windows cannot be counted, is refused with the study; so is a label that would
+// break methods.csv, the tables or the figures, and a negative job count.
+TEST(Protocol, AWindowThatDoesNotFitTheFlightIsRefusedAtConfigurationTime) {
+  ExperimentOptions options = Tiny();  // 11 control points of order 5 at 0.5 s: 3.5 s
+  options.observability.window = 100.0;
+  EXPECT_THAT(ErrorOf([&] { options.Validate(); }),
+              ::testing::HasSubstr("observability.window = 100: longer than the study's flight "
+                                   "of 3.5 s"));
+  options.observability.window = 1e-5;
+  EXPECT_THAT(ErrorOf([&] { options.Validate(); }),
+              ::testing::HasSubstr("observability.window = 1e-05: 3.5e+05 windows over the "
+                                   "study's 3.5 s flight; the limit is 1e+05"));
+  options.observability.window = 0.2001;  // 80.04 IMU periods at 400 Hz
+  EXPECT_THAT(ErrorOf([&] { options.Validate(); }),
+              ::testing::HasSubstr("observability.window = 0.2001: must span a whole number of "
+                                   "IMU periods"));
+  options = Tiny();
+  options.methods[1].planner.observability.window = 10.0;
+  EXPECT_THAT(ErrorOf([&] { options.Validate(); }),
+              ::testing::HasSubstr("methods[1].planner.observability.window = 10: longer"));
+  EXPECT_NO_THROW(Tiny().Validate());
+  EXPECT_NO_THROW(ExperimentOptions().Validate());
+}
+
+TEST(Protocol, LabelsThatBreakTheReportAreRefusedNamingTheMethod) {
+  for (const std::string& label : {std::string("Min, Max"), std::string("a\nb"),
+                                   std::string("a | b"), std::string("$x"), std::string()}) {
+    ExperimentOptions options = Tiny();
+    options.methods[1].label = label;
+    const std::string message = ErrorOf([&] { options.Validate(); });
+    EXPECT_THAT(message, ::testing::HasSubstr("methods[1].label = '")) << label;
+  }
+  ExperimentOptions options = Tiny();
+  options.methods[1].label = "a\nb";
+  EXPECT_THAT(ErrorOf([&] { options.Validate(); }),
+              ::testing::HasSubstr("methods[1].label = 'a\\nb': must not hold a control"));
+  options.methods[1].label = "Min. Max. Accel. (σ, marginal)";
+  EXPECT_THAT(ErrorOf([&] { options.Validate(); }), ::testing::HasSubstr("any of , |"));
+  options.methods[1].label = "Min. Max. Accel. (σ; marginal p_IC)";
+  EXPECT_NO_THROW(options.Validate());
+}
+
+TEST(Protocol, NegativeJobsAreRefusedNamingTheField) {
+  ExperimentOptions options = Tiny();
+  options.jobs = -5;
+  EXPECT_THAT(ErrorOf([&] { options.Validate(); }),
+              ::testing::HasSubstr("experiment.jobs = -5: must be in [0, 1024]"));
+}
+
+TEST(Metrics, TrajectoryMetricsSayWhyTheyAreNotFinite) {
+  RandomTrajectoryOptions random;
+  random.num_control_points = 11;
+  const FlatTrajectory<double> trajectory = GenerateRandomTrajectory(random).trajectory;
+  ObservabilityOptions o;
+  o.window = 100.0;
+  std::string why;
+  const std::vector<double> values =
+      TrajectoryMetrics(o, trajectory, sensor::Calibration(), sensor::PriorStdDevs(), &why);
+  ASSERT_EQ(values.size(), TrajectoryMetricNames().size());
+  EXPECT_TRUE(std::isnan(values[0]));
+  EXPECT_THAT(why, ::testing::HasSubstr("observability.window = 100: longer than the trajectory"));
+  why.clear();
+  o.window = 0.2;
+  for (const double v :
+       TrajectoryMetrics(o, trajectory, sensor::Calibration(), sensor::PriorStdDevs(), &why)) {
+    EXPECT_TRUE(std::isfinite(v));
+  }
+  EXPECT_EQ(why, "");
+}
+
+// A directory written before issue 28 may hold runs recorded ok with `metrics: .nan`: the
+// report lists them as failed and still writes summary.csv; a resume does not count them as
+// finished, and flies them again.
+TEST(Runner, TheReportNeverRefusesItsOwnFiles) {
+  const fs::path dir = fs::temp_directory_path() / "oat_experiment_test_nan_metrics";
+  fs::remove_all(dir);
+  ExperimentOptions options = Tiny();
+  options.landmark_levels = {4};
+  options.methods.resize(1);  // random: nothing planned
+  EXPECT_EQ(RunExperiment(options, dir.string(), {}, "experiment_test").failed, 0);
+  const std::string path = (dir / "runs/trial_0/random_lm4.yaml").string();
+  YAML::Node status = yaml::ParseFile(path);
+  ASSERT_EQ(status["status"].as<std::string>(), "ok");
+  status["metrics"][TrajectoryMetricNames()[0]] = ".nan";
+  WriteFileAtomically(path, yaml::Emit(status));
+  fs::remove(dir / "summary.csv");
+  const std::vector<RunRow> rows = CollectRuns(options, dir.string());
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_FALSE(rows[0].ok);
+  WriteReport(options, dir.string());
+  EXPECT_NE(ReadFile((dir / "summary.csv").string()).find("0,random,4,failed"), std::string::npos);
+  const ExperimentSummary resumed = RunExperiment(options, dir.string(), {}, "experiment_test");
+  EXPECT_EQ(resumed.failed, 0);
+  const std::string summary = ReadFile((dir / "summary.csv").string());
+  EXPECT_NE(summary.find("0,random,4,ok"), std::string::npos) << summary;
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace oat::experiment

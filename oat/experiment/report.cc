@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 
 #include "oat/common/error.h"
@@ -257,13 +258,59 @@ std::vector<TableRow> WriteReport(const ExperimentOptions& options, const std::s
   return table;
 }
 
+namespace {
+
+/// A run or a trajectory of a study directory: its status or trajectory file (which marks it
+/// complete) and the CSV of the same name beside it, if any.
+struct StudyUnit {
+  fs::path yaml;  ///< absolute
+  std::optional<fs::path> csv;
+};
+
+/// The units of the study directory `dir`, by path relative to it (`runs/trial_0/random_lm4`),
+/// each checked against the study `digest`. Only `<name>.yaml` and `<name>.csv` under
+/// trajectories/trial_T and runs/trial_T are a study's: anything else (a temporary, a journal,
+/// a stray file, a CSV whose status file is missing: a run that did not finish) is not copied.
+std::map<fs::path, StudyUnit> StudyUnits(const std::string& dir, const std::string& digest,
+                                         bool record_matched) {
+  std::map<fs::path, StudyUnit> units;
+  for (const char* sub : {"trajectories", "runs"}) {
+    const fs::path root = fs::path(dir) / sub;
+    std::error_code ec;
+    if (!fs::is_directory(fs::symlink_status(root, ec))) continue;
+    for (const fs::directory_entry& entry : fs::recursive_directory_iterator(root)) {
+      if (!entry.is_regular_file() || entry.is_symlink()) continue;
+      const fs::path& path = entry.path();
+      if (path.extension() != ".yaml" || IsStagedTemporary(path.filename().string()) ||
+          path.parent_path().filename().string().rfind("trial_", 0) != 0) {
+        continue;
+      }
+      CheckStudyFile(path.string(), yaml::ParseFile(path.string()), digest, record_matched);
+      StudyUnit unit{path, std::nullopt};
+      const fs::path csv = fs::path(path).replace_extension(".csv");
+      if (fs::is_regular_file(fs::symlink_status(csv, ec))) unit.csv = csv;
+      units[fs::relative(path, dir).replace_extension()] = unit;
+    }
+  }
+  return units;
+}
+
+std::string UnitText(const StudyUnit& unit) {
+  return ReadFile(unit.yaml.string()) + "\n--- csv ---\n" +
+         (unit.csv ? ReadFile(unit.csv->string()) : std::string());
+}
+
+}  // namespace
+
 void MergeExperiments(const ExperimentOptions& options, const std::vector<std::string>& sources,
                       const std::string& output, const std::string& command_line) {
   if (sources.empty()) throw Error("experiment merge: give at least one directory");
   const YAML::Node resolved = ResolvedConfiguration(options);
   const std::string resolved_text = yaml::Emit(resolved);
+  const std::string digest = StudyDigest(resolved_text);
   // Every source and the output are held for the merge: none may be written meanwhile.
   std::vector<std::unique_ptr<DirectoryLock>> locks;
+  std::vector<std::map<fs::path, StudyUnit>> source_units;
   for (const std::string& source : sources) {
     if (!fs::exists(source)) throw Error("experiment merge: '" + source + "': not found");
     if (!fs::is_directory(source))
@@ -276,68 +323,77 @@ void MergeExperiments(const ExperimentOptions& options, const std::vector<std::s
     if (ReadRecordedStudy(record, resolved_text) != RecordedStudy::kThis) {
       throw Error("experiment merge: " + record + " records a different experiment");
     }
+    source_units.push_back(StudyUnits(source, digest, /*record_matched=*/true));
   }
   locks.push_back(std::make_unique<DirectoryLock>(output));  // shared if it is a source
   const std::string output_record = RunRecordPath((fs::path(output) / "experiment").string());
-  if (ReadRecordedStudy(output_record, resolved_text) == RecordedStudy::kOther) {
+  const RecordedStudy output_study = ReadRecordedStudy(output_record, resolved_text);
+  if (output_study == RecordedStudy::kOther) {
     throw Error("experiment merge: " + output_record +
                 " records a different experiment; merge into another directory");
   }
-  // Decide every file's copy first, so that a conflict leaves `output` untouched.
-  std::map<fs::path, fs::path> chosen;  // relative path -> the file to copy
-  const auto reconcile = [](const fs::path& relative, const std::string& kept,
-                            const std::string& other, const std::string& where) {
+  // The output's own runs must be this study's too, whatever its record says (it may be
+  // missing, empty or damaged): the report would include them.
+  std::map<fs::path, StudyUnit> chosen =
+      StudyUnits(output, digest, output_study == RecordedStudy::kThis);
+  std::set<fs::path> from_output;
+  for (const auto& [relative, unit] : chosen) from_output.insert(relative);
+  // Decide every unit's copy first, so that a conflict leaves `output` untouched.
+  const auto reconcile = [](const fs::path& relative, const StudyUnit& kept,
+                            const StudyUnit& other) {
     // Returns whether `other` replaces `kept`; throws for a conflict.
-    if (kept == other) return false;
-    const bool run_status = relative.extension() == ".yaml" &&
-                            relative.parent_path().filename().string().rfind("trial_", 0) == 0 &&
-                            relative.string().rfind("runs/", 0) == 0;
-    if (run_status) {
+    const std::string kept_text = UnitText(kept), other_text = UnitText(other);
+    if (kept_text == other_text) return false;
+    const std::string where = kept.yaml.string() + " and " + other.yaml.string();
+    if (relative.begin()->string() == "runs") {
       // Two copies of one run: a finished one is kept over a failed one; two finished
       // copies must agree except for their run time.
-      const YAML::Node a = yaml::Parse(kept, relative.string());
-      const YAML::Node b = yaml::Parse(other, relative.string());
-      const bool a_ok = a["status"] && a["status"].as<std::string>() == "ok";
-      const bool b_ok = b["status"] && b["status"].as<std::string>() == "ok";
-      if (a_ok != b_ok) return b_ok;
-      if (!a_ok) return false;  // two failures: either is rerun on resume
+      const YAML::Node a = yaml::ParseFile(kept.yaml.string());
+      const YAML::Node b = yaml::ParseFile(other.yaml.string());
+      const auto ok = [](const YAML::Node& n) {
+        return n.IsMap() && n["status"] && n["status"].IsScalar() && n["status"].Scalar() == "ok";
+      };
+      if (ok(a) != ok(b)) return ok(b);
+      if (!ok(a)) return false;  // two failures: either is rerun on resume
       YAML::Node a_rest = YAML::Clone(a), b_rest = YAML::Clone(b);
       a_rest.remove("runtime_s");
       b_rest.remove("runtime_s");
-      if (yaml::Emit(a_rest) == yaml::Emit(b_rest)) return false;
+      const bool same_csv = (kept.csv ? ReadFile(kept.csv->string()) : "") ==
+                            (other.csv ? ReadFile(other.csv->string()) : "");
+      if (yaml::Emit(a_rest) == yaml::Emit(b_rest) && same_csv) return false;
     }
-    throw Error("experiment merge: conflicting copies of " + relative.string() + " (in " + where +
+    throw Error("experiment merge: conflicting copies of " + relative.string() + ".yaml (" + where +
                 "); were they run with different configurations or software?");
   };
-  for (const std::string& source : sources) {
-    for (const char* sub : {"trajectories", "runs"}) {
-      const fs::path root = fs::path(source) / sub;
-      if (!fs::exists(root)) continue;
-      for (const fs::directory_entry& entry : fs::recursive_directory_iterator(root)) {
-        if (!entry.is_regular_file()) continue;
-        const fs::path relative = fs::relative(entry.path(), source);
-        const auto it = chosen.find(relative);
-        if (it == chosen.end()) {
-          const fs::path target = fs::path(output) / relative;
-          if (fs::exists(target) &&
-              !reconcile(relative, ReadFile(target.string()), ReadFile(entry.path().string()),
-                         output + " and " + source)) {
-            continue;
-          }
-          chosen[relative] = entry.path();
-        } else if (reconcile(relative, ReadFile(it->second.string()),
-                             ReadFile(entry.path().string()),
-                             it->second.string() + " and " + entry.path().string())) {
-          it->second = entry.path();
-        }
+  for (const std::map<fs::path, StudyUnit>& units : source_units) {
+    for (const auto& [relative, unit] : units) {
+      const auto it = chosen.find(relative);
+      if (it == chosen.end()) {
+        chosen[relative] = unit;
+      } else if (it->second.yaml != unit.yaml && reconcile(relative, it->second, unit)) {
+        it->second = unit;
+        from_output.erase(relative);
       }
     }
   }
-  for (const auto& [relative, file] : chosen) {
-    WriteFileAtomically((fs::path(output) / relative).string(), ReadFile(file.string()));
+  // The output is this study's from here on: its record first (no run files without it),
+  // then what killed writes left removed, then the units, each CSV before the file that
+  // marks it complete, then the report.
+  WriteRunRecord((fs::path(output) / "experiment").string(), command_line, resolved);
+  RecoverDirectory(*locks.back(), output, {"report.md"}, {"trajectories", "runs"});
+  for (const auto& [relative, unit] : chosen) {
+    if (from_output.count(relative) > 0) continue;  // already there
+    const fs::path target = fs::path(output) / relative;
+    const std::string stem = target.string();
+    std::error_code ec;
+    if (unit.csv) {
+      WriteFileAtomically(stem + ".csv", ReadFile(unit.csv->string()));
+    } else if (fs::exists(stem + ".csv", ec)) {
+      fs::remove(stem + ".csv", ec);  // a stale CSV of the unit it replaces
+    }
+    WriteFileAtomically(stem + ".yaml", ReadFile(unit.yaml.string()));
   }
   WriteReport(options, output);
-  WriteRunRecord((fs::path(output) / "experiment").string(), command_line, resolved);
 }
 
 }  // namespace oat::experiment

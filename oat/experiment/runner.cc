@@ -43,58 +43,71 @@ YAML::Node ReadStatus(const std::string& path) {
   return yaml::ParseFile(path);
 }
 
-/// Removes the temporaries (`X.tmp.XXXXXX`, WriteFileAtomically's) that a killed run left
-/// in the study's directories; their files were never completed, and the runs they belong to
-/// have no status file, so they run again.
-void RemoveStaleTemporaries(const std::string& dir) {
-  const auto stale = [](const fs::directory_entry& entry) {
-    const std::string name = entry.path().filename().string();
-    const size_t at = name.rfind(".tmp.");
-    return entry.is_regular_file() && at != std::string::npos && name.size() == at + 11;
-  };
-  std::vector<fs::path> paths;
-  for (const fs::directory_entry& entry : fs::directory_iterator(dir)) {
-    if (stale(entry)) paths.push_back(entry.path());
-  }
-  for (const char* sub : {"trajectories", "runs"}) {
-    const fs::path root = fs::path(dir) / sub;
-    if (!fs::exists(root)) continue;
-    for (const fs::directory_entry& entry : fs::recursive_directory_iterator(root)) {
-      if (stale(entry)) paths.push_back(entry.path());
-    }
-  }
-  for (const fs::path& path : paths) fs::remove(path);
-}
-
 bool IsOk(const YAML::Node& status) {
   return status && status.IsMap() && status["status"] && status["status"].IsScalar() &&
          status["status"].Scalar() == "ok";
 }
 
-/// The digest of a study's resolved configuration (FNV-1a, mixed): every run and trajectory
-/// file records it, so that resuming checks each file against the study about to run.
-std::string StudyDigest(const std::string& resolved_text) {
-  char hex[17];
-  std::snprintf(hex, sizeof(hex), "%016llx",
-                static_cast<unsigned long long>(DeriveSeed(0, resolved_text)));
-  return hex;
+/// The figures of a run recorded ok, from its status file at `path`, into `row`; Error for a
+/// figure that is missing or not finite.
+void ReadFigures(const YAML::Node& status, const std::string& path, RunRow* row) {
+  row->acceleration_cost = yaml::ReadDouble(yaml::Require(status, "acceleration_cost", path),
+                                            path + ": acceleration_cost");
+  row->sse_p_IC = yaml::ReadDouble(yaml::Require(status, "sse_p_IC", path), path + ": sse_p_IC");
+  row->final_err_p =
+      yaml::ReadVector(yaml::Require(status, "final_err_p", path), path + ": final_err_p", 3);
+  row->final_err_p_norm = yaml::ReadDouble(yaml::Require(status, "final_err_p_norm", path),
+                                           path + ": final_err_p_norm");
+  row->final_err_q_deg =
+      yaml::ReadDouble(yaml::Require(status, "final_err_q_deg", path), path + ": final_err_q_deg");
+  // Runs of older versions recorded no metrics or σ.
+  row->sigmas.assign(SigmaColumnNames().size(), std::numeric_limits<double>::quiet_NaN());
+  const auto read3 = [&](const YAML::Node& node, const std::string& field, double scale,
+                         size_t at) {
+    if (!node || !node.IsSequence()) return;
+    const Eigen::VectorXd v = yaml::ReadVector(node, path + ": " + field, 3);
+    for (int i = 0; i < 3; ++i) row->sigmas[at + i] = scale * v(i);
+  };
+  read3(status["final_sigma_p_IC"], "final_sigma_p_IC", 1.0, 0);
+  read3(status["final_sigma_q_IC"], "final_sigma_q_IC", kRadToDeg, 3);
+  if (const YAML::Node p = status["predicted_sigma"]; p && p.IsMap()) {
+    read3(p["p_IC"], "predicted_sigma.p_IC", 1.0, 6);
+    read3(p["q_IC"], "predicted_sigma.q_IC", kRadToDeg, 9);
+  }
+  if (const YAML::Node b = status["batch"]; b && b.IsMap()) {
+    row->batch_status = yaml::ReadString(yaml::Require(b, "status", path), path + ": batch.status");
+    if (row->batch_status != "failed") {
+      row->batch_err_p_norm = yaml::ReadDouble(yaml::Require(b, "final_err_p_norm", path),
+                                               path + ": batch.final_err_p_norm");
+      row->batch_err_q_deg = yaml::ReadDouble(yaml::Require(b, "final_err_q_deg", path),
+                                              path + ": batch.final_err_q_deg");
+      // Left out when the batch covariance was rank deficient (covariance: rank_deficient).
+      if (b["final_sigma_p_IC"]) {
+        row->batch_sigma_p =
+            yaml::ReadVector(b["final_sigma_p_IC"], path + ": batch.final_sigma_p_IC", 3);
+      }
+    }
+  }
+  const YAML::Node metrics = status["metrics"];
+  for (const std::string& name : TrajectoryMetricNames()) {
+    row->metrics.push_back(metrics && metrics.IsMap() && metrics[name]
+                               ? yaml::ReadDouble(metrics[name], path + ": metrics." + name)
+                               : std::numeric_limits<double>::quiet_NaN());
+  }
 }
 
-/// Throws unless the file at `path` (a run's status or a trajectory, parsed as `node`,
-/// whose study digest is at `digest_node`) was made by the study `digest`. A file without a
-/// digest (made by an older OAT) is accepted only if the directory's record matched.
-void CheckStudyDigest(const std::string& path, const YAML::Node& digest_node,
-                      const std::string& digest, bool record_matched) {
-  if (digest_node && digest_node.IsScalar()) {
-    if (digest_node.Scalar() == digest) return;
-    throw Error(path + ": made by a different study (study digest " + digest_node.Scalar() +
-                ", this configuration's " + digest +
-                "); resume it with its own configuration or use another directory");
+/// Whether the status file `status` (at `path`) records a finished run: ok, with figures
+/// that read and are finite. A run recorded ok with figures that are not (`metrics: .nan`,
+/// written before issue 28) is run again on resume, and then fails with its reason.
+bool IsFinished(const YAML::Node& status, const std::string& path) {
+  if (!IsOk(status)) return false;
+  RunRow row;
+  try {
+    ReadFigures(status, path, &row);
+  } catch (const Error&) {
+    return false;
   }
-  if (record_matched) return;
-  throw Error(path +
-              ": records no study digest and the directory's experiment.run.yaml is missing or "
-              "damaged, so which study made it cannot be told; use another directory");
+  return true;
 }
 
 /// The trial's trajectory for `method`: read back if a previous call wrote it, else the
@@ -186,13 +199,15 @@ FlatTrajectory<double> TrialTrajectory(const ExperimentOptions& options, const s
 }
 
 /// final_err_p, final_err_p_norm, final_err_q_deg and the final σ of p_IC and q_IC per axis,
-/// into a run status (or its batch: section).
+/// into a run status (or its batch: section); σ that are not known (NaN: a rank-deficient
+/// batch covariance) are left out.
 void RecordFinalExtrinsics(const estimation::EvaluationSummary& s,
                            const estimation::EstimateSample& last, YAML::Node* node) {
   (*node)["final_err_p"] = yaml::VectorNode(s.final_p_IC_error);
   (*node)["final_err_p_norm"] = yaml::Number(s.final_p_IC_error_norm);
   (*node)["final_err_q_deg"] = yaml::Number(s.final_q_IC_error * kRadToDeg);
   const auto& P = last.covariance;
+  if (!P.allFinite()) return;
   (*node)["final_sigma_p_IC"] =
       yaml::VectorNode(Eigen::Vector3d(P.block<3, 3>(15, 15).diagonal().cwiseMax(0.0).cwiseSqrt()));
   (*node)["final_sigma_q_IC"] =
@@ -202,7 +217,8 @@ void RecordFinalExtrinsics(const estimation::EvaluationSummary& s,
 /// The batch estimator on a run's flight, as the run status's `batch:` section: status ok,
 /// not_converged (the last iterate's figures, still recorded) or failed (with the error; the
 /// run itself stays ok, its MSCKF figures are valid); the final errors and σ of T_IC as the
-/// MSCKF's are recorded; the solve's iterations and times.
+/// MSCKF's are recorded, with `covariance:` computed or rank_deficient (then no σ); the
+/// solve's iterations and times.
 YAML::Node BatchStatus(const estimation::BatchOptions& options, const sensor::Dataset& dataset,
                        const estimation::InitialState& initial,
                        const std::vector<estimation::EstimateSample>& msckf) {
@@ -213,6 +229,7 @@ YAML::Node BatchStatus(const estimation::BatchOptions& options, const sensor::Da
         estimation::RunBatch(dataset, options, initial, &summary, &msckf);
     const estimation::Evaluation evaluation = estimation::EvaluateEstimates(estimates, dataset);
     node["status"] = summary.converged ? "ok" : "not_converged";
+    node["covariance"] = std::string(EnumName(summary.covariance));
     RecordFinalExtrinsics(evaluation.summary, estimates.back(), &node);
     node["iterations"] = summary.iterations;
     node["solve_s"] = yaml::Number(summary.solve_time);
@@ -225,11 +242,24 @@ YAML::Node BatchStatus(const estimation::BatchOptions& options, const sensor::Da
   return node;
 }
 
+/// Throws Error naming the first of a trajectory's metrics that is not finite, with
+/// `why` (TrajectoryMetrics's first error), so that no run is recorded ok with a NaN metric.
+void CheckMetricsFinite(const std::vector<double>& metrics, const std::string& why) {
+  for (size_t i = 0; i < metrics.size(); ++i) {
+    if (std::isfinite(metrics[i])) continue;
+    throw Error("metrics." + TrajectoryMetricNames()[i] + " = " + ToString(metrics[i]) +
+                ": the trajectory's observability metrics must be finite" +
+                (why.empty() ? std::string() : " (" + why + ")"));
+  }
+}
+
 /// Flies, estimates and evaluates one run; writes its CSV, then its status.
 void RunOne(const ExperimentOptions& options, const std::string& dir, const RunSpec& run,
             const FlatTrajectory<double>& trajectory, const std::vector<double>& metrics,
-            const std::string& method_config, const std::string& digest) {
+            const std::string& metrics_error, const std::string& method_config,
+            const std::string& digest) {
   const auto start = std::chrono::steady_clock::now();
+  CheckMetricsFinite(metrics, metrics_error);
   const MethodSpec& method = options.methods[static_cast<size_t>(run.method)];
   const std::string stem = Join(dir, RunStem(options, run));
   YAML::Node status;
@@ -327,11 +357,41 @@ void WriteFailure(const ExperimentOptions& options, const std::string& dir, cons
 
 }  // namespace
 
+std::string StudyDigest(const std::string& resolved_text) {
+  // FNV-1a, mixed (DeriveSeed): a name for the study, not a security hash.
+  char hex[17];
+  std::snprintf(hex, sizeof(hex), "%016llx",
+                static_cast<unsigned long long>(DeriveSeed(0, resolved_text)));
+  return hex;
+}
+
+void CheckStudyFile(const std::string& path, const YAML::Node& file, const std::string& digest,
+                    bool record_matched) {
+  // A run's status records `study:`, a trajectory `metadata: {study:}` (no node is
+  // assigned to: yaml-cpp's assignment writes through to the node assigned to).
+  const YAML::Node digest_node = [&] {
+    if (!file.IsMap()) return YAML::Node();
+    if (file["study"]) return file["study"];
+    const YAML::Node metadata = file["metadata"];
+    return metadata && metadata.IsMap() ? metadata["study"] : YAML::Node();
+  }();
+  if (digest_node && digest_node.IsScalar()) {
+    if (digest_node.Scalar() == digest) return;
+    throw Error(path + ": made by a different study (study digest " + digest_node.Scalar() +
+                ", this configuration's " + digest +
+                "); resume it with its own configuration or use another directory");
+  }
+  if (record_matched) return;
+  throw Error(path +
+              ": records no study digest and the directory's experiment.run.yaml is missing or "
+              "damaged, so which study made it cannot be told; use another directory");
+}
+
 RecordedStudy ReadRecordedStudy(const std::string& record_path, const std::string& resolved_text) {
   if (!fs::exists(record_path)) return RecordedStudy::kNone;
   YAML::Node record;
   try {
-    record = yaml::ParseFile(record_path);
+    record = yaml::ParseFile(record_path, limits::kMaxRunRecordBytes);
   } catch (const Error&) {
     return RecordedStudy::kNone;
   }
@@ -405,23 +465,20 @@ ExperimentSummary RunExperiment(const ExperimentOptions& options, const std::str
     const std::string path = Join(dir, stem) + ".yaml";
     const YAML::Node status = ReadStatus(path);
     if (!status) continue;
-    CheckStudyDigest(path, status.IsMap() ? status["study"] : YAML::Node(), digest, record_matched);
-    finished[stem] = IsOk(status);
+    CheckStudyFile(path, status, digest, record_matched);
+    finished[stem] = IsFinished(status, path);
   }
   for (int trial = 0; trial < options.trials; ++trial) {
     for (size_t m = 0; m < options.methods.size(); ++m) {
       const std::string path = Join(dir, TrajectoryPath(options, trial, static_cast<int>(m)));
       if (!fs::exists(path)) continue;
-      const YAML::Node trajectory = yaml::ParseFile(path);
-      const YAML::Node metadata = trajectory.IsMap() ? trajectory["metadata"] : YAML::Node();
-      CheckStudyDigest(path, metadata && metadata.IsMap() ? metadata["study"] : YAML::Node(),
-                       digest, record_matched);
+      CheckStudyFile(path, yaml::ParseFile(path, limits::kMaxTrajectoryFileBytes), digest,
+                     record_matched);
     }
   }
-  // This study's directory: finish an interrupted report write, then remove what killed
-  // writes left half-done.
-  CompletePendingWrite(Join(dir, "report.md"));
-  RemoveStaleTemporaries(dir);
+  // This study's directory, held: finish an interrupted report write, then remove what killed
+  // writes left half-done (their runs have no status file, so they run again).
+  RecoverDirectory(lock, dir, {"report.md"}, {"trajectories", "runs"});
   WriteRunRecord(record, command_line, resolved_config);
   const auto start = std::chrono::steady_clock::now();
   ExperimentSummary summary;
@@ -482,15 +539,15 @@ ExperimentSummary RunExperiment(const ExperimentOptions& options, const std::str
             const int trial = group.front().trial, method = group.front().method;
             std::optional<FlatTrajectory<double>> trajectory;
             std::vector<double> metrics;
-            std::string plan_error;
+            std::string plan_error, metrics_error;
             try {
               bool planned = false;
               trajectory =
                   TrialTrajectory(options, dir, trial, method, plan_in_workers, digest, &planned);
               if (planned) ++plans;
-              metrics =
-                  TrajectoryMetrics(options.observability, *trajectory,
-                                    options.PlannerRig(method, trial), options.estimator.prior);
+              metrics = TrajectoryMetrics(options.observability, *trajectory,
+                                          options.PlannerRig(method, trial),
+                                          options.estimator.prior, &metrics_error);
             } catch (const std::exception& e) {
               plan_error = std::string("trajectory: ") + e.what();
             }
@@ -498,7 +555,7 @@ ExperimentSummary RunExperiment(const ExperimentOptions& options, const std::str
             for (const RunSpec& run : group) {
               try {
                 if (!trajectory) throw Error(plan_error);
-                RunOne(options, dir, run, *trajectory, metrics,
+                RunOne(options, dir, run, *trajectory, metrics, metrics_error,
                        method_configs[static_cast<size_t>(run.method)], digest);
               } catch (const std::exception& e) {
                 ++failed;
@@ -552,47 +609,18 @@ std::vector<RunRow> CollectRuns(const ExperimentOptions& options, const std::str
     row.method = options.methods[static_cast<size_t>(run.method)].name;
     row.landmarks = run.landmarks;
     row.ok = IsOk(status);
+    // The report never refuses the directory's own files: a run recorded ok whose figures
+    // cannot be read, or are not finite (`metrics: .nan`, written before issue 28), is
+    // listed as failed.
     if (row.ok) {
-      row.acceleration_cost = yaml::ReadDouble(yaml::Require(status, "acceleration_cost", path),
-                                               path + ": acceleration_cost");
-      row.sse_p_IC = yaml::ReadDouble(yaml::Require(status, "sse_p_IC", path), path + ": sse_p_IC");
-      row.final_err_p =
-          yaml::ReadVector(yaml::Require(status, "final_err_p", path), path + ": final_err_p", 3);
-      row.final_err_p_norm = yaml::ReadDouble(yaml::Require(status, "final_err_p_norm", path),
-                                              path + ": final_err_p_norm");
-      row.final_err_q_deg = yaml::ReadDouble(yaml::Require(status, "final_err_q_deg", path),
-                                             path + ": final_err_q_deg");
-      // Runs of older versions recorded no metrics or σ.
-      row.sigmas.assign(SigmaColumnNames().size(), std::numeric_limits<double>::quiet_NaN());
-      const auto read3 = [&](const YAML::Node& node, const std::string& field, double scale,
-                             size_t at) {
-        if (!node || !node.IsSequence()) return;
-        const Eigen::VectorXd v = yaml::ReadVector(node, path + ": " + field, 3);
-        for (int i = 0; i < 3; ++i) row.sigmas[at + i] = scale * v(i);
-      };
-      read3(status["final_sigma_p_IC"], "final_sigma_p_IC", 1.0, 0);
-      read3(status["final_sigma_q_IC"], "final_sigma_q_IC", kRadToDeg, 3);
-      if (const YAML::Node p = status["predicted_sigma"]; p && p.IsMap()) {
-        read3(p["p_IC"], "predicted_sigma.p_IC", 1.0, 6);
-        read3(p["q_IC"], "predicted_sigma.q_IC", kRadToDeg, 9);
-      }
-      if (const YAML::Node b = status["batch"]; b && b.IsMap()) {
-        row.batch_status =
-            yaml::ReadString(yaml::Require(b, "status", path), path + ": batch.status");
-        if (row.batch_status != "failed") {
-          row.batch_err_p_norm = yaml::ReadDouble(yaml::Require(b, "final_err_p_norm", path),
-                                                  path + ": batch.final_err_p_norm");
-          row.batch_err_q_deg = yaml::ReadDouble(yaml::Require(b, "final_err_q_deg", path),
-                                                 path + ": batch.final_err_q_deg");
-          row.batch_sigma_p = yaml::ReadVector(yaml::Require(b, "final_sigma_p_IC", path),
-                                               path + ": batch.final_sigma_p_IC", 3);
-        }
-      }
-      const YAML::Node metrics = status["metrics"];
-      for (const std::string& name : TrajectoryMetricNames()) {
-        row.metrics.push_back(metrics && metrics.IsMap() && metrics[name]
-                                  ? yaml::ReadDouble(metrics[name], path + ": metrics." + name)
-                                  : std::numeric_limits<double>::quiet_NaN());
+      try {
+        ReadFigures(status, path, &row);
+      } catch (const Error&) {
+        RunRow failed;
+        failed.trial = row.trial;
+        failed.method = row.method;
+        failed.landmarks = row.landmarks;
+        row = failed;
       }
     }
     rows.push_back(row);

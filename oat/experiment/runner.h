@@ -50,6 +50,17 @@ YAML::Node ResolvedConfiguration(const ExperimentOptions& options);
 enum class RecordedStudy { kNone, kThis, kOther };
 RecordedStudy ReadRecordedStudy(const std::string& record_path, const std::string& resolved_text);
 
+/// The digest of a study, from its ResolvedConfiguration emitted as `resolved_text`: every
+/// run's status file records it as `study:` and every trajectory file as `metadata.study`,
+/// so that resume and merge check each file against the study (docs/experiment.md).
+std::string StudyDigest(const std::string& resolved_text);
+
+/// Throws Error naming `path` unless the study file `file` (a run's status or a trajectory,
+/// parsed from `path`) records the study `digest`. A file without a digest (made by an OAT
+/// before digests) is accepted only if the directory's record matched (`record_matched`).
+void CheckStudyFile(const std::string& path, const YAML::Node& file, const std::string& digest,
+                    bool record_matched);
+
 /// Runs the shard's runs not finished yet, then writes the report of every finished run
 /// in `directory`. First it takes the directory's lock (DirectoryLock: a second process on
 /// it gets Error), then records the study in DIR/experiment.run.yaml (with `command_line`),
@@ -73,11 +84,15 @@ std::vector<RunRow> CollectRuns(const ExperimentOptions& options, const std::str
 std::vector<TableRow> WriteReport(const ExperimentOptions& options, const std::string& directory);
 
 /// Merges the shard directories `sources` of the study `options` into `output`: every
-/// source must record this study (its experiment.run.yaml, ResolvedConfiguration), else
-/// Error names it. Run and trajectory files are copied; two copies of one file must agree,
-/// except that a finished run is kept over a failed one and two finished copies of a run
-/// may differ in their run time only. Then the report is written, and the record with
-/// `command_line`.
+/// source must record this study (its experiment.run.yaml, ResolvedConfiguration), and every
+/// run and trajectory file in a source or already in `output` must record its digest
+/// (CheckStudyFile), else Error names it before anything is written. Runs and trajectories
+/// are copied as units (a status or trajectory file with the CSV of the same name; nothing
+/// else, no temporary or journal); two copies of one unit must agree, except that a finished
+/// run is kept over a failed one and two finished copies of a run may differ in their run
+/// time only. The record (with `command_line`) is written first, so that a merge that fails
+/// part-way leaves a partial directory of this study, which a second merge or a resume
+/// completes; then the units, each CSV before its status file; then the report.
 void MergeExperiments(const ExperimentOptions& options, const std::vector<std::string>& sources,
                       const std::string& output, const std::string& command_line);
 

@@ -2,9 +2,7 @@
 // path, a dict or an ExperimentOptions, run, resumed or merged as `oat experiment` does.
 
 #include <filesystem>
-#include <mutex>
 #include <optional>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -40,51 +38,20 @@ experiment::ExperimentOptions StudyArg(py::handle config, const py::dict& fields
 
 std::string CommandLine(const std::string& what) { return "python: oat." + what; }
 
-// DirectoryLock excludes other processes only (within one, its locks share), so two Python
-// threads are kept off one directory here: the second call raises instead of running the
-// same runs twice at once.
-class ThreadClaim {
- public:
-  explicit ThreadClaim(const std::string& directory)
-      : key_(fs::weakly_canonical(fs::absolute(directory)).string()) {
-    const std::lock_guard<std::mutex> guard(Mutex());
-    if (!Claimed().insert(key_).second) {
-      throw Error(directory + ": another thread of this process is running a study in it");
-    }
-  }
-  ~ThreadClaim() {
-    const std::lock_guard<std::mutex> guard(Mutex());
-    Claimed().erase(key_);
-  }
-  ThreadClaim(const ThreadClaim&) = delete;
-  ThreadClaim& operator=(const ThreadClaim&) = delete;
-
- private:
-  static std::mutex& Mutex() {
-    static std::mutex mutex;
-    return mutex;
-  }
-  static std::set<std::string>& Claimed() {
-    static std::set<std::string> claimed;
-    return claimed;
-  }
-  std::string key_;
-};
-
 }  // namespace
 
 void BindExperiment(py::module_& m) {
   m.def(
       "run_experiment",
-      [](py::handle config, py::handle output_path, const std::string& shard,
-         std::optional<int> jobs, py::object progress, py::kwargs fields) {
+      [](py::handle config, py::handle output_path, const std::string& shard, py::handle jobs,
+         py::object progress, py::kwargs fields) {
         if (!progress.is_none() && !PyCallable_Check(progress.ptr())) {
           throw Error("progress: expected a callable progress(done, total) or None, got " +
                       std::string(py::repr(progress)));
         }
         const std::string output = PathArg(output_path, "output");
         experiment::ExperimentOptions options = StudyArg(config, fields);
-        if (jobs) options.jobs = *jobs;
+        if (!jobs.is_none()) options.jobs = IntArg(jobs, "jobs");
         options.Validate();
         const experiment::Shard s = experiment::Shard::Parse(shard, "shard");
         experiment::ProgressCallback callback;
@@ -97,7 +64,8 @@ void BindExperiment(py::module_& m) {
         experiment::ExperimentSummary summary;
         {
           py::gil_scoped_release release;
-          const ThreadClaim claim(output);
+          // Another thread's study, or merge, of this folder is refused (DirectoryLock).
+          const DirectoryLock lock(output);
           summary = experiment::RunExperiment(options, output, s, CommandLine("run_experiment"),
                                               callback);
         }
@@ -140,7 +108,6 @@ void BindExperiment(py::module_& m) {
         const std::string output = PathArg(output_path, "output");
         const experiment::ExperimentOptions options = config::ReadRecordedExperiment(sources[0]);
         py::gil_scoped_release release;
-        const ThreadClaim claim(output);
         const bool existed = fs::exists(output);
         const DirectoryLock lock(output);
         try {

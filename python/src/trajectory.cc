@@ -2,10 +2,12 @@
 // the observability metrics of one (oat.Objective, oat.metric, oat.predicted_std).
 
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "oat/common/error.h"
+#include "oat/common/file_io.h"
 #include "oat/common/yaml.h"
 #include "oat/objective/trajectory_objective.h"
 #include "oat/trajectory/acceleration_cost.h"
@@ -70,7 +72,50 @@ std::string PathArg(py::handle value, const std::string& field) {
   }
   const std::string path = py::str(py::module_::import("os").attr("fspath")(value));
   if (path.empty()) throw Error(field + ": expected a path, got ''");
+  CheckPathText(path, field);  // a NUL byte would cut the path short in C's file functions
   return path;
+}
+
+namespace {
+
+// Python's bool is an int (True == 1) and numpy's bool_ converts to one: neither is a number
+// here, as a YAML reader refuses `order: true`.
+bool IsBool(py::handle value) {
+  return PyBool_Check(value.ptr()) ||
+         std::string(py::str(py::type::of(value).attr("__name__"))) == "bool_";
+}
+
+[[noreturn]] void BadNumber(py::handle value, const std::string& field, const char* expected) {
+  throw Error(field + " = " + std::string(py::repr(value)) + ": expected " + expected + ", got a " +
+              std::string(py::str(py::type::of(value).attr("__name__"))));
+}
+
+}  // namespace
+
+int IntArg(py::handle value, const std::string& field) {
+  PyObject* object = value.ptr();
+  if (IsBool(value) || PyFloat_Check(object) || !PyIndex_Check(object)) {
+    BadNumber(value, field, "an integer");
+  }
+  const auto index = py::reinterpret_steal<py::object>(PyNumber_Index(object));
+  if (!index) throw py::error_already_set();
+  int overflow = 0;
+  const long long v = PyLong_AsLongLongAndOverflow(index.ptr(), &overflow);
+  if (overflow != 0 || v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max()) {
+    throw Error(field + " = " + std::string(py::str(index)) + ": out of range for an integer");
+  }
+  return static_cast<int>(v);
+}
+
+double FloatArg(py::handle value, const std::string& field) {
+  PyObject* object = value.ptr();
+  if (IsBool(value) || PyUnicode_Check(object) ||
+      !(PyFloat_Check(object) || PyIndex_Check(object) || PyNumber_Check(object))) {
+    BadNumber(value, field, "a number");
+  }
+  const double v = PyFloat_AsDouble(object);
+  if (v == -1.0 && PyErr_Occurred()) throw py::error_already_set();
+  return v;
 }
 
 py::object Namespace(const py::dict& fields) {
@@ -203,8 +248,10 @@ void BindTrajectory(py::module_& m) {
                          "[m, m, m, rad] with start time t0 [s] and knot spacing [s], and the "
                          "state and IMU input the quadrotor's flatness map gives along it "
                          "(docs/math.md §7).")
-      .def(py::init([](py::handle control_points, int order, double knot_spacing, double t0) {
-             return Trajectory(order, t0, knot_spacing,
+      .def(py::init([](py::handle control_points, py::handle order, py::handle knot_spacing,
+                       py::handle t0) {
+             return Trajectory(IntArg(order, "order"), FloatArg(t0, "t0"),
+                               FloatArg(knot_spacing, "knot_spacing"),
                                ControlPointsArg(control_points, "control_points"));
            }),
            py::arg("control_points"), py::arg("order") = 5, py::arg("knot_spacing") = 0.5,
@@ -247,8 +294,8 @@ void BindTrajectory(py::module_& m) {
               .c_str())
       .def(
           "sample_rate",
-          [](const Trajectory& self, double rate_hz) {
-            return SamplesObject(SampleTrajectory(self, rate_hz));
+          [](const Trajectory& self, py::handle rate_hz) {
+            return SamplesObject(SampleTrajectory(self, FloatArg(rate_hz, "rate_hz")));
           },
           py::arg("rate_hz"),
           "Samples at t0 + i / rate_hz [Hz] up to t_end: the rows of `oat trajectory sample "

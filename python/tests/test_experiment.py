@@ -74,6 +74,11 @@ def test_bad_arguments_raise_before_anything_runs(tmp_path):
         oat.run_experiment(TINY, "")
     with pytest.raises(oat.Error, match="sources: expected a list of shard folders"):
         oat.merge_experiments(str(tmp_path / "s1"), str(tmp_path / "m"))
+    # Issue 28: negative jobs are refused by the library's validation, and a bool is no count.
+    with pytest.raises(oat.Error, match=r"experiment.jobs = -5: must be in \[0, 1024\]"):
+        oat.run_experiment(TINY, str(tmp_path / "x"), jobs=-5)
+    with pytest.raises(oat.Error, match="jobs = True: expected an integer, got a bool"):
+        oat.run_experiment(TINY, str(tmp_path / "x"), jobs=True)
     assert not (tmp_path / "x").exists()
 
     def fails(done, total):
@@ -81,3 +86,44 @@ def test_bad_arguments_raise_before_anything_runs(tmp_path):
 
     with pytest.raises(KeyError, match="from the callback"):
         oat.run_experiment(TINY, str(tmp_path / "y"), progress=fails)
+
+
+def test_a_study_folder_is_one_threads_at_a_time(tmp_path):
+    # A merge (or a second study) of a folder that another thread's study holds is refused,
+    # as another process's is: the first study calls back while it holds the folder.
+    import threading
+
+    held, tried = threading.Event(), threading.Event()
+    errors = []
+
+    def progress(done, total):
+        if not held.is_set():
+            held.set()
+            tried.wait(timeout=60)
+
+    def study():
+        try:
+            oat.run_experiment(TINY, str(tmp_path / "d"), jobs=1, progress=progress)
+        except Exception as e:  # noqa: BLE001 - reported below
+            errors.append(e)
+
+    worker = threading.Thread(target=study)
+    worker.start()
+    assert held.wait(timeout=60)
+    try:
+        with pytest.raises(oat.Error, match="in use by another thread of this process"):
+            oat.merge_experiments([str(tmp_path / "d")], str(tmp_path / "m"))
+        with pytest.raises(oat.Error, match="in use by another thread of this process"):
+            oat.run_experiment(TINY, str(tmp_path / "d"))
+    finally:
+        tried.set()
+        worker.join()
+    assert not errors
+    oat.merge_experiments([str(tmp_path / "d")], str(tmp_path / "m"))  # once it is free
+    assert (tmp_path / "m" / "summary.csv").exists()
+
+
+def test_a_path_with_a_nul_byte_is_refused(tmp_path):
+    with pytest.raises(oat.Error, match=r"output = '.*x\\x00/\.\./y': the path holds a NUL byte"):
+        oat.run_experiment(TINY, str(tmp_path / "x") + "\0/../y")
+    assert list(tmp_path.iterdir()) == []
