@@ -173,31 +173,38 @@ std::string ReadOpenFile(int fd, std::uintmax_t size, std::uintmax_t max_bytes,
   }
 }
 
+/// What a file that is not a regular one is, for a message.
+std::string KindOf(mode_t mode) {
+  if (S_ISDIR(mode)) return "is a folder";
+  if (S_ISFIFO(mode)) return "is a FIFO";
+  if (S_ISSOCK(mode)) return "is a socket";
+  if (S_ISCHR(mode) || S_ISBLK(mode)) return "is a device";
+  return "is of another kind";
+}
+
 /// Opens `path` for reading without blocking (a FIFO in a file's place is refused, not waited
 /// on) and checks that it is a regular file of at most `max_bytes`; `follow` = false refuses
-/// a symbolic link too. Returns an invalid Fd for a missing file when `missing_ok`.
+/// a symbolic link too. Returns an invalid Fd for a missing file when `missing_ok`. Messages
+/// start "<noun> '<path>': ".
 Fd OpenRegular(const std::string& path, std::uintmax_t max_bytes, bool follow, bool missing_ok,
-               std::uintmax_t* size, int dir_fd = AT_FDCWD) {
+               std::uintmax_t* size, const std::string& noun = "file") {
+  const std::string where = noun + " '" + QuotePath(path) + "': ";
   const int flags = O_RDONLY | O_NONBLOCK | O_CLOEXEC | (follow ? 0 : O_NOFOLLOW);
-  Fd fd(::openat(dir_fd, path.c_str(), flags));
+  Fd fd(::open(path.c_str(), flags));
   if (!fd) {
     if ((errno == ENOENT || errno == ENOTDIR) && missing_ok) return Fd();
-    if (errno == ELOOP && !follow) throw Error("file '" + path + "': is a symbolic link");
+    if (errno == ELOOP && !follow) throw Error(where + "is a symbolic link, not a regular file");
     if (errno == ENOENT || errno == ENOTDIR) {
-      throw Error("file '" + path + "': does not exist or is not a regular file");
+      throw Error(where + "does not exist or is not a regular file");
     }
-    throw Error("file '" + path + "': cannot be opened for reading: " + ErrnoText());
+    throw Error(where + "cannot be opened for reading: " + ErrnoText());
   }
   struct stat info {};
-  if (::fstat(fd.get(), &info) != 0) {
-    throw Error("file '" + path + "': cannot stat it: " + ErrnoText());
-  }
-  if (!S_ISREG(info.st_mode)) {
-    throw Error("file '" + path + "': does not exist or is not a regular file");
-  }
+  if (::fstat(fd.get(), &info) != 0) throw Error(where + "cannot stat it: " + ErrnoText());
+  if (!S_ISREG(info.st_mode)) throw Error(where + KindOf(info.st_mode) + ", not a regular file");
   const auto bytes = static_cast<std::uintmax_t>(info.st_size);
   if (bytes > max_bytes) {
-    throw Error("file '" + path + "': " + std::to_string(bytes) + " bytes, more than the " +
+    throw Error(where + std::to_string(bytes) + " bytes, more than the " +
                 std::to_string(max_bytes) +
                 " this kind of file may hold (docs/file_formats.md, \"Limits\")");
   }
@@ -226,20 +233,23 @@ bool IsPlainName(std::string_view name) {
 /// where the staged file, if still there, is a regular file and the target is not a folder.
 /// Throws Error naming the journal otherwise.
 std::optional<std::vector<JournalEntry>> ReadJournal(const std::string& journal_path) {
+  constexpr std::string_view kNothingRenamed =
+      "; nothing was renamed (remove the journal if OAT did not write it; "
+      "docs/file_formats.md, \"Atomic results\")";
   const auto refuse = [&](const std::string& what) -> Error {
     return Error("journal '" + QuotePath(journal_path) + "': " + what +
-                 "; nothing was renamed (remove the journal if OAT did not write it; "
-                 "docs/file_formats.md, \"Atomic results\")");
+                 std::string(kNothingRenamed));
   };
   std::string text;
   try {
     std::uintmax_t size = 0;
     const Fd fd = OpenRegular(journal_path, kMaxJournalBytes, /*follow=*/false,
-                              /*missing_ok=*/true, &size);
+                              /*missing_ok=*/true, &size, "journal");
     if (!fd) return std::nullopt;
     text = ReadOpenFile(fd.get(), size, kMaxJournalBytes, journal_path);
   } catch (const Error& e) {
-    throw refuse(e.what());  // a symbolic link, a FIFO, a folder, too large
+    // A symbolic link, a FIFO, a folder, too large: the message names the journal already.
+    throw Error(e.what() + std::string(kNothingRenamed));
   }
   std::vector<std::string_view> lines;
   for (std::string_view rest = text; !rest.empty();) {
@@ -279,8 +289,10 @@ std::optional<std::vector<JournalEntry>> ReadJournal(const std::string& journal_
     struct stat info {};
     if (::lstat((folder / staged).c_str(), &info) == 0) {
       if (!S_ISREG(info.st_mode)) {
-        throw refuse(where + ": the staged '" + staged +
-                     "' is not a regular file (a symbolic link, folder or FIFO)");
+        throw refuse(
+            where + ": the staged '" + staged + "' " +
+            (S_ISLNK(info.st_mode) ? std::string("is a symbolic link") : KindOf(info.st_mode)) +
+            ", not a regular file");
       }
     } else if (errno != ENOENT) {
       throw refuse(where + ": cannot stat '" + staged + "': " + ErrnoText());

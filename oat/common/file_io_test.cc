@@ -296,14 +296,14 @@ TEST_F(HostileJournalTest, AStagedSymbolicLink) {
   fs::remove(Path("t.yaml.tmp.ABCDEF"));
   fs::create_symlink(outside_ / "f", Path("t.yaml.tmp.ABCDEF"));
   WriteFileAtomically(Path("t.yaml.commit"), Journal({{"t.yaml.tmp.ABCDEF", "t.yaml"}}));
-  ExpectRefused("is not a regular file");
+  ExpectRefused("not a regular file");
 }
 
 TEST_F(HostileJournalTest, AStagedFolderOrATargetFolder) {
   fs::remove(Path("t.yaml.tmp.ABCDEF"));
   fs::create_directories(Path("t.yaml.tmp.ABCDEF/inner"));
   WriteFileAtomically(Path("t.yaml.commit"), Journal({{"t.yaml.tmp.ABCDEF", "t.yaml"}}));
-  ExpectRefused("is not a regular file");
+  ExpectRefused("not a regular file");
   fs::create_directories(Path("empty"));
   WriteFileAtomically(Path("empty.tmp.ABCDEF"), "x");
   WriteFileAtomically(Path("t.yaml.commit"), Journal({{"empty.tmp.ABCDEF", "empty"}}));
