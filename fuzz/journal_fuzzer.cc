@@ -98,7 +98,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto outside_before = Snapshot(outside);
   oat::fuzz::Refusable([&] {
     const oat::DirectoryLock lock(folder.string());
-    oat::RecoverDirectory(lock, folder.string(), {"t.yaml"}, {"sub"});
+    oat::RecoverDirectory(lock, folder.string(), {{"t.yaml", "t.yaml.run.yaml"}}, {"sub"});
   });
   if (Snapshot(outside) != outside_before) std::abort();
   for (const auto& [path, entry] : Snapshot(folder)) {

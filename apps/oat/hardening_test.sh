@@ -277,5 +277,59 @@ fails_with "a foreign report.md.commit: the resume refuses it" "report.md.commit
 check "... nothing renamed" grep -qx data "$dir/v/f"
 rm "$dir/exp/report.md.commit"
 
+# ---- second pass, adversarial review: what it found, refused ----
+mkfifo "$dir/myfifo"
+fails_with "-o a FIFO is not replaced" "-o '$dir/myfifo': is a FIFO, not a regular file; not replaced" \
+  "$oat" metric "$dir/t.yaml" -o "$dir/myfifo"
+check "... it is still a FIFO" test -p "$dir/myfifo"
+if mknod "$dir/mynull" c 1 3 2>/dev/null; then
+  fails_with "-o a device node is not replaced" "is a device, not a regular file" \
+    "$oat" trajectory sample "$dir/t.yaml" -o "$dir/mynull"
+  check "... it is still a device" test -c "$dir/mynull"
+fi
+echo "old log line" > "$dir/log"
+fails_with "-o /dev/stdout (into a log file) is refused" "-o '/dev/stdout': below /dev or /proc" \
+  sh -c "'$oat' trajectory random --seed 3 -o /dev/stdout >> '$dir/log'"
+check "... the log is intact" grep -qx "old log line" "$dir/log"
+mkdir -p "$dir/j1" && cp "$dir/t.yaml" "$dir/j1/t.yaml" && echo evil > "$dir/j1/t.yaml.tmp.ABCDEF"
+printf '%s\n%s\t%s\n# end of journal\n' "$journal_header" t.yaml.tmp.ABCDEF t.yaml > "$dir/j1/out.json.commit"
+fails_with "a journal renaming onto another file of its folder" "does not name the journal's own file first ('out.json')" \
+  "$oat" metric "$dir/j1/t.yaml" -o "$dir/j1/out.json"
+check "... the input is intact" cmp "$dir/j1/t.yaml" "$dir/t.yaml"
+fails_with "-o an input's run record" "is the same file as the input trajectory's run record" \
+  "$oat" trajectory sample "$dir/t.yaml" -o "$dir/t.yaml.run.yaml"
+fails_with "-o an input's journal name" "a name of OAT's own (a journal" \
+  "$oat" trajectory sample "$dir/t.yaml" -o "$dir/s3.csv" --tum "$dir/t.yaml.commit"
+fails_with "--tum at the set's own journal" "a name of OAT's own" \
+  "$oat" trajectory sample "$dir/t.yaml" -o "$dir/s3.csv" --tum "$dir/s3.csv.commit"
+fails_with "-o inside the dataset of --calibration" "lies inside the input --calibration's dataset" \
+  "$oat" metric "$dir/t.yaml" --calibration "$dir/ds/calibration.yaml" -o "$dir/ds/x.json"
+mkdir -p "$dir/user/runs/mine" && echo p > "$dir/user/notes.tmp.backup" && echo p > "$dir/user/runs/mine/data.tmp.v2save"
+fails_with "experiment -o a folder of the user's" "holds 'notes.tmp.backup', which an experiment does not write" \
+  "$oat" experiment "$dir/one.yaml" -o "$dir/user" --no-figures --no-statistics
+check "... its files are kept" test -s "$dir/user/notes.tmp.backup" -a -s "$dir/user/runs/mine/data.tmp.v2save"
+fails_with "experiment -o a dataset" "which an experiment does not write" \
+  "$oat" experiment "$dir/one.yaml" -o "$dir/ds" --no-figures --no-statistics
+cp -r "$dir/exp" "$dir/exp_j"
+cp "$dir/exp_j/runs/trial_0/random_lm4.yaml" "$dir/exp_j/runs/trial_0/random_lm4.yaml.tmp.QQQQQQ"
+cp "$dir/exp_o/runs/trial_0/random_lm4.yaml" "$dir/exp_j/runs/trial_0/random_lm4.yaml"
+printf '%s\n%s\t%s\n# end of journal\n' "$journal_header" random_lm4.yaml.tmp.QQQQQQ random_lm4.yaml > "$dir/exp_j/runs/trial_0/random_lm4.yaml.commit"
+fails_with "a journal masking another study's run in runs/ (resume)" "OAT writes no journal there" \
+  "$oat" experiment "$dir/one.yaml" -o "$dir/exp_j" --no-figures --no-statistics
+fails_with "... (merge)" "OAT writes no journal in a study's runs/" \
+  "$oat" experiment merge "$dir/exp_j" -o "$dir/merged_jj" --no-figures --no-statistics
+cp -r "$dir/exp" "$dir/exp_c" && cp "$dir/exp_o/runs/trial_0/random_lm4.csv" "$dir/exp_c/runs/trial_0/"
+fails_with "merge: another study's CSV beside this study's status" "random_lm4.csv: not the CSV its" \
+  "$oat" experiment merge "$dir/exp_c" -o "$dir/merged_c" --no-figures --no-statistics
+check "resume: another study's CSV: the run is flown again" \
+  "$oat" experiment "$dir/one.yaml" -o "$dir/exp_c" --no-figures --no-statistics
+check "... to this study's CSV" cmp "$dir/exp_c/runs/trial_0/random_lm4.csv" "$dir/exp/runs/trial_0/random_lm4.csv"
+cp -r "$dir/exp" "$dir/exp_l" && ln -sf "$dir/exp_o/runs/trial_0/random_lm4.csv" "$dir/exp_l/runs/trial_0/random_lm4.csv"
+fails_with "merge: a symlinked CSV in a shard" "a symbolic link or not a regular file where a study writes one" \
+  "$oat" experiment merge "$dir/exp_l" -o "$dir/merged_l" --no-figures --no-statistics
+fails_with "merge -o inside a source" "lie one inside the other" \
+  "$oat" experiment merge "$dir/exp" -o "$dir/exp/inner" --no-figures --no-statistics
+check "... nothing made there" test ! -e "$dir/exp/inner"
+
 if [ "$failures" -ne 0 ]; then echo "$failures hardening check(s) failed"; exit 1; fi
 echo "all hardening checks passed"

@@ -91,10 +91,42 @@ void CreateParent(const fs::path& target) {
   }
 }
 
+/// What a file that is not a regular one is, for a message.
+std::string KindOf(mode_t mode) {
+  if (S_ISDIR(mode)) return "is a folder";
+  if (S_ISFIFO(mode)) return "is a FIFO";
+  if (S_ISSOCK(mode)) return "is a socket";
+  if (S_ISCHR(mode) || S_ISBLK(mode)) return "is a device";
+  return "is of another kind";
+}
+
+/// Throws Error unless `path` may be written as a regular file by rename: not below /dev or
+/// /proc (`-o /dev/stdout` would replace the file stdout goes to, or a device node), and not
+/// a FIFO, device or socket already (a rename would replace it; /dev/null is one).
+void CheckWritable(const std::string& path, const std::string& noun) {
+  CheckPathText(path, noun);
+  const fs::path absolute = fs::absolute(path).lexically_normal();
+  const auto below = [&](const char* root) {
+    const fs::path relative = absolute.lexically_relative(root);
+    return !relative.empty() && *relative.begin() != "..";
+  };
+  if (below("/dev") || below("/proc")) {
+    throw Error(noun + " '" + QuotePath(path) +
+                "': below /dev or /proc; OAT writes regular files (give a file name; to see a "
+                "result on the terminal, write it to a file and print that)");
+  }
+  struct stat info {};
+  if (::lstat(path.c_str(), &info) == 0 && !S_ISREG(info.st_mode) && !S_ISLNK(info.st_mode) &&
+      !S_ISDIR(info.st_mode)) {
+    throw Error(noun + " '" + QuotePath(path) + "': " + KindOf(info.st_mode) +
+                ", not a regular file; not replaced (give a file name)");
+  }
+}
+
 /// Writes `contents` to a new temporary beside `path` (mode 0644, fsynced) and returns its
 /// name; throws Error naming `path`, leaving no temporary, on failure.
 std::string WriteTemporary(const std::string& path, const std::string& contents) {
-  CheckPathText(path, "file");
+  CheckWritable(path, "file");
   CreateParent(fs::path(path));
   MaybeInjectFailure(path);
   std::string tmp = path + std::string(kStagedInfix) + "XXXXXX";
@@ -145,6 +177,9 @@ std::string PrimaryOf(const std::string& path) {
   return path;
 }
 
+/// The run record beside a result (run_record.h's naming).
+std::string RecordPathOf(const std::string& primary) { return primary + kRecordSuffix; }
+
 /// The folder a path's file lives in ("." for a bare name).
 fs::path FolderOf(const std::string& path) {
   const fs::path parent = fs::path(path).parent_path();
@@ -171,15 +206,6 @@ std::string ReadOpenFile(int fd, std::uintmax_t size, std::uintmax_t max_bytes,
     }
     text.append(buffer, static_cast<size_t>(n));
   }
-}
-
-/// What a file that is not a regular one is, for a message.
-std::string KindOf(mode_t mode) {
-  if (S_ISDIR(mode)) return "is a folder";
-  if (S_ISFIFO(mode)) return "is a FIFO";
-  if (S_ISSOCK(mode)) return "is a socket";
-  if (S_ISCHR(mode) || S_ISBLK(mode)) return "is a device";
-  return "is of another kind";
 }
 
 /// Opens `path` for reading without blocking (a FIFO in a file's place is refused, not waited
@@ -232,7 +258,8 @@ bool IsPlainName(std::string_view name) {
 /// rename of a staged temporary of a plain file name in the journal's folder onto that file,
 /// where the staged file, if still there, is a regular file and the target is not a folder.
 /// Throws Error naming the journal otherwise.
-std::optional<std::vector<JournalEntry>> ReadJournal(const std::string& journal_path) {
+std::optional<std::vector<JournalEntry>> ReadJournal(
+    const std::string& journal_path, const std::vector<std::string>& allowed_targets = {}) {
   constexpr std::string_view kNothingRenamed =
       "; nothing was renamed (remove the journal if OAT did not write it; "
       "docs/file_formats.md, \"Atomic results\")";
@@ -283,6 +310,13 @@ std::optional<std::vector<JournalEntry>> ReadJournal(const std::string& journal_
     for (const JournalEntry& other : entries) {
       if (other.target == target) throw refuse(where + " renames onto '" + target + "' twice");
     }
+    // A journal belongs to its primary file: it names it first, and a writer completes only
+    // a journal of the set it writes itself.
+    const std::string primary = fs::path(journal_path).filename().string();
+    if (entries.empty() && target + kJournalSuffix != primary) {
+      throw refuse(where + " does not name the journal's own file first ('" +
+                   primary.substr(0, primary.size() - std::string(kJournalSuffix).size()) + "')");
+    }
     if (entries.size() == kMaxJournalEntries) {
       throw refuse("lists more than " + std::to_string(kMaxJournalEntries) + " files");
     }
@@ -294,11 +328,19 @@ std::optional<std::vector<JournalEntry>> ReadJournal(const std::string& journal_
             (S_ISLNK(info.st_mode) ? std::string("is a symbolic link") : KindOf(info.st_mode)) +
             ", not a regular file");
       }
+      if (info.st_nlink > 1) {
+        throw refuse(where + ": the staged '" + staged +
+                     "' has other hard links (OAT's staged files have none)");
+      }
     } else if (errno != ENOENT) {
       throw refuse(where + ": cannot stat '" + staged + "': " + ErrnoText());
     }
     if (::lstat((folder / target).c_str(), &info) == 0 && S_ISDIR(info.st_mode)) {
       throw refuse(where + ": the target '" + target + "' is a folder");
+    }
+    if (!allowed_targets.empty() && std::find(allowed_targets.begin(), allowed_targets.end(),
+                                              target) == allowed_targets.end()) {
+      throw refuse(where + " renames onto '" + target + "', which is not a file of its set");
     }
     entries.push_back({staged, target});
   }
@@ -306,10 +348,10 @@ std::optional<std::vector<JournalEntry>> ReadJournal(const std::string& journal_
 }
 
 /// Completes the interrupted set of `journal_path`, whose writer holds the folder: renames
-/// what the checked journal lists (an entry whose staged file is gone was renamed already),
-/// then removes the journal.
-void CompleteJournal(const std::string& journal_path) {
-  const std::optional<std::vector<JournalEntry>> entries = ReadJournal(journal_path);
+/// what the checked journal lists, every target one of the file names `set` (an entry whose
+/// staged file is gone was renamed already), then removes the journal.
+void CompleteJournal(const std::string& journal_path, const std::vector<std::string>& set) {
+  const std::optional<std::vector<JournalEntry>> entries = ReadJournal(journal_path, set);
   if (!entries) return;
   const fs::path folder = FolderOf(journal_path);
   const Fd dir(::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
@@ -417,10 +459,11 @@ void CheckPathText(std::string_view path, std::string_view role) {
 }
 
 std::string ResolvePath(const std::string& path, std::string_view role) {
-  CheckPathText(path, role);
+  CheckWritable(path, std::string(role));
   std::error_code ec;
   const fs::path resolved = fs::weakly_canonical(fs::absolute(path), ec);
   if (ec) throw Error(std::string(role) + " = '" + path + "': cannot resolve it: " + ec.message());
+  CheckWritable(resolved.string(), std::string(role));
   const fs::path cwd = fs::current_path(ec);
   if (!ec) {
     const fs::path relative = resolved.lexically_relative(cwd);
@@ -488,9 +531,12 @@ void WriteFilesAtomically(const std::vector<FileContents>& files) {
                   folder.string() + "')");
     }
   }
+  std::vector<std::string> names;  // the set's file names, which its journal may rename onto
+  for (const auto& [path, contents] : files) names.push_back(fs::path(path).filename().string());
+  names.push_back(fs::path(RecordPathOf(primary)).filename().string());
   const FolderWriteLock lock(folder);
   // This writer holds the folder: an interrupted set of the same primary is completed first.
-  CompleteJournal(JournalPath(primary));
+  CompleteJournal(JournalPath(primary), names);
   // Every rename after the journal must succeed: a directory in a file's place is refused
   // before anything is staged.
   for (const auto& [path, contents] : files) {
@@ -517,7 +563,7 @@ void WriteFilesAtomically(const std::vector<FileContents>& files) {
     throw;
   }
   // Committed: from here on the new set is what a reader sees.
-  CompleteJournal(JournalPath(primary));
+  CompleteJournal(JournalPath(primary), names);
 }
 
 void StagedDirectory::CheckReplaceable(const std::string& directory,
@@ -666,41 +712,70 @@ bool DirectoryLock::Holds(const std::string& directory) const {
 }
 
 void RecoverDirectory(const DirectoryLock& lock, const std::string& directory,
-                      const std::vector<std::string>& primaries,
+                      const std::vector<std::vector<std::string>>& sets,
                       const std::vector<std::string>& subfolders) {
   if (!lock.Holds(directory)) {
     throw Error("directory '" + directory + "': recovering it needs its lock (DirectoryLock)");
   }
-  // Every journal is checked before any is completed: a foreign one renames nothing.
-  for (const std::string& name : primaries)
-    ReadJournal(JournalPath((fs::path(directory) / name).string()));
-  for (const std::string& name : primaries)
-    CompleteJournal(JournalPath((fs::path(directory) / name).string()));
-  // What killed writes left: regular files of the staged naming (never a link's target, and
-  // never a staging folder's contents, which are not walked into).
-  const auto remove_stale = [](const fs::directory_entry& entry) {
-    std::error_code ec;
-    if (entry.is_regular_file(ec) && !entry.is_symlink(ec) &&
-        IsStagedTemporary(entry.path().filename().string())) {
-      fs::remove(entry.path(), ec);
+  const auto journal_of = [&](const std::vector<std::string>& set) {
+    return JournalPath((fs::path(directory) / set.front()).string());
+  };
+  // OAT writes no set in the subfolders: a journal there is not OAT's (it would make a read
+  // see another file than the one recovery leaves).
+  std::error_code ec;
+  const auto walk = [&](const auto& visit) {
+    for (const std::string& sub : subfolders) {
+      const fs::path root = fs::path(directory) / sub;
+      if (!fs::is_directory(fs::symlink_status(root, ec))) continue;
+      for (auto it = fs::recursive_directory_iterator(root, ec);
+           it != fs::recursive_directory_iterator(); it.increment(ec)) {
+        if (ec) break;
+        if (it->is_directory(ec) && !it->is_symlink(ec) &&
+            IsStagedTemporary(it->path().filename().string())) {
+          it.disable_recursion_pending();  // a staging folder's contents are not walked
+          continue;
+        }
+        visit(*it);
+      }
     }
   };
-  std::error_code ec;
-  for (const fs::directory_entry& entry : fs::directory_iterator(directory, ec))
-    remove_stale(entry);
-  for (const std::string& sub : subfolders) {
-    const fs::path root = fs::path(directory) / sub;
-    if (!fs::is_directory(fs::symlink_status(root, ec))) continue;
-    for (auto it = fs::recursive_directory_iterator(root, ec);
-         it != fs::recursive_directory_iterator(); it.increment(ec)) {
-      if (ec) break;
-      if (it->is_directory(ec) && IsStagedTemporary(it->path().filename().string())) {
-        it.disable_recursion_pending();
-        continue;
+  walk([&](const fs::directory_entry& entry) {
+    if (entry.path().extension() == kJournalSuffix) {
+      throw Error("journal '" + entry.path().string() +
+                  "': OAT writes no journal there (its files are written one by one); nothing "
+                  "was renamed (remove it if OAT did not write it)");
+    }
+  });
+  // Every journal is checked before any is completed: a foreign one renames nothing.
+  for (const std::vector<std::string>& set : sets) ReadJournal(journal_of(set), set);
+  for (const std::vector<std::string>& set : sets) CompleteJournal(journal_of(set), set);
+  // What killed writes left: regular files of the staged naming whose target is one of the
+  // folder's own files (a set's, or in a subfolder any), never a link's target. A staged file
+  // that another journal names is kept: that journal is not this owner's to complete.
+  std::vector<std::string> named;
+  for (const auto& entry : fs::directory_iterator(directory, ec)) {
+    if (entry.path().extension() != kJournalSuffix) continue;
+    try {
+      if (const auto entries = ReadJournal(entry.path().string())) {
+        for (const JournalEntry& e : *entries) named.push_back(e.staged);
       }
-      remove_stale(*it);
+    } catch (const Error&) {
     }
   }
+  const auto stale_of = [&](const fs::directory_entry& entry,
+                            const std::vector<std::string>* targets) {
+    const std::string name = entry.path().filename().string();
+    if (!entry.is_regular_file(ec) || entry.is_symlink(ec) || !IsStagedTemporary(name)) return;
+    const std::string target = name.substr(0, name.size() - kStagedInfix.size() - 6);
+    if (targets != nullptr && std::find(targets->begin(), targets->end(), target) == targets->end())
+      return;
+    if (std::find(named.begin(), named.end(), name) != named.end()) return;
+    fs::remove(entry.path(), ec);
+  };
+  std::vector<std::string> own;
+  for (const std::vector<std::string>& set : sets) own.insert(own.end(), set.begin(), set.end());
+  for (const auto& entry : fs::directory_iterator(directory, ec)) stale_of(entry, &own);
+  walk([&](const fs::directory_entry& entry) { stale_of(entry, nullptr); });
 }
 
 void CheckOutputsAreNotInputs(const std::vector<CommandPath>& inputs,

@@ -144,12 +144,14 @@ class DirectoryLock {
 };
 
 /// The writer's side of a folder it owns: completes the interrupted WriteFilesAtomically of
-/// every set whose primary file is `<directory>/<name>` for `name` in `primaries`, then
-/// removes the staged temporaries (IsStagedTemporary) that killed writes left in `directory`
-/// and, recursively, in its subfolders `subfolders`. Throws Error unless `lock` holds
-/// `directory`, and, before renaming anything, naming a journal that is not OAT's.
+/// each of `sets` (the file names of one set, its primary first; its journal may rename onto
+/// those names only), then removes the staged temporaries (IsStagedTemporary) that killed
+/// writes left of those files in `directory` and of any file in its subfolders `subfolders`
+/// (recursively; a staged file another journal names is kept). Throws Error unless `lock`
+/// holds `directory`, and, before renaming anything, naming a journal that is not OAT's or
+/// lies in a subfolder (OAT writes none there).
 void RecoverDirectory(const DirectoryLock& lock, const std::string& directory,
-                      const std::vector<std::string>& primaries,
+                      const std::vector<std::vector<std::string>>& sets,
                       const std::vector<std::string>& subfolders);
 
 /// For tests of the failure paths: the write after the next `writes` file writes (of any

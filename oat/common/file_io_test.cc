@@ -140,7 +140,7 @@ TEST_F(AtomicUnitTest, AnInterruptedSetIsReadNewButCompletedOnlyByAWriter) {
   EXPECT_EQ(Entries(), interrupted);  // nothing renamed by the reads
   {
     const DirectoryLock lock(dir_.string());
-    RecoverDirectory(lock, dir_.string(), {"r.yaml"}, {});
+    RecoverDirectory(lock, dir_.string(), {{"r.yaml", "r.yaml.run.yaml"}}, {});
   }
   EXPECT_EQ(Entries(), (std::vector<std::string>{"r.yaml", "r.yaml.run.yaml"}));
   EXPECT_EQ(ReadFile(Path("r.yaml")), "new");
@@ -179,7 +179,7 @@ TEST_F(AtomicUnitTest, ConcurrentWritersOfOneSetTakeTurns) {
 TEST_F(AtomicUnitTest, RecoveryNeedsTheFoldersLock) {
   EXPECT_THAT(oat::testing::ErrorOf([&] {
                 const DirectoryLock other(Path("other"));
-                RecoverDirectory(other, dir_.string(), {"r.yaml"}, {});
+                RecoverDirectory(other, dir_.string(), {{"r.yaml"}}, {});
               }),
               ::testing::HasSubstr("needs its lock"));
 }
@@ -187,17 +187,20 @@ TEST_F(AtomicUnitTest, RecoveryNeedsTheFoldersLock) {
 // Stale temporaries of killed writes go, in the folder and the named subfolders; a user's
 // file of a similar name, a link and a staging folder's contents stay.
 TEST_F(AtomicUnitTest, RecoveryRemovesOnlyStagedTemporaries) {
-  for (const char* name : {"a.csv.tmp.Xy12Z9", "runs/t/b.yaml.tmp.000000", "keep.tmp.12345",
-                           "keep.tmp.ABCDE!", "runs/t/c.yaml", "ds.tmp.ABCDEF/imu.csv"}) {
+  for (const char* name :
+       {"a.csv.tmp.Xy12Z9", "runs/t/b.yaml.tmp.000000", "keep.tmp.12345", "keep.tmp.ABCDE!",
+        "runs/t/c.yaml", "ds.tmp.ABCDEF/imu.csv", "notes.txt.tmp.AAAAAA"}) {
     WriteFileAtomically(Path(name), "x");
   }
   fs::create_symlink(Path("keep.tmp.12345"), Path("link.tmp.QWERTY"));
   {
     const DirectoryLock lock(dir_.string());
-    RecoverDirectory(lock, dir_.string(), {}, {"runs"});
+    RecoverDirectory(lock, dir_.string(), {{"a.csv"}, {"keep"}}, {"runs"});
   }
-  EXPECT_EQ(Entries(), (std::vector<std::string>{"ds.tmp.ABCDEF", "keep.tmp.12345",
-                                                 "keep.tmp.ABCDE!", "link.tmp.QWERTY", "runs"}));
+  // notes.txt's staged naming is kept: it is not a file of the owner's sets.
+  EXPECT_EQ(Entries(),
+            (std::vector<std::string>{"ds.tmp.ABCDEF", "keep.tmp.12345", "keep.tmp.ABCDE!",
+                                      "link.tmp.QWERTY", "notes.txt.tmp.AAAAAA", "runs"}));
   EXPECT_TRUE(fs::exists(Path("runs/t/c.yaml")));
   EXPECT_FALSE(fs::exists(Path("runs/t/b.yaml.tmp.000000")));
   EXPECT_TRUE(fs::exists(Path("ds.tmp.ABCDEF/imu.csv")));
@@ -261,7 +264,7 @@ class HostileJournalTest : public AtomicUnitTest {
                                  ::testing::HasSubstr(why)));
     EXPECT_THAT(oat::testing::ErrorOf([&] {
                   const DirectoryLock lock(dir_.string());
-                  RecoverDirectory(lock, dir_.string(), {"t.yaml"}, {});
+                  RecoverDirectory(lock, dir_.string(), {{"t.yaml", "t.yaml.run.yaml"}}, {});
                 }),
                 ::testing::HasSubstr(why));
     EXPECT_EQ(Snapshot(), before);
@@ -292,6 +295,25 @@ TEST_F(HostileJournalTest, ARenameOfAnotherFile) {
   ExpectRefused("is not a staged temporary");
 }
 
+// A journal of one result may not rename onto another file of the folder (the issue's
+// second pass found out.json.commit renaming over the command's input t.yaml).
+TEST_F(HostileJournalTest, ARenameOntoAFileOutsideItsSet) {
+  WriteFileAtomically(Path("out.json.commit"), Journal({{"t.yaml.tmp.ABCDEF", "t.yaml"}}));
+  const auto before = Snapshot();
+  EXPECT_THAT(oat::testing::ErrorOf([&] {
+                WriteFilesAtomically({{Path("out.json"), "{}"}, {Path("out.json.run.yaml"), "r"}});
+              }),
+              ::testing::HasSubstr("does not name the journal's own file first ('out.json')"));
+  WriteFileAtomically(Path("out.json.commit"), Journal({{"out.json.tmp.ABCDEF", "out.json"},
+                                                        {"t.yaml.tmp.ABCDEF", "t.yaml"}}));
+  WriteFileAtomically(Path("out.json.tmp.ABCDEF"), "staged");
+  EXPECT_THAT(oat::testing::ErrorOf([&] {
+                WriteFilesAtomically({{Path("out.json"), "{}"}, {Path("out.json.run.yaml"), "r"}});
+              }),
+              ::testing::HasSubstr("renames onto 't.yaml', which is not a file of its set"));
+  EXPECT_EQ(ReadFile(Path("t.yaml")), "trajectory");
+}
+
 TEST_F(HostileJournalTest, AStagedSymbolicLink) {
   fs::remove(Path("t.yaml.tmp.ABCDEF"));
   fs::create_symlink(outside_ / "f", Path("t.yaml.tmp.ABCDEF"));
@@ -306,7 +328,8 @@ TEST_F(HostileJournalTest, AStagedFolderOrATargetFolder) {
   ExpectRefused("not a regular file");
   fs::create_directories(Path("empty"));
   WriteFileAtomically(Path("empty.tmp.ABCDEF"), "x");
-  WriteFileAtomically(Path("t.yaml.commit"), Journal({{"empty.tmp.ABCDEF", "empty"}}));
+  WriteFileAtomically(Path("t.yaml.commit"),
+                      Journal({{"t.yaml.tmp.ZZZZZZ", "t.yaml"}, {"empty.tmp.ABCDEF", "empty"}}));
   ExpectRefused("is a folder");
 }
 
@@ -421,6 +444,25 @@ TEST_F(AtomicUnitTest, AnotherThreadIsRefusedADirectoryThisOneHolds) {
   // The holder's own writes into it are covered by its lock (no wait on itself).
   WriteFilesAtomically({{Path("exp/r.md"), "report"}, {Path("exp/s.csv"), "summary"}});
   EXPECT_EQ(ReadFile(Path("exp/r.md")), "report");
+}
+
+// A rename would replace a FIFO, a device (a copy of /dev/null here) or what /dev/stdout
+// leads to: none is written.
+TEST_F(AtomicUnitTest, NoWriteReplacesAFifoADeviceOrAPathBelowDev) {
+  ASSERT_EQ(::mkfifo(Path("fifo").c_str(), 0644), 0);
+  EXPECT_THAT(oat::testing::ErrorOf([&] { WriteFileAtomically(Path("fifo"), "x"); }),
+              ::testing::HasSubstr("is a FIFO, not a regular file; not replaced"));
+  EXPECT_THAT(oat::testing::ErrorOf([&] { ResolvePath(Path("fifo"), "-o"); }),
+              ::testing::HasSubstr("is a FIFO"));
+  for (const char* path : {"/dev/stdout", "/dev/null", "/proc/self/fd/1"}) {
+    EXPECT_THAT(oat::testing::ErrorOf([&] { ResolvePath(path, "-o"); }),
+                ::testing::HasSubstr("below /dev or /proc"))
+        << path;
+    EXPECT_THAT(oat::testing::ErrorOf([&] { WriteFileAtomically(path, "x"); }),
+                ::testing::HasSubstr("below /dev or /proc"))
+        << path;
+  }
+  EXPECT_TRUE(fs::is_fifo(Path("fifo")));
 }
 
 TEST_F(AtomicUnitTest, ASetLiesInOneFolder) {

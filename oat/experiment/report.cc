@@ -11,6 +11,7 @@
 
 #include "oat/common/error.h"
 #include "oat/common/file_io.h"
+#include "oat/common/limits.h"
 #include "oat/common/run_record.h"
 #include "oat/common/yaml.h"
 #include "oat/experiment/runner.h"
@@ -260,6 +261,14 @@ std::vector<TableRow> WriteReport(const ExperimentOptions& options, const std::s
 
 namespace {
 
+/// A study's files are read within these: a trajectory file's cap (a run's status is far
+/// smaller), and a trajectory's samples at the most experiment.sample_rate allows (1e6 rows of
+/// ~410 bytes; a run's errors CSV is smaller).
+constexpr std::uintmax_t kMaxStudyYamlBytes =
+    static_cast<std::uintmax_t>(limits::kMaxTrajectoryFileBytes);
+constexpr std::uintmax_t kMaxStudyCsvBytes =
+    static_cast<std::uintmax_t>(limits::kMaxEstimatesFileBytes);
+
 /// A run or a trajectory of a study directory: its status or trajectory file (which marks it
 /// complete) and the CSV of the same name beside it, if any.
 struct StudyUnit {
@@ -279,13 +288,34 @@ std::map<fs::path, StudyUnit> StudyUnits(const std::string& dir, const std::stri
     std::error_code ec;
     if (!fs::is_directory(fs::symlink_status(root, ec))) continue;
     for (const fs::directory_entry& entry : fs::recursive_directory_iterator(root)) {
-      if (!entry.is_regular_file() || entry.is_symlink()) continue;
       const fs::path& path = entry.path();
-      if (path.extension() != ".yaml" || IsStagedTemporary(path.filename().string()) ||
+      const std::string name = path.filename().string();
+      if (IsStagedTemporary(name)) continue;
+      if (path.extension() == ".commit") {
+        throw Error("journal '" + path.string() +
+                    "': OAT writes no journal in a study's runs/ or trajectories/; not merged "
+                    "(remove it if OAT did not write it)");
+      }
+      const bool study_file = path.extension() == ".yaml" || path.extension() == ".csv";
+      if (study_file && (entry.is_symlink() || !entry.is_regular_file())) {
+        throw Error("file '" + path.string() +
+                    "': a symbolic link or not a regular file where a study writes one; not "
+                    "merged");
+      }
+      if (path.extension() != ".yaml" ||
           path.parent_path().filename().string().rfind("trial_", 0) != 0) {
         continue;
       }
-      CheckStudyFile(path.string(), yaml::ParseFile(path.string()), digest, record_matched);
+      const YAML::Node file = yaml::ParseFile(path.string(), kMaxStudyYamlBytes);
+      CheckStudyFile(path.string(), file, digest, record_matched);
+      const fs::path csv_path = fs::path(path).replace_extension(".csv");
+      const fs::file_status csv_status = fs::symlink_status(csv_path, ec);
+      if (fs::exists(csv_status) && !fs::is_regular_file(csv_status)) {
+        throw Error("file '" + csv_path.string() +
+                    "': a symbolic link or not a regular file where a study writes one; not "
+                    "merged");
+      }
+      CheckStudyCsv(path.string(), file);  // the CSV half of the unit is its own
       StudyUnit unit{path, std::nullopt};
       const fs::path csv = fs::path(path).replace_extension(".csv");
       if (fs::is_regular_file(fs::symlink_status(csv, ec))) unit.csv = csv;
@@ -296,8 +326,8 @@ std::map<fs::path, StudyUnit> StudyUnits(const std::string& dir, const std::stri
 }
 
 std::string UnitText(const StudyUnit& unit) {
-  return ReadFile(unit.yaml.string()) + "\n--- csv ---\n" +
-         (unit.csv ? ReadFile(unit.csv->string()) : std::string());
+  return ReadFile(unit.yaml.string(), kMaxStudyYamlBytes) + "\n--- csv ---\n" +
+         (unit.csv ? ReadFile(unit.csv->string(), kMaxStudyCsvBytes) : std::string());
 }
 
 }  // namespace
@@ -325,7 +355,25 @@ void MergeExperiments(const ExperimentOptions& options, const std::vector<std::s
     }
     source_units.push_back(StudyUnits(source, digest, /*record_matched=*/true));
   }
+  // The output may be a source (the others are merged into it), but not inside one, nor hold
+  // one: a study would be nested in another's directory.
+  for (const std::string& source : sources) {
+    const fs::path a = fs::weakly_canonical(fs::absolute(source));
+    const fs::path b = fs::weakly_canonical(fs::absolute(output));
+    const auto inside = [](const fs::path& child, const fs::path& parent) {
+      const fs::path relative = child.lexically_relative(parent);
+      return !relative.empty() && *relative.begin() != ".." && relative != ".";
+    };
+    if (inside(b, a) || inside(a, b)) {
+      throw Error("experiment merge: the output '" + output + "' and the source '" + source +
+                  "' lie one inside the other; merge into a directory of its own (or into a "
+                  "source itself)");
+    }
+  }
   locks.push_back(std::make_unique<DirectoryLock>(output));  // shared if it is a source
+  // The output is held: what killed writes left in it is recovered before it is read.
+  CheckExperimentDirectory(output);
+  RecoverDirectory(*locks.back(), output, {ReportFileNames()}, {"trajectories", "runs"});
   const std::string output_record = RunRecordPath((fs::path(output) / "experiment").string());
   const RecordedStudy output_study = ReadRecordedStudy(output_record, resolved_text);
   if (output_study == RecordedStudy::kOther) {
@@ -348,8 +396,8 @@ void MergeExperiments(const ExperimentOptions& options, const std::vector<std::s
     if (relative.begin()->string() == "runs") {
       // Two copies of one run: a finished one is kept over a failed one; two finished
       // copies must agree except for their run time.
-      const YAML::Node a = yaml::ParseFile(kept.yaml.string());
-      const YAML::Node b = yaml::ParseFile(other.yaml.string());
+      const YAML::Node a = yaml::ParseFile(kept.yaml.string(), kMaxStudyYamlBytes);
+      const YAML::Node b = yaml::ParseFile(other.yaml.string(), kMaxStudyYamlBytes);
       const auto ok = [](const YAML::Node& n) {
         return n.IsMap() && n["status"] && n["status"].IsScalar() && n["status"].Scalar() == "ok";
       };
@@ -358,8 +406,8 @@ void MergeExperiments(const ExperimentOptions& options, const std::vector<std::s
       YAML::Node a_rest = YAML::Clone(a), b_rest = YAML::Clone(b);
       a_rest.remove("runtime_s");
       b_rest.remove("runtime_s");
-      const bool same_csv = (kept.csv ? ReadFile(kept.csv->string()) : "") ==
-                            (other.csv ? ReadFile(other.csv->string()) : "");
+      const bool same_csv = (kept.csv ? ReadFile(kept.csv->string(), kMaxStudyCsvBytes) : "") ==
+                            (other.csv ? ReadFile(other.csv->string(), kMaxStudyCsvBytes) : "");
       if (yaml::Emit(a_rest) == yaml::Emit(b_rest) && same_csv) return false;
     }
     throw Error("experiment merge: conflicting copies of " + relative.string() + ".yaml (" + where +
@@ -380,18 +428,17 @@ void MergeExperiments(const ExperimentOptions& options, const std::vector<std::s
   // then what killed writes left removed, then the units, each CSV before the file that
   // marks it complete, then the report.
   WriteRunRecord((fs::path(output) / "experiment").string(), command_line, resolved);
-  RecoverDirectory(*locks.back(), output, {"report.md"}, {"trajectories", "runs"});
   for (const auto& [relative, unit] : chosen) {
     if (from_output.count(relative) > 0) continue;  // already there
     const fs::path target = fs::path(output) / relative;
     const std::string stem = target.string();
     std::error_code ec;
     if (unit.csv) {
-      WriteFileAtomically(stem + ".csv", ReadFile(unit.csv->string()));
+      WriteFileAtomically(stem + ".csv", ReadFile(unit.csv->string(), kMaxStudyCsvBytes));
     } else if (fs::exists(stem + ".csv", ec)) {
       fs::remove(stem + ".csv", ec);  // a stale CSV of the unit it replaces
     }
-    WriteFileAtomically(stem + ".yaml", ReadFile(unit.yaml.string()));
+    WriteFileAtomically(stem + ".yaml", ReadFile(unit.yaml.string(), kMaxStudyYamlBytes));
   }
   WriteReport(options, output);
 }

@@ -101,6 +101,11 @@ void ReadFigures(const YAML::Node& status, const std::string& path, RunRow* row)
 /// written before issue 28) is run again on resume, and then fails with its reason.
 bool IsFinished(const YAML::Node& status, const std::string& path) {
   if (!IsOk(status)) return false;
+  try {
+    CheckStudyCsv(path, status);
+  } catch (const Error&) {
+    return false;  // its CSV is missing or another's: fly it again
+  }
   RunRow row;
   try {
     ReadFigures(status, path, &row);
@@ -193,7 +198,9 @@ FlatTrajectory<double> TrialTrajectory(const ExperimentOptions& options, const s
     trajectory = draw.trajectory;
   }
   const std::string csv = path.substr(0, path.size() - 5) + ".csv";
-  WriteFileAtomically(csv, SamplesToCsv(SampleTrajectory(trajectory, options.sample_rate)));
+  const std::string samples = SamplesToCsv(SampleTrajectory(trajectory, options.sample_rate));
+  WriteFileAtomically(csv, samples);
+  metadata["samples_digest"] = StudyDigest(samples);  // the CSV's (CheckStudyCsv)
   WriteTrajectoryFile(path, trajectory, metadata);
   return trajectory;
 }
@@ -321,6 +328,7 @@ void RunOne(const ExperimentOptions& options, const std::string& dir, const RunS
 
   const estimation::EvaluationSummary& s = evaluation.summary;
   status["status"] = "ok";
+  status["csv_digest"] = StudyDigest(csv);  // the CSV beside it is this run's (CheckStudyCsv)
   status["acceleration_cost"] = yaml::Number(KnotAccelerationCost(trajectory));
   status["sse_p_IC"] = yaml::Number(SumSquaredError(errors));
   RecordFinalExtrinsics(s, estimates.back(), &status);
@@ -357,6 +365,31 @@ void WriteFailure(const ExperimentOptions& options, const std::string& dir, cons
 
 }  // namespace
 
+const std::vector<std::string>& ReportFileNames() {
+  static const std::vector<std::string> names{"report.md", "methods.csv", "summary.csv",
+                                              "table.md"};
+  return names;
+}
+
+void CheckExperimentDirectory(const std::string& directory) {
+  static const std::vector<std::string> own{
+      "experiment.run.yaml", "report.md",     "methods.csv", "summary.csv",  "table.md",
+      "statistics.csv",      "statistics.md", "figures",     "trajectories", "runs"};
+  std::error_code ec;
+  if (!fs::is_directory(directory, ec)) return;
+  for (const fs::directory_entry& entry : fs::directory_iterator(directory, ec)) {
+    const std::string name = entry.path().filename().string();
+    const bool ours = std::any_of(own.begin(), own.end(), [&](const std::string& o) {
+      return name == o || name.rfind(o + ".", 0) == 0;  // the file, or its temporary or journal
+    });
+    if (!ours) {
+      throw Error("directory '" + directory + "' holds '" + name +
+                  "', which an experiment does not write: it is not an experiment directory "
+                  "(write the study to a new directory)");
+    }
+  }
+}
+
 std::string StudyDigest(const std::string& resolved_text) {
   // FNV-1a, mixed (DeriveSeed): a name for the study, not a security hash.
   char hex[17];
@@ -385,6 +418,27 @@ void CheckStudyFile(const std::string& path, const YAML::Node& file, const std::
   throw Error(path +
               ": records no study digest and the directory's experiment.run.yaml is missing or "
               "damaged, so which study made it cannot be told; use another directory");
+}
+
+void CheckStudyCsv(const std::string& path, const YAML::Node& file) {
+  if (!file.IsMap()) return;
+  const YAML::Node digest = [&] {  // (never assigned to: yaml-cpp writes through)
+    if (file["csv_digest"]) return file["csv_digest"];
+    const YAML::Node metadata = file["metadata"];
+    return metadata && metadata.IsMap() ? metadata["samples_digest"] : YAML::Node();
+  }();
+  if (!digest || !digest.IsScalar()) return;  // written before issue 28
+  const std::string csv = path.substr(0, path.size() - 5) + ".csv";
+  std::string text;
+  try {
+    text = ReadFile(csv, static_cast<std::uintmax_t>(limits::kMaxEstimatesFileBytes));
+  } catch (const Error& e) {
+    throw Error(csv + ": the CSV of " + path + " cannot be read (" + e.what() + ")");
+  }
+  if (StudyDigest(text) != digest.Scalar()) {
+    throw Error(csv + ": not the CSV its " + path + " records (digest " + StudyDigest(text) +
+                ", recorded " + digest.Scalar() + "): another run's or another study's");
+  }
 }
 
 RecordedStudy ReadRecordedStudy(const std::string& record_path, const std::string& resolved_text) {
@@ -457,6 +511,11 @@ ExperimentSummary RunExperiment(const ExperimentOptions& options, const std::str
                 "); resume it with its own configuration or use another directory");
   }
   const bool record_matched = recorded == RecordedStudy::kThis;
+  // This study's directory, held: finish an interrupted report write, then remove what killed
+  // writes left half-done (their runs have no status file, so they run again), before the
+  // files are checked, so that the checks see what the report will read.
+  CheckExperimentDirectory(dir);
+  RecoverDirectory(lock, dir, {ReportFileNames()}, {"trajectories", "runs"});
   // Every run and trajectory already in the directory must be this study's, whatever the
   // record says (it may be missing or damaged): the report would include them.
   std::map<std::string, bool> finished;  // run stem -> ok
@@ -472,13 +531,19 @@ ExperimentSummary RunExperiment(const ExperimentOptions& options, const std::str
     for (size_t m = 0; m < options.methods.size(); ++m) {
       const std::string path = Join(dir, TrajectoryPath(options, trial, static_cast<int>(m)));
       if (!fs::exists(path)) continue;
-      CheckStudyFile(path, yaml::ParseFile(path, limits::kMaxTrajectoryFileBytes), digest,
-                     record_matched);
+      const YAML::Node file = yaml::ParseFile(path, limits::kMaxTrajectoryFileBytes);
+      CheckStudyFile(path, file, digest, record_matched);
+      try {
+        CheckStudyCsv(path, file);
+      } catch (const Error&) {
+        // The samples are derived from the trajectory: write them again.
+        WriteFileAtomically(
+            path.substr(0, path.size() - 5) + ".csv",
+            SamplesToCsv(SampleTrajectory(ReadTrajectoryFile(path), options.sample_rate)));
+      }
     }
   }
-  // This study's directory, held: finish an interrupted report write, then remove what killed
-  // writes left half-done (their runs have no status file, so they run again).
-  RecoverDirectory(lock, dir, {"report.md"}, {"trajectories", "runs"});
+
   WriteRunRecord(record, command_line, resolved_config);
   const auto start = std::chrono::steady_clock::now();
   ExperimentSummary summary;

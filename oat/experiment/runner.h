@@ -50,6 +50,16 @@ YAML::Node ResolvedConfiguration(const ExperimentOptions& options);
 enum class RecordedStudy { kNone, kThis, kOther };
 RecordedStudy ReadRecordedStudy(const std::string& record_path, const std::string& resolved_text);
 
+/// The report's files, written as one set with report.md first (WriteReport).
+const std::vector<std::string>& ReportFileNames();
+
+/// Throws Error naming the entry unless `directory` is absent, empty or an experiment's: it
+/// holds nothing but what an experiment writes (experiment.run.yaml, the report's files,
+/// statistics.csv and .md, figures/, trajectories/, runs/, and their temporaries), so that
+/// `-o` naming a folder of the user's, or a dataset, is refused before anything in it is
+/// touched.
+void CheckExperimentDirectory(const std::string& directory);
+
 /// The digest of a study, from its ResolvedConfiguration emitted as `resolved_text`: every
 /// run's status file records it as `study:` and every trajectory file as `metadata.study`,
 /// so that resume and merge check each file against the study (docs/experiment.md).
@@ -60,6 +70,11 @@ std::string StudyDigest(const std::string& resolved_text);
 /// before digests) is accepted only if the directory's record matched (`record_matched`).
 void CheckStudyFile(const std::string& path, const YAML::Node& file, const std::string& digest,
                     bool record_matched);
+
+/// Throws Error naming the CSV unless the CSV beside the study file `file` (parsed from
+/// `path`, `X.yaml` → `X.csv`) is the one it records: a run's status records `csv_digest`, a
+/// trajectory `metadata.samples_digest` (files written before issue 28 record none, and pass).
+void CheckStudyCsv(const std::string& path, const YAML::Node& file);
 
 /// Runs the shard's runs not finished yet, then writes the report of every finished run
 /// in `directory`. First it takes the directory's lock (DirectoryLock: a second process on
