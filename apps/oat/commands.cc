@@ -26,6 +26,17 @@ void PrepareOutputs(const std::vector<CommandPath>& given_inputs,
   for (const Output& output : outputs) {
     if (output.path->empty() && output.optional) continue;  // not given
     *output.path = ResolvePath(*output.path, output.role);
+    // A folder written whole is exchanged with the old one: not the working directory (or a
+    // folder holding it), which cannot be exchanged, and would fail after the work.
+    if (output.folder) {
+      const std::filesystem::path cwd = std::filesystem::current_path();
+      const std::filesystem::path relative = cwd.lexically_relative(
+          std::filesystem::weakly_canonical(std::filesystem::absolute(*output.path)));
+      if (!relative.empty() && *relative.begin() != "..") {
+        throw Error(output.role + " '" + *output.path +
+                    "' is the working directory or holds it; write to a folder of its own");
+      }
+    }
     // OAT's own names: a journal or a staged temporary would be taken for an interrupted write.
     const std::string name = std::filesystem::path(*output.path).filename().string();
     if (name.ends_with(".commit") || IsStagedTemporary(name)) {

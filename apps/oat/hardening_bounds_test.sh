@@ -43,7 +43,7 @@ fails_with "a 20 MB calibration.yaml" "20000000 bytes, more than the 1000000" \
 fails_with "a 20 MB --calibration" "20000000 bytes, more than the 1000000" \
   "$oat" metric "$dir/t.yaml" --calibration "$dir/ds_meta/calibration.yaml"
 cp -r "$dir/ds" "$dir/ds_sparse" && truncate -s 2500000000 "$dir/ds_sparse/imu.csv"
-fails_with "a 2.5 GB sparse imu.csv" "its CSV files hold about 2.5 GB (imu.csv: 2.5e+09 bytes); the limit is 1e+09 bytes, checked before reading" \
+fails_with "a 2.5 GB sparse imu.csv" "its CSV files hold about 2.5 GB (imu.csv: 2.5e+09 bytes); the limit is 5e+08 bytes, checked before reading" \
   "$oat" estimate "$dir/ds_sparse" -o "$dir/x.csv"
 "$oat" estimate "$dir/ds" -o "$dir/e.csv" >/dev/null
 truncate -s 600000000 "$dir/e.csv"

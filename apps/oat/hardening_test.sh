@@ -155,7 +155,7 @@ rm "$dir/t.yaml.commit"
 cp -r "$dir/ds" "$dir/ds_journal"
 echo evil > "$dir/v/imu.csv.tmp.ABCDEF"
 printf '%s\n%s\t%s\n# end of journal\n' "$journal_header" ../../v/imu.csv.tmp.ABCDEF ../../v/f > "$dir/ds_journal/imu.csv.commit"
-fails_with "journal shipped in a dataset: estimate refuses it" "ds_journal/imu.csv.commit" \
+fails_with "journal shipped in a dataset: estimate refuses it" "ds_journal' holds the journal 'imu.csv.commit'" \
   "$oat" estimate "$dir/ds_journal" -o "$dir/x.csv"
 check "journal shipped in a dataset: nothing renamed" grep -qx data "$dir/v/f"
 
@@ -330,6 +330,13 @@ fails_with "merge: a symlinked CSV in a shard" "a symbolic link or not a regular
 fails_with "merge -o inside a source" "lie one inside the other" \
   "$oat" experiment merge "$dir/exp" -o "$dir/exp/inner" --no-figures --no-statistics
 check "... nothing made there" test ! -e "$dir/exp/inner"
+mkdir -p "$dir/ds4/imu.csv" && echo mine > "$dir/ds4/imu.csv/notes.txt"
+fails_with "simulate -o a folder whose imu.csv is a folder of the user's" "'imu.csv' is a folder" \
+  "$oat" simulate "$dir/short.yaml" --landmarks 4 -o "$dir/ds4"
+check "... its files are kept" test -s "$dir/ds4/imu.csv/notes.txt"
+mkdir -p "$dir/empty_cwd"
+fails_with "simulate -o . (the working directory): refused before the flight" "is the working directory" \
+  sh -c "cd '$dir/empty_cwd' && '$oat' simulate '$dir/short.yaml' --landmarks 4 -o ."
 
 if [ "$failures" -ne 0 ]; then echo "$failures hardening check(s) failed"; exit 1; fi
 echo "all hardening checks passed"

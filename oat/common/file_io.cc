@@ -583,6 +583,12 @@ void StagedDirectory::CheckReplaceable(const std::string& directory,
     if (ec) throw Error("folder '" + directory + "': cannot list it: " + ec.message());
     for (const fs::directory_entry& entry : entries) {
       const std::string name = entry.path().filename().string();
+      if (entry.is_directory(ec) && !entry.is_symlink(ec)) {
+        // Every name this output writes is a file: a folder by one of them is the user's.
+        throw Error("folder '" + directory + "': '" + name +
+                    "' is a folder; not replacing the folder (write to a new folder, or "
+                    "remove it)");
+      }
       if (std::find(own_names.begin(), own_names.end(), name) == own_names.end()) {
         throw Error("folder '" + directory + "' holds '" + name +
                     "', which this output does not write; not replacing the folder (write to a "

@@ -21,7 +21,7 @@ namespace oat::limits {
 // ---- the budget ----
 /// [bytes] What one command may hold in memory: the largest input it reads, or the largest
 /// result it builds, takes at most about this much; three commands at once fit an 8 GB
-/// machine. A one-hour flight fits at up to 275 landmarks per frame (kMaxMeasurements); at the
+/// machine. A one-hour flight fits at up to 138 landmarks per frame (kMaxMeasurements); at the
 /// default 400 (1.8 GB simulated) it is refused before it flies, naming the bound.
 inline constexpr double kMemoryBudget = 2e9;
 
@@ -78,13 +78,13 @@ inline constexpr double kMaxSamples = 2e6;
 inline constexpr double kMaxWindows = 1e5;  ///< observability windows of one metric
 
 // ---- sensor datasets (oat/sensor/dataset.h) ----
-/// [bytes] A dataset's CSV files together, checked before any is read: a reader holds the
-/// text whole while it builds the rows, which take about as much again (an IMU row is ~120
-/// bytes of text and 56 parsed, a feature row ~45 and 40), so half the budget.
-inline constexpr double kMaxDatasetBytes = kMemoryBudget / 2.0;
+/// [bytes] A dataset's CSV files together, checked before any is read: `oat estimate` was
+/// measured at 3.65 times the size of its features.csv (253 MB: 925 MB resident; the text,
+/// the parsed rows and the filter's tracks), so a quarter of the budget.
+inline constexpr double kMaxDatasetBytes = kMemoryBudget / 4.0;
 /// Stereo feature observations of a flight: what kMaxDatasetBytes holds at ~50 bytes a row of
 /// features.csv, so that every dataset the simulator writes can be read (a one-hour flight at
-/// 275 landmarks per frame and 10 Hz).
+/// 138 landmarks per frame, two cameras, 10 Hz).
 inline constexpr double kMaxMeasurements = kMaxDatasetBytes / 50.0;
 /// [bytes] An estimates CSV (oat/estimation/estimate_io.h), checked before it is read: a row
 /// is ~6 kB of text (275 columns) and 3.6 kB parsed; one estimate per camera frame of a

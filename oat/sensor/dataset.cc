@@ -434,6 +434,16 @@ Dataset ReadDataset(const std::string& directory) {
                 "': no calibration.yaml (not a dataset, or an incomplete one; a dataset "
                 "folder is complete once its calibration.yaml is written)");
   }
+  // A dataset is written as one folder (StagedDirectory), never through a journal: one in it
+  // would make a read see a file the size check above did not measure.
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(directory, ec)) {
+    if (entry.path().extension() == ".commit") {
+      throw Error("dataset '" + directory + "' holds the journal '" +
+                  entry.path().filename().string() +
+                  "': OAT writes no journal in a dataset (remove it if OAT did not write it)");
+    }
+  }
   CheckDatasetSize(directory);
   DatasetFiles files;
   files.calibration = ReadFile(calibration_path, limits::kMaxCalibrationFileBytes);
