@@ -29,10 +29,7 @@ void PrepareOutputs(const std::vector<CommandPath>& given_inputs,
     // A folder written whole is exchanged with the old one: not the working directory (or a
     // folder holding it), which cannot be exchanged, and would fail after the work.
     if (output.folder) {
-      const std::filesystem::path cwd = std::filesystem::current_path();
-      const std::filesystem::path relative = cwd.lexically_relative(
-          std::filesystem::weakly_canonical(std::filesystem::absolute(*output.path)));
-      if (!relative.empty() && *relative.begin() != "..") {
+      if (IsWithin(std::filesystem::current_path().string(), *output.path, /*strictly=*/false)) {
         throw Error(output.role + " '" + *output.path +
                     "' is the working directory or holds it; write to a folder of its own");
       }

@@ -100,17 +100,19 @@ std::string KindOf(mode_t mode) {
   return "is of another kind";
 }
 
+/// Whether the absolute, normalised `path` lies inside `folder` (or is it, unless `strictly`).
+bool LexicallyWithin(const fs::path& path, const fs::path& folder, bool strictly) {
+  const fs::path relative = path.lexically_relative(folder);
+  return !relative.empty() && *relative.begin() != ".." && !(strictly && relative == ".");
+}
+
 /// Throws Error unless `path` may be written as a regular file by rename: not below /dev or
 /// /proc (`-o /dev/stdout` would replace the file stdout goes to, or a device node), and not
 /// a FIFO, device or socket already (a rename would replace it; /dev/null is one).
 void CheckWritable(const std::string& path, const std::string& noun) {
   CheckPathText(path, noun);
   const fs::path absolute = fs::absolute(path).lexically_normal();
-  const auto below = [&](const char* root) {
-    const fs::path relative = absolute.lexically_relative(root);
-    return !relative.empty() && *relative.begin() != "..";
-  };
-  if (below("/dev") || below("/proc")) {
+  if (LexicallyWithin(absolute, "/dev", false) || LexicallyWithin(absolute, "/proc", false)) {
     throw Error(noun + " '" + QuotePath(path) +
                 "': below /dev or /proc; OAT writes regular files (give a file name; to see a "
                 "result on the terminal, write it to a file and print that)");
@@ -476,6 +478,12 @@ std::string ResolvePath(const std::string& path, std::string_view role) {
   return resolved.string();
 }
 
+bool IsWithin(const std::string& path, const std::string& folder, bool strictly) {
+  std::error_code ec;
+  return LexicallyWithin(fs::weakly_canonical(fs::absolute(path), ec),
+                         fs::weakly_canonical(fs::absolute(folder), ec), strictly);
+}
+
 bool IsStagedTemporary(std::string_view name, std::string_view target_name) {
   constexpr size_t kRandom = 6;
   if (name.size() <= kStagedInfix.size() + kRandom) return false;
@@ -801,8 +809,7 @@ void CheckOutputsAreNotInputs(const std::vector<CommandPath>& inputs,
     return r;
   };
   const auto inside = [](const fs::path& child, const fs::path& folder) {
-    const fs::path relative = child.lexically_relative(folder);
-    return !relative.empty() && *relative.begin() != ".." && relative != ".";
+    return LexicallyWithin(child, folder, /*strictly=*/true);
   };
   const auto clash = [&](const Resolved& out, const Resolved& other, bool other_is_output) {
     std::string why;

@@ -48,6 +48,10 @@ std::string QuotePath(std::string_view path);
 /// Throws Error naming `role` for an empty path or a NUL byte (CheckPathText).
 std::string ResolvePath(const std::string& path, std::string_view role);
 
+/// Whether `path` lies inside `folder` or is it (`strictly` = false), or only inside it, both
+/// resolved as ResolvePath does (symbolic links of their existing parts, `.` and `..`).
+bool IsWithin(const std::string& path, const std::string& folder, bool strictly);
+
 /// A path a command reads or writes, with the option or argument that named it.
 struct CommandPath {
   std::string role;     ///< for messages: "-o", "--init", "trajectory", "dataset"

@@ -358,13 +358,8 @@ void MergeExperiments(const ExperimentOptions& options, const std::vector<std::s
   // The output may be a source (the others are merged into it), but not inside one, nor hold
   // one: a study would be nested in another's directory.
   for (const std::string& source : sources) {
-    const fs::path a = fs::weakly_canonical(fs::absolute(source));
-    const fs::path b = fs::weakly_canonical(fs::absolute(output));
-    const auto inside = [](const fs::path& child, const fs::path& parent) {
-      const fs::path relative = child.lexically_relative(parent);
-      return !relative.empty() && *relative.begin() != ".." && relative != ".";
-    };
-    if (inside(b, a) || inside(a, b)) {
+    if (IsWithin(output, source, /*strictly=*/true) ||
+        IsWithin(source, output, /*strictly=*/true)) {
       throw Error("experiment merge: the output '" + output + "' and the source '" + source +
                   "' lie one inside the other; merge into a directory of its own (or into a "
                   "source itself)");
