@@ -694,6 +694,27 @@ std::vector<RunRow> CollectRuns(const ExperimentOptions& options, const std::str
   return rows;
 }
 
+const std::vector<std::string>& SummaryCsvColumns() {
+  static const std::vector<std::string> columns = [] {
+    std::vector<std::string> out;
+    std::string header = SummaryCsvHeader();
+    size_t start = 0;
+    for (size_t comma; (comma = header.find(',', start)) != std::string::npos; start = comma + 1) {
+      out.push_back(header.substr(start, comma - start));
+    }
+    out.push_back(header.substr(start));
+    return out;
+  }();
+  return columns;
+}
+
+const std::vector<std::string>& MethodsCsvColumns() {
+  static const std::vector<std::string> columns{
+      "name",          "label",        "paper",        "planner", "marginal",
+      "budget_factor", "match_method", "match_factor", "model"};
+  return columns;
+}
+
 std::string SummaryCsvHeader() {
   std::string header =
       "trial,method,landmarks,status,acceleration_cost,normalized_cost,sse_p_IC,cost_x_error,"

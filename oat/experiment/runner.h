@@ -111,7 +111,13 @@ std::vector<TableRow> WriteReport(const ExperimentOptions& options, const std::s
 void MergeExperiments(const ExperimentOptions& options, const std::vector<std::string>& sources,
                       const std::string& output, const std::string& command_line);
 
-/// summary.csv's header row.
+/// summary.csv's columns, in order (the run record's field list, docs/file_formats.md).
+const std::vector<std::string>& SummaryCsvColumns();
+
+/// methods.csv's columns, in order (MethodSpec's field list).
+const std::vector<std::string>& MethodsCsvColumns();
+
+/// summary.csv's header row: SummaryCsvColumns joined by commas.
 std::string SummaryCsvHeader();
 
 }  // namespace oat::experiment

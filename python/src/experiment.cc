@@ -10,6 +10,7 @@
 #include "oat/common/file_io.h"
 #include "oat/common/yaml.h"
 #include "oat/config/experiment_config.h"
+#include "oat/experiment/metrics.h"
 #include "oat/experiment/runner.h"
 #include "python/src/options.h"
 
@@ -41,6 +42,18 @@ std::string CommandLine(const std::string& what) { return "python: oat." + what;
 }  // namespace
 
 void BindExperiment(py::module_& m) {
+  m.def(
+      "summary_columns", [] { return experiment::SummaryCsvColumns(); },
+      "The columns of a study's summary.csv, in order: the run record's field list "
+      "(docs/file_formats.md). Readers of summary.csv take the names from here.");
+  m.def(
+      "methods_columns", [] { return experiment::MethodsCsvColumns(); },
+      "The columns of a study's methods.csv, in order: the method's field list.");
+  m.def(
+      "trajectory_metric_names", [] { return experiment::TrajectoryMetricNames(); },
+      "The 12 observability metrics recorded per trajectory, in order: "
+      "<e2log|stochastic>_<subblock|marginal>_<trace|min_eig|log_det>; summary.csv's "
+      "columns metric_<name>.");
   m.def(
       "run_experiment",
       [](py::handle config, py::handle output_path, const std::string& shard, py::handle jobs,
