@@ -160,6 +160,31 @@ struct Below {
 };
 
 // ---------------------------------------------------------------------------------------
+// Tags: not constraints, but what a record's field is for (oat/common/column_archive.h).
+
+/// The field is a column of the record's table (a study's summary.csv): a scalar's column is
+/// `name` + `suffix`, a 3-vector's `name` + x, y, z + `suffix`, each value times `scale`
+/// (for a table in other units than the file: radians in the file, degrees in the table); a
+/// nested record's `name` prefixes its own columns. A field without it is not a column.
+struct Column {
+  std::string name;
+  std::string suffix;
+  double scale = 1.0;
+  explicit Column(std::string name_, std::string suffix_ = "", double scale_ = 1.0)
+      : name(std::move(name_)), suffix(std::move(suffix_)), scale(scale_) {}
+};
+
+/// The field is not in the record's file: a column the table computes from all records (a
+/// run's normalised cost). The YAML reader and writer skip it.
+struct NotInFile {};
+
+template <typename C>
+inline constexpr bool kIsTag = std::is_same_v<C, Column> || std::is_same_v<C, NotInFile>;
+
+template <typename... C>
+inline constexpr bool kNotInFile = (std::is_same_v<C, NotInFile> || ...);
+
+// ---------------------------------------------------------------------------------------
 
 /// Checks every field's constraints (and that every double is finite), naming the first
 /// failing field with its path: "prefix.name[i] = value: reason". Nested structs are
@@ -191,11 +216,14 @@ class FieldValidator {
   static void Check(const std::string& field, int value, const C&... constraints) {
     (Apply(field, value, constraints), ...);
   }
-  static void Check(const std::string&, std::uint64_t) {}
-  static void Check(const std::string&, bool) {}
-  static void Check(const std::string&, const std::string&) {}
-  template <NamedEnum E>
-  static void Check(const std::string&, E) {}
+  template <typename... C>
+  static void Check(const std::string&, std::uint64_t, const C&...) {}
+  template <typename... C>
+  static void Check(const std::string&, bool, const C&...) {}
+  template <typename... C>
+  static void Check(const std::string&, const std::string&, const C&...) {}
+  template <NamedEnum E, typename... C>
+  static void Check(const std::string&, E, const C&...) {}
   template <int N, typename... C>
   static void Check(const std::string& field, const Eigen::Matrix<double, N, 1>& v,
                     const C&... constraints) {
@@ -221,8 +249,8 @@ class FieldValidator {
   static void Check(const std::string& field, const std::optional<T>& v, const C&... constraints) {
     if (v) Check(field, *v, constraints...);
   }
-  template <Serializable T>
-  static void Check(const std::string& field, const T& nested) {
+  template <Serializable T, typename... C>
+  static void Check(const std::string& field, const T& nested, const C&...) {
     if constexpr (requires { nested.Validate(); }) {
       try {
         nested.Validate();
@@ -237,6 +265,7 @@ class FieldValidator {
 
   template <typename V, typename C>
   static void Apply(const std::string& field, V value, const C& constraint) {
+    if constexpr (kIsTag<C>) return;
     const std::string reason = constraint(static_cast<double>(value));
     if (!reason.empty()) ThrowFieldError(field, value, reason);
   }

@@ -31,7 +31,7 @@ class KeyCollector {
  public:
   template <typename T, typename... C>
   void Visit(std::string_view name, T*, const C&...) {
-    keys_.push_back(name);
+    if constexpr (!kNotInFile<C...>) keys_.push_back(name);
   }
   template <typename F>
   void Group(std::string_view name, F&&) {
@@ -55,6 +55,7 @@ class YamlReader {
 
   template <typename T, typename... C>
   void Visit(std::string_view name, T* value, const C&...) {
+    if constexpr (kNotInFile<C...>) return;
     const YAML::Node child = Child(name);
     if (child) Read(child, yaml::Field(where_, name), value, require_all_);
   }
@@ -170,6 +171,7 @@ class YamlWriter {
  public:
   template <typename T, typename... C>
   void Visit(std::string_view name, T* value, const C&...) {
+    if constexpr (kNotInFile<C...>) return;
     const std::string key(name);
     if constexpr (requires { value->has_value(); }) {
       if (!value->has_value()) return;  // an unset optional is written as absent

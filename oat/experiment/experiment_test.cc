@@ -52,13 +52,13 @@ TEST(Metrics, KnotAccelerationCostOfAParabolaIsClosedForm) {
 TEST(Metrics, SumOfSquaredErrorAndTableFollowThePaper) {
   EXPECT_DOUBLE_EQ(SumSquaredError({{0.01, 0.02, 0.02}, {0.0, 0.03, 0.04}}), 9e-4 + 25e-4);
   // Two methods, two trials, one level. Mean costs: a = 2, b = 8 -> reference 8.
-  std::vector<RunRow> rows;
+  std::vector<RunStatus> rows;
   const auto row = [](int trial, const char* method, double cost, double sse) {
-    RunRow r;
+    RunStatus r;
     r.trial = trial;
     r.method = method;
     r.landmarks = 40;
-    r.ok = true;
+    r.status = "ok";
     r.acceleration_cost = cost;
     r.sse_p_IC = sse;
     return r;
@@ -67,13 +67,14 @@ TEST(Metrics, SumOfSquaredErrorAndTableFollowThePaper) {
   rows.push_back(row(1, "a", 3.0, 1.5));
   rows.push_back(row(0, "b", 6.0, 0.1));
   rows.push_back(row(1, "b", 10.0, 0.3));
-  RunRow failed = row(2, "b", 1e9, 1e9);
-  failed.ok = false;
+  RunStatus failed = row(2, "b", 1e9, 1e9);
+  failed.status = "failed";
   rows.push_back(failed);
   NormalizeCosts(&rows);
-  EXPECT_DOUBLE_EQ(rows[0].normalized_cost, 1.0 / 8.0);
-  EXPECT_DOUBLE_EQ(rows[3].normalized_cost, 10.0 / 8.0);
-  EXPECT_DOUBLE_EQ(rows[3].cost_x_error, 10.0 / 8.0 * 0.3);
+  EXPECT_DOUBLE_EQ(rows[0].normalized_cost.value(), 1.0 / 8.0);
+  EXPECT_DOUBLE_EQ(rows[3].normalized_cost.value(), 10.0 / 8.0);
+  EXPECT_DOUBLE_EQ(rows[3].cost_x_error.value(), 10.0 / 8.0 * 0.3);
+  EXPECT_FALSE(rows[4].normalized_cost.has_value());
   const std::vector<TableRow> table = BuildTable(rows, {{"a", "A"}, {"b", "B"}}, {4, 40});
   ASSERT_EQ(table.size(), 2u);
   EXPECT_DOUBLE_EQ(table[0].normalized_cost, 0.25);  // mean of 1/8 and 3/8
@@ -550,9 +551,11 @@ TEST(Runner, TheReportNeverRefusesItsOwnFiles) {
   status["metrics"][TrajectoryMetricNames()[0]] = ".nan";
   WriteFileAtomically(path, yaml::Emit(status));
   fs::remove(dir / "summary.csv");
-  const std::vector<RunRow> rows = CollectRuns(options, dir.string());
+  const std::vector<RunStatus> rows = CollectRuns(options, dir.string());
   ASSERT_EQ(rows.size(), 1u);
-  EXPECT_FALSE(rows[0].ok);
+  EXPECT_FALSE(rows[0].ok());
+  EXPECT_NE(rows[0].error.value_or("").find("metrics.e2log_subblock_trace"), std::string::npos)
+      << rows[0].error.value_or("");
   WriteReport(options, dir.string());
   EXPECT_NE(ReadFile((dir / "summary.csv").string()).find("0,random,4,failed"), std::string::npos);
   const ExperimentSummary resumed = RunExperiment(options, dir.string(), {}, "experiment_test");

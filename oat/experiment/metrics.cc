@@ -26,15 +26,6 @@ const std::vector<std::string>& TrajectoryMetricNames() {
   return names;
 }
 
-const std::vector<std::string>& SigmaColumnNames() {
-  static const std::vector<std::string> names = {
-      "final_sigma_px",         "final_sigma_py",         "final_sigma_pz",
-      "final_sigma_qx_deg",     "final_sigma_qy_deg",     "final_sigma_qz_deg",
-      "predicted_sigma_px",     "predicted_sigma_py",     "predicted_sigma_pz",
-      "predicted_sigma_qx_deg", "predicted_sigma_qy_deg", "predicted_sigma_qz_deg"};
-  return names;
-}
-
 Eigen::Matrix<double, 6, 1> PredictedExtrinsicStdDevs(const ObservabilityOptions& base,
                                                       const FlatTrajectory<double>& trajectory,
                                                       const sensor::Calibration& rig,
@@ -99,11 +90,11 @@ double SumSquaredError(const std::vector<Eigen::Vector3d>& errors) {
   return sum;
 }
 
-void NormalizeCosts(std::vector<RunRow>* rows) {
+void NormalizeCosts(std::vector<RunStatus>* rows) {
   // One cost per (trial, method): every level flies the same trajectory.
   std::map<std::string, std::map<int, double>> costs;
-  for (const RunRow& r : *rows) {
-    if (r.ok) costs[r.method][r.trial] = r.acceleration_cost;
+  for (const RunStatus& r : *rows) {
+    if (r.ok()) costs[r.method][r.trial] = r.acceleration_cost.value();
   }
   double reference = 0.0;
   for (const auto& [method, by_trial] : costs) {
@@ -111,14 +102,14 @@ void NormalizeCosts(std::vector<RunRow>* rows) {
     for (const auto& [trial, cost] : by_trial) sum += cost;
     reference = std::max(reference, sum / static_cast<double>(by_trial.size()));
   }
-  for (RunRow& r : *rows) {
-    if (!r.ok) continue;
-    r.normalized_cost = reference > 0.0 ? r.acceleration_cost / reference : 0.0;
-    r.cost_x_error = r.normalized_cost * r.sse_p_IC;
+  for (RunStatus& r : *rows) {
+    if (!r.ok()) continue;
+    r.normalized_cost = reference > 0.0 ? r.acceleration_cost.value() / reference : 0.0;
+    r.cost_x_error = *r.normalized_cost * r.sse_p_IC.value();
   }
 }
 
-std::vector<TableRow> BuildTable(const std::vector<RunRow>& rows,
+std::vector<TableRow> BuildTable(const std::vector<RunStatus>& rows,
                                  const std::vector<std::pair<std::string, std::string>>& methods,
                                  const std::vector<int>& levels) {
   std::vector<TableRow> table;
@@ -128,8 +119,8 @@ std::vector<TableRow> BuildTable(const std::vector<RunRow>& rows,
     row.method = name;
     row.label = label;
     std::map<int, double> cost_by_trial;
-    for (const RunRow& r : rows) {
-      if (r.ok && r.method == name) cost_by_trial[r.trial] = r.normalized_cost;
+    for (const RunStatus& r : rows) {
+      if (r.ok() && r.method == name) cost_by_trial[r.trial] = r.normalized_cost.value();
     }
     double cost_sum = 0.0;
     for (const auto& [trial, cost] : cost_by_trial) cost_sum += cost;
@@ -138,9 +129,9 @@ std::vector<TableRow> BuildTable(const std::vector<RunRow>& rows,
     for (const int level : levels) {
       double sum = 0.0;
       int count = 0;
-      for (const RunRow& r : rows) {
-        if (r.ok && r.method == name && r.landmarks == level) {
-          sum += r.sse_p_IC;
+      for (const RunStatus& r : rows) {
+        if (r.ok() && r.method == name && r.landmarks == level) {
+          sum += r.sse_p_IC.value();
           ++count;
         }
       }

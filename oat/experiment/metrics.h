@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "oat/experiment/records.h"
 #include "oat/objective/trajectory_objective.h"
 #include "oat/trajectory/acceleration_cost.h"  // KnotAccelerationCost
 #include "oat/trajectory/flat_trajectory.h"
@@ -40,11 +41,6 @@ std::vector<double> TrajectoryMetrics(const ObservabilityOptions& base,
                                       const sensor::PriorStdDevs& prior,
                                       std::string* first_error = nullptr);
 
-/// The σ columns of summary.csv, in order: the MSCKF's own final σ and the landmark model's
-/// predicted σ of p_IC [m] and θ_IC [deg] per axis: final_sigma_p{x,y,z},
-/// final_sigma_q{x,y,z}_deg, predicted_sigma_p{x,y,z}, predicted_sigma_q{x,y,z}_deg (12).
-const std::vector<std::string>& SigmaColumnNames();
-
 /// The landmark model's predicted posterior σ of p_IC (x, y, z) [m] and θ_IC (x, y, z) [rad]
 /// after `trajectory` (docs/math.md §13): PredictionOptions of `base` (its order, window and
 /// landmark grid) with model landmarks, N = `landmarks` per frame and the camera's depth range
@@ -59,40 +55,9 @@ Eigen::Matrix<double, 6, 1> PredictedExtrinsicStdDevs(const ObservabilityOptions
 
 double SumSquaredError(const std::vector<Eigen::Vector3d>& errors);
 
-/// One run's figures (a row of summary.csv).
-struct RunRow {
-  int trial = 0;
-  std::string method;
-  int landmarks = 0;
-  bool ok = false;
-  double acceleration_cost = 0.0;
-  double normalized_cost = 0.0;                           ///< filled by NormalizeCosts
-  double sse_p_IC = 0.0;                                  ///< [m²]
-  double cost_x_error = 0.0;                              ///< filled by NormalizeCosts
-  Eigen::Vector3d final_err_p = Eigen::Vector3d::Zero();  ///< [m]
-  double final_err_p_norm = 0.0;                          ///< [m]
-  double final_err_q_deg = 0.0;                           ///< [deg]
-  /// TrajectoryMetrics of the run's trajectory (NaN where not recorded).
-  std::vector<double> metrics;
-  /// The SigmaColumnNames values (NaN where not recorded).
-  std::vector<double> sigmas;
-  /// The batch estimator's run (ExperimentOptions::estimators): its status (empty: not run;
-  /// ok, not_converged or failed) and, unless failed, its final errors and σ of p_IC.
-  std::string batch_status;
-  double batch_err_p_norm = std::numeric_limits<double>::quiet_NaN();  ///< [m]
-  double batch_err_q_deg = std::numeric_limits<double>::quiet_NaN();   ///< [deg]
-  Eigen::Vector3d batch_sigma_p =
-      Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());  ///< [m]
-};
-
-/// The summary.csv columns of the batch estimator, after the σ columns.
-inline constexpr const char* kBatchColumns[] = {"batch_status",          "batch_final_err_p_norm",
-                                                "batch_final_err_q_deg", "batch_final_sigma_px",
-                                                "batch_final_sigma_py",  "batch_final_sigma_pz"};
-
 /// Fills normalized_cost and cost_x_error of the ok rows: the reference is the largest,
 /// over methods, of the mean acceleration cost over that method's ok (trial) rows.
-void NormalizeCosts(std::vector<RunRow>* rows);
+void NormalizeCosts(std::vector<RunStatus>* rows);
 
 struct TableRow {
   std::string method, label;
@@ -103,7 +68,7 @@ struct TableRow {
 };
 
 /// Table I: one row per method (in `methods` order), one column per landmark level.
-std::vector<TableRow> BuildTable(const std::vector<RunRow>& rows,
+std::vector<TableRow> BuildTable(const std::vector<RunStatus>& rows,
                                  const std::vector<std::pair<std::string, std::string>>& methods,
                                  const std::vector<int>& levels);
 

@@ -41,7 +41,7 @@ double Median(std::vector<double> v) {
 /// With the batch estimator in the study: per method and level, the final |p_IC| error under
 /// each estimator (median over the trials both finished) and the median of the paired ratio
 /// MSCKF / batch; the confidence intervals and tests are the statistics section's.
-std::string EstimatorMarkdown(const std::vector<RunRow>& rows, const ExperimentOptions& options,
+std::string EstimatorMarkdown(const std::vector<RunStatus>& rows, const ExperimentOptions& options,
                               const std::vector<int>& levels) {
   std::string md =
       "## MSCKF against the batch estimator\n\nThe final |p̂_IC − p_IC| [mm] of the same flights "
@@ -57,14 +57,16 @@ std::string EstimatorMarkdown(const std::vector<RunRow>& rows, const ExperimentO
       if (!own.empty() && std::find(own.begin(), own.end(), level) == own.end()) continue;
       std::vector<double> msckf, batch, ratio;
       int not_converged = 0, failed = 0;
-      for (const RunRow& r : rows) {
-        if (!r.ok || r.method != m.name || r.landmarks != level) continue;
-        if (r.batch_status == "not_converged") ++not_converged;
-        if (r.batch_status == "failed") ++failed;
-        if (r.batch_status != "ok") continue;
-        msckf.push_back(1e3 * r.final_err_p_norm);
-        batch.push_back(1e3 * r.batch_err_p_norm);
-        if (r.batch_err_p_norm > 0.0) ratio.push_back(r.final_err_p_norm / r.batch_err_p_norm);
+      for (const RunStatus& r : rows) {
+        if (!r.ok() || r.method != m.name || r.landmarks != level || !r.batch) continue;
+        if (r.batch->status == "not_converged") ++not_converged;
+        if (r.batch->status == "failed") ++failed;
+        if (r.batch->status != "ok") continue;
+        const double msckf_error = r.final.err_p_norm.value();
+        const double batch_error = r.batch->final.err_p_norm.value();
+        msckf.push_back(1e3 * msckf_error);
+        batch.push_back(1e3 * batch_error);
+        if (batch_error > 0.0) ratio.push_back(msckf_error / batch_error);
       }
       char line[256];
       if (msckf.empty()) {
@@ -85,7 +87,7 @@ std::string EstimatorMarkdown(const std::vector<RunRow>& rows, const ExperimentO
 /// The headline: the final |p_IC| error per method and level, median and mean over the
 /// trials [mm]. The paper's SSE over the whole flight is dominated by the first second,
 /// before the filter's first update (docs/experiment.md).
-std::string FinalErrorMarkdown(const std::vector<RunRow>& rows, const ExperimentOptions& options,
+std::string FinalErrorMarkdown(const std::vector<RunStatus>& rows, const ExperimentOptions& options,
                                const std::vector<int>& levels) {
   std::string md =
       "## Final extrinsic translation error\n\n|p̂_IC − p_IC| at the end of the flight [mm]: "
@@ -106,9 +108,9 @@ std::string FinalErrorMarkdown(const std::vector<RunRow>& rows, const Experiment
     md += " |";
     for (const int level : levels) {
       std::vector<double> errors;
-      for (const RunRow& r : rows) {
-        if (r.ok && r.method == m.name && r.landmarks == level) {
-          errors.push_back(1e3 * r.final_err_p_norm);
+      for (const RunStatus& r : rows) {
+        if (r.ok() && r.method == m.name && r.landmarks == level) {
+          errors.push_back(1e3 * r.final.err_p_norm.value());
         }
       }
       if (errors.empty()) {
@@ -132,66 +134,21 @@ std::string FinalErrorMarkdown(const std::vector<RunRow>& rows, const Experiment
 
 std::vector<TableRow> WriteReport(const ExperimentOptions& options, const std::string& dir) {
   int missing = 0;
-  std::vector<RunRow> rows = CollectRuns(options, dir, &missing);
+  std::vector<RunStatus> rows = CollectRuns(options, dir, &missing);
   NormalizeCosts(&rows);
 
-  std::string methods_csv =
-      "name,label,paper,planner,marginal,budget_factor,match_method,match_factor,model\n";
+  std::vector<MethodRow> method_rows;
   std::vector<std::pair<std::string, std::string>> methods;
   for (const MethodSpec& m : options.methods) {
-    std::string label = m.label;
-    for (char& c : label) {
-      if (c == ',') c = ';';
-    }
-    methods_csv += m.name + "," + label + "," + (m.paper ? "1" : "0") + "," +
-                   (m.plan ? std::string(PlannerMethodName(m.planner.method)) : "none") + "," +
-                   (m.plan && m.planner.observability.metric.marginal ? "1" : "0") + "," +
-                   (m.budget_factor > 0.0 ? Number(m.budget_factor) : "") + "," +
-                   (m.match ? m.match->method : "") + "," +
-                   (m.match && m.match->factor > 0.0 ? Number(m.match->factor) : "") + "," +
-                   (m.plan ? std::string(EnumName(m.planner.observability.model)) : "") + "\n";
+    method_rows.push_back(MethodRow::Of(m));
     methods.emplace_back(m.name, m.label);
   }
   std::vector<FileContents> files;
   files.emplace_back((fs::path(dir) / "report.md").string(), std::string());
-  files.emplace_back((fs::path(dir) / "methods.csv").string(), methods_csv);
-
-  std::string summary = SummaryCsvHeader() + "\n";
+  files.emplace_back((fs::path(dir) / "methods.csv").string(), TableCsv(method_rows));
+  files.emplace_back((fs::path(dir) / "summary.csv").string(), TableCsv(rows));
   int ok = 0, failed = 0;
-  for (const RunRow& r : rows) {
-    summary += std::to_string(r.trial) + "," + r.method + "," + std::to_string(r.landmarks) + "," +
-               (r.ok ? "ok" : "failed");
-    if (r.ok) {
-      ++ok;
-      for (const double v :
-           {r.acceleration_cost, r.normalized_cost, r.sse_p_IC, r.cost_x_error, r.final_err_p.x(),
-            r.final_err_p.y(), r.final_err_p.z(), r.final_err_p_norm, r.final_err_q_deg}) {
-        summary += ',';
-        summary += Number(v);
-      }
-      // Empty where not recorded or not finite.
-      const auto append = [&summary](const std::vector<double>& values, size_t count) {
-        for (size_t i = 0; i < count; ++i) {
-          summary += ',';
-          if (i < values.size() && std::isfinite(values[i])) summary += Number(values[i]);
-        }
-      };
-      append(r.metrics, TrajectoryMetricNames().size());
-      append(r.sigmas, SigmaColumnNames().size());
-      summary += ',';
-      summary += r.batch_status;
-      append({r.batch_err_p_norm, r.batch_err_q_deg, r.batch_sigma_p.x(), r.batch_sigma_p.y(),
-              r.batch_sigma_p.z()},
-             std::size(kBatchColumns) - 1);
-    } else {
-      ++failed;
-      summary += std::string(
-          9 + TrajectoryMetricNames().size() + SigmaColumnNames().size() + std::size(kBatchColumns),
-          ',');
-    }
-    summary += "\n";
-  }
-  files.emplace_back((fs::path(dir) / "summary.csv").string(), summary);
+  for (const RunStatus& r : rows) ++(r.ok() ? ok : failed);
 
   std::vector<int> levels = options.landmark_levels;
   std::sort(levels.begin(), levels.end());

@@ -13,6 +13,7 @@
 #include <map>
 #include <mutex>
 
+#include "oat/common/column_archive.h"
 #include "oat/common/constants.h"
 #include "oat/common/error.h"
 #include "oat/common/file_io.h"
@@ -48,54 +49,6 @@ bool IsOk(const YAML::Node& status) {
          status["status"].Scalar() == "ok";
 }
 
-/// The figures of a run recorded ok, from its status file at `path`, into `row`; Error for a
-/// figure that is missing or not finite.
-void ReadFigures(const YAML::Node& status, const std::string& path, RunRow* row) {
-  row->acceleration_cost = yaml::ReadDouble(yaml::Require(status, "acceleration_cost", path),
-                                            path + ": acceleration_cost");
-  row->sse_p_IC = yaml::ReadDouble(yaml::Require(status, "sse_p_IC", path), path + ": sse_p_IC");
-  row->final_err_p =
-      yaml::ReadVector(yaml::Require(status, "final_err_p", path), path + ": final_err_p", 3);
-  row->final_err_p_norm = yaml::ReadDouble(yaml::Require(status, "final_err_p_norm", path),
-                                           path + ": final_err_p_norm");
-  row->final_err_q_deg =
-      yaml::ReadDouble(yaml::Require(status, "final_err_q_deg", path), path + ": final_err_q_deg");
-  // Runs of older versions recorded no metrics or σ.
-  row->sigmas.assign(SigmaColumnNames().size(), std::numeric_limits<double>::quiet_NaN());
-  const auto read3 = [&](const YAML::Node& node, const std::string& field, double scale,
-                         size_t at) {
-    if (!node || !node.IsSequence()) return;
-    const Eigen::VectorXd v = yaml::ReadVector(node, path + ": " + field, 3);
-    for (int i = 0; i < 3; ++i) row->sigmas[at + i] = scale * v(i);
-  };
-  read3(status["final_sigma_p_IC"], "final_sigma_p_IC", 1.0, 0);
-  read3(status["final_sigma_q_IC"], "final_sigma_q_IC", kRadToDeg, 3);
-  if (const YAML::Node p = status["predicted_sigma"]; p && p.IsMap()) {
-    read3(p["p_IC"], "predicted_sigma.p_IC", 1.0, 6);
-    read3(p["q_IC"], "predicted_sigma.q_IC", kRadToDeg, 9);
-  }
-  if (const YAML::Node b = status["batch"]; b && b.IsMap()) {
-    row->batch_status = yaml::ReadString(yaml::Require(b, "status", path), path + ": batch.status");
-    if (row->batch_status != "failed") {
-      row->batch_err_p_norm = yaml::ReadDouble(yaml::Require(b, "final_err_p_norm", path),
-                                               path + ": batch.final_err_p_norm");
-      row->batch_err_q_deg = yaml::ReadDouble(yaml::Require(b, "final_err_q_deg", path),
-                                              path + ": batch.final_err_q_deg");
-      // Left out when the batch covariance was rank deficient (covariance: rank_deficient).
-      if (b["final_sigma_p_IC"]) {
-        row->batch_sigma_p =
-            yaml::ReadVector(b["final_sigma_p_IC"], path + ": batch.final_sigma_p_IC", 3);
-      }
-    }
-  }
-  const YAML::Node metrics = status["metrics"];
-  for (const std::string& name : TrajectoryMetricNames()) {
-    row->metrics.push_back(metrics && metrics.IsMap() && metrics[name]
-                               ? yaml::ReadDouble(metrics[name], path + ": metrics." + name)
-                               : std::numeric_limits<double>::quiet_NaN());
-  }
-}
-
 /// Whether the status file `status` (at `path`) records a finished run: ok, with figures
 /// that read and are finite. A run recorded ok with figures that are not (`metrics: .nan`,
 /// written before issue 28) is run again on resume, and then fails with its reason.
@@ -106,9 +59,8 @@ bool IsFinished(const YAML::Node& status, const std::string& path) {
   } catch (const Error&) {
     return false;  // its CSV is missing or another's: fly it again
   }
-  RunRow row;
   try {
-    ReadFigures(status, path, &row);
+    ReadRunStatus(path).CheckFigures(path);
   } catch (const Error&) {
     return false;
   }
@@ -205,48 +157,34 @@ FlatTrajectory<double> TrialTrajectory(const ExperimentOptions& options, const s
   return trajectory;
 }
 
-/// final_err_p, final_err_p_norm, final_err_q_deg and the final σ of p_IC and q_IC per axis,
-/// into a run status (or its batch: section); σ that are not known (NaN: a rank-deficient
-/// batch covariance) are left out.
-void RecordFinalExtrinsics(const estimation::EvaluationSummary& s,
-                           const estimation::EstimateSample& last, YAML::Node* node) {
-  (*node)["final_err_p"] = yaml::VectorNode(s.final_p_IC_error);
-  (*node)["final_err_p_norm"] = yaml::Number(s.final_p_IC_error_norm);
-  (*node)["final_err_q_deg"] = yaml::Number(s.final_q_IC_error * kRadToDeg);
-  const auto& P = last.covariance;
-  if (!P.allFinite()) return;
-  (*node)["final_sigma_p_IC"] =
-      yaml::VectorNode(Eigen::Vector3d(P.block<3, 3>(15, 15).diagonal().cwiseMax(0.0).cwiseSqrt()));
-  (*node)["final_sigma_q_IC"] =
-      yaml::VectorNode(Eigen::Vector3d(P.block<3, 3>(18, 18).diagonal().cwiseMax(0.0).cwiseSqrt()));
-}
-
 /// The batch estimator on a run's flight, as the run status's `batch:` section: status ok,
 /// not_converged (the last iterate's figures, still recorded) or failed (with the error; the
 /// run itself stays ok, its MSCKF figures are valid); the final errors and σ of T_IC as the
 /// MSCKF's are recorded, with `covariance:` computed or rank_deficient (then no σ); the
 /// solve's iterations and times.
-YAML::Node BatchStatus(const estimation::BatchOptions& options, const sensor::Dataset& dataset,
-                       const estimation::InitialState& initial,
-                       const std::vector<estimation::EstimateSample>& msckf) {
-  YAML::Node node;
+BatchRecord RunBatchEstimator(const estimation::BatchOptions& options,
+                              const sensor::Dataset& dataset,
+                              const estimation::InitialState& initial,
+                              const std::vector<estimation::EstimateSample>& msckf) {
+  BatchRecord record;
   try {
     estimation::BatchSummary summary;
     const std::vector<estimation::EstimateSample> estimates =
         estimation::RunBatch(dataset, options, initial, &summary, &msckf);
     const estimation::Evaluation evaluation = estimation::EvaluateEstimates(estimates, dataset);
-    node["status"] = summary.converged ? "ok" : "not_converged";
-    node["covariance"] = std::string(EnumName(summary.covariance));
-    RecordFinalExtrinsics(evaluation.summary, estimates.back(), &node);
-    node["iterations"] = summary.iterations;
-    node["solve_s"] = yaml::Number(summary.solve_time);
-    node["covariance_s"] = yaml::Number(summary.covariance_time);
-    node["report"] = summary.BriefReport();
+    record.status = summary.converged ? "ok" : "not_converged";
+    record.covariance = summary.covariance;
+    record.final = FinalExtrinsics::Of(evaluation.summary, estimates.back());
+    record.iterations = summary.iterations;
+    record.solve_s = summary.solve_time;
+    record.covariance_s = summary.covariance_time;
+    record.report = summary.BriefReport();
   } catch (const Error& e) {
-    node["status"] = "failed";
-    node["error"] = e.what();
+    record = BatchRecord{};
+    record.status = "failed";
+    record.error = e.what();
   }
-  return node;
+  return record;
 }
 
 /// Throws Error naming the first of a trajectory's metrics that is not finite, with
@@ -269,17 +207,17 @@ void RunOne(const ExperimentOptions& options, const std::string& dir, const RunS
   CheckMetricsFinite(metrics, metrics_error);
   const MethodSpec& method = options.methods[static_cast<size_t>(run.method)];
   const std::string stem = Join(dir, RunStem(options, run));
-  YAML::Node status;
-  status["trial"] = run.trial;
-  status["method"] = method.name;
-  status["landmarks"] = run.landmarks;
-  status["study"] = digest;
+  RunStatus status;
+  status.trial = run.trial;
+  status.method = method.name;
+  status.landmarks = run.landmarks;
+  status.study = digest;
   sim::SimulationOptions sim_options = options.simulation;
   sim_options.seed = options.SensorSeed(run.trial, run.landmarks);
   sim_options.camera.landmarks_per_frame = run.landmarks;
   sim_options.initial_extrinsics = options.InitialExtrinsics(run.trial);
-  status["sensor_seed"] = sim_options.seed;
-  status["initial_extrinsics"] = WriteYaml(*sim_options.initial_extrinsics);
+  status.sensor_seed = sim_options.seed;
+  status.initial_extrinsics = *sim_options.initial_extrinsics;
 
   const sim::SimulationResult flight = sim::Simulate(trajectory, sim_options);
   estimation::MsckfSummary estimator_summary;
@@ -290,12 +228,12 @@ void RunOne(const ExperimentOptions& options, const std::string& dir, const RunS
       estimation::EvaluateEstimates(estimates, flight.dataset);
   if (evaluation.samples.empty()) throw Error("the estimator produced no estimates");
   if (options.RunsBatch()) {
-    status["batch"] = BatchStatus(options.batch, flight.dataset, initial, estimates);
+    status.batch = RunBatchEstimator(options.batch, flight.dataset, initial, estimates);
   }
 
   // The landmark model's prediction for this flight (at its landmark count), beside the
   // filter's own final σ and the error reached (docs/observability.md, "Predicted accuracy").
-  YAML::Node predicted;
+  PredictedSigma& predicted = status.predicted_sigma.emplace();
   try {
     // The flown sensors (not a method's own planning rig) with the trial's nominal extrinsics.
     sensor::Calibration flown = options.simulation.calibration;
@@ -303,10 +241,10 @@ void RunOne(const ExperimentOptions& options, const std::string& dir, const RunS
     const Eigen::Matrix<double, 6, 1> sigma = PredictedExtrinsicStdDevs(
         options.observability, trajectory, flown, options.estimator.prior, run.landmarks,
         sim_options.camera.min_depth, sim_options.camera.max_depth);
-    predicted["p_IC"] = yaml::VectorNode(Eigen::Vector3d(sigma.head<3>()));
-    predicted["q_IC"] = yaml::VectorNode(Eigen::Vector3d(sigma.tail<3>()));
+    predicted.p_IC = Eigen::Vector3d(sigma.head<3>());
+    predicted.q_IC = Eigen::Vector3d(sigma.tail<3>());
   } catch (const Error& e) {
-    predicted["error"] = e.what();
+    predicted.error = e.what();
   }
 
   std::string csv = "t,err_px,err_py,err_pz,sigma_px,sigma_py,sigma_pz,err_q_deg,sigma_q_deg\n";
@@ -327,40 +265,33 @@ void RunOne(const ExperimentOptions& options, const std::string& dir, const RunS
   WriteFileAtomically(stem + ".csv", csv);
 
   const estimation::EvaluationSummary& s = evaluation.summary;
-  status["status"] = "ok";
-  status["csv_digest"] = StudyDigest(csv);  // the CSV beside it is this run's (CheckStudyCsv)
-  status["acceleration_cost"] = yaml::Number(KnotAccelerationCost(trajectory));
-  status["sse_p_IC"] = yaml::Number(SumSquaredError(errors));
-  RecordFinalExtrinsics(s, estimates.back(), &status);
-  status["predicted_sigma"] = predicted;
-  status["rms_position_error"] = yaml::Number(s.rms_position_error);
-  status["mean_nees_pose"] = yaml::Number(s.mean_nees_pose);
-  status["mean_nees_extrinsics"] = yaml::Number(s.mean_nees_extrinsics);
-  YAML::Node metric_node;
-  for (size_t i = 0; i < metrics.size(); ++i) {
-    metric_node[TrajectoryMetricNames()[i]] = yaml::Number(metrics[i]);
-  }
-  status["metrics"] = metric_node;
-  status["tracking_rms"] = yaml::Number(flight.tracking.rms_position_error);
-  status["saturated_steps"] = flight.tracking.saturated_steps;
-  status["estimator"] = estimator_summary.BriefReport();
-  status["runtime_s"] =
-      yaml::Number(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  // A fresh node per run: yaml-cpp nodes share memory on assignment and are not thread-safe.
-  status["config"] = YAML::Load(method_config);
-  WriteFileAtomically(stem + ".yaml", yaml::Emit(status));
+  status.status = "ok";
+  status.csv_digest = StudyDigest(csv);  // the CSV beside it is this run's (CheckStudyCsv)
+  status.acceleration_cost = KnotAccelerationCost(trajectory);
+  status.sse_p_IC = SumSquaredError(errors);
+  status.final = FinalExtrinsics::Of(s, estimates.back());
+  status.rms_position_error = Finite(s.rms_position_error);
+  status.mean_nees_pose = Finite(s.mean_nees_pose);
+  status.mean_nees_extrinsics = Finite(s.mean_nees_extrinsics);
+  status.metrics = MetricValues::FromVector(metrics);
+  status.tracking_rms = Finite(flight.tracking.rms_position_error);
+  status.saturated_steps = flight.tracking.saturated_steps;
+  status.estimator = estimator_summary.BriefReport();
+  status.runtime_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  WriteFileAtomically(stem + ".yaml", RunStatusText(status, method_config));
 }
 
 void WriteFailure(const ExperimentOptions& options, const std::string& dir, const RunSpec& run,
                   const std::string& error, const std::string& digest) {
-  YAML::Node status;
-  status["trial"] = run.trial;
-  status["method"] = options.methods[static_cast<size_t>(run.method)].name;
-  status["landmarks"] = run.landmarks;
-  status["study"] = digest;
-  status["status"] = "failed";
-  status["error"] = error;
-  WriteFileAtomically(Join(dir, RunStem(options, run)) + ".yaml", yaml::Emit(status));
+  RunStatus status;
+  status.trial = run.trial;
+  status.method = options.methods[static_cast<size_t>(run.method)].name;
+  status.landmarks = run.landmarks;
+  status.study = digest;
+  status.status = "failed";
+  status.error = error;
+  WriteFileAtomically(Join(dir, RunStem(options, run)) + ".yaml", RunStatusText(status));
 }
 
 }  // namespace
@@ -658,36 +589,30 @@ ExperimentSummary RunExperiment(const ExperimentOptions& options, const std::str
   return summary;
 }
 
-std::vector<RunRow> CollectRuns(const ExperimentOptions& options, const std::string& dir,
-                                int* missing) {
-  std::vector<RunRow> rows;
+std::vector<RunStatus> CollectRuns(const ExperimentOptions& options, const std::string& dir,
+                                   int* missing) {
+  std::vector<RunStatus> rows;
   int absent = 0;
   for (const RunSpec& run : RunList(options)) {
     const std::string path = Join(dir, RunStem(options, run)) + ".yaml";
-    const YAML::Node status = ReadStatus(path);
-    if (!status) {
+    if (!fs::exists(path)) {
       ++absent;
       continue;
     }
-    RunRow row;
+    // The report never refuses the directory's own files: a run whose status does not read,
+    // or is recorded ok without figures that read and are finite (`metrics: .nan`, written
+    // before issue 28), is listed as failed.
+    RunStatus row;
+    try {
+      row = ReadRunStatus(path);
+      row.CheckFigures(path);
+    } catch (const Error& e) {
+      row = RunStatus{};
+      row.error = e.what();
+    }
     row.trial = run.trial;
     row.method = options.methods[static_cast<size_t>(run.method)].name;
     row.landmarks = run.landmarks;
-    row.ok = IsOk(status);
-    // The report never refuses the directory's own files: a run recorded ok whose figures
-    // cannot be read, or are not finite (`metrics: .nan`, written before issue 28), is
-    // listed as failed.
-    if (row.ok) {
-      try {
-        ReadFigures(status, path, &row);
-      } catch (const Error&) {
-        RunRow failed;
-        failed.trial = row.trial;
-        failed.method = row.method;
-        failed.landmarks = row.landmarks;
-        row = failed;
-      }
-    }
     rows.push_back(row);
   }
   if (missing != nullptr) *missing = absent;
@@ -695,37 +620,13 @@ std::vector<RunRow> CollectRuns(const ExperimentOptions& options, const std::str
 }
 
 const std::vector<std::string>& SummaryCsvColumns() {
-  static const std::vector<std::string> columns = [] {
-    std::vector<std::string> out;
-    std::string header = SummaryCsvHeader();
-    size_t start = 0;
-    for (size_t comma; (comma = header.find(',', start)) != std::string::npos; start = comma + 1) {
-      out.push_back(header.substr(start, comma - start));
-    }
-    out.push_back(header.substr(start));
-    return out;
-  }();
+  static const std::vector<std::string> columns = ColumnNames<RunStatus>();
   return columns;
 }
 
 const std::vector<std::string>& MethodsCsvColumns() {
-  static const std::vector<std::string> columns{
-      "name",          "label",        "paper",        "planner", "marginal",
-      "budget_factor", "match_method", "match_factor", "model"};
+  static const std::vector<std::string> columns = ColumnNames<MethodRow>();
   return columns;
-}
-
-std::string SummaryCsvHeader() {
-  std::string header =
-      "trial,method,landmarks,status,acceleration_cost,normalized_cost,sse_p_IC,cost_x_error,"
-      "final_err_px,final_err_py,final_err_pz,final_err_p_norm,final_err_q_deg";
-  for (const std::string& name : TrajectoryMetricNames()) header += ",metric_" + name;
-  for (const std::string& name : SigmaColumnNames()) header += "," + name;
-  for (const char* name : kBatchColumns) {
-    header += ',';
-    header += name;
-  }
-  return header;
 }
 
 }  // namespace oat::experiment

@@ -91,8 +91,8 @@ ExperimentSummary RunExperiment(const ExperimentOptions& options, const std::str
 
 /// Reads the status files of every run of `options` found in `directory` (missing runs are
 /// listed as missing, not failed).
-std::vector<RunRow> CollectRuns(const ExperimentOptions& options, const std::string& directory,
-                                int* missing = nullptr);
+std::vector<RunStatus> CollectRuns(const ExperimentOptions& options, const std::string& directory,
+                                   int* missing = nullptr);
 
 /// Writes methods.csv, summary.csv, table.md and report.md from the finished runs in
 /// `directory`; returns the table.
@@ -111,13 +111,10 @@ std::vector<TableRow> WriteReport(const ExperimentOptions& options, const std::s
 void MergeExperiments(const ExperimentOptions& options, const std::vector<std::string>& sources,
                       const std::string& output, const std::string& command_line);
 
-/// summary.csv's columns, in order (the run record's field list, docs/file_formats.md).
+/// summary.csv's columns, in order: RunStatus's Column fields (records.h).
 const std::vector<std::string>& SummaryCsvColumns();
 
-/// methods.csv's columns, in order (MethodSpec's field list).
+/// methods.csv's columns, in order: MethodRow's.
 const std::vector<std::string>& MethodsCsvColumns();
-
-/// summary.csv's header row: SummaryCsvColumns joined by commas.
-std::string SummaryCsvHeader();
 
 }  // namespace oat::experiment
