@@ -17,6 +17,7 @@
 #include "oat/common/error.h"
 #include "oat/common/limits.h"
 #include "oat/estimation/batch_residuals.h"
+#include "oat/estimation/batch_steps.h"
 #include "oat/estimation/msckf.h"
 #include "oat/estimation/preintegration.h"
 
@@ -115,64 +116,23 @@ double Since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-/// Every parameter block in one allocation, in the layout of batch_residuals.h: per frame
-/// the pose and the speed and biases, then T_IC (as a last pose), then the landmarks. One
-/// allocation, because Ceres orders blocks by address (within an elimination group, and in
-/// the covariance's columns): separate ones would be ordered differently from run to run,
-/// and so would the sums over them (TheSameInputGivesTheSameBits).
-class Parameters {
- public:
-  static constexpr int kFrameSize = batch::kPoseSize + batch::kSpeedBiasSize;
+ceres::Problem::Options ProblemOptions() {
+  // The manifold and the loss outlive the problem that uses them (BatchProblem owns them).
+  ceres::Problem::Options options;
+  options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  return options;
+}
 
-  Parameters(int frames, size_t landmarks)
-      : frames_(frames),
-        x_(static_cast<size_t>(frames + 1) * kFrameSize + batch::kLandmarkSize * landmarks) {}
-
-  double* pose(int k) { return &x_[static_cast<size_t>(k) * kFrameSize]; }
-  double* sb(int k) { return pose(k) + batch::kPoseSize; }
-  double* extrinsic() { return pose(frames_); }
-  double* point(size_t i) {
-    return &x_[static_cast<size_t>(frames_ + 1) * kFrameSize + batch::kLandmarkSize * i];
+std::unique_ptr<ceres::LossFunction> MakeLoss(const BatchOptions& options) {
+  if (options.robust_loss == RobustLoss::kHuber) {
+    return std::make_unique<ceres::HuberLoss>(options.loss_scale);
   }
-
- private:
-  int frames_;
-  std::vector<double> x_;
-};
-
-void SetPose(const Eigen::Vector3d& p, const Eigen::Quaterniond& q, double* block) {
-  Eigen::Map<Eigen::Vector3d>{block} = p;
-  Eigen::Map<Eigen::Quaterniond>{block + 3} = q.normalized();
+  if (options.robust_loss == RobustLoss::kCauchy) {
+    return std::make_unique<ceres::CauchyLoss>(options.loss_scale);
+  }
+  return nullptr;
 }
-
-Eigen::Vector3d PositionOf(const double* block) { return Eigen::Map<const Eigen::Vector3d>(block); }
-Eigen::Quaterniond RotationOf(const double* block) {
-  return Eigen::Map<const Eigen::Quaterniond>(block + 3);
-}
-
-void SetImuState(const ImuState& x, double* pose, double* sb) {
-  SetPose(x.p_WI, x.q_WI, pose);
-  Eigen::Map<Eigen::Vector3d>{sb} = x.v_W;
-  Eigen::Map<Eigen::Vector3d>{sb + 3} = x.b_g;
-  Eigen::Map<Eigen::Vector3d>{sb + 6} = x.b_a;
-}
-
-ImuState GetImuState(const double* pose, const double* sb) {
-  ImuState x;
-  x.p_WI = PositionOf(pose);
-  x.q_WI = RotationOf(pose);
-  x.v_W = Eigen::Map<const Eigen::Vector3d>(sb);
-  x.b_g = Eigen::Map<const Eigen::Vector3d>(sb + 3);
-  x.b_a = Eigen::Map<const Eigen::Vector3d>(sb + 6);
-  return x;
-}
-
-/// One feature observation, by frame index.
-struct Observation {
-  int frame = 0;
-  int camera = 0;
-  Eigen::Vector2d pixel;
-};
 
 }  // namespace
 
@@ -219,10 +179,37 @@ std::string BatchSummary::BriefReport() const {
          " iterations, " + Status() + "; " + times;
 }
 
-std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const BatchOptions& options,
-                                     const InitialState& initial, BatchSummary* summary_out,
-                                     const std::vector<EstimateSample>* msckf_estimates) {
-  const auto start = Clock::now();
+namespace batch {
+
+void SetPose(const Eigen::Vector3d& p, const Eigen::Quaterniond& q, double* block) {
+  Eigen::Map<Eigen::Vector3d>{block} = p;
+  Eigen::Map<Eigen::Quaterniond>{block + 3} = q.normalized();
+}
+
+Eigen::Vector3d PositionOf(const double* block) { return Eigen::Map<const Eigen::Vector3d>(block); }
+Eigen::Quaterniond RotationOf(const double* block) {
+  return Eigen::Map<const Eigen::Quaterniond>(block + 3);
+}
+
+void SetImuState(const ImuState& x, double* pose, double* sb) {
+  SetPose(x.p_WI, x.q_WI, pose);
+  Eigen::Map<Eigen::Vector3d>{sb} = x.v_W;
+  Eigen::Map<Eigen::Vector3d>{sb + 3} = x.b_g;
+  Eigen::Map<Eigen::Vector3d>{sb + 6} = x.b_a;
+}
+
+ImuState GetImuState(const double* pose, const double* sb) {
+  ImuState x;
+  x.p_WI = PositionOf(pose);
+  x.q_WI = RotationOf(pose);
+  x.v_W = Eigen::Map<const Eigen::Vector3d>(sb);
+  x.b_g = Eigen::Map<const Eigen::Vector3d>(sb + 3);
+  x.b_a = Eigen::Map<const Eigen::Vector3d>(sb + 6);
+  return x;
+}
+
+void CheckInputs(const sensor::Dataset& dataset, const BatchOptions& options,
+                 const std::vector<EstimateSample>* msckf_estimates) {
   options.Validate();
   const sensor::Calibration& rig = dataset.calibration;
   rig.Validate();
@@ -248,27 +235,25 @@ std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const Batch
     check_sigma("extrinsics.prior_std_p_IC", rig.prior_std_p_IC, "T_IC prior");
     check_sigma("extrinsics.prior_std_q_IC", rig.prior_std_q_IC, "T_IC prior");
   }
-  BatchSummary summary;
-  summary.initialisation = options.initialisation;
+}
 
-  // The frames at or after the initial time.
+std::vector<const sensor::FeatureFrame*> SelectFrames(const sensor::Dataset& dataset, double t0) {
   std::vector<const sensor::FeatureFrame*> frames;
   for (const sensor::FeatureFrame& f : dataset.frames) {
-    if (f.t >= initial.t) frames.push_back(&f);
+    if (f.t >= t0) frames.push_back(&f);
   }
   if (frames.size() < 2) {
     throw Error("the batch estimator needs at least two feature frames at or after t = " +
-                ToString(initial.t) + " s; the dataset has " + std::to_string(frames.size()));
+                ToString(t0) + " s; the dataset has " + std::to_string(frames.size()));
   }
   const int n = static_cast<int>(frames.size());
-  summary.frames = n;
   // The problem's size, before any work: the frames (camera.rate × duration) and the
   // reprojections (frames × landmarks per frame).
   const double span = frames.back()->t - frames.front()->t;
   if (n > kMaxBatchFrames) {
-    throw Error("the batch estimator: " + std::to_string(n) +
-                " feature frames (camera.rate = " + ToString(rig.camera_rate) + " Hz over " +
-                ToString(span) + " s); the limit is " + std::to_string(kMaxBatchFrames) +
+    throw Error("the batch estimator: " + std::to_string(n) + " feature frames (camera.rate = " +
+                ToString(dataset.calibration.camera_rate) + " Hz over " + ToString(span) +
+                " s); the limit is " + std::to_string(kMaxBatchFrames) +
                 " (docs/estimation.md, \"Bounds\"): use the MSCKF (--estimator filter), a "
                 "shorter flight or a lower camera rate");
   }
@@ -284,11 +269,16 @@ std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const Batch
                 " (docs/estimation.md, \"Bounds\"): use the MSCKF (--estimator filter), a "
                 "shorter flight or fewer landmarks");
   }
+  return frames;
+}
 
-  // Preintegrations between consecutive frames at zero biases (the prior's mean).
-  std::vector<ImuPreintegration> preintegrations;
-  preintegrations.reserve(static_cast<size_t>(n - 1));
-  std::vector<bool> interval_has_gap;
+FrameIntervals PreintegrateFrames(const std::vector<sensor::ImuSample>& imu,
+                                  const std::vector<const sensor::FeatureFrame*>& frames,
+                                  const sensor::Calibration& rig, const PropagatorOptions& options,
+                                  BatchSummary* summary) {
+  const int n = static_cast<int>(frames.size());
+  FrameIntervals intervals;
+  intervals.preintegrations.reserve(static_cast<size_t>(n - 1));
   PreintegrationStats imu_stats;
   for (int k = 0; k + 1 < n; ++k) {
     if (!(frames[k + 1]->t > frames[k]->t)) {
@@ -296,28 +286,30 @@ std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const Batch
                   " s: times must increase (two frames at one time?)");
     }
     const long gaps_before = imu_stats.gaps;
-    preintegrations.push_back(PreintegrateInterval(dataset.imu, frames[k]->t, frames[k + 1]->t,
-                                                   Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
-                                                   rig, options.propagation, &imu_stats));
-    interval_has_gap.push_back(imu_stats.gaps > gaps_before);
+    intervals.preintegrations.push_back(
+        PreintegrateInterval(imu, frames[k]->t, frames[k + 1]->t, Eigen::Vector3d::Zero(),
+                             Eigen::Vector3d::Zero(), rig, options, &imu_stats));
+    intervals.has_gap.push_back(imu_stats.gaps > gaps_before);
   }
   if (imu_stats.extrapolations > 0) {
-    summary.warnings.push_back(std::to_string(imu_stats.extrapolations) +
-                               " frame interval(s) reach past the IMU samples: the nearest "
-                               "sample was held there");
+    summary->warnings.push_back(std::to_string(imu_stats.extrapolations) +
+                                " frame interval(s) reach past the IMU samples: the nearest "
+                                "sample was held there");
   }
-  summary.imu_gaps = imu_stats.gaps;
-  summary.longest_imu_gap = imu_stats.longest_gap;
+  summary->imu_gaps = imu_stats.gaps;
+  summary->longest_imu_gap = imu_stats.longest_gap;
   if (imu_stats.gaps > 0) {
-    summary.warnings.push_back(std::to_string(imu_stats.gaps) + " IMU gap(s), the longest " +
-                               ToString(imu_stats.longest_gap) +
-                               " s: integrated across with the noise variances inflated x" +
-                               ToString(options.propagation.gap_noise_inflation));
+    summary->warnings.push_back(std::to_string(imu_stats.gaps) + " IMU gap(s), the longest " +
+                                ToString(imu_stats.longest_gap) +
+                                " s: integrated across with the noise variances inflated x" +
+                                ToString(options.gap_noise_inflation));
   }
+  return intervals;
+}
 
-  // Tracks by landmark id.
-  std::map<std::uint64_t, std::vector<Observation>> tracks;
-  for (int k = 0; k < n; ++k) {
+Tracks BuildTracks(const std::vector<const sensor::FeatureFrame*>& frames, BatchSummary* summary) {
+  Tracks tracks;
+  for (int k = 0; k < static_cast<int>(frames.size()); ++k) {
     const sensor::FeatureFrame& frame = *frames[static_cast<size_t>(k)];
     CheckFeatureFrame(frame, "feature frame at t = " + ToString(frame.t) + " s");
     for (const sensor::FeatureObservation& o : frame.observations) {
@@ -328,64 +320,71 @@ std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const Batch
         duplicate = duplicate || it->camera == o.camera;
       }
       if (duplicate) {
-        ++summary.duplicate_observations;
+        ++summary->duplicate_observations;
         continue;
       }
       track.push_back({k, o.camera, o.pixel});
     }
   }
+  if (summary->duplicate_observations > 0) {
+    summary->warnings.push_back(std::to_string(summary->duplicate_observations) +
+                                " duplicate observation(s) (one landmark twice in one camera "
+                                "and frame): the first kept");
+  }
+  return tracks;
+}
 
-  // Initial values.
-  Parameters params(n, tracks.size());
-  double* const extrinsic = params.extrinsic();
-  SetPose(initial.T_IC.p, initial.T_IC.q, extrinsic);
-  // The state at the first frame: the initial state propagated to it (it is the initial
-  // time itself when the initial state comes from InitialStateFromGroundTruth). The prior
-  // is centred there, whatever the initialisation.
+ImuState FirstFrameState(const std::vector<sensor::ImuSample>& imu, const InitialState& initial,
+                         double t_first, const sensor::Calibration& rig,
+                         const PropagatorOptions& options) {
   ImuState first = initial.imu;
-  if (frames[0]->t > initial.t) {
-    first = PreintegrateInterval(dataset.imu, initial.t, frames[0]->t, first.b_g, first.b_a, rig,
-                                 options.propagation)
+  if (t_first > initial.t) {
+    first = PreintegrateInterval(imu, initial.t, t_first, first.b_g, first.b_a, rig, options)
                 .Predict(first);
   }
-  {
-    ImuState x = first;
-    std::map<double, const EstimateSample*> by_time;
-    if (options.initialisation == BatchInitialisation::kMsckf) {
-      for (const EstimateSample& e : *msckf_estimates) by_time[e.t] = &e;
-      // Its T_IC only when the batch estimates T_IC too: held, T_IC stays at its initial
-      // value.
-      if (!msckf_estimates->empty() && options.calibrate_extrinsics) {
-        SetPose(msckf_estimates->back().p_IC, msckf_estimates->back().q_IC, extrinsic);
-      }
-    }
-    for (int k = 0; k < n; ++k) {
-      x = k == 0 ? first : preintegrations[static_cast<size_t>(k - 1)].Predict(x);
-      const auto it = by_time.find(frames[static_cast<size_t>(k)]->t);
-      if (it != by_time.end()) {
-        const EstimateSample& e = *it->second;
-        x = {e.p_WI, e.q_WI, e.v_W, e.b_g, e.b_a};
-      }
-      SetImuState(x, params.pose(k), params.sb(k));
+  return first;
+}
+
+void InitialiseStates(const ImuState& first, const FrameIntervals& intervals,
+                      const std::vector<const sensor::FeatureFrame*>& frames,
+                      const InitialState& initial, const BatchOptions& options,
+                      const std::vector<EstimateSample>* msckf_estimates, Parameters* params) {
+  double* const extrinsic = params->extrinsic();
+  SetPose(initial.T_IC.p, initial.T_IC.q, extrinsic);
+  ImuState x = first;
+  std::map<double, const EstimateSample*> by_time;
+  if (options.initialisation == BatchInitialisation::kMsckf) {
+    for (const EstimateSample& e : *msckf_estimates) by_time[e.t] = &e;
+    // Its T_IC only when the batch estimates T_IC too: held, T_IC stays at its initial
+    // value.
+    if (!msckf_estimates->empty() && options.calibrate_extrinsics) {
+      SetPose(msckf_estimates->back().p_IC, msckf_estimates->back().q_IC, extrinsic);
     }
   }
-
-  if (summary.duplicate_observations > 0) {
-    summary.warnings.push_back(std::to_string(summary.duplicate_observations) +
-                               " duplicate observation(s) (one landmark twice in one camera "
-                               "and frame): the first kept");
+  for (int k = 0; k < static_cast<int>(frames.size()); ++k) {
+    x = k == 0 ? first : intervals.preintegrations[static_cast<size_t>(k - 1)].Predict(x);
+    const auto it = by_time.find(frames[static_cast<size_t>(k)]->t);
+    if (it != by_time.end()) {
+      const EstimateSample& e = *it->second;
+      x = {e.p_WI, e.q_WI, e.v_W, e.b_g, e.b_a};
+    }
+    SetImuState(x, params->pose(k), params->sb(k));
   }
+}
 
-  // Landmarks triangulated from the initial poses.
+std::vector<Landmark> TriangulateLandmarks(const Tracks& tracks, const sensor::Calibration& rig,
+                                           const TriangulationOptions& options, Parameters* params,
+                                           BatchSummary* summary) {
+  const double* const extrinsic = params->extrinsic();
   const sensor::RigidTransform T_IC0{PositionOf(extrinsic), RotationOf(extrinsic)};
   const auto camera_pose = [&](int frame, int camera) {
-    const double* pose = params.pose(frame);
+    const double* pose = params->pose(frame);
     const sensor::RigidTransform T_WI{PositionOf(pose), RotationOf(pose)};
     sensor::RigidTransform T_WC = T_WI * T_IC0;
     if (camera == 1) T_WC = T_WC * rig.T_C0C1();
     return T_WC;
   };
-  std::vector<std::pair<std::uint64_t, Eigen::Vector3d>> landmarks;
+  std::vector<Landmark> landmarks;
   landmarks.reserve(tracks.size());
   std::vector<TriangulationView> views;
   for (const auto& [id, track] : tracks) {
@@ -394,103 +393,104 @@ std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const Batch
       const sensor::RigidTransform T_WC = camera_pose(o.frame, o.camera);
       views.push_back({T_WC.q.toRotationMatrix(), T_WC.p, o.pixel});
     }
-    const TriangulationResult result = Triangulate(rig.camera, views, options.triangulation);
+    const TriangulationResult result = Triangulate(rig.camera, views, options);
     if (result.ok()) {
-      landmarks.emplace_back(id, result.p_W);
+      landmarks.push_back({id, result.p_W});
     } else {
-      ++summary.landmarks_rejected;
+      ++summary->landmarks_rejected;
     }
   }
-  summary.landmarks = static_cast<long>(landmarks.size());
+  summary->landmarks = static_cast<long>(landmarks.size());
   if (landmarks.empty()) {
     throw Error("the batch estimator triangulated no landmark (" +
-                std::to_string(summary.landmarks_rejected) +
+                std::to_string(summary->landmarks_rejected) +
                 " rejected): the frames see too little parallax");
   }
+  return landmarks;
+}
 
-  // The problem.
-  // The manifold and the loss outlive the problem that uses them (it does not own them).
-  batch::PoseManifold pose_manifold;
-  std::unique_ptr<ceres::LossFunction> loss;
-  if (options.robust_loss == RobustLoss::kHuber) {
-    loss = std::make_unique<ceres::HuberLoss>(options.loss_scale);
-  } else if (options.robust_loss == RobustLoss::kCauchy) {
-    loss = std::make_unique<ceres::CauchyLoss>(options.loss_scale);
+BatchProblem::BatchProblem(const BatchOptions& options, Parameters* params)
+    : loss_(MakeLoss(options)),
+      problem_(ProblemOptions()),
+      ordering_(std::make_shared<ceres::ParameterBlockOrdering>()) {
+  for (int k = 0; k < params->frames(); ++k) {
+    problem_.AddParameterBlock(params->pose(k), kPoseSize, &pose_manifold_);
+    problem_.AddParameterBlock(params->sb(k), kSpeedBiasSize);
+    ordering_->AddElementToGroup(params->pose(k), 1);
+    ordering_->AddElementToGroup(params->sb(k), 1);
   }
-  ceres::Problem::Options problem_options;
-  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(problem_options);
-  for (int k = 0; k < n; ++k) {
-    problem.AddParameterBlock(params.pose(k), batch::kPoseSize, &pose_manifold);
-    problem.AddParameterBlock(params.sb(k), batch::kSpeedBiasSize);
-  }
-  problem.AddParameterBlock(extrinsic, batch::kPoseSize, &pose_manifold);
-  if (!options.calibrate_extrinsics) problem.SetParameterBlockConstant(extrinsic);
+  problem_.AddParameterBlock(params->extrinsic(), kPoseSize, &pose_manifold_);
+  if (!options.calibrate_extrinsics) problem_.SetParameterBlockConstant(params->extrinsic());
+  ordering_->AddElementToGroup(params->extrinsic(), 1);
+}
 
-  // Priors: the first state around the initial one (the MSCKF's: its biases are the initial
+void AddPriors(const ImuState& first, const sensor::RigidTransform& T_IC_prior,
+               const sensor::Calibration& rig, const BatchOptions& options, Parameters* params,
+               BatchProblem* problem) {
+  // The first state around the initial one (the MSCKF's: its biases are the initial
   // state's, zero from InitialStateFromGroundTruth), T_IC around its initial value.
   const PriorStdDevs& prior = options.prior;
-  problem.AddResidualBlock(
-      batch::PosePriorFactor::Create(first.p_WI, first.q_WI, prior.position, prior.orientation),
-      nullptr, params.pose(0));
-  {
-    Eigen::Matrix<double, 9, 1> x0, sigma;
-    x0 << first.v_W, first.b_g, first.b_a;
-    sigma << Eigen::Vector3d::Constant(prior.velocity), Eigen::Vector3d::Constant(prior.gyro_bias),
-        Eigen::Vector3d::Constant(prior.accel_bias);
-    problem.AddResidualBlock(batch::SpeedBiasPriorFactor::Create(x0, sigma), nullptr, params.sb(0));
-  }
+  problem->problem().AddResidualBlock(
+      PosePriorFactor::Create(first.p_WI, first.q_WI, prior.position, prior.orientation), nullptr,
+      params->pose(0));
+  Eigen::Matrix<double, 9, 1> x0, sigma;
+  x0 << first.v_W, first.b_g, first.b_a;
+  sigma << Eigen::Vector3d::Constant(prior.velocity), Eigen::Vector3d::Constant(prior.gyro_bias),
+      Eigen::Vector3d::Constant(prior.accel_bias);
+  problem->problem().AddResidualBlock(SpeedBiasPriorFactor::Create(x0, sigma), nullptr,
+                                      params->sb(0));
   if (options.calibrate_extrinsics) {
-    problem.AddResidualBlock(batch::PosePriorFactor::Create(initial.T_IC.p, initial.T_IC.q,
-                                                            rig.prior_std_p_IC, rig.prior_std_q_IC),
-                             nullptr, extrinsic);
+    problem->problem().AddResidualBlock(
+        PosePriorFactor::Create(T_IC_prior.p, T_IC_prior.q, rig.prior_std_p_IC, rig.prior_std_q_IC),
+        nullptr, params->extrinsic());
   }
+}
 
-  // The IMU and bias random-walk factors.
-  const double noise = options.propagation.noise_scale;
-  for (int k = 0; k + 1 < n; ++k) {
-    const ImuPreintegration& p = preintegrations[static_cast<size_t>(k)];
-    problem.AddResidualBlock(batch::ImuFactor::Create(p), nullptr, params.pose(k), params.sb(k),
-                             params.pose(k + 1), params.sb(k + 1));
+void AddImuFactors(const FrameIntervals& intervals, const sensor::Calibration& rig,
+                   const PropagatorOptions& options, Parameters* params, BatchProblem* problem) {
+  const double noise = options.noise_scale;
+  for (int k = 0; k + 1 < params->frames(); ++k) {
+    const ImuPreintegration& p = intervals.preintegrations[static_cast<size_t>(k)];
+    problem->problem().AddResidualBlock(ImuFactor::Create(p), nullptr, params->pose(k),
+                                        params->sb(k), params->pose(k + 1), params->sb(k + 1));
     // Across an IMU gap the bias walk's variance is inflated as the white noise's is (the
     // propagator's rule).
-    const double walk = noise * (interval_has_gap[static_cast<size_t>(k)]
-                                     ? std::sqrt(options.propagation.gap_noise_inflation)
-                                     : 1.0);
-    problem.AddResidualBlock(
-        batch::BiasRandomWalkFactor::Create(p.dt(), rig.imu_noise.gyro_random_walk * walk,
-                                            rig.imu_noise.accel_random_walk * walk),
-        nullptr, params.sb(k), params.sb(k + 1));
+    const double walk =
+        noise *
+        (intervals.has_gap[static_cast<size_t>(k)] ? std::sqrt(options.gap_noise_inflation) : 1.0);
+    problem->problem().AddResidualBlock(
+        BiasRandomWalkFactor::Create(p.dt(), rig.imu_noise.gyro_random_walk * walk,
+                                     rig.imu_noise.accel_random_walk * walk),
+        nullptr, params->sb(k), params->sb(k + 1));
   }
+}
 
-  // The reprojections.
-  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+long AddReprojections(const Tracks& tracks, const std::vector<Landmark>& landmarks,
+                      const sensor::Calibration& rig, const BatchOptions& options,
+                      Parameters* params, BatchProblem* problem) {
   const double sigma_px = rig.pixel_noise * options.pixel_noise_scale;
+  long observations = 0;
   for (size_t i = 0; i < landmarks.size(); ++i) {
-    Eigen::Map<Eigen::Vector3d>{params.point(i)} = landmarks[i].second;
-    for (const Observation& o : tracks[landmarks[i].first]) {
-      problem.AddResidualBlock(
-          batch::ReprojectionFactor::Create(rig.camera, rig.baseline, o.camera, o.pixel, sigma_px),
-          loss.get(), params.pose(o.frame), extrinsic, params.point(i));
-      ++summary.observations;
+    Eigen::Map<Eigen::Vector3d>{params->point(i)} = landmarks[i].p_W;
+    for (const Observation& o : tracks.at(landmarks[i].id)) {
+      problem->problem().AddResidualBlock(
+          ReprojectionFactor::Create(rig.camera, rig.baseline, o.camera, o.pixel, sigma_px),
+          problem->loss(), params->pose(o.frame), params->extrinsic(), params->point(i));
+      ++observations;
     }
-    ordering->AddElementToGroup(params.point(i), 0);
+    problem->ordering()->AddElementToGroup(params->point(i), 0);
   }
-  for (int k = 0; k < n; ++k) {
-    ordering->AddElementToGroup(params.pose(k), 1);
-    ordering->AddElementToGroup(params.sb(k), 1);
-  }
-  ordering->AddElementToGroup(extrinsic, 1);
+  return observations;
+}
 
-  // The solve.
+void SolveProblem(const BatchOptions& options, BatchProblem* problem, BatchSummary* summary) {
   ceres::Solver::Options solver;
   solver.minimizer_type = ceres::TRUST_REGION;
   solver.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   solver.linear_solver_type = options.linear_solver == BatchLinearSolver::kSparseSchur
                                   ? ceres::SPARSE_SCHUR
                                   : ceres::DENSE_SCHUR;
-  solver.linear_solver_ordering = ordering;
+  solver.linear_solver_ordering = problem->ordering();
   solver.max_num_iterations = options.max_iterations;
   solver.function_tolerance = options.function_tolerance;
   solver.gradient_tolerance = options.gradient_tolerance;
@@ -503,103 +503,111 @@ std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const Batch
   std::string why;
   if (!solver.IsValid(&why)) throw Error("batch estimator: Ceres refuses the options: " + why);
   ceres::Solver::Summary result;
-  ceres::Solve(solver, &problem, &result);
+  ceres::Solve(solver, &problem->problem(), &result);
   // Ceres's iterations list starts with iteration 0, the initial evaluation.
-  summary.iterations = result.num_successful_steps + result.num_unsuccessful_steps;
-  summary.initial_cost = result.initial_cost;
-  summary.final_cost = result.final_cost;
-  summary.termination = ceres::TerminationTypeToString(result.termination_type);
-  summary.message = result.message;
-  summary.solve_time = result.total_time_in_seconds;
-  summary.converged = result.termination_type == ceres::CONVERGENCE;
+  summary->iterations = result.num_successful_steps + result.num_unsuccessful_steps;
+  summary->initial_cost = result.initial_cost;
+  summary->final_cost = result.final_cost;
+  summary->termination = ceres::TerminationTypeToString(result.termination_type);
+  summary->message = result.message;
+  summary->solve_time = result.total_time_in_seconds;
+  summary->converged = result.termination_type == ceres::CONVERGENCE;
   if (result.termination_type == ceres::FAILURE || result.termination_type == ceres::USER_FAILURE ||
       !std::isfinite(result.final_cost)) {
-    throw Error("batch estimator: the solve failed (" + summary.termination + ": " +
+    throw Error("batch estimator: the solve failed (" + summary->termination + ": " +
                 result.message + ")");
   }
-  if (!summary.converged) {
-    summary.warnings.push_back("the batch solve did not converge in " +
-                               std::to_string(summary.iterations) + " iterations (" +
-                               summary.termination + ": " + result.message +
-                               "); its estimates are the last iterate");
+  if (!summary->converged) {
+    summary->warnings.push_back("the batch solve did not converge in " +
+                                std::to_string(summary->iterations) + " iterations (" +
+                                summary->termination + ": " + result.message +
+                                "); its estimates are the last iterate");
   }
+}
 
-  // Marginal covariances, in the tangent order of estimate.h: pose [δp δθ], speed and
-  // biases [δv δb_g δb_a], T_IC [δp_IC δθ_IC].
+std::vector<Matrix21d> ComputeCovariances(const BatchOptions& options, Parameters* params,
+                                          BatchProblem* problem, BatchSummary* summary) {
+  const int n = params->frames();
+  double* const extrinsic = params->extrinsic();
   std::vector<Matrix21d> covariances(static_cast<size_t>(n), Matrix21d::Zero());
-  summary.covariance = options.covariance ? BatchCovariance::kComputed : BatchCovariance::kSkipped;
-  if (options.covariance) {
-    const auto covariance_start = Clock::now();
-    ceres::Covariance::Options covariance_options;
-    covariance_options.num_threads = options.threads;
-    covariance_options.algorithm_type = ceres::SPARSE_QR;
-    // SuiteSparseQR: Eigen's sparse QR took 15 times as long.
-    covariance_options.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
-    ceres::Covariance covariance(covariance_options);
-    std::vector<std::pair<const double*, const double*>> pairs;
-    for (int k = 0; k < n; ++k) {
-      const double* pose = params.pose(k);
-      const double* sb = params.sb(k);
-      pairs.emplace_back(pose, pose);
-      pairs.emplace_back(pose, sb);
-      pairs.emplace_back(sb, sb);
-      if (options.calibrate_extrinsics) {
-        pairs.emplace_back(pose, extrinsic);
-        pairs.emplace_back(sb, extrinsic);
-      }
-    }
-    if (options.calibrate_extrinsics) pairs.emplace_back(extrinsic, extrinsic);
-    if (!covariance.Compute(pairs, &problem)) {
-      // The estimates stand; their σ is unknown, and said so (NaN, never zero).
-      summary.covariance = BatchCovariance::kRankDeficient;
-      summary.warnings.push_back(
-          "the batch covariance is rank deficient (ceres::Covariance refused the information "
-          "matrix of " +
-          std::to_string(n) +
-          " frames): the estimates are written with every covariance entry NaN (σ unknown)");
-      for (Matrix21d& P : covariances) P.setConstant(std::numeric_limits<double>::quiet_NaN());
-    } else {
-      Eigen::Matrix<double, 6, 6, Eigen::RowMajor> extrinsic_cov =
-          Eigen::Matrix<double, 6, 6, Eigen::RowMajor>::Zero();
-      if (options.calibrate_extrinsics) {
-        covariance.GetCovarianceBlockInTangentSpace(extrinsic, extrinsic, extrinsic_cov.data());
-      }
-      for (int k = 0; k < n; ++k) {
-        const double* pose = params.pose(k);
-        const double* sb = params.sb(k);
-        Eigen::Matrix<double, 6, 6, Eigen::RowMajor> pp;
-        Eigen::Matrix<double, 6, 9, Eigen::RowMajor> ps;
-        Eigen::Matrix<double, 9, 9, Eigen::RowMajor> ss;
-        covariance.GetCovarianceBlockInTangentSpace(pose, pose, pp.data());
-        covariance.GetCovarianceBlockInTangentSpace(pose, sb, ps.data());
-        covariance.GetCovarianceBlockInTangentSpace(sb, sb, ss.data());
-        Matrix21d& P = covariances[static_cast<size_t>(k)];
-        P.block<6, 6>(0, 0) = pp;
-        P.block<6, 9>(0, 6) = ps;
-        P.block<9, 6>(6, 0) = ps.transpose();
-        P.block<9, 9>(6, 6) = ss;
-        if (options.calibrate_extrinsics) {
-          Eigen::Matrix<double, 6, 6, Eigen::RowMajor> pe;
-          Eigen::Matrix<double, 9, 6, Eigen::RowMajor> se;
-          covariance.GetCovarianceBlockInTangentSpace(pose, extrinsic, pe.data());
-          covariance.GetCovarianceBlockInTangentSpace(sb, extrinsic, se.data());
-          P.block<6, 6>(0, 15) = pe;
-          P.block<6, 6>(15, 0) = pe.transpose();
-          P.block<9, 6>(6, 15) = se;
-          P.block<6, 9>(15, 6) = se.transpose();
-          P.block<6, 6>(15, 15) = extrinsic_cov;
-        }
-        P = (0.5 * (P + P.transpose())).eval();
-      }
-    }
-    summary.covariance_time = Since(covariance_start);
-  }
-
-  std::vector<EstimateSample> estimates(static_cast<size_t>(n));
-  const Eigen::Vector3d p_IC = PositionOf(extrinsic);
-  const Eigen::Quaterniond q_IC = RotationOf(extrinsic).normalized();
+  summary->covariance = options.covariance ? BatchCovariance::kComputed : BatchCovariance::kSkipped;
+  if (!options.covariance) return covariances;
+  const auto covariance_start = Clock::now();
+  ceres::Covariance::Options covariance_options;
+  covariance_options.num_threads = options.threads;
+  covariance_options.algorithm_type = ceres::SPARSE_QR;
+  // SuiteSparseQR: Eigen's sparse QR took 15 times as long.
+  covariance_options.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  ceres::Covariance covariance(covariance_options);
+  std::vector<std::pair<const double*, const double*>> pairs;
   for (int k = 0; k < n; ++k) {
-    const ImuState x = GetImuState(params.pose(k), params.sb(k));
+    const double* pose = params->pose(k);
+    const double* sb = params->sb(k);
+    pairs.emplace_back(pose, pose);
+    pairs.emplace_back(pose, sb);
+    pairs.emplace_back(sb, sb);
+    if (options.calibrate_extrinsics) {
+      pairs.emplace_back(pose, extrinsic);
+      pairs.emplace_back(sb, extrinsic);
+    }
+  }
+  if (options.calibrate_extrinsics) pairs.emplace_back(extrinsic, extrinsic);
+  if (!covariance.Compute(pairs, &problem->problem())) {
+    // The estimates stand; their σ is unknown, and said so (NaN, never zero).
+    summary->covariance = BatchCovariance::kRankDeficient;
+    summary->warnings.push_back(
+        "the batch covariance is rank deficient (ceres::Covariance refused the information "
+        "matrix of " +
+        std::to_string(n) +
+        " frames): the estimates are written with every covariance entry NaN (σ unknown)");
+    for (Matrix21d& P : covariances) P.setConstant(std::numeric_limits<double>::quiet_NaN());
+  } else {
+    Eigen::Matrix<double, 6, 6, Eigen::RowMajor> extrinsic_cov =
+        Eigen::Matrix<double, 6, 6, Eigen::RowMajor>::Zero();
+    if (options.calibrate_extrinsics) {
+      covariance.GetCovarianceBlockInTangentSpace(extrinsic, extrinsic, extrinsic_cov.data());
+    }
+    for (int k = 0; k < n; ++k) {
+      const double* pose = params->pose(k);
+      const double* sb = params->sb(k);
+      Eigen::Matrix<double, 6, 6, Eigen::RowMajor> pp;
+      Eigen::Matrix<double, 6, 9, Eigen::RowMajor> ps;
+      Eigen::Matrix<double, 9, 9, Eigen::RowMajor> ss;
+      covariance.GetCovarianceBlockInTangentSpace(pose, pose, pp.data());
+      covariance.GetCovarianceBlockInTangentSpace(pose, sb, ps.data());
+      covariance.GetCovarianceBlockInTangentSpace(sb, sb, ss.data());
+      Matrix21d& P = covariances[static_cast<size_t>(k)];
+      P.block<6, 6>(0, 0) = pp;
+      P.block<6, 9>(0, 6) = ps;
+      P.block<9, 6>(6, 0) = ps.transpose();
+      P.block<9, 9>(6, 6) = ss;
+      if (options.calibrate_extrinsics) {
+        Eigen::Matrix<double, 6, 6, Eigen::RowMajor> pe;
+        Eigen::Matrix<double, 9, 6, Eigen::RowMajor> se;
+        covariance.GetCovarianceBlockInTangentSpace(pose, extrinsic, pe.data());
+        covariance.GetCovarianceBlockInTangentSpace(sb, extrinsic, se.data());
+        P.block<6, 6>(0, 15) = pe;
+        P.block<6, 6>(15, 0) = pe.transpose();
+        P.block<9, 6>(6, 15) = se;
+        P.block<6, 9>(15, 6) = se.transpose();
+        P.block<6, 6>(15, 15) = extrinsic_cov;
+      }
+      P = (0.5 * (P + P.transpose())).eval();
+    }
+  }
+  summary->covariance_time = Since(covariance_start);
+  return covariances;
+}
+
+std::vector<EstimateSample> ExtractEstimates(const std::vector<const sensor::FeatureFrame*>& frames,
+                                             Parameters* params,
+                                             const std::vector<Matrix21d>& covariances,
+                                             BatchCovariance covariance) {
+  std::vector<EstimateSample> estimates(frames.size());
+  const Eigen::Vector3d p_IC = PositionOf(params->extrinsic());
+  const Eigen::Quaterniond q_IC = RotationOf(params->extrinsic()).normalized();
+  for (int k = 0; k < static_cast<int>(frames.size()); ++k) {
+    const ImuState x = GetImuState(params->pose(k), params->sb(k));
     EstimateSample& e = estimates[static_cast<size_t>(k)];
     e.t = frames[static_cast<size_t>(k)]->t;
     e.p_WI = x.p_WI;
@@ -611,10 +619,47 @@ std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const Batch
     e.q_IC = q_IC;
     e.covariance = covariances[static_cast<size_t>(k)];
     if (!e.p_WI.allFinite() || !e.v_W.allFinite() || !e.p_IC.allFinite() ||
-        (summary.covariance != BatchCovariance::kRankDeficient && !e.covariance.allFinite())) {
+        (covariance != BatchCovariance::kRankDeficient && !e.covariance.allFinite())) {
       throw Error("batch estimator: non-finite estimate at t = " + ToString(e.t) + " s");
     }
   }
+  return estimates;
+}
+
+}  // namespace batch
+
+std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const BatchOptions& options,
+                                     const InitialState& initial, BatchSummary* summary_out,
+                                     const std::vector<EstimateSample>* msckf_estimates) {
+  const auto start = Clock::now();
+  batch::CheckInputs(dataset, options, msckf_estimates);
+  const sensor::Calibration& rig = dataset.calibration;
+  BatchSummary summary;
+  summary.initialisation = options.initialisation;
+  const std::vector<const sensor::FeatureFrame*> frames = batch::SelectFrames(dataset, initial.t);
+  summary.frames = static_cast<int>(frames.size());
+  const batch::FrameIntervals intervals =
+      batch::PreintegrateFrames(dataset.imu, frames, rig, options.propagation, &summary);
+  const batch::Tracks tracks = batch::BuildTracks(frames, &summary);
+
+  batch::Parameters params(summary.frames, tracks.size());
+  const ImuState first =
+      batch::FirstFrameState(dataset.imu, initial, frames[0]->t, rig, options.propagation);
+  batch::InitialiseStates(first, intervals, frames, initial, options, msckf_estimates, &params);
+  const std::vector<batch::Landmark> landmarks =
+      batch::TriangulateLandmarks(tracks, rig, options.triangulation, &params, &summary);
+
+  batch::BatchProblem problem(options, &params);
+  batch::AddPriors(first, initial.T_IC, rig, options, &params, &problem);
+  batch::AddImuFactors(intervals, rig, options.propagation, &params, &problem);
+  summary.observations =
+      batch::AddReprojections(tracks, landmarks, rig, options, &params, &problem);
+
+  batch::SolveProblem(options, &problem, &summary);
+  const std::vector<Matrix21d> covariances =
+      batch::ComputeCovariances(options, &params, &problem, &summary);
+  std::vector<EstimateSample> estimates =
+      batch::ExtractEstimates(frames, &params, covariances, summary.covariance);
   summary.total_time = Since(start);
   if (summary_out) *summary_out = std::move(summary);
   return estimates;
