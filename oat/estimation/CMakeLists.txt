@@ -17,9 +17,9 @@ if(OAT_BUILD_TESTS OR OAT_BUILD_BENCHMARKS)
   oat_use_precompiled_headers(oat_estimation_test_datasets oat_pch)
 endif()
 oat_test(estimation_test
-  SOURCES batch_estimator_test.cc chi_squared_test.cc estimate_io_test.cc evaluation_test.cc
-          msckf_test.cc pose_ekf_test.cc preintegration_test.cc propagator_test.cc
-          triangulation_test.cc updater_test.cc
+  SOURCES batch_estimator_test.cc batch_steps_test.cc chi_squared_test.cc estimate_io_test.cc
+          evaluation_test.cc msckf_test.cc pose_ekf_test.cc preintegration_test.cc
+          propagator_test.cc triangulation_test.cc updater_test.cc
   DEPS oat_estimation_test_datasets Ceres::ceres GTest::gmock)
 if(TARGET estimation_test)
   # Two unity batches instead of one: the single batch of all eight files was the longest
