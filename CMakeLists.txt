@@ -102,10 +102,11 @@ include(OatHelpers)
 oat_precompiled_header_targets()
 
 add_subdirectory(oat)
-add_subdirectory(apps/oat)
+# Before the CLI, which runs the package's oat.study from where python/ puts it.
 if(OAT_PYTHON)
   add_subdirectory(python)
 endif()
+add_subdirectory(apps/oat)
 if(OAT_FUZZ)
   add_subdirectory(fuzz)
 endif()

@@ -34,12 +34,30 @@ configure_file(package/oat/__init__.py ${package_dir}/__init__.py COPYONLY)
 install(TARGETS oat_python LIBRARY DESTINATION ${OAT_PYTHON_INSTALL_DIR}/oat)
 install(FILES package/oat/__init__.py DESTINATION ${OAT_PYTHON_INSTALL_DIR}/oat)
 
+# oat.study, the analysis of a study directory (pure Python; docs/experiment_statistics.md),
+# which `oat experiment` runs as `python3 -m oat.study` from this folder or the installed one.
+set(oat_study_modules __init__ __main__ analysis estimator figures files paired paper_figures
+                      plotting prediction procedures report results spearman summary targets)
+foreach(module IN LISTS oat_study_modules)
+  configure_file(package/oat/study/${module}.py ${package_dir}/study/${module}.py COPYONLY)
+  install(FILES package/oat/study/${module}.py DESTINATION ${OAT_PYTHON_INSTALL_DIR}/oat/study)
+endforeach()
+
 if(OAT_BUILD_TESTS)
   # pytest (Debian python3-pytest) against the build tree's package and the CLI beside it.
   add_test(NAME python_bindings_test
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
-                   ${CMAKE_CURRENT_SOURCE_DIR}/tests)
-  set_tests_properties(python_bindings_test PROPERTIES
+                   --ignore=${CMAKE_CURRENT_SOURCE_DIR}/tests/study ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  # oat.study on fabricated directories with known answers (scipy, statsmodels, matplotlib):
+  # power, null p-values, bootstrap coverage, Holm, Wilson, the n < 5 rule, end to end; and
+  # the paper's figures with their warnings and errors.
+  add_test(NAME study_statistics_test
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                   ${CMAKE_CURRENT_SOURCE_DIR}/tests/study)
+  add_test(NAME study_paper_figures_test
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/study/paper_figures_test.sh)
+  set_tests_properties(python_bindings_test study_statistics_test study_paper_figures_test
+                       PROPERTIES
                        ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;OAT_CLI=$<TARGET_FILE:oat>;OAT_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
                        COST 1000)
 endif()

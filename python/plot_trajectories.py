@@ -2,24 +2,23 @@
 """Overlays several sampled trajectories (CSVs of `oat trajectory sample`) in 3-D, with the
 start and the goal marked as in the paper's Fig. 3, and their speed over time.
 
-    plot_trajectories.py random.csv:random mma.csv:MMA det.csv:deterministic -o fig.png
+    PYTHONPATH=build/release/python python/plot_trajectories.py \
+        random.csv:random mma.csv:MMA det.csv:deterministic -o fig.png
+
+The CSVs are read with the package's reader (oat.study.files).
 """
 import argparse
 import os
-import sys
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from oat_files import read_columns, save_atomically  # noqa: E402
+from oat.study.files import read_columns, save_atomically  # noqa: E402
 
 COLOURS = {"random": "tab:red", "deterministic": "tab:blue", "stochastic": "tab:green",
            "mma": "black", "MMA": "black"}
-
-
 
 
 def main():

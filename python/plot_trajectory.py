@@ -1,19 +1,18 @@
 #!/usr/bin/python3
 """Plots a sampled trajectory (the CSV of `oat trajectory sample`): the 3-D path with start
-and end marked, and velocity, angular velocity and thrust over time."""
+and end marked, and velocity, angular velocity and thrust over time. Reads it with the
+package's reader (oat.study.files):
+
+    PYTHONPATH=build/release/python python/plot_trajectory.py samples.csv -o fig.png
+"""
 import argparse
-import os
-import sys
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from oat_files import read_columns, save_atomically  # noqa: E402
-
-
+from oat.study.files import read_columns, save_atomically  # noqa: E402
 
 
 def main():

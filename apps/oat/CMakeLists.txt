@@ -7,14 +7,14 @@ if(OAT_PRECOMPILED_HEADERS)
   # Its own precompiled header: CLI11 is header-only and the slowest header to parse.
   target_precompile_headers(oat PRIVATE ${OAT_PCH_HEADERS} <CLI/CLI.hpp>)
 endif()
-# The experiment draws its figures with python/experiment_figures.py, from the source tree
-# or, for an installed copy, from share/oat/python.
-target_compile_definitions(oat PRIVATE OAT_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python"
-                                       OAT_INSTALLED_PYTHON_DIR="${CMAKE_INSTALL_FULL_DATADIR}/oat/python")
+# The experiment's statistics and figures are `python3 -m oat.study` (docs/experiment_statistics.md),
+# run from the build tree's package when it is built, else from the installed one.
+if(OAT_PYTHON)
+  target_compile_definitions(
+    oat PRIVATE OAT_PYTHON_PACKAGE_DIR="${PROJECT_BINARY_DIR}/python"
+                OAT_INSTALLED_PYTHON_PACKAGE_DIR="${CMAKE_INSTALL_PREFIX}/${OAT_PYTHON_INSTALL_DIR}")
+endif()
 install(TARGETS oat)
-install(FILES ${PROJECT_SOURCE_DIR}/python/experiment_figures.py ${PROJECT_SOURCE_DIR}/python/oat_files.py
-              ${PROJECT_SOURCE_DIR}/python/experiment_statistics.py
-        DESTINATION ${CMAKE_INSTALL_DATADIR}/oat/python)
 
 if(OAT_BUILD_TESTS)
   # End-to-end checks of the command line: exit codes, files written, error messages.
@@ -39,17 +39,5 @@ if(OAT_BUILD_TESTS)
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hardening_bounds_test.sh $<TARGET_FILE:oat>)
     set_tests_properties(experiment_cli_test hardening_cli_test hardening_cases_cli_test
                          hardening_bounds_cli_test PROPERTIES COST 1000)
-  endif()
-  # The Python scripts' own tests do not depend on how the C++ is built: the sanitizer pass
-  # leaves them to the other build.
-  if(NOT OAT_SANITIZE)
-    add_test(NAME experiment_figures_test
-             COMMAND bash ${PROJECT_SOURCE_DIR}/python/experiment_figures_test.sh
-                     ${PROJECT_SOURCE_DIR}/python)
-    # The statistics of an experiment directory (scipy, statsmodels) on synthetic data with
-    # known answers: power, null p-values, bootstrap coverage, Holm, Wilson, and end to end.
-    add_test(NAME experiment_statistics_test
-             COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/python/experiment_statistics_test.py)
-    set_tests_properties(experiment_figures_test experiment_statistics_test PROPERTIES COST 1000)
   endif()
 endif()

@@ -19,11 +19,13 @@
 #include "oat/config/experiment_config.h"
 #include "oat/experiment/runner.h"
 
-#ifndef OAT_PYTHON_DIR
-#define OAT_PYTHON_DIR ""
+// The folders that hold the Python package oat (with oat.study): the build tree's, when the
+// package is built (OAT_PYTHON), and the installed one.
+#ifndef OAT_PYTHON_PACKAGE_DIR
+#define OAT_PYTHON_PACKAGE_DIR ""
 #endif
-#ifndef OAT_INSTALLED_PYTHON_DIR
-#define OAT_INSTALLED_PYTHON_DIR ""
+#ifndef OAT_INSTALLED_PYTHON_PACKAGE_DIR
+#define OAT_INSTALLED_PYTHON_PACKAGE_DIR ""
 #endif
 
 namespace oat::cli {
@@ -91,48 +93,56 @@ std::string Quote(const std::string& s) {
   return out + "'";
 }
 
-/// The path of one of OAT's Python scripts, from the source tree or the installed copy, or
-/// empty.
-std::string PythonScript(const std::string& name) {
-  for (const char* candidate : {OAT_PYTHON_DIR, OAT_INSTALLED_PYTHON_DIR}) {
-    const fs::path path = fs::path(candidate) / name;
-    if (candidate[0] != '\0' && fs::exists(path)) return path.string();
+/// The folder that holds the package oat.study, from the build tree or the installed copy,
+/// or empty.
+std::string PythonPackageDir() {
+  for (const char* candidate : {OAT_PYTHON_PACKAGE_DIR, OAT_INSTALLED_PYTHON_PACKAGE_DIR}) {
+    if (candidate[0] != '\0' && fs::exists(fs::path(candidate) / "oat" / "study" / "__main__.py")) {
+      return candidate;
+    }
   }
   return "";
 }
 
-/// Runs python/`name` with `arguments` under Debian's Python; a warning, not an error, if it
-/// or its packages are missing or it fails (the numbers are all written already). Returns
-/// whether it ran and succeeded.
-bool RunPythonScript(const std::string& name, const std::string& arguments, const char* what) {
-  const std::string script = PythonScript(name);
-  if (script.empty() || !fs::exists("/usr/bin/python3")) {
-    std::fprintf(stderr,
-                 "oat: warning: %s not written (no /usr/bin/python3 or no %s); run python/%s %s\n",
-                 what, name.c_str(), name.c_str(), arguments.c_str());
-    return false;
-  }
-  const std::string command = "/usr/bin/python3 " + Quote(script) + " " + arguments;
-  if (std::system((command + " >/dev/null").c_str()) != 0) {
-    std::fprintf(stderr, "oat: warning: writing the %s failed: %s\n", what, command.c_str());
-    return false;
-  }
-  return true;
-}
-
-/// The figures (python/experiment_figures.py) unless `no_figures`, and the statistics
-/// (python/experiment_statistics.py: statistics.csv, the report's statistics section and,
-/// unless `no_figures`, their figures) unless `no_statistics`, seeded by the study's seed.
+/// The analysis of the study directory `dir`: `python3 -m oat.study`
+/// (docs/experiment_statistics.md) under Debian's Python, which writes statistics.csv, the report's
+/// statistics section and (unless `no_figures`) every figure; `no_statistics` draws the figures
+/// alone. A warning, not an error, if the package, the interpreter or its numpy, scipy, statsmodels
+/// or matplotlib are missing or it fails: the study's numbers are all written already. Each warning
+/// names the command to run by hand.
 void Analyse(const std::string& dir, std::uint64_t seed, bool no_figures, bool no_statistics) {
-  if (!no_figures && RunPythonScript("experiment_figures.py", Quote(dir), "figures")) {
-    std::printf("wrote %s/figures/*.png, *.pdf\n", dir.c_str());
+  if (no_figures && no_statistics) return;
+  const std::string arguments = Quote(dir) + " --seed " + std::to_string(seed) +
+                                (no_figures ? " --no-figures" : "") +
+                                (no_statistics ? " --no-statistics" : "");
+  const char* what = no_statistics ? "figures"
+                     : no_figures  ? "statistics"
+                                   : "statistics and figures";
+  const std::string package = PythonPackageDir();
+  if (package.empty() || !fs::exists("/usr/bin/python3")) {
+    std::fprintf(
+        stderr,
+        "oat: warning: %s not written (%s); run PYTHONPATH=<build>/python /usr/bin/python3 "
+        "-m oat.study %s\n",
+        what,
+        package.empty() ? "the Python package oat is not built: configure with -DOAT_PYTHON=ON"
+                        : "no /usr/bin/python3",
+        arguments.c_str());
+    return;
   }
-  if (no_statistics) return;
-  const std::string arguments =
-      Quote(dir) + " --seed " + std::to_string(seed) + (no_figures ? " --no-figures" : "");
-  if (RunPythonScript("experiment_statistics.py", arguments, "statistics")) {
+  const std::string command =
+      "PYTHONPATH=" + Quote(package) + " /usr/bin/python3 -m oat.study " + arguments;
+  if (std::system((command + " >/dev/null").c_str()) != 0) {
+    std::fprintf(stderr,
+                 "oat: warning: writing the %s failed (does /usr/bin/python3 have numpy, scipy, "
+                 "statsmodels and matplotlib? scripts/install_deps.sh); run by hand: %s\n",
+                 what, command.c_str());
+    return;
+  }
+  if (!no_statistics) {
     std::printf("wrote %s/statistics.csv and the statistics of report.md\n", dir.c_str());
   }
+  if (!no_figures) std::printf("wrote %s/figures/*.png, *.pdf\n", dir.c_str());
 }
 
 void PrintTable(const std::string& dir) {
@@ -241,8 +251,8 @@ void AddExperimentCommand(CLI::App& app, const Context& context) {
   cmd->add_flag("--no-figures", args->no_figures,
                 "Do not draw the figures (the statistics are still computed)");
   cmd->add_flag("--no-statistics", args->no_statistics,
-                "Do not run python/experiment_statistics.py (statistics.csv and the report's "
-                "statistics section)");
+                "Do not compute the statistics (python3 -m oat.study: statistics.csv and the "
+                "report's statistics section)");
   cmd->require_subcommand(0, 1);
   args->merge = cmd->add_subcommand("merge", "Combine shard directories into one report");
   args->merge->add_option("directories", args->sources, "Shard directories")->required();

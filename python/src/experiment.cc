@@ -104,8 +104,7 @@ void BindExperiment(py::module_& m) {
       "called as the study's steps finish (trajectories planned and runs flown; not at all "
       "when nothing is left to run). Failed runs are recorded, not raised: see `failed` and "
       "`failures` in the returned namespace. Figures and statistics are not drawn: run "
-      "python/experiment_figures.py and python/experiment_statistics.py on the folder. The GIL "
-      "is released while it runs.");
+      "`python3 -m oat.study OUTPUT` on the folder. The GIL is released while it runs.");
   m.def(
       "merge_experiments",
       [](const py::iterable& source_paths, py::handle output_path) {

@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
-# Self-test of experiment_figures.py: fabricates an experiment directory (2 trials x 6 methods
-# x 4 and 40 landmarks, one failed run), draws its figures and checks the outputs, the
+# The paper's figures of `python3 -m oat.study` (oat.study.paper_figures): fabricates an
+# experiment directory (2 trials x 6 methods x 4 and 40 landmarks, one failed run), draws its
+# figures, alone (--no-statistics) and with the statistics', and checks the outputs, the
 # warnings and the error messages.
-#   experiment_figures_test.sh [PYTHON_DIR]   (default: this script's directory)
+#   PYTHONPATH=build/release/python paper_figures_test.sh
 set -euo pipefail
-python_dir="${1:-$(dirname "$(readlink -f "$0")")}"
-script="$python_dir/experiment_figures.py"
+study() { /usr/bin/python3 -m oat.study "$@"; }
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 exp="$dir/exp"
@@ -64,25 +64,39 @@ EOF
 fail() { echo "FAIL: $*"; exit 1; }
 
 # Everything present: 8 files, one stdout line each, a warning about the failed run.
-/usr/bin/python3 "$script" "$exp" >"$dir/out" 2>"$dir/err" || { cat "$dir/err"; fail "draw"; }
+study "$exp" --no-statistics >"$dir/out" 2>"$dir/err" || { cat "$dir/err"; fail "draw"; }
 for name in trajectories extrinsic_error sensitivity final_errors; do
   for ext in png pdf; do
     test -s "$exp/figures/$name.$ext" || fail "figures/$name.$ext missing or empty"
   done
 done
 test "$(grep -c '^wrote ' "$dir/out")" -eq 8 || { cat "$dir/out"; fail "expected 8 'wrote' lines"; }
-grep -q "stochastic, 4 landmarks failed" "$dir/err" ||
+grep -q "stochastic: 1 failed run(s) skipped (trials 2)" "$dir/err" ||
   { cat "$dir/err"; fail "no failed-run warning"; }
+test ! -e "$exp/statistics.csv" || fail "--no-statistics wrote statistics.csv"
 
 # The options.
-/usr/bin/python3 "$script" "$exp" --trial 2 --landmarks 4 >/dev/null 2>&1 ||
+study "$exp" --no-statistics --trial 2 --landmarks 4 >/dev/null 2>&1 ||
   fail "--trial 2 --landmarks 4"
 expect_failure() {  # expect_failure PATTERN ARGS...: must exit non-zero and print PATTERN
   local pattern="$1"; shift
-  if /usr/bin/python3 "$script" "$@" >"$dir/out" 2>&1; then fail "$* exited 0"; fi
+  if study "$@" >"$dir/out" 2>&1; then fail "$* exited 0"; fi
   grep -qF -- "$pattern" "$dir/out" || { cat "$dir/out"; fail "$*: message lacks '$pattern'"; }
 }
 expect_failure "--landmarks 400" "$exp" --landmarks 400
+
+# With the statistics: the paper's figures and the statistics' (12 files: this summary.csv
+# has no metric columns, so no metric_vs_error), the statistics' three files, and nothing
+# else on stdout.
+study "$exp" --resamples 50 >"$dir/out" 2>"$dir/err" || { cat "$dir/err"; fail "study"; }
+for name in pareto cost_distribution; do
+  test -s "$exp/figures/$name.png" || fail "figures/$name.png missing or empty"
+done
+grep -q "no metric columns; figures/metric_vs_error not drawn" "$dir/err" ||
+  { cat "$dir/err"; fail "no warning about metric_vs_error"; }
+test "$(grep -c '^wrote ' "$dir/out")" -eq 15 || { cat "$dir/out"; fail "expected 15 'wrote' lines"; }
+# Nothing is written when an input is missing (checked first).
+rm "$exp/statistics.csv"
 
 # A missing run CSV of a successful run is an error, naming the file.
 mv "$exp/runs/trial_1/deterministic_lm40.csv" "$dir/moved.csv"
@@ -97,4 +111,6 @@ expect_failure "summary.csv" "$exp"
 rm "$exp/methods.csv"
 expect_failure "methods.csv" "$exp"
 
-echo "experiment_figures_test: all checks passed"
+test ! -e "$exp/statistics.csv" || fail "a refused study wrote statistics.csv"
+
+echo "paper_figures_test: all checks passed"

@@ -1,5 +1,4 @@
-#!/usr/bin/python3
-"""Tests of experiment_statistics.py on synthetic data with known answers:
+"""Tests of oat.study's statistics on synthetic data with known answers:
 
   - the paired comparison detects a known shift at the power theory predicts, and its
     p-values are uniform under the null (and not under a shift);
@@ -9,7 +8,7 @@
     report.md insertion and its idempotence, determinism, the seed, tiny and old directories,
     and the error messages.
 
-    /usr/bin/python3 python/experiment_statistics_test.py [-v]
+    PYTHONPATH=build/release/python /usr/bin/python3 -m pytest -q python/tests/study
 """
 import contextlib
 import csv
@@ -25,12 +24,14 @@ import unittest
 import numpy as np
 from scipy import optimize, stats
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, HERE)
-import experiment_statistics as es  # noqa: E402
+from oat.study import files, paired, procedures, results
+from oat.study import report as study_report
+from oat.study import spearman as ranks
+from oat.study.__main__ import main as study_main
 
-SCRIPT = os.path.join(HERE, "experiment_statistics.py")
-PYTHON = "/usr/bin/python3"
+BEGIN, END = study_report.BEGIN_MARKER, study_report.END_MARKER
+
+PYTHON = sys.executable
 
 
 def t_test_power(effect, n, alpha):
@@ -58,7 +59,8 @@ class PairedComparison(unittest.TestCase):
         for r in range(repetitions):
             log_ratio = rng.normal(effect, 1.0, self.N)
             e_b = np.exp(rng.normal(-5, 0.5, self.N))  # any positive errors; only the ratio counts
-            result = es.paired_comparison(e_b * np.exp(log_ratio), e_b, seed, f"power/{r}", 50)
+            result = procedures.paired_comparison(e_b * np.exp(log_ratio), e_b, seed,
+                                                  f"power/{r}", 50)
             self.assertEqual(result.n, self.N)
             detected += result.p < self.ALPHA
         return detected / repetitions
@@ -85,7 +87,8 @@ class PairedComparison(unittest.TestCase):
         p = []
         for r in range(repetitions):
             e_a, e_b = np.exp(rng.normal(0, 0.7, (2, self.N)))
-            p.append(es.paired_comparison(e_a * np.exp(effect), e_b, seed, f"null/{r}", 20).p)
+            p.append(procedures.paired_comparison(e_a * np.exp(effect), e_b, seed, f"null/{r}",
+                                                  20).p)
         return np.array(p)
 
     def test_p_values_are_uniform_under_the_null_and_not_under_a_shift(self):
@@ -98,7 +101,7 @@ class PairedComparison(unittest.TestCase):
     def test_median_ratio_and_n(self):
         e_b = np.array([1.0, 2.0, 4.0, 8.0, 16.0])
         e_a = e_b * np.array([0.5, 0.25, 2.0, 1.0, 0.5])
-        result = es.paired_comparison(e_a, e_b, 0, "k", 200)
+        result = procedures.paired_comparison(e_a, e_b, 0, "k", 200)
         self.assertEqual(result.value, 0.5)
         self.assertEqual(result.n, 5)
         self.assertLessEqual(result.low, 0.5)
@@ -109,15 +112,27 @@ class PairedComparison(unittest.TestCase):
         self.assertAlmostEqual(result.p, 0.375)
 
     def test_tiny_and_degenerate_inputs_do_not_crash(self):
-        self.assertTrue(math.isnan(es.paired_comparison([], [], 0, "k", 100).p))
-        one = es.paired_comparison([1.0], [2.0], 0, "k", 100)
+        self.assertTrue(math.isnan(procedures.paired_comparison([], [], 0, "k", 100).p))
+        one = procedures.paired_comparison([1.0], [2.0], 0, "k", 100)
         self.assertEqual((one.value, one.n), (0.5, 1))
         self.assertTrue(math.isnan(one.low) and math.isnan(one.high))
-        two = es.paired_comparison([1.0, 3.0], [2.0, 2.0], 0, "k", 100)
+        # Below MIN_N = 5 pairs: the median, but no interval and no test ("n too small").
+        two = procedures.paired_comparison([1.0, 3.0], [2.0, 2.0], 0, "k", 100)
         self.assertEqual(two.n, 2)
-        self.assertGreaterEqual(two.p, 0.5)       # the exact test's smallest p at n = 2
-        same = es.paired_comparison([1.0, 2.0, 3.0], [1.0, 2.0, 3.0], 0, "k", 100)
+        self.assertTrue(math.isnan(two.p) and math.isnan(two.low) and math.isnan(two.high))
+        four = procedures.paired_comparison([1.0, 3.0, 1.0, 5.0], [2.0, 2.0, 2.0, 2.0], 0, "k",
+                                            100)
+        self.assertEqual((four.value, four.n), (1.0, 4))  # median of 0.5, 1.5, 0.5, 2.5
+        self.assertTrue(math.isnan(four.p) and math.isnan(four.low))
+        # At five pairs the test runs; the exact test's smallest p at n = 5 is 2 / 2^5.
+        five = procedures.paired_comparison([1.0] * 5, [2.0] * 5, 0, "k", 100)
+        self.assertAlmostEqual(five.p, 2 / 2 ** 5)
+        self.assertEqual((five.low, five.high), (0.5, 0.5))
+        same = procedures.paired_comparison([1.0, 2.0, 3.0, 4.0, 5.0], [1.0, 2.0, 3.0, 4.0, 5.0],
+                                            0, "k", 100)
         self.assertEqual((same.value, same.p), (1.0, 1.0))
+        self.assertTrue(math.isnan(procedures.paired_comparison([1.0, 2.0, 3.0], [1.0, 2.0, 3.0],
+                                                                0, "k", 100).p))
 
 
 class Bootstrap(unittest.TestCase):
@@ -130,7 +145,7 @@ class Bootstrap(unittest.TestCase):
         covered = 0
         for r in range(repetitions):
             x = median * np.exp(rng.normal(0, 0.8, n))
-            ci = es.location(x, "median", 31, f"coverage/{r}", 1000)
+            ci = procedures.location(x, "median", 31, f"coverage/{r}", 1000)
             covered += ci.low <= median <= ci.high
         rate = covered / repetitions
         self.assertGreaterEqual(rate, binomial_band(0.93, repetitions)[0])
@@ -138,10 +153,10 @@ class Bootstrap(unittest.TestCase):
 
     def test_seeded_by_key_not_by_order(self):
         x = np.random.default_rng(0).lognormal(size=30)
-        a = es.location(x, "median", 7, "summary/4/random//final_err_p_mm/median", 500)
-        es.location(x, "mean", 7, "something/else", 500)  # another bootstrap in between
-        b = es.location(x, "median", 7, "summary/4/random//final_err_p_mm/median", 500)
-        c = es.location(x, "median", 8, "summary/4/random//final_err_p_mm/median", 500)
+        a = procedures.location(x, "median", 7, "summary/4/random//final_err_p_mm/median", 500)
+        procedures.location(x, "mean", 7, "something/else", 500)  # another bootstrap in between
+        b = procedures.location(x, "median", 7, "summary/4/random//final_err_p_mm/median", 500)
+        c = procedures.location(x, "median", 8, "summary/4/random//final_err_p_mm/median", 500)
         self.assertEqual((a.low, a.high), (b.low, b.high))
         self.assertNotEqual((a.low, a.high), (c.low, c.high))
         self.assertEqual(a.value, c.value)
@@ -151,82 +166,87 @@ class Bootstrap(unittest.TestCase):
         x = rng.integers(0, 8, 40).astype(float)   # with ties
         y = x + rng.normal(0, 3, 40)
         rho = stats.spearmanr(x, y)[0]
-        cx, cy = es.dense_codes(x), es.dense_codes(y)
-        self.assertAlmostEqual(es.rank_correlation(cx, cy), rho, places=12)
-        np.testing.assert_allclose(es.average_ranks(cx), stats.rankdata(x))
+        cx, cy = ranks.dense_codes(x), ranks.dense_codes(y)
+        self.assertAlmostEqual(ranks.rank_correlation(cx, cy), rho, places=12)
+        np.testing.assert_allclose(ranks.average_ranks(cx), stats.rankdata(x))
         # Bootstrap resamples (duplicated pairs: more ties), vectorized along the last axis.
         idx = rng.integers(0, 40, (50, 40))
         expected = [stats.spearmanr(x[i], y[i])[0] for i in idx]
-        np.testing.assert_allclose(es.rank_correlation(cx[idx], cy[idx]), expected, rtol=1e-12)
-        np.testing.assert_allclose(es.rank_correlation(cx[idx].T, cy[idx].T, axis=0), expected,
+        np.testing.assert_allclose(ranks.rank_correlation(cx[idx], cy[idx]), expected, rtol=1e-12)
+        np.testing.assert_allclose(ranks.rank_correlation(cx[idx].T, cy[idx].T, axis=0), expected,
                                    rtol=1e-12)
-        result = es.spearman(x, y, 0, "k", 300)
+        result = ranks.spearman(x, y, 0, "k", 300)
         self.assertAlmostEqual(result.value, rho)
         self.assertLess(result.low, result.value)
         self.assertLess(result.value, result.high)
-        self.assertTrue(math.isnan(es.spearman([1, 2], [3, 4], 0, "k", 100).value))
-        self.assertTrue(math.isnan(es.spearman([1, 1, 1, 1], [3, 4, 5, 6], 0, "k", 100).value))
+        self.assertTrue(math.isnan(ranks.spearman([1, 2], [3, 4], 0, "k", 100).value))
+        self.assertTrue(math.isnan(ranks.spearman([1, 1, 1, 1], [3, 4, 5, 6], 0, "k", 100).value))
 
 
 class HolmAndWilson(unittest.TestCase):
     def test_holm_by_hand(self):
         # Sorted: 0.005, 0.01, 0.03, 0.04 times 4, 3, 2, 1 -> 0.02, 0.03, 0.06, 0.04, made
         # monotone: 0.02, 0.03, 0.06, 0.06.
-        np.testing.assert_allclose(es.holm([0.01, 0.04, 0.03, 0.005]), [0.03, 0.06, 0.06, 0.02])
+        np.testing.assert_allclose(procedures.holm([0.01, 0.04, 0.03, 0.005]),
+                                   [0.03, 0.06, 0.06, 0.02])
         # nan is no member of the family: 3 tests, 0.01 * 3, 0.02 * 2, 0.5 * 1.
-        adjusted = es.holm([0.01, float("nan"), 0.5, 0.02])
+        adjusted = procedures.holm([0.01, float("nan"), 0.5, 0.02])
         np.testing.assert_allclose(adjusted[[0, 2, 3]], [0.03, 0.5, 0.04])
         self.assertTrue(math.isnan(adjusted[1]))
         # 0.6 * 2 caps at 1, and 0.7 may not fall below it.
-        np.testing.assert_allclose(es.holm([0.7, 0.6]), [1.0, 1.0])
+        np.testing.assert_allclose(procedures.holm([0.7, 0.6]), [1.0, 1.0])
 
     def test_wilson_against_the_closed_form(self):
         z = 1.959963984540054  # the 97.5 % normal quantile
-        for k, n in ((7, 20), (0, 10), (10, 10), (1, 2)):
+        for k, n in ((7, 20), (0, 10), (10, 10), (1, 5)):
             p = k / n
             centre = (p + z * z / (2 * n)) / (1 + z * z / n)
             half = z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
-            result = es.wilson(k, n)
+            result = procedures.wilson(k, n)
             self.assertAlmostEqual(result.value, p)
             self.assertAlmostEqual(result.low, centre - half, places=12)
             self.assertAlmostEqual(result.high, centre + half, places=12)
         # By hand for 7 of 20: 0.181192... and 0.567146...
-        self.assertAlmostEqual(es.wilson(7, 20).low, 0.18119, places=5)
-        self.assertAlmostEqual(es.wilson(7, 20).high, 0.56715, places=5)
-        self.assertTrue(math.isnan(es.wilson(0, 0).value))
+        self.assertAlmostEqual(procedures.wilson(7, 20).low, 0.18119, places=5)
+        self.assertAlmostEqual(procedures.wilson(7, 20).high, 0.56715, places=5)
+        self.assertTrue(math.isnan(procedures.wilson(0, 0).value))
+        # Below MIN_N runs: the share without an interval.
+        small = procedures.wilson(1, 2)
+        self.assertEqual((small.value, small.n), (0.5, 2))
+        self.assertTrue(math.isnan(small.low) and math.isnan(small.high))
 
 
 class Report(unittest.TestCase):
     def test_insert_section(self):
         section = "## Statistics\n\nnumbers\n"
-        once = es.insert_section("# Report\n\ntext", section)
-        self.assertEqual(once, f"# Report\n\ntext\n\n{es.BEGIN_MARKER}\n{section}"
-                               f"{es.END_MARKER}\n")
-        self.assertEqual(es.insert_section(once, section), once)
-        middle = f"# R\n{es.BEGIN_MARKER}\nold\n{es.END_MARKER}\n## After\n"
-        self.assertEqual(es.insert_section(middle, section),
-                         f"# R\n{es.BEGIN_MARKER}\n{section}{es.END_MARKER}\n## After\n")
+        once = study_report.insert_section("# Report\n\ntext", section)
+        self.assertEqual(once, f"# Report\n\ntext\n\n{BEGIN}\n{section}"
+                               f"{END}\n")
+        self.assertEqual(study_report.insert_section(once, section), once)
+        middle = f"# R\n{BEGIN}\nold\n{END}\n## After\n"
+        self.assertEqual(study_report.insert_section(middle, section),
+                         f"# R\n{BEGIN}\n{section}{END}\n## After\n")
 
     def test_malformed_markers_are_refused(self):
         with tempfile.TemporaryDirectory() as tmp:
             path = os.path.join(tmp, "report.md")
-            for text in (f"{es.BEGIN_MARKER}\n", f"{es.END_MARKER}\n{es.BEGIN_MARKER}\n",
-                         f"{es.BEGIN_MARKER}\n{es.END_MARKER}\n" * 2):
+            for text in (f"{BEGIN}\n", f"{END}\n{BEGIN}\n",
+                         f"{BEGIN}\n{END}\n" * 2):
                 with open(path, "w") as f:
                     f.write(text)
                 with self.assertRaises(SystemExit) as e:
-                    es.check_report(path)
+                    study_report.check_report(path)
                 self.assertIn(f"{path}: the markers", e.exception.code)
-            self.assertEqual(es.check_report(os.path.join(tmp, "absent.md")), "")
+            self.assertEqual(study_report.check_report(os.path.join(tmp, "absent.md")), "")
 
     def test_pairs_once_each_baseline_second(self):
         study = type("S", (), {})()
         study.reference = "random"
-        study.methods = [es.Method("random", "R", "none", False, None, None, None),
-                         es.Method("a", "A", "deterministic", False, None, None, None),
-                         es.Method("m", "M", "none", False, None, None, 2.0),
-                         es.Method("b", "B", "stochastic", False, 1.0, None, None)]
-        pairs = es.pair_orientation(study)
+        study.methods = [files.Method("random", "R", "none", False, None, None, None),
+                         files.Method("a", "A", "deterministic", False, None, None, None),
+                         files.Method("m", "M", "none", False, None, None, 2.0),
+                         files.Method("b", "B", "stochastic", False, 1.0, None, None)]
+        pairs = paired.pair_orientation(study)
         self.assertEqual(len(pairs), 6)
         self.assertEqual(len({frozenset(p) for p in pairs}), 6)
         self.assertIn(("a", "random"), pairs)
@@ -264,7 +284,7 @@ SUMMARY_HEADER = ["trial", "method", "landmarks", "metric_e2log_subblock_trace",
                   "acceleration_cost", "normalized_cost", "sse_p_IC", "cost_x_error",
                   "final_err_px", "final_err_py", "final_err_pz", "final_err_p_norm",
                   "final_err_q_deg"] + \
-    [c for c in es.METRIC_COLUMNS if c != "metric_e2log_subblock_trace"] + ["runtime_s"]
+    [c for c in files.METRIC_COLUMNS if c != "metric_e2log_subblock_trace"] + ["runtime_s"]
 
 
 def fabricate(directory, trials, failed=(), seed=5, legacy=False):
@@ -282,7 +302,7 @@ def fabricate(directory, trials, failed=(), seed=5, legacy=False):
         writer.writerows(m[:3] if legacy else m for m in methods)
     header = [c for c in SUMMARY_HEADER if not (legacy and c.startswith("metric_"))]
     if not legacy:
-        header += list(es.SIGMA_COLUMNS)
+        header += list(files.SIGMA_COLUMNS)
     rows = []
     for trial in range(trials):
         j_random = 7.0 * math.exp(rng.normal(0, 0.3))
@@ -295,7 +315,7 @@ def fabricate(directory, trials, failed=(), seed=5, legacy=False):
             cost["random_match_deterministic"] = cost["deterministic"] * rng.uniform(0.91, 1.09)
         trial_effect = rng.normal(0, 0.3)
         for name, *_ in methods:
-            metrics = {c: rng.normal(0, 1) for c in es.METRIC_COLUMNS}
+            metrics = {c: rng.normal(0, 1) for c in files.METRIC_COLUMNS}
             metrics["metric_stochastic_marginal_log_det"] = (-math.log(ERROR_FACTOR[name]) +
                                                              rng.normal(0, 0.1))
             for level, scale in LEVELS.items():
@@ -313,7 +333,7 @@ def fabricate(directory, trials, failed=(), seed=5, legacy=False):
                     expected = scale * ERROR_FACTOR[name] * math.exp(trial_effect)
                     for block, share, unit in (("p", (0.5, 0.55, 0.45), ""),
                                                ("q", (10.0, 11.0, 9.0), "_deg")):
-                        for axis, part in zip(es.AXES, share):
+                        for axis, part in zip(files.AXES, share):
                             msckf = expected * part
                             row[f"final_sigma_{block}{axis}{unit}"] = msckf
                             row[f"predicted_sigma_{block}{axis}{unit}"] = (
@@ -328,8 +348,33 @@ def fabricate(directory, trials, failed=(), seed=5, legacy=False):
         f.write("# OAT experiment report\n\nTable I and the figures.\n")
 
 
+def add_samples(directory):
+    """The trajectory and run CSVs of every successful run of summary.csv (ten rows each), for
+    the paper's figures: a straight line, and an error that decays with the run's final error."""
+    with open(os.path.join(directory, "summary.csv"), newline="") as f:
+        rows = [r for r in csv.DictReader(f) if r["status"] == "ok"]
+    for r in rows:
+        trial, method = r["trial"], r["method"]
+        folder = os.path.join(directory, "trajectories", f"trial_{trial}")
+        os.makedirs(folder, exist_ok=True)
+        path = os.path.join(folder, f"{method}.csv")
+        if not os.path.isfile(path):
+            with open(path, "w") as f:
+                f.write("t,px,py,pz\n" + "".join(f"{0.5 * k},{0.3 * k},{0.2 * k},2\n"
+                                                  for k in range(10)))
+        folder = os.path.join(directory, "runs", f"trial_{trial}")
+        os.makedirs(folder, exist_ok=True)
+        final = [float(r[f"final_err_p{a}"]) for a in files.AXES]
+        with open(os.path.join(folder, f"{method}_lm{r['landmarks']}.csv"), "w") as f:
+            f.write("t,err_px,err_py,err_pz\n")
+            for k in range(10):
+                decay = 1 + 4 * math.exp(-k)
+                f.write(",".join(str(v) for v in [0.5 * k] + [decay * e for e in final]) + "\n")
+
+
 def command(directory, *args):
-    return [PYTHON, SCRIPT, directory, *args]
+    """python3 -m oat.study DIR ARGS, with the PYTHONPATH this test runs under."""
+    return [PYTHON, "-m", "oat.study", directory, *args]
 
 
 def run_all(commands):
@@ -345,13 +390,13 @@ def run_all(commands):
 
 
 def run_here(*args):
-    """experiment_statistics.main(args) in this process (no second import of scipy), as a
+    """oat.study's main(args) in this process (no second import of scipy), as a
     CompletedProcess: a fail() is exit status 1 with its message on stderr."""
     out, err = io.StringIO(), io.StringIO()
     code = 0
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
         try:
-            es.main(list(args))
+            study_main(list(args))
         except SystemExit as e:
             code = 0 if e.code is None else 1 if isinstance(e.code, str) else e.code
             if isinstance(e.code, str):
@@ -367,7 +412,7 @@ def read(path):
 def read_statistics(directory):
     with open(os.path.join(directory, "statistics.csv"), newline="") as f:
         rows = list(csv.DictReader(f))
-    return {tuple(r[k] for k in es.CSV_COLUMNS[:6]): r for r in rows}, rows
+    return {tuple(r[k] for k in results.CSV_COLUMNS[:6]): r for r in rows}, rows
 
 
 def drop_column(path, column):
@@ -440,6 +485,8 @@ class EndToEnd(unittest.TestCase):
         # in one trial at 40 (one pair).
         fabricate(path("tiny"), 2, [(t, "mma", 4) for t in (0, 1)] + [(1, "deterministic", 40)])
         fabricate(path("legacy"), 4, legacy=True)
+        add_samples(path("figures"))
+        add_samples(path("tiny"))
         drop_column(os.path.join(path("no_q"), "summary.csv"), "final_err_q_deg")
         os.remove(os.path.join(path("no_methods"), "methods.csv"))
         r = ("--resamples", cls.RESAMPLES)
@@ -458,7 +505,7 @@ class EndToEnd(unittest.TestCase):
                                   stderr=subprocess.PIPE, text=True)
         shutil.copytree(cls.exp, path("markers"))
         with open(os.path.join(path("markers"), "report.md"), "w") as f:
-            f.write(f"# R\n\n{es.BEGIN_MARKER}\nstale\n{es.END_MARKER}\n\n## Later\n")
+            f.write(f"# R\n\n{BEGIN}\nstale\n{END}\n\n## Later\n")
         cls.markers = run_here(path("markers"), "--no-figures", *r)
         out, err = second.communicate()
         cls.second = subprocess.CompletedProcess(second.args, second.returncode, out, err)
@@ -485,7 +532,7 @@ class EndToEnd(unittest.TestCase):
         self.assertFalse([f for f in os.listdir(self.exp) if ".tmp" in f])
 
     def test_statistics_csv(self):
-        self.assertEqual(self.csv1.splitlines()[0], ",".join(es.CSV_COLUMNS))
+        self.assertEqual(self.csv1.splitlines()[0], ",".join(results.CSV_COLUMNS))
         m, levels = len(METHODS), len(LEVELS)
         count = {}
         for r in self.rows:
@@ -570,8 +617,8 @@ class EndToEnd(unittest.TestCase):
 
     def test_report_insertion_and_idempotence(self):
         self.assertTrue(self.report1.startswith("# OAT experiment report\n\nTable I and the "
-                                                "figures.\n\n" + es.BEGIN_MARKER + "\n"))
-        self.assertTrue(self.report1.endswith(self.md1 + es.END_MARKER + "\n"))
+                                                "figures.\n\n" + BEGIN + "\n"))
+        self.assertTrue(self.report1.endswith(self.md1 + END + "\n"))
         self.assertEqual(self.second.returncode, 0, self.second.stderr)
         # The second run on the same directory: byte-identical files, one section.
         self.assertEqual(read(os.path.join(self.exp, "statistics.csv")), self.csv1)
@@ -582,7 +629,7 @@ class EndToEnd(unittest.TestCase):
         # Markers in the middle of a report: what is between them is replaced, the rest kept.
         self.assertEqual(self.markers.returncode, 0, self.markers.stderr)
         self.assertEqual(read(os.path.join(self.path("markers"), "report.md")),
-                         f"# R\n\n{es.BEGIN_MARKER}\n{self.md1}{es.END_MARKER}\n\n## Later\n")
+                         f"# R\n\n{BEGIN}\n{self.md1}{END}\n\n## Later\n")
 
     def test_another_seed_changes_the_bootstrap_intervals_only(self):
         self.assertEqual(self.other_seed.returncode, 0, self.other_seed.stderr)
@@ -601,12 +648,13 @@ class EndToEnd(unittest.TestCase):
     def test_figures(self):
         result, exp = self.with_figures, self.path("figures")
         self.assertEqual(result.returncode, 0, result.stderr)
-        for name in ("pareto", "metric_vs_error", "cost_distribution"):
+        for name in ("pareto", "metric_vs_error", "cost_distribution", "trajectories",
+                     "extrinsic_error", "sensitivity", "final_errors"):
             for ext in ("png", "pdf"):
                 path = os.path.join(exp, "figures", f"{name}.{ext}")
                 self.assertGreater(os.path.getsize(path), 1000, path)
                 self.assertIn(f"wrote {path}", result.stdout)
-        self.assertEqual(len(result.stdout.splitlines()), 9)
+        self.assertEqual(len(result.stdout.splitlines()), 3 + 14)
         self.assertIn("![pareto](figures/pareto.png)", read(os.path.join(exp, "statistics.md")))
         # The figures do not change the numbers.
         self.assertEqual(read(os.path.join(exp, "statistics.csv")), self.csv1)
@@ -637,8 +685,17 @@ class EndToEnd(unittest.TestCase):
             if r["p_holm"] and r["p_holm"] != "nan":
                 self.assertGreater(float(r["p_holm"]), 0.05)  # nothing is significant at n = 2
         md = read(os.path.join(self.path("tiny"), "statistics.md"))
-        self.assertIn(es.NOT_COMPUTABLE, md)
-        self.assertIn("not significant (within the spread)", md)
+        self.assertIn(study_report.NOT_COMPUTABLE, md)
+        # n = 2 < MIN_N: no interval, no test, and the report says so instead of a verdict.
+        for r in rows:
+            for column in ("ci_low", "ci_high", "p_value", "p_holm"):
+                if r["section"] in ("summary", "paired", "target") and r[column]:
+                    self.assertEqual(r[column], "nan", (r, column))
+        self.assertIn("**2 trials: too few for intervals and tests.**", md)
+        self.assertIn("(n = 2; n too small for an interval or a test)", md)
+        self.assertIn("No pair could be tested (fewer than 5 trials each).", md)
+        self.assertNotIn("not significant (within the spread)", md)
+        self.assertNotIn("[n too small]", md)  # said once per table, not in every cell
         self.assertTrue(os.path.isfile(os.path.join(self.path("tiny"), "figures", "pareto.png")))
 
     def test_prediction(self):
