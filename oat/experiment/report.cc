@@ -214,14 +214,16 @@ std::vector<TableRow> WriteReport(const ExperimentOptions& options, const std::s
   if (options.RunsBatch()) report += "\n" + EstimatorMarkdown(rows, options, levels);
   report +=
       "\n<!-- oat-statistics:begin -->\n## Statistics\n\nNot computed yet: "
-      "python/experiment_statistics.py DIR writes them here and to statistics.csv (oat "
-      "experiment runs it when /usr/bin/python3 has numpy, scipy and statsmodels).\n"
+      "`python3 -m oat.study DIR` (the Python package oat) writes them here and to "
+      "statistics.csv (oat experiment runs it when the package is built and /usr/bin/python3 "
+      "has numpy, scipy and statsmodels).\n"
       "<!-- oat-statistics:end -->\n\n";
   report +=
       "## Table I, this run\n\nNormalised cost: the finite-difference knot-acceleration cost, "
-      "divided by the mean cost of the most expensive method. SSE: Σ‖p̂_IC − p_IC‖² over the "
-      "estimates at the camera rate, mean over trials. Cost × error: the product of the two "
-      "means. Bold: the best of each column.\n\n" +
+      "divided by the mean cost of the most expensive method (no unit). SSE: Σ‖p̂_IC − p_IC‖² over "
+      "the estimates at the camera rate, mean over trials, in m² (the paper's unit, so that "
+      "the two tables compare directly; 1 m² = 10⁶ mm²). Cost × error: the product of the two "
+      "means, in m². Bold: the best of each column.\n\n" +
       table_md;
   report +=
       "\n## Table I, the paper (Grebe, Wise & Kelly)\n\nLow, medium, high: 4, 40, 400 "
@@ -236,22 +238,23 @@ std::vector<TableRow> WriteReport(const ExperimentOptions& options, const std::s
   report +=
       "Trajectories of one trial (start ○, goal "
       "☆):\n\n![trajectories](figures/trajectories.png)\n\n";
+  // The figure draws a 1σ band from five trials on, each trial's curve below (oat.study's MIN_N).
+  report += std::string("Extrinsic translation error per axis [mm], ") +
+            (options.trials >= 5 ? "mean ± 1σ over trials" : "the mean and each trial") +
+            ", the paper's four methods at " + std::to_string(levels.back()) +
+            " landmarks:\n\n"
+            "![extrinsic error](figures/extrinsic_error.png)\n\n";
   report +=
-      "Extrinsic translation error per axis, mean ± 1σ over trials, the paper's four "
-      "methods at " +
-      std::to_string(levels.back()) +
-      " landmarks:\n\n"
-      "![extrinsic error](figures/extrinsic_error.png)\n\n";
-  report +=
-      "Sensitivity to the landmark count (deterministic and stochastic):\n\n"
+      "Sensitivity to the landmark count (deterministic and stochastic), mean |p_IC| error "
+      "over trials [mm]:\n\n"
       "![sensitivity](figures/sensitivity.png)\n\n";
   report +=
-      "Final translation error per method and level:\n\n![final "
+      "Final translation error per method and level [mm], one dot per trial:\n\n![final "
       "errors](figures/final_errors.png)\n\n";
   report +=
       "Per-run figures are in summary.csv; each run's settings and status in "
-      "runs/trial_T/<method>_lm<N>.yaml. The figures are drawn by "
-      "python/experiment_figures.py (oat experiment runs it when /usr/bin/python3 has "
+      "runs/trial_T/<method>_lm<N>.yaml. The figures are drawn by `python3 -m oat.study DIR` "
+      "(oat experiment runs it when the Python package oat is built and /usr/bin/python3 has "
       "matplotlib).\n";
   // The report and its tables as one unit (report.md is the set's primary file).
   files.front().second = std::move(report);
