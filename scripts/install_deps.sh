@@ -17,7 +17,7 @@ packages=(
   libbenchmark-dev         # Google Benchmark
   libtbb-dev               # parallel experiment runner
   python3-matplotlib python3-numpy # figures
-  python3-scipy python3-statsmodels # the study's statistics (python/experiment_statistics.py)
+  python3-scipy python3-statsmodels # the study's statistics (python3 -m oat.study)
   python3-yaml             # the CLI test reads run records
   pybind11-dev python3-dev # the Python package `oat` (python/, docs/python.md)
   python3-pytest           # its tests

@@ -4,7 +4,7 @@
 # Every trial draws one random feasible trajectory from the fixed start to a random end and a
 # perturbed extrinsic guess; every method starts from that trajectory and plans for that
 # guess; every run flies the MuJoCo quadrotor, simulates the IMU and stereo camera and
-# estimates with the MSCKF. python/experiment_statistics.py then writes statistics.csv and
+# estimates with the MSCKF. `python3 -m oat.study` then writes statistics.csv and
 # the statistics of report.md (docs/experiment_statistics.md): bootstrap intervals, paired
 # Wilcoxon tests with Holm's correction, Spearman's rho of every metric with the error
 # reached, and the cost-accuracy (Pareto) figure.
