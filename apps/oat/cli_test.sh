@@ -79,7 +79,7 @@ fails_with "optimize infeasible" "infeasible" "$oat" optimize --init "$dir/t.yam
 # The acceleration budget: it holds, is recorded, and an impossible one names the least cost.
 check "optimize with a budget" "$oat" optimize --random-seed 3 --accel-budget 12 --max-iterations 40 -o "$dir/bud.yaml"
 check "budget recorded" grep -q "accel_budget: 12" "$dir/bud.yaml"
-check "budget held" /usr/bin/python3 -c "import sys, yaml; m = yaml.safe_load(open(sys.argv[1]))['metadata']; sys.exit(m['knot_acceleration_cost_final'] > 12 * (1 + 1e-6))" "$dir/bud.yaml"
+check "budget held" /usr/bin/python3 -c "import sys, yaml; m = yaml.safe_load(open(sys.argv[1]))['metadata']['plan']; sys.exit(m['knot_acceleration_cost_final'] > 12 * (1 + 1e-6))" "$dir/bud.yaml"
 fails_with "optimize budget below the least cost" "below the least knot acceleration cost" \
   "$oat" optimize --random-seed 3 --accel-budget 0.001 --max-iterations 30 -o "$dir/x.yaml"
 fails_with "optimize negative budget" "accel_budget = -5" "$oat" optimize --random-seed 3 --accel-budget -5 -o "$dir/x.yaml"

@@ -8,6 +8,7 @@
 #include "oat/common/file_io.h"
 #include "oat/common/run_record.h"
 #include "oat/common/yaml.h"
+#include "oat/common/yaml_archive.h"
 #include "oat/config/observability_config.h"
 #include "oat/config/planning_config.h"
 #include "oat/config/trajectory_config.h"
@@ -92,19 +93,9 @@ void RunOptimize(OptimizeArgs args, const Context& context) {
   std::printf("\n");
   YAML::Node metadata;
   metadata["generator"] = "oat optimize";
-  metadata["method"] = std::string(PlannerMethodName(options.method));
-  metadata["status"] = std::string(SolverStatusName(plan.solver.status));
-  metadata["ipopt_status"] = plan.solver.ipopt_status;
-  metadata["iterations"] = plan.solver.iterations;
-  metadata["metric_initial"] = yaml::Number(plan.metric_initial);
-  metadata["metric_final"] = yaml::Number(plan.metric_final);
-  metadata["acceleration_cost_initial"] = yaml::Number(plan.acceleration_initial);
-  metadata["acceleration_cost_final"] = yaml::Number(plan.acceleration_final);
-  metadata["knot_acceleration_cost_initial"] = yaml::Number(plan.knot_cost_initial);
-  metadata["knot_acceleration_cost_final"] = yaml::Number(plan.knot_cost_final);
+  metadata["planner"] = std::string(PlannerMethodName(options.method));
   if (options.accel_budget > 0.0) metadata["accel_budget"] = yaml::Number(options.accel_budget);
-  metadata["max_violation"] = yaml::Number(plan.solver.max_violation);
-  metadata["wall_time"] = yaml::Number(plan.solver.wall_time);
+  metadata["plan"] = WriteYaml(plan);  // the keys a study's planned trajectories have
   YAML::Node resolved;
   resolved["init"] = args.init.empty() ? std::string("random seed ") + args.seed : args.init;
   resolved["planner"] = config::ToYaml(options);

@@ -8,6 +8,7 @@
 #include "apps/oat/commands.h"
 #include "oat/common/run_record.h"
 #include "oat/common/yaml.h"
+#include "oat/common/yaml_archive.h"
 #include "oat/config/simulation_config.h"
 #include "oat/sensor/dataset.h"
 #include "oat/sim/simulator.h"
@@ -60,13 +61,7 @@ void RunSimulate(SimulateArgs args, const Context& context) {
   if (options.calibration.mode == sensor::SensorMode::kStereo) {
     metadata["landmarks_per_frame"] = options.camera.landmarks_per_frame;
   }
-  YAML::Node tracking;
-  tracking["rms_position_error"] = yaml::Number(t.rms_position_error);
-  tracking["max_position_error"] = yaml::Number(t.max_position_error);
-  tracking["rms_yaw_error"] = yaml::Number(t.rms_yaw_error);
-  tracking["max_rotor_speed"] = yaml::Number(t.max_rotor_speed);
-  tracking["saturated_steps"] = t.saturated_steps;
-  metadata["tracking"] = tracking;
+  metadata["tracking"] = WriteYaml(t);
   result.dataset.metadata = metadata;
   YAML::Node resolved;
   resolved["trajectory"] = args.trajectory;

@@ -46,7 +46,7 @@ def main():
                                  solver={"max_iterations": args.iterations})
     print(f"planned: {summary.report}")
     print(f"J_obs {summary.metric_initial:.4g} -> {summary.metric_final:.4g}, "
-          f"J_knot {summary.knot_cost_initial:.4g} -> {summary.knot_cost_final:.4g} m^2/s^4")
+          f"J_knot {summary.knot_acceleration_cost_initial:.4g} -> {summary.knot_acceleration_cost_final:.4g} m^2/s^4")
 
     sigma = {name: oat.predicted_std(t, observability) for name, t in
              (("random", initial), ("planned", plan))}

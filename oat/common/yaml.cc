@@ -288,7 +288,12 @@ std::string Emit(const YAML::Node& node) {
   return std::string(out.c_str()) + "\n";
 }
 
-YAML::Node Number(double value) { return YAML::Node(FormatShortest(value)); }
+YAML::Node Number(double value) {
+  // YAML's own spellings of the non-finite numbers (a reader of the file gets a float).
+  if (std::isnan(value)) return YAML::Node(".nan");
+  if (std::isinf(value)) return YAML::Node(value > 0 ? ".inf" : "-.inf");
+  return YAML::Node(FormatShortest(value));
+}
 
 YAML::Node VectorNode(const Eigen::VectorXd& v) {
   YAML::Node node(YAML::NodeType::Sequence);

@@ -192,6 +192,7 @@ class YamlWriter {
   static YAML::Node Write(double v) { return yaml::Number(v); }
   static YAML::Node Write(int v) { return YAML::Node(v); }
   static YAML::Node Write(std::uint64_t v) { return YAML::Node(v); }
+  static YAML::Node Write(long v) { return YAML::Node(v); }  // counts in written records
   static YAML::Node Write(bool v) { return YAML::Node(v); }
   static YAML::Node Write(const std::string& v) { return YAML::Node(v); }
   template <NamedEnum E>

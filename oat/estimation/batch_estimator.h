@@ -204,6 +204,30 @@ struct BatchSummary {
   double total_time = 0.0;       ///< [s] of RunBatch (an MSCKF run before it not included)
   std::vector<std::string> warnings;
 
+  /// The record `oat.estimate(...).batch` shows (Python's keys are these).
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("frames", &frames);
+    a->Visit("landmarks", &landmarks);
+    a->Visit("landmarks_rejected", &landmarks_rejected);
+    a->Visit("observations", &observations);
+    a->Visit("duplicate_observations", &duplicate_observations);
+    a->Visit("imu_gaps", &imu_gaps);
+    a->Visit("longest_imu_gap", &longest_imu_gap);
+    a->Visit("initialisation", &initialisation);
+    a->Visit("iterations", &iterations);
+    a->Visit("initial_cost", &initial_cost);
+    a->Visit("final_cost", &final_cost);
+    a->Visit("termination", &termination);
+    a->Visit("message", &message);
+    a->Visit("converged", &converged);
+    a->Visit("covariance", &covariance);
+    a->Visit("solve_time", &solve_time);
+    a->Visit("covariance_time", &covariance_time);
+    a->Visit("total_time", &total_time);
+    a->Visit("warnings", &warnings);
+  }
+
   /// "converged" or "not converged (NO_CONVERGENCE: …)", then "; covariance rank deficient
   /// (σ NaN)" when it is.
   std::string Status() const;

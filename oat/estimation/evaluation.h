@@ -57,6 +57,21 @@ struct EvaluationSummary {
   double mean_nees_pose = 0.0;          ///< over the samples that have it (NaN if none)
   double mean_nees_extrinsics = 0.0;    ///< over the samples that have it
 
+  /// The record `oat.evaluate(...).summary` shows (Python's keys are these).
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("samples", &samples);
+    a->Visit("rms_position_error", &rms_position_error);
+    a->Visit("rms_orientation_error", &rms_orientation_error);
+    a->Visit("final_position_error", &final_position_error);
+    a->Visit("final_p_IC_error", &final_p_IC_error);
+    a->Visit("final_p_IC_error_norm", &final_p_IC_error_norm);
+    a->Visit("final_q_IC_error", &final_q_IC_error);
+    a->Visit("sum_squared_p_IC_error", &sum_squared_p_IC_error);
+    a->Visit("mean_nees_pose", &mean_nees_pose);
+    a->Visit("mean_nees_extrinsics", &mean_nees_extrinsics);
+  }
+
   /// One line: RMS position and orientation error, final T_IC errors, Σ‖e_pIC‖², NEES.
   std::string BriefReport() const;
 };

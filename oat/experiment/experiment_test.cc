@@ -11,6 +11,7 @@
 #include "oat/common/file_io.h"
 #include "oat/common/test_errors.h"
 #include "oat/common/yaml.h"
+#include "oat/common/yaml_archive.h"
 #include "oat/experiment/metrics.h"
 #include "oat/experiment/protocol.h"
 #include "oat/experiment/runner.h"
@@ -279,6 +280,20 @@ TEST(Runner, TinyExperimentWritesEveryFileAndResumes) {
                            "trajectories/trial_0/random.yaml", "trajectories/trial_0/mma.csv",
                            "runs/trial_0/mma_lm20.csv", "runs/trial_0/random_lm4.yaml"}) {
     EXPECT_TRUE(fs::exists(dir / file)) << file;
+  }
+  // A planned trajectory records its plan as `oat optimize` does: PlanResult's one record,
+  // every field but the wall time (not in the file, so that a seed gives the same bytes).
+  {
+    const YAML::Node mma = yaml::ParseFile((dir / "trajectories/trial_0/mma.yaml").string());
+    const YAML::Node plan = mma["metadata"]["plan"];
+    ASSERT_TRUE(plan.IsMap());
+    std::vector<std::string> keys, expected;
+    for (const auto& entry : plan) keys.push_back(entry.first.as<std::string>());
+    for (const auto& entry : WriteYaml(PlanResult{}))
+      expected.push_back(entry.first.as<std::string>());
+    EXPECT_EQ(keys, expected);
+    EXPECT_EQ(std::count(expected.begin(), expected.end(), "wall_time"), 0);
+    EXPECT_EQ(mma["metadata"]["planner"].as<std::string>(), "mma");
   }
   const std::string summary = ReadFile((dir / "summary.csv").string());
   EXPECT_EQ(std::count(summary.begin(), summary.end(), '\n'), 5);

@@ -108,10 +108,8 @@ FlatTrajectory<double> TrialTrajectory(const ExperimentOptions& options, const s
           " by " + ToString(violation) + " (status " +
           std::string(SolverStatusName(plan.solver.status)) + ")");
     }
-    metadata["planner_status"] = std::string(SolverStatusName(plan.solver.status));
-    metadata["iterations"] = plan.solver.iterations;
-    metadata["metric_initial"] = yaml::Number(plan.metric_initial);
-    metadata["metric_final"] = yaml::Number(plan.metric_final);
+    metadata["planner"] = std::string(PlannerMethodName(planner.method));
+    metadata["plan"] = WriteYaml(plan);  // the keys `oat optimize` writes
     metadata["nominal_extrinsics"] = WriteYaml(T_IC);
     trajectory = std::move(plan.trajectory);
     *planned = true;

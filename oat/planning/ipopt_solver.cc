@@ -281,25 +281,7 @@ std::string IpoptStatusName(Ipopt::ApplicationReturnStatus s) {
 
 }  // namespace
 
-std::string_view SolverStatusName(SolverStatus status) {
-  switch (status) {
-    case SolverStatus::kConverged:
-      return "converged";
-    case SolverStatus::kAcceptable:
-      return "acceptable";
-    case SolverStatus::kInfeasible:
-      return "infeasible";
-    case SolverStatus::kIterationLimit:
-      return "iteration_limit";
-    case SolverStatus::kTimeLimit:
-      return "time_limit";
-    case SolverStatus::kNumericalTrouble:
-      return "numerical_trouble";
-    case SolverStatus::kError:
-      return "error";
-  }
-  return "error";
-}
+std::string_view SolverStatusName(SolverStatus status) { return EnumName(status); }
 
 std::string SolverSummary::BriefReport() const {
   char line[256];

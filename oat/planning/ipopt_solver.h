@@ -29,6 +29,22 @@ enum class SolverStatus {
 };
 std::string_view SolverStatusName(SolverStatus status);
 
+}  // namespace oat
+
+template <>
+struct oat::EnumNames<oat::SolverStatus> {
+  static constexpr std::array<std::pair<SolverStatus, std::string_view>, 7> kValues{
+      {{SolverStatus::kConverged, "converged"},
+       {SolverStatus::kAcceptable, "acceptable"},
+       {SolverStatus::kInfeasible, "infeasible"},
+       {SolverStatus::kIterationLimit, "iteration_limit"},
+       {SolverStatus::kTimeLimit, "time_limit"},
+       {SolverStatus::kNumericalTrouble, "numerical_trouble"},
+       {SolverStatus::kError, "error"}}};
+};
+
+namespace oat {
+
 struct SolverOptions {
   /// Ipopt's convergence tolerance (tol).
   double tolerance = 1e-6;
@@ -87,6 +103,22 @@ struct SolverSummary {
   double max_violation = 0;             ///< largest bound/constraint violation of the returned x
   bool returned_best_feasible = false;  ///< Ipopt's last iterate was replaced by it
   double wall_time = 0;                 ///< [s]
+
+  /// The record a plan's files and Python show (PlanResult::Serialize). The wall time is
+  /// not in the file, so that a seed gives the same bytes.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("status", &status);
+    a->Visit("ipopt_status", &ipopt_status);
+    a->Visit("iterations", &iterations);
+    a->Visit("evaluations", &evaluations);
+    a->Visit("failed_evaluations", &failed_evaluations);
+    a->Visit("objective_initial", &objective_initial);
+    a->Visit("objective_final", &objective_final);
+    a->Visit("max_violation", &max_violation);
+    a->Visit("returned_best_feasible", &returned_best_feasible);
+    a->Visit("wall_time", &wall_time, NotInFile());
+  }
 
   bool Succeeded() const {
     return status == SolverStatus::kConverged || status == SolverStatus::kAcceptable;

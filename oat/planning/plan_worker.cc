@@ -152,43 +152,33 @@ class Decoder {
   bool truncated_ = false, malformed_ = false;
 };
 
-// PlanResult's fields after its trajectory, in declaration order, for Encoder and Decoder
-// alike. The structured bindings name every data member of each struct: a field added to
-// one of them stops the build here until it is transferred too.
-template <typename Io, typename Summary>
-void TransferSummary(Io& io, Summary& summary) {
-  auto& [status, ipopt_status, iterations, evaluations, failed_evaluations, objective_initial,
-         objective_final, max_violation, returned_best_feasible, wall_time] = summary;
-  io(status);
-  io(ipopt_status);
-  io(iterations);
-  io(evaluations);
-  io(failed_evaluations);
-  io(objective_initial);
-  io(objective_final);
-  io(max_violation);
-  io(returned_best_feasible);
-  io(wall_time);
-}
+// PlanResult's fields after its trajectory, for Encoder and Decoder alike: its field list
+// (PlanResult::Serialize), every field in order, those left out of the file too.
+template <typename Io>
+class Transfer {
+ public:
+  explicit Transfer(Io* io) : io_(io) {}
+  template <typename T, typename... C>
+  void Visit(std::string_view, T* value, const C&...) {
+    if constexpr (Serializable<T>) {
+      value->Serialize(this);
+    } else {
+      (*io_)(*value);
+    }
+  }
+  template <typename F>
+  void Group(std::string_view, F&& fill) {
+    fill(this);
+  }
 
-template <typename Io, typename Result>
-void TransferAllButTrajectory(Io& io, Result& result) {
-  auto& [trajectory, solver, metric_initial, metric_final, acceleration_initial, acceleration_final,
-         knot_cost_initial, knot_cost_final, constraints] = result;
-  TransferSummary(io, solver);
-  io(metric_initial);
-  io(metric_final);
-  io(acceleration_initial);
-  io(acceleration_final);
-  io(knot_cost_initial);
-  io(knot_cost_final);
-  auto& [velocity, acceleration, start, end, budget, worst] = constraints;
-  io(velocity);
-  io(acceleration);
-  io(start);
-  io(end);
-  io(budget);
-  io(worst);
+ private:
+  Io* io_;
+};
+
+template <typename Io>
+void TransferAllButTrajectory(Io& io, const PlanResult& result) {
+  Transfer<Io> transfer(&io);
+  const_cast<PlanResult&>(result).Serialize(&transfer);
 }
 
 /// PlanTrajectory's result, or its error's message, encoded. Throws what PlanTrajectory

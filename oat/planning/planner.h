@@ -82,6 +82,21 @@ struct PlanResult {
   double knot_cost_initial = 0, knot_cost_final = 0;        ///< J_knot (acceleration_cost.h)
   /// Of the result: the motion constraints and, with a budget, J_knot / B − 1.
   ConstraintReport constraints;
+
+  /// One record of a plan, for every reader: a planned trajectory file's `metadata.plan`
+  /// (`oat optimize` and a study's alike), the planning worker's message and Python's
+  /// summary. The trajectory itself is written beside it.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    solver.Serialize(a);
+    a->Visit("metric_initial", &metric_initial);
+    a->Visit("metric_final", &metric_final);
+    a->Visit("acceleration_cost_initial", &acceleration_initial);
+    a->Visit("acceleration_cost_final", &acceleration_final);
+    a->Visit("knot_acceleration_cost_initial", &knot_cost_initial);
+    a->Visit("knot_acceleration_cost_final", &knot_cost_final);
+    a->Visit("constraints", &constraints);
+  }
 };
 
 /// Plans from `initial` (its first and last control points are the start and end) for the

@@ -87,6 +87,19 @@ struct TrackingSummary {
   long saturated_steps = 0;         ///< physics steps in which a rotor command was clamped
   long physics_steps = 0;
   double duration = 0.0;  ///< simulated flight time [s]
+
+  /// The record a simulated dataset's metadata holds as `tracking:` and Python shows.
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("rms_position_error", &rms_position_error);
+    a->Visit("max_position_error", &max_position_error);
+    a->Visit("rms_yaw_error", &rms_yaw_error);
+    a->Visit("max_rotor_speed", &max_rotor_speed);
+    a->Visit("min_rotor_speed", &min_rotor_speed);
+    a->Visit("saturated_steps", &saturated_steps);
+    a->Visit("physics_steps", &physics_steps);
+    a->Visit("duration", &duration);
+  }
 };
 
 struct SimulationResult {

@@ -52,6 +52,16 @@ struct ConstraintReport {
   double budget = -std::numeric_limits<double>::infinity();
   std::string worst;  ///< which constraint is worst, e.g. "velocity[y] at control point 3"
 
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("velocity", &velocity);
+    a->Visit("acceleration", &acceleration);
+    a->Visit("start", &start);
+    a->Visit("end", &end);
+    a->Visit("budget", &budget);
+    a->Visit("worst", &worst);
+  }
+
   double max_violation() const;
   bool Satisfied(double tolerance = 1e-9) const { return max_violation() <= tolerance; }
 };

@@ -11,13 +11,60 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
+
+#include "oat/common/archive.h"
 
 namespace oat::python {
 
 namespace py = pybind11;
+
+/// A record's fields as a dict, from its field list (oat/common/archive.h): the keys its
+/// file has, and the fields it leaves out of the file (NotInFile) too. Numbers are float or
+/// int, enums their names, 3-vectors numpy arrays, nested records dicts, an unset optional
+/// None.
+class DictWriter {
+ public:
+  template <typename T, typename... C>
+  void Visit(std::string_view name, T* value, const C&...) {
+    dict_[py::str(std::string(name))] = Value(*value);
+  }
+  template <typename F>
+  void Group(std::string_view name, F&& fill) {
+    DictWriter nested;
+    fill(&nested);
+    dict_[py::str(std::string(name))] = nested.dict();
+  }
+  const py::dict& dict() const { return dict_; }
+
+ private:
+  template <typename T>
+  static py::object Value(const T& value) {
+    if constexpr (Serializable<T>) {
+      DictWriter nested;
+      const_cast<T&>(value).Serialize(&nested);
+      return nested.dict();
+    } else if constexpr (NamedEnum<T>) {
+      return py::str(std::string(EnumName(value)));
+    } else if constexpr (requires { value.has_value(); }) {
+      return value ? Value(*value) : py::none();
+    } else {
+      return py::cast(value);
+    }
+  }
+  py::dict dict_;
+};
+
+template <Serializable T>
+py::dict RecordDict(const T& record) {
+  DictWriter writer;
+  const_cast<T&>(record).Serialize(&writer);
+  return writer.dict();
+}
 
 /// A Python value as a YAML node, for the strict readers of oat/common/yaml_archive.h: None,
 /// bool, int, float (numpy scalars too), str, a mapping, a sequence or numpy array, or an

@@ -12,35 +12,13 @@ namespace oat::python {
 namespace {
 
 py::object SummaryObject(const PlanResult& plan) {
-  const SolverSummary& s = plan.solver;
-  py::dict fields;
-  fields["status"] = std::string(SolverStatusName(s.status));
-  fields["succeeded"] = s.Succeeded();
-  fields["ipopt_status"] = s.ipopt_status;
-  fields["iterations"] = s.iterations;
-  fields["evaluations"] = s.evaluations;
-  fields["failed_evaluations"] = s.failed_evaluations;
-  fields["objective_initial"] = s.objective_initial;
-  fields["objective_final"] = s.objective_final;
-  fields["max_violation"] = s.max_violation;
-  fields["returned_best_feasible"] = s.returned_best_feasible;
-  fields["wall_time"] = s.wall_time;
-  fields["metric_initial"] = plan.metric_initial;
-  fields["metric_final"] = plan.metric_final;
-  fields["acceleration_initial"] = plan.acceleration_initial;
-  fields["acceleration_final"] = plan.acceleration_final;
-  fields["knot_cost_initial"] = plan.knot_cost_initial;
-  fields["knot_cost_final"] = plan.knot_cost_final;
-  py::dict constraints;
-  constraints["velocity"] = plan.constraints.velocity;
-  constraints["acceleration"] = plan.constraints.acceleration;
-  constraints["start"] = plan.constraints.start;
-  constraints["end"] = plan.constraints.end;
-  constraints["budget"] = plan.constraints.budget;
-  constraints["worst"] = plan.constraints.worst;
+  // The plan's record (PlanResult::Serialize, the keys of a planned trajectory file's
+  // metadata.plan), with what is derived from it.
+  py::dict fields = RecordDict(plan);
+  fields["succeeded"] = plan.solver.Succeeded();
+  py::dict constraints = fields["constraints"];
   constraints["max_violation"] = plan.constraints.max_violation();
-  fields["constraints"] = constraints;
-  fields["report"] = s.BriefReport();
+  fields["report"] = plan.solver.BriefReport();
   return Namespace(fields);
 }
 
@@ -71,10 +49,12 @@ void BindPlanning(py::module_& m) {
       "(interval filter) or 'mma' (minimum acceleration); planner: PlannerOptions or dict, "
       "with keyword arguments overriding its fields (accel_budget=..., "
       "solver={'max_iterations': 50}, limits=...); observability, rig, prior: as for "
-      "oat.metric. summary is a namespace: status, succeeded, ipopt_status, iterations, "
-      "evaluations, wall_time [s], metric_initial/final (J_obs), acceleration_initial/final "
-      "(J_accel), knot_cost_initial/final (J_knot [m^2/s^4]), constraints (margins; > 0 is a "
-      "violation) and report (one line). A solver failure is a status, not an exception; "
+      "oat.metric. summary is a namespace of the plan's record, the keys of a planned "
+      "trajectory file's metadata.plan: status, ipopt_status, iterations, evaluations, "
+      "objective_initial/final, max_violation, wall_time [s], metric_initial/final (J_obs), "
+      "acceleration_cost_initial/final (J_accel), knot_acceleration_cost_initial/final (J_knot "
+      "[m^2/s^4]), constraints (margins; > 0 is a violation); and succeeded and report (one "
+      "line). A solver failure is a status, not an exception; "
       "invalid options or an infeasible start raise oat.Error with Ipopt's message. The GIL "
       "is released while it plans.");
 }

@@ -104,35 +104,12 @@ struct Errors {
   estimation::Evaluation evaluation;
 };
 
-py::dict TrackingDict(const sim::TrackingSummary& t) {
-  py::dict out;
-  out["rms_position_error"] = t.rms_position_error;
-  out["max_position_error"] = t.max_position_error;
-  out["rms_yaw_error"] = t.rms_yaw_error;
-  out["max_rotor_speed"] = t.max_rotor_speed;
-  out["min_rotor_speed"] = t.min_rotor_speed;
-  out["saturated_steps"] = t.saturated_steps;
-  out["physics_steps"] = t.physics_steps;
-  out["duration"] = t.duration;
-  return out;
-}
+py::dict TrackingDict(const sim::TrackingSummary& t) { return RecordDict(t); }
 
 py::dict BatchDict(const estimation::BatchSummary& s) {
   py::dict out;
   out["status"] = s.converged ? "converged" : "not_converged";
-  out["converged"] = s.converged;
-  out["termination"] = s.termination;
-  out["message"] = s.message;
-  out["iterations"] = s.iterations;
-  out["initial_cost"] = s.initial_cost;
-  out["final_cost"] = s.final_cost;
-  out["frames"] = s.frames;
-  out["landmarks"] = s.landmarks;
-  out["landmarks_rejected"] = s.landmarks_rejected;
-  out["observations"] = s.observations;
-  out["solve_time"] = s.solve_time;
-  out["covariance_time"] = s.covariance_time;
-  out["total_time"] = s.total_time;
+  for (const auto& [key, value] : RecordDict(s)) out[key] = value;
   return out;
 }
 
@@ -428,17 +405,7 @@ void BindEvaluation(py::module_& m) {
          "summary",
          [](const Errors& e) {
            const estimation::EvaluationSummary& s = e.evaluation.summary;
-           py::dict out;
-           out["samples"] = s.samples;
-           out["rms_position_error"] = s.rms_position_error;
-           out["rms_orientation_error"] = s.rms_orientation_error;
-           out["final_position_error"] = s.final_position_error;
-           out["final_p_IC_error"] = Eigen::Vector3d(s.final_p_IC_error);
-           out["final_p_IC_error_norm"] = s.final_p_IC_error_norm;
-           out["final_q_IC_error"] = s.final_q_IC_error;
-           out["sum_squared_p_IC_error"] = s.sum_squared_p_IC_error;
-           out["mean_nees_pose"] = s.mean_nees_pose;
-           out["mean_nees_extrinsics"] = s.mean_nees_extrinsics;
+           py::dict out = RecordDict(s);
            out["report"] = s.BriefReport();
            return out;
          },
