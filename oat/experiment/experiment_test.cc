@@ -16,6 +16,7 @@
 #include "oat/experiment/protocol.h"
 #include "oat/experiment/runner.h"
 #include "oat/objective/trajectory_objective.h"
+#include "oat/trajectory/trajectory_io.h"
 
 namespace oat::experiment {
 namespace {
@@ -289,8 +290,16 @@ TEST(Runner, TinyExperimentWritesEveryFileAndResumes) {
     ASSERT_TRUE(plan.IsMap());
     std::vector<std::string> keys, expected;
     for (const auto& entry : plan) keys.push_back(entry.first.as<std::string>());
-    for (const auto& entry : WriteYaml(PlanResult{}))
-      expected.push_back(entry.first.as<std::string>());
+    const PlanResult blank{ReadTrajectoryFile((dir / "trajectories/trial_0/mma.yaml").string()),
+                           {},
+                           0,
+                           0,
+                           0,
+                           0,
+                           0,
+                           0,
+                           {}};
+    for (const auto& entry : WriteYaml(blank)) expected.push_back(entry.first.as<std::string>());
     EXPECT_EQ(keys, expected);
     EXPECT_EQ(std::count(expected.begin(), expected.end(), "wall_time"), 0);
     EXPECT_EQ(mma["metadata"]["planner"].as<std::string>(), "mma");
