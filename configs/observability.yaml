@@ -13,7 +13,6 @@ observability:
     track_length: 0.4            # [s] how long a landmark is tracked (0: one window)
   order: 2                       # Lie derivative order r, 0..4
   window: 0.2                    # H [s]
-  lie_method: auto               # auto | generic | closed_form
   selection: [p_IC]              # blocks: p_WI q_WI v_W b_g b_a p_IC q_IC
   metric:
     kind: trace                  # trace | min_eig | log_det | inverse_cond | a_optimal

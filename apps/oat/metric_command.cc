@@ -20,7 +20,7 @@ namespace {
 
 struct MetricArgs {
   std::string input, config_path, calibration, output;
-  std::string method, metric, lie_method, model;
+  std::string method, metric, model;
   std::vector<std::string> selection;
   bool marginal = false, predict = false;
   int landmarks = 0;
@@ -108,9 +108,6 @@ void RunMetric(MetricArgs args, const Context& context) {
   }
   if (!args.method.empty()) options.method = ParseInformationMethod(args.method, "--method");
   if (!args.metric.empty()) options.metric.kind = ParseMetricKind(args.metric, "--metric");
-  if (!args.lie_method.empty()) {
-    options.lie_method = ParseEnum<LieMethod>(args.lie_method, "--lie-method");
-  }
   if (!args.model.empty()) options.model = ParseEnum<ObservationModel>(args.model, "--model");
   if (args.landmarks_opt->count() > 0) {
     options.model = ObservationModel::kLandmarks;
@@ -213,7 +210,6 @@ void AddMetricCommand(CLI::App& app, const Context& context) {
                         ->capture_default_str();
   args->window_opt =
       metric->add_option("--window", args->window, "Window H [s]")->capture_default_str();
-  metric->add_option("--lie-method", args->lie_method, "auto (default), generic, closed_form");
   args->p_opt =
       metric->add_option("--p-ic", args->p_IC, "Nominal p_IC (x y z) [m]; default 0")->expected(3);
   args->q_opt = metric->add_option("--q-ic", args->q_IC, "Nominal q_IC (x y z w); default identity")

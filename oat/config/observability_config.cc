@@ -16,6 +16,12 @@ ObservabilityOptions ReadObservabilityOptions(const YAML::Node& node, std::strin
                   "in the rig: (imu, camera, pose_sensor, extrinsics) and prior: sections");
     }
   }
+  // Removed in issue 29: every objective used the closed form whatever it said.
+  if (node.IsMap() && node["lie_method"]) {
+    throw Error(yaml::Field(where, "lie_method") +
+                ": removed: the objective always uses the model's closed-form Lie derivatives "
+                "(docs/math.md §2), so the option changed nothing; delete the key");
+  }
   return ReadValidated(node, where, o);
 }
 

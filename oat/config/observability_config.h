@@ -8,7 +8,6 @@
 ///       method: deterministic        # or stochastic
 ///       order: 2                     # Lie derivative order r
 ///       window: 0.2                  # H [s]
-///       lie_method: auto             # auto | generic | closed_form
 ///       selection: [p_IC]            # tangent blocks the metric acts on
 ///       metric: {kind: trace, marginal: false, log_det_epsilon: 1e-9,
 ///                marginal_regularization: 1e-10}

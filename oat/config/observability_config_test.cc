@@ -28,13 +28,11 @@ TEST(ObservabilityConfigTest, ResolvedOptionsRoundTrip) {
   o.metric.kind = MetricKind::kLogDet;
   o.metric.marginal = true;
   o.weight_by_measurement_noise = true;
-  o.lie_method = LieMethod::kGeneric;
   const std::string text = yaml::Emit(ToYaml(o));
   const ObservabilityOptions back = ReadObservabilityOptions(yaml::Parse(text, "t"), "o");
   EXPECT_EQ(yaml::Emit(ToYaml(back)), text);
   EXPECT_EQ(back.selection, o.selection);
   EXPECT_EQ(back.metric.kind, MetricKind::kLogDet);
-  EXPECT_EQ(back.lie_method, LieMethod::kGeneric);
   EXPECT_TRUE(back.weight_by_measurement_noise);
 }
 
@@ -79,6 +77,9 @@ TEST(ObservabilityConfigTest, MovedKeysSayWhereTheyWent) {
   EXPECT_THAT(error("observability: {imu_noise: {gyro: 1}}"), HasSubstr("observability.imu_noise"));
   EXPECT_THAT(error("observability: {imu_noise: {gyro: 1}}"), HasSubstr("rig:"));
   EXPECT_THAT(error("rig: {imu: {rate: -4}}"), HasSubstr("imu.rate = -4"));
+  // Removed, not moved: the objective ignored it (issue 29).
+  EXPECT_THAT(error("observability: {lie_method: auto}"),
+              HasSubstr("cfg: observability.lie_method: removed"));
   EXPECT_THAT(error("rig: {imu_noise: {}}"), HasSubstr("rig.imu_noise: unknown key"));
   EXPECT_THAT(error("prior: {velocity: 0}"), HasSubstr("prior.velocity = 0"));
   // Found by fuzz/config_fuzzer: a scalar where the section's map belongs escaped as

@@ -345,7 +345,7 @@ struct ObservabilityObjective::Impl {
     ViState z;
     ViInput u;
     StateAndInput(x, nominal, &z, &u);
-    return ObservabilityMatrix<Vi, double>(Vi{}, z, u, options.order, columns, options.lie_method);
+    return ObservabilityMatrix<Vi, double>(Vi{}, z, u, options.order, columns);
   }
 
   Eigen::Matrix<LocalJet, Eigen::Dynamic, Eigen::Dynamic> WindowOJet(
@@ -356,8 +356,7 @@ struct ObservabilityObjective::Impl {
     Eigen::Matrix<LocalJet, 23, 1> z;
     Eigen::Matrix<LocalJet, 6, 1> u;
     StateAndInput(x, nominal, &z, &u);
-    return ObservabilityMatrix<Vi, LocalJet>(Vi{}, z, u, options.order, columns,
-                                             options.lie_method);
+    return ObservabilityMatrix<Vi, LocalJet>(Vi{}, z, u, options.order, columns);
   }
 
   // Adds ⟨Ō, dO/dc⟩ for window n to `gradient`.

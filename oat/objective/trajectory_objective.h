@@ -46,8 +46,8 @@
 #include <string>
 #include <vector>
 
+#include "oat/model/system_model.h"
 #include "oat/observability/landmark_information.h"
-#include "oat/observability/lie_derivatives.h"
 #include "oat/observability/metrics.h"
 #include "oat/sensor/calibration.h"
 #include "oat/trajectory/flat_trajectory.h"
@@ -91,8 +91,6 @@ struct ObservabilityOptions {
   /// Window length H [s] (the paper's 0.2 s). With the stochastic method, H times the rig's
   /// IMU rate must be an integer.
   double window = 0.2;
-  /// How the Lie derivatives are computed (closed form for this model by default).
-  LieMethod lie_method = LieMethod::kAuto;
   /// Tangent blocks the metric acts on: any of p_WI, q_WI, v_W, b_g, b_a, p_IC, q_IC.
   std::vector<std::string> selection = {"p_IC"};
   /// Which scalar, on the sub-block or the marginal.
@@ -109,7 +107,6 @@ struct ObservabilityOptions {
     a->Visit("landmarks", &landmarks);
     a->Visit("order", &order, InRange{0, kMaxLieOrder});
     a->Visit("window", &window, Positive());
-    a->Visit("lie_method", &lie_method);
     a->Visit("selection", &selection);
     a->Visit("metric", &metric);
     a->Visit("weight_by_measurement_noise", &weight_by_measurement_noise);

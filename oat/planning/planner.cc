@@ -22,12 +22,6 @@ void PlannerOptions::Validate() const {
                     "a budget bounds the observability planners' motion; mma minimises the "
                     "acceleration cost itself (use 0)");
   }
-  if (method != PlannerMethod::kMinimumAcceleration &&
-      observability.lie_method == LieMethod::kGeneric) {
-    throw Error(
-        "observability.lie_method = generic: the planners need gradients, which use the "
-        "model's closed form; use auto");
-  }
 }
 
 PlanResult PlanTrajectory(const PlannerOptions& options, const FlatTrajectory<double>& initial,

@@ -26,7 +26,6 @@ observability:
     track_length: 0.4
   order: 2
   window: 0.2
-  lie_method: auto
   selection: [p_IC]
   metric:
     kind: trace
