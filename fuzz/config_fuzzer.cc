@@ -7,12 +7,13 @@
 
 #include "fuzz/fuzz_target.h"
 #include "oat/common/yaml.h"
-#include "oat/config/estimation_config.h"
-#include "oat/config/experiment_config.h"
-#include "oat/config/observability_config.h"
-#include "oat/config/planning_config.h"
-#include "oat/config/simulation_config.h"
-#include "oat/config/trajectory_config.h"
+#include "oat/common/yaml_archive.h"
+#include "oat/estimation/estimator.h"
+#include "oat/experiment/experiment_file.h"
+#include "oat/objective/observability_section.h"
+#include "oat/planning/planner.h"
+#include "oat/sim/simulator.h"
+#include "oat/trajectory/random_trajectory.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   YAML::Node root;
@@ -21,23 +22,31 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (const oat::Error&) {
     return 0;
   }
-  using namespace oat::config;
-  oat::fuzz::Refusable([&] { ReadExperimentOptions(root, "fuzz.yaml:"); });
+  using namespace oat;
+  oat::fuzz::Refusable([&] { experiment::ReadExperimentOptions(root, "fuzz.yaml:"); });
   if (!root.IsMap()) return 0;
   const auto section = [&](const char* key, auto read) {
     if (root[key]) oat::fuzz::Refusable([&] { read(root[key], std::string("fuzz.yaml: ") + key); });
   };
-  section("random_trajectory",
-          [](const YAML::Node& n, const std::string& w) { ReadRandomTrajectoryOptions(n, w); });
+  section("random_trajectory", [](const YAML::Node& n, const std::string& w) {
+    ReadValidated(n, w, RandomTrajectoryOptions{});
+  });
   section("observability",
           [](const YAML::Node& n, const std::string& w) { ReadObservabilityOptions(n, w); });
-  section("rig", [](const YAML::Node& n, const std::string& w) { ReadRig(n, w); });
-  section("prior", [](const YAML::Node& n, const std::string& w) { ReadPrior(n, w); });
-  section("planner", [](const YAML::Node& n, const std::string& w) { ReadPlannerOptions(n, w); });
-  section("simulation",
-          [](const YAML::Node& n, const std::string& w) { ReadSimulationOptions(n, w); });
-  section("estimator",
-          [](const YAML::Node& n, const std::string& w) { ReadEstimatorOptions(n, w); });
+  section("rig", [](const YAML::Node& n, const std::string& w) {
+    ReadValidated(n, w, sensor::Calibration{});
+  });
+  section("prior", [](const YAML::Node& n, const std::string& w) {
+    ReadValidated(n, w, sensor::PriorStdDevs{});
+  });
+  section("planner",
+          [](const YAML::Node& n, const std::string& w) { ReadValidated(n, w, PlannerOptions{}); });
+  section("simulation", [](const YAML::Node& n, const std::string& w) {
+    ReadValidated(n, w, sim::SimulationOptions{});
+  });
+  section("estimator", [](const YAML::Node& n, const std::string& w) {
+    estimation::ReadEstimatorOptions(n, w);
+  });
   oat::fuzz::Refusable([&] {
     oat::ObservabilityOptions options;
     oat::sensor::Calibration rig;

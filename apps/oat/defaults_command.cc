@@ -8,11 +8,13 @@
 #include "apps/oat/commands.h"
 #include "oat/common/error.h"
 #include "oat/common/yaml.h"
-#include "oat/config/estimation_config.h"
-#include "oat/config/observability_config.h"
-#include "oat/config/planning_config.h"
-#include "oat/config/simulation_config.h"
-#include "oat/config/trajectory_config.h"
+#include "oat/common/yaml_archive.h"
+#include "oat/estimation/estimator.h"
+#include "oat/objective/trajectory_objective.h"
+#include "oat/planning/planner.h"
+#include "oat/sensor/calibration.h"
+#include "oat/sim/simulator.h"
+#include "oat/trajectory/random_trajectory.h"
 
 namespace oat::cli {
 namespace {
@@ -20,13 +22,14 @@ namespace {
 /// Every section, in the order a configuration file lists them.
 YAML::Node Defaults() {
   YAML::Node root;
-  root["random_trajectory"] = config::ToYaml(RandomTrajectoryOptions{});
-  root["observability"] = config::ToYaml(ObservabilityOptions{});
-  root["rig"] = config::RigToYaml(sensor::Calibration{});
-  root["prior"] = config::ToYaml(sensor::PriorStdDevs{});
-  root["planner"] = config::ToYaml(PlannerOptions{});
-  root["simulation"] = config::ToYaml(sim::SimulationOptions{});
-  root["estimator"] = config::ToYaml(estimation::EstimatorOptions{}, sensor::SensorMode::kStereo);
+  root["random_trajectory"] = WriteYaml(RandomTrajectoryOptions{});
+  root["observability"] = WriteYaml(ObservabilityOptions{});
+  root["rig"] = WriteYaml(sensor::Calibration{});
+  root["prior"] = WriteYaml(sensor::PriorStdDevs{});
+  root["planner"] = WriteYaml(PlannerOptions{});
+  root["simulation"] = WriteYaml(sim::SimulationOptions{});
+  root["estimator"] =
+      estimation::EstimatorSection(estimation::EstimatorOptions{}, sensor::SensorMode::kStereo);
   return root;
 }
 

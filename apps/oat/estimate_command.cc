@@ -11,7 +11,6 @@
 #include "oat/common/constants.h"
 #include "oat/common/run_record.h"
 #include "oat/common/yaml.h"
-#include "oat/config/estimation_config.h"
 #include "oat/estimation/estimate_io.h"
 #include "oat/estimation/estimator.h"
 #include "oat/estimation/evaluation.h"
@@ -39,7 +38,8 @@ void RunEstimate(EstimateArgs args, const Context& context) {
     const std::string where = args.config_path + ":";
     yaml::CheckKeys(root, where, {"estimator"});
     if (root["estimator"]) {
-      options = config::ReadEstimatorOptions(root["estimator"], yaml::Field(where, "estimator"));
+      options =
+          estimation::ReadEstimatorOptions(root["estimator"], yaml::Field(where, "estimator"));
     }
   }
   options.estimator = ParseEnum<estimation::EstimatorKind>(args.estimator, "--estimator");
@@ -69,7 +69,7 @@ void RunEstimate(EstimateArgs args, const Context& context) {
     solve["final_cost"] = yaml::Number(run.batch.final_cost);
     resolved["batch_solve"] = solve;
   }
-  resolved["estimator"] = config::ToYaml(options, run.mode);
+  resolved["estimator"] = estimation::EstimatorSection(options, run.mode);
   WriteResultWithRecord(args.output, estimation::EstimatesToCsv(run.estimates),
                         context.command_line, resolved);
   if (!run.estimates.empty()) {

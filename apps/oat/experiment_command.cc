@@ -16,7 +16,7 @@
 #include "oat/common/file_io.h"
 #include "oat/common/limits.h"
 #include "oat/common/yaml.h"
-#include "oat/config/experiment_config.h"
+#include "oat/experiment/experiment_file.h"
 #include "oat/experiment/runner.h"
 
 // The folders that hold the Python package oat (with oat.study): the build tree's, when the
@@ -155,8 +155,8 @@ void RunExperimentCommand(ExperimentArgs args, const Context& context) {
   PrepareOutputs({{"config", args.config_path}}, {{"-o", &args.output, true}});
   experiment::ExperimentOptions options =
       args.config_path.empty() ? QuickExperiment()
-                               : config::ReadExperimentOptions(yaml::ParseFile(args.config_path),
-                                                               args.config_path + ":");
+                               : experiment::ReadExperimentOptions(
+                                     yaml::ParseFile(args.config_path), args.config_path + ":");
   if (args.jobs_opt->count() > 0) options.jobs = args.jobs;
   if (args.jobs_opt->count() > 0 && args.jobs < 0) {
     ThrowFieldError("--jobs", args.jobs, "must be >= 0 (0: every core)");
@@ -167,7 +167,6 @@ void RunExperimentCommand(ExperimentArgs args, const Context& context) {
                         std::to_string(limits::kJobsPerCore) + " per core are not used)");
   }
   const experiment::Shard shard = experiment::Shard::Parse(args.shard, "--shard");
-  options.Validate();
 
   // Held until the figures and statistics are written too (RunExperiment shares it).
   const DirectoryLock lock(args.output);
@@ -207,7 +206,7 @@ void RunMerge(ExperimentArgs args, const Context& context) {
   // against it.
   const experiment::ExperimentOptions options = [&] {
     try {
-      return config::ReadRecordedExperiment(args.sources.front());
+      return experiment::ReadRecordedExperiment(args.sources.front());
     } catch (const Error& e) {
       throw Error(std::string("oat experiment merge: ") + e.what());
     }

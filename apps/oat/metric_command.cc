@@ -10,7 +10,8 @@
 #include "oat/common/format.h"
 #include "oat/common/run_record.h"
 #include "oat/common/yaml.h"
-#include "oat/config/observability_config.h"
+#include "oat/common/yaml_archive.h"
+#include "oat/objective/observability_section.h"
 #include "oat/objective/trajectory_objective.h"
 #include "oat/sensor/dataset.h"
 #include "oat/trajectory/trajectory_io.h"
@@ -104,7 +105,7 @@ void RunMetric(MetricArgs args, const Context& context) {
     const YAML::Node root = yaml::ParseFile(args.config_path);
     const std::string where = args.config_path + ":";
     yaml::CheckKeys(root, where, {"observability", "rig", "prior", "nominal_extrinsics"});
-    config::ReadObservabilitySections(root, where, &options, &rig, &prior);
+    ReadObservabilitySections(root, where, &options, &rig, &prior);
   }
   if (!args.method.empty()) options.method = ParseInformationMethod(args.method, "--method");
   if (!args.metric.empty()) options.metric.kind = ParseMetricKind(args.metric, "--metric");
@@ -165,9 +166,9 @@ void RunMetric(MetricArgs args, const Context& context) {
   if (!args.output.empty()) {
     YAML::Node resolved;
     resolved["input"] = args.input;
-    resolved["observability"] = config::ToYaml(options);
-    resolved["rig"] = config::RigToYaml(rig);
-    resolved["prior"] = config::ToYaml(prior);
+    resolved["observability"] = WriteYaml(options);
+    resolved["rig"] = WriteYaml(rig);
+    resolved["prior"] = WriteYaml(prior);
     WriteResultWithRecord(args.output,
                           ReportJson(report, options, args.predict ? &predicted : nullptr),
                           context.command_line, resolved);

@@ -9,9 +9,7 @@
 #include "oat/common/run_record.h"
 #include "oat/common/yaml.h"
 #include "oat/common/yaml_archive.h"
-#include "oat/config/observability_config.h"
-#include "oat/config/planning_config.h"
-#include "oat/config/trajectory_config.h"
+#include "oat/objective/observability_section.h"
 #include "oat/planning/planner.h"
 #include "oat/sensor/dataset.h"
 #include "oat/trajectory/random_trajectory.h"
@@ -45,12 +43,11 @@ void RunOptimize(OptimizeArgs args, const Context& context) {
         root, where,
         {"planner", "observability", "rig", "prior", "nominal_extrinsics", "random_trajectory"});
     if (root["planner"]) {
-      options = config::ReadPlannerOptions(root["planner"], yaml::Field(where, "planner"));
+      options = ReadValidated(root["planner"], yaml::Field(where, "planner"), PlannerOptions{});
     }
-    config::ReadObservabilitySections(root, where, &options.observability, &rig, &prior);
+    ReadObservabilitySections(root, where, &options.observability, &rig, &prior);
     if (root["random_trajectory"]) {
-      random = config::ReadRandomTrajectoryOptions(root["random_trajectory"],
-                                                   yaml::Field(where, "random_trajectory"));
+      random = ReadValidated(root["random_trajectory"], yaml::Field(where, "random_trajectory"));
     }
   }
   if (!args.method.empty()) options.method = ParsePlannerMethod(args.method, "--method");
@@ -98,11 +95,11 @@ void RunOptimize(OptimizeArgs args, const Context& context) {
   metadata["plan"] = WriteYaml(plan);  // the keys a study's planned trajectories have
   YAML::Node resolved;
   resolved["init"] = args.init.empty() ? std::string("random seed ") + args.seed : args.init;
-  resolved["planner"] = config::ToYaml(options);
-  resolved["observability"] = config::ToYaml(options.observability);
-  resolved["rig"] = config::RigToYaml(rig);
-  resolved["prior"] = config::ToYaml(prior);
-  if (args.init.empty()) resolved["random_trajectory"] = config::ToYaml(random);
+  resolved["planner"] = WriteYaml(options);
+  resolved["observability"] = WriteYaml(options.observability);
+  resolved["rig"] = WriteYaml(rig);
+  resolved["prior"] = WriteYaml(prior);
+  if (args.init.empty()) resolved["random_trajectory"] = WriteYaml(random);
   WriteResultWithRecord(args.output, TrajectoryToYaml(plan.trajectory, metadata),
                         context.command_line, resolved);
   std::printf("wrote %s\n", args.output.c_str());

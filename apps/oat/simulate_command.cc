@@ -9,7 +9,6 @@
 #include "oat/common/run_record.h"
 #include "oat/common/yaml.h"
 #include "oat/common/yaml_archive.h"
-#include "oat/config/simulation_config.h"
 #include "oat/sensor/dataset.h"
 #include "oat/sim/simulator.h"
 #include "oat/trajectory/trajectory_io.h"
@@ -35,7 +34,8 @@ void RunSimulate(SimulateArgs args, const Context& context) {
     const std::string where = args.config_path + ":";
     yaml::CheckKeys(root, where, {"simulation"});
     if (root["simulation"]) {
-      options = config::ReadSimulationOptions(root["simulation"], yaml::Field(where, "simulation"));
+      options = ReadValidated(root["simulation"], yaml::Field(where, "simulation"),
+                              sim::SimulationOptions{});
     }
   }
   if (args.landmarks_opt->count() > 0) options.camera.landmarks_per_frame = args.landmarks;
@@ -65,7 +65,7 @@ void RunSimulate(SimulateArgs args, const Context& context) {
   result.dataset.metadata = metadata;
   YAML::Node resolved;
   resolved["trajectory"] = args.trajectory;
-  resolved["simulation"] = config::ToYaml(options);
+  resolved["simulation"] = WriteYaml(options);
   // The record lives inside the folder, so the dataset and its record are one unit.
   const std::string record = (std::filesystem::path(args.output) / "simulation").string();
   sensor::WriteDataset(

@@ -7,7 +7,7 @@
 #include "oat/common/file_io.h"
 #include "oat/common/run_record.h"
 #include "oat/common/yaml.h"
-#include "oat/config/trajectory_config.h"
+#include "oat/common/yaml_archive.h"
 #include "oat/trajectory/random_trajectory.h"
 #include "oat/trajectory/sampling.h"
 #include "oat/trajectory/trajectory_io.h"
@@ -53,8 +53,7 @@ void RunRandom(RandomArgs args, const Context& context) {
     const YAML::Node root = yaml::ParseFile(args.config_path);
     yaml::CheckKeys(root, args.config_path + ":", {"random_trajectory"});
     if (root["random_trajectory"]) {
-      options = config::ReadRandomTrajectoryOptions(root["random_trajectory"],
-                                                    args.config_path + ": random_trajectory");
+      options = ReadValidated(root["random_trajectory"], args.config_path + ": random_trajectory");
     }
   }
   if (args.seed_opt->count() > 0) options.seed = yaml::ReadUint64(YAML::Node(args.seed), "--seed");
@@ -76,7 +75,7 @@ void RunRandom(RandomArgs args, const Context& context) {
   metadata["start"] = yaml::VectorNode(r.start);
   metadata["end"] = yaml::VectorNode(r.end);
   YAML::Node resolved;
-  resolved["random_trajectory"] = config::ToYaml(options);
+  resolved["random_trajectory"] = WriteYaml(options);
   WriteResultWithRecord(args.output, TrajectoryToYaml(r.trajectory, metadata), context.command_line,
                         resolved);
   std::printf("wrote %s: %d control points, %.3g s, end (%.3f, %.3f, %.3f, yaw %.3f)\n",

@@ -3,6 +3,8 @@
 #include <stdexcept>
 
 #include "oat/common/error.h"
+#include "oat/common/yaml.h"
+#include "oat/common/yaml_archive.h"
 
 namespace oat::estimation {
 namespace {
@@ -54,6 +56,80 @@ EstimatorRun RunEstimator(const sensor::Dataset& dataset, const EstimatorOptions
     run.warnings = run.pose_ekf.warnings;
   }
   return run;
+}
+
+EstimatorOptions ReadEstimatorOptions(const YAML::Node& node, std::string_view where_view) {
+  const std::string where(where_view);
+  // The MSCKF's keys are read (and unknown ones refused) without the pose EKF's section.
+  YAML::Node msckf = YAML::Clone(node);
+  const bool has_pose = node.IsMap() && node["pose_ekf"];
+  const bool has_batch = node.IsMap() && node["batch"];
+  if (has_pose) msckf.remove("pose_ekf");
+  if (has_batch) msckf.remove("batch");
+  EstimatorOptions o;
+  o.msckf = ReadValidated(msckf, where, MsckfOptions{});
+  // One run uses one estimator, so the fields they share are given once.
+  o.pose_ekf.calibrate_extrinsics = o.msckf.calibrate_extrinsics;
+  o.pose_ekf.prior = o.msckf.prior;
+  o.pose_ekf.propagation = o.msckf.propagation;
+  o.batch = SharedBatchOptions(o.msckf);
+  // A shared field is given once, in the section itself: the record writes it there only,
+  // so a second value in pose_ekf: or batch: would be lost from it (and, for the batch,
+  // would run another MSCKF when the batch starts from one).
+  const auto refuse_shared = [&](const char* section, const auto& keys) {
+    const YAML::Node sub = node[section];
+    for (const char* key : keys) {
+      if (sub.IsMap() && sub[key]) {
+        throw Error(yaml::Field(yaml::Field(where, section), key) +
+                    ": give it in the section itself, where it serves every estimator");
+      }
+    }
+  };
+  if (has_pose) {
+    refuse_shared("pose_ekf", kPoseEkfSharedKeys);
+    ReadYaml(node["pose_ekf"], yaml::Field(where, "pose_ekf"), &o.pose_ekf);
+  }
+  if (has_batch) {
+    refuse_shared("batch", kBatchSharedKeys);
+    ReadYaml(node["batch"], yaml::Field(where, "batch"), &o.batch);
+  }
+  try {
+    o.Validate();
+  } catch (const Error& e) {
+    throw Error(yaml::Field(where, e.what()));
+  }
+  return o;
+}
+
+BatchOptions SharedBatchOptions(const MsckfOptions& msckf, BatchOptions batch) {
+  batch.calibrate_extrinsics = msckf.calibrate_extrinsics;
+  batch.pixel_noise_scale = msckf.pixel_noise_scale;
+  batch.prior = msckf.prior;
+  batch.propagation = msckf.propagation;
+  return batch;
+}
+
+YAML::Node EstimatorSection(const EstimatorOptions& o, sensor::SensorMode mode) {
+  // The shared fields as the estimator that runs has them (ReadEstimatorOptions gives all).
+  MsckfOptions shared = o.msckf;
+  if (o.estimator == EstimatorKind::kBatch) {
+    shared.calibrate_extrinsics = o.batch.calibrate_extrinsics;
+    shared.pixel_noise_scale = o.batch.pixel_noise_scale;
+    shared.prior = o.batch.prior;
+    shared.propagation = o.batch.propagation;
+  } else if (mode == sensor::SensorMode::kPose) {
+    shared.calibrate_extrinsics = o.pose_ekf.calibrate_extrinsics;
+    shared.prior = o.pose_ekf.prior;
+    shared.propagation = o.pose_ekf.propagation;
+  }
+  YAML::Node node = WriteYaml(shared);
+  YAML::Node pose = WriteYaml(o.pose_ekf);
+  for (const char* key : kPoseEkfSharedKeys) pose.remove(key);
+  node["pose_ekf"] = pose;
+  YAML::Node batch = WriteYaml(o.batch);
+  for (const char* key : kBatchSharedKeys) batch.remove(key);
+  node["batch"] = batch;
+  return node;
 }
 
 }  // namespace oat::estimation

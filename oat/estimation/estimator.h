@@ -10,7 +10,10 @@
 ///     oat::estimation::WriteEstimates(dir + "/estimates.csv", run.estimates);
 ///     std::puts(run.report.c_str());
 
+#include <yaml-cpp/yaml.h>
+
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "oat/estimation/batch_estimator.h"
@@ -64,5 +67,30 @@ EstimatorRun RunEstimator(const sensor::Dataset& dataset, const EstimatorOptions
 /// The same from a given initial state.
 EstimatorRun RunEstimator(const sensor::Dataset& dataset, const EstimatorOptions& options,
                           const InitialState& initial);
+
+// ---------------------------------------------------------------------------------------
+// The estimator section of a configuration file (`oat defaults estimator` prints every
+// field with its default): the MSCKF's fields at its top level, `pose_ekf:` and `batch:`
+// beneath, each holding any field of its options but those it shares with the MSCKF
+// (calibrate_extrinsics, prior, propagation, and the batch's pixel_noise_scale): one run uses
+// one estimator, so these are given once, at the top, and are written there only; in a
+// sub-section they are an error.
+
+/// The fields the batch estimator shares with the MSCKF, which default to the MSCKF's.
+inline constexpr const char* kBatchSharedKeys[] = {"calibrate_extrinsics", "pixel_noise_scale",
+                                                   "prior", "propagation"};
+/// The fields the pose EKF shares with the MSCKF, likewise.
+inline constexpr const char* kPoseEkfSharedKeys[] = {"calibrate_extrinsics", "prior",
+                                                     "propagation"};
+/// `batch` with those fields set from `msckf`.
+BatchOptions SharedBatchOptions(const MsckfOptions& msckf, BatchOptions batch = {});
+/// The estimator section, pose_ekf and batch included, validated as EstimatorOptions (which
+/// estimator runs, EstimatorOptions::estimator, is the caller's); errors name the field with
+/// `where`.
+EstimatorOptions ReadEstimatorOptions(const YAML::Node& node, std::string_view where);
+/// The estimator section of a run of the `mode` filter: every field it uses (the shared ones
+/// from that filter's options) and the other filter's own, so that ReadEstimatorOptions
+/// reads it back to the same run.
+YAML::Node EstimatorSection(const EstimatorOptions& options, sensor::SensorMode mode);
 
 }  // namespace oat::estimation

@@ -96,7 +96,7 @@ struct ExperimentOptions {
   std::vector<StudyEstimator> estimators{StudyEstimator::kMsckf};
   /// The batch estimator's options (`batch:`), with the fields it shares with the MSCKF
   /// (calibrate_extrinsics, pixel_noise_scale, prior, propagation) defaulting to
-  /// `estimator:`'s (oat/config/estimation_config.h).
+  /// `estimator:`'s (estimation::SharedBatchOptions, oat/estimation/estimator.h).
   estimation::BatchOptions batch;
   /// The file's top-level `observability:`, the defaults of every planner, and the options
   /// with which every trajectory's metrics are recorded (TrajectoryMetrics).
@@ -105,7 +105,7 @@ struct ExperimentOptions {
   int jobs = 0;               ///< worker threads; 0: one per core
 
   /// Every field but `methods`, whose defaults come from the file's top-level
-  /// `observability:` and `simulation:` (oat/config/experiment_config.h reads them;
+  /// `observability:` and `simulation:` (oat/experiment/experiment_file.h reads them;
   /// ResolvedConfiguration writes them).
   template <typename Archive>
   void Serialize(Archive* a) {

@@ -383,44 +383,6 @@ RecordedStudy ReadRecordedStudy(const std::string& record_path, const std::strin
                                                        : RecordedStudy::kOther;
 }
 
-YAML::Node ResolvedConfiguration(const ExperimentOptions& options) {
-  YAML::Node root;
-  const YAML::Node fields = WriteYaml(options);
-  root["experiment"] = fields["experiment"];
-  // A study of the MSCKF alone writes no `estimators` or `batch` (its configuration, and so
-  // its study digest, stay those of the versions before the batch estimator).
-  if (!options.RunsBatch()) root["experiment"].remove("estimators");
-  root["experiment"].remove("jobs");
-  YAML::Node methods(YAML::NodeType::Sequence);
-  for (const MethodSpec& m : options.methods) {
-    YAML::Node node;
-    node["name"] = m.name;
-    node["label"] = m.label;
-    node["paper"] = m.paper;
-    if (!m.landmark_levels.empty()) {
-      YAML::Node levels(YAML::NodeType::Sequence);
-      for (const int level : m.landmark_levels) levels.push_back(level);
-      levels.SetStyle(YAML::EmitterStyle::Flow);
-      node["landmarks"] = levels;
-    }
-    if (m.plan) {
-      node["planner"] = WriteYaml(m.planner);
-      node["observability"] = WriteYaml(m.planner.observability);
-      if (m.rig) node["rig"] = WriteYaml(*m.rig);
-      if (m.budget_factor > 0.0) node["budget_factor"] = yaml::Number(m.budget_factor);
-    } else {
-      node["planner"] = "none";
-      if (m.match) node["match"] = WriteYaml(*m.match);
-    }
-    methods.push_back(node);
-  }
-  root["methods"] = methods;
-  root["observability"] = WriteYaml(options.observability);
-  for (const char* key : {"random_trajectory", "simulation", "estimator"}) root[key] = fields[key];
-  if (options.RunsBatch()) root["batch"] = fields["batch"];
-  return root;
-}
-
 ExperimentSummary RunExperiment(const ExperimentOptions& options, const std::string& dir,
                                 const Shard& shard, const std::string& command_line,
                                 const ProgressCallback& progress) {

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "oat/experiment/experiment_file.h"
 #include "oat/experiment/metrics.h"
 #include "oat/experiment/protocol.h"
 
@@ -37,12 +38,6 @@ struct ExperimentSummary {
 
 /// Called after every finished task (a plan or a run) with (done, total) of this call.
 using ProgressCallback = std::function<void(int done, int total)>;
-
-/// The study's fully resolved configuration, every field of every section and method,
-/// without `experiment.jobs` (how many threads ran it changes no result): what
-/// DIR/experiment.run.yaml records, what every shard of one study shares and what resume
-/// and merge compare.
-YAML::Node ResolvedConfiguration(const ExperimentOptions& options);
 
 /// What the run record at `record_path` (an experiment.run.yaml) records, against the study
 /// whose ResolvedConfiguration emits as `resolved_text`: no study (missing, unreadable, or

@@ -9,7 +9,7 @@
 #include "oat/common/error.h"
 #include "oat/common/file_io.h"
 #include "oat/common/yaml.h"
-#include "oat/config/experiment_config.h"
+#include "oat/experiment/experiment_file.h"
 #include "oat/experiment/metrics.h"
 #include "oat/experiment/runner.h"
 #include "python/src/options.h"
@@ -32,7 +32,7 @@ experiment::ExperimentOptions StudyArg(py::handle config, const py::dict& fields
     const std::string path = PathArg(config, "config");
     YAML::Node root = yaml::ParseFile(path);
     if (!fields.empty()) root = MergeYaml(root, ToYamlNode(fields, path + ":"));
-    return config::ReadExperimentOptions(root, path + ":");
+    return experiment::ReadExperimentOptions(root, path + ":");
   }
   return ToOptions<experiment::ExperimentOptions>(config, fields);
 }
@@ -64,8 +64,7 @@ void BindExperiment(py::module_& m) {
         }
         const std::string output = PathArg(output_path, "output");
         experiment::ExperimentOptions options = StudyArg(config, fields);
-        if (!jobs.is_none()) options.jobs = IntArg(jobs, "jobs");
-        options.Validate();
+        if (!jobs.is_none()) options.jobs = IntArg(jobs, "jobs");  // RunExperiment validates
         const experiment::Shard s = experiment::Shard::Parse(shard, "shard");
         experiment::ProgressCallback callback;
         if (!progress.is_none()) {
@@ -118,7 +117,8 @@ void BindExperiment(py::module_& m) {
         }
         if (sources.empty()) throw Error("merge_experiments: give the shard directories");
         const std::string output = PathArg(output_path, "output");
-        const experiment::ExperimentOptions options = config::ReadRecordedExperiment(sources[0]);
+        const experiment::ExperimentOptions options =
+            experiment::ReadRecordedExperiment(sources[0]);
         py::gil_scoped_release release;
         const bool existed = fs::exists(output);
         const DirectoryLock lock(output);

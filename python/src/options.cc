@@ -17,15 +17,11 @@
 #include "oat/common/format.h"
 #include "oat/common/yaml.h"
 #include "oat/common/yaml_archive.h"
-#include "oat/config/estimation_config.h"
-#include "oat/config/experiment_config.h"
-#include "oat/config/observability_config.h"
-#include "oat/config/planning_config.h"
-#include "oat/config/simulation_config.h"
-#include "oat/config/trajectory_config.h"
 #include "oat/estimation/estimator.h"
+#include "oat/experiment/experiment_file.h"
 #include "oat/experiment/protocol.h"
 #include "oat/experiment/runner.h"
+#include "oat/objective/observability_section.h"
 #include "oat/planning/planner.h"
 #include "oat/sim/simulator.h"
 #include "oat/trajectory/random_trajectory.h"
@@ -212,7 +208,7 @@ namespace {
 template <typename T>
 struct Traits;
 
-// The structs with a field list and no reader of their own in oat/config.
+// The structs with a field list and no reader of their own.
 template <Serializable T>
 T ReadFields(const YAML::Node& node, const std::string& where) {
   return ReadValidated(node, where, T{});
@@ -262,12 +258,15 @@ OAT_FIELD_LIST_OPTIONS(sensor::RigidTransform, "RigidTransform", "extrinsics",
 
 // The estimator section of a stereo run (ToYaml writes the shared fields from the filter of
 // the dataset's mode; the MSCKF's here).
+estimation::EstimatorOptions ReadEstimator(const YAML::Node& node, const std::string& where) {
+  return estimation::ReadEstimatorOptions(node, where);
+}
 YAML::Node WriteEstimator(const estimation::EstimatorOptions& o) {
-  return config::ToYaml(o, sensor::SensorMode::kStereo);
+  return estimation::EstimatorSection(o, sensor::SensorMode::kStereo);
 }
 experiment::ExperimentOptions ReadExperiment(const YAML::Node& node, const std::string& where) {
   if (!node || node.IsNull()) return experiment::ExperimentOptions{};
-  return config::ReadExperimentOptions(node, where + ":");
+  return experiment::ReadExperimentOptions(node, where + ":");
 }
 YAML::Node WriteExperiment(const experiment::ExperimentOptions& o) {
   YAML::Node root = experiment::ResolvedConfiguration(o);
@@ -280,41 +279,41 @@ OAT_CONFIG_OPTIONS(ObservabilityOptions, "ObservabilityOptions", "observability"
                    "interval filter), model (pose | landmarks), Lie-derivative order, window "
                    "[s], selection of tangent blocks (p_WI q_WI v_W b_g b_a p_IC q_IC) and "
                    "the metric (docs/math.md §4-§6).",
-                   config::ReadObservabilityOptions, config::ToYaml)
+                   ReadObservabilityOptions, WriteYaml)
 OAT_CONFIG_OPTIONS(sensor::Calibration, "Calibration", "rig",
                    "The sensor rig: IMU rate [Hz] and noise densities, stereo cameras "
                    "(intrinsics [px], baseline [m], rate [Hz], pixel noise [px]) or the pose "
                    "sensor, and the extrinsics T_IC (true, initial, prior sigma).",
-                   config::ReadRig, config::RigToYaml)
+                   ReadFields<sensor::Calibration>, WriteYaml)
 OAT_CONFIG_OPTIONS(sensor::PriorStdDevs, "PriorStdDevs", "prior",
                    "Prior standard deviations of the initial IMU state: position [m], "
                    "orientation [rad], velocity [m/s], gyro_bias [rad/s], accel_bias [m/s^2].",
-                   config::ReadPrior, config::ToYaml)
+                   ReadFields<sensor::PriorStdDevs>, WriteYaml)
 OAT_CONFIG_OPTIONS(PlannerOptions, "PlannerOptions", "planner",
                    "A planner: method (deterministic | stochastic | mma), acceleration "
                    "weight and budget, motion limits, fix_yaw and Ipopt's settings; the metric "
                    "is in ObservabilityOptions.",
-                   config::ReadPlannerOptions, config::ToYaml)
+                   ReadFields<PlannerOptions>, WriteYaml)
 OAT_CONFIG_OPTIONS(MotionLimits, "MotionLimits", "limits",
                    "Per-axis limits of the flat outputs: v_max [m/s, m/s, m/s, rad/s], a_max "
                    "[m/s^2 ..., rad/s^2] and the control-point margin epsilon.",
-                   config::ReadMotionLimits, config::ToYaml)
+                   ReadFields<MotionLimits>, WriteYaml)
 OAT_CONFIG_OPTIONS(RandomTrajectoryOptions, "RandomTrajectoryOptions", "random_trajectory",
                    "Random feasible trajectories: seed, order, number of control points, knot "
                    "spacing [s], start and end box [m, rad], excursion, limits.",
-                   config::ReadRandomTrajectoryOptions, config::ToYaml)
+                   ReadFields<RandomTrajectoryOptions>, WriteYaml)
 OAT_CONFIG_OPTIONS(sim::SimulationOptions, "SimulationOptions", "simulation",
                    "The closed-loop simulation: vehicle model, sensors (rates [Hz], noise), "
                    "landmarks, true and initial extrinsics, controller, seed.",
-                   config::ReadSimulationOptions, config::ToYaml)
+                   ReadFields<sim::SimulationOptions>, WriteYaml)
 OAT_CONFIG_OPTIONS(estimation::MsckfOptions, "MsckfOptions", "estimator",
                    "The MSCKF: clones, prior, propagation, update, triangulation, "
                    "calibrate_extrinsics.",
-                   config::ReadMsckfOptions, config::ToYaml)
+                   ReadFields<estimation::MsckfOptions>, WriteYaml)
 OAT_CONFIG_OPTIONS(estimation::EstimatorOptions, "EstimatorOptions", "estimator",
                    "The estimator section: the MSCKF's fields at its top level, pose_ekf: and "
                    "batch: beneath; which estimator runs is estimate()'s `estimator` argument.",
-                   config::ReadEstimatorOptions, WriteEstimator)
+                   ReadEstimator, WriteEstimator)
 OAT_CONFIG_OPTIONS(experiment::ExperimentOptions, "ExperimentOptions", "",
                    "A whole study: the root of an experiment file (experiment:, methods:, "
                    "simulation:, estimator:, ...; docs/experiment.md).",

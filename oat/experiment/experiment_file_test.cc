@@ -1,12 +1,16 @@
-#include "oat/config/experiment_config.h"
+#include "oat/experiment/experiment_file.h"
 
 #include <gtest/gtest.h>
 
 #include "oat/common/error.h"
 #include "oat/common/yaml.h"
+#include "oat/common/yaml_archive.h"
 
-namespace oat::config {
+namespace oat {
 namespace {
+
+// The section's reader and writer: its field list's (oat/common/yaml_archive.h).
+using experiment::ReadExperimentOptions;
 
 experiment::ExperimentOptions Read(const std::string& text) {
   return ReadExperimentOptions(yaml::Parse(text, "cfg"), "cfg");
@@ -101,4 +105,4 @@ methods:
 }
 
 }  // namespace
-}  // namespace oat::config
+}  // namespace oat

@@ -1,12 +1,19 @@
-#include "oat/config/simulation_config.h"
-
 #include <gtest/gtest.h>
 
 #include "oat/common/error.h"
 #include "oat/common/yaml.h"
+#include "oat/common/yaml_archive.h"
+#include "oat/sim/simulator.h"
 
-namespace oat::config {
+namespace oat {
 namespace {
+
+// The section's reader and writer: its field list's (oat/common/yaml_archive.h).
+sim::SimulationOptions ReadSimulationOptions(const YAML::Node& node, std::string_view where,
+                                             sim::SimulationOptions defaults = {}) {
+  return ReadValidated(node, where, defaults);
+}
+YAML::Node ToYaml(const sim::SimulationOptions& options) { return WriteYaml(options); }
 
 TEST(SimulationConfig, RoundTripsThroughYaml) {
   sim::SimulationOptions o;
@@ -57,4 +64,4 @@ TEST(SimulationConfig, BadValuesNameTheField) {
 }
 
 }  // namespace
-}  // namespace oat::config
+}  // namespace oat

@@ -1,10 +1,10 @@
-#include "oat/config/observability_config.h"
+#include "oat/objective/observability_section.h"
 
 #include "oat/common/error.h"
 #include "oat/common/yaml.h"
 #include "oat/common/yaml_archive.h"
 
-namespace oat::config {
+namespace oat {
 
 ObservabilityOptions ReadObservabilityOptions(const YAML::Node& node, std::string_view where,
                                               ObservabilityOptions o) {
@@ -25,22 +25,6 @@ ObservabilityOptions ReadObservabilityOptions(const YAML::Node& node, std::strin
   return ReadValidated(node, where, o);
 }
 
-YAML::Node ToYaml(const ObservabilityOptions& o) { return WriteYaml(o); }
-
-sensor::Calibration ReadRig(const YAML::Node& node, std::string_view where,
-                            sensor::Calibration rig) {
-  return ReadValidated(node, where, rig);
-}
-
-YAML::Node RigToYaml(const sensor::Calibration& rig) { return WriteYaml(rig); }
-
-sensor::PriorStdDevs ReadPrior(const YAML::Node& node, std::string_view where,
-                               sensor::PriorStdDevs p) {
-  return ReadValidated(node, where, p);
-}
-
-YAML::Node ToYaml(const sensor::PriorStdDevs& p) { return WriteYaml(p); }
-
 void ReadObservabilitySections(const YAML::Node& root, std::string_view where,
                                ObservabilityOptions* options, sensor::Calibration* rig,
                                sensor::PriorStdDevs* prior) {
@@ -53,8 +37,8 @@ void ReadObservabilitySections(const YAML::Node& root, std::string_view where,
     *options = ReadObservabilityOptions(root["observability"], yaml::Field(where, "observability"),
                                         *options);
   }
-  if (root["rig"]) *rig = ReadRig(root["rig"], yaml::Field(where, "rig"), *rig);
-  if (root["prior"]) *prior = ReadPrior(root["prior"], yaml::Field(where, "prior"), *prior);
+  if (root["rig"]) *rig = ReadValidated(root["rig"], yaml::Field(where, "rig"), *rig);
+  if (root["prior"]) *prior = ReadValidated(root["prior"], yaml::Field(where, "prior"), *prior);
 }
 
-}  // namespace oat::config
+}  // namespace oat

@@ -1,12 +1,28 @@
-#include "oat/config/observability_config.h"
+#include "oat/objective/observability_section.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "oat/common/yaml.h"
+#include "oat/common/yaml_archive.h"
 
-namespace oat::config {
+namespace oat {
 namespace {
+
+// The section's reader and writer: its field list's (oat/common/yaml_archive.h).
+sensor::Calibration ReadRig(const YAML::Node& node, std::string_view where,
+                            sensor::Calibration defaults = {}) {
+  return ReadValidated(node, where, defaults);
+}
+sensor::PriorStdDevs ReadPrior(const YAML::Node& node, std::string_view where,
+                               sensor::PriorStdDevs defaults = {}) {
+  return ReadValidated(node, where, defaults);
+}
+YAML::Node RigToYaml(const sensor::Calibration& rig) { return WriteYaml(rig); }
+template <typename T>
+YAML::Node ToYaml(const T& options) {
+  return WriteYaml(options);
+}
 
 using ::testing::HasSubstr;
 
@@ -101,4 +117,4 @@ TEST(ObservabilityConfigTest, BadConfigNamesTheField) {
 }
 
 }  // namespace
-}  // namespace oat::config
+}  // namespace oat

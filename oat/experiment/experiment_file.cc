@@ -1,4 +1,4 @@
-#include "oat/config/experiment_config.h"
+#include "oat/experiment/experiment_file.h"
 
 #include <filesystem>
 
@@ -7,20 +7,16 @@
 #include "oat/common/run_record.h"
 #include "oat/common/yaml.h"
 #include "oat/common/yaml_archive.h"
-#include "oat/config/estimation_config.h"
-#include "oat/config/observability_config.h"
-#include "oat/config/planning_config.h"
-#include "oat/config/simulation_config.h"
-#include "oat/config/trajectory_config.h"
+#include "oat/estimation/estimator.h"
+#include "oat/objective/observability_section.h"
 
-namespace oat::config {
+namespace oat::experiment {
 
-experiment::ExperimentOptions ReadExperimentOptions(const YAML::Node& root,
-                                                    const std::string& where) {
+ExperimentOptions ReadExperimentOptions(const YAML::Node& root, const std::string& where) {
   yaml::CheckKeys(root, where,
                   {"experiment", "observability", "methods", "random_trajectory", "simulation",
                    "estimator", "batch"});
-  experiment::ExperimentOptions o;
+  ExperimentOptions o;
   if (root["experiment"]) {
     // The experiment: section through ExperimentOptions' field list; the other sections
     // through their own readers, which validate them with their path.
@@ -29,7 +25,8 @@ experiment::ExperimentOptions ReadExperimentOptions(const YAML::Node& root,
     ReadYaml(only, where, &o);
   }
   if (root["simulation"]) {
-    o.simulation = ReadSimulationOptions(root["simulation"], yaml::Field(where, "simulation"));
+    o.simulation =
+        ReadValidated(root["simulation"], yaml::Field(where, "simulation"), o.simulation);
   }
   // The landmark model's depth range defaults to the simulated camera's (docs/experiment.md).
   ObservabilityOptions observability;
@@ -54,7 +51,7 @@ experiment::ExperimentOptions ReadExperimentOptions(const YAML::Node& root,
       yaml::CheckKeys(m, mat,
                       {"name", "label", "paper", "planner", "observability", "rig", "budget_factor",
                        "match", "landmarks"});
-      experiment::MethodSpec spec;
+      MethodSpec spec;
       spec.name = yaml::ReadString(yaml::Require(m, "name", mat), yaml::Field(mat, "name"));
       spec.label = m["label"] ? yaml::ReadString(m["label"], yaml::Field(mat, "label")) : spec.name;
       if (m["paper"]) spec.paper = yaml::ReadBool(m["paper"], yaml::Field(mat, "paper"));
@@ -62,7 +59,7 @@ experiment::ExperimentOptions ReadExperimentOptions(const YAML::Node& root,
       if (planner.IsScalar() && planner.as<std::string>() == "none") {
         spec.plan = false;
       } else {
-        spec.planner = ReadPlannerOptions(planner, yaml::Field(mat, "planner"));
+        spec.planner = ReadValidated(planner, yaml::Field(mat, "planner"), PlannerOptions{});
         ObservabilityOptions method_observability = observability;
         if (m["observability"]) {
           method_observability = ReadObservabilityOptions(
@@ -71,7 +68,7 @@ experiment::ExperimentOptions ReadExperimentOptions(const YAML::Node& root,
         spec.planner.observability = method_observability;
         // A method's own rig: the given sections over the simulated sensors' rig.
         if (m["rig"]) {
-          spec.rig = ReadRig(m["rig"], yaml::Field(mat, "rig"), o.simulation.calibration);
+          spec.rig = ReadValidated(m["rig"], yaml::Field(mat, "rig"), o.simulation.calibration);
         }
       }
       if (!spec.plan && m["rig"]) {
@@ -107,7 +104,7 @@ experiment::ExperimentOptions ReadExperimentOptions(const YAML::Node& root,
       o.methods.push_back(spec);
     }
   } else {
-    for (experiment::MethodSpec& m : o.methods) {
+    for (MethodSpec& m : o.methods) {
       const bool marginal = m.planner.observability.metric.marginal;
       m.planner.observability = observability;
       m.planner.observability.metric.marginal = marginal || observability.metric.marginal;
@@ -115,13 +112,13 @@ experiment::ExperimentOptions ReadExperimentOptions(const YAML::Node& root,
   }
   o.observability = observability;
   if (root["random_trajectory"]) {
-    o.random_trajectory = ReadRandomTrajectoryOptions(root["random_trajectory"],
-                                                      yaml::Field(where, "random_trajectory"));
+    o.random_trajectory = ReadValidated(
+        root["random_trajectory"], yaml::Field(where, "random_trajectory"), o.random_trajectory);
   }
   if (root["estimator"]) {
-    o.estimator = ReadMsckfOptions(root["estimator"], yaml::Field(where, "estimator"));
+    o.estimator = ReadValidated(root["estimator"], yaml::Field(where, "estimator"), o.estimator);
   }
-  o.batch = SharedBatchOptions(o.estimator);
+  o.batch = estimation::SharedBatchOptions(o.estimator);
   if (root["batch"]) {
     ReadYaml(root["batch"], yaml::Field(where, "batch"), &o.batch);
     if (!o.RunsBatch()) {
@@ -138,7 +135,7 @@ experiment::ExperimentOptions ReadExperimentOptions(const YAML::Node& root,
   return o;
 }
 
-experiment::ExperimentOptions ReadRecordedExperiment(const std::string& directory) {
+ExperimentOptions ReadRecordedExperiment(const std::string& directory) {
   const std::string record =
       RunRecordPath((std::filesystem::path(directory) / "experiment").string());
   if (!std::filesystem::exists(record)) {
@@ -149,4 +146,42 @@ experiment::ExperimentOptions ReadRecordedExperiment(const std::string& director
       record + ": config:");
 }
 
-}  // namespace oat::config
+YAML::Node ResolvedConfiguration(const ExperimentOptions& options) {
+  YAML::Node root;
+  const YAML::Node fields = WriteYaml(options);
+  root["experiment"] = fields["experiment"];
+  // A study of the MSCKF alone writes no `estimators` or `batch` (its configuration, and so
+  // its study digest, stay those of the versions before the batch estimator).
+  if (!options.RunsBatch()) root["experiment"].remove("estimators");
+  root["experiment"].remove("jobs");
+  YAML::Node methods(YAML::NodeType::Sequence);
+  for (const MethodSpec& m : options.methods) {
+    YAML::Node node;
+    node["name"] = m.name;
+    node["label"] = m.label;
+    node["paper"] = m.paper;
+    if (!m.landmark_levels.empty()) {
+      YAML::Node levels(YAML::NodeType::Sequence);
+      for (const int level : m.landmark_levels) levels.push_back(level);
+      levels.SetStyle(YAML::EmitterStyle::Flow);
+      node["landmarks"] = levels;
+    }
+    if (m.plan) {
+      node["planner"] = WriteYaml(m.planner);
+      node["observability"] = WriteYaml(m.planner.observability);
+      if (m.rig) node["rig"] = WriteYaml(*m.rig);
+      if (m.budget_factor > 0.0) node["budget_factor"] = yaml::Number(m.budget_factor);
+    } else {
+      node["planner"] = "none";
+      if (m.match) node["match"] = WriteYaml(*m.match);
+    }
+    methods.push_back(node);
+  }
+  root["methods"] = methods;
+  root["observability"] = WriteYaml(options.observability);
+  for (const char* key : {"random_trajectory", "simulation", "estimator"}) root[key] = fields[key];
+  if (options.RunsBatch()) root["batch"] = fields["batch"];
+  return root;
+}
+
+}  // namespace oat::experiment

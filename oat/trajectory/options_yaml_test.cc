@@ -1,12 +1,26 @@
-#include "oat/config/trajectory_config.h"
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "oat/common/yaml.h"
+#include "oat/common/yaml_archive.h"
+#include "oat/trajectory/random_trajectory.h"
 
-namespace oat::config {
+namespace oat {
 namespace {
+
+// The section's reader and writer: its field list's (oat/common/yaml_archive.h).
+RandomTrajectoryOptions ReadRandomTrajectoryOptions(const YAML::Node& node, std::string_view where,
+                                                    RandomTrajectoryOptions defaults = {}) {
+  return ReadValidated(node, where, defaults);
+}
+MotionLimits ReadMotionLimits(const YAML::Node& node, std::string_view where,
+                              MotionLimits defaults = {}) {
+  return ReadValidated(node, where, defaults);
+}
+template <typename T>
+YAML::Node ToYaml(const T& options) {
+  return WriteYaml(options);
+}
 
 using ::testing::HasSubstr;
 
@@ -59,4 +73,4 @@ TEST(TrajectoryConfigTest, BadConfigNamesTheField) {
 }
 
 }  // namespace
-}  // namespace oat::config
+}  // namespace oat

@@ -1,12 +1,19 @@
-#include "oat/config/planning_config.h"
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "oat/common/yaml.h"
+#include "oat/common/yaml_archive.h"
+#include "oat/planning/planner.h"
 
-namespace oat::config {
+namespace oat {
 namespace {
+
+// The section's reader and writer: its field list's (oat/common/yaml_archive.h).
+PlannerOptions ReadPlannerOptions(const YAML::Node& node, std::string_view where,
+                                  PlannerOptions defaults = {}) {
+  return ReadValidated(node, where, defaults);
+}
+YAML::Node ToYaml(const PlannerOptions& options) { return WriteYaml(options); }
 
 using ::testing::HasSubstr;
 
@@ -42,4 +49,4 @@ TEST(PlanningConfigTest, BadConfigNamesTheField) {
 }
 
 }  // namespace
-}  // namespace oat::config
+}  // namespace oat
