@@ -249,6 +249,11 @@ class FieldValidator {
   static void Check(const std::string& field, const std::optional<T>& v, const C&... constraints) {
     if (v) Check(field, *v, constraints...);
   }
+  /// A field that reads and writes its own YAML (yaml_archive.h, OwnYaml) validates itself
+  /// when it is read.
+  template <typename T, typename... C>
+  requires requires(const T& t) { t.WriteOwnYaml(); }
+  static void Check(const std::string&, const T&, const C&...) {}
   template <Serializable T, typename... C>
   static void Check(const std::string& field, const T& nested, const C&...) {
     if constexpr (requires { nested.Validate(); }) {

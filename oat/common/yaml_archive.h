@@ -16,6 +16,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <concepts>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -24,6 +26,15 @@
 #include "oat/common/yaml.h"
 
 namespace oat {
+
+/// A field of two forms, which reads and writes its own YAML: a method's `planner:`, either
+/// `none` or a planner's map. `ReadOwnYaml(node, where)` reads (and validates) it;
+/// `WriteOwnYaml()` gives its node, or nothing for a key left out.
+template <typename T>
+concept OwnYaml = requires(T& t, const YAML::Node& n, const std::string& where) {
+  t.ReadOwnYaml(n, where);
+  { t.WriteOwnYaml() } -> std::same_as<std::optional<YAML::Node>>;
+};
 
 /// The keys one level of a field list names (the fields and groups of one map), so that a
 /// reader can refuse an unknown key before it reads, or misses, any other.
@@ -109,6 +120,10 @@ class YamlReader {
   static void Read(const YAML::Node& n, const std::string& field, std::string* v, bool) {
     *v = yaml::ReadString(n, field);
   }
+  template <OwnYaml T>
+  static void Read(const YAML::Node& n, const std::string& field, T* v, bool) {
+    v->ReadOwnYaml(n, field);
+  }
   template <NamedEnum E>
   static void Read(const YAML::Node& n, const std::string& field, E* v, bool) {
     *v = ParseEnum<E>(yaml::ReadString(n, field), field);
@@ -173,10 +188,15 @@ class YamlWriter {
   void Visit(std::string_view name, T* value, const C&...) {
     if constexpr (kNotInFile<C...>) return;
     const std::string key(name);
-    if constexpr (requires { value->has_value(); }) {
-      if (!value->has_value()) return;  // an unset optional is written as absent
+    if constexpr (OwnYaml<T>) {
+      if (std::optional<YAML::Node> own = value->WriteOwnYaml()) node_[key] = *own;
+      return;
+    } else {
+      if constexpr (requires { value->has_value(); }) {
+        if (!value->has_value()) return;  // an unset optional is written as absent
+      }
+      node_[key] = Write(*value);
     }
-    node_[key] = Write(*value);
   }
 
   template <typename F>

@@ -48,45 +48,24 @@ ExperimentOptions ReadExperimentOptions(const YAML::Node& root, const std::strin
     for (size_t i = 0; i < methods.size(); ++i) {
       const YAML::Node m = methods[i];
       const std::string mat = at + "[" + std::to_string(i) + "]";
-      yaml::CheckKeys(m, mat,
-                      {"name", "label", "paper", "planner", "observability", "rig", "budget_factor",
-                       "match", "landmarks"});
+      yaml::Require(m, "name", mat);
+      yaml::Require(m, "planner", mat);
+      // MethodSpec's field list, over the file's observability: and, for a method's own
+      // rig, the simulated sensors' rig.
       MethodSpec spec;
-      spec.name = yaml::ReadString(yaml::Require(m, "name", mat), yaml::Field(mat, "name"));
-      spec.label = m["label"] ? yaml::ReadString(m["label"], yaml::Field(mat, "label")) : spec.name;
-      if (m["paper"]) spec.paper = yaml::ReadBool(m["paper"], yaml::Field(mat, "paper"));
-      const YAML::Node planner = yaml::Require(m, "planner", mat);
-      if (planner.IsScalar() && planner.as<std::string>() == "none") {
-        spec.plan = false;
-      } else {
-        spec.planner = ReadValidated(planner, yaml::Field(mat, "planner"), PlannerOptions{});
-        ObservabilityOptions method_observability = observability;
-        if (m["observability"]) {
-          method_observability = ReadObservabilityOptions(
-              m["observability"], yaml::Field(mat, "observability"), observability);
-        }
-        spec.planner.observability = method_observability;
-        // A method's own rig: the given sections over the simulated sensors' rig.
-        if (m["rig"]) {
-          spec.rig = ReadValidated(m["rig"], yaml::Field(mat, "rig"), o.simulation.calibration);
+      spec.planner.observability = observability;
+      spec.rig = o.simulation.calibration;
+      ReadYaml(m, mat, &spec);
+      if (!m["rig"]) spec.rig.reset();
+      if (spec.rig) {
+        if (!spec.plan) throw Error(yaml::Field(mat, "rig") + ": only a planner plans for a rig");
+        try {
+          spec.rig->Validate();
+        } catch (const Error& e) {
+          throw Error(yaml::Field(yaml::Field(mat, "rig"), e.what()));
         }
       }
-      if (!spec.plan && m["rig"]) {
-        throw Error(yaml::Field(mat, "rig") + ": only a planner plans for a rig");
-      }
-      if (m["budget_factor"]) {
-        spec.budget_factor =
-            yaml::ReadDouble(m["budget_factor"], yaml::Field(mat, "budget_factor"));
-      }
-      if (m["landmarks"]) {
-        const YAML::Node levels = m["landmarks"];
-        const std::string lat = yaml::Field(mat, "landmarks");
-        if (!levels.IsSequence()) throw Error(lat + ": expected a list of landmark levels");
-        for (size_t l = 0; l < levels.size(); ++l) {
-          spec.landmark_levels.push_back(
-              yaml::ReadInt(levels[l], lat + "[" + std::to_string(l) + "]"));
-        }
-      }
+      if (!m["label"]) spec.label = spec.name;
       // A landmark-model planner that flies at one level (its own, or the study's only one)
       // plans for that level's landmark count unless its observability: (or the file's)
       // gives one.
@@ -96,10 +75,6 @@ ExperimentOptions ReadExperimentOptions(const YAML::Node& root, const std::strin
           levels.size() == 1 && !gives_per_frame(m["observability"]) &&
           !gives_per_frame(root["observability"])) {
         spec.planner.observability.landmarks.per_frame = levels.front();
-      }
-      if (m["match"]) {
-        spec.match.emplace();
-        ReadYaml(m["match"], yaml::Field(mat, "match"), &*spec.match);
       }
       o.methods.push_back(spec);
     }
@@ -155,28 +130,7 @@ YAML::Node ResolvedConfiguration(const ExperimentOptions& options) {
   if (!options.RunsBatch()) root["experiment"].remove("estimators");
   root["experiment"].remove("jobs");
   YAML::Node methods(YAML::NodeType::Sequence);
-  for (const MethodSpec& m : options.methods) {
-    YAML::Node node;
-    node["name"] = m.name;
-    node["label"] = m.label;
-    node["paper"] = m.paper;
-    if (!m.landmark_levels.empty()) {
-      YAML::Node levels(YAML::NodeType::Sequence);
-      for (const int level : m.landmark_levels) levels.push_back(level);
-      levels.SetStyle(YAML::EmitterStyle::Flow);
-      node["landmarks"] = levels;
-    }
-    if (m.plan) {
-      node["planner"] = WriteYaml(m.planner);
-      node["observability"] = WriteYaml(m.planner.observability);
-      if (m.rig) node["rig"] = WriteYaml(*m.rig);
-      if (m.budget_factor > 0.0) node["budget_factor"] = yaml::Number(m.budget_factor);
-    } else {
-      node["planner"] = "none";
-      if (m.match) node["match"] = WriteYaml(*m.match);
-    }
-    methods.push_back(node);
-  }
+  for (const MethodSpec& m : options.methods) methods.push_back(WriteYaml(m));
   root["methods"] = methods;
   root["observability"] = WriteYaml(options.observability);
   for (const char* key : {"random_trajectory", "simulation", "estimator"}) root[key] = fields[key];

@@ -9,6 +9,8 @@
 #include "oat/common/error.h"
 #include "oat/common/limits.h"
 #include "oat/common/random.h"
+#include "oat/common/yaml_archive.h"
+#include "oat/objective/observability_section.h"
 
 namespace oat::experiment {
 namespace {
@@ -73,6 +75,33 @@ void CheckStudyWindow(const std::string& field, double window, double flight, do
 }
 
 }  // namespace
+
+void MethodPlanner::ReadOwnYaml(const YAML::Node& node, const std::string& where) {
+  if (node.IsScalar() && node.Scalar() == "none") {
+    *plan = false;
+    return;
+  }
+  *plan = true;
+  *planner = ReadValidated(node, where, *planner);
+}
+
+std::optional<YAML::Node> MethodPlanner::WriteOwnYaml() const {
+  return *plan ? WriteYaml(*planner) : YAML::Node("none");
+}
+
+void MethodObservability::ReadOwnYaml(const YAML::Node& node, const std::string& where) {
+  if (!*plan) {
+    throw Error(where +
+                ": only a planner has observability options (this method's planner "
+                "is none)");
+  }
+  *options = ReadObservabilityOptions(node, where, *options);
+}
+
+std::optional<YAML::Node> MethodObservability::WriteOwnYaml() const {
+  if (!*plan) return std::nullopt;
+  return WriteYaml(*options);
+}
 
 std::vector<MethodSpec> DefaultMethods() {
   std::vector<MethodSpec> methods;

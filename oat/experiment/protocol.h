@@ -11,6 +11,8 @@
 ///     options.trials = 2;
 ///     for (const RunSpec& run : RunList(options)) ...
 
+#include <yaml-cpp/yaml.h>
+
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -56,6 +58,25 @@ struct CostMatch {
   }
 };
 
+/// A method's `planner:` (MethodSpec::Serialize): `none`, to fly a random trajectory, or a
+/// planner's map, read over the planner's defaults and validated.
+struct MethodPlanner {
+  bool* plan;
+  PlannerOptions* planner;
+  void ReadOwnYaml(const YAML::Node& node, const std::string& where);
+  std::optional<YAML::Node> WriteOwnYaml() const;
+};
+
+/// A planner's `observability:` (MethodSpec::Serialize), read over the value it holds (the
+/// file's top-level section, when ReadExperimentOptions reads a method) and validated; a
+/// method that does not plan has none.
+struct MethodObservability {
+  const bool* plan;
+  ObservabilityOptions* options;
+  void ReadOwnYaml(const YAML::Node& node, const std::string& where);
+  std::optional<YAML::Node> WriteOwnYaml() const;
+};
+
 /// One compared method: the trial's random trajectory itself, a planner run from it, or a
 /// random trajectory at a matched cost.
 struct MethodSpec {
@@ -76,6 +97,24 @@ struct MethodSpec {
   std::optional<CostMatch> match;
   /// The landmark levels this method flies at, a subset of the study's (empty: all).
   std::vector<int> landmark_levels;
+
+  /// One field list for an experiment file's `methods:` entry and the study's resolved
+  /// configuration (experiment_file.h reads and writes it, Validate checks it); methods.csv
+  /// is MethodRow's (records.h).
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("name", &name);
+    a->Visit("label", &label);
+    a->Visit("paper", &paper);
+    a->Visit("landmarks", &landmark_levels);
+    MethodPlanner method_planner{&plan, &planner};
+    a->Visit("planner", &method_planner);
+    MethodObservability observability{&plan, &planner.observability};
+    a->Visit("observability", &observability);
+    a->Visit("rig", &rig);
+    a->Visit("budget_factor", &budget_factor);
+    a->Visit("match", &match);
+  }
 };
 
 /// The paper's four methods plus the deterministic and stochastic planners on the marginal
