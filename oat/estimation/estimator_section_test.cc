@@ -10,18 +10,10 @@ namespace oat {
 namespace {
 
 // The section's reader and writer: its field list's (oat/common/yaml_archive.h).
-using estimation::kBatchSharedKeys;
-using estimation::kPoseEkfSharedKeys;
 using estimation::ReadEstimatorOptions;
-using estimation::SharedBatchOptions;
 YAML::Node ToYaml(const estimation::EstimatorOptions& options, sensor::SensorMode mode) {
   return estimation::EstimatorSection(options, mode);
 }
-estimation::MsckfOptions ReadMsckfOptions(const YAML::Node& node, std::string_view where,
-                                          estimation::MsckfOptions defaults = {}) {
-  return ReadValidated(node, where, defaults);
-}
-YAML::Node ToYaml(const estimation::MsckfOptions& options) { return WriteYaml(options); }
 
 using ::testing::HasSubstr;
 

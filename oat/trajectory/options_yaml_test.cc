@@ -13,10 +13,6 @@ RandomTrajectoryOptions ReadRandomTrajectoryOptions(const YAML::Node& node, std:
                                                     RandomTrajectoryOptions defaults = {}) {
   return ReadValidated(node, where, defaults);
 }
-MotionLimits ReadMotionLimits(const YAML::Node& node, std::string_view where,
-                              MotionLimits defaults = {}) {
-  return ReadValidated(node, where, defaults);
-}
 template <typename T>
 YAML::Node ToYaml(const T& options) {
   return WriteYaml(options);
