@@ -4,6 +4,7 @@
 // reference implementation (BM_Reference_*) for the old/new ratios.
 #include <benchmark/benchmark.h>
 
+#include "oat/objective/test_reference.h"
 #include "oat/objective/trajectory_objective.h"
 #include "oat/trajectory/random_trajectory.h"
 
@@ -28,15 +29,17 @@ void Run(benchmark::State& state, oat::InformationMethod method, bool gradient, 
     options.landmarks.grid = grid;
     options.metric.kind = oat::MetricKind::kAOptimal;
   }
-  const oat::ObservabilityObjective objective(options, Rig(), {}, traj);
   Eigen::Matrix4Xd g;
-  for (auto _ : state) {
-    if (reference) {
-      benchmark::DoNotOptimize(
-          objective.EvaluateReference(traj.control_points(), gradient ? &g : nullptr));
-    } else {
+  if (reference) {
+    const oat::testing::ReferenceObjective objective(options, Rig(), {}, traj);
+    for (auto _ : state) {
       benchmark::DoNotOptimize(objective.Evaluate(traj.control_points(), gradient ? &g : nullptr));
     }
+    return;
+  }
+  const oat::ObservabilityObjective objective(options, Rig(), {}, traj);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(objective.Evaluate(traj.control_points(), gradient ? &g : nullptr));
   }
 }
 
@@ -79,7 +82,7 @@ void BM_LandmarkStochasticObjectiveAndGradientGrid(benchmark::State& s) {
   Run(s, oat::InformationMethod::kStochastic, true, true, false, true,
       static_cast<int>(s.range(0)));
 }
-// The implementation before issue 13 (ObservabilityObjective::EvaluateReference), measured in
+// The implementation before issue 13 (testing::ReferenceObjective, test_reference.h), measured in
 // the same run for the ratios of docs/benchmarks.md.
 void BM_Reference_E2logObjective(benchmark::State& s) {
   Run(s, oat::InformationMethod::kDeterministic, false, false, true);

@@ -24,14 +24,17 @@
 ///
 /// How (since issue 13; docs/math.md §2, §5, §12): O_n is the VI model's observability
 /// matrix written out (VisualInertialObservabilityMatrix), B_Ξ the information-form filter
-/// of imu_interval_filter.h. Gradients: O_n carries its derivatives with respect to the 8
-/// flat outputs that shape it (a, jerk, ψ, ψ̇) as forward-mode jets; the stochastic method
-/// reverses the filter (ImuIntervalFilter::Backward), then each window's transition product
-/// and, at every IMU step, the flatness map's R, ω, c by hand (FlatAttitude::Adjoint). F and G
-/// are those of oat/model/imu_error_dynamics.h, the same as the filter's; the IMU noise is
-/// isotropic per sensor, so G Q_c Gᵀ does not depend on the attitude and contributes no
-/// gradient. EvaluateReference() keeps the implementation before issue 13 (jets through the
-/// Lie derivatives, the covariance-form recursion of information.h) as the tests' reference.
+/// of imu_interval_filter.h. Each model gives its window terms and their adjoints through one
+/// interface (window_information.h), which E²LOG and the filter consume. Gradients: O_n
+/// carries its derivatives with respect to the 8 flat outputs that shape it (a, jerk, ψ, ψ̇)
+/// as forward-mode jets; the stochastic method reverses the filter
+/// (ImuIntervalFilter::Backward), then each window's transition product and, at every IMU
+/// step, the flatness map's R, ω, c by hand (FlatAttitude::Adjoint). F and G are those of
+/// oat/model/imu_error_dynamics.h, the same as the filter's; the IMU noise is isotropic per
+/// sensor, so G Q_c Gᵀ does not depend on the attitude and contributes no gradient. The
+/// implementation before issue 13 (jets through the Lie derivatives, the covariance-form
+/// recursion of information.h) is the tests' reference, testing::ReferenceObjective of
+/// test_reference.h (tests and benchmarks only).
 ///
 ///     oat::ObservabilityOptions options;            // E²LOG, r = 2, H = 0.2 s, tr(p_IC)
 ///     oat::sensor::Calibration rig;                 // or a dataset's calibration.yaml
@@ -154,14 +157,6 @@ class ObservabilityObjective {
   /// J(control points); with `gradient`, also ∂J/∂(control points), 4 × N.
   double Evaluate(const Eigen::Matrix4Xd& control_points,
                   Eigen::Matrix4Xd* gradient = nullptr) const;
-
-  /// The same J and gradient by the implementation before issue 13: jets through the Lie
-  /// derivatives for O and the covariance-form recursion of information.h. Several times
-  /// slower; kept as the reference that the tests hold Evaluate() to (docs/benchmarks.md).
-  /// The pose model only (the landmark model's reference is the generic Taylor-mode O of
-  /// StereoLandmarkModel and central differences, in the tests); throws Error otherwise.
-  double EvaluateReference(const Eigen::Matrix4Xd& control_points,
-                           Eigen::Matrix4Xd* gradient = nullptr) const;
 
   /// The full information matrix, per-window contributions and the metric.
   InformationReport Report(const Eigen::Matrix4Xd& control_points) const;

@@ -11,6 +11,7 @@
 #include "oat/model/imu_error_dynamics.h"
 #include "oat/model/visual_inertial_model.h"
 #include "oat/objective/test_objective.h"
+#include "oat/objective/test_reference.h"
 #include "oat/observability/information.h"
 #include "oat/observability/visual_inertial_observability.h"
 #include "oat/observability/weights.h"
@@ -212,7 +213,7 @@ INSTANTIATE_TEST_SUITE_P(
 
 // The closed-form path (written-out O, structured information-form recursion) against the
 // implementation it replaced (jets through the Lie derivatives, covariance-form
-// recursion), kept as EvaluateReference(): the same J and gradient to 1e-10 relative on
+// recursion), kept as testing::ReferenceObjective: the same J and gradient to 1e-10 relative on
 // random trajectories, for every method, metric kind and marginal setting.
 TEST(TrajectoryObjectiveTest, EqualsTheReferenceImplementation) {
   struct Case {
@@ -238,9 +239,10 @@ TEST(TrajectoryObjectiveTest, EqualsTheReferenceImplementation) {
             options.selection = c.selection;
             options.weight_by_measurement_noise = c.noise_weighted;
             const ObservabilityObjective objective(options, TestRig(), {}, traj);
+            const testing::ReferenceObjective reference(options, TestRig(), {}, traj);
             Eigen::Matrix4Xd g, g_ref;
             const double J = objective.Evaluate(traj.control_points(), &g);
-            const double J_ref = objective.EvaluateReference(traj.control_points(), &g_ref);
+            const double J_ref = reference.Evaluate(traj.control_points(), &g_ref);
             const std::string what =
                 std::string(InformationMethodName(method)) + " " +
                 std::string(MetricKindName(kind)) + (marginal ? " marginal" : "") +
@@ -573,8 +575,7 @@ TEST(LandmarkPrediction, BadOptionsNameTheField) {
     EXPECT_NE(std::string(e.what()).find("landmarks.max_depth"), std::string::npos) << e.what();
   }
   options.landmarks = {};
-  const ObservabilityObjective objective(options, TestRig(), {}, traj);
-  EXPECT_THROW(objective.EvaluateReference(traj.control_points()), Error);
+  EXPECT_THROW(testing::ReferenceObjective(options, TestRig(), {}, traj), Error);
 }
 
 }  // namespace
