@@ -37,13 +37,17 @@ function(oat_use_precompiled_headers target flavour)
   endif()
 endfunction()
 
-# oat_module(NAME [SOURCES ...] [DEPS ...] [PRIVATE_DEPS ...] [NO_PRECOMPILED_HEADERS])
-# Defines library oat_NAME with alias oat::NAME, installs it and its headers.
+# oat_module(NAME [SOURCES ...] [DEPS ...] [PRIVATE_DEPS ...] [PRIVATE_HEADERS ...]
+#            [NO_PRECOMPILED_HEADERS])
+# Defines library oat_NAME with alias oat::NAME, installs it and its headers, except
+# PRIVATE_HEADERS: the library's and its tests' own headers that include a private
+# dependency, which an installed consumer could not compile.
 # A module without sources is an INTERFACE (header-only) library. NO_PRECOMPILED_HEADERS is
 # for sources dominated by autodiff template instantiation, which GCC compiles 5-25 % more
 # slowly with a large precompiled header loaded (docs/building.md).
 function(oat_module name)
-  cmake_parse_arguments(ARG "NO_PRECOMPILED_HEADERS" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "NO_PRECOMPILED_HEADERS" "" "SOURCES;DEPS;PRIVATE_DEPS;PRIVATE_HEADERS"
+                        ${ARGN})
   set(target oat_${name})
   if(ARG_SOURCES)
     add_library(${target} ${ARG_SOURCES})
@@ -71,8 +75,12 @@ function(oat_module name)
   add_library(oat::${name} ALIAS ${target})
   install(TARGETS ${target} EXPORT oatTargets)
   file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  set(excluded)
+  foreach(header IN LISTS ARG_PRIVATE_HEADERS)
+    list(APPEND excluded PATTERN ${header} EXCLUDE)
+  endforeach()
   install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/${rel}
-          FILES_MATCHING PATTERN "*.h" PATTERN "test_*.h" EXCLUDE)
+          FILES_MATCHING PATTERN "*.h" PATTERN "test_*.h" EXCLUDE ${excluded})
 endfunction()
 
 # oat_test(NAME SOURCES... DEPS ... [COMPILE_OPTIONS ...] [HEAVY]): a GoogleTest program

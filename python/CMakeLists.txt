@@ -56,8 +56,14 @@ if(OAT_BUILD_TESTS)
                    ${CMAKE_CURRENT_SOURCE_DIR}/tests/study)
   add_test(NAME study_paper_figures_test
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/study/paper_figures_test.sh)
+  # The commands of README.md and docs/python.md, read from the files and run as written, on
+  # this build's `oat` and package (apps/oat/docs_commands_test.py lists what it does not
+  # run and why; about 60 s).
+  add_test(NAME docs_commands_test
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/apps/oat/docs_commands_test.py
+                   ${PROJECT_SOURCE_DIR} $<TARGET_FILE:oat> ${PROJECT_BINARY_DIR}/python)
   set_tests_properties(python_bindings_test study_statistics_test study_paper_figures_test
-                       PROPERTIES
+                       docs_commands_test PROPERTIES
                        ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;OAT_CLI=$<TARGET_FILE:oat>;OAT_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
                        COST 1000)
 endif()

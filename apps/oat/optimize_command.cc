@@ -47,7 +47,8 @@ void RunOptimize(OptimizeArgs args, const Context& context) {
     }
     ReadObservabilitySections(root, where, &options.observability, &rig, &prior);
     if (root["random_trajectory"]) {
-      random = ReadValidated(root["random_trajectory"], yaml::Field(where, "random_trajectory"));
+      random = ReadValidated(root["random_trajectory"], yaml::Field(where, "random_trajectory"),
+                             RandomTrajectoryOptions{});
     }
   }
   if (!args.method.empty()) options.method = ParsePlannerMethod(args.method, "--method");

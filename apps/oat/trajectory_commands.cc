@@ -53,7 +53,8 @@ void RunRandom(RandomArgs args, const Context& context) {
     const YAML::Node root = yaml::ParseFile(args.config_path);
     yaml::CheckKeys(root, args.config_path + ":", {"random_trajectory"});
     if (root["random_trajectory"]) {
-      options = ReadValidated(root["random_trajectory"], args.config_path + ": random_trajectory");
+      options = ReadValidated(root["random_trajectory"], args.config_path + ": random_trajectory",
+                              RandomTrajectoryOptions{});
     }
   }
   if (args.seed_opt->count() > 0) options.seed = yaml::ReadUint64(YAML::Node(args.seed), "--seed");

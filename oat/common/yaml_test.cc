@@ -87,10 +87,13 @@ TEST(YamlTest, NestedAliasesAreRefusedAtOnceByTheNodesTheyRepeat) {
   // sixth level (1e6 x's) passes the bound.
   std::string text = "l0: &l0 [x, x, x, x, x, x, x, x, x, x]\n";
   for (int level = 1; level < 10; ++level) {
-    const std::string previous = "*l" + std::to_string(level - 1);
-    text += "l" + std::to_string(level) + ": &l" + std::to_string(level) + " [";
-    for (int i = 0; i < 10; ++i) text += (i ? ", " : "") + previous;
-    text += "]\n";
+    // Appended piece by piece: GCC 12 at -O3 warns (stringop-overflow, a false positive)
+    // on the temporaries of "l" + std::to_string(level) + ...
+    const std::string name = std::to_string(level);
+    const std::string previous = std::to_string(level - 1);
+    text.append("l").append(name).append(": &l").append(name).append(" [");
+    for (int i = 0; i < 10; ++i) text.append(i ? ", *l" : "*l").append(previous);
+    text.append("]\n");
   }
   const auto start = std::chrono::steady_clock::now();
   const std::string error = ErrorOf([&] { Parse(text, "laughs.yaml"); });

@@ -3,7 +3,8 @@ oat_module(estimation
           filter_driver.cc msckf.cc pose_ekf.cc preintegration.cc propagator.cc state.cc
           triangulation.cc updater.cc
   DEPS oat::model oat::sensor oat::common
-  PRIVATE_DEPS Ceres::ceres)
+  PRIVATE_DEPS Ceres::ceres
+  PRIVATE_HEADERS batch_steps.h)
 # Ceres's automatic differentiation makes the batch estimator the module's heaviest file: alone,
 # so that the other core compiles the rest meanwhile.
 set_source_files_properties(batch_estimator.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
@@ -22,7 +23,7 @@ oat_test(estimation_test
           preintegration_test.cc propagator_test.cc triangulation_test.cc updater_test.cc
   DEPS oat_estimation_test_datasets Ceres::ceres GTest::gmock)
 if(TARGET estimation_test)
-  # Two unity batches instead of one: the single batch of all eight files was the longest
+  # Two unity batches instead of one: the single batch of all the files was the longest
   # compile of the build (about 90 s under the sanitizers), with the other core idle.
   set_target_properties(estimation_test PROPERTIES UNITY_BUILD_BATCH_SIZE 4)
 endif()

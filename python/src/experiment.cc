@@ -64,7 +64,12 @@ void BindExperiment(py::module_& m) {
         }
         const std::string output = PathArg(output_path, "output");
         experiment::ExperimentOptions options = StudyArg(config, fields);
-        if (!jobs.is_none()) options.jobs = IntArg(jobs, "jobs");  // RunExperiment validates
+        if (!jobs.is_none()) {
+          // Checked here too, since the folder is claimed (and so made) before RunExperiment
+          // validates: a bad count must leave nothing behind.
+          options.jobs = IntArg(jobs, "jobs");
+          options.Validate();
+        }
         const experiment::Shard s = experiment::Shard::Parse(shard, "shard");
         experiment::ProgressCallback callback;
         if (!progress.is_none()) {

@@ -254,6 +254,24 @@ class Report(unittest.TestCase):
         self.assertIn(("b", "m"), pairs)
         self.assertIn(("a", "b"), pairs)
 
+    def test_figure_labels_tell_methods_of_one_label_apart(self):
+        # configs/paper.yaml gives its three landmark planners (one a level) one label: the
+        # figures add the levels each flew, and leave a label no other method has as it is.
+        study = type("S", (), {})()
+        study.methods = [files.Method("random", "Random", "none", False, None, None, None),
+                         files.Method("lm_4", "L", "stochastic", True, None, None, None),
+                         files.Method("lm_40", "L", "stochastic", True, None, None, None),
+                         files.Method("lm_none", "L", "stochastic", True, None, None, None)]
+        study.by_name = {m.name: m for m in study.methods}
+        study.runs = {("0", "random", 4): None, ("0", "random", 40): None,
+                      ("0", "lm_4", 4): None, ("1", "lm_4", 4): None, ("0", "lm_40", 40): None}
+        label = lambda name: files.Study.figure_label(study, name)  # noqa: E731
+        study.label = lambda name: study.by_name[name].label
+        self.assertEqual(label("random"), "Random")
+        self.assertEqual(label("lm_4"), "L, 4 lm")
+        self.assertEqual(label("lm_40"), "L, 40 lm")
+        self.assertEqual(label("lm_none"), "L [lm_none]")  # flew nowhere: its name
+
 
 # ---------------------------------------------------------------------------------------------
 # End to end.

@@ -116,7 +116,7 @@ def plot_pareto(study, results, out_dir):
             colour = method_colour(free[0] if free else members[0])
             draw(ax, level, [m.name for m in budgeted + free], colour, label, "o", True)
         for m in singles:
-            draw(ax, level, [m.name], method_colour(m), m.label,
+            draw(ax, level, [m.name], method_colour(m), study.figure_label(m.name),
                  "s" if m.planner == "mma" else "^", False)
         draw(ax, level, [ref], method_colour(study.by_name[ref]), study.label(ref), "o",
              False, zorder=5, size=8)  # on top of the matched curve it starts
@@ -209,7 +209,7 @@ def plot_cost_distribution(study, out_dir):
             strip(ax, positions[i], finite([ratio(t, m.name) for t in study.trials]),
                   method_colour(m), width=0.36, vertical=False)
         ax.set_yticks(positions)
-        ax.set_yticklabels([m.label for m in methods], fontsize=8)
+        ax.set_yticklabels([study.figure_label(m.name) for m in methods], fontsize=8)
         ax.grid(True, axis="x", which="both", alpha=0.25)
 
     panel(axes[0][0], study.methods, lambda t, name: quotient(study.cost(t, name),

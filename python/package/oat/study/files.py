@@ -364,6 +364,16 @@ class Study:
     def label(self, method):
         return self.by_name[method].label
 
+    def figure_label(self, method):
+        """The label a figure shows: the method's own, and where another method has the same
+        label (configs/paper.yaml's three landmark planners, one for each level), the
+        landmark levels it flew, so that no two ticks or legend entries read the same."""
+        label = self.label(method)
+        if sum(m.label == label for m in self.methods) < 2:
+            return label
+        levels = sorted({k[2] for k in self.runs if k[1] == method})
+        return f"{label}, {', '.join(map(str, levels))} lm" if levels else f"{label} [{method}]"
+
     def run_path(self, trial, method, landmarks):
         return os.path.join(self.dir, "runs", f"trial_{trial}", f"{method}_lm{landmarks}.csv")
 

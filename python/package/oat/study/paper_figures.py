@@ -108,7 +108,7 @@ def plot_extrinsic_error(study, landmarks, out_dir):
         trials.update(used)
         errors = errors * MM
         colour = COLOURS.get(method)
-        label = study.label(method)
+        label = study.figure_label(method)
         if len(used) < len(study.trials):
             label += f" ({trials_text(len(used))})"
         mean = errors.mean(axis=0)
@@ -160,7 +160,7 @@ def plot_sensitivity(study, out_dir):
                     continue
                 t, errors, used = data
                 norm = np.linalg.norm(errors, axis=2).mean(axis=0) * MM  # mean of |error|
-                label = f"{study.label(method)}, {landmarks} landmarks"
+                label = f"{study.figure_label(method)}, {landmarks} landmarks"
                 if len(used) < len(study.trials):
                     label += f" ({trials_text(len(used))})"
                 ax.plot(t, norm, color=COLOURS.get(method), linestyle=styles[landmarks],
@@ -194,7 +194,7 @@ def plot_final_errors(study, out_dir):
             strip(ax, i - 0.4 + width * (j + 0.5), values, colours[j], width=0.7 * width,
                   label=f"{landmarks} landmarks" if i == 0 else None, size=14)
     ax.set_xticks(range(len(methods)))
-    ax.set_xticklabels([textwrap.fill(m.label, 14) for m in methods], fontsize=8)
+    ax.set_xticklabels([textwrap.fill(study.figure_label(m.name), 14) for m in methods], fontsize=8)
     ax.set_xlim(-0.5, len(methods) - 0.5)
     for i in range(1, len(methods)):
         ax.axvline(i - 0.5, color="gray", linewidth=0.4, alpha=0.5)
