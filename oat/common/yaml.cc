@@ -209,6 +209,13 @@ void CheckKeys(const YAML::Node& node, std::string_view where,
 }
 
 YAML::Node Require(const YAML::Node& node, std::string_view key, std::string_view where) {
+  // operator[] on a scalar or a sequence throws yaml-cpp's own exception (found by the
+  // config fuzzer: a methods: entry that is a scalar).
+  if (node.IsDefined() && !node.IsNull() && !node.IsMap()) {
+    throw Error(std::string(where.empty() ? "document" : where) +
+                ": expected a map with the key '" + std::string(key) + "', got a " +
+                (node.IsScalar() ? "scalar" : "sequence"));
+  }
   const YAML::Node child = node[std::string(key)];
   if (!child.IsDefined()) throw Error(Field(where, key) + ": missing required key");
   return child;

@@ -49,6 +49,13 @@ TEST(YamlTest, UnknownAndMissingKeysAreErrors) {
               HasSubstr("traj.yaml.speling: unknown key"));
   EXPECT_THAT(ErrorOf([&] { Require(root, "t0", "traj.yaml:"); }),
               HasSubstr("traj.yaml: t0: missing required key"));
+  // A scalar or a sequence where a map is required (the config fuzzer's find: yaml-cpp's
+  // operator[] throws its own exception on them).
+  const YAML::Node list = Parse("methods: [random, [1, 2]]", "t");
+  EXPECT_THAT(ErrorOf([&] { Require(list["methods"][0], "name", "methods[0]"); }),
+              HasSubstr("methods[0]: expected a map with the key 'name', got a scalar"));
+  EXPECT_THAT(ErrorOf([&] { Require(list["methods"][1], "name", "methods[1]"); }),
+              HasSubstr("methods[1]: expected a map with the key 'name', got a sequence"));
   const YAML::Node duplicate = Parse("order: 5\norder: 4", "t");
   EXPECT_THAT(ErrorOf([&] { CheckKeys(duplicate, "cfg", {"order"}); }),
               HasSubstr("cfg.order: duplicate key"));

@@ -1,0 +1,4 @@
+experiment: {trials: 1}
+methods:
+  - {name: random, planner: none}
+  - random
