@@ -22,7 +22,8 @@ observability:
   weight_by_measurement_noise: false   # beyond the paper: weight by the pose-sensor noise
 # The sensor rig the metric is computed for: the sections of a dataset's calibration.yaml
 # (`oat metric --calibration DATASET/calibration.yaml` reads one instead). Every key is
-# optional; these are the built-in defaults, except the nominal camera mounting.
+# optional; these are the built-in defaults, the rig `oat defaults rig` prints and the
+# simulator flies.
 rig:
   imu: {rate: 400, gyro_noise_density: 3.39e-4, gyro_random_walk: 3.88e-5,
         accel_noise_density: 4e-3, accel_random_walk: 6e-3}   # used by the stochastic method

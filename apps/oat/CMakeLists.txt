@@ -1,5 +1,5 @@
 add_executable(oat main.cc commands.cc metric_command.cc optimize_command.cc simulate_command.cc estimate_command.cc
-                   experiment_command.cc defaults_command.cc
+                   experiment_command.cc defaults_command.cc observability_flags.cc
                    trajectory_commands.cc)
 target_link_libraries(oat PRIVATE oat::experiment oat::estimation oat::sim oat::sensor oat::planning oat::objective oat::observability oat::trajectory CLI11::CLI11
                                   oat_build_flags)

@@ -83,6 +83,61 @@ check "budget held" /usr/bin/python3 -c "import sys, yaml; m = yaml.safe_load(op
 fails_with "optimize budget below the least cost" "below the least knot acceleration cost" \
   "$oat" optimize --random-seed 3 --accel-budget 0.001 --max-iterations 30 -o "$dir/x.yaml"
 fails_with "optimize negative budget" "accel_budget = -5" "$oat" optimize --random-seed 3 --accel-budget -5 -o "$dir/x.yaml"
+# Issue 30: the flags oat metric has, on optimize too, and "at random's own cost" as a factor:
+# F = 1 holds J_knot to the initial trajectory's, which oat metric prints.
+check "optimize the landmark model's A-optimal marginal planner at random's cost" \
+  "$oat" optimize --method stochastic --model landmarks --landmarks 40 --metric a_optimal \
+  --marginal --select p_IC --accel-budget-factor 1 --random-seed 3 --max-iterations 30 \
+  -o "$dir/lmf.yaml"
+check "the factor recorded" grep -q "accel_budget_factor: 1" "$dir/lmf.yaml"
+check "the flags reached the planner" /usr/bin/python3 -c "
+import sys, yaml
+r = yaml.safe_load(open(sys.argv[1]))['config']['observability']
+assert r['model'] == 'landmarks' and r['landmarks']['per_frame'] == 40, r
+assert r['metric']['kind'] == 'a_optimal' and r['metric']['marginal'] and r['selection'] == ['p_IC'], r
+" "$dir/lmf.yaml.run.yaml"
+"$oat" trajectory random --seed 3 -o "$dir/r3.yaml" >/dev/null
+jknot=$("$oat" metric "$dir/r3.yaml" | sed -n 's/^J_knot \([^ ]*\) .*/\1/p')
+check "metric prints J_knot" test -n "$jknot"
+check "factor 1 is the initial trajectory's J_knot, as metric prints it" /usr/bin/python3 -c "
+import sys, yaml
+m = yaml.safe_load(open(sys.argv[1]))['metadata']
+assert abs(m['accel_budget'] - float(sys.argv[2])) <= 1e-5 * float(sys.argv[2]), (m['accel_budget'], sys.argv[2])
+assert m['plan']['knot_acceleration_cost_final'] <= m['accel_budget'] * (1 + 1e-6), m
+" "$dir/lmf.yaml" "$jknot"
+fails_with "budget and factor together" "not both" \
+  "$oat" optimize --random-seed 3 --accel-budget 5 --accel-budget-factor 1 -o "$dir/x.yaml"
+fails_with "factor zero" "--accel-budget-factor = 0: must be a finite number > 0" \
+  "$oat" optimize --random-seed 3 --accel-budget-factor 0 -o "$dir/x.yaml"
+fails_with "optimize bad metric" "--metric = 'tr'" "$oat" optimize --random-seed 3 --metric tr -o "$dir/x.yaml"
+
+# One rig: what oat defaults rig prints is what --rig reads, partial files keep the defaults,
+# and the default rig is the one the simulator flies.
+"$oat" defaults rig > "$dir/rig.yaml"
+check "defaults rig is a rig file" "$oat" metric "$dir/r3.yaml" --rig "$dir/rig.yaml"
+check "the default rig is the flown rig" cmp <("$oat" metric "$dir/r3.yaml" --rig "$dir/rig.yaml") \
+  <("$oat" metric "$dir/r3.yaml")
+printf 'rig:\n  camera: {rate: 20}\n' > "$dir/rig20.yaml"
+check "a partial rig file" "$oat" metric "$dir/r3.yaml" --rig "$dir/rig20.yaml" --method stochastic
+printf 'rig:\n  camera: {rat: 20}\n' > "$dir/rig_typo.yaml"
+fails_with "rig file unknown key" "rig.camera.rat: unknown key" \
+  "$oat" metric "$dir/r3.yaml" --rig "$dir/rig_typo.yaml"
+printf 'planner: {}\n' > "$dir/rig_none.yaml"
+fails_with "rig file without rig:" "planner: unknown key (allowed: rig)" \
+  "$oat" metric "$dir/r3.yaml" --rig "$dir/rig_none.yaml"
+check "simulate a rig" "$oat" simulate "$dir/r3.yaml" --rig "$dir/rig20.yaml" --landmarks 10 --seed 1 \
+  -o "$dir/ds20"
+check "the rig flown" grep -q "rate: 20$" "$dir/ds20/calibration.yaml"
+check "estimate with a rig" "$oat" estimate "$dir/ds20" --rig "$dir/rig20.yaml" -o "$dir/e20.csv"
+cp "$dir/out" "$dir/e20.out"
+check "the calibration in mm and degrees, the quaternion's order named" \
+  grep -q "final q_IC .* (x y z w) (σ .* deg)" "$dir/e20.out"
+printf 'rig:\n  sensor: pose\n' > "$dir/rig_pose.yaml"
+fails_with "estimate with another sensor's rig" "sensor = pose, but $dir/ds20 holds stereo data" \
+  "$oat" estimate "$dir/ds20" --rig "$dir/rig_pose.yaml" -o "$dir/x.csv"
+for section in experiment batch methods; do
+  check "defaults $section" "$oat" defaults $section
+done
 
 fails_with "missing file" "nope.yaml" "$oat" trajectory sample "$dir/nope.yaml" -o "$dir/x.csv"
 fails_with "bad rate" "rate = -1" "$oat" trajectory sample "$dir/t.yaml" --rate -1 -o "$dir/x.csv"

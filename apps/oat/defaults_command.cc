@@ -10,6 +10,7 @@
 #include "oat/common/yaml.h"
 #include "oat/common/yaml_archive.h"
 #include "oat/estimation/estimator.h"
+#include "oat/experiment/experiment_file.h"
 #include "oat/objective/trajectory_objective.h"
 #include "oat/planning/planner.h"
 #include "oat/sensor/calibration.h"
@@ -18,6 +19,10 @@
 
 namespace oat::cli {
 namespace {
+
+constexpr const char* kSections =
+    "random_trajectory, observability, rig, prior, planner, simulation, estimator, batch, "
+    "experiment or methods";
 
 /// Every section, in the order a configuration file lists them.
 YAML::Node Defaults() {
@@ -30,6 +35,12 @@ YAML::Node Defaults() {
   root["simulation"] = WriteYaml(sim::SimulationOptions{});
   root["estimator"] =
       estimation::EstimatorSection(estimation::EstimatorOptions{}, sensor::SensorMode::kStereo);
+  // The experiment file's own sections: the study, its methods and the batch estimator's
+  // (oat experiment; every other section above is one it reads too).
+  const YAML::Node study = WriteYaml(experiment::ExperimentOptions{});
+  root["batch"] = study["batch"];
+  root["experiment"] = study["experiment"];
+  root["methods"] = experiment::ResolvedConfiguration(experiment::ExperimentOptions{})["methods"];
   return root;
 }
 
@@ -39,9 +50,7 @@ void AddDefaultsCommand(CLI::App& app, const Context&) {
   auto section = std::make_shared<std::string>();
   CLI::App* cmd = app.add_subcommand(
       "defaults", "Print the built-in default of every configuration field, as YAML");
-  cmd->add_option("section", *section,
-                  "Only this section: random_trajectory, observability, rig, prior, planner, "
-                  "simulation or estimator");
+  cmd->add_option("section", *section, std::string("Only this section: ") + kSections);
   cmd->callback([section] {
     const YAML::Node all = Defaults();
     if (section->empty()) {
@@ -49,9 +58,7 @@ void AddDefaultsCommand(CLI::App& app, const Context&) {
       return;
     }
     if (!all[*section]) {
-      throw Error("oat defaults: section '" + *section +
-                  "': expected random_trajectory, observability, rig, prior, planner, "
-                  "simulation or estimator");
+      throw Error("oat defaults: section '" + *section + "': expected " + kSections);
     }
     YAML::Node one;
     one[*section] = all[*section];

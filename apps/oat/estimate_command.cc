@@ -20,7 +20,7 @@ namespace oat::cli {
 namespace {
 
 struct EstimateArgs {
-  std::string dataset, output, config_path;
+  std::string dataset, output, config_path, rig;
   std::string estimator = "filter";
   bool fixed_extrinsics = false;
 };
@@ -30,8 +30,9 @@ struct EvaluateArgs {
 };
 
 void RunEstimate(EstimateArgs args, const Context& context) {
-  PrepareOutputs({{"dataset", args.dataset, true}, {"--config", args.config_path}},
-                 {{"-o", &args.output, false, true}});
+  PrepareOutputs(
+      {{"dataset", args.dataset, true}, {"--config", args.config_path}, {"--rig", args.rig}},
+      {{"-o", &args.output, false, true}});
   estimation::EstimatorOptions options;
   if (!args.config_path.empty()) {
     const YAML::Node root = yaml::ParseFile(args.config_path);
@@ -48,7 +49,18 @@ void RunEstimate(EstimateArgs args, const Context& context) {
     options.pose_ekf.calibrate_extrinsics = false;
     options.batch.calibrate_extrinsics = false;
   }
-  const sensor::Dataset dataset = sensor::ReadDataset(args.dataset);
+  sensor::Dataset dataset = sensor::ReadDataset(args.dataset);
+  if (!args.rig.empty()) {
+    // The estimator's rig (noise figures, intrinsics, the guess of T_IC and its prior) from
+    // the file; the dataset's own measurements, and its ground truth for oat evaluate, stay.
+    const sensor::Calibration rig = sensor::ReadRigFile(args.rig);
+    if (rig.mode != dataset.calibration.mode) {
+      throw Error(args.rig + ": sensor = " + sensor::SensorModeName(rig.mode) + ", but " +
+                  args.dataset + " holds " + sensor::SensorModeName(dataset.calibration.mode) +
+                  " data");
+    }
+    dataset.calibration = rig;
+  }
   const estimation::EstimatorRun run = estimation::RunEstimator(dataset, options);
   const bool stereo = run.mode == sensor::SensorMode::kStereo;
   const bool batch = options.estimator == estimation::EstimatorKind::kBatch;
@@ -74,9 +86,15 @@ void RunEstimate(EstimateArgs args, const Context& context) {
                         context.command_line, resolved);
   if (!run.estimates.empty()) {
     const estimation::EstimateSample& last = run.estimates.back();
-    std::printf("final p_IC [%.4f %.4f %.4f] m (σ %.2g %.2g %.2g)\n", last.p_IC.x(), last.p_IC.y(),
-                last.p_IC.z(), std::sqrt(last.covariance(15, 15)),
-                std::sqrt(last.covariance(16, 16)), std::sqrt(last.covariance(17, 17)));
+    // The calibration, in the units a reader checks a rig in: mm and degrees.
+    std::printf("final p_IC [%.2f %.2f %.2f] mm (σ %.2g %.2g %.2g mm)\n", 1e3 * last.p_IC.x(),
+                1e3 * last.p_IC.y(), 1e3 * last.p_IC.z(), 1e3 * std::sqrt(last.covariance(15, 15)),
+                1e3 * std::sqrt(last.covariance(16, 16)), 1e3 * std::sqrt(last.covariance(17, 17)));
+    std::printf("final q_IC [%.6f %.6f %.6f %.6f] (x y z w) (σ %.2g %.2g %.2g deg)\n",
+                last.q_IC.x(), last.q_IC.y(), last.q_IC.z(), last.q_IC.w(),
+                kRadToDeg * std::sqrt(last.covariance(18, 18)),
+                kRadToDeg * std::sqrt(last.covariance(19, 19)),
+                kRadToDeg * std::sqrt(last.covariance(20, 20)));
   }
   std::printf("wrote %s (%zu estimates)\n", args.output.c_str(), run.estimates.size());
 }
@@ -126,6 +144,10 @@ void AddEstimateCommands(CLI::App& app, const Context& context) {
                   "filter: the MSCKF (stereo) or pose EKF (pose); batch: the Ceres batch "
                   "estimator over the whole recording (stereo; docs/estimation.md)");
 
+  cmd->add_option("--rig", est->rig,
+                  "Estimate with this rig (noise, intrinsics, the T_IC guess and its prior) "
+                  "instead of the dataset's calibration.yaml")
+      ->check(CLI::ExistingFile);
   cmd->add_flag("--fixed-extrinsics", est->fixed_extrinsics, "Keep T_IC at its initial guess");
   cmd->add_option("-o,--output", est->output, "Estimates CSV to write")->required();
   cmd->callback([est, &context] { RunEstimate(*est, context); });

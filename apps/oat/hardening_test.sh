@@ -302,7 +302,7 @@ fails_with "-o an input's journal name" "a name of OAT's own (a journal" \
   "$oat" trajectory sample "$dir/t.yaml" -o "$dir/s3.csv" --tum "$dir/t.yaml.commit"
 fails_with "--tum at the set's own journal" "a name of OAT's own" \
   "$oat" trajectory sample "$dir/t.yaml" -o "$dir/s3.csv" --tum "$dir/s3.csv.commit"
-fails_with "-o inside the dataset of --calibration" "lies inside the input --calibration's dataset" \
+fails_with "-o inside the dataset of --calibration" "lies inside the input --rig's dataset" \
   "$oat" metric "$dir/t.yaml" --calibration "$dir/ds/calibration.yaml" -o "$dir/ds/x.json"
 mkdir -p "$dir/user/runs/mine" && echo p > "$dir/user/notes.tmp.backup" && echo p > "$dir/user/runs/mine/data.tmp.v2save"
 fails_with "experiment -o a folder of the user's" "holds 'notes.tmp.backup', which an experiment does not write" \

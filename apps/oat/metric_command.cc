@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "apps/oat/commands.h"
+#include "apps/oat/observability_flags.h"
 #include "oat/common/constants.h"
 #include "oat/common/file_io.h"
 #include "oat/common/format.h"
@@ -14,21 +15,18 @@
 #include "oat/objective/observability_section.h"
 #include "oat/objective/trajectory_objective.h"
 #include "oat/sensor/dataset.h"
+#include "oat/trajectory/acceleration_cost.h"
 #include "oat/trajectory/trajectory_io.h"
 
 namespace oat::cli {
 namespace {
 
 struct MetricArgs {
-  std::string input, config_path, calibration, output;
-  std::string method, metric, model;
-  std::vector<std::string> selection;
-  bool marginal = false, predict = false;
-  int landmarks = 0;
-  int order = ObservabilityOptions{}.order;
-  double window = ObservabilityOptions{}.window;
+  std::string input, config_path, output, method;
+  ObservabilityFlags observability;
+  bool predict = false;
   std::vector<double> p_IC, q_IC;
-  CLI::Option *order_opt, *window_opt, *marginal_opt, *p_opt, *q_opt, *landmarks_opt;
+  CLI::Option *p_opt, *q_opt;
 };
 
 // A block's σ in the units a reader thinks in: mm for positions, degrees for attitudes.
@@ -96,7 +94,7 @@ std::string ReportJson(const InformationReport& report, const ObservabilityOptio
 void RunMetric(MetricArgs args, const Context& context) {
   PrepareOutputs({{"trajectory", args.input},
                   {"--config", args.config_path},
-                  {"--calibration", args.calibration}},
+                  {"--rig", args.observability.rig}},
                  {{"-o", &args.output, false, true, true}});
   ObservabilityOptions options;
   sensor::Calibration rig;
@@ -108,24 +106,12 @@ void RunMetric(MetricArgs args, const Context& context) {
     ReadObservabilitySections(root, where, &options, &rig, &prior);
   }
   if (!args.method.empty()) options.method = ParseInformationMethod(args.method, "--method");
-  if (!args.metric.empty()) options.metric.kind = ParseMetricKind(args.metric, "--metric");
-  if (!args.model.empty()) options.model = ParseEnum<ObservationModel>(args.model, "--model");
-  if (args.landmarks_opt->count() > 0) {
-    options.model = ObservationModel::kLandmarks;
-    options.landmarks.per_frame = args.landmarks;
-  }
-  if (!args.selection.empty()) options.selection = args.selection;
+  args.observability.Apply(&options);
   if (args.predict) {
     options = PredictionOptions(options);
-    if (args.selection.empty()) options.selection = {"p_IC", "q_IC"};
+    if (args.observability.selection.empty()) options.selection = {"p_IC", "q_IC"};
   }
-  if (args.marginal_opt->count() > 0) options.metric.marginal = true;
-  if (args.order_opt->count() > 0) options.order = args.order;
-  if (args.window_opt->count() > 0) options.window = args.window;
-  if (!args.calibration.empty()) {
-    rig = sensor::ParseCalibrationYaml(ReadFile(args.calibration, limits::kMaxCalibrationFileBytes),
-                                       args.calibration, nullptr);
-  }
+  args.observability.ReadRig(&rig);
   if (args.p_opt->count() > 0)
     rig.T_IC_initial.p = Eigen::Vector3d(args.p_IC[0], args.p_IC[1], args.p_IC[2]);
   if (args.q_opt->count() > 0) {
@@ -137,6 +123,10 @@ void RunMetric(MetricArgs args, const Context& context) {
   const FlatTrajectory<double> trajectory = ReadTrajectoryFile(args.input);
   const ObservabilityObjective objective(options, rig, prior, trajectory);
   const InformationReport report = objective.Report(trajectory.control_points());
+  // The acceleration cost a planner's --accel-budget bounds, so that "random's own cost" can
+  // be read here (or given as oat optimize --accel-budget-factor 1).
+  std::printf("J_knot %.6g m^2/s^4 (the knot acceleration cost --accel-budget bounds)\n",
+              KnotAccelerationCost(trajectory));
   std::printf("%s %s%s of [", std::string(InformationMethodName(options.method)).c_str(),
               std::string(MetricKindName(options.metric.kind)).c_str(),
               options.metric.marginal ? " (marginal)" : "");
@@ -187,34 +177,17 @@ void AddMetricCommand(CLI::App& app, const Context& context) {
       ->add_option("--config", args->config_path,
                    "YAML with observability:, rig: and prior: sections (flags override)")
       ->check(CLI::ExistingFile);
-  metric
-      ->add_option("--calibration", args->calibration,
-                   "The rig: a dataset's calibration.yaml (replaces the config's rig:)")
-      ->check(CLI::ExistingFile);
   metric->add_option("--method", args->method, "deterministic (default) or stochastic");
-  metric->add_option("--metric", args->metric,
-                     "trace (default), min_eig, log_det, inverse_cond, a_optimal");
-  metric->add_option("--model", args->model,
-                     "pose (the paper's, default) or landmarks (stereo pixels of unknown "
-                     "landmarks)");
-  args->landmarks_opt =
-      metric->add_option("--landmarks", args->landmarks,
-                         "Landmarks per frame of the landmark model (implies --model landmarks)");
+  args->observability.Add(metric);
   metric->add_flag("--predict", args->predict,
                    "Print the predicted posterior sigma of each selected state (mm, deg): the "
                    "stochastic information with noise weighting; default selection p_IC q_IC");
-  metric->add_option("--select", args->selection,
-                     "Tangent blocks: p_WI q_WI v_W b_g b_a p_IC q_IC (default p_IC)");
-  args->marginal_opt =
-      metric->add_flag("--marginal", args->marginal, "Metric of the marginal (Schur) information");
-  args->order_opt = metric->add_option("--order", args->order, "Lie derivative order r (0-4)")
-                        ->capture_default_str();
-  args->window_opt =
-      metric->add_option("--window", args->window, "Window H [s]")->capture_default_str();
   args->p_opt =
-      metric->add_option("--p-ic", args->p_IC, "Nominal p_IC (x y z) [m]; default 0")->expected(3);
-  args->q_opt = metric->add_option("--q-ic", args->q_IC, "Nominal q_IC (x y z w); default identity")
-                    ->expected(4);
+      metric->add_option("--p-ic", args->p_IC, "Nominal p_IC (x y z) [m]; default the rig's")
+          ->expected(3);
+  args->q_opt =
+      metric->add_option("--q-ic", args->q_IC, "Nominal q_IC (x y z w); default the rig's")
+          ->expected(4);
   metric->add_option("-o,--output", args->output,
                      "Write the information matrix and per-window contributions (JSON)");
   metric->callback([args, &context] { RunMetric(*args, context); });

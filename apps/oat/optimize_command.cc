@@ -1,10 +1,12 @@
 // oat optimize: plan a trajectory with one of the paper's planners, from a trajectory file or
 // from the random trajectory of a seed; write a trajectory file every command reads.
 
+#include <cmath>
 #include <cstdio>
 #include <memory>
 
 #include "apps/oat/commands.h"
+#include "apps/oat/observability_flags.h"
 #include "oat/common/file_io.h"
 #include "oat/common/run_record.h"
 #include "oat/common/yaml.h"
@@ -12,6 +14,7 @@
 #include "oat/objective/observability_section.h"
 #include "oat/planning/planner.h"
 #include "oat/sensor/dataset.h"
+#include "oat/trajectory/acceleration_cost.h"
 #include "oat/trajectory/random_trajectory.h"
 #include "oat/trajectory/trajectory_io.h"
 
@@ -19,18 +22,17 @@ namespace oat::cli {
 namespace {
 
 struct OptimizeArgs {
-  std::string method, init, config_path, calibration, output;
-  std::string seed, model;
-  int landmarks = 0;
+  std::string method, init, config_path, output, seed;
+  ObservabilityFlags observability;
   int max_iterations = SolverOptions{}.max_iterations;
-  double accel_budget = 0.0;
+  double accel_budget = 0.0, accel_budget_factor = 0.0;
   bool verbose = false;
-  CLI::Option *seed_opt, *iter_opt, *budget_opt, *landmarks_opt;
+  CLI::Option *seed_opt, *iter_opt, *budget_opt, *factor_opt;
 };
 
 void RunOptimize(OptimizeArgs args, const Context& context) {
   const std::vector<CommandPath> inputs{
-      {"--init", args.init}, {"--config", args.config_path}, {"--calibration", args.calibration}};
+      {"--init", args.init}, {"--config", args.config_path}, {"--rig", args.observability.rig}};
   PrepareOutputs(inputs, {{"-o", &args.output, false, true}});
   PlannerOptions options;
   sensor::Calibration rig;
@@ -52,15 +54,17 @@ void RunOptimize(OptimizeArgs args, const Context& context) {
     }
   }
   if (!args.method.empty()) options.method = ParsePlannerMethod(args.method, "--method");
-  if (!args.model.empty()) {
-    options.observability.model = ParseEnum<ObservationModel>(args.model, "--model");
-  }
-  if (args.landmarks_opt->count() > 0) {
-    options.observability.model = ObservationModel::kLandmarks;
-    options.observability.landmarks.per_frame = args.landmarks;
-  }
+  args.observability.Apply(&options.observability);
   if (args.iter_opt->count() > 0) options.solver.max_iterations = args.max_iterations;
   if (args.budget_opt->count() > 0) options.accel_budget = args.accel_budget;
+  if (args.factor_opt->count() > 0 && args.budget_opt->count() > 0) {
+    throw Error("give one of --accel-budget and --accel-budget-factor, not both");
+  }
+  if (args.factor_opt->count() > 0 &&
+      !(std::isfinite(args.accel_budget_factor) && args.accel_budget_factor > 0.0)) {
+    throw Error("--accel-budget-factor = " + ToString(args.accel_budget_factor) +
+                ": must be a finite number > 0");
+  }
   if (args.verbose) options.solver.print_level = 5;
   // The solver's log is an output too: never an input, nor the plan or its record.
   PrepareOutputs(inputs,
@@ -76,9 +80,11 @@ void RunOptimize(OptimizeArgs args, const Context& context) {
     return GenerateRandomTrajectory(random).trajectory;
   }();
 
-  if (!args.calibration.empty()) {
-    rig = sensor::ParseCalibrationYaml(ReadFile(args.calibration, limits::kMaxCalibrationFileBytes),
-                                       args.calibration, nullptr);
+  args.observability.ReadRig(&rig);
+  if (args.factor_opt->count() > 0) {
+    // F times the initial trajectory's own J_knot: F = 1 is "at random's own cost" when the
+    // initial trajectory is the random one (the study's budget_factor, docs/experiment.md).
+    options.accel_budget = args.accel_budget_factor * KnotAccelerationCost(initial);
   }
   const PlanResult plan = PlanTrajectory(options, initial, rig, prior);
   std::printf("%s: %s\n", std::string(PlannerMethodName(options.method)).c_str(),
@@ -93,6 +99,9 @@ void RunOptimize(OptimizeArgs args, const Context& context) {
   metadata["generator"] = "oat optimize";
   metadata["planner"] = std::string(PlannerMethodName(options.method));
   if (options.accel_budget > 0.0) metadata["accel_budget"] = yaml::Number(options.accel_budget);
+  if (args.factor_opt->count() > 0) {
+    metadata["accel_budget_factor"] = yaml::Number(args.accel_budget_factor);
+  }
   metadata["plan"] = WriteYaml(plan);  // the keys a study's planned trajectories have
   YAML::Node resolved;
   resolved["init"] = args.init.empty() ? std::string("random seed ") + args.seed : args.init;
@@ -125,9 +134,6 @@ void AddOptimizeCommand(CLI::App& app, const Context& context) {
   cmd->add_option("--config", args->config_path,
                   "YAML with planner:, observability:, rig:, prior:, random_trajectory:")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--calibration", args->calibration,
-                  "Plan for this rig: a dataset's calibration.yaml (replaces the config's rig:)")
-      ->check(CLI::ExistingFile);
   args->iter_opt =
       cmd->add_option("--max-iterations", args->max_iterations, "Ipopt iteration limit")
           ->capture_default_str();
@@ -135,11 +141,11 @@ void AddOptimizeCommand(CLI::App& app, const Context& context) {
       cmd->add_option("--accel-budget", args->accel_budget,
                       "Bound the plan's knot acceleration cost J_knot [m^2/s^4] (the study's "
                       "acceleration cost) by B, an exact constraint; 0: none");
-  cmd->add_option("--model", args->model,
-                  "Observation model: pose (the paper's, default) or landmarks");
-  args->landmarks_opt =
-      cmd->add_option("--landmarks", args->landmarks,
-                      "Landmarks per frame of the landmark model (implies --model landmarks)");
+  args->factor_opt = cmd->add_option(
+      "--accel-budget-factor", args->accel_budget_factor,
+      "Bound J_knot by F times the initial trajectory's own J_knot (1: at random's own cost, "
+      "what docs/experiment.md compares at)");
+  args->observability.Add(cmd);
   cmd->add_flag("-v,--verbose", args->verbose, "Ipopt's per-iteration log");
   cmd->add_option("-o,--output", args->output, "Trajectory file to write")->required();
   cmd->callback([args, &context] { RunOptimize(*args, context); });

@@ -17,7 +17,7 @@ namespace oat::cli {
 namespace {
 
 struct SimulateArgs {
-  std::string trajectory, config_path, output, sensor, model;
+  std::string trajectory, config_path, output, sensor, model, rig;
   int landmarks = 0;
   std::string seed;
   CLI::Option *landmarks_opt, *seed_opt;
@@ -25,9 +25,11 @@ struct SimulateArgs {
 
 void RunSimulate(SimulateArgs args, const Context& context) {
   // Before the flight: an empty, misspelt or input-destroying output is refused first.
-  PrepareOutputs(
-      {{"trajectory", args.trajectory}, {"--config", args.config_path}, {"--model", args.model}},
-      {{"-o", &args.output, true}});
+  PrepareOutputs({{"trajectory", args.trajectory},
+                  {"--config", args.config_path},
+                  {"--model", args.model},
+                  {"--rig", args.rig}},
+                 {{"-o", &args.output, true}});
   sim::SimulationOptions options;
   if (!args.config_path.empty()) {
     const YAML::Node root = yaml::ParseFile(args.config_path);
@@ -37,6 +39,12 @@ void RunSimulate(SimulateArgs args, const Context& context) {
       options = ReadValidated(root["simulation"], yaml::Field(where, "simulation"),
                               sim::SimulationOptions{});
     }
+  }
+  if (!args.rig.empty()) {
+    // The rig's sensors, true T_IC and prior σ; the guess is drawn from that prior around the
+    // truth (or is the config's simulation.extrinsics.initial), so the estimator has
+    // something to calibrate: the rig's own extrinsics.initial is not the simulator's.
+    options.calibration = sensor::ReadRigFile(args.rig);
   }
   if (args.landmarks_opt->count() > 0) options.camera.landmarks_per_frame = args.landmarks;
   if (args.seed_opt->count() > 0) options.seed = yaml::ReadUint64(YAML::Node(args.seed), "--seed");
@@ -98,6 +106,10 @@ void AddSimulateCommand(CLI::App& app, const Context& context) {
   cmd->add_option("--sensor", args->sensor, "stereo (default) or pose");
   cmd->add_option("--model", args->model, "MJCF vehicle model (default: the built-in hummingbird)");
   cmd->add_option("--config", args->config_path, "YAML with a simulation: section")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--rig", args->rig,
+                  "Fly this rig (a rig file or a dataset's calibration.yaml): its sensors, its "
+                  "true T_IC and prior; the guess is drawn from that prior")
       ->check(CLI::ExistingFile);
   cmd->add_option("-o,--output", args->output, "Dataset folder to write")->required();
   cmd->callback([args, &context] { RunSimulate(*args, context); });

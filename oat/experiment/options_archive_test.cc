@@ -99,7 +99,8 @@ void ExpectEveryFieldRoundTrips(const char* name) {
   perturbed.Serialize(&p);
   const YAML::Node written = WriteYaml(perturbed);
   const std::string text = yaml::Emit(written);
-  EXPECT_NE(text, yaml::Emit(WriteYaml(T{})));
+  const T blank;  // a named default: GCC 12 -O3 warns (maybe-uninitialized) on a T{} here
+  EXPECT_NE(text, yaml::Emit(WriteYaml(blank)));
   T back;
   ReadYaml(yaml::Parse(text, "written"), "written", &back);
   EXPECT_EQ(yaml::Emit(WriteYaml(back)), text);

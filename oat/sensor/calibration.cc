@@ -24,6 +24,10 @@ void CheckUnitQuaternion(const std::string& field, const Eigen::Quaterniond& q) 
   }
 }
 
+RigidTransform DefaultExtrinsics() {
+  return {Eigen::Vector3d(0.1, 0.0, 0.0), Eigen::Quaterniond(0.5, -0.5, 0.5, -0.5)};
+}
+
 void RigidTransform::Validate() const {
   for (int i = 0; i < 3; ++i) CheckFinite("p_IC[" + std::to_string(i) + "]", p[i]);
   CheckUnitQuaternion("q_IC", q);

@@ -46,6 +46,11 @@ struct RigidTransform {
   void Validate() const;
 };
 
+/// The default rig's T_IC, the one `oat defaults rig` prints, the simulator flies and the
+/// planners plan for: the left camera 10 cm ahead of the IMU, looking along x_I
+/// (z_C = x_I, x_C = −y_I; q_IC = (−½, ½, −½, ½) in the order x, y, z, w).
+RigidTransform DefaultExtrinsics();
+
 /// Continuous-time IMU noise (RotorS' ADIS16448 defaults). A sample's white noise has
 /// standard deviation density/√Δt; a bias steps by random_walk·√Δt per sample.
 struct ImuNoise {
@@ -121,10 +126,11 @@ struct Calibration {
   double pose_position_noise = 0.01;     ///< pose sensor σ per axis [m]
   double pose_orientation_noise = 0.01;  ///< pose sensor σ per axis [rad] (right perturbation)
 
-  RigidTransform T_IC_true;      ///< the left camera in I: ground truth
-  RigidTransform T_IC_initial;   ///< the estimator's (and the planner's nominal) initial guess
-  double prior_std_p_IC = 0.05;  ///< σ of the initial guess per axis [m]
-  double prior_std_q_IC = 0.017453292519943295;  ///< σ per axis [rad] (1°)
+  RigidTransform T_IC_true = DefaultExtrinsics();     ///< the left camera in I: ground truth
+  RigidTransform T_IC_initial = DefaultExtrinsics();  ///< the estimator's (and the planner's
+                                                      ///< nominal) initial guess
+  double prior_std_p_IC = 0.05;                       ///< σ of the initial guess per axis [m]
+  double prior_std_q_IC = 0.017453292519943295;       ///< σ per axis [rad] (1°)
 
   /// T_C0C1, the right camera in the left one.
   RigidTransform T_C0C1() const {

@@ -246,6 +246,22 @@ Calibration ParseCalibrationYaml(const std::string& text, const std::string& sou
   return c;
 }
 
+Calibration ReadRigFile(const std::string& path) {
+  const std::string text = ReadFile(path, limits::kMaxCalibrationFileBytes);
+  const YAML::Node root = yaml::Parse(text, path);
+  if (root.IsMap() && root["format"]) return ParseCalibrationYaml(text, path);
+  const std::string where = path + ":";
+  yaml::CheckKeys(root, where, {"rig"});
+  Calibration c;
+  ReadYaml(yaml::Require(root, "rig", where), yaml::Field(where, "rig"), &c);
+  try {
+    c.Validate();
+  } catch (const Error& e) {
+    throw Error(where + " rig: " + e.what());
+  }
+  return c;
+}
+
 void WriteDataset(const std::string& directory, const Dataset& d,
                   const std::vector<FileContents>& extra_files) {
   ValidateDataset(d);

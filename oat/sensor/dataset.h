@@ -82,4 +82,10 @@ std::string CalibrationToYaml(const Calibration& calibration, const YAML::Node& 
 Calibration ParseCalibrationYaml(const std::string& text, const std::string& source,
                                  YAML::Node* metadata = nullptr);
 
+/// A rig file, what every command's --rig reads (docs/file_formats.md, "The rig"): either a
+/// document with the one section `rig:` (what `oat defaults rig` prints; every key optional,
+/// the default rig's otherwise) or a dataset's calibration.yaml (its `format:` line says
+/// so; every key required). Errors name the file and the key.
+Calibration ReadRigFile(const std::string& path);
+
 }  // namespace oat::sensor

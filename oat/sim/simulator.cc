@@ -28,13 +28,6 @@ long StepsPerPeriod(const char* field, double rate, double timestep) {
 
 }  // namespace
 
-sensor::RigidTransform DefaultTrueExtrinsics() {
-  sensor::RigidTransform T;
-  T.p = Eigen::Vector3d(0.1, 0.0, 0.0);
-  T.q = Eigen::Quaterniond(0.5, -0.5, 0.5, -0.5);  // (w, x, y, z): z_C = x_I, x_C = −y_I
-  return T;
-}
-
 sensor::RigidTransform PerturbExtrinsics(const sensor::RigidTransform& truth, double sigma_p,
                                          double sigma_q, std::uint64_t seed) {
   CheckNonNegative("extrinsics.prior_std_p_IC", sigma_p);
@@ -45,13 +38,6 @@ sensor::RigidTransform PerturbExtrinsics(const sensor::RigidTransform& truth, do
   const Eigen::Vector3d dtheta = sigma_q * rng.Gaussian<3>();
   T.q = (truth.q * QuaternionExp(dtheta)).normalized();
   return T;
-}
-
-sensor::Calibration SimulationOptions::DefaultCalibration() {
-  sensor::Calibration c;
-  c.T_IC_true = DefaultTrueExtrinsics();
-  c.T_IC_initial = c.T_IC_true;
-  return c;
 }
 
 void SimulationOptions::Validate() const {

@@ -28,10 +28,6 @@
 
 namespace oat::sim {
 
-/// The default true extrinsic: the left camera 10 cm ahead of the IMU, looking along x_I
-/// (z_C = x_I, x_C = −y_I, y_C = −z_I), the same as configs/observability.yaml's nominal.
-sensor::RigidTransform DefaultTrueExtrinsics();
-
 /// The estimator's initial guess: T_IC_true perturbed by a seeded draw,
 /// p = p_true + σ_p n_p, q = q_true ⊗ Exp(σ_q n_q), n ~ N(0, I₃) (docs/math.md §9.5).
 sensor::RigidTransform PerturbExtrinsics(const sensor::RigidTransform& truth, double sigma_p,
@@ -40,9 +36,10 @@ sensor::RigidTransform PerturbExtrinsics(const sensor::RigidTransform& truth, do
 struct SimulationOptions {
   /// The MJCF vehicle model; empty for the shipped oat/sim/quadrotor.xml.
   std::string model_file;
-  /// Rates, noise, intrinsics, the true T_IC and the prior σ of the initial guess. Its
-  /// T_IC_initial is ignored: see initial_extrinsics.
-  sensor::Calibration calibration = DefaultCalibration();
+  /// Rates, noise, intrinsics, the true T_IC and the prior σ of the initial guess (the
+  /// default rig, sensor::DefaultExtrinsics). Its T_IC_initial is ignored: see
+  /// initial_extrinsics.
+  sensor::Calibration calibration;
   /// The initial guess written to the dataset; when empty it is drawn with
   /// PerturbExtrinsics(T_IC_true, prior σ, DeriveSeed(seed, "extrinsics")).
   std::optional<sensor::RigidTransform> initial_extrinsics;
@@ -52,8 +49,6 @@ struct SimulationOptions {
   Eigen::Vector3d initial_gyro_bias = Eigen::Vector3d::Zero();
   Eigen::Vector3d initial_accel_bias = Eigen::Vector3d::Zero();
   std::uint64_t seed = 0;
-
-  static sensor::Calibration DefaultCalibration();
 
   /// The simulation: section of a configuration. The camera's options and the rig's
   /// sections sit at its top level; extrinsics.initial is initial_extrinsics.

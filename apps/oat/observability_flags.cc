@@ -1,0 +1,48 @@
+#include "apps/oat/observability_flags.h"
+
+#include "oat/sensor/dataset.h"
+
+namespace oat::cli {
+
+void ObservabilityFlags::Add(CLI::App* command) {
+  command
+      ->add_option("--rig,--calibration", rig,
+                   "The rig: a rig file (oat defaults rig) or a dataset's calibration.yaml; "
+                   "replaces the config's rig:")
+      ->check(CLI::ExistingFile);
+  command->add_option("--model", model,
+                      "Observation model: pose (the paper's, default) or landmarks (stereo "
+                      "pixels of unknown landmarks)");
+  landmarks_opt =
+      command->add_option("--landmarks", landmarks,
+                          "Landmarks per frame of the landmark model (implies --model landmarks)");
+  command->add_option("--metric", metric,
+                      "trace (default), min_eig, log_det, inverse_cond, a_optimal");
+  marginal_opt =
+      command->add_flag("--marginal", marginal, "Metric of the marginal (Schur) information");
+  command->add_option("--select", selection,
+                      "Tangent blocks: p_WI q_WI v_W b_g b_a p_IC q_IC (default p_IC)");
+  order_opt =
+      command->add_option("--order", order, "Lie derivative order r (0-4)")->capture_default_str();
+  window_opt = command->add_option("--window", window, "Window H [s]")->capture_default_str();
+}
+
+void ObservabilityFlags::Apply(ObservabilityOptions* options) const {
+  if (!metric.empty()) options->metric.kind = ParseMetricKind(metric, "--metric");
+  if (!model.empty()) options->model = ParseEnum<ObservationModel>(model, "--model");
+  if (landmarks_opt->count() > 0) {
+    options->model = ObservationModel::kLandmarks;
+    options->landmarks.per_frame = landmarks;
+  }
+  if (!selection.empty()) options->selection = selection;
+  if (marginal_opt->count() > 0) options->metric.marginal = true;
+  if (order_opt->count() > 0) options->order = order;
+  if (window_opt->count() > 0) options->window = window;
+}
+
+void ObservabilityFlags::ReadRig(sensor::Calibration* out) const {
+  if (rig.empty()) return;
+  *out = sensor::ReadRigFile(rig);
+}
+
+}  // namespace oat::cli
