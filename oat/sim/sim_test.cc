@@ -271,6 +271,161 @@ TEST(Simulate, SameSeedSameBytesDifferentSeedDifferentNoise) {
                                               .dataset.calibration.T_IC_initial.p);
 }
 
+TEST(CameraClock, FrameTimesAreTheClosedFormOverAMinuteWithoutDrift) {
+  // Frame k at k / rate from t0, whatever the rate: the step and fraction put it back on
+  // the closed form to rounding for a whole minute, where summing the period drifts.
+  const double dt = 0.0005;
+  for (const double rate : {10.0, 15.0, 20.0, 25.0, 30.0, 60.0}) {
+    double accumulated = 0.0, worst = 0.0, worst_accumulated = 0.0;
+    const long frames = static_cast<long>(60.0 * rate);
+    for (long k = 0; k <= frames; ++k) {
+      const FrameOnClock f = CameraFrameOnClock(k, rate, dt);
+      const double closed_form = static_cast<double>(k) / rate;
+      EXPECT_EQ(f.offset, closed_form);
+      ASSERT_GE(f.fraction, 0.0);
+      ASSERT_LT(f.fraction, 1.0);
+      worst =
+          std::max(worst, std::abs((static_cast<double>(f.step) + f.fraction) * dt - closed_form));
+      worst_accumulated = std::max(worst_accumulated, std::abs(accumulated - closed_form));
+      accumulated += 1.0 / rate;
+    }
+    EXPECT_LT(worst, 1e-12) << rate << " Hz";
+    std::printf(
+        "%g Hz over 60 s: step + fraction off the closed form by %.1e s, the summed "
+        "period by %.1e s\n",
+        rate, worst, worst_accumulated);
+  }
+  // 30 Hz: every third frame falls on a step (200 steps), the others a third of the way.
+  EXPECT_EQ(CameraFrameOnClock(3, 30.0, dt).step, 200);
+  EXPECT_EQ(CameraFrameOnClock(3, 30.0, dt).fraction, 0.0);
+  EXPECT_EQ(CameraFrameOnClock(1, 30.0, dt).step, 66);
+  EXPECT_NEAR(CameraFrameOnClock(1, 30.0, dt).fraction, 2.0 / 3.0, 1e-9);
+  // 10 Hz: on every 200th step, as before issue 30.
+  EXPECT_EQ(CameraFrameOnClock(7, 10.0, dt).step, 1400);
+  EXPECT_EQ(CameraFrameOnClock(7, 10.0, dt).fraction, 0.0);
+}
+
+/// The built-in model with its physics step replaced, as a file.
+std::string ModelWithTimestep(double timestep) {
+  std::string xml(BuiltInModelXml());
+  const std::string from = "timestep=\"0.0005\"";
+  const std::size_t at = xml.find(from);
+  EXPECT_NE(at, std::string::npos);
+  xml.replace(at, from.size(), "timestep=\"" + ToString(timestep) + "\"");
+  const fs::path file =
+      fs::temp_directory_path() /
+      ("oat_sim_test_model_" + std::to_string(std::lround(timestep * 1e9)) + ".xml");
+  WriteFileAtomically(file.string(), xml);
+  return file.string();
+}
+
+TEST(CameraClock, InterpolatedStateMatchesAnExactSubStep) {
+  // The oracle: the same vehicle, from the same state with the same held rotor forces,
+  // stepped once by α Δt (a model whose physics step is α Δt) lands exactly on the frame
+  // time. The interpolation between the 2 kHz steps must agree within Δt²/8 · ‖p̈‖ and
+  // Δt²/8 · ‖ω̇‖ (docs/simulation.md, "Camera timing"). An agile state: tilted, 2.3 m/s,
+  // turning at 2 rad/s, the rotors unbalanced (angular acceleration ~ 40 rad/s²).
+  QuadrotorVehicle fine;
+  const VehicleParameters& p = fine.parameters();
+  const double dt = p.timestep;
+  const double hover = std::sqrt(p.mass * kGravity / 4.0 / p.motor_constant);
+  const Eigen::Vector3d p0(0.3, -0.2, 2.0), v0(2.0, -1.0, 0.5), w0(1.5, -1.0, 0.8);
+  const Eigen::Quaterniond q0 = QuaternionExp(Eigen::Vector3d(0.3, -0.2, 0.6));
+  const Eigen::Vector4d rotors = hover * Eigen::Vector4d(1.3, 0.8, 1.1, 0.9);
+  fine.Reset(p0, q0, v0, w0, rotors);
+  fine.Command(rotors);
+  const VehicleState a = fine.Kinematics();
+  const VehicleState dynamics = fine.State();
+  fine.Step();
+  const VehicleState b = fine.Kinematics();
+  const double omega_dot = (b.omega_I - a.omega_I).norm() / dt;
+  // The error is α(1 − α)/2 · Δt² · ‖p̈‖ + O(Δt³), largest at α = ½; 2 % for the change of
+  // p̈ and ω̇ over the step.
+  const double p_bound = 1.02 * dt * dt / 8.0 * dynamics.a_W.norm();
+  const double q_bound = 1.02 * dt * dt / 8.0 * omega_dot;
+  for (const double alpha : {0.25, 1.0 / 3.0, 0.5, 2.0 / 3.0, 0.9}) {
+    QuadrotorVehicle exact(ModelWithTimestep(alpha * dt));
+    exact.Reset(p0, q0, v0, w0, rotors);
+    exact.Command(rotors);
+    exact.Step();
+    const VehicleState truth = exact.Kinematics();
+    const VehicleState s = InterpolateKinematics(a, b, alpha, dt);
+    const double e_p = (s.p_WI - truth.p_WI).norm();
+    const double e_q = RotationAngle(s.q_WI, truth.q_WI);
+    std::printf("α = %.3f: position %.2e m (bound %.2e), attitude %.2e rad (bound %.2e)\n", alpha,
+                e_p, p_bound, e_q, q_bound);
+    EXPECT_LE(e_p, p_bound);
+    EXPECT_LE(e_q, q_bound);
+    // The velocity to Δt²/8 · ‖dp̈/dt‖, the thrust turning with the body (~20 m/s³ here).
+    EXPECT_LT((s.v_W - truth.v_W).norm(), 2e-6);
+  }
+  EXPECT_GT(omega_dot, 20.0);  // the state is agile enough to mean something
+}
+
+TEST(Simulate, CamerasFromFifteenToSixtyHzTakeEveryFrameAtItsTime) {
+  // Pose mode without noise: each reading is T_WI · T_IC at the frame time, and the ground
+  // truth holds a row at that time with the same T_WI (what the camera saw). A 3 s random
+  // flight from t0 = 1.25 s.
+  RandomTrajectoryOptions short_flight;
+  short_flight.seed = 1;
+  short_flight.num_control_points = 10;
+  short_flight.t0 = 1.25;
+  const FlatTrajectory<double> plan = GenerateRandomTrajectory(short_flight).trajectory;
+  for (const double rate : {15.0, 20.0, 25.0, 30.0, 60.0}) {
+    SimulationOptions options;
+    options.calibration.mode = sensor::SensorMode::kPose;
+    options.calibration.camera_rate = rate;
+    options.calibration.pose_position_noise = 0.0;
+    options.calibration.pose_orientation_noise = 0.0;
+    const sensor::Dataset d = Simulate(plan, options).dataset;
+    const double flown = std::floor(plan.duration() / 0.0005 + 1e-9) * 0.0005;
+    ASSERT_EQ(d.poses.size(), static_cast<std::size_t>(std::floor(flown * rate + 1e-6)) + 1)
+        << rate << " Hz";
+    EXPECT_EQ(d.imu.size(), static_cast<std::size_t>(std::floor(flown * 400.0 + 1e-6)) + 1);
+    std::map<double, const sensor::GroundTruthSample*> truth;
+    for (const sensor::GroundTruthSample& g : d.ground_truth) truth[g.t] = &g;
+    for (std::size_t k = 0; k < d.poses.size(); ++k) {
+      const sensor::PoseMeasurement& z = d.poses[k];
+      ASSERT_NEAR(z.t, plan.t0() + static_cast<double>(k) / rate, 1e-12) << rate << " Hz";
+      ASSERT_EQ(truth.count(z.t), 1u) << "no ground truth at frame " << k;
+      const sensor::GroundTruthSample& g = *truth[z.t];
+      const sensor::RigidTransform T_WC =
+          sensor::RigidTransform{g.p_WI, g.q_WI} * d.calibration.T_IC_true;
+      EXPECT_LT((z.p_WC - T_WC.p).norm(), 1e-12);
+      EXPECT_LT(RotationAngle(z.q_WC, T_WC.q), 1e-9);
+    }
+    // The ground truth is in time order and has the IMU's rows and the off-step frames'.
+    for (std::size_t i = 1; i < d.ground_truth.size(); ++i) {
+      ASSERT_LT(d.ground_truth[i - 1].t, d.ground_truth[i].t);
+    }
+  }
+}
+
+TEST(Simulate, AThirtyHertzStereoFrameSeesTheGroundTruthPoseAtItsTime) {
+  // No pixel noise: every pixel is the projection of its landmark from the ground truth's
+  // pose at the frame time, on steps and between them.
+  const FlatTrajectory<double> plan = DefaultRandomTrajectory(0);
+  SimulationOptions options = NoiseFree(8);
+  options.calibration.camera_rate = 30.0;
+  const sensor::Dataset d = Simulate(plan, options).dataset;
+  ASSERT_GT(d.frames.size(), 150u);
+  std::map<double, const sensor::GroundTruthSample*> truth;
+  for (const sensor::GroundTruthSample& g : d.ground_truth) truth[g.t] = &g;
+  double worst = 0.0;
+  for (const sensor::FeatureFrame& frame : d.frames) {
+    ASSERT_EQ(truth.count(frame.t), 1u);
+    const sensor::GroundTruthSample& g = *truth[frame.t];
+    const sensor::RigidTransform T_WC0 =
+        sensor::RigidTransform{g.p_WI, g.q_WI} * d.calibration.T_IC_true;
+    for (const sensor::FeatureObservation& o : frame.observations) {
+      const sensor::RigidTransform T_WC = o.camera == 0 ? T_WC0 : T_WC0 * d.calibration.T_C0C1();
+      const Eigen::Vector3d p_C = T_WC.q.conjugate() * (d.landmarks[o.landmark_id].p_W - T_WC.p);
+      worst = std::max(worst, (d.calibration.camera.Project(p_C) - o.pixel).norm());
+    }
+  }
+  EXPECT_LT(worst, 1e-9);
+}
+
 void ExpectError(const SimulationOptions& options, const std::string& needle) {
   try {
     Simulate(Hover(1.0), options);
@@ -296,6 +451,11 @@ TEST(Simulate, BadConfigurationIsRejectedNamingTheField) {
   options = SimulationOptions();
   options.calibration.camera_rate = std::nan("");
   ExpectError(options, "camera.rate = nan");
+  options.calibration.camera_rate = 3000.0;
+  ExpectError(options, "camera.rate = 3000: must be at most the physics rate, 2000 Hz");
+  options.calibration.camera_rate = 2000.0;  // one frame per physics step is allowed
+  options.camera.landmarks_per_frame = 4;
+  EXPECT_EQ(Simulate(Hover(1.0), options).dataset.frames.size(), 2001u);
   // A model that parses but is not a quadrotor.
   const fs::path bad = fs::temp_directory_path() / "oat_sim_test_bad_model.xml";
   WriteFileAtomically(bad.string(),

@@ -26,7 +26,59 @@ long StepsPerPeriod(const char* field, double rate, double timestep) {
   return whole;
 }
 
+/// The ground truth at a camera frame between two physics steps: the interpolated
+/// kinematics, with the biases the next IMU sample will contain.
+sensor::GroundTruthSample TruthAt(double t, const VehicleState& state, const ImuSimulator& imu) {
+  sensor::GroundTruthSample truth;
+  truth.t = t;
+  truth.p_WI = state.p_WI;
+  truth.q_WI = state.q_WI;
+  truth.v_W = state.v_W;
+  truth.a_W = state.a_W;
+  truth.omega_I = state.omega_I;
+  truth.b_g = imu.gyro_bias();
+  truth.b_a = imu.accel_bias();
+  return truth;
+}
+
+/// Appends `truth`, its quaternion's sign continuous with the previous sample's.
+void AppendTruth(sensor::GroundTruthSample truth, std::vector<sensor::GroundTruthSample>* out) {
+  if (!out->empty() && out->back().q_WI.dot(truth.q_WI) < 0.0) truth.q_WI.coeffs() *= -1.0;
+  out->push_back(truth);
+}
+
 }  // namespace
+
+FrameOnClock CameraFrameOnClock(long k, double rate, double timestep) {
+  CheckPositive("camera.rate", rate);
+  if (rate * timestep > 1.0) {
+    ThrowFieldError("camera.rate", rate,
+                    "must be at most the physics rate, " + ToString(1.0 / timestep) +
+                        " Hz (physics steps of " + ToString(timestep) + " s)");
+  }
+  FrameOnClock frame;
+  frame.offset = static_cast<double>(k) / rate;
+  const double s = static_cast<double>(k) / (rate * timestep);
+  const double whole = std::round(s);
+  if (std::abs(s - whole) <= 1e-6) {
+    frame.step = static_cast<long>(whole);
+  } else {
+    frame.step = static_cast<long>(std::floor(s));
+    frame.fraction = s - std::floor(s);
+  }
+  return frame;
+}
+
+VehicleState InterpolateKinematics(const VehicleState& a, const VehicleState& b, double alpha,
+                                   double timestep) {
+  VehicleState s;
+  s.p_WI = (1.0 - alpha) * a.p_WI + alpha * b.p_WI;
+  s.q_WI = a.q_WI.slerp(alpha, b.q_WI).normalized();
+  s.v_W = (1.0 - alpha) * a.v_W + alpha * b.v_W;
+  s.omega_I = (1.0 - alpha) * a.omega_I + alpha * b.omega_I;
+  s.a_W = (b.v_W - a.v_W) / timestep;
+  return s;
+}
 
 sensor::RigidTransform DefaultTrueExtrinsics() {
   sensor::RigidTransform T;
@@ -77,7 +129,8 @@ SimulationResult Simulate(const FlatTrajectory<double>& trajectory,
   const LeeController controller(vehicle_parameters, options.controller);
   const double dt = vehicle_parameters.timestep;
   const long imu_every = StepsPerPeriod("imu.rate", options.calibration.imu_rate, dt);
-  const long camera_every = StepsPerPeriod("camera.rate", options.calibration.camera_rate, dt);
+  const double camera_rate = options.calibration.camera_rate;
+  CameraFrameOnClock(0, camera_rate, dt);  // checks the rate
   // The flight's size before anything is allocated: physics steps, IMU samples and (stereo)
   // feature observations, both cameras.
   const double duration = trajectory.duration();
@@ -131,11 +184,34 @@ SimulationResult Simulate(const FlatTrajectory<double>& trajectory,
   tracking.min_rotor_speed = vehicle_parameters.max_rotor_velocity;
   double sum_p2 = 0.0, sum_yaw2 = 0.0;
   long samples = 0;
+  // The camera at its own clock: `frame` is the next frame to take, `previous` the
+  // kinematics at the last step, between which and this one an off-step frame is
+  // interpolated.
+  long frame_index = 0;
+  FrameOnClock frame = CameraFrameOnClock(0, camera_rate, dt);
+  VehicleState previous;
+  const auto observe = [&](double t, const VehicleState& s) {
+    if (stereo) {
+      dataset.frames.push_back(camera->Observe(t, s.p_WI, s.q_WI));
+    } else {
+      dataset.poses.push_back(pose_sensor->Measure(t, s.p_WI, s.q_WI));
+    }
+    frame = CameraFrameOnClock(++frame_index, camera_rate, dt);
+  };
   for (long k = 0; k <= steps; ++k) {
     const double t = std::min(t0 + static_cast<double>(k) * dt, trajectory.t_end());
     const FlatOutputDerivatives<double> y = trajectory.FlatOutputsAt(t);
     const FlatState<double> desired = FlatnessMap(y);
     VehicleState state = vehicle.Kinematics();
+    const VehicleState kinematics = state;
+    // Frames between the last step and this one, before this step's IMU sample so that the
+    // ground truth stays in time order.
+    while (frame.fraction > 0.0 && frame.step + 1 == k) {
+      const VehicleState between = InterpolateKinematics(previous, kinematics, frame.fraction, dt);
+      const double t_frame = t0 + frame.offset;
+      AppendTruth(TruthAt(t_frame, between, imu), &dataset.ground_truth);
+      observe(t_frame, between);
+    }
     const ControlWrench wrench = controller.Compute(state, desired, y.yaw, vehicle.rotor_speeds());
     bool saturated = false;
     const Eigen::Vector4d command =
@@ -147,21 +223,10 @@ SimulationResult Simulate(const FlatTrajectory<double>& trajectory,
     tracking.min_rotor_speed =
         std::min(tracking.min_rotor_speed, vehicle.rotor_speeds().minCoeff());
 
-    if (k % imu_every == 0) {
+    const bool imu_sample = k % imu_every == 0;
+    if (imu_sample) {
       state = vehicle.State();  // with this step's rotor forces, as the IMU feels them
-      sensor::GroundTruthSample truth;
-      truth.t = t;
-      truth.p_WI = state.p_WI;
-      truth.q_WI = state.q_WI;
-      truth.v_W = state.v_W;
-      truth.a_W = state.a_W;
-      truth.omega_I = state.omega_I;
-      truth.b_g = imu.gyro_bias();
-      truth.b_a = imu.accel_bias();
-      if (!dataset.ground_truth.empty() && dataset.ground_truth.back().q_WI.dot(truth.q_WI) < 0.0) {
-        truth.q_WI.coeffs() *= -1.0;
-      }
-      dataset.ground_truth.push_back(truth);
+      AppendTruth(TruthAt(t, state, imu), &dataset.ground_truth);
       dataset.imu.push_back(imu.Measure(t, state.omega_I, state.specific_force_I));
       const double e_p = (state.p_WI - desired.p_WI).norm();
       const Eigen::Vector3d x_B = state.q_WI * Eigen::Vector3d::UnitX();
@@ -173,13 +238,16 @@ SimulationResult Simulate(const FlatTrajectory<double>& trajectory,
       tracking.max_position_error = std::max(tracking.max_position_error, e_p);
       ++samples;
     }
-    if (k % camera_every == 0) {
-      if (stereo) {
-        dataset.frames.push_back(camera->Observe(t, state.p_WI, state.q_WI));
-      } else {
-        dataset.poses.push_back(pose_sensor->Measure(t, state.p_WI, state.q_WI));
+    if (frame.fraction == 0.0 && frame.step == k) {
+      // A frame on a step that is no IMU sample has its own ground-truth row, from the
+      // step's state (its acceleration from the forward dynamics).
+      if (!imu_sample) {
+        state = vehicle.State();
+        AppendTruth(TruthAt(t, state, imu), &dataset.ground_truth);
       }
+      observe(t, state);
     }
+    previous = kinematics;
     if (k < steps) vehicle.Step();
   }
   tracking.rms_position_error = std::sqrt(sum_p2 / static_cast<double>(samples));
