@@ -230,6 +230,44 @@ TEST(BatchEstimatorTest, NoiseFreeDataConvergesToTheTruthFromEitherInitialisatio
   }
 }
 
+TEST(BatchEstimatorTest, AThirtyHertzCameraBetweenTwoHundredHertzImuSamplesConverges) {
+  // Issue 30: frames at k/30 s, two of every three between IMU samples, so the
+  // preintegration intervals start and end inside IMU sample intervals. Noisy data (IMU
+  // noise, 1 px), 3 s, 40 landmarks, T_IC from its 5 cm / 1° draw: the solve converges,
+  // T_IC to within 1 cm and a fifth of its initial error, with a pixel cost consistent
+  // with σ = 1 px (final cost near half the number of pixel coordinates). (Seed 2: 4.7 mm
+  // from 49 mm, the same cost ratio.) No covariance: it is not what this checks.
+  for (const std::uint64_t seed : {1}) {
+    SyntheticOptions o;
+    o.duration = 3.0;
+    o.landmarks_per_frame = 40;
+    o.camera_rate = 30.0;
+    o.imu_rate = 200.0;
+    o.seed = seed;
+    const sensor::Dataset d = MakeSyntheticDataset(o);
+    BatchOptions options;
+    options.covariance = false;
+    BatchSummary summary;
+    const std::vector<EstimateSample> estimates =
+        RunBatch(d, options, InitialStateFromGroundTruth(d), &summary);
+    ASSERT_EQ(estimates.size(), d.frames.size());
+    EXPECT_TRUE(summary.converged) << summary.Status();
+    const double p_error = (estimates.back().p_IC - d.calibration.T_IC_true.p).norm();
+    const double q_error = RotationAngle(estimates.back().q_IC, d.calibration.T_IC_true.q);
+    const double initial = (d.calibration.T_IC_initial.p - d.calibration.T_IC_true.p).norm();
+    std::printf(
+        "30 Hz camera, 200 Hz IMU, seed %d: p_IC error %.2f mm (from %.1f mm), q_IC error "
+        "%.3f°; %s\n",
+        static_cast<int>(seed), 1e3 * p_error, 1e3 * initial, q_error / kDegree,
+        summary.BriefReport().c_str());
+    EXPECT_LT(p_error, 0.01);
+    EXPECT_LT(p_error, 0.2 * initial);
+    EXPECT_LT(q_error, 0.1 * kDegree);
+    const double pixels = 2.0 * 2.0 * 40.0 * static_cast<double>(d.frames.size());
+    EXPECT_LT(summary.final_cost, 0.6 * pixels);
+  }
+}
+
 TEST(BatchEstimatorTest, BothInitialisationsReachTheSameOptimumOnNoisyData) {
   SyntheticOptions o;
   o.landmarks_per_frame = 40;

@@ -154,6 +154,94 @@ TEST(MsckfTest, IsConsistentOverTwentyMonteCarloRuns) {
   EXPECT_TRUE(band.Contains(extrinsics)) << extrinsics;
 }
 
+TEST(MsckfTest, AThirtyHertzCameraBetweenTwoHundredHertzImuSamplesStaysAtTheTruth) {
+  // Issue 30: frames at k/30 s, two of every three between IMU samples (5 ms apart), so the
+  // filter propagates to times that are no IMU time and clones there. Noise-free data,
+  // true extrinsics: the estimate must stay at the truth as at 10 Hz (the bounds of
+  // StaysAtTheTruth…), and no worse than with 40 Hz frames, which all fall on IMU samples
+  // (measured: see the printout).
+  double max_p_on_samples = 0.0;
+  for (const double rate : {40.0, 30.0}) {
+    SyntheticOptions o;
+    o.duration = 3.0;
+    o.camera_rate = rate;
+    o.imu_rate = 200.0;
+    o.landmarks_per_frame = 40;
+    o.imu_noise = o.pixel_noise = o.perturb_extrinsics = false;
+    const sensor::Dataset d = MakeSyntheticDataset(o);
+    ASSERT_EQ(d.frames.size(), static_cast<std::size_t>(3.0 * rate) + 1);
+    MsckfSummary summary;
+    const std::vector<EstimateSample> estimates =
+        RunMsckf(d, {}, InitialStateFromGroundTruth(d), &summary);
+    ASSERT_EQ(estimates.size(), d.frames.size());
+    for (std::size_t k = 0; k < estimates.size(); ++k) {
+      EXPECT_EQ(estimates[k].t, d.frames[k].t);
+    }
+    EXPECT_EQ(summary.features_rejected_chi2, 0);
+    const Evaluation ev = EvaluateEstimates(estimates, d);
+    double max_p = 0, max_q = 0, max_pic = 0;
+    for (const ErrorSample& x : ev.samples) {
+      max_p = std::max(max_p, x.position_error.norm());
+      max_q = std::max(max_q, x.orientation_error);
+      max_pic = std::max(max_pic, x.p_IC_error_norm);
+    }
+    std::printf(
+        "%.0f Hz camera, 200 Hz IMU, noise-free: max errors p %.2e m, θ %.2e°, p_IC %.2e m\n", rate,
+        max_p, max_q / kDegree, max_pic);
+    EXPECT_LT(max_p, 2e-3);
+    EXPECT_LT(max_q, 0.01 * kDegree);
+    EXPECT_LT(max_pic, 5e-4);
+    if (rate == 40.0) {
+      max_p_on_samples = max_p;
+    } else {
+      EXPECT_NE(std::fmod(d.frames[1].t * 200.0, 1.0), 0.0);  // between two IMU samples
+      EXPECT_LT(max_p, 2.0 * max_p_on_samples);
+    }
+  }
+}
+
+TEST(MsckfTest, AThirtyHertzCameraWithATwoHundredHertzImuIsConsistentAndConverges) {
+  // The Monte Carlo of IsConsistentOverTwentyMonteCarloRuns on 3 s flights at 30 Hz frames
+  // and a 200 Hz IMU: the final-time NEES averaged over 20 runs inside [4.58, 7.61], and
+  // T_IC converged from its 5 cm / 1° draw (median final error below 2 cm).
+  const int runs = 20;
+  double pose = 0.0, extrinsics = 0.0;
+  std::vector<double> errors, initial_errors;
+  for (int run = 0; run < runs; ++run) {
+    SyntheticOptions o;
+    o.duration = 3.0;
+    o.camera_rate = 30.0;
+    o.imu_rate = 200.0;
+    o.landmarks_per_frame = 20;
+    o.seed = 700 + run;
+    const MsckfOptions options;
+    Random rng(DeriveSeed(o.seed, "bias"));
+    o.initial_gyro_bias = options.prior.gyro_bias * rng.Gaussian<3>();
+    o.initial_accel_bias = options.prior.accel_bias * rng.Gaussian<3>();
+    const sensor::Dataset d = MakeSyntheticDataset(o);
+    const Evaluation ev = EvaluateEstimates(
+        RunMsckf(d, options, testing::PerturbedInitialState(d, options.prior, o.seed)), d);
+    ASSERT_TRUE(ev.samples.back().has_nees_extrinsics);
+    pose += ev.samples.back().nees_pose / runs;
+    extrinsics += ev.samples.back().nees_extrinsics / runs;
+    errors.push_back(ev.summary.final_p_IC_error_norm);
+    initial_errors.push_back((d.calibration.T_IC_initial.p - d.calibration.T_IC_true.p).norm());
+  }
+  std::sort(errors.begin(), errors.end());
+  std::sort(initial_errors.begin(), initial_errors.end());
+  const double median = 0.5 * (errors[runs / 2 - 1] + errors[runs / 2]);
+  const double initial = 0.5 * (initial_errors[runs / 2 - 1] + initial_errors[runs / 2]);
+  const NeesBand band = AverageNeesBand(runs, 6);
+  std::printf(
+      "30 Hz / 200 Hz, NEES over %d runs at the final time: pose %.2f, T_IC %.2f (band [%.2f, "
+      "%.2f]); median |p_IC error| %.1f mm from %.1f mm\n",
+      runs, pose, extrinsics, band.lower, band.upper, 1e3 * median, 1e3 * initial);
+  EXPECT_TRUE(band.Contains(pose)) << pose;
+  EXPECT_TRUE(band.Contains(extrinsics)) << extrinsics;
+  EXPECT_LT(median, 0.02);
+  EXPECT_LT(median, 0.5 * initial);
+}
+
 TEST(MsckfTest, StaysFiniteAndBoundedAtFourLandmarks) {
   SyntheticOptions o;
   o.landmarks_per_frame = 4;

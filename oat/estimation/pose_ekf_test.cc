@@ -129,6 +129,37 @@ TEST(PoseEkfTest, IsConsistentOverTwentyMonteCarloRuns) {
   EXPECT_TRUE(band.Contains(extrinsics)) << extrinsics;
 }
 
+TEST(PoseEkfTest, AThirtyHertzPoseSensorWithATwoHundredHertzImuIsConsistent) {
+  // Issue 30: poses at k/30 s, two of every three between IMU samples. The Monte Carlo
+  // above on 3 s flights: final-time NEES over 20 runs inside [4.58, 7.61].
+  const int runs = 20;
+  double pose = 0.0, extrinsics = 0.0;
+  for (int run = 0; run < runs; ++run) {
+    SyntheticOptions o;
+    o.mode = sensor::SensorMode::kPose;
+    o.duration = 3.0;
+    o.camera_rate = 30.0;
+    o.imu_rate = 200.0;
+    o.seed = 800 + run;
+    const PoseEkfOptions options;
+    Random rng(DeriveSeed(o.seed, "bias"));
+    o.initial_gyro_bias = options.prior.gyro_bias * rng.Gaussian<3>();
+    o.initial_accel_bias = options.prior.accel_bias * rng.Gaussian<3>();
+    const sensor::Dataset d = MakeSyntheticDataset(o);
+    ASSERT_EQ(d.poses.size(), 91u);
+    const Evaluation ev = EvaluateEstimates(
+        RunPoseEkf(d, options, testing::PerturbedInitialState(d, options.prior, o.seed)), d);
+    pose += ev.samples.back().nees_pose / runs;
+    extrinsics += ev.samples.back().nees_extrinsics / runs;
+  }
+  const NeesBand band = AverageNeesBand(runs, 6);
+  std::printf(
+      "pose EKF, 30 Hz / 200 Hz, NEES over %d runs at the final time: pose %.2f, T_IC %.2f\n", runs,
+      pose, extrinsics);
+  EXPECT_TRUE(band.Contains(pose)) << pose;
+  EXPECT_TRUE(band.Contains(extrinsics)) << extrinsics;
+}
+
 TEST(PoseEkfTest, TheDefaultGateRejectsAnOutlierPoseAndTheEstimateStaysRight) {
   SyntheticOptions o;
   o.mode = sensor::SensorMode::kPose;

@@ -45,6 +45,7 @@ sensor::Dataset MakeSyntheticDataset(const SyntheticOptions& options) {
   sensor::Calibration& calib = d.calibration;
   calib.mode = options.mode;
   calib.imu_rate = options.imu_rate;
+  calib.camera_rate = options.camera_rate;
   calib.T_IC_true = TrueExtrinsics();
   calib.T_IC_initial = calib.T_IC_true;
   if (options.perturb_extrinsics) {
@@ -88,12 +89,43 @@ sensor::Dataset MakeSyntheticDataset(const SyntheticOptions& options) {
     d.imu.push_back(s);
   }
 
-  const auto truth_at = [&](long frame_index) {
-    const std::size_t k = static_cast<std::size_t>(
-        std::llround(static_cast<double>(frame_index) * calib.imu_rate / calib.camera_rate));
-    return d.ground_truth[std::min(k, d.ground_truth.size() - 1)];
-  };
+  // The truth at each frame: an IMU sample's, or the trajectory's between two samples (with
+  // the biases of the next sample), added to the ground truth.
   const long frames = static_cast<long>(std::floor(t_end * calib.camera_rate + 1e-9)) + 1;
+  std::vector<sensor::GroundTruthSample> frame_truth;
+  std::vector<sensor::GroundTruthSample> between;
+  for (long k = 0; k < frames; ++k) {
+    const double sample = static_cast<double>(k) * calib.imu_rate / calib.camera_rate;
+    const std::size_t i = static_cast<std::size_t>(std::llround(sample));
+    if (std::abs(sample - std::round(sample)) < 1e-9 || i >= d.ground_truth.size()) {
+      frame_truth.push_back(d.ground_truth[std::min(i, d.ground_truth.size() - 1)]);
+      continue;
+    }
+    const double t = static_cast<double>(k) / calib.camera_rate;
+    const FlatState<double> x = trajectory.StateAt(t);
+    const sensor::GroundTruthSample& next = d.ground_truth[std::min(
+        static_cast<std::size_t>(std::ceil(sample)), d.ground_truth.size() - 1)];
+    sensor::GroundTruthSample g = next;
+    g.t = t;
+    g.p_WI = x.p_WI;
+    g.q_WI = x.q_WI;
+    if (g.q_WI.dot(next.q_WI) < 0.0) g.q_WI.coeffs() = -g.q_WI.coeffs();
+    g.v_W = x.v_W;
+    g.a_W = x.a_W;
+    g.omega_I = x.omega_I;
+    frame_truth.push_back(g);
+    between.push_back(g);
+  }
+  if (!between.empty()) {
+    d.ground_truth.insert(d.ground_truth.end(), between.begin(), between.end());
+    std::stable_sort(d.ground_truth.begin(), d.ground_truth.end(),
+                     [](const sensor::GroundTruthSample& a, const sensor::GroundTruthSample& b) {
+                       return a.t < b.t;
+                     });
+  }
+  const auto truth_at = [&](long frame_index) {
+    return frame_truth[static_cast<std::size_t>(frame_index)];
+  };
 
   if (options.mode == sensor::SensorMode::kPose) {
     Random pose_rng(DeriveSeed(options.seed, "pose"));

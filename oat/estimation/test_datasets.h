@@ -5,7 +5,9 @@
 // 400 Hz IMU sampled from it, a fixed landmark cloud on a sphere of radius 6 m around the
 // flight volume (so every landmark is 5–7 m from the vehicle), and 10 Hz stereo frames
 // observing exactly N landmarks visible in both cameras, keeping tracks alive while they
-// stay visible (like oat/sim's camera), or pose-sensor readings.
+// stay visible (like oat/sim's camera), or pose-sensor readings. Frame k is at k /
+// camera_rate, on an IMU sample or between two (then the trajectory's exact state there,
+// with a ground-truth row of its own, as oat/sim writes).
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -29,6 +31,8 @@ struct SyntheticOptions {
   int landmarks_per_frame = 40;
   /// [Hz] the IMU's (the calibration's default: 400 Hz).
   double imu_rate = 400.0;
+  /// [Hz] the camera's or pose sensor's (the calibration's default: 10 Hz).
+  double camera_rate = 10.0;
   bool imu_noise = true;    ///< white noise and bias random walks of the calibration
   bool pixel_noise = true;  ///< σ = calibration.pixel_noise
   bool pose_noise = true;   ///< σ of the calibration's pose sensor
