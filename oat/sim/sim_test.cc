@@ -134,38 +134,55 @@ Pose Add(const Pose& x, const Pose& d, double h) {
 }
 
 TEST(Simulate, NoiseFreeImuIntegratesToTheGroundTruth) {
-  const SimulationResult result = Simulate(DefaultRandomTrajectory(0), NoiseFree(4));
-  const sensor::Dataset& d = result.dataset;
-  ASSERT_EQ(d.imu.size(), d.ground_truth.size());
-  Pose x{d.ground_truth[0].p_WI, d.ground_truth[0].v_W, d.ground_truth[0].q_WI};
-  double max_p = 0.0, max_q = 0.0;
-  for (size_t k = 0; k + 1 < d.imu.size(); ++k) {
-    const double h = d.imu[k + 1].t - d.imu[k].t;
-    const auto& a = d.imu[k];
-    const auto& b = d.imu[k + 1];
-    const Eigen::Vector3d wm = 0.5 * (a.gyro + b.gyro), fm = 0.5 * (a.accel + b.accel);
-    const Pose k1 = Derivative(x, a.gyro, a.accel);
-    const Pose k2 = Derivative(Add(x, k1, h / 2), wm, fm);
-    const Pose k3 = Derivative(Add(x, k2, h / 2), wm, fm);
-    const Pose k4 = Derivative(Add(x, k3, h), b.gyro, b.accel);
-    x.p += h / 6 * (k1.p + 2 * k2.p + 2 * k3.p + k4.p);
-    x.v += h / 6 * (k1.v + 2 * k2.v + 2 * k3.v + k4.v);
-    x.q.coeffs() += h / 6 * (k1.q.coeffs() + 2 * k2.q.coeffs() + 2 * k3.q.coeffs() + k4.q.coeffs());
-    x.q.normalize();
-    const sensor::GroundTruthSample& g = d.ground_truth[k + 1];
-    max_p = std::max(max_p, (x.p - g.p_WI).norm());
-    max_q = std::max(max_q, x.q.angularDistance(g.q_WI));
+  // At 400 Hz (every 5th physics step) and at 333 Hz, whose samples fall between steps
+  // (issue 30: read from the forward dynamics at the interpolated state).
+  for (const double rate : {400.0, 333.0}) {
+    SimulationOptions options = NoiseFree(4);
+    options.calibration.imu_rate = rate;
+    const SimulationResult result = Simulate(DefaultRandomTrajectory(0), options);
+    const sensor::Dataset& d = result.dataset;
+    std::map<double, const sensor::GroundTruthSample*> truth;
+    for (const sensor::GroundTruthSample& g : d.ground_truth) truth[g.t] = &g;
+    for (std::size_t k = 0; k < d.imu.size(); ++k) {
+      ASSERT_NEAR(d.imu[k].t, static_cast<double>(k) / rate, 1e-12);
+      ASSERT_EQ(truth.count(d.imu[k].t), 1u);
+    }
+    ASSERT_EQ(d.imu.size(), static_cast<std::size_t>(std::floor(5.5 * rate + 1e-6)) + 1);
+    Pose x{d.ground_truth[0].p_WI, d.ground_truth[0].v_W, d.ground_truth[0].q_WI};
+    double max_p = 0.0, max_q = 0.0;
+    for (size_t k = 0; k + 1 < d.imu.size(); ++k) {
+      const double h = d.imu[k + 1].t - d.imu[k].t;
+      const auto& a = d.imu[k];
+      const auto& b = d.imu[k + 1];
+      const Eigen::Vector3d wm = 0.5 * (a.gyro + b.gyro), fm = 0.5 * (a.accel + b.accel);
+      const Pose k1 = Derivative(x, a.gyro, a.accel);
+      const Pose k2 = Derivative(Add(x, k1, h / 2), wm, fm);
+      const Pose k3 = Derivative(Add(x, k2, h / 2), wm, fm);
+      const Pose k4 = Derivative(Add(x, k3, h), b.gyro, b.accel);
+      x.p += h / 6 * (k1.p + 2 * k2.p + 2 * k3.p + k4.p);
+      x.v += h / 6 * (k1.v + 2 * k2.v + 2 * k3.v + k4.v);
+      x.q.coeffs() +=
+          h / 6 * (k1.q.coeffs() + 2 * k2.q.coeffs() + 2 * k3.q.coeffs() + k4.q.coeffs());
+      x.q.normalize();
+      const sensor::GroundTruthSample& g = *truth[b.t];
+      max_p = std::max(max_p, (x.p - g.p_WI).norm());
+      max_q = std::max(max_q, x.q.angularDistance(g.q_WI));
+    }
+    // Over the whole 5.5 s flight.
+    std::printf("%.0f Hz IMU integrated over 5.5 s: %.2e m, %.2e rad off the ground truth\n", rate,
+                max_p, max_q);
+    EXPECT_LT(max_p, 1e-3) << rate;
+    EXPECT_LT(max_q, 1e-4) << rate;
+    if (rate != 400.0) continue;
+    // The IMU reads the simulated motion, not the plan: it differs from the plan's ideal IMU.
+    const FlatTrajectory<double> plan = DefaultRandomTrajectory(0);
+    double max_plan_diff = 0.0;
+    for (size_t k = 0; k < d.imu.size(); k += 40) {
+      max_plan_diff =
+          std::max(max_plan_diff, (d.imu[k].accel - plan.StateAt(d.imu[k].t).a_m).norm());
+    }
+    EXPECT_GT(max_plan_diff, 1e-3);
   }
-  // Over the whole 5.5 s flight.
-  EXPECT_LT(max_p, 1e-3);
-  EXPECT_LT(max_q, 1e-4);
-  // The IMU reads the simulated motion, not the plan: it differs from the plan's ideal IMU.
-  const FlatTrajectory<double> plan = DefaultRandomTrajectory(0);
-  double max_plan_diff = 0.0;
-  for (size_t k = 0; k < d.imu.size(); k += 40) {
-    max_plan_diff = std::max(max_plan_diff, (d.imu[k].accel - plan.StateAt(d.imu[k].t).a_m).norm());
-  }
-  EXPECT_GT(max_plan_diff, 1e-3);
 }
 
 TEST(Simulate, HoverAccelerometerReadsGravityAndBiasesWalk) {
@@ -271,7 +288,7 @@ TEST(Simulate, SameSeedSameBytesDifferentSeedDifferentNoise) {
                                               .dataset.calibration.T_IC_initial.p);
 }
 
-TEST(CameraClock, FrameTimesAreTheClosedFormOverAMinuteWithoutDrift) {
+TEST(SensorClock, FrameTimesAreTheClosedFormOverAMinuteWithoutDrift) {
   // Frame k at k / rate from t0, whatever the rate: the step and fraction put it back on
   // the closed form to rounding for a whole minute, where summing the period drifts.
   const double dt = 0.0005;
@@ -279,7 +296,7 @@ TEST(CameraClock, FrameTimesAreTheClosedFormOverAMinuteWithoutDrift) {
     double accumulated = 0.0, worst = 0.0, worst_accumulated = 0.0;
     const long frames = static_cast<long>(60.0 * rate);
     for (long k = 0; k <= frames; ++k) {
-      const FrameOnClock f = CameraFrameOnClock(k, rate, dt);
+      const ClockTime f = OnPhysicsClock("camera.rate", k, rate, dt);
       const double closed_form = static_cast<double>(k) / rate;
       EXPECT_EQ(f.offset, closed_form);
       ASSERT_GE(f.fraction, 0.0);
@@ -296,13 +313,13 @@ TEST(CameraClock, FrameTimesAreTheClosedFormOverAMinuteWithoutDrift) {
         rate, worst, worst_accumulated);
   }
   // 30 Hz: every third frame falls on a step (200 steps), the others a third of the way.
-  EXPECT_EQ(CameraFrameOnClock(3, 30.0, dt).step, 200);
-  EXPECT_EQ(CameraFrameOnClock(3, 30.0, dt).fraction, 0.0);
-  EXPECT_EQ(CameraFrameOnClock(1, 30.0, dt).step, 66);
-  EXPECT_NEAR(CameraFrameOnClock(1, 30.0, dt).fraction, 2.0 / 3.0, 1e-9);
+  EXPECT_EQ(OnPhysicsClock("camera.rate", 3, 30.0, dt).step, 200);
+  EXPECT_EQ(OnPhysicsClock("camera.rate", 3, 30.0, dt).fraction, 0.0);
+  EXPECT_EQ(OnPhysicsClock("camera.rate", 1, 30.0, dt).step, 66);
+  EXPECT_NEAR(OnPhysicsClock("camera.rate", 1, 30.0, dt).fraction, 2.0 / 3.0, 1e-9);
   // 10 Hz: on every 200th step, as before issue 30.
-  EXPECT_EQ(CameraFrameOnClock(7, 10.0, dt).step, 1400);
-  EXPECT_EQ(CameraFrameOnClock(7, 10.0, dt).fraction, 0.0);
+  EXPECT_EQ(OnPhysicsClock("camera.rate", 7, 10.0, dt).step, 1400);
+  EXPECT_EQ(OnPhysicsClock("camera.rate", 7, 10.0, dt).fraction, 0.0);
 }
 
 /// The built-in model with its physics step replaced, as a file.
@@ -319,11 +336,11 @@ std::string ModelWithTimestep(double timestep) {
   return file.string();
 }
 
-TEST(CameraClock, InterpolatedStateMatchesAnExactSubStep) {
+TEST(SensorClock, InterpolatedStateMatchesAnExactSubStep) {
   // The oracle: the same vehicle, from the same state with the same held rotor forces,
   // stepped once by α Δt (a model whose physics step is α Δt) lands exactly on the frame
   // time. The interpolation between the 2 kHz steps must agree within Δt²/8 · ‖p̈‖ and
-  // Δt²/8 · ‖ω̇‖ (docs/simulation.md, "Camera timing"). An agile state: tilted, 2.3 m/s,
+  // Δt²/8 · ‖ω̇‖ (docs/simulation.md, "Sensor timing"). An agile state: tilted, 2.3 m/s,
   // turning at 2 rad/s, the rotors unbalanced (angular acceleration ~ 40 rad/s²).
   QuadrotorVehicle fine;
   const VehicleParameters& p = fine.parameters();
@@ -358,6 +375,17 @@ TEST(CameraClock, InterpolatedStateMatchesAnExactSubStep) {
     EXPECT_LE(e_q, q_bound);
     // The velocity to Δt²/8 · ‖dp̈/dt‖, the thrust turning with the body (~20 m/s³ here).
     EXPECT_LT((s.v_W - truth.v_W).norm(), 2e-6);
+    // The IMU's readings there (HeldForceState, the forces of the step held). The specific
+    // force in I sees the attitude error only through the drag, held in W (‖drag‖/m · e_q),
+    // the rate its own Δt²/8 · ‖ω̈‖: both far below the IMU's noise per sample (σ/√Δt at
+    // 400 Hz: 0.08 m/s², 7 mrad/s).
+    const VehicleState imu = fine.HeldForceState(s);
+    const VehicleState imu_truth = exact.HeldForceState(truth);
+    const double e_f = (imu.specific_force_I - imu_truth.specific_force_I).norm();
+    const double e_w = (imu.omega_I - imu_truth.omega_I).norm();
+    std::printf("          specific force %.2e m/s², rate %.2e rad/s\n", e_f, e_w);
+    EXPECT_LT(e_f, 1e-6);
+    EXPECT_LT(e_w, 1e-6);
   }
   EXPECT_GT(omega_dot, 20.0);  // the state is agile enough to mean something
 }
@@ -401,6 +429,38 @@ TEST(Simulate, CamerasFromFifteenToSixtyHzTakeEveryFrameAtItsTime) {
   }
 }
 
+TEST(Simulate, A333HzImuAndA30HzCameraShareTheirCommonInstants) {
+  // Both between physics steps most of the time, and at the same instant every 1/3 s
+  // (frame 10k, sample 111k): one ground-truth row serves both, and the rows are strictly
+  // increasing.
+  RandomTrajectoryOptions short_flight;
+  short_flight.num_control_points = 10;
+  SimulationOptions options;
+  options.calibration.mode = sensor::SensorMode::kPose;
+  options.calibration.imu_rate = 333.0;
+  options.calibration.camera_rate = 30.0;
+  options.calibration.pose_position_noise = 0.0;
+  options.calibration.pose_orientation_noise = 0.0;
+  const sensor::Dataset d =
+      Simulate(GenerateRandomTrajectory(short_flight).trajectory, options).dataset;
+  ASSERT_EQ(d.imu.size(), 1000u);  // 3 s: samples 0 … 999
+  ASSERT_EQ(d.poses.size(), 91u);
+  // Rows: every IMU sample, and every frame that is none (the frames 10k are).
+  EXPECT_EQ(d.ground_truth.size(), 1000u + 91u - 10u);
+  for (std::size_t i = 1; i < d.ground_truth.size(); ++i) {
+    ASSERT_LT(d.ground_truth[i - 1].t, d.ground_truth[i].t);
+  }
+  EXPECT_EQ(d.poses[10].t, d.imu[111].t);
+  const sensor::GroundTruthSample* shared = nullptr;
+  for (const sensor::GroundTruthSample& g : d.ground_truth) {
+    if (g.t == d.imu[111].t) shared = &g;
+  }
+  ASSERT_NE(shared, nullptr);
+  const sensor::RigidTransform T_WC =
+      sensor::RigidTransform{shared->p_WI, shared->q_WI} * d.calibration.T_IC_true;
+  EXPECT_LT((d.poses[10].p_WC - T_WC.p).norm(), 1e-12);
+}
+
 TEST(Simulate, AThirtyHertzStereoFrameSeesTheGroundTruthPoseAtItsTime) {
   // No pixel noise: every pixel is the projection of its landmark from the ground truth's
   // pose at the frame time, on steps and between them.
@@ -440,8 +500,8 @@ TEST(Simulate, BadConfigurationIsRejectedNamingTheField) {
   options.calibration.imu_rate = -400.0;
   ExpectError(options, "imu.rate = -400");
   options = SimulationOptions();
-  options.calibration.imu_rate = 333.0;
-  ExpectError(options, "imu.rate = 333: its period must be a whole number of physics steps");
+  options.calibration.imu_rate = 2500.0;
+  ExpectError(options, "imu.rate = 2500: must be at most the physics rate, 2000 Hz");
   options = SimulationOptions();
   options.camera.landmarks_per_frame = 0;
   ExpectError(options, "landmarks_per_frame = 0");

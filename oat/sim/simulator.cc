@@ -13,21 +13,8 @@
 namespace oat::sim {
 namespace {
 
-/// The number of physics steps in one period of `rate`; Error unless it is a whole number.
-long StepsPerPeriod(const char* field, double rate, double timestep) {
-  CheckPositive(field, rate);
-  const double steps = 1.0 / (rate * timestep);
-  const long whole = std::lround(steps);
-  if (whole < 1 || std::abs(steps - static_cast<double>(whole)) > 1e-6 * steps) {
-    ThrowFieldError(
-        field, rate,
-        "its period must be a whole number of physics steps of " + ToString(timestep) + " s");
-  }
-  return whole;
-}
-
-/// The ground truth at a camera frame between two physics steps: the interpolated
-/// kinematics, with the biases the next IMU sample will contain.
+/// The ground truth at time t of a vehicle in `state`, with the biases the next IMU sample
+/// will contain (those of this sample when read before Measure).
 sensor::GroundTruthSample TruthAt(double t, const VehicleState& state, const ImuSimulator& imu) {
   sensor::GroundTruthSample truth;
   truth.t = t;
@@ -49,24 +36,24 @@ void AppendTruth(sensor::GroundTruthSample truth, std::vector<sensor::GroundTrut
 
 }  // namespace
 
-FrameOnClock CameraFrameOnClock(long k, double rate, double timestep) {
-  CheckPositive("camera.rate", rate);
+ClockTime OnPhysicsClock(const char* field, long k, double rate, double timestep) {
+  CheckPositive(field, rate);
   if (rate * timestep > 1.0) {
-    ThrowFieldError("camera.rate", rate,
+    ThrowFieldError(field, rate,
                     "must be at most the physics rate, " + ToString(1.0 / timestep) +
                         " Hz (physics steps of " + ToString(timestep) + " s)");
   }
-  FrameOnClock frame;
-  frame.offset = static_cast<double>(k) / rate;
+  ClockTime time;
+  time.offset = static_cast<double>(k) / rate;
   const double s = static_cast<double>(k) / (rate * timestep);
   const double whole = std::round(s);
   if (std::abs(s - whole) <= 1e-6) {
-    frame.step = static_cast<long>(whole);
+    time.step = static_cast<long>(whole);
   } else {
-    frame.step = static_cast<long>(std::floor(s));
-    frame.fraction = s - std::floor(s);
+    time.step = static_cast<long>(std::floor(s));
+    time.fraction = s - std::floor(s);
   }
-  return frame;
+  return time;
 }
 
 VehicleState InterpolateKinematics(const VehicleState& a, const VehicleState& b, double alpha,
@@ -128,9 +115,10 @@ SimulationResult Simulate(const FlatTrajectory<double>& trajectory,
   const VehicleParameters& vehicle_parameters = vehicle.parameters();
   const LeeController controller(vehicle_parameters, options.controller);
   const double dt = vehicle_parameters.timestep;
-  const long imu_every = StepsPerPeriod("imu.rate", options.calibration.imu_rate, dt);
+  const double imu_rate = options.calibration.imu_rate;
   const double camera_rate = options.calibration.camera_rate;
-  CameraFrameOnClock(0, camera_rate, dt);  // checks the rate
+  OnPhysicsClock("imu.rate", 0, imu_rate, dt);  // checks the rates
+  OnPhysicsClock("camera.rate", 0, camera_rate, dt);
   // The flight's size before anything is allocated: physics steps, IMU samples and (stereo)
   // feature observations, both cameras.
   const double duration = trajectory.duration();
@@ -184,19 +172,35 @@ SimulationResult Simulate(const FlatTrajectory<double>& trajectory,
   tracking.min_rotor_speed = vehicle_parameters.max_rotor_velocity;
   double sum_p2 = 0.0, sum_yaw2 = 0.0;
   long samples = 0;
-  // The camera at its own clock: `frame` is the next frame to take, `previous` the
-  // kinematics at the last step, between which and this one an off-step frame is
-  // interpolated.
-  long frame_index = 0;
-  FrameOnClock frame = CameraFrameOnClock(0, camera_rate, dt);
+  // The IMU and the camera at their own clocks: `imu_time` and `frame` are the next sample
+  // and frame to take; one between two steps is taken at the later step, from the state
+  // interpolated between `previous` (the kinematics at the last step) and this step's.
+  long imu_index = 0, frame_index = 0;
+  ClockTime imu_time = OnPhysicsClock("imu.rate", 0, imu_rate, dt);
+  ClockTime frame = OnPhysicsClock("camera.rate", 0, camera_rate, dt);
   VehicleState previous;
+  const auto take_imu_sample = [&](double t, const VehicleState& s,
+                                   const FlatState<double>& desired) {
+    AppendTruth(TruthAt(t, s, imu), &dataset.ground_truth);
+    dataset.imu.push_back(imu.Measure(t, s.omega_I, s.specific_force_I));
+    const double e_p = (s.p_WI - desired.p_WI).norm();
+    const Eigen::Vector3d x_B = s.q_WI * Eigen::Vector3d::UnitX();
+    const Eigen::Vector3d x_D = desired.R_WI.col(0);
+    const double e_yaw =
+        std::remainder(std::atan2(x_B.y(), x_B.x()) - std::atan2(x_D.y(), x_D.x()), 2.0 * M_PI);
+    sum_p2 += e_p * e_p;
+    sum_yaw2 += e_yaw * e_yaw;
+    tracking.max_position_error = std::max(tracking.max_position_error, e_p);
+    ++samples;
+    imu_time = OnPhysicsClock("imu.rate", ++imu_index, imu_rate, dt);
+  };
   const auto observe = [&](double t, const VehicleState& s) {
     if (stereo) {
       dataset.frames.push_back(camera->Observe(t, s.p_WI, s.q_WI));
     } else {
       dataset.poses.push_back(pose_sensor->Measure(t, s.p_WI, s.q_WI));
     }
-    frame = CameraFrameOnClock(++frame_index, camera_rate, dt);
+    frame = OnPhysicsClock("camera.rate", ++frame_index, camera_rate, dt);
   };
   for (long k = 0; k <= steps; ++k) {
     const double t = std::min(t0 + static_cast<double>(k) * dt, trajectory.t_end());
@@ -204,14 +208,6 @@ SimulationResult Simulate(const FlatTrajectory<double>& trajectory,
     const FlatState<double> desired = FlatnessMap(y);
     VehicleState state = vehicle.Kinematics();
     const VehicleState kinematics = state;
-    // Frames between the last step and this one, before this step's IMU sample so that the
-    // ground truth stays in time order.
-    while (frame.fraction > 0.0 && frame.step + 1 == k) {
-      const VehicleState between = InterpolateKinematics(previous, kinematics, frame.fraction, dt);
-      const double t_frame = t0 + frame.offset;
-      AppendTruth(TruthAt(t_frame, between, imu), &dataset.ground_truth);
-      observe(t_frame, between);
-    }
     const ControlWrench wrench = controller.Compute(state, desired, y.yaw, vehicle.rotor_speeds());
     bool saturated = false;
     const Eigen::Vector4d command =
@@ -223,20 +219,30 @@ SimulationResult Simulate(const FlatTrajectory<double>& trajectory,
     tracking.min_rotor_speed =
         std::min(tracking.min_rotor_speed, vehicle.rotor_speeds().minCoeff());
 
-    const bool imu_sample = k % imu_every == 0;
+    // Samples and frames between the last step and this one, in time order and before
+    // this step's, under the forces held over the last step (HeldForceState, before
+    // State() applies this step's).
+    for (;;) {
+      const bool imu_between = imu_time.fraction > 0.0 && imu_time.step + 1 == k;
+      const bool frame_between = frame.fraction > 0.0 && frame.step + 1 == k;
+      if (!imu_between && !frame_between) break;
+      const double t_imu = t0 + imu_time.offset, t_frame = t0 + frame.offset;
+      if (imu_between && (!frame_between || t_imu <= t_frame)) {
+        const VehicleState s = vehicle.HeldForceState(
+            InterpolateKinematics(previous, kinematics, imu_time.fraction, dt));
+        take_imu_sample(t_imu, s, FlatnessMap(trajectory.FlatOutputsAt(t_imu)));
+        if (frame_between && t_frame == t_imu) observe(t_frame, s);  // its truth row serves
+      } else {
+        const VehicleState s =
+            vehicle.HeldForceState(InterpolateKinematics(previous, kinematics, frame.fraction, dt));
+        AppendTruth(TruthAt(t_frame, s, imu), &dataset.ground_truth);
+        observe(t_frame, s);
+      }
+    }
+    const bool imu_sample = imu_time.fraction == 0.0 && imu_time.step == k;
     if (imu_sample) {
       state = vehicle.State();  // with this step's rotor forces, as the IMU feels them
-      AppendTruth(TruthAt(t, state, imu), &dataset.ground_truth);
-      dataset.imu.push_back(imu.Measure(t, state.omega_I, state.specific_force_I));
-      const double e_p = (state.p_WI - desired.p_WI).norm();
-      const Eigen::Vector3d x_B = state.q_WI * Eigen::Vector3d::UnitX();
-      const Eigen::Vector3d x_D = desired.R_WI.col(0);
-      const double e_yaw =
-          std::remainder(std::atan2(x_B.y(), x_B.x()) - std::atan2(x_D.y(), x_D.x()), 2.0 * M_PI);
-      sum_p2 += e_p * e_p;
-      sum_yaw2 += e_yaw * e_yaw;
-      tracking.max_position_error = std::max(tracking.max_position_error, e_p);
-      ++samples;
+      take_imu_sample(t, state, desired);
     }
     if (frame.fraction == 0.0 && frame.step == k) {
       // A frame on a step that is no IMU sample has its own ground-truth row, from the

@@ -12,12 +12,12 @@
 ///     const oat::sim::SimulationResult result = oat::sim::Simulate(trajectory, options);
 ///     oat::sensor::WriteDataset("out/run", result.dataset);
 ///
-/// Timing: physics at the model's step Δt (0.5 ms); the controller runs every physics step;
-/// IMU samples fall on physics steps t0 + k Δt, so the IMU's period must be a whole number
-/// of physics steps. Camera frame k is at t0 + k / camera.rate, any rate up to the physics
-/// rate: a frame between two steps sees the vehicle's state interpolated between them
-/// (InterpolateKinematics, docs/simulation.md "Camera timing"). Every random stream derives
-/// from `seed`.
+/// Timing: physics at the model's step Δt (0.5 ms); the controller runs every physics step.
+/// IMU sample k is at t0 + k / imu.rate and camera frame k at t0 + k / camera.rate, any
+/// rates up to the physics rate: a sample between two steps sees the vehicle's state
+/// interpolated between them (InterpolateKinematics) and, for the IMU, the forward dynamics
+/// there under the forces held over the step (QuadrotorVehicle::HeldForceState);
+/// docs/simulation.md, "Sensor timing". Every random stream derives from `seed`.
 
 #include <cstdint>
 #include <optional>
@@ -111,19 +111,20 @@ struct SimulationResult {
   TrackingSummary tracking;
 };
 
-/// Where camera frame k falls on the physics clock of step `timestep`: its nominal time after
-/// t0 is τ_k = k / rate, computed in closed form (no accumulated period), at s = τ_k / Δt
-/// steps. A frame within 1e-6 steps of a whole step n is *on* that step (fraction 0): it
-/// sees the state the IMU and the controller see there, at the step's time t0 + n Δt, so a
-/// rate whose period is a whole number of steps gives the frames it always gave. Otherwise
-/// step = ⌊s⌋ and fraction = s − ⌊s⌋ ∈ (0, 1). Throws Error naming camera.rate unless
+/// Where sample k of a sensor at `rate` (the IMU, the camera or the pose sensor) falls on
+/// the physics clock of step Δt = `timestep`: its nominal time after t0 is τ_k = k / rate,
+/// computed in closed form (no accumulated period), at s = τ_k / Δt steps. A sample within
+/// 1e-6 steps of a whole step n is *on* that step (fraction 0): it sees the state the
+/// controller sees there, at the step's time t0 + n Δt, so a rate whose period is a whole
+/// number of steps gives the samples it always gave. Otherwise step = ⌊s⌋ and fraction =
+/// s − ⌊s⌋ ∈ (0, 1). Throws Error naming `field` ("camera.rate") unless
 /// 0 < rate ≤ 1 / timestep.
-struct FrameOnClock {
-  long step = 0;          ///< the physics step at or before the frame
-  double fraction = 0.0;  ///< α: the frame is at step + α steps; 0 on a step
+struct ClockTime {
+  long step = 0;          ///< the physics step at or before the sample
+  double fraction = 0.0;  ///< α: the sample is at step + α steps; 0 on a step
   double offset = 0.0;    ///< τ_k = k / rate [s]
 };
-FrameOnClock CameraFrameOnClock(long k, double rate, double timestep);
+ClockTime OnPhysicsClock(const char* field, long k, double rate, double timestep);
 
 /// The vehicle between two physics steps a (at t) and b (at t + Δt), at t + α Δt, α ∈ [0, 1]:
 ///
@@ -131,10 +132,10 @@ FrameOnClock CameraFrameOnClock(long k, double rate, double timestep);
 ///     v = (1 − α) v_a + α v_b,   ω = (1 − α) ω_a + α ω_b,   a_W = (v_b − v_a) / Δt,
 ///
 /// a_W the step's mean acceleration (the derivative of the interpolated v); the specific
-/// force is left zero. Over one step the forces are held, so the motion is smooth and the
-/// interpolation error is bounded by Δt²/8 · max‖p̈‖ in position and Δt²/8 · max‖ω̇‖ in
-/// attitude (docs/simulation.md "Camera timing", with the figures measured against an exact
-/// sub-step).
+/// force is left zero (the simulator takes both from HeldForceState at this state). Over one step
+/// the forces are held, so the motion is smooth and the interpolation error is bounded by Δt²/8 ·
+/// max‖p̈‖ in position and Δt²/8 · max‖ω̇‖ in attitude (docs/simulation.md "Sensor timing", with the
+/// figures measured against an exact sub-step).
 VehicleState InterpolateKinematics(const VehicleState& a, const VehicleState& b, double alpha,
                                    double timestep);
 

@@ -2,6 +2,7 @@
 
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -75,6 +76,7 @@ QuadrotorVehicle::QuadrotorVehicle(const std::string& model_file) {
   if (!model_) throw Error("vehicle model file '" + file + "': " + error);
   const mjModel* m = model_.get();
   data_.reset(mj_makeData(m));
+  scratch_.reset(mj_makeData(m));
 
   body_ = Require(m, file, mjOBJ_BODY, "quadrotor", "body");
   if (m->body_jntnum[body_] != 1 || m->jnt_type[m->body_jntadr[body_]] != mjJNT_FREE ||
@@ -187,6 +189,31 @@ VehicleState QuadrotorVehicle::Kinematics() const {
   s.q_WI = Eigen::Quaterniond(d->qpos[3], d->qpos[4], d->qpos[5], d->qpos[6]).normalized();
   s.v_W = Eigen::Vector3d(d->qvel[0], d->qvel[1], d->qvel[2]);
   s.omega_I = Eigen::Vector3d(d->qvel[3], d->qvel[4], d->qvel[5]);
+  return s;
+}
+
+VehicleState QuadrotorVehicle::HeldForceState(const VehicleState& kinematics) {
+  const mjModel* m = model_.get();
+  const mjData* d = data_.get();
+  mjData* x = scratch_.get();
+  const Eigen::Quaterniond q = kinematics.q_WI.normalized();
+  const mjtNum qpos[7] = {
+      kinematics.p_WI.x(), kinematics.p_WI.y(), kinematics.p_WI.z(), q.w(), q.x(), q.y(), q.z()};
+  std::copy(qpos, qpos + 7, x->qpos);
+  for (int k = 0; k < 3; ++k) {
+    x->qvel[k] = kinematics.v_W[k];
+    x->qvel[3 + k] = kinematics.omega_I[k];
+  }
+  std::copy(d->ctrl, d->ctrl + m->nu, x->ctrl);
+  std::copy(d->xfrc_applied, d->xfrc_applied + 6 * m->nbody, x->xfrc_applied);
+  mj_forward(m, x);
+  VehicleState s = kinematics;
+  s.q_WI = q;
+  s.a_W = Eigen::Vector3d(x->qacc[0], x->qacc[1], x->qacc[2]);
+  for (int k = 0; k < 3; ++k) {
+    s.omega_I[k] = x->sensordata[gyro_adr_ + k];
+    s.specific_force_I[k] = x->sensordata[accel_adr_ + k];
+  }
   return s;
 }
 

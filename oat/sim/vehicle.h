@@ -84,6 +84,14 @@ class QuadrotorVehicle {
   /// specific force are left zero).
   VehicleState Kinematics() const;
 
+  /// The accelerations and the IMU's ideal readings at the pose and velocities of
+  /// `kinematics` (a state between two physics steps) under the rotor forces and drag of
+  /// the last step, which are held over it: MuJoCo's forward dynamics on a scratch copy of
+  /// the state, so the simulation itself is left untouched. Its own rotor forces are not
+  /// reapplied, so call it after Step() and before State(), as the simulator does for an
+  /// IMU sample between steps.
+  VehicleState HeldForceState(const VehicleState& kinematics);
+
   /// Advances one physics step.
   void Step();
 
@@ -105,6 +113,7 @@ class QuadrotorVehicle {
   };
   std::unique_ptr<mjModel_, ModelDeleter> model_;
   std::unique_ptr<mjData_, DataDeleter> data_;
+  std::unique_ptr<mjData_, DataDeleter> scratch_;  ///< for HeldForceState
   VehicleParameters parameters_;
   Eigen::Matrix4d allocation_inverse_ = Eigen::Matrix4d::Zero();
   Eigen::Vector4d rotor_speeds_ = Eigen::Vector4d::Zero();
