@@ -13,20 +13,59 @@
 namespace oat::sim {
 namespace {
 
-/// The number of physics steps in one period of `rate`; Error unless it is a whole number.
-long StepsPerPeriod(const char* field, double rate, double timestep) {
-  CheckPositive(field, rate);
-  const double steps = 1.0 / (rate * timestep);
-  const long whole = std::lround(steps);
-  if (whole < 1 || std::abs(steps - static_cast<double>(whole)) > 1e-6 * steps) {
-    ThrowFieldError(
-        field, rate,
-        "its period must be a whole number of physics steps of " + ToString(timestep) + " s");
-  }
-  return whole;
+/// The ground truth at time t of a vehicle in `state`, with the biases the next IMU sample
+/// will contain (those of this sample when read before Measure).
+sensor::GroundTruthSample TruthAt(double t, const VehicleState& state, const ImuSimulator& imu) {
+  sensor::GroundTruthSample truth;
+  truth.t = t;
+  truth.p_WI = state.p_WI;
+  truth.q_WI = state.q_WI;
+  truth.v_W = state.v_W;
+  truth.a_W = state.a_W;
+  truth.omega_I = state.omega_I;
+  truth.b_g = imu.gyro_bias();
+  truth.b_a = imu.accel_bias();
+  return truth;
+}
+
+/// Appends `truth`, its quaternion's sign continuous with the previous sample's.
+void AppendTruth(sensor::GroundTruthSample truth, std::vector<sensor::GroundTruthSample>* out) {
+  if (!out->empty() && out->back().q_WI.dot(truth.q_WI) < 0.0) truth.q_WI.coeffs() *= -1.0;
+  out->push_back(truth);
 }
 
 }  // namespace
+
+ClockTime OnPhysicsClock(const char* field, long k, double rate, double timestep) {
+  CheckPositive(field, rate);
+  if (rate * timestep > 1.0) {
+    ThrowFieldError(field, rate,
+                    "must be at most the physics rate, " + ToString(1.0 / timestep) +
+                        " Hz (physics steps of " + ToString(timestep) + " s)");
+  }
+  ClockTime time;
+  time.offset = static_cast<double>(k) / rate;
+  const double s = static_cast<double>(k) / (rate * timestep);
+  const double whole = std::round(s);
+  if (std::abs(s - whole) <= 1e-6) {
+    time.step = static_cast<long>(whole);
+  } else {
+    time.step = static_cast<long>(std::floor(s));
+    time.fraction = s - std::floor(s);
+  }
+  return time;
+}
+
+VehicleState InterpolateKinematics(const VehicleState& a, const VehicleState& b, double alpha,
+                                   double timestep) {
+  VehicleState s;
+  s.p_WI = (1.0 - alpha) * a.p_WI + alpha * b.p_WI;
+  s.q_WI = a.q_WI.slerp(alpha, b.q_WI).normalized();
+  s.v_W = (1.0 - alpha) * a.v_W + alpha * b.v_W;
+  s.omega_I = (1.0 - alpha) * a.omega_I + alpha * b.omega_I;
+  s.a_W = (b.v_W - a.v_W) / timestep;
+  return s;
+}
 
 sensor::RigidTransform PerturbExtrinsics(const sensor::RigidTransform& truth, double sigma_p,
                                          double sigma_q, std::uint64_t seed) {
@@ -62,8 +101,10 @@ SimulationResult Simulate(const FlatTrajectory<double>& trajectory,
   const VehicleParameters& vehicle_parameters = vehicle.parameters();
   const LeeController controller(vehicle_parameters, options.controller);
   const double dt = vehicle_parameters.timestep;
-  const long imu_every = StepsPerPeriod("imu.rate", options.calibration.imu_rate, dt);
-  const long camera_every = StepsPerPeriod("camera.rate", options.calibration.camera_rate, dt);
+  const double imu_rate = options.calibration.imu_rate;
+  const double camera_rate = options.calibration.camera_rate;
+  OnPhysicsClock("imu.rate", 0, imu_rate, dt);  // checks the rates
+  OnPhysicsClock("camera.rate", 0, camera_rate, dt);
   // The flight's size before anything is allocated: physics steps, IMU samples and (stereo)
   // feature observations, both cameras.
   const double duration = trajectory.duration();
@@ -117,11 +158,42 @@ SimulationResult Simulate(const FlatTrajectory<double>& trajectory,
   tracking.min_rotor_speed = vehicle_parameters.max_rotor_velocity;
   double sum_p2 = 0.0, sum_yaw2 = 0.0;
   long samples = 0;
+  // The IMU and the camera at their own clocks: `imu_time` and `frame` are the next sample
+  // and frame to take; one between two steps is taken at the later step, from the state
+  // interpolated between `previous` (the kinematics at the last step) and this step's.
+  long imu_index = 0, frame_index = 0;
+  ClockTime imu_time = OnPhysicsClock("imu.rate", 0, imu_rate, dt);
+  ClockTime frame = OnPhysicsClock("camera.rate", 0, camera_rate, dt);
+  VehicleState previous;
+  const auto take_imu_sample = [&](double t, const VehicleState& s,
+                                   const FlatState<double>& desired) {
+    AppendTruth(TruthAt(t, s, imu), &dataset.ground_truth);
+    dataset.imu.push_back(imu.Measure(t, s.omega_I, s.specific_force_I));
+    const double e_p = (s.p_WI - desired.p_WI).norm();
+    const Eigen::Vector3d x_B = s.q_WI * Eigen::Vector3d::UnitX();
+    const Eigen::Vector3d x_D = desired.R_WI.col(0);
+    const double e_yaw =
+        std::remainder(std::atan2(x_B.y(), x_B.x()) - std::atan2(x_D.y(), x_D.x()), 2.0 * M_PI);
+    sum_p2 += e_p * e_p;
+    sum_yaw2 += e_yaw * e_yaw;
+    tracking.max_position_error = std::max(tracking.max_position_error, e_p);
+    ++samples;
+    imu_time = OnPhysicsClock("imu.rate", ++imu_index, imu_rate, dt);
+  };
+  const auto observe = [&](double t, const VehicleState& s) {
+    if (stereo) {
+      dataset.frames.push_back(camera->Observe(t, s.p_WI, s.q_WI));
+    } else {
+      dataset.poses.push_back(pose_sensor->Measure(t, s.p_WI, s.q_WI));
+    }
+    frame = OnPhysicsClock("camera.rate", ++frame_index, camera_rate, dt);
+  };
   for (long k = 0; k <= steps; ++k) {
     const double t = std::min(t0 + static_cast<double>(k) * dt, trajectory.t_end());
     const FlatOutputDerivatives<double> y = trajectory.FlatOutputsAt(t);
     const FlatState<double> desired = FlatnessMap(y);
     VehicleState state = vehicle.Kinematics();
+    const VehicleState kinematics = state;
     const ControlWrench wrench = controller.Compute(state, desired, y.yaw, vehicle.rotor_speeds());
     bool saturated = false;
     const Eigen::Vector4d command =
@@ -133,39 +205,41 @@ SimulationResult Simulate(const FlatTrajectory<double>& trajectory,
     tracking.min_rotor_speed =
         std::min(tracking.min_rotor_speed, vehicle.rotor_speeds().minCoeff());
 
-    if (k % imu_every == 0) {
-      state = vehicle.State();  // with this step's rotor forces, as the IMU feels them
-      sensor::GroundTruthSample truth;
-      truth.t = t;
-      truth.p_WI = state.p_WI;
-      truth.q_WI = state.q_WI;
-      truth.v_W = state.v_W;
-      truth.a_W = state.a_W;
-      truth.omega_I = state.omega_I;
-      truth.b_g = imu.gyro_bias();
-      truth.b_a = imu.accel_bias();
-      if (!dataset.ground_truth.empty() && dataset.ground_truth.back().q_WI.dot(truth.q_WI) < 0.0) {
-        truth.q_WI.coeffs() *= -1.0;
-      }
-      dataset.ground_truth.push_back(truth);
-      dataset.imu.push_back(imu.Measure(t, state.omega_I, state.specific_force_I));
-      const double e_p = (state.p_WI - desired.p_WI).norm();
-      const Eigen::Vector3d x_B = state.q_WI * Eigen::Vector3d::UnitX();
-      const Eigen::Vector3d x_D = desired.R_WI.col(0);
-      const double e_yaw =
-          std::remainder(std::atan2(x_B.y(), x_B.x()) - std::atan2(x_D.y(), x_D.x()), 2.0 * M_PI);
-      sum_p2 += e_p * e_p;
-      sum_yaw2 += e_yaw * e_yaw;
-      tracking.max_position_error = std::max(tracking.max_position_error, e_p);
-      ++samples;
-    }
-    if (k % camera_every == 0) {
-      if (stereo) {
-        dataset.frames.push_back(camera->Observe(t, state.p_WI, state.q_WI));
+    // Samples and frames between the last step and this one, in time order and before
+    // this step's, under the forces held over the last step (HeldForceState, before
+    // State() applies this step's).
+    for (;;) {
+      const bool imu_between = imu_time.fraction > 0.0 && imu_time.step + 1 == k;
+      const bool frame_between = frame.fraction > 0.0 && frame.step + 1 == k;
+      if (!imu_between && !frame_between) break;
+      const double t_imu = t0 + imu_time.offset, t_frame = t0 + frame.offset;
+      if (imu_between && (!frame_between || t_imu <= t_frame)) {
+        const VehicleState s = vehicle.HeldForceState(
+            InterpolateKinematics(previous, kinematics, imu_time.fraction, dt));
+        take_imu_sample(t_imu, s, FlatnessMap(trajectory.FlatOutputsAt(t_imu)));
+        if (frame_between && t_frame == t_imu) observe(t_frame, s);  // its truth row serves
       } else {
-        dataset.poses.push_back(pose_sensor->Measure(t, state.p_WI, state.q_WI));
+        const VehicleState s =
+            vehicle.HeldForceState(InterpolateKinematics(previous, kinematics, frame.fraction, dt));
+        AppendTruth(TruthAt(t_frame, s, imu), &dataset.ground_truth);
+        observe(t_frame, s);
       }
     }
+    const bool imu_sample = imu_time.fraction == 0.0 && imu_time.step == k;
+    if (imu_sample) {
+      state = vehicle.State();  // with this step's rotor forces, as the IMU feels them
+      take_imu_sample(t, state, desired);
+    }
+    if (frame.fraction == 0.0 && frame.step == k) {
+      // A frame on a step that is no IMU sample has its own ground-truth row, from the
+      // step's state (its acceleration from the forward dynamics).
+      if (!imu_sample) {
+        state = vehicle.State();
+        AppendTruth(TruthAt(t, state, imu), &dataset.ground_truth);
+      }
+      observe(t, state);
+    }
+    previous = kinematics;
     if (k < steps) vehicle.Step();
   }
   tracking.rms_position_error = std::sqrt(sum_p2 / static_cast<double>(samples));

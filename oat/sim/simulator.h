@@ -12,9 +12,12 @@
 ///     const oat::sim::SimulationResult result = oat::sim::Simulate(trajectory, options);
 ///     oat::sensor::WriteDataset("out/run", result.dataset);
 ///
-/// Timing: physics at the model's step (0.5 ms); the controller runs every physics step;
-/// IMU samples and camera frames fall on physics steps t0 + k Δt, so their periods must be
-/// whole numbers of physics steps. Every random stream derives from `seed`.
+/// Timing: physics at the model's step Δt (0.5 ms); the controller runs every physics step.
+/// IMU sample k is at t0 + k / imu.rate and camera frame k at t0 + k / camera.rate, any
+/// rates up to the physics rate: a sample between two steps sees the vehicle's state
+/// interpolated between them (InterpolateKinematics) and, for the IMU, the forward dynamics
+/// there under the forces held over the step (QuadrotorVehicle::HeldForceState);
+/// docs/simulation.md, "Sensor timing". Every random stream derives from `seed`.
 
 #include <cstdint>
 #include <optional>
@@ -24,6 +27,7 @@
 #include "oat/sensor/dataset.h"
 #include "oat/sim/controller.h"
 #include "oat/sim/stereo_camera.h"
+#include "oat/sim/vehicle.h"
 #include "oat/trajectory/flat_trajectory.h"
 
 namespace oat::sim {
@@ -101,6 +105,34 @@ struct SimulationResult {
   sensor::Dataset dataset;
   TrackingSummary tracking;
 };
+
+/// Where sample k of a sensor at `rate` (the IMU, the camera or the pose sensor) falls on
+/// the physics clock of step Δt = `timestep`: its nominal time after t0 is τ_k = k / rate,
+/// computed in closed form (no accumulated period), at s = τ_k / Δt steps. A sample within
+/// 1e-6 steps of a whole step n is *on* that step (fraction 0): it sees the state the
+/// controller sees there, at the step's time t0 + n Δt, so a rate whose period is a whole
+/// number of steps gives the samples it always gave. Otherwise step = ⌊s⌋ and fraction =
+/// s − ⌊s⌋ ∈ (0, 1). Throws Error naming `field` ("camera.rate") unless
+/// 0 < rate ≤ 1 / timestep.
+struct ClockTime {
+  long step = 0;          ///< the physics step at or before the sample
+  double fraction = 0.0;  ///< α: the sample is at step + α steps; 0 on a step
+  double offset = 0.0;    ///< τ_k = k / rate [s]
+};
+ClockTime OnPhysicsClock(const char* field, long k, double rate, double timestep);
+
+/// The vehicle between two physics steps a (at t) and b (at t + Δt), at t + α Δt, α ∈ [0, 1]:
+///
+///     p = (1 − α) p_a + α p_b,   q = slerp(q_a, q_b; α),
+///     v = (1 − α) v_a + α v_b,   ω = (1 − α) ω_a + α ω_b,   a_W = (v_b − v_a) / Δt,
+///
+/// a_W the step's mean acceleration (the derivative of the interpolated v); the specific
+/// force is left zero (the simulator takes both from HeldForceState at this state). Over one step
+/// the forces are held, so the motion is smooth and the interpolation error is bounded by Δt²/8 ·
+/// max‖p̈‖ in position and Δt²/8 · max‖ω̇‖ in attitude (docs/simulation.md "Sensor timing", with the
+/// figures measured against an exact sub-step).
+VehicleState InterpolateKinematics(const VehicleState& a, const VehicleState& b, double alpha,
+                                   double timestep);
 
 /// Flies `trajectory` from its t0 to its end. The vehicle starts in the plan's state at t0
 /// (position, attitude, velocity, body rates) with the rotors at the feed-forward speeds, so
