@@ -117,24 +117,25 @@ fails_with "optimize bad metric" "--metric = 'tr'" "$oat" optimize --random-seed
 check "defaults rig is a rig file" "$oat" metric "$dir/r3.yaml" --rig "$dir/rig.yaml"
 check "the default rig is the flown rig" cmp <("$oat" metric "$dir/r3.yaml" --rig "$dir/rig.yaml") \
   <("$oat" metric "$dir/r3.yaml")
-printf 'rig:\n  camera: {rate: 20}\n' > "$dir/rig20.yaml"
-check "a partial rig file" "$oat" metric "$dir/r3.yaml" --rig "$dir/rig20.yaml" --method stochastic
+# A 30 Hz camera on a 200 Hz IMU: frames between physics steps (docs/simulation.md).
+printf 'rig:\n  imu: {rate: 200}\n  camera: {rate: 30}\n' > "$dir/rig30.yaml"
+check "a partial rig file" "$oat" metric "$dir/r3.yaml" --rig "$dir/rig30.yaml" --method stochastic
 printf 'rig:\n  camera: {rat: 20}\n' > "$dir/rig_typo.yaml"
 fails_with "rig file unknown key" "rig.camera.rat: unknown key" \
   "$oat" metric "$dir/r3.yaml" --rig "$dir/rig_typo.yaml"
 printf 'planner: {}\n' > "$dir/rig_none.yaml"
 fails_with "rig file without rig:" "planner: unknown key (allowed: rig)" \
   "$oat" metric "$dir/r3.yaml" --rig "$dir/rig_none.yaml"
-check "simulate a rig" "$oat" simulate "$dir/r3.yaml" --rig "$dir/rig20.yaml" --landmarks 10 --seed 1 \
-  -o "$dir/ds20"
-check "the rig flown" grep -q "rate: 20$" "$dir/ds20/calibration.yaml"
-check "estimate with a rig" "$oat" estimate "$dir/ds20" --rig "$dir/rig20.yaml" -o "$dir/e20.csv"
-cp "$dir/out" "$dir/e20.out"
+check "simulate a rig" "$oat" simulate "$dir/r3.yaml" --rig "$dir/rig30.yaml" --landmarks 10 --seed 1 \
+  -o "$dir/ds30"
+check "the rig flown" grep -q "rate: 30$" "$dir/ds30/calibration.yaml"
+check "estimate with a rig" "$oat" estimate "$dir/ds30" --rig "$dir/rig30.yaml" -o "$dir/e30.csv"
+cp "$dir/out" "$dir/e30.out"
 check "the calibration in mm and degrees, the quaternion's order named" \
-  grep -q "final q_IC .* (x y z w) (σ .* deg)" "$dir/e20.out"
+  grep -q "final q_IC .* (x y z w) (σ .* deg)" "$dir/e30.out"
 printf 'rig:\n  sensor: pose\n' > "$dir/rig_pose.yaml"
-fails_with "estimate with another sensor's rig" "sensor = pose, but $dir/ds20 holds stereo data" \
-  "$oat" estimate "$dir/ds20" --rig "$dir/rig_pose.yaml" -o "$dir/x.csv"
+fails_with "estimate with another sensor's rig" "sensor = pose, but $dir/ds30 holds stereo data" \
+  "$oat" estimate "$dir/ds30" --rig "$dir/rig_pose.yaml" -o "$dir/x.csv"
 for section in experiment batch methods; do
   check "defaults $section" "$oat" defaults $section
 done
