@@ -134,7 +134,7 @@ cp "$dir/out" "$dir/e30.out"
 check "the calibration in mm and degrees, the quaternion's order named" \
   grep -q "final q_IC .* (x y z w) (σ .* deg)" "$dir/e30.out"
 printf 'rig:\n  sensor: pose\n' > "$dir/rig_pose.yaml"
-fails_with "estimate with another sensor's rig" "sensor = pose, but $dir/ds30 holds stereo data" \
+fails_with "estimate with another sensor's rig" "rig_pose.yaml: sensor = pose, but the dataset holds stereo data" \
   "$oat" estimate "$dir/ds30" --rig "$dir/rig_pose.yaml" -o "$dir/x.csv"
 for section in experiment batch methods; do
   check "defaults $section" "$oat" defaults $section

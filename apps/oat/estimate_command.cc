@@ -53,13 +53,7 @@ void RunEstimate(EstimateArgs args, const Context& context) {
   if (!args.rig.empty()) {
     // The estimator's rig (noise figures, intrinsics, the guess of T_IC and its prior) from
     // the file; the dataset's own measurements, and its ground truth for oat evaluate, stay.
-    const sensor::Calibration rig = sensor::ReadRigFile(args.rig);
-    if (rig.mode != dataset.calibration.mode) {
-      throw Error(args.rig + ": sensor = " + sensor::SensorModeName(rig.mode) + ", but " +
-                  args.dataset + " holds " + sensor::SensorModeName(dataset.calibration.mode) +
-                  " data");
-    }
-    dataset.calibration = rig;
+    sensor::ReplaceRig(&dataset, sensor::ReadRigFile(args.rig), args.rig);
   }
   const estimation::EstimatorRun run = estimation::RunEstimator(dataset, options);
   const bool stereo = run.mode == sensor::SensorMode::kStereo;

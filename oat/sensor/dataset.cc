@@ -246,6 +246,15 @@ Calibration ParseCalibrationYaml(const std::string& text, const std::string& sou
   return c;
 }
 
+void ReplaceRig(Dataset* dataset, const Calibration& rig, const std::string& source) {
+  if (rig.mode != dataset->calibration.mode) {
+    throw Error(source + ": sensor = " + SensorModeName(rig.mode) + ", but the dataset holds " +
+                SensorModeName(dataset->calibration.mode) + " data");
+  }
+  rig.Validate();
+  dataset->calibration = rig;
+}
+
 Calibration ReadRigFile(const std::string& path) {
   const std::string text = ReadFile(path, limits::kMaxCalibrationFileBytes);
   const YAML::Node root = yaml::Parse(text, path);

@@ -88,4 +88,9 @@ Calibration ParseCalibrationYaml(const std::string& text, const std::string& sou
 /// so; every key required). Errors name the file and the key.
 Calibration ReadRigFile(const std::string& path);
 
+/// Replaces the dataset's rig with `rig` (an estimator then uses its noise figures,
+/// intrinsics and T_IC guess; the measurements and the ground truth stay). Error, naming
+/// `source`, when `rig` is another sensor's than the dataset holds data of.
+void ReplaceRig(Dataset* dataset, const Calibration& rig, const std::string& source);
+
 }  // namespace oat::sensor

@@ -277,17 +277,21 @@ void BindDataset(py::module_& m) {
       py::arg("folder"), "Reads a dataset folder (what `oat simulate` writes).");
   m.def(
       "simulate",
-      [](const FlatTrajectory<double>& trajectory, py::handle options, py::kwargs fields) {
-        const sim::SimulationOptions o = ToOptions<sim::SimulationOptions>(options, fields);
+      [](const FlatTrajectory<double>& trajectory, py::handle options, py::handle rig,
+         py::kwargs fields) {
+        sim::SimulationOptions o = ToOptions<sim::SimulationOptions>(options, fields);
+        if (!rig.is_none()) o.calibration = ToOptions<sensor::Calibration>(rig);
         py::gil_scoped_release release;
         sim::SimulationResult result = sim::Simulate(trajectory, o);
         return Dataset{std::move(result.dataset), result.tracking};
       },
-      py::arg("trajectory"), py::arg("options") = py::none(),
+      py::arg("trajectory"), py::arg("options") = py::none(), py::arg("rig") = py::none(),
       "Flies `trajectory` in the MuJoCo quadrotor under the geometric controller and records "
       "the sensors, as `oat simulate` does: options is a SimulationOptions or dict, keyword "
-      "arguments override its fields (seed=..., sensor='pose', landmarks=...). Returns a "
-      "Dataset. The GIL is released while it runs.");
+      "arguments override its fields (seed=..., sensor='pose', landmarks_per_frame=...). rig "
+      "(a Calibration or dict, as `oat simulate --rig`) replaces the simulated rig: its "
+      "sensors, true T_IC and prior; the guess is drawn from that prior. Returns a Dataset. "
+      "The GIL is released while it runs.");
 }
 
 void BindEstimates(py::module_& m) {
@@ -346,7 +350,7 @@ void BindEstimates(py::module_& m) {
   m.def(
       "estimate",
       [](py::handle dataset, const std::string& estimator, py::handle options,
-         bool calibrate_extrinsics, py::kwargs fields) {
+         bool calibrate_extrinsics, py::handle rig, py::kwargs fields) {
         estimation::EstimatorOptions o = ToOptions<estimation::EstimatorOptions>(options, fields);
         o.estimator = ParseEnum<estimation::EstimatorKind>(estimator, "estimator");
         if (!calibrate_extrinsics) {
@@ -355,11 +359,18 @@ void BindEstimates(py::module_& m) {
           o.batch.calibrate_extrinsics = false;
         }
         std::optional<sensor::Dataset> storage;
-        const sensor::Dataset& data = DatasetArg(dataset, &storage);
+        const sensor::Dataset* data = &DatasetArg(dataset, &storage);
+        std::optional<sensor::Dataset> with_rig;
+        if (!rig.is_none()) {
+          // As `oat estimate --rig`: the estimator's rig, the dataset's measurements.
+          with_rig = *data;
+          sensor::ReplaceRig(&*with_rig, ToOptions<sensor::Calibration>(rig), "rig");
+          data = &*with_rig;
+        }
         Estimates out;
         {
           py::gil_scoped_release release;
-          estimation::EstimatorRun run = estimation::RunEstimator(data, o);
+          estimation::EstimatorRun run = estimation::RunEstimator(*data, o);
           const bool batch = o.estimator == estimation::EstimatorKind::kBatch;
           out.estimator = batch                                     ? "batch"
                           : run.mode == sensor::SensorMode::kStereo ? "msckf"
@@ -372,8 +383,9 @@ void BindEstimates(py::module_& m) {
         return out;
       },
       py::arg("dataset"), py::arg("estimator") = "filter", py::arg("options") = py::none(),
-      py::arg("calibrate_extrinsics").noconvert() = true,
-      "Runs an estimator on a Dataset or a dataset folder, as `oat estimate` does: "
+      py::arg("calibrate_extrinsics").noconvert() = true, py::arg("rig") = py::none(),
+      "Runs an estimator on a Dataset or a dataset folder, as `oat estimate` does (rig, a "
+      "Calibration or dict, replaces the dataset's rig as `oat estimate --rig` does): "
       "estimator='filter' (the MSCKF on stereo data, the pose EKF on pose data) or 'batch' "
       "(the Ceres batch estimator); options is an EstimatorOptions or dict, keyword "
       "arguments override its fields (max_clones=..., batch={'robust_loss': 'huber'}). "

@@ -110,6 +110,20 @@ def test_batch_and_pose_estimators(short_trajectory):
         oat.estimate(pose, estimator="batch")
 
 
+def test_a_rig_flies_and_estimates_as_the_cli_rig_option(short_trajectory):
+    # Issue 30: one rig, in Python as `--rig`: a 30 Hz camera on a 200 Hz IMU, flown, and
+    # estimated with the rig's guess of T_IC.
+    rig = oat.Calibration(imu={"rate": 200}, camera={"rate": 30})
+    dataset = oat.simulate(short_trajectory, seed=5, landmarks_per_frame=20, rig=rig)
+    assert dataset.calibration.camera["rate"] == 30 and dataset.calibration.imu["rate"] == 200
+    np.testing.assert_allclose(np.diff(dataset.frame_t), 1 / 30, rtol=0, atol=1e-9)
+    guess = dataset.calibration.replace(extrinsics={"initial": {"p_IC": [0.12, 0.01, 0.0]}})
+    fixed = oat.estimate(dataset, calibrate_extrinsics=False, rig=guess)
+    np.testing.assert_allclose(fixed.p_IC[0], [0.12, 0.01, 0.0], atol=1e-12)
+    with pytest.raises(oat.Error, match="rig: sensor = pose, but the dataset holds stereo data"):
+        oat.estimate(dataset, rig={"sensor": "pose"})
+
+
 def test_sensing_errors(tmp_path, simulated):
     dataset, _, _ = simulated
     with pytest.raises(oat.Error, match=r"EstimatorOptions\.max_clones = 1"):
