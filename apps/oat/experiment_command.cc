@@ -12,6 +12,7 @@
 #include <memory>
 
 #include "apps/oat/commands.h"
+#include "apps/oat/progress.h"
 #include "oat/common/error.h"
 #include "oat/common/file_io.h"
 #include "oat/common/limits.h"
@@ -50,40 +51,28 @@ experiment::ExperimentOptions QuickExperiment() {
   return options;
 }
 
-std::string Clock(double seconds) {
-  const long s = std::lround(std::max(0.0, seconds));
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%ld:%02ld", s / 60, s % 60);
-  return buffer;
-}
-
-/// A progress bar on stderr: redrawn in place on a terminal, a line per tenth otherwise.
+/// A progress bar on stderr: redrawn in place on a terminal; in a log a line per tenth of the
+/// tasks and at least every 10 s (ProgressClock).
 class ProgressBar {
  public:
-  ProgressBar() : start_(std::chrono::steady_clock::now()), tty_(isatty(STDERR_FILENO) != 0) {}
   void operator()(int done, int total) {
-    const double elapsed =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double elapsed = clock_.elapsed();
     const double eta = done > 0 ? elapsed * (total - done) / done : 0.0;
     const int width = 30;
     const int filled = total > 0 ? width * done / total : width;
     std::string bar(static_cast<size_t>(filled), '=');
     bar.resize(width, ' ');
-    if (tty_) {
-      std::fprintf(stderr, "\r[%s] %d/%d tasks  elapsed %s  ETA %s ", bar.c_str(), done, total,
-                   Clock(elapsed).c_str(), Clock(eta).c_str());
-      if (done == total) std::fprintf(stderr, "\n");
-    } else if (total > 0 && (10 * done / total > last_tenth_ || done == total)) {
-      last_tenth_ = 10 * done / total;
-      std::fprintf(stderr, "[%s] %d/%d tasks  elapsed %s  ETA %s\n", bar.c_str(), done, total,
-                   Clock(elapsed).c_str(), Clock(eta).c_str());
-    }
-    std::fflush(stderr);
+    const int tenth = total > 0 ? 10 * done / total : 10;
+    const bool milestone = done == total || (!clock_.tty() && tenth > last_tenth_);
+    if (!clock_.Due(milestone)) return;
+    last_tenth_ = tenth;
+    clock_.Print("[" + bar + "] " + std::to_string(done) + "/" + std::to_string(total) +
+                 " tasks  elapsed " + Clock(elapsed) + "  ETA " + Clock(eta));
+    if (done == total) clock_.Finish();
   }
 
  private:
-  std::chrono::steady_clock::time_point start_;
-  bool tty_;
+  ProgressClock clock_;
   int last_tenth_ = 0;
 };
 

@@ -7,6 +7,7 @@
 
 #include "apps/oat/commands.h"
 #include "apps/oat/observability_flags.h"
+#include "apps/oat/progress.h"
 #include "oat/common/file_io.h"
 #include "oat/common/run_record.h"
 #include "oat/common/yaml.h"
@@ -86,7 +87,18 @@ void RunOptimize(OptimizeArgs args, const Context& context) {
     // initial trajectory is the random one (the study's budget_factor, docs/experiment.md).
     options.accel_budget = args.accel_budget_factor * KnotAccelerationCost(initial);
   }
-  const PlanResult plan = PlanTrajectory(options, initial, rig, prior);
+  // Ipopt's own log (-v) or a progress line: the landmark planner can take minutes.
+  ProgressClock clock;
+  const SolverProgress progress = [&clock](int iteration, double objective, double violation) {
+    if (!clock.Due()) return;
+    char line[160];
+    std::snprintf(line, sizeof(line), "planning: iteration %d, objective %.6g, violation %.2g, %s",
+                  iteration, objective, violation, Clock(clock.elapsed()).c_str());
+    clock.Print(line);
+  };
+  const PlanResult plan =
+      PlanTrajectory(options, initial, rig, prior, args.verbose ? SolverProgress{} : progress);
+  clock.Finish();
   std::printf("%s: %s\n", std::string(PlannerMethodName(options.method)).c_str(),
               plan.solver.BriefReport().c_str());
   std::printf("J_obs %.8g -> %.8g, J_accel %.6g -> %.6g, constraint margin %.3g\n",

@@ -23,8 +23,9 @@ using Ipopt::Number;
 class PlanningTnlp : public Ipopt::TNLP {
  public:
   PlanningTnlp(const PlanningProblem& problem, const Eigen::VectorXd& x0, bool exact_hessian,
-               double constraint_tolerance)
-      : problem_(problem),
+               double constraint_tolerance, const SolverProgress& progress)
+      : progress_(progress),
+        problem_(problem),
         x0_(x0),
         exact_hessian_(exact_hessian),
         constraint_tolerance_(constraint_tolerance),
@@ -186,10 +187,11 @@ class PlanningTnlp : public Ipopt::TNLP {
     return true;
   }
 
-  bool intermediate_callback(Ipopt::AlgorithmMode, Index iter, Number, Number, Number, Number,
-                             Number, Number, Number, Number, Index, const Ipopt::IpoptData*,
-                             Ipopt::IpoptCalculatedQuantities*) override {
+  bool intermediate_callback(Ipopt::AlgorithmMode, Index iter, Number objective, Number violation,
+                             Number, Number, Number, Number, Number, Number, Index,
+                             const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     iterations_ = iter;
+    if (progress_) progress_(iter, objective, violation);
     return true;
   }
 
@@ -207,6 +209,7 @@ class PlanningTnlp : public Ipopt::TNLP {
   int failed() const { return failed_; }
 
  private:
+  SolverProgress progress_;
   const PlanningProblem& problem_;
   Eigen::VectorXd x0_;
   bool exact_hessian_;
@@ -294,7 +297,8 @@ std::string SolverSummary::BriefReport() const {
 }
 
 Eigen::VectorXd SolveWithIpopt(const PlanningProblem& problem, const Eigen::VectorXd& x0,
-                               const SolverOptions& options, SolverSummary* summary) {
+                               const SolverOptions& options, SolverSummary* summary,
+                               const SolverProgress& progress) {
   try {
     options.Validate();
   } catch (const Error& e) {
@@ -312,7 +316,7 @@ Eigen::VectorXd SolveWithIpopt(const PlanningProblem& problem, const Eigen::Vect
 
   const bool exact = options.exact_hessian_if_quadratic && problem.IsQuadratic();
   Ipopt::SmartPtr<PlanningTnlp> tnlp =
-      new PlanningTnlp(problem, x0, exact, options.constraint_tolerance);
+      new PlanningTnlp(problem, x0, exact, options.constraint_tolerance, progress);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   auto* o = app->Options().operator->();
   o->SetStringValue("sb", "yes");

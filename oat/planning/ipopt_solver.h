@@ -11,6 +11,7 @@
 /// is returned rather than Ipopt's last iterate.
 
 #include <Eigen/Core>
+#include <functional>
 #include <string>
 
 #include "oat/common/archive.h"
@@ -127,9 +128,14 @@ struct SolverSummary {
   std::string BriefReport() const;
 };
 
+/// Called after each Ipopt iteration: its number, the (scaled) objective and the primal
+/// infeasibility, for a command's progress line. It must not throw.
+using SolverProgress = std::function<void(int iteration, double objective, double violation)>;
+
 /// Solves `problem` from x0 (any point; it need not be feasible). Throws Error for invalid
 /// options, a wrong-sized or non-finite x0; solver trouble is reported in the summary.
 Eigen::VectorXd SolveWithIpopt(const PlanningProblem& problem, const Eigen::VectorXd& x0,
-                               const SolverOptions& options, SolverSummary* summary);
+                               const SolverOptions& options, SolverSummary* summary,
+                               const SolverProgress& progress = {});
 
 }  // namespace oat

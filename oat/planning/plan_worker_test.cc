@@ -100,7 +100,8 @@ TEST(PlanWorkerTest, PlannerErrorsKeepTheirMessage) {
   PlannerOptions infeasible;
   infeasible.limits.v_max = Eigen::Vector4d::Constant(0.05);  // refused by the problem
   for (const PlannerOptions& options : {invalid, infeasible}) {
-    const std::string in_process = message(PlanTrajectory, options);
+    const std::string in_process = message(
+        [](auto&&... a) { return PlanTrajectory(std::forward<decltype(a)>(a)...); }, options);
     EXPECT_NE(in_process, "no error");
     EXPECT_EQ(message(PlanTrajectoryInWorker, options), in_process);
   }

@@ -25,7 +25,8 @@ void PlannerOptions::Validate() const {
 }
 
 PlanResult PlanTrajectory(const PlannerOptions& options, const FlatTrajectory<double>& initial,
-                          const sensor::Calibration& rig, const sensor::PriorStdDevs& prior) {
+                          const sensor::Calibration& rig, const sensor::PriorStdDevs& prior,
+                          const SolverProgress& progress) {
   try {
     options.Validate();
   } catch (const Error& e) {
@@ -54,7 +55,7 @@ PlanResult PlanTrajectory(const PlannerOptions& options, const FlatTrajectory<do
 
   const Eigen::VectorXd x0 = PlanningProblem::ToVariables(initial.control_points());
   PlanResult result{problem.ToTrajectory(x0), {}, 0, 0, 0, 0, 0, 0, {}};
-  const Eigen::VectorXd x = SolveWithIpopt(problem, x0, options.solver, &result.solver);
+  const Eigen::VectorXd x = SolveWithIpopt(problem, x0, options.solver, &result.solver, progress);
   if (problem.has_budget() && problem.MaxViolation(x) > 1e-6) {
     // Is the budget below what the limits allow? The least J_knot is a convex QP.
     PlanningCost least;

@@ -104,8 +104,9 @@ struct PlanResult {
 /// IMU-state prior (ObservabilityObjective). Throws Error for invalid options or
 /// infeasible settings, among them a budget below the least J_knot the limits allow (found
 /// by a minimum-J_knot solve when Ipopt reports the problem infeasible); other solver
-/// trouble is in PlanResult::solver.
+/// trouble is in PlanResult::solver. `progress` sees each iteration of the plan's solve.
 PlanResult PlanTrajectory(const PlannerOptions& options, const FlatTrajectory<double>& initial,
-                          const sensor::Calibration& rig, const sensor::PriorStdDevs& prior = {});
+                          const sensor::Calibration& rig, const sensor::PriorStdDevs& prior = {},
+                          const SolverProgress& progress = {});
 
 }  // namespace oat
