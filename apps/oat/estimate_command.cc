@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "apps/oat/commands.h"
+#include "apps/oat/progress.h"
 #include "oat/common/constants.h"
 #include "oat/common/run_record.h"
 #include "oat/common/yaml.h"
@@ -55,7 +56,17 @@ void RunEstimate(EstimateArgs args, const Context& context) {
     // the file; the dataset's own measurements, and its ground truth for oat evaluate, stay.
     sensor::ReplaceRig(&dataset, sensor::ReadRigFile(args.rig), args.rig);
   }
+  // The batch solve can take tens of seconds: its iterations as a progress line.
+  ProgressClock clock;
+  options.batch.progress = [&clock](int iteration, double cost) {
+    if (!clock.Due()) return;
+    char line[120];
+    std::snprintf(line, sizeof(line), "batch: iteration %d, cost %.6g, %s", iteration, cost,
+                  Clock(clock.elapsed()).c_str());
+    clock.Print(line);
+  };
   const estimation::EstimatorRun run = estimation::RunEstimator(dataset, options);
+  clock.Finish();
   const bool stereo = run.mode == sensor::SensorMode::kStereo;
   const bool batch = options.estimator == estimation::EstimatorKind::kBatch;
   const char* name = batch ? "batch" : stereo ? "msckf" : "pose_ekf";

@@ -500,6 +500,16 @@ void SolveProblem(const BatchOptions& options, BatchProblem* problem, BatchSumma
   // 1.71 s (batch_benchmark, the same run).
   solver.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
   solver.logging_type = ceres::SILENT;
+  // Ceres's own hook for a caller's progress line, one call per iteration.
+  struct Progress : ceres::IterationCallback {
+    explicit Progress(const std::function<void(int, double)>& f) : report(f) {}
+    ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+      report(s.iteration, s.cost);
+      return ceres::SOLVER_CONTINUE;
+    }
+    const std::function<void(int, double)>& report;
+  } progress(options.progress);
+  if (options.progress) solver.callbacks.push_back(&progress);
   std::string why;
   if (!solver.IsValid(&why)) throw Error("batch estimator: Ceres refuses the options: " + why);
   ceres::Solver::Summary result;

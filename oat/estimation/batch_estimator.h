@@ -46,6 +46,7 @@
 /// numerical failure of the solver, or a non-finite estimate, throws Error. The problem's
 /// size is bounded before any work (kMaxBatchFrames, kMaxBatchObservations).
 
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -153,6 +154,9 @@ struct BatchOptions {
   /// decide (robust_loss is for outliers); and max_condition is 1e6, so that a landmark seen
   /// by one stereo pair only (condition ~1e4 at 6 m over the 11 cm baseline) is kept.
   TriangulationOptions triangulation = InitialTriangulation();
+  /// Called after each Levenberg–Marquardt iteration with its number and cost, for a
+  /// command's progress line (not a field of the file; it must not throw).
+  std::function<void(int iteration, double cost)> progress;
 
   static TriangulationOptions InitialTriangulation() {
     TriangulationOptions o;

@@ -471,7 +471,19 @@ TEST(BatchStepsTest, SolveFindsTheKnownMinimumOfAZeroResidualProblem) {
   BatchProblem problem(BatchOptions{}, &params);
   AddLinearCost(cost, &params, &problem);
   BatchSummary summary;
-  SolveProblem(BatchOptions{}, &problem, &summary);
+  // The progress hook sees iteration 0 (the initial evaluation) and the steps after it, in
+  // order, with Ceres's cost (Ceres calls it for each iteration it continues past, so the
+  // last step, which ends the solve, may be left out).
+  BatchOptions options;
+  std::vector<std::pair<int, double>> seen;
+  options.progress = [&seen](int iteration, double cost) { seen.emplace_back(iteration, cost); };
+  SolveProblem(options, &problem, &summary);
+  ASSERT_GE(seen.size(), 2u);
+  EXPECT_LE(static_cast<int>(seen.size()), summary.iterations + 1);
+  for (size_t i = 0; i < seen.size(); ++i) EXPECT_EQ(seen[i].first, static_cast<int>(i));
+  EXPECT_EQ(seen.front().second, summary.initial_cost);
+  EXPECT_LT(seen.back().second, seen.front().second);
+  EXPECT_GE(seen.back().second, summary.final_cost);
   EXPECT_TRUE(summary.converged) << summary.Status();
   EXPECT_EQ(summary.termination, "CONVERGENCE");
   EXPECT_GE(summary.iterations, 1);
