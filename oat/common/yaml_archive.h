@@ -67,7 +67,10 @@ class YamlReader {
   template <typename T, typename... C>
   void Visit(std::string_view name, T* value, const C&...) {
     if constexpr (kNotInFile<C...>) return;
-    const YAML::Node child = Child(name);
+    // An optional field may be absent even where every field is required: the writer
+    // leaves an unset one out.
+    constexpr bool kOptional = requires { value->has_value(); };
+    const YAML::Node child = Child(name, require_all_ && !kOptional);
     if (child) Read(child, yaml::Field(where_, name), value, require_all_);
   }
 
@@ -93,14 +96,15 @@ class YamlReader {
   /// node_[name], or an undefined node (false in a condition) when absent. Looked up
   /// through a const node: yaml-cpp's non-const operator[] would insert the key, and a
   /// default-constructed Node is a defined null, not an absent one.
-  YAML::Node Child(std::string_view name) const {
+  YAML::Node Child(std::string_view name) const { return Child(name, require_all_); }
+  YAML::Node Child(std::string_view name, bool required) const {
     const YAML::Node& node = node_;
     if (!node || node.IsNull()) {
-      if (require_all_) yaml::Require(node, name, where_);
+      if (required) yaml::Require(node, name, where_);
       return YAML::Node(YAML::NodeType::Undefined);
     }
     const std::string key(name);
-    if (require_all_) return yaml::Require(node, key, where_);
+    if (required) return yaml::Require(node, key, where_);
     const YAML::Node child = node[key];
     return child.IsDefined() ? child : YAML::Node(YAML::NodeType::Undefined);
   }

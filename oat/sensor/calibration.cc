@@ -1,8 +1,11 @@
 #include "oat/sensor/calibration.h"
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "oat/common/error.h"
+#include "oat/common/so3.h"
 
 namespace oat::sensor {
 
@@ -29,10 +32,106 @@ void RigidTransform::Validate() const {
   CheckUnitQuaternion("q_IC", q);
 }
 
+std::string AngleStdDev::operator()(double v) const {
+  if (v >= lo && v <= std::numbers::pi / 2) return "";
+  if (v > std::numbers::pi / 2) {
+    return "must be <= pi/2 = 1.5707963267948966: an angle's standard deviation is in "
+           "radians, not degrees";
+  }
+  return "must be >= " + ToString(lo);
+}
+
+void Distortion::Validate() const {
+  ValidateFields(*this);
+  if (model == DistortionModel::kNone && !coeffs.isZero(0.0)) {
+    ThrowFieldError("coeffs",
+                    "[" + ToString(coeffs[0]) + " " + ToString(coeffs[1]) + " " +
+                        ToString(coeffs[2]) + " " + ToString(coeffs[3]) + "]",
+                    "must be zeros with model none");
+  }
+}
+
+void RightCamera::Validate() const {
+  ValidateFields(*this);
+  CheckPositive("intrinsics (fx)", camera.fx);
+  CheckPositive("intrinsics (fy)", camera.fy);
+  CheckUnitQuaternion("q_C0C1", T_C0C1.q);
+}
+
+namespace {
+
+std::string Vector(const Eigen::VectorXd& v) {
+  std::string out = "[";
+  for (int i = 0; i < v.size(); ++i) {
+    if (i > 0) out += ' ';
+    out += ToString(v[i]);
+  }
+  out += ']';
+  return out;
+}
+
+std::string Intrinsics(const PinholeCamera& c) {
+  return Vector(Eigen::Vector4d(c.fx, c.fy, c.cx, c.cy)) + " (" + std::to_string(c.width) + " x " +
+         std::to_string(c.height) + " px)";
+}
+
+void CheckNoDistortion(const std::string& field, const std::optional<Distortion>& d,
+                       std::string_view user) {
+  if (!d || d->IsIdentity()) return;
+  throw Error(field + " = " + std::string(EnumName(d->model)) + " " + Vector(d->coeffs) +
+              ": lens distortion is read and kept but not yet simulated or undistorted "
+              "(issue 31); " +
+              std::string(user) +
+              " supports distortion model none or zero coefficients (rectified images)");
+}
+
+}  // namespace
+
+void CheckModelledCameras(const Calibration& rig, std::string_view user) {
+  if (rig.mode != SensorMode::kStereo) return;
+  CheckNoDistortion("camera.distortion", rig.distortion, user);
+  if (!rig.right) return;
+  const RightCamera& right = *rig.right;
+  CheckNoDistortion("camera.right.distortion", right.distortion, user);
+  const PinholeCamera& l = rig.camera;
+  const PinholeCamera& r = right.camera;
+  const bool same =
+      l.width == r.width && l.height == r.height &&
+      (Eigen::Vector4d(l.fx, l.fy, l.cx, l.cy) - Eigen::Vector4d(r.fx, r.fy, r.cx, r.cy))
+              .cwiseAbs()
+              .maxCoeff() <= kIntrinsicsTolerance;
+  if (!same) {
+    throw Error("camera.right.intrinsics = " + Intrinsics(r) +
+                " differs from camera.intrinsics = " + Intrinsics(l) + ": " + std::string(user) +
+                " models both cameras with the left one's intrinsics and image size (equal "
+                "within 1e-9 px); use a rectified pair");
+  }
+  const RigidTransform& T = right.T_C0C1;
+  const double angle = RotationAngle(Eigen::Quaterniond::Identity(), T.q);
+  if (std::abs(T.p.y()) > kStereoOffsetTolerance || std::abs(T.p.z()) > kStereoOffsetTolerance ||
+      angle > kStereoRotationTolerance) {
+    throw Error("camera.right: T_C0C1 = p_C0C1 " + Vector(T.p) + " m, q_C0C1 (x y z w) " +
+                Vector(T.q.coeffs()) + " (rotation " + ToString(angle) +
+                " rad): " + std::string(user) +
+                " models the right camera at (baseline, 0, 0) in the left one with the same "
+                "orientation (y, z within 1e-6 m, rotation within 1e-6 rad); use a rectified "
+                "pair");
+  }
+}
+
 void Calibration::Validate() const {
   ValidateFields(*this);
   CheckPositive("camera.fx", camera.fx);
   CheckPositive("camera.fy", camera.fy);
+  if (right) {
+    // One length of the stereo pair, not two that may disagree.
+    const double norm = right->T_C0C1.p.norm();
+    if (!(std::abs(baseline - norm) <= 1e-12 * std::max(1.0, norm))) {
+      ThrowFieldError(
+          "camera.baseline", baseline,
+          "must equal |camera.right.p_C0C1| = " + ToString(norm) + " when camera.right is given");
+    }
+  }
   // A stereo rig without a baseline sees no depth: every feature is refused by the
   // triangulation, silently (docs/file_formats.md).
   if (mode == SensorMode::kStereo && !(baseline > 0.0)) {

@@ -14,7 +14,9 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <optional>
 #include <string>
+#include <string_view>
 
 #include "oat/common/archive.h"
 
@@ -97,6 +99,85 @@ inline SensorMode ParseSensorMode(const std::string& text, const std::string& fi
   return ParseEnum<SensorMode>(text, field);
 }
 
+/// A camera's projection model. Only the pinhole model is modelled; Kalibr's others (omni,
+/// eucm, ds) are refused when a calibration is imported (oat/sensor/kalibr.h).
+enum class CameraModel { kPinhole };
+
+/// A lens distortion model, by Kalibr's names: none; radtan (radial-tangential, k1 k2 p1
+/// p2); equidistant (Kannala–Brandt fisheye, k1 k2 k3 k4).
+enum class DistortionModel { kNone, kRadTan, kEquidistant };
+
+}  // namespace oat::sensor
+
+template <>
+struct oat::EnumNames<oat::sensor::CameraModel> {
+  static constexpr std::array<std::pair<sensor::CameraModel, std::string_view>, 1> kValues{
+      {{sensor::CameraModel::kPinhole, "pinhole"}}};
+};
+template <>
+struct oat::EnumNames<oat::sensor::DistortionModel> {
+  static constexpr std::array<std::pair<sensor::DistortionModel, std::string_view>, 3> kValues{
+      {{sensor::DistortionModel::kNone, "none"},
+       {sensor::DistortionModel::kRadTan, "radtan"},
+       {sensor::DistortionModel::kEquidistant, "equidistant"}}};
+};
+
+namespace oat::sensor {
+
+/// A camera's lens distortion as a calibration gives it. It is read, kept and written back;
+/// it is not yet simulated or undistorted (issue 31): CheckModelledCameras refuses a
+/// distortion with a non-zero coefficient wherever pixels are simulated or used.
+struct Distortion {
+  DistortionModel model = DistortionModel::kNone;
+  /// radtan: k1 k2 p1 p2; equidistant: k1 k2 k3 k4; none: zeros.
+  Eigen::Vector4d coeffs = Eigen::Vector4d::Zero();
+
+  /// Whether pixels are those of the pinhole model: no model, or zero coefficients (a
+  /// rectified image).
+  bool IsIdentity() const { return model == DistortionModel::kNone || coeffs.isZero(0.0); }
+
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("model", &model);
+    a->Visit("coeffs", &coeffs);
+  }
+  /// Throws Error for non-finite coefficients, or non-zero ones with model none.
+  void Validate() const;
+};
+
+/// The right camera C1 with its own intrinsics, image size and lens, and its pose T_C0C1 in
+/// the left camera C0: what a calibration of a stereo pair (Kalibr's cam1) gives.
+struct RightCamera {
+  PinholeCamera camera;
+  Distortion distortion;
+  RigidTransform T_C0C1{Eigen::Vector3d(0.11, 0.0, 0.0), Eigen::Quaterniond::Identity()};
+  std::optional<std::string> rostopic;  ///< kept for the round trip to Kalibr
+  /// Kalibr's cam1 timeshift_cam_imu [s]: kept, not yet used (issue 32).
+  std::optional<double> timeshift_cam_imu;
+
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("width", &camera.width, AtLeast{1});
+    a->Visit("height", &camera.height, AtLeast{1});
+    Packed<4> intrinsics{{&camera.fx, &camera.fy, &camera.cx, &camera.cy}};
+    a->Visit("intrinsics", &intrinsics);
+    a->Visit("distortion", &distortion);
+    a->Visit("p_C0C1", &T_C0C1.p);
+    a->Visit("q_C0C1", &T_C0C1.q);
+    a->Visit("timeshift_cam_imu", &timeshift_cam_imu);
+    a->Visit("rostopic", &rostopic);
+  }
+  /// Throws Error naming the field (image size, focal lengths > 0, unit q_C0C1).
+  void Validate() const;
+};
+
+/// The upper bound of every angle's standard deviation [rad]: a σ above π/2 is an angle
+/// given in degrees.
+struct AngleStdDev {
+  double lo = 0.0;
+  std::string operator()(double v) const;
+};
+
 /// How far from 1 a quaternion's norm may be, in every file, section and option (they are
 /// written with enough digits; a normalised quaternion typed with 7 digits passes).
 inline constexpr double kUnitQuaternionTolerance = 1e-6;
@@ -113,10 +194,24 @@ struct Calibration {
   ImuNoise imu_noise;
 
   double camera_rate = 10.0;  ///< [Hz], also the pose sensor's rate
-  PinholeCamera camera;       ///< both cameras share the intrinsics
-  /// The right camera C1 sits at (baseline, 0, 0) in the left camera C0, same orientation.
+  PinholeCamera camera;       ///< the left camera C0's; the right one's too unless `right`
+  /// Without `right`, the right camera C1 sits at (baseline, 0, 0) in the left camera C0,
+  /// same orientation; with it, baseline = |p_C0C1| (what the planners' landmark model
+  /// uses).
   double baseline = 0.11;    ///< [m]
   double pixel_noise = 1.0;  ///< σ [px] per image coordinate
+
+  // What a calibration tool (Kalibr, oat/sensor/kalibr.h) says of the cameras beyond the
+  // above; each is optional and absent from a file when unset, so a rig without them reads
+  // and writes as before issue 30.
+  std::optional<CameraModel> camera_model;  ///< absent: pinhole
+  std::optional<Distortion> distortion;     ///< the left camera's lens; absent: none
+  std::optional<RightCamera> right;         ///< the right camera's own description
+  /// Kalibr's timeshift_cam_imu [s] (t_imu = t_cam + shift). Kept for the round trip, not
+  /// yet used: issue 32 adds the time offset to the model.
+  std::optional<double> timeshift_cam_imu;
+  std::optional<std::string> camera_rostopic;  ///< kept for the round trip to Kalibr
+  std::optional<std::string> imu_rostopic;     ///< kept for the round trip to Kalibr
 
   double pose_position_noise = 0.01;     ///< pose sensor σ per axis [m]
   double pose_orientation_noise = 0.01;  ///< pose sensor σ per axis [rad] (right perturbation)
@@ -128,8 +223,11 @@ struct Calibration {
 
   /// T_C0C1, the right camera in the left one.
   RigidTransform T_C0C1() const {
+    if (right) return right->T_C0C1;
     return {Eigen::Vector3d(baseline, 0.0, 0.0), Eigen::Quaterniond::Identity()};
   }
+  /// The right camera's intrinsics and image size.
+  const PinholeCamera& RightIntrinsics() const { return right ? right->camera : camera; }
 
   /// The layout of calibration.yaml: sensor, then the sections imu, camera, pose_sensor and
   /// extrinsics.
@@ -152,6 +250,7 @@ struct Calibration {
       g->Visit("gyro_random_walk", &imu_noise.gyro_random_walk, NonNegative());
       g->Visit("accel_noise_density", &imu_noise.accel_noise_density, NonNegative());
       g->Visit("accel_random_walk", &imu_noise.accel_random_walk, NonNegative());
+      g->Visit("rostopic", &imu_rostopic);
     });
     a->Group("camera", [this](auto* g) {
       g->Visit("rate", &camera_rate, Positive());
@@ -161,23 +260,43 @@ struct Calibration {
       g->Visit("intrinsics", &intrinsics);
       g->Visit("baseline", &baseline, NonNegative());
       g->Visit("pixel_noise", &pixel_noise, NonNegative());
+      g->Visit("model", &camera_model);
+      g->Visit("distortion", &distortion);
+      g->Visit("timeshift_cam_imu", &timeshift_cam_imu);
+      g->Visit("rostopic", &camera_rostopic);
+      g->Visit("right", &right);
     });
     a->Group("pose_sensor", [this](auto* g) {
       g->Visit("position_noise", &pose_position_noise, NonNegative());
-      g->Visit("orientation_noise", &pose_orientation_noise, NonNegative());
+      g->Visit("orientation_noise", &pose_orientation_noise, AngleStdDev{0.0});
     });
   }
   /// extrinsics.prior_std_p_IC and prior_std_q_IC.
   template <typename Archive>
   void SerializeExtrinsicPrior(Archive* g) {
     g->Visit("prior_std_p_IC", &prior_std_p_IC, NonNegative());
-    g->Visit("prior_std_q_IC", &prior_std_q_IC, NonNegative());
+    g->Visit("prior_std_q_IC", &prior_std_q_IC, AngleStdDev{0.0});
   }
 
   /// Throws Error naming the first invalid field (non-positive rates, noise, image size,
-  /// focal lengths; non-unit quaternions; non-finite values).
+  /// focal lengths; non-unit quaternions; non-finite values; an angle's σ above π/2; with
+  /// `right`, a baseline other than |p_C0C1|).
   void Validate() const;
 };
+
+/// The tolerances of CheckModelledCameras: T_C0C1 is a pure x translation with identity
+/// rotation when its y and z are within 1e-6 m of 0 and its rotation angle within 1e-6 rad;
+/// the right camera's intrinsics equal the left one's within 1e-9 px.
+inline constexpr double kStereoOffsetTolerance = 1e-6;    ///< [m]
+inline constexpr double kStereoRotationTolerance = 1e-6;  ///< [rad]
+inline constexpr double kIntrinsicsTolerance = 1e-9;      ///< [px]
+
+/// Throws Error, naming `user` (who models the cameras: "the simulator"), the field, its
+/// value and what is supported, unless a stereo rig's cameras are what the simulator, the
+/// estimators and the planners' landmark model model today: pinhole cameras without lens
+/// distortion (issue 31), both with the left camera's intrinsics and image size, the right
+/// one at (baseline, 0, 0) in the left one with the same orientation. A pose rig passes.
+void CheckModelledCameras(const Calibration& rig, std::string_view user);
 
 /// Standard deviations of the initial IMU-state covariance, per axis (the IMU state starts
 /// at the truth, biases at zero; docs/math.md §10). With the rig's extrinsic prior
@@ -198,7 +317,7 @@ struct PriorStdDevs {
   template <typename Archive>
   void Serialize(Archive* a) {
     a->Visit("position", &position, InRange{kMinStdDev, 1e4});
-    a->Visit("orientation", &orientation, InRange{kMinStdDev, 10.0});
+    a->Visit("orientation", &orientation, AngleStdDev{kMinStdDev});
     a->Visit("velocity", &velocity, InRange{kMinStdDev, 1e3});
     a->Visit("gyro_bias", &gyro_bias, InRange{kMinStdDev, 10.0});
     a->Visit("accel_bias", &accel_bias, InRange{kMinStdDev, 100.0});
