@@ -1,5 +1,5 @@
 add_executable(oat main.cc commands.cc metric_command.cc optimize_command.cc simulate_command.cc estimate_command.cc
-                   experiment_command.cc defaults_command.cc
+                   experiment_command.cc defaults_command.cc rig_command.cc
                    trajectory_commands.cc)
 target_link_libraries(oat PRIVATE oat::experiment oat::estimation oat::sim oat::sensor oat::planning oat::objective oat::observability oat::trajectory CLI11::CLI11
                                   oat_build_flags)
@@ -21,6 +21,9 @@ if(OAT_BUILD_TESTS)
   add_test(NAME cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:oat>
                                 ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli_test PROPERTIES COST 1000)
+  # oat rig import / export --kalibr on examples/kalibr/, and the imported rig in use.
+  add_test(NAME rig_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/rig_test.sh $<TARGET_FILE:oat>
+                                     ${PROJECT_SOURCE_DIR})
   # The experiment end to end (files, kill and resume, GNU parallel shards and merge) and the
   # hardening cases (bounds, atomic results, the experiment's lock: docs/file_formats.md)
   # check files, messages and exit codes, the same in either build: the release pass runs

@@ -39,5 +39,6 @@ void AddSimulateCommand(CLI::App& app, const Context& context);
 void AddEstimateCommands(CLI::App& app, const Context& context);
 void AddExperimentCommand(CLI::App& app, const Context& context);
 void AddDefaultsCommand(CLI::App& app, const Context& context);
+void AddRigCommand(CLI::App& app, const Context& context);
 
 }  // namespace oat::cli

@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   oat::cli::AddEstimateCommands(app, context);
   oat::cli::AddExperimentCommand(app, context);
   oat::cli::AddDefaultsCommand(app, context);
+  oat::cli::AddRigCommand(app, context);
 
   try {
     // A first word that is no subcommand: say so and list them (CLI11 would say only that

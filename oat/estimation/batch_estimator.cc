@@ -214,6 +214,7 @@ void CheckInputs(const sensor::Dataset& dataset, const BatchOptions& options,
   const sensor::Calibration& rig = dataset.calibration;
   rig.Validate();
   CheckBatchSensor(rig.mode);
+  sensor::CheckModelledCameras(rig, "the batch estimator");
   if (dataset.imu.empty()) throw Error("the batch estimator needs IMU samples (imu.csv is empty)");
   if (options.initialisation == BatchInitialisation::kMsckf && msckf_estimates == nullptr) {
     throw Error("batch initialisation 'msckf': no MSCKF estimates given");

@@ -135,6 +135,7 @@ std::vector<EstimateSample> RunMsckf(const sensor::Dataset& dataset, const Msckf
                                      const InitialState& initial, MsckfSummary* summary) {
   CheckDatasetFor(dataset, sensor::SensorMode::kStereo, "MSCKF", "RunMsckf",
                   "use RunPoseEkf for pose data");
+  sensor::CheckModelledCameras(dataset.calibration, "the MSCKF");
   return RunFilter<Msckf>(dataset, options, initial, dataset.frames, summary);
 }
 

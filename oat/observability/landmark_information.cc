@@ -322,6 +322,7 @@ LandmarkInformation::LandmarkInformation(const sensor::Calibration& rig,
                                          const LandmarkModelOptions& options, int order)
     : camera_(rig.camera), baseline_(rig.baseline), T_IC_(rig.T_IC_initial), order_(order) {
   options.Validate();
+  sensor::CheckModelledCameras(rig, "the planners' landmark model");
   if (!(rig.pixel_noise > 0.0) || !std::isfinite(rig.pixel_noise)) {
     ThrowFieldError("camera.pixel_noise", rig.pixel_noise,
                     "must be > 0 for the landmark model (its weight is 1 / σ²)");

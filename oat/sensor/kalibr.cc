@@ -70,6 +70,13 @@ Eigen::Matrix3d ReadMatrix3(const YAML::Node& node, const std::string& field) {
   return M;
 }
 
+// -0 written as 0: an inverse of an exact transform gives −0 where a file has 0.
+RigidTransform WithoutNegativeZeros(RigidTransform T) {
+  T.p = T.p.array() + 0.0;
+  T.q.coeffs() = T.q.coeffs().array() + 0.0;
+  return T;
+}
+
 // A key the reader knows, or nothing.
 std::optional<YAML::Node> Optional(const YAML::Node& map, std::string_view key) {
   const YAML::Node child = map[std::string(key)];
@@ -243,13 +250,13 @@ void ReadCamchain(const std::string& text, const std::string& source, Calibratio
   RightCamera right;
   right.camera = cam1.camera;
   right.distortion = cam1.distortion;
-  right.T_C0C1 = *T_C0C1;
+  right.T_C0C1 = WithoutNegativeZeros(*T_C0C1);
   right.rostopic = cam1.rostopic;
   right.timeshift_cam_imu = cam1.timeshift;
   rig->right = right;
-  rig->baseline = T_C0C1->p.norm();
-  rig->T_IC_initial = *cam0.T_IC;
-  rig->T_IC_true = *cam0.T_IC;
+  rig->baseline = right.T_C0C1.p.norm();
+  rig->T_IC_initial = WithoutNegativeZeros(*cam0.T_IC);
+  rig->T_IC_true = rig->T_IC_initial;
 }
 
 double ReadNonNegative(const YAML::Node& map, std::string_view key, const std::string& where) {

@@ -72,6 +72,7 @@ void SimulationOptions::Validate() const {
 SimulationResult Simulate(const FlatTrajectory<double>& trajectory,
                           const SimulationOptions& options) {
   options.Validate();
+  sensor::CheckModelledCameras(options.calibration, "the simulator");  // before the flight
   QuadrotorVehicle vehicle(options.model_file);
   const VehicleParameters& vehicle_parameters = vehicle.parameters();
   const LeeController controller(vehicle_parameters, options.controller);

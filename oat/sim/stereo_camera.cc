@@ -49,6 +49,7 @@ StereoCameraSimulator::StereoCameraSimulator(const sensor::Calibration& calibrat
       options_(Validated(options)),
       spawn_rng_(DeriveSeed(seed, "camera/spawn")),
       pixel_rng_(DeriveSeed(seed, "camera/pixel")) {
+  sensor::CheckModelledCameras(calibration, "the simulator");
   const auto n = static_cast<std::size_t>(options_.landmarks_per_frame);
   tracked_.reserve(n);
   kept_.reserve(n);
