@@ -49,7 +49,8 @@ add_test(NAME fuzz_corpus_dirs
          COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/trajectory_corpus
                  ${CMAKE_CURRENT_BINARY_DIR}/config_corpus ${CMAKE_CURRENT_BINARY_DIR}/dataset_corpus
                  ${CMAKE_CURRENT_BINARY_DIR}/estimate_corpus
-                 ${CMAKE_CURRENT_BINARY_DIR}/journal_corpus)
+                 ${CMAKE_CURRENT_BINARY_DIR}/journal_corpus
+                 ${CMAKE_CURRENT_BINARY_DIR}/kalibr_corpus)
 set_tests_properties(fuzz_corpus_dirs PROPERTIES FIXTURES_SETUP fuzz_corpus_dirs LABELS fuzz)
 
 oat_fuzz_target(trajectory DEPS oat::trajectory)
@@ -57,3 +58,4 @@ oat_fuzz_target(config DEPS oat::experiment)
 oat_fuzz_target(dataset DEPS oat::sensor)
 oat_fuzz_target(estimate DEPS oat::estimation)
 oat_fuzz_target(journal DEPS oat::common)
+oat_fuzz_target(kalibr DEPS oat::sensor)

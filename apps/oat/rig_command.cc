@@ -54,7 +54,7 @@ void RunImport(RigArgs args, const Context& context) {
   WriteResultWithRecord(args.output, sensor::ImportedRigText(rig, args.inputs[0], args.inputs[1]),
                         context.command_line, resolved);
   std::printf(
-      "wrote %s (T_IC from cam0's T_cam_imu, as extrinsics.initial and .true; baseline %.6g m)\n",
+      "wrote %s (T_IC from cam0's extrinsic, as extrinsics.initial and .true; baseline %.6g m)\n",
       args.output.c_str(), rig.baseline);
 }
 

@@ -418,6 +418,11 @@ RigidTransform TransformFromMatrix(const Eigen::Matrix4d& T, const std::string& 
     throw Error(field + ": the rotation has determinant " + ToString(R.determinant()) +
                 ": a reflection, not a rotation");
   }
+  const double offset = T.topRightCorner<3, 1>().norm();
+  if (!(offset <= kMaxRigOffset)) {
+    throw Error(field + ": the translation " + Row(T.topRightCorner<3, 1>()) + " is " +
+                ToString(offset) + " m long: a rig's sensors lie within 100 m of each other");
+  }
   RigidTransform out;
   out.q = Eigen::Quaterniond(R).normalized();
   if (out.q.w() < 0.0) out.q.coeffs() = -out.q.coeffs();  // one of ±q, for stable files

@@ -37,6 +37,8 @@ namespace oat::sensor {
 /// How far a 4×4 transform's rotation may be from orthonormal, max |RᵀR − I|, and its
 /// bottom row from (0 0 0 1); a rotation must also have det R > 0.
 inline constexpr double kTransformOrthonormalityTolerance = 1e-6;
+/// The longest translation of a rig's transform [m] (and so no sum of them overflows).
+inline constexpr double kMaxRigOffset = 100.0;
 /// How far two routes to cam1's pose (T_cn_cnm1 and cam1's own T_cam_imu) may disagree,
 /// in position [m] and angle [rad].
 inline constexpr double kChainConsistencyTolerance = 1e-5;
@@ -46,7 +48,8 @@ Eigen::Matrix4d TransformMatrix(const RigidTransform& T);
 
 /// The transform of a 4×4 matrix; throws Error naming `field` (the file, the camera and
 /// the key) and the value unless its bottom row is (0 0 0 1) and its rotation orthonormal
-/// with det +1, within kTransformOrthonormalityTolerance, and every entry finite.
+/// with det +1, within kTransformOrthonormalityTolerance, its translation no longer than
+/// kMaxRigOffset, and every entry finite.
 RigidTransform TransformFromMatrix(const Eigen::Matrix4d& T, const std::string& field);
 
 /// A rig from the texts of a camchain and an IMU file (`*_source` names them in errors;

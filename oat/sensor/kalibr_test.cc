@@ -330,6 +330,8 @@ TEST(Kalibr, RefusesWhatItCannotKeepNamingFileCameraKeyAndValue) {
   ExpectRefused(
       Replace(good, "  - [0.0, 0.0, 0.0, 1.0]\n  cam_overlaps: [1]", "  cam_overlaps: [1]"), imu,
       {"camchain.yaml: cam0.T_cam_imu", "4x4"});
+  ExpectRefused(Replace(good, "0.0652229095355]", "1e300]"), imu,
+                {"camchain.yaml: cam0.T_cam_imu: the translation [1e+300", "within 100 m"});
   // An unknown camera model, an unknown distortion model.
   ExpectRefused(Replace(good, "camera_model: pinhole", "camera_model: omni"), imu,
                 {"camchain.yaml: cam0.camera_model = 'omni'", "pinhole", "eucm"});
