@@ -23,7 +23,8 @@ in its file, so the list cannot rot silently. Long studies run on the configurat
 SHORTENED, with fewer trials.
 
 Both files run, README.md first, in one fresh temporary directory that stands in for a
-checkout after `scripts/main.sh`: `configs/` is a copy of the repository's, and
+checkout after `scripts/main.sh`: `configs/` and `examples/kalibr/` are copies of the
+repository's, and
 `build/release/python` and `build/release/apps/oat/oat` are the build under test; `oat` on
 PATH is the build's program and PYTHONPATH the build's package. docs/python.md's last block
 analyses the `out/paper` the README's commands wrote.
@@ -153,6 +154,8 @@ def words(command):
 def prepare(source_dir, oat, package, work):
     """The working directory: the checkout's paths the docs name, on the build under test."""
     shutil.copytree(os.path.join(source_dir, "configs"), os.path.join(work, "configs"))
+    shutil.copytree(os.path.join(source_dir, "examples", "kalibr"),
+                    os.path.join(work, "examples", "kalibr"))
     for name, (trials, _) in SHORTENED.items():
         config = os.path.join(work, "configs", name)
         text = open(config).read()
