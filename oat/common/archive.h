@@ -236,8 +236,10 @@ class FieldValidator {
     for (int i = 0; i < N; ++i)
       CheckFinite(field + "[" + std::to_string(i) + "]", *packed.fields[i]);
   }
-  static void Check(const std::string& field, const Eigen::Quaterniond& q) {
-    for (int i = 0; i < 4; ++i) CheckFinite(field + "[" + std::to_string(i) + "]", q.coeffs()(i));
+  static void Check(const std::string& field, const Eigen::Quaterniond& q) {  // (x, y, z, w)
+    for (int i = 0; i < 4; ++i) {
+      CheckFinite(field + "[" + std::to_string(i) + "] (" + "xyzw"[i] + ")", q.coeffs()(i));
+    }
   }
   template <typename T, typename... C>
   static void Check(const std::string& field, const std::vector<T>& v, const C&... constraints) {

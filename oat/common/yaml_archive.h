@@ -142,8 +142,16 @@ class YamlReader {
     const Eigen::VectorXd values = yaml::ReadVector(n, field, N);
     for (int i = 0; i < N; ++i) *v->fields[i] = values(i);
   }
+  /// A quaternion is written (x, y, z, w); every message about one names the order.
   static void Read(const YAML::Node& n, const std::string& field, Eigen::Quaterniond* q, bool) {
-    q->coeffs() = yaml::ReadVector(n, field, 4);
+    if (!n.IsSequence() || n.size() != 4) {
+      throw Error(field + ": expected a quaternion [x, y, z, w] of 4 numbers" +
+                  (n.IsSequence() ? ", got " + std::to_string(n.size()) : std::string()));
+    }
+    for (int i = 0; i < 4; ++i) {
+      q->coeffs()[i] =
+          yaml::ReadDouble(n[i], field + "[" + std::to_string(i) + "] (" + "xyzw"[i] + ")");
+    }
   }
   template <typename T>
   static void Read(const YAML::Node& n, const std::string& field, std::vector<T>* v,

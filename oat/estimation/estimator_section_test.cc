@@ -185,7 +185,8 @@ TEST(EstimationConfigTest, BadEstimatorSectionsNameTheField) {
   EXPECT_THAT(error("prior: {position: 1e-300}"),
               HasSubstr("prior.position = 1e-300: must be in [1e-09, 10000]"));
   EXPECT_THAT(error("prior: {orientation: 100}"),
-              HasSubstr("prior.orientation = 100: must be in [1e-09, 10]"));
+              HasSubstr("prior.orientation = 100: must be <= pi/2 = 1.5707963267948966: an "
+                        "angle's standard deviation is in radians, not degrees"));
   EXPECT_THAT(error("propagation: {gap_policy: skip}"),
               HasSubstr("propagation.gap_policy = 'skip'"));
   EXPECT_THAT(error("update: {triangulation: {min_depth: -1}}"),

@@ -471,6 +471,21 @@ TEST(Kalibr, TheQuaternionOrderIsNamedInEveryMessageThatShowsOne) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("(x y z w)"), std::string::npos) << e.what();
   }
+  // Read from a file: a quaternion of three numbers, a NaN in one.
+  const std::string text = CalibrationToYaml(Calibration{}, YAML::Node());
+  for (const auto& [bad, part] :
+       {std::pair{std::string("q_IC: [0, 0, 1]"),
+                  std::string("extrinsics.true.q_IC: expected a quaternion [x, y, z, w] of 4 "
+                              "numbers, got 3")},
+        std::pair{std::string("q_IC: [0, 0, 0, .nan]"),
+                  std::string("extrinsics.true.q_IC[3] (w)")}}) {
+    try {
+      ParseCalibrationYaml(Replace(text, "q_IC: [0, 0, 0, 1]", bad), "calibration.yaml", nullptr);
+      ADD_FAILURE() << bad;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+    }
+  }
   RightCamera right;
   right.T_C0C1.q.coeffs() << 0, 0, 0, 2;
   try {
