@@ -27,6 +27,13 @@ strip() { grep -v -e '^#' -e '^  camchain:' -e '^  imu:' -e 'p_IC' -e 'q_IC' -e 
 if ! diff <(strip "$dir/euroc.yaml") <(strip "$dir/again.yaml") >"$dir/out"; then
   echo "FAIL: import, export, import changed the rig"; cat "$dir/out"; failures=$((failures + 1))
 fi
+# What Kalibr does not give comes from --base: a camera rate of 20 Hz and a pixel noise of 0.5.
+sed -e 's/^  rate: 10$/  rate: 20/' -e 's/^  pixel_noise: 1$/  pixel_noise: 0.5/' "$dir/euroc.yaml" > "$dir/base.yaml"
+check "import over a --base rig" \
+  "$oat" rig import --kalibr "$kalibr/camchain-imucam.yaml" "$kalibr/imu.yaml" --base "$dir/base.yaml" -o "$dir/based.yaml"
+for line in "  rate: 20" "  pixel_noise: 0.5" "  rate: 200"; do
+  grep -qxF "$line" "$dir/based.yaml" || { echo "FAIL: --base: no '$line'"; failures=$((failures + 1)); }
+done
 check "export the true extrinsic" \
   "$oat" rig export --kalibr "$dir/euroc.yaml" -o "$dir/true" --extrinsics true
 fails_with "--extrinsics names its choices" "--extrinsics = 'nominal': expected initial or true" \
