@@ -96,7 +96,7 @@ void AddRigCommand(CLI::App& app, const Context& context) {
   auto import_args = std::make_shared<RigArgs>();
   CLI::App* import = rig->add_subcommand(
       "import",
-      "A rig (calibration.yaml's layout, what --calibration reads) from Kalibr's camchain (or "
+      "A rig (calibration.yaml's layout, what --rig reads) from Kalibr's camchain (or "
       "OpenVINS's kalibr_imucam_chain.yaml) and IMU file. T_IC = cam0's T_cam_imu^-1 (or "
       "OpenVINS's T_imu_cam) is the user's best guess: extrinsics.initial (the planners' "
       "nominal, the estimators' start) and extrinsics.true alike. Camera rate, pixel noise, "

@@ -72,9 +72,13 @@ check "import the rectified pair" \
   "$oat" rig import --kalibr "$kalibr/camchain-rectified.yaml" "$kalibr/imu.yaml" -o "$dir/rect.yaml"
 check "metric --calibration --model landmarks on the rectified pair" \
   "$oat" metric "$dir/t.yaml" --calibration "$dir/rect.yaml" --model landmarks
+fails_with "the simulator refuses it through --rig too" "the simulator supports distortion model none" \
+  "$oat" simulate "$dir/t.yaml" --rig "$dir/euroc.yaml" --landmarks 20 -o "$dir/ds_euroc"
 as_simulation "$dir/rect.yaml" "$dir/rect_sim.yaml"
-check "simulate the rectified pair" \
-  "$oat" simulate "$dir/t.yaml" --config "$dir/rect_sim.yaml" --landmarks 20 -o "$dir/ds"
+check "simulate the rectified pair (--config)" \
+  "$oat" simulate "$dir/t.yaml" --config "$dir/rect_sim.yaml" --landmarks 20 -o "$dir/ds_config"
+check "simulate the rectified pair (--rig)" \
+  "$oat" simulate "$dir/t.yaml" --rig "$dir/rect.yaml" --landmarks 20 -o "$dir/ds"
 grep -qF "rostopic: /cam1/image_rect" "$dir/ds/calibration.yaml" || { echo "FAIL: the dataset keeps the rig's Kalibr keys"; failures=$((failures + 1)); }
 check "estimate it (MSCKF)" "$oat" estimate "$dir/ds" -o "$dir/est.csv"
 check "estimate it (batch)" "$oat" estimate "$dir/ds" --estimator batch -o "$dir/batch.csv"

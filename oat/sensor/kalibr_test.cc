@@ -480,7 +480,11 @@ TEST(Kalibr, TheQuaternionOrderIsNamedInEveryMessageThatShowsOne) {
         std::pair{std::string("q_IC: [0, 0, 0, .nan]"),
                   std::string("extrinsics.true.q_IC[3] (w)")}}) {
     try {
-      ParseCalibrationYaml(Replace(text, "q_IC: [0, 0, 0, 1]", bad), "calibration.yaml", nullptr);
+      const size_t at = text.find("q_IC: [");  // extrinsics.true's, the first
+      ASSERT_NE(at, std::string::npos);
+      std::string with = text;
+      with.replace(at, text.find(']', at) + 1 - at, bad);
+      ParseCalibrationYaml(with, "calibration.yaml", nullptr);
       ADD_FAILURE() << bad;
     } catch (const Error& e) {
       EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
