@@ -133,6 +133,33 @@ check "estimate with a rig" "$oat" estimate "$dir/ds30" --rig "$dir/rig30.yaml" 
 cp "$dir/out" "$dir/e30.out"
 check "the calibration in mm and degrees, the quaternion's order named" \
   grep -q "final q_IC .* (x y z w) (σ .* deg)" "$dir/e30.out"
+# The calibration's result as a rig: the final T_IC as the guess, its σ, and Kalibr's files.
+check "estimate writes the calibrated rig" "$oat" estimate "$dir/ds30" --rig "$dir/rig30.yaml" \
+  -o "$dir/e30b.csv" --calibrated "$dir/calibrated.yaml" --kalibr "$dir/calibrated"
+check "the calibrated rig is the last estimate, with its sigma" /usr/bin/python3 -c "
+import csv, math, sys, yaml
+rows = list(csv.DictReader(open(sys.argv[1])))
+rig = yaml.safe_load(open(sys.argv[2]))
+last = rows[-1]
+e = rig['extrinsics']
+assert e['initial']['p_IC'] == [float(last[k]) for k in ('picx', 'picy', 'picz')], e
+assert e[True] == e['initial'], e  # PyYAML reads the key true as a bool
+sigma = rig['metadata']['sigma_p_IC']
+cov = rig['metadata']['covariance_T_IC']
+assert all(abs(sigma[i] - math.sqrt(cov[i][i])) <= 1e-15 for i in range(3)), (sigma, cov)
+assert e['prior_std_p_IC'] == max(sigma), e
+assert rig['camera']['rate'] == 30, rig['camera']
+" "$dir/e30b.csv" "$dir/calibrated.yaml"
+check "the calibrated rig is a rig file" "$oat" metric "$dir/r3.yaml" --rig "$dir/calibrated.yaml"
+check "its Kalibr files import back" "$oat" rig import --kalibr "$dir/calibrated-camchain.yaml" \
+  "$dir/calibrated-imu.yaml" -o "$dir/reimported.yaml"
+check "to the same T_IC" /usr/bin/python3 -c "
+import sys, yaml
+a, b = (yaml.safe_load(open(p))['extrinsics']['initial'] for p in sys.argv[1:3])
+assert max(abs(x - y) for x, y in zip(a['p_IC'] + a['q_IC'], b['p_IC'] + b['q_IC'])) < 1e-12, (a, b)
+" "$dir/calibrated.yaml" "$dir/reimported.yaml"
+fails_with "--kalibr without --calibrated" "--kalibr PREFIX needs --calibrated FILE" \
+  "$oat" estimate "$dir/ds30" -o "$dir/x.csv" --kalibr "$dir/k"
 printf 'rig:\n  sensor: pose\n' > "$dir/rig_pose.yaml"
 fails_with "estimate with another sensor's rig" "rig_pose.yaml: sensor = pose, but the dataset holds stereo data" \
   "$oat" estimate "$dir/ds30" --rig "$dir/rig_pose.yaml" -o "$dir/x.csv"

@@ -16,12 +16,13 @@
 #include "oat/estimation/estimator.h"
 #include "oat/estimation/evaluation.h"
 #include "oat/sensor/dataset.h"
+#include "oat/sensor/kalibr.h"
 
 namespace oat::cli {
 namespace {
 
 struct EstimateArgs {
-  std::string dataset, output, config_path, rig;
+  std::string dataset, output, config_path, rig, calibrated, kalibr;
   std::string estimator = "filter";
   bool fixed_extrinsics = false;
 };
@@ -33,7 +34,19 @@ struct EvaluateArgs {
 void RunEstimate(EstimateArgs args, const Context& context) {
   PrepareOutputs(
       {{"dataset", args.dataset, true}, {"--config", args.config_path}, {"--rig", args.rig}},
-      {{"-o", &args.output, false, true}});
+      {{"-o", &args.output, false, true}, {"--calibrated", &args.calibrated, false, true, true}});
+  std::string camchain, imu;
+  if (!args.kalibr.empty()) {
+    if (args.calibrated.empty()) throw Error("--kalibr PREFIX needs --calibrated FILE");
+    camchain = args.kalibr + "-camchain.yaml";
+    imu = args.kalibr + "-imu.yaml";
+    PrepareOutputs(
+        {{"dataset", args.dataset, true}, {"--config", args.config_path}, {"--rig", args.rig}},
+        {{"-o", &args.output, false, true},
+         {"--calibrated", &args.calibrated, false, true},
+         {"--kalibr (camchain)", &camchain, false, true},
+         {"--kalibr (imu)", &imu}});
+  }
   estimation::EstimatorOptions options;
   if (!args.config_path.empty()) {
     const YAML::Node root = yaml::ParseFile(args.config_path);
@@ -102,6 +115,50 @@ void RunEstimate(EstimateArgs args, const Context& context) {
                 kRadToDeg * std::sqrt(last.covariance(20, 20)));
   }
   std::printf("wrote %s (%zu estimates)\n", args.output.c_str(), run.estimates.size());
+  if (!args.calibrated.empty()) {
+    if (run.estimates.empty()) throw Error("--calibrated: the estimator gave no estimate");
+    // The calibrated rig: the estimator's rig with the final T_IC as its best guess (initial
+    // and true, as an imported rig), its σ (the largest per axis) as the prior of the next
+    // use, and the per-axis σ and the 6 x 6 covariance in the metadata (docs/file_formats.md,
+    // "The rig").
+    const estimation::EstimateSample& last = run.estimates.back();
+    sensor::Calibration rig = dataset.calibration;
+    rig.T_IC_initial = {last.p_IC, last.q_IC.normalized()};
+    rig.T_IC_true = rig.T_IC_initial;
+    const Eigen::Matrix<double, 6, 6> P = last.covariance.bottomRightCorner<6, 6>();
+    const Eigen::Vector3d sigma_p = P.diagonal().head<3>().cwiseSqrt();
+    const Eigen::Vector3d sigma_q = P.diagonal().tail<3>().cwiseSqrt();
+    rig.prior_std_p_IC = sigma_p.maxCoeff();
+    rig.prior_std_q_IC = sigma_q.maxCoeff();
+    YAML::Node metadata;
+    metadata["generator"] = "oat estimate";
+    metadata["dataset"] = args.dataset;
+    metadata["estimator"] = name;
+    metadata["t"] = yaml::Number(last.t);
+    metadata["sigma_p_IC"] = yaml::VectorNode(sigma_p);  // [m], per axis of p_IC
+    metadata["sigma_q_IC"] =
+        yaml::VectorNode(sigma_q);  // [rad], per axis of the right perturbation
+    YAML::Node covariance(YAML::NodeType::Sequence);
+    for (int r = 0; r < 6; ++r) covariance.push_back(yaml::VectorNode(P.row(r).transpose()));
+    metadata["covariance_T_IC"] = covariance;  // p_IC then q_IC, SI
+    YAML::Node record;
+    record["dataset"] = args.dataset;
+    record["estimates"] = args.output;
+    const std::string text =
+        "# A rig calibrated by oat estimate: T_IC is the estimator's final estimate (as\n"
+        "# extrinsics.initial and .true), prior_std_* its largest sigma per axis; quaternions\n"
+        "# are (x, y, z, w).\n" +
+        sensor::CalibrationToYaml(rig, metadata);
+    WriteResultWithRecord(args.calibrated, text, context.command_line, record);
+    std::printf("wrote %s (the calibrated rig)\n", args.calibrated.c_str());
+    if (!args.kalibr.empty()) {
+      const sensor::KalibrFiles files = sensor::ExportKalibr(rig);
+      WriteResultWithRecord(camchain, files.camchain, context.command_line, record,
+                            {{imu, files.imu}});
+      std::printf("wrote %s and %s (Kalibr's files of the calibrated rig)\n", camchain.c_str(),
+                  imu.c_str());
+    }
+  }
 }
 
 void RunEvaluate(EvaluateArgs args, const Context& context) {
@@ -153,6 +210,12 @@ void AddEstimateCommands(CLI::App& app, const Context& context) {
                   "Estimate with this rig (noise, intrinsics, the T_IC guess and its prior) "
                   "instead of the dataset's calibration.yaml")
       ->check(CLI::ExistingFile);
+  cmd->add_option("--calibrated", est->calibrated,
+                  "Write the calibrated rig: the rig with the final T_IC and its sigma (what "
+                  "--rig reads)");
+  cmd->add_option("--kalibr", est->kalibr,
+                  "With --calibrated: also write it as Kalibr's PREFIX-camchain.yaml and "
+                  "PREFIX-imu.yaml");
   cmd->add_flag("--fixed-extrinsics", est->fixed_extrinsics, "Keep T_IC at its initial guess");
   cmd->add_option("-o,--output", est->output, "Estimates CSV to write")->required();
   cmd->callback([est, &context] { RunEstimate(*est, context); });

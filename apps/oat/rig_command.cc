@@ -24,11 +24,6 @@ struct RigArgs {
   std::string base, output, extrinsics = "initial";
 };
 
-sensor::Calibration ReadRig(const std::string& path) {
-  return sensor::ParseCalibrationYaml(ReadFile(path, limits::kMaxCalibrationFileBytes), path,
-                                      nullptr);
-}
-
 void RequireKalibr(const RigArgs& args, const char* command) {
   if (!args.kalibr) {
     throw Error(std::string("oat rig ") + command +
@@ -44,7 +39,8 @@ void RunImport(RigArgs args, const Context& context) {
   }
   PrepareOutputs({{"camchain", args.inputs[0]}, {"imu", args.inputs[1]}, {"--base", args.base}},
                  {{"-o", &args.output, false, true}});
-  const sensor::Calibration base = args.base.empty() ? sensor::Calibration{} : ReadRig(args.base);
+  const sensor::Calibration base =
+      args.base.empty() ? sensor::Calibration{} : sensor::ReadRigFile(args.base);
   const sensor::Calibration rig = sensor::ImportKalibrFiles(args.inputs[0], args.inputs[1], base);
   YAML::Node resolved;
   resolved["camchain"] = args.inputs[0];
@@ -77,7 +73,8 @@ void RunExport(RigArgs args, const Context& context) {
   } else {
     throw Error("--extrinsics = '" + args.extrinsics + "': expected initial or true");
   }
-  const sensor::KalibrFiles files = sensor::ExportKalibr(ReadRig(args.inputs[0]), which);
+  const sensor::KalibrFiles files =
+      sensor::ExportKalibr(sensor::ReadRigFile(args.inputs[0]), which);
   YAML::Node resolved;
   resolved["rig"] = args.inputs[0];
   resolved["extrinsics"] = args.extrinsics;
@@ -94,38 +91,38 @@ void AddRigCommand(CLI::App& app, const Context& context) {
   rig->require_subcommand(1);
 
   auto import_args = std::make_shared<RigArgs>();
-  CLI::App* import = rig->add_subcommand(
+  CLI::App* import_cmd = rig->add_subcommand(
       "import",
       "A rig (calibration.yaml's layout, what --rig reads) from Kalibr's camchain (or "
       "OpenVINS's kalibr_imucam_chain.yaml) and IMU file. T_IC = cam0's T_cam_imu^-1 (or "
       "OpenVINS's T_imu_cam) is the user's best guess: extrinsics.initial (the planners' "
       "nominal, the estimators' start) and extrinsics.true alike. Camera rate, pixel noise, "
       "pose sensor and prior sigma come from --base (else the defaults)");
-  import->add_flag("--kalibr", import_args->kalibr, "The inputs are Kalibr's files")->required();
-  import->add_option("files", import_args->inputs, "CAMCHAIN.yaml IMU.yaml")
+  import_cmd->add_flag("--kalibr", import_args->kalibr, "The inputs are Kalibr's files")
+      ->required();
+  import_cmd->add_option("files", import_args->inputs, "CAMCHAIN.yaml IMU.yaml")
       ->required()
       ->check(CLI::ExistingFile);
-  import
+  import_cmd
       ->add_option("--base", import_args->base,
                    "A rig (calibration.yaml) for what Kalibr does not give")
       ->check(CLI::ExistingFile);
-  import->add_option("-o,--output", import_args->output, "The rig file to write")->required();
-  import->callback([import_args, &context] { RunImport(*import_args, context);
-});
+  import_cmd->add_option("-o,--output", import_args->output, "The rig file to write")->required();
+  import_cmd->callback([import_args, &context] { RunImport(*import_args, context); });
 
-auto export_args = std::make_shared<RigArgs>();
-CLI::App* exp = rig->add_subcommand(
-    "export",
-    "Kalibr's files of a rig: PREFIX-camchain.yaml (cam0, cam1 with T_cam_imu = T_IC^-1, "
-    "cam1's T_cn_cnm1 = T_C0C1^-1) and PREFIX-imu.yaml (Kalibr's input imu.yaml)");
-exp->add_flag("--kalibr", export_args->kalibr, "Write Kalibr's files")->required();
-exp->add_option("rig", export_args->inputs, "The rig (calibration.yaml's layout)")
-    ->required()
-    ->check(CLI::ExistingFile);
-exp->add_option("-o,--output", export_args->output, "PREFIX of the two files")->required();
-exp->add_option("--extrinsics", export_args->extrinsics,
-                "Which T_IC to write: initial (default) or true");
-exp->callback([export_args, &context] { RunExport(*export_args, context); });
-}  // namespace oat::cli
+  auto export_args = std::make_shared<RigArgs>();
+  CLI::App* export_cmd = rig->add_subcommand(
+      "export",
+      "Kalibr's files of a rig: PREFIX-camchain.yaml (cam0, cam1 with T_cam_imu = T_IC^-1, "
+      "cam1's T_cn_cnm1 = T_C0C1^-1) and PREFIX-imu.yaml (Kalibr's input imu.yaml)");
+  export_cmd->add_flag("--kalibr", export_args->kalibr, "Write Kalibr's files")->required();
+  export_cmd->add_option("rig", export_args->inputs, "The rig (calibration.yaml's layout)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  export_cmd->add_option("-o,--output", export_args->output, "PREFIX of the two files")->required();
+  export_cmd->add_option("--extrinsics", export_args->extrinsics,
+                         "Which T_IC to write: initial (default) or true");
+  export_cmd->callback([export_args, &context] { RunExport(*export_args, context); });
+}
 
 }  // namespace oat::cli
