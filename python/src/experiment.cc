@@ -94,6 +94,7 @@ void BindExperiment(py::module_& m) {
         out["wall_time"] = summary.wall_time;
         out["failures"] = summary.failures;
         out["directory"] = output;
+        out["seed"] = options.seed;  // of the study, and so of its statistics' bootstraps
         out["report"] = (fs::path(output) / "report.md").string();
         out["summary_csv"] = (fs::path(output) / "summary.csv").string();
         return Namespace(out);
@@ -107,8 +108,9 @@ void BindExperiment(py::module_& m) {
       "4}). shard 'I/N' runs one slice; jobs threads (0: all cores); progress(done, total) is "
       "called as the study's steps finish (trajectories planned and runs flown; not at all "
       "when nothing is left to run). Failed runs are recorded, not raised: see `failed` and "
-      "`failures` in the returned namespace. Figures and statistics are not drawn: run "
-      "`python3 -m oat.study OUTPUT` on the folder. The GIL is released while it runs.");
+      "`failures` in the returned namespace, with the directory, the report's path and the "
+      "study's seed. This is the compiled study alone: oat.run_experiment, the package's, "
+      "also writes the statistics and figures. The GIL is released while it runs.");
   m.def(
       "merge_experiments",
       [](const py::iterable& source_paths, py::handle output_path) {
@@ -134,9 +136,15 @@ void BindExperiment(py::module_& m) {
           if (!existed) fs::remove(output, ec);  // only if still empty
           throw;
         }
+        py::gil_scoped_acquire acquire;
+        py::dict out;
+        out["directory"] = output;
+        out["seed"] = options.seed;
+        return Namespace(out);
       },
       py::arg("sources"), py::arg("output"),
-      "Merges shard folders of one study into `output`, as `oat experiment merge` does.");
+      "Merges shard folders of one study into `output`, as `oat experiment merge` does, and "
+      "returns a namespace of its directory and the study's seed.");
   m.def(
       "experiment_configuration",
       [](py::handle config, py::kwargs fields) {

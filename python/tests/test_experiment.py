@@ -22,6 +22,11 @@ def test_run_resume_shard_and_merge(cli, tmp_path):
     summary = oat.run_experiment(TINY, str(tmp_path / "py"), progress=lambda d, t: done.append((d, t)))
     assert (summary.runs, summary.failed, summary.skipped) == (4, 0, 0)
     assert done and done[-1][0] == done[-1][1]  # called to the end
+    # As the CLI (issue 30): the statistics and figures are written after the run.
+    assert (tmp_path / "py" / "statistics.csv").is_file()
+    assert (tmp_path / "py" / "figures" / "final_errors.png").is_file()
+    assert "<!-- oat-statistics:begin -->" in (tmp_path / "py" / "report.md").read_text()
+    assert summary.seed == 4
     again = oat.run_experiment(str(tmp_path / "tiny.yaml"), str(tmp_path / "py"))
     assert (again.runs, again.skipped) == (4, 4)  # resumed: nothing reruns
     cli("experiment", tmp_path / "tiny.yaml", "-o", tmp_path / "cli", "--no-figures",
@@ -35,8 +40,14 @@ def test_run_resume_shard_and_merge(cli, tmp_path):
                  "trajectories/trial_1/mma.yaml"):
         assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes()
     for i in (1, 2):
-        oat.run_experiment(study, str(tmp_path / f"s{i}"), shard=f"{i}/2", jobs=1)
-    oat.merge_experiments([str(tmp_path / "s1"), str(tmp_path / "s2")], str(tmp_path / "merged"))
+        oat.run_experiment(study, str(tmp_path / f"s{i}"), shard=f"{i}/2", jobs=1,
+                           statistics=False, figures=False)
+        assert not (tmp_path / f"s{i}" / "statistics.csv").exists()
+        assert not (tmp_path / f"s{i}" / "figures").exists()
+    merged = oat.merge_experiments([str(tmp_path / "s1"), str(tmp_path / "s2")],
+                                   str(tmp_path / "merged"), figures=False)
+    assert merged.seed == 4 and (tmp_path / "merged" / "statistics.csv").is_file()
+    assert not (tmp_path / "merged" / "figures").exists()
     assert ((tmp_path / "merged" / "runs/trial_1/mma_lm4.csv").read_bytes() ==
             (tmp_path / "py" / "runs/trial_1/mma_lm4.csv").read_bytes())
 
@@ -127,3 +138,16 @@ def test_a_path_with_a_nul_byte_is_refused(tmp_path):
     with pytest.raises(oat.Error, match=r"output = '.*x\\x00/\.\./y': the path holds a NUL byte"):
         oat.run_experiment(TINY, str(tmp_path / "x") + "\0/../y")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_failed_analysis_is_a_warning_not_an_error(tmp_path, monkeypatch):
+    # The study's numbers are written before its statistics: a missing scipy or matplotlib,
+    # or a failure, warns and names the command to run by hand, as `oat experiment` does.
+    import oat.study.__main__ as study_main
+
+    def broken(argv):
+        raise SystemExit("the figures need matplotlib (no module named matplotlib)")
+    monkeypatch.setattr(study_main, "main", broken)
+    with pytest.warns(RuntimeWarning, match=r"run python3 -m oat.study .* --seed 4"):
+        summary = oat.run_experiment(TINY, str(tmp_path / "w"), jobs=1)
+    assert summary.runs == 4 and (tmp_path / "w" / "summary.csv").is_file()

@@ -30,3 +30,55 @@ def block_slice(name):
     except ValueError:
         raise Error(f"block_slice: '{name}': expected one of {', '.join(STATE_BLOCKS)}") from None
     return slice(3 * i, 3 * i + 3)
+
+
+def _analyse(directory, seed, statistics, figures):
+    """The study's statistics and figures (`python3 -m oat.study`), as `oat experiment` writes
+    them after a run: a missing numpy, scipy, statsmodels or matplotlib, or a failure, is a
+    warning that names the command to run by hand, since every number is written already."""
+    if not statistics and not figures:
+        return
+    import warnings
+    argv = [str(directory), "--seed", str(seed)]
+    if not figures:
+        argv.append("--no-figures")
+    if not statistics:
+        argv.append("--no-statistics")
+    try:
+        from .study.__main__ import main
+        main(argv)
+    except (SystemExit, Exception) as e:  # noqa: BLE001 (the study's numbers are written)
+        warnings.warn(f"the study's statistics and figures were not written ({e}); run "
+                      f"python3 -m oat.study {' '.join(argv)}", RuntimeWarning, stacklevel=3)
+
+
+_compiled_run_experiment = run_experiment  # noqa: F405
+_compiled_merge_experiments = merge_experiments  # noqa: F405
+
+
+def run_experiment(config, output, shard="1/1", jobs=None, progress=None, statistics=True,
+                   figures=True, **sections):
+    """Runs (or resumes) a study into the folder `output`, as `oat experiment CONFIG -o
+    OUTPUT` does, and then, as it does too, writes its statistics (statistics.csv and the
+    statistics of report.md) and figures (figures/*.png, *.pdf) with oat.study, unless
+    statistics=False or figures=False.
+
+    """
+    summary = _compiled_run_experiment(config, output, shard=shard, jobs=jobs,
+                                       progress=progress, **sections)
+    _analyse(summary.directory, summary.seed, statistics, figures)
+    return summary
+
+
+def merge_experiments(sources, output, statistics=True, figures=True):
+    """Merges shard folders of one study into `output`, as `oat experiment merge` does, and
+    writes the merged study's statistics and figures unless told not to.
+
+    """
+    summary = _compiled_merge_experiments(sources, output)
+    _analyse(summary.directory, summary.seed, statistics, figures)
+    return summary
+
+
+run_experiment.__doc__ += _compiled_run_experiment.__doc__
+merge_experiments.__doc__ += _compiled_merge_experiments.__doc__
