@@ -121,38 +121,19 @@ void RunEstimate(EstimateArgs args, const Context& context) {
     // and true, as an imported rig), its σ (the largest per axis) as the prior of the next
     // use, and the per-axis σ and the 6 x 6 covariance in the metadata (docs/file_formats.md,
     // "The rig").
-    const estimation::EstimateSample& last = run.estimates.back();
-    sensor::Calibration rig = dataset.calibration;
-    rig.T_IC_initial = {last.p_IC, last.q_IC.normalized()};
-    rig.T_IC_true = rig.T_IC_initial;
-    const Eigen::Matrix<double, 6, 6> P = last.covariance.bottomRightCorner<6, 6>();
-    const Eigen::Vector3d sigma_p = P.diagonal().head<3>().cwiseSqrt();
-    const Eigen::Vector3d sigma_q = P.diagonal().tail<3>().cwiseSqrt();
-    rig.prior_std_p_IC = sigma_p.maxCoeff();
-    rig.prior_std_q_IC = sigma_q.maxCoeff();
-    YAML::Node metadata;
-    metadata["generator"] = "oat estimate";
-    metadata["dataset"] = args.dataset;
-    metadata["estimator"] = name;
-    metadata["t"] = yaml::Number(last.t);
-    metadata["sigma_p_IC"] = yaml::VectorNode(sigma_p);  // [m], per axis of p_IC
-    metadata["sigma_q_IC"] =
-        yaml::VectorNode(sigma_q);  // [rad], per axis of the right perturbation
-    YAML::Node covariance(YAML::NodeType::Sequence);
-    for (int r = 0; r < 6; ++r) covariance.push_back(yaml::VectorNode(P.row(r).transpose()));
-    metadata["covariance_T_IC"] = covariance;  // p_IC then q_IC, SI
+    const estimation::CalibratedRig calibrated =
+        estimation::Calibrate(dataset.calibration, run.estimates.back());
+    YAML::Node origin;
+    origin["dataset"] = args.dataset;
+    origin["estimator"] = name;
     YAML::Node record;
     record["dataset"] = args.dataset;
     record["estimates"] = args.output;
-    const std::string text =
-        "# A rig calibrated by oat estimate: T_IC is the estimator's final estimate (as\n"
-        "# extrinsics.initial and .true), prior_std_* its largest sigma per axis; quaternions\n"
-        "# are (x, y, z, w).\n" +
-        sensor::CalibrationToYaml(rig, metadata);
+    const std::string text = estimation::CalibratedRigText(calibrated, origin);
     WriteResultWithRecord(args.calibrated, text, context.command_line, record);
     std::printf("wrote %s (the calibrated rig)\n", args.calibrated.c_str());
     if (!args.kalibr.empty()) {
-      const sensor::KalibrFiles files = sensor::ExportKalibr(rig);
+      const sensor::KalibrFiles files = sensor::ExportKalibr(calibrated.rig);
       WriteResultWithRecord(camchain, files.camchain, context.command_line, record,
                             {{imu, files.imu}});
       std::printf("wrote %s and %s (Kalibr's files of the calibrated rig)\n", camchain.c_str(),

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "oat/common/error.h"
+#include "oat/common/yaml.h"
 
 namespace oat::estimation {
 
@@ -54,6 +55,42 @@ InitialState InitialStateFromGroundTruth(const sensor::Dataset& dataset) {
   x.imu.v_W = g.v_W;
   x.T_IC = dataset.calibration.T_IC_initial;
   return x;
+}
+
+CalibratedRig Calibrate(const sensor::Calibration& rig, const EstimateSample& estimate) {
+  CalibratedRig c;
+  c.t = estimate.t;
+  c.covariance = estimate.covariance.block<6, 6>(kOffsetPic, kOffsetPic);
+  if (!estimate.p_IC.allFinite() || !estimate.q_IC.coeffs().allFinite() ||
+      !c.covariance.allFinite()) {
+    throw Error("calibrated rig: the estimate at t = " + ToString(estimate.t) +
+                " has a non-finite T_IC or covariance");
+  }
+  c.sigma_p_IC = c.covariance.diagonal().head<3>().cwiseMax(0.0).cwiseSqrt();
+  c.sigma_q_IC = c.covariance.diagonal().tail<3>().cwiseMax(0.0).cwiseSqrt();
+  c.rig = rig;
+  c.rig.T_IC_initial = {estimate.p_IC, estimate.q_IC.normalized()};
+  c.rig.T_IC_true = c.rig.T_IC_initial;
+  c.rig.prior_std_p_IC = c.sigma_p_IC.maxCoeff();
+  c.rig.prior_std_q_IC = c.sigma_q_IC.maxCoeff();
+  return c;
+}
+
+std::string CalibratedRigText(const CalibratedRig& c, const YAML::Node& origin) {
+  YAML::Node metadata;
+  metadata["generator"] = "oat estimate";
+  for (const auto& entry : origin) metadata[entry.first.Scalar()] = entry.second;
+  metadata["t"] = yaml::Number(c.t);
+  metadata["sigma_p_IC"] = yaml::VectorNode(c.sigma_p_IC);  // [m] per axis
+  metadata["sigma_q_IC"] = yaml::VectorNode(c.sigma_q_IC);  // [rad] per axis
+  YAML::Node covariance(YAML::NodeType::Sequence);
+  for (int r = 0; r < 6; ++r)
+    covariance.push_back(yaml::VectorNode(c.covariance.row(r).transpose()));
+  metadata["covariance_T_IC"] = covariance;  // p_IC then q_IC, SI
+  return "# A rig calibrated by oat estimate (docs/file_formats.md, \"The calibrated rig\"): T_IC\n"
+         "# is the estimator's final estimate (as extrinsics.initial and .true), prior_std_* its\n"
+         "# largest sigma per axis; quaternions are (x, y, z, w).\n" +
+         sensor::CalibrationToYaml(c.rig, metadata);
 }
 
 }  // namespace oat::estimation

@@ -8,8 +8,11 @@
 ///
 /// the same order as oat/model/visual_inertial_model.h.
 
+#include <yaml-cpp/yaml.h>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <string>
 #include <vector>
 
 #include "oat/sensor/calibration.h"
@@ -69,5 +72,25 @@ sensor::GroundTruthSample InterpolateGroundTruth(
 /// calibration.T_IC_initial. Throws Error if the dataset has no ground truth, no
 /// exteroceptive measurement, or its first one is outside the ground truth's time range.
 InitialState InitialStateFromGroundTruth(const sensor::Dataset& dataset);
+
+/// A calibration's result as a rig (docs/file_formats.md, "The calibrated rig").
+struct CalibratedRig {
+  /// The estimator's rig with the estimate's T_IC as its best guess (T_IC_initial and
+  /// T_IC_true, as an imported rig) and its largest σ per axis as prior_std_p_IC / _q_IC.
+  sensor::Calibration rig;
+  double t = 0.0;                                        ///< the estimate's time [s]
+  Eigen::Vector3d sigma_p_IC = Eigen::Vector3d::Zero();  ///< [m] per axis
+  Eigen::Vector3d sigma_q_IC = Eigen::Vector3d::Zero();  ///< [rad] per axis
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();  ///< of T_IC, SI
+};
+
+/// The calibrated rig of `estimate` (an estimator's last) for `rig` (the one it estimated
+/// with). Throws Error if the estimate's T_IC or covariance is not finite.
+CalibratedRig Calibrate(const sensor::Calibration& rig, const EstimateSample& estimate);
+
+/// Its file: calibration.yaml's layout (what --rig reads), with `metadata:` holding
+/// `generator`, `t`, `sigma_p_IC`, `sigma_q_IC`, `covariance_T_IC` and the keys of `origin`
+/// (the dataset, the estimator).
+std::string CalibratedRigText(const CalibratedRig& calibrated, const YAML::Node& origin);
 
 }  // namespace oat::estimation

@@ -10,6 +10,7 @@
 #include "oat/common/file_io.h"
 #include "oat/common/random.h"
 #include "oat/common/so3.h"
+#include "oat/estimation/estimate.h"
 
 namespace oat::estimation {
 namespace {
@@ -171,6 +172,47 @@ TEST(EstimateIoTest, AnUnknownCovarianceIsWrittenAsEmptyCellsAndReadBackAsNan) {
   EXPECT_NE(ParseErrorOf(half).find("column 'P_0_0' is set but sigma_px is empty"),
             std::string::npos)
       << ParseErrorOf(half);
+}
+
+TEST(CalibratedRigTest, IsTheLastEstimateWithItsSigmaAndReadsBackAsARig) {
+  // A random SPD covariance; the rig keeps everything but T_IC and the prior, which become
+  // the estimate and its largest σ per axis; the file reads back (sensor::ReadRigFile's
+  // layout) to the same rig, and its metadata holds σ = sqrt(diag P) and P itself.
+  Random rng(5);
+  Eigen::Matrix<double, 21, 21> A;
+  for (int i = 0; i < 21; ++i) A.col(i) = rng.Gaussian<21>();
+  EstimateSample e;
+  e.t = 5.5;
+  e.p_IC = Eigen::Vector3d(0.1, -0.02, 0.003);
+  e.q_IC = Eigen::Quaterniond(0.5, -0.5, 0.5, -0.5) * QuaternionExp(Eigen::Vector3d(0.01, 0, 0));
+  e.covariance = 1e-6 * A * A.transpose();
+  sensor::Calibration rig;
+  rig.camera_rate = 30;
+  const CalibratedRig c = Calibrate(rig, e);
+  EXPECT_EQ(c.rig.camera_rate, 30);
+  EXPECT_EQ(c.rig.T_IC_initial.p, e.p_IC);
+  EXPECT_EQ(c.rig.T_IC_true.p, e.p_IC);
+  EXPECT_NEAR(c.rig.T_IC_initial.q.angularDistance(e.q_IC), 0.0, 1e-15);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_DOUBLE_EQ(c.sigma_p_IC[i], std::sqrt(e.covariance(15 + i, 15 + i)));
+    EXPECT_DOUBLE_EQ(c.sigma_q_IC[i], std::sqrt(e.covariance(18 + i, 18 + i)));
+  }
+  EXPECT_EQ(c.rig.prior_std_p_IC, c.sigma_p_IC.maxCoeff());
+  EXPECT_EQ(c.rig.prior_std_q_IC, c.sigma_q_IC.maxCoeff());
+  EXPECT_EQ(c.covariance, (e.covariance.block<6, 6>(15, 15)));
+  YAML::Node origin;
+  origin["dataset"] = "run7";
+  YAML::Node metadata;
+  const sensor::Calibration back =
+      sensor::ParseCalibrationYaml(CalibratedRigText(c, origin), "calibrated.yaml", &metadata);
+  EXPECT_EQ(back.T_IC_initial.p, c.rig.T_IC_initial.p);
+  EXPECT_EQ(back.T_IC_initial.q.coeffs(), c.rig.T_IC_initial.q.coeffs());
+  EXPECT_EQ(back.prior_std_q_IC, c.rig.prior_std_q_IC);
+  EXPECT_EQ(metadata["dataset"].Scalar(), "run7");
+  EXPECT_EQ(metadata["sigma_p_IC"][1].as<double>(), c.sigma_p_IC[1]);
+  EXPECT_EQ(metadata["covariance_T_IC"][2][4].as<double>(), c.covariance(2, 4));
+  e.covariance(16, 16) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(Calibrate(rig, e), Error);
 }
 
 }  // namespace

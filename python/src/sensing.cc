@@ -12,6 +12,7 @@
 #include "oat/estimation/estimator.h"
 #include "oat/estimation/evaluation.h"
 #include "oat/sensor/dataset.h"
+#include "oat/sensor/kalibr.h"
 #include "oat/sim/simulator.h"
 #include "python/src/options.h"
 
@@ -463,10 +464,66 @@ void BindEvaluation(py::module_& m) {
 
 }  // namespace
 
+void BindRigs(py::module_& m) {
+  m.def(
+      "import_kalibr",
+      [](py::handle camchain, py::handle imu, py::handle base) {
+        const std::string c = PathArg(camchain, "camchain");
+        const std::string i = PathArg(imu, "imu");
+        const sensor::Calibration b =
+            base.is_none() ? sensor::Calibration{} : ToOptions<sensor::Calibration>(base);
+        return sensor::ImportKalibrFiles(c, i, b);
+      },
+      py::arg("camchain"), py::arg("imu"), py::arg("base") = py::none(),
+      "A rig (Calibration) from Kalibr's camchain (or OpenVINS's kalibr_imucam_chain.yaml) "
+      "and IMU file, as `oat rig import --kalibr` reads them: T_IC = cam0's T_cam_imu^-1, as "
+      "extrinsics.initial and .true; what Kalibr does not give (camera rate, pixel noise, "
+      "prior sigma) from `base` (a Calibration or dict), else the defaults.");
+  m.def(
+      "export_kalibr",
+      [](py::handle rig, const std::string& extrinsics) {
+        const sensor::ExportedExtrinsics which =
+            extrinsics == "initial" ? sensor::ExportedExtrinsics::kInitial
+            : extrinsics == "true"
+                ? sensor::ExportedExtrinsics::kTrue
+                : throw Error("extrinsics = '" + extrinsics + "': expected initial or true");
+        const sensor::KalibrFiles files =
+            sensor::ExportKalibr(ToOptions<sensor::Calibration>(rig), which);
+        return py::make_tuple(files.camchain, files.imu);
+      },
+      py::arg("rig"), py::arg("extrinsics") = "initial",
+      "Kalibr's files of a rig, as `oat rig export --kalibr` writes them: (camchain text, imu "
+      "text), with T_cam_imu = T_IC^-1 of extrinsics.initial (or 'true').");
+  m.def(
+      "calibrated_rig",
+      [](const Estimates& estimates, py::handle rig) {
+        if (estimates.samples.empty()) throw Error("calibrated_rig: the estimates are empty");
+        const estimation::CalibratedRig c =
+            estimation::Calibrate(ToOptions<sensor::Calibration>(rig), estimates.samples.back());
+        YAML::Node origin;
+        origin["estimator"] = estimates.estimator;
+        py::dict out;
+        out["rig"] = py::cast(c.rig);
+        out["t"] = c.t;
+        out["sigma_p_IC"] = Eigen::Vector3d(c.sigma_p_IC);
+        out["sigma_q_IC"] = Eigen::Vector3d(c.sigma_q_IC);
+        out["covariance"] = Eigen::MatrixXd(c.covariance);
+        out["text"] = estimation::CalibratedRigText(c, origin);
+        return Namespace(out);
+      },
+      py::arg("estimates"), py::arg("rig"),
+      "The calibration's result as a rig, as `oat estimate --calibrated` writes it: `rig` (the "
+      "one estimated with, e.g. dataset.calibration) with the last estimate's T_IC as its "
+      "guess and its largest sigma per axis as the prior. A namespace of rig (a Calibration), "
+      "t [s], sigma_p_IC [m], sigma_q_IC [rad], covariance (6 x 6, p_IC then q_IC) and text "
+      "(the file, which --rig reads).");
+}
+
 void BindSensing(py::module_& m) {
   BindDataset(m);
   BindEstimates(m);
   BindEvaluation(m);
+  BindRigs(m);
 }
 
 }  // namespace oat::python

@@ -1,6 +1,7 @@
 """oat.optimize, oat.simulate, oat.estimate and oat.evaluate against the CLI's files, bit
 for bit; their errors; and the GIL released in long calls."""
 
+import os
 import threading
 import time
 
@@ -302,3 +303,39 @@ def test_every_remaining_attribute(simulated, tmp_path):
     t = oat.random_trajectory(seed=4)
     assert t.acceleration_cost > 0
     assert oat.Trajectory(np.tile([0.0, 0.0, 2.0, 0.0], (10, 1))).acceleration_cost == 0.0
+
+
+def test_a_new_users_rig_from_kalibr_end_to_end(tmp_path):
+    # Issue 30's done-when, in Python: Kalibr's two files -> a rig; the planner a user should
+    # fly (the landmark model's A-optimal p_IC) at random's own cost; its predicted sigma;
+    # the flight and the MSCKF on that rig; and the calibrated rig, which reads back.
+    source = os.environ["OAT_SOURCE_DIR"]
+    rig = oat.import_kalibr(os.path.join(source, "examples/kalibr/camchain-rectified.yaml"),
+                            os.path.join(source, "examples/kalibr/imu.yaml"),
+                            base={"camera": {"rate": 20}})
+    assert rig.imu["rate"] == 200 and rig.camera["rate"] == 20
+    observability = oat.ObservabilityOptions(
+        method="stochastic", model="landmarks", landmarks={"per_frame": 20},
+        metric={"kind": "a_optimal", "marginal": True}, selection=["p_IC"])
+    initial = oat.random_trajectory(seed=2)
+    plan, summary = oat.optimize(initial, method="stochastic", observability=observability,
+                                 rig=rig, accel_budget=initial.acceleration_cost,
+                                 solver={"max_iterations": 40})
+    assert summary.knot_acceleration_cost_final <= initial.acceleration_cost * (1 + 1e-6)
+    before = oat.predicted_std(initial, observability, rig=rig)
+    after = oat.predicted_std(plan, observability, rig=rig)
+    assert np.all(np.isfinite(after)) and after.max() < before.max()
+    dataset = oat.simulate(plan, seed=4, landmarks_per_frame=20, rig=rig)
+    assert dataset.tracking["saturated_steps"] == 0
+    estimates = oat.estimate(dataset)
+    calibrated = oat.calibrated_rig(estimates, dataset.calibration)
+    np.testing.assert_array_equal(calibrated.rig.extrinsics["initial"]["p_IC"],
+                                  estimates.p_IC[-1])
+    np.testing.assert_allclose(calibrated.sigma_p_IC ** 2, np.diag(calibrated.covariance)[:3])
+    (tmp_path / "calibrated.yaml").write_text(calibrated.text)
+    camchain, imu = oat.export_kalibr(calibrated.rig)
+    (tmp_path / "camchain.yaml").write_text(camchain)
+    (tmp_path / "imu.yaml").write_text(imu)
+    back = oat.import_kalibr(tmp_path / "camchain.yaml", tmp_path / "imu.yaml")
+    np.testing.assert_allclose(back.extrinsics["initial"]["p_IC"],
+                               calibrated.rig.extrinsics["initial"]["p_IC"], atol=1e-12)
