@@ -15,7 +15,7 @@ namespace oat::experiment {
 ExperimentOptions ReadExperimentOptions(const YAML::Node& root, const std::string& where) {
   yaml::CheckKeys(root, where,
                   {"experiment", "observability", "methods", "random_trajectory", "simulation",
-                   "estimator", "batch"});
+                   "rig", "estimator", "batch"});
   ExperimentOptions o;
   if (root["experiment"]) {
     // The experiment: section through ExperimentOptions' field list; the other sections
@@ -27,6 +27,20 @@ ExperimentOptions ReadExperimentOptions(const YAML::Node& root, const std::strin
   if (root["simulation"]) {
     o.simulation =
         ReadValidated(root["simulation"], yaml::Field(where, "simulation"), o.simulation);
+  }
+  if (const YAML::Node rig = root["rig"]) {
+    // The rig file's section (docs/file_formats.md, "The rig"): the simulated sensors, the
+    // true T_IC and its prior, which every trial's guess is drawn from. The same sections
+    // under simulation: are the older spelling; one study gives them once.
+    const YAML::Node simulation = root["simulation"];
+    for (const char* key : {"sensor", "imu", "camera", "pose_sensor", "extrinsics"}) {
+      if (simulation && simulation.IsMap() && simulation[key]) {
+        throw Error(yaml::Field(where, "rig") + ": the rig is given twice, here and as " +
+                    yaml::Field(yaml::Field(where, "simulation"), key) + "; give it once");
+      }
+    }
+    o.simulation.calibration =
+        ReadValidated(rig, yaml::Field(where, "rig"), o.simulation.calibration);
   }
   // The landmark model's depth range defaults to the simulated camera's (docs/experiment.md).
   ObservabilityOptions observability;

@@ -52,6 +52,50 @@ methods:
   EXPECT_EQ(o.observability.landmarks.min_depth, 3.0);
 }
 
+// Issue 30: a study takes the rig file's section, rig:, for the simulated sensors, the true
+// T_IC and the prior; it is the simulation's rig (and so every planner's), and the same study
+// as the older spelling under simulation:, so the resolved configuration is that one's.
+TEST(ExperimentConfigTest, TheRigSectionIsTheSimulatedRig) {
+  const experiment::ExperimentOptions o = Read(R"(
+experiment: {trials: 1}
+simulation: {landmarks_per_frame: 30}
+rig:
+  imu: {rate: 200}
+  camera: {rate: 30}
+  extrinsics: {true: {p_IC: [0.05, 0, 0]}, prior_std_p_IC: 0.02}
+methods:
+  - {name: random, planner: none}
+  - {name: det, planner: {method: deterministic}}
+)");
+  EXPECT_EQ(o.simulation.calibration.imu_rate, 200.0);
+  EXPECT_EQ(o.simulation.calibration.camera_rate, 30.0);
+  EXPECT_EQ(o.simulation.calibration.T_IC_true.p.x(), 0.05);
+  EXPECT_EQ(o.simulation.calibration.prior_std_p_IC, 0.02);
+  EXPECT_EQ(o.simulation.camera.landmarks_per_frame, 30);
+  const experiment::ExperimentOptions old = Read(R"(
+experiment: {trials: 1}
+simulation:
+  landmarks_per_frame: 30
+  imu: {rate: 200}
+  camera: {rate: 30}
+  extrinsics: {true: {p_IC: [0.05, 0, 0]}, prior_std_p_IC: 0.02}
+methods:
+  - {name: random, planner: none}
+  - {name: det, planner: {method: deterministic}}
+)");
+  EXPECT_EQ(yaml::Emit(experiment::ResolvedConfiguration(o)),
+            yaml::Emit(experiment::ResolvedConfiguration(old)));
+  try {
+    Read("simulation: {camera: {rate: 20}}\nrig: {imu: {rate: 200}}\n");
+    ADD_FAILURE() << "a rig given twice was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cfg.rig: the rig is given twice, here and as "
+                                         "cfg.simulation.camera; give it once"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(ExperimentConfigTest, TheBatchSectionDefaultsToTheEstimatorsSharedFields) {
   const experiment::ExperimentOptions o = Read(R"(
 experiment: {trials: 1, estimators: [msckf, batch]}
