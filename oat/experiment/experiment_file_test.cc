@@ -56,33 +56,22 @@ methods:
 // T_IC and the prior; it is the simulation's rig (and so every planner's), and the same study
 // as the older spelling under simulation:, so the resolved configuration is that one's.
 TEST(ExperimentConfigTest, TheRigSectionIsTheSimulatedRig) {
-  const experiment::ExperimentOptions o = Read(R"(
-experiment: {trials: 1}
-simulation: {landmarks_per_frame: 30}
-rig:
-  imu: {rate: 200}
-  camera: {rate: 30}
-  extrinsics: {true: {p_IC: [0.05, 0, 0]}, prior_std_p_IC: 0.02}
-methods:
-  - {name: random, planner: none}
-  - {name: det, planner: {method: deterministic}}
-)");
+  const std::string rig =
+      "  imu: {rate: 200}\n"
+      "  camera: {rate: 30}\n"
+      "  extrinsics: {true: {p_IC: [0.05, 0, 0]}, prior_std_p_IC: 0.02}\n";
+  const std::string methods =
+      "methods:\n  - {name: random, planner: none}\n"
+      "  - {name: det, planner: {method: deterministic}}\n";
+  const experiment::ExperimentOptions o = Read(
+      "experiment: {trials: 1}\nsimulation: {landmarks_per_frame: 30}\nrig:\n" + rig + methods);
   EXPECT_EQ(o.simulation.calibration.imu_rate, 200.0);
   EXPECT_EQ(o.simulation.calibration.camera_rate, 30.0);
   EXPECT_EQ(o.simulation.calibration.T_IC_true.p.x(), 0.05);
   EXPECT_EQ(o.simulation.calibration.prior_std_p_IC, 0.02);
   EXPECT_EQ(o.simulation.camera.landmarks_per_frame, 30);
-  const experiment::ExperimentOptions old = Read(R"(
-experiment: {trials: 1}
-simulation:
-  landmarks_per_frame: 30
-  imu: {rate: 200}
-  camera: {rate: 30}
-  extrinsics: {true: {p_IC: [0.05, 0, 0]}, prior_std_p_IC: 0.02}
-methods:
-  - {name: random, planner: none}
-  - {name: det, planner: {method: deterministic}}
-)");
+  const experiment::ExperimentOptions old =
+      Read("experiment: {trials: 1}\nsimulation:\n  landmarks_per_frame: 30\n" + rig + methods);
   EXPECT_EQ(yaml::Emit(experiment::ResolvedConfiguration(o)),
             yaml::Emit(experiment::ResolvedConfiguration(old)));
   try {
