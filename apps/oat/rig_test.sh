@@ -82,6 +82,28 @@ check "simulate the rectified pair (--rig)" \
 grep -qF "rostopic: /cam1/image_rect" "$dir/ds/calibration.yaml" || { echo "FAIL: the dataset keeps the rig's Kalibr keys"; failures=$((failures + 1)); }
 check "estimate it (MSCKF)" "$oat" estimate "$dir/ds" -o "$dir/est.csv"
 check "estimate it (batch)" "$oat" estimate "$dir/ds" --estimator batch -o "$dir/batch.csv"
+# A new user's rig end to end (issue 30): Kalibr's files -> plan the landmark model's A-optimal
+# p_IC at random's own cost -> predict -> fly -> estimate -> the calibrated rig, which reads back.
+"$oat" trajectory random --seed 5 -o "$dir/r5.yaml" >/dev/null
+check "plan for the imported rig at random's cost" \
+  "$oat" optimize --rig "$dir/rect.yaml" --method stochastic --model landmarks --landmarks 20 \
+  --metric a_optimal --marginal --select p_IC --accel-budget-factor 1 --init "$dir/r5.yaml" \
+  --max-iterations 40 -o "$dir/plan.yaml"
+sigma() { "$oat" metric "$1" --rig "$dir/rect.yaml" --predict --landmarks 20 --select p_IC |
+  sed -n 's/^  p_IC   x \([^ ]*\) mm  y \([^ ]*\) mm  z \([^ ]*\) mm$/\1 \2 \3/p'; }
+check "the plan predicts a smaller sigma of p_IC than random's" /usr/bin/python3 -c "
+import sys
+random, plan = ([float(x) for x in a.split()] for a in sys.argv[1:3])
+assert len(random) == 3 and len(plan) == 3 and max(plan) < max(random), (random, plan)
+" "$(sigma "$dir/r5.yaml")" "$(sigma "$dir/plan.yaml")"
+check "fly the plan with the rig" \
+  "$oat" simulate "$dir/plan.yaml" --rig "$dir/rect.yaml" --landmarks 20 --seed 2 -o "$dir/ds_plan"
+check "calibrate" "$oat" estimate "$dir/ds_plan" --rig "$dir/rect.yaml" -o "$dir/plan_est.csv" \
+  --calibrated "$dir/calibrated.yaml" --kalibr "$dir/calibrated"
+check "the calibrated rig is a rig file" "$oat" metric "$dir/plan.yaml" --rig "$dir/calibrated.yaml"
+check "and its Kalibr files import" "$oat" rig import --kalibr "$dir/calibrated-camchain.yaml" \
+  "$dir/calibrated-imu.yaml" -o "$dir/calibrated_back.yaml"
+
 # A dataset whose right camera differs from the left one: refused by the estimators.
 cp -r "$dir/ds" "$dir/ds_rot"
 sed -i 's/q_C0C1: \[0, 0, 0, 1\]/q_C0C1: [0.01, 0, 0, 0.99995]/' "$dir/ds_rot/calibration.yaml"
