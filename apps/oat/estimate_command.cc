@@ -78,6 +78,13 @@ void RunEstimate(EstimateArgs args, const Context& context) {
                   Clock(clock.elapsed()).c_str());
     clock.Print(line);
   };
+  options.progress = [&clock](double t, double t_end) {
+    if (!clock.Due()) return;
+    char line[120];
+    std::snprintf(line, sizeof(line), "filter: t = %.1f of %.1f s, %s", t, t_end,
+                  Clock(clock.elapsed()).c_str());
+    clock.Print(line);
+  };
   const estimation::EstimatorRun run = estimation::RunEstimator(dataset, options);
   clock.Finish();
   const bool stereo = run.mode == sensor::SensorMode::kStereo;

@@ -1,7 +1,7 @@
 #pragma once
 // Progress on stderr for the commands that run longer than a couple of seconds: redrawn in
 // place on a terminal, and in a log (stderr not a terminal) a line at least every 10 s, so
-// that a job's log says it is alive (docs/architecture.md, "Progress").
+// that a job's log says it is alive (docs/architecture.md §3, "Progress").
 
 #include <unistd.h>
 

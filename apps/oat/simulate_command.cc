@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "apps/oat/commands.h"
+#include "apps/oat/progress.h"
 #include "oat/common/run_record.h"
 #include "oat/common/yaml.h"
 #include "oat/common/yaml_archive.h"
@@ -54,7 +55,17 @@ void RunSimulate(SimulateArgs args, const Context& context) {
 
   const FlatTrajectory<double> trajectory = ReadTrajectoryFile(args.trajectory);
   sensor::CheckDatasetOutput(args.output, {"simulation.run.yaml"});  // before the flight
-  sim::SimulationResult result = sim::Simulate(trajectory, options);
+  // A minute-long flight at 400 landmarks per frame takes a while: its progress.
+  ProgressClock clock;
+  sim::SimulationResult result =
+      sim::Simulate(trajectory, options, [&clock](double flown, double duration) {
+        if (!clock.Due()) return;
+        char line[100];
+        std::snprintf(line, sizeof(line), "flying: %.1f of %.1f s, %s", flown, duration,
+                      Clock(clock.elapsed()).c_str());
+        clock.Print(line);
+      });
+  clock.Finish();
   const sim::TrackingSummary& t = result.tracking;
   std::printf(
       "flew %.3g s: tracking RMS %.3g m (max %.3g m), yaw RMS %.3g rad, rotor speeds %.0f-%.0f "

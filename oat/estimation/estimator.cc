@@ -40,18 +40,18 @@ EstimatorRun RunEstimator(const sensor::Dataset& dataset, const EstimatorOptions
     CheckBatchSensor(run.mode);  // before an MSCKF start would fail on pose data
     std::vector<EstimateSample> msckf;
     if (options.batch.initialisation == BatchInitialisation::kMsckf) {
-      msckf = RunMsckf(dataset, options.msckf, initial, &run.msckf);
+      msckf = RunMsckf(dataset, options.msckf, initial, &run.msckf, options.progress);
       run.warnings = run.msckf.warnings;
     }
     run.estimates = RunBatch(dataset, options.batch, initial, &run.batch, &msckf);
     run.report = run.batch.BriefReport();
     run.warnings.insert(run.warnings.end(), run.batch.warnings.begin(), run.batch.warnings.end());
   } else if (run.mode == sensor::SensorMode::kStereo) {
-    run.estimates = RunMsckf(dataset, options.msckf, initial, &run.msckf);
+    run.estimates = RunMsckf(dataset, options.msckf, initial, &run.msckf, options.progress);
     run.report = run.msckf.BriefReport();
     run.warnings = run.msckf.warnings;
   } else {
-    run.estimates = RunPoseEkf(dataset, options.pose_ekf, initial, &run.pose_ekf);
+    run.estimates = RunPoseEkf(dataset, options.pose_ekf, initial, &run.pose_ekf, options.progress);
     run.report = run.pose_ekf.BriefReport();
     run.warnings = run.pose_ekf.warnings;
   }

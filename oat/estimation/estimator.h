@@ -45,6 +45,9 @@ struct EstimatorOptions {
   MsckfOptions msckf;       ///< the filter for stereo datasets (and the batch's kMsckf start)
   PoseEkfOptions pose_ekf;  ///< the filter for pose datasets
   BatchOptions batch;       ///< with EstimatorKind::kBatch
+  /// The filters' progress (measurement time, last time), for a command's progress line;
+  /// not a field of the file (the batch's is batch.progress).
+  FilterProgress progress;
 
   /// Throws Error naming the field ("msckf.max_clones = 1: must be >= 2").
   void Validate() const;

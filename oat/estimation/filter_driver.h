@@ -27,6 +27,7 @@
 #include <cmath>
 #include <concepts>
 #include <cstddef>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -40,6 +41,10 @@
 #include "oat/sensor/measurements.h"
 
 namespace oat::estimation {
+
+/// Called as a filter takes each measurement: its time and the last measurement's [s], for a
+/// command's progress line. It must not throw.
+using FilterProgress = std::function<void(double t, double t_end)>;
 
 /// What every filter run reports; a filter's summary extends it with its updater's counts.
 struct FilterSummary {
@@ -111,8 +116,9 @@ class FilterDriver {
   /// Processes the measurements still waiting for IMU data.
   void Finish();
   /// Feeds `imu` and `measurements` merged in time order (an IMU sample before a measurement
-  /// at the same time), then Finish().
-  void Run(const std::vector<sensor::ImuSample>& imu, const std::vector<Measurement>& measurements);
+  /// at the same time), then Finish(). `progress` sees each measurement's time and the last's.
+  void Run(const std::vector<sensor::ImuSample>& imu, const std::vector<Measurement>& measurements,
+           const FilterProgress& progress = {});
 
   /// One estimate per processed measurement, in time order, after its update.
   const std::vector<EstimateSample>& estimates() const { return estimates_; }
@@ -147,9 +153,10 @@ std::vector<EstimateSample> RunFilter(const sensor::Dataset& dataset,
                                       const typename Filter::Options& options,
                                       const InitialState& initial,
                                       const std::vector<typename Filter::Measurement>& measurements,
-                                      typename Filter::Summary* summary) {
+                                      typename Filter::Summary* summary,
+                                      const FilterProgress& progress = {}) {
   Filter filter(dataset.calibration, options, initial);
-  filter.Run(dataset.imu, measurements);
+  filter.Run(dataset.imu, measurements, progress);
   if (summary != nullptr) *summary = filter.summary();
   return filter.estimates();
 }
@@ -222,13 +229,15 @@ void FilterDriver<Updater>::Finish() {
 
 template <MeasurementUpdater Updater>
 void FilterDriver<Updater>::Run(const std::vector<sensor::ImuSample>& imu,
-                                const std::vector<Measurement>& measurements) {
+                                const std::vector<Measurement>& measurements,
+                                const FilterProgress& progress) {
   std::size_t i = 0, k = 0;
   while (i < imu.size() || k < measurements.size()) {
     if (k == measurements.size() || (i < imu.size() && imu[i].t <= measurements[k].t)) {
       AddImu(imu[i++]);
     } else {
       AddMeasurement(measurements[k++]);
+      if (progress) progress(measurements[k - 1].t, measurements.back().t);
     }
   }
   Finish();

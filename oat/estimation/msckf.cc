@@ -132,11 +132,12 @@ void StereoFrameUpdater::Update(const sensor::FeatureFrame& frame, State* state,
 template class FilterDriver<StereoFrameUpdater>;
 
 std::vector<EstimateSample> RunMsckf(const sensor::Dataset& dataset, const MsckfOptions& options,
-                                     const InitialState& initial, MsckfSummary* summary) {
+                                     const InitialState& initial, MsckfSummary* summary,
+                                     const FilterProgress& progress) {
   CheckDatasetFor(dataset, sensor::SensorMode::kStereo, "MSCKF", "RunMsckf",
                   "use RunPoseEkf for pose data");
   sensor::CheckModelledCameras(dataset.calibration, "the MSCKF");
-  return RunFilter<Msckf>(dataset, options, initial, dataset.frames, summary);
+  return RunFilter<Msckf>(dataset, options, initial, dataset.frames, summary, progress);
 }
 
 }  // namespace oat::estimation

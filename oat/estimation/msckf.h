@@ -129,6 +129,7 @@ class Msckf : public FilterDriver<StereoFrameUpdater> {
 /// IMU sample before a frame at the same time). Throws Error for a pose-mode dataset, a
 /// dataset without IMU samples, or any bad value (see Msckf).
 std::vector<EstimateSample> RunMsckf(const sensor::Dataset& dataset, const MsckfOptions& options,
-                                     const InitialState& initial, MsckfSummary* summary = nullptr);
+                                     const InitialState& initial, MsckfSummary* summary = nullptr,
+                                     const FilterProgress& progress = {});
 
 }  // namespace oat::estimation

@@ -58,8 +58,15 @@ TEST(MsckfTest, StaysAtTheTruthWithNoiseFreeDataAndTrueExtrinsics) {
     MsckfOptions options;
     options.first_estimates_jacobians = fej;
     MsckfSummary summary;
-    const std::vector<EstimateSample> estimates =
-        RunMsckf(d, options, InitialStateFromGroundTruth(d), &summary);
+    // The progress hook (issue 30): once per frame, its time and the last frame's.
+    std::vector<double> seen;
+    const std::vector<EstimateSample> estimates = RunMsckf(
+        d, options, InitialStateFromGroundTruth(d), &summary, [&seen, &d](double t, double t_end) {
+          EXPECT_EQ(t_end, d.frames.back().t);
+          seen.push_back(t);
+        });
+    ASSERT_EQ(seen.size(), d.frames.size());
+    for (size_t i = 0; i < seen.size(); ++i) EXPECT_EQ(seen[i], d.frames[i].t);
     ASSERT_EQ(estimates.size(), d.frames.size());
     EXPECT_EQ(summary.measurements_processed, static_cast<long>(d.frames.size()));
     EXPECT_GT(summary.features_updated, 500);

@@ -109,10 +109,10 @@ template class FilterDriver<PoseUpdater>;
 
 std::vector<EstimateSample> RunPoseEkf(const sensor::Dataset& dataset,
                                        const PoseEkfOptions& options, const InitialState& initial,
-                                       PoseEkfSummary* summary) {
+                                       PoseEkfSummary* summary, const FilterProgress& progress) {
   CheckDatasetFor(dataset, sensor::SensorMode::kPose, "pose EKF", "RunPoseEkf",
                   "use RunMsckf for stereo data");
-  return RunFilter<PoseEkf>(dataset, options, initial, dataset.poses, summary);
+  return RunFilter<PoseEkf>(dataset, options, initial, dataset.poses, summary, progress);
 }
 
 }  // namespace oat::estimation

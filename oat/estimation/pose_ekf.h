@@ -110,6 +110,7 @@ class PoseEkf : public FilterDriver<PoseUpdater> {
 /// samples, or bad values.
 std::vector<EstimateSample> RunPoseEkf(const sensor::Dataset& dataset,
                                        const PoseEkfOptions& options, const InitialState& initial,
-                                       PoseEkfSummary* summary = nullptr);
+                                       PoseEkfSummary* summary = nullptr,
+                                       const FilterProgress& progress = {});
 
 }  // namespace oat::estimation

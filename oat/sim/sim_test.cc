@@ -189,7 +189,16 @@ TEST(Simulate, HoverAccelerometerReadsGravityAndBiasesWalk) {
   SimulationOptions options;
   options.initial_gyro_bias = {0.01, -0.02, 0.005};
   options.camera.landmarks_per_frame = 4;
-  const SimulationResult result = Simulate(Hover(4.0), options);
+  // The progress hook (issue 30): every 1000 physics steps, the time flown and the duration.
+  std::vector<std::pair<double, double>> seen;
+  const SimulationResult result =
+      Simulate(Hover(4.0), options,
+               [&seen](double flown, double duration) { seen.emplace_back(flown, duration); });
+  ASSERT_EQ(seen.size(), static_cast<size_t>(result.tracking.physics_steps / 1000 + 1));
+  for (size_t i = 0; i < seen.size(); ++i) {
+    EXPECT_NEAR(seen[i].first, 1000.0 * static_cast<double>(i) * 5e-4, 1e-9);
+    EXPECT_EQ(seen[i].second, 4.0);
+  }
   const sensor::Dataset& d = result.dataset;
   Eigen::Vector3d mean_accel = Eigen::Vector3d::Zero(), mean_gyro = Eigen::Vector3d::Zero();
   for (const sensor::ImuSample& s : d.imu) {

@@ -95,7 +95,7 @@ void SimulationOptions::Validate() const {
 }
 
 SimulationResult Simulate(const FlatTrajectory<double>& trajectory,
-                          const SimulationOptions& options) {
+                          const SimulationOptions& options, const SimulationProgress& progress) {
   options.Validate();
   sensor::CheckModelledCameras(options.calibration, "the simulator");  // before the flight
   QuadrotorVehicle vehicle(options.model_file);
@@ -191,6 +191,7 @@ SimulationResult Simulate(const FlatTrajectory<double>& trajectory,
   };
   for (long k = 0; k <= steps; ++k) {
     const double t = std::min(t0 + static_cast<double>(k) * dt, trajectory.t_end());
+    if (progress && k % 1000 == 0) progress(t - t0, trajectory.duration());
     const FlatOutputDerivatives<double> y = trajectory.FlatOutputsAt(t);
     const FlatState<double> desired = FlatnessMap(y);
     VehicleState state = vehicle.Kinematics();

@@ -20,6 +20,7 @@
 /// docs/simulation.md, "Sensor timing". Every random stream derives from `seed`.
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -134,11 +135,16 @@ ClockTime OnPhysicsClock(const char* field, long k, double rate, double timestep
 VehicleState InterpolateKinematics(const VehicleState& a, const VehicleState& b, double alpha,
                                    double timestep);
 
+/// Called every 1000 physics steps with the flown and the whole duration [s], for a
+/// command's progress line. It must not throw.
+using SimulationProgress = std::function<void(double flown, double duration)>;
+
 /// Flies `trajectory` from its t0 to its end. The vehicle starts in the plan's state at t0
 /// (position, attitude, velocity, body rates) with the rotors at the feed-forward speeds, so
 /// plans that do not start at rest are flown too. Throws Error for invalid options, or if
 /// the flatness map fails along the plan.
 SimulationResult Simulate(const FlatTrajectory<double>& trajectory,
-                          const SimulationOptions& options);
+                          const SimulationOptions& options,
+                          const SimulationProgress& progress = {});
 
 }  // namespace oat::sim
