@@ -53,8 +53,10 @@ void AddDefaultsCommand(CLI::App& app, const Context&) {
   cmd->add_option("section", *section, std::string("Only this section: ") + kSections);
   cmd->callback([section] {
     const YAML::Node all = Defaults();
+    // Every quaternion of every section is written (x, y, z, w), as every file holds it.
+    const char* header = "# oat defaults (docs/file_formats.md): quaternions are (x, y, z, w)\n";
     if (section->empty()) {
-      std::printf("%s\n", yaml::Emit(all).c_str());
+      std::printf("%s%s\n", header, yaml::Emit(all).c_str());
       return;
     }
     if (!all[*section]) {
@@ -62,7 +64,7 @@ void AddDefaultsCommand(CLI::App& app, const Context&) {
     }
     YAML::Node one;
     one[*section] = all[*section];
-    std::printf("%s\n", yaml::Emit(one).c_str());
+    std::printf("%s%s\n", header, yaml::Emit(one).c_str());
   });
 }
 

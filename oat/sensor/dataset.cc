@@ -214,7 +214,8 @@ std::string CalibrationToYaml(const Calibration& c, const YAML::Node& metadata) 
   root["format"] = kFormat;
   for (const auto& entry : WriteYaml(c)) root[entry.first.Scalar()] = entry.second;
   if (metadata && !metadata.IsNull()) root["metadata"] = metadata;
-  return "# OAT sensor dataset calibration (docs/file_formats.md)\n" + yaml::Emit(root);
+  return "# OAT sensor dataset calibration (docs/file_formats.md); quaternions are (x, y, z, w)\n" +
+         yaml::Emit(root);
 }
 
 Calibration ParseCalibrationYaml(const std::string& text, const std::string& source,

@@ -34,6 +34,9 @@ ALL_OPTIONS = [
 def test_defaults_are_the_cli_section(cli, section, cls):
     """to_yaml() of the defaults is, byte for byte, the section `oat defaults` prints."""
     printed = cli("defaults", section)
+    header = "# oat defaults (docs/file_formats.md): quaternions are (x, y, z, w)\n"
+    assert printed.startswith(header)
+    printed = printed[len(header):]
     assert printed.startswith(section + ":\n")
     body = textwrap.dedent(printed[len(section) + 2:])
     assert cls().to_yaml().strip() == body.strip()
