@@ -270,7 +270,8 @@ TEST(TrajectoryObjectiveTest, NoiseWeightingScalesTheOutputs) {
   options.weight_by_measurement_noise = true;
   sensor::Calibration rig = TestRig();
   rig.pose_position_noise = 0.1;
-  rig.pose_orientation_noise = 1e6;  // orientation outputs effectively ignored
+  // Any orientation σ (it must be an angle, at most π/2): tr over p_IC does not see it.
+  rig.pose_orientation_noise = 1.5;
   const double weighted =
       ObservabilityObjective(options, rig, {}, traj).Evaluate(traj.control_points());
   // tr over p_IC comes only from the position outputs, so it scales by 1 / σ_p².
