@@ -158,6 +158,21 @@ import sys, yaml
 a, b = (yaml.safe_load(open(p))['extrinsics']['initial'] for p in sys.argv[1:3])
 assert max(abs(x - y) for x, y in zip(a['p_IC'] + a['q_IC'], b['p_IC'] + b['q_IC'])) < 1e-12, (a, b)
 " "$dir/calibrated.yaml" "$dir/reimported.yaml"
+fails_with "an empty --kalibr prefix" "--kalibr = '': expected a PREFIX of file names" \
+  "$oat" estimate "$dir/ds30" -o "$dir/xc.csv" --calibrated "$dir/xc.yaml" --kalibr ""
+fails_with "a --kalibr folder, not a prefix" "--kalibr = '$dir/': expected a PREFIX" \
+  "$oat" estimate "$dir/ds30" -o "$dir/xc.csv" --calibrated "$dir/xc.yaml" --kalibr "$dir/"
+fails_with "a calibration with T_IC held fixed" "T_IC was held at its guess" \
+  "$oat" estimate "$dir/ds30" -o "$dir/xc.csv" --calibrated "$dir/xc.yaml" --fixed-extrinsics
+check "a refused calibration writes nothing" test ! -e "$dir/xc.csv" -a ! -e "$dir/xc.yaml"
+fails_with "--model pose with --landmarks" "--landmarks 10 is the landmark model's count; --model pose contradicts it" \
+  "$oat" metric "$dir/r3.yaml" --model pose --landmarks 10
+printf 'rig:\n  sensor: pose\n' > "$dir/rig_pose_metric.yaml"
+fails_with "the landmark model on a pose rig" "sensor = pose: the landmark model predicts a stereo camera's pixels" \
+  "$oat" metric "$dir/r3.yaml" --rig "$dir/rig_pose_metric.yaml" --landmarks 10
+printf 'rig:\n  camera: {width: 1000000000}\n' > "$dir/rig_wide.yaml"
+fails_with "an absurd image" "rig: camera.width = 1000000000: must be in [1, 65536]" \
+  "$oat" metric "$dir/r3.yaml" --rig "$dir/rig_wide.yaml"
 fails_with "--kalibr without --calibrated" "--kalibr PREFIX needs --calibrated FILE" \
   "$oat" estimate "$dir/ds30" -o "$dir/x.csv" --kalibr "$dir/k"
 printf 'rig:\n  sensor: pose\n' > "$dir/rig_pose.yaml"

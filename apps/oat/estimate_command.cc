@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include "apps/oat/commands.h"
 #include "apps/oat/progress.h"
@@ -23,6 +24,7 @@ namespace {
 
 struct EstimateArgs {
   std::string dataset, output, config_path, rig, calibrated, kalibr;
+  bool kalibr_given = false;
   std::string estimator = "filter";
   bool fixed_extrinsics = false;
 };
@@ -36,7 +38,11 @@ void RunEstimate(EstimateArgs args, const Context& context) {
       {{"dataset", args.dataset, true}, {"--config", args.config_path}, {"--rig", args.rig}},
       {{"-o", &args.output, false, true}, {"--calibrated", &args.calibrated, false, true, true}});
   std::string camchain, imu;
-  if (!args.kalibr.empty()) {
+  if (args.kalibr_given) {
+    if (args.kalibr.empty() || args.kalibr.back() == '/') {
+      throw Error("--kalibr = '" + args.kalibr +
+                  "': expected a PREFIX of file names (PREFIX-camchain.yaml, PREFIX-imu.yaml)");
+    }
     if (args.calibrated.empty()) throw Error("--kalibr PREFIX needs --calibrated FILE");
     camchain = args.kalibr + "-camchain.yaml";
     imu = args.kalibr + "-imu.yaml";
@@ -107,6 +113,13 @@ void RunEstimate(EstimateArgs args, const Context& context) {
     resolved["batch_solve"] = solve;
   }
   resolved["estimator"] = estimation::EstimatorSection(options, run.mode);
+  // The calibrated rig before anything is written: a calibration that calibrated nothing is
+  // refused with no file left behind.
+  std::optional<estimation::CalibratedRig> calibrated;
+  if (!args.calibrated.empty()) {
+    if (run.estimates.empty()) throw Error("--calibrated: the estimator gave no estimate");
+    calibrated = estimation::Calibrate(dataset.calibration, run.estimates.back());
+  }
   WriteResultWithRecord(args.output, estimation::EstimatesToCsv(run.estimates),
                         context.command_line, resolved);
   if (!run.estimates.empty()) {
@@ -122,25 +135,22 @@ void RunEstimate(EstimateArgs args, const Context& context) {
                 kRadToDeg * std::sqrt(last.covariance(20, 20)));
   }
   std::printf("wrote %s (%zu estimates)\n", args.output.c_str(), run.estimates.size());
-  if (!args.calibrated.empty()) {
-    if (run.estimates.empty()) throw Error("--calibrated: the estimator gave no estimate");
+  if (calibrated) {
     // The calibrated rig: the estimator's rig with the final T_IC as its best guess (initial
     // and true, as an imported rig), its σ (the largest per axis) as the prior of the next
     // use, and the per-axis σ and the 6 x 6 covariance in the metadata (docs/file_formats.md,
-    // "The rig").
-    const estimation::CalibratedRig calibrated =
-        estimation::Calibrate(dataset.calibration, run.estimates.back());
+    // "The calibrated rig").
     YAML::Node origin;
     origin["dataset"] = args.dataset;
     origin["estimator"] = name;
     YAML::Node record;
     record["dataset"] = args.dataset;
     record["estimates"] = args.output;
-    const std::string text = estimation::CalibratedRigText(calibrated, origin);
+    const std::string text = estimation::CalibratedRigText(*calibrated, origin);
     WriteResultWithRecord(args.calibrated, text, context.command_line, record);
     std::printf("wrote %s (the calibrated rig)\n", args.calibrated.c_str());
-    if (!args.kalibr.empty()) {
-      const sensor::KalibrFiles files = sensor::ExportKalibr(calibrated.rig);
+    if (args.kalibr_given) {
+      const sensor::KalibrFiles files = sensor::ExportKalibr(calibrated->rig);
       WriteResultWithRecord(camchain, files.camchain, context.command_line, record,
                             {{imu, files.imu}});
       std::printf("wrote %s and %s (Kalibr's files of the calibrated rig)\n", camchain.c_str(),
@@ -201,12 +211,15 @@ void AddEstimateCommands(CLI::App& app, const Context& context) {
   cmd->add_option("--calibrated", est->calibrated,
                   "Write the calibrated rig: the rig with the final T_IC and its sigma (what "
                   "--rig reads)");
-  cmd->add_option("--kalibr", est->kalibr,
-                  "With --calibrated: also write it as Kalibr's PREFIX-camchain.yaml and "
-                  "PREFIX-imu.yaml");
+  CLI::Option* kalibr = cmd->add_option("--kalibr", est->kalibr,
+                                        "With --calibrated: also write it as Kalibr's "
+                                        "PREFIX-camchain.yaml and PREFIX-imu.yaml");
   cmd->add_flag("--fixed-extrinsics", est->fixed_extrinsics, "Keep T_IC at its initial guess");
   cmd->add_option("-o,--output", est->output, "Estimates CSV to write")->required();
-  cmd->callback([est, &context] { RunEstimate(*est, context); });
+  cmd->callback([est, kalibr, &context] {
+    est->kalibr_given = kalibr->count() > 0;
+    RunEstimate(*est, context);
+  });
 
   auto eval = std::make_shared<EvaluateArgs>();
   CLI::App* ev = app.add_subcommand(

@@ -30,6 +30,11 @@ void ObservabilityFlags::Add(CLI::App* command) {
 void ObservabilityFlags::Apply(ObservabilityOptions* options) const {
   if (!metric.empty()) options->metric.kind = ParseMetricKind(metric, "--metric");
   if (!model.empty()) options->model = ParseEnum<ObservationModel>(model, "--model");
+  if (landmarks_opt->count() > 0 && !model.empty() &&
+      options->model != ObservationModel::kLandmarks) {
+    throw Error("--landmarks " + std::to_string(landmarks) +
+                " is the landmark model's count; --model " + model + " contradicts it");
+  }
   if (landmarks_opt->count() > 0) {
     options->model = ObservationModel::kLandmarks;
     options->landmarks.per_frame = landmarks;

@@ -68,6 +68,22 @@ CalibratedRig Calibrate(const sensor::Calibration& rig, const EstimateSample& es
   }
   c.sigma_p_IC = c.covariance.diagonal().head<3>().cwiseMax(0.0).cwiseSqrt();
   c.sigma_q_IC = c.covariance.diagonal().tail<3>().cwiseMax(0.0).cwiseSqrt();
+  // A rig that calibrated nothing is not a calibration: T_IC held fixed (σ = 0), or no
+  // measurement informed it (its σ still the prior's: no update, e.g. a rig that does not
+  // fit the data).
+  if (c.sigma_p_IC.maxCoeff() == 0.0 && c.sigma_q_IC.maxCoeff() == 0.0) {
+    throw Error(
+        "calibrated rig: T_IC was held at its guess (fixed extrinsics): nothing was "
+        "calibrated");
+  }
+  const double tolerance = 1.0 - 1e-9;
+  if ((c.sigma_p_IC.array() >= tolerance * rig.prior_std_p_IC).all() &&
+      (c.sigma_q_IC.array() >= tolerance * rig.prior_std_q_IC).all()) {
+    throw Error("calibrated rig: the estimate's sigma of T_IC is still its prior's (p_IC " +
+                ToString(rig.prior_std_p_IC) + " m, q_IC " + ToString(rig.prior_std_q_IC) +
+                " rad): no measurement informed it (did the filter update? does the rig fit "
+                "the data?)");
+  }
   c.rig = rig;
   c.rig.T_IC_initial = {estimate.p_IC, estimate.q_IC.normalized()};
   c.rig.T_IC_true = c.rig.T_IC_initial;

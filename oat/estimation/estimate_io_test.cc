@@ -211,6 +211,13 @@ TEST(CalibratedRigTest, IsTheLastEstimateWithItsSigmaAndReadsBackAsARig) {
   EXPECT_EQ(metadata["dataset"].Scalar(), "run7");
   EXPECT_EQ(metadata["sigma_p_IC"][1].as<double>(), c.sigma_p_IC[1]);
   EXPECT_EQ(metadata["covariance_T_IC"][2][4].as<double>(), c.covariance(2, 4));
+  // Nothing calibrated is refused: T_IC held fixed, or its σ still the prior's.
+  EstimateSample uninformed = e;
+  uninformed.covariance.block<6, 6>(15, 15).setZero();
+  EXPECT_THROW(Calibrate(rig, uninformed), Error);
+  uninformed.covariance.block<3, 3>(15, 15).diagonal().setConstant(std::pow(rig.prior_std_p_IC, 2));
+  uninformed.covariance.block<3, 3>(18, 18).diagonal().setConstant(std::pow(rig.prior_std_q_IC, 2));
+  EXPECT_THROW(Calibrate(rig, uninformed), Error);
   e.covariance(16, 16) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(Calibrate(rig, e), Error);
 }

@@ -188,7 +188,7 @@ TEST(OptionsArchive, ValidationNamesTheFieldPath) {
   EXPECT_EQ(error(planner).substr(0, 17), "limits.a_max[z] =");
   sensor::Calibration rig;
   rig.imu_rate = 0.0;
-  EXPECT_EQ(error(rig), "imu.rate = 0: must be > 0");
+  EXPECT_EQ(error(rig), "imu.rate = 0: must be in [0.01, 1e+05]");
   rig = {};
   rig.T_IC_true.q.coeffs() << 0, 0, 0, 2;
   EXPECT_EQ(error(rig),

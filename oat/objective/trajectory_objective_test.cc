@@ -351,8 +351,12 @@ TEST(TrajectoryObjectiveTest, BadOptionsNameTheField) {
   sensor::Calibration rig = TestRig();
   rig.imu_rate = 333.0;
   EXPECT_THAT(error(o, rig), ::testing::HasSubstr("imu.rate = 333"));
-  rig.imu_rate = 1.5e10;
+  rig.imu_rate = 1.5e10;  // refused by the rig itself (sensor::kMaxImuRate)
+  EXPECT_THAT(error(o, rig), ::testing::HasSubstr("imu.rate = 1.5e+10: must be in [0.01, 1e+05]"));
+  rig.imu_rate = 1e5;  // the highest rate a rig takes, over a 2 s window
+  o.window = 2.0;
   EXPECT_THAT(error(o, rig), ::testing::HasSubstr("more than 1e5 IMU steps"));
+  o.window = ObservabilityOptions{}.window;
   rig = TestRig();
   rig.camera_rate = 1e8;
   EXPECT_THAT(error(o, rig), ::testing::HasSubstr("camera.rate = 1e+08"));

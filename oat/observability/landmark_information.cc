@@ -322,6 +322,11 @@ LandmarkInformation::LandmarkInformation(const sensor::Calibration& rig,
                                          const LandmarkModelOptions& options, int order)
     : camera_(rig.camera), baseline_(rig.baseline), T_IC_(rig.T_IC_initial), order_(order) {
   options.Validate();
+  if (rig.mode != sensor::SensorMode::kStereo) {
+    throw Error("sensor = " + sensor::SensorModeName(rig.mode) +
+                ": the landmark model predicts a stereo camera's pixels; a pose-sensor rig "
+                "plans with the pose model (model: pose)");
+  }
   sensor::CheckModelledCameras(rig, "the planners' landmark model");
   if (!(rig.pixel_noise > 0.0) || !std::isfinite(rig.pixel_noise)) {
     ThrowFieldError("camera.pixel_noise", rig.pixel_noise,

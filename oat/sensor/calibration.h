@@ -53,6 +53,13 @@ struct RigidTransform {
 /// (z_C = x_I, x_C = −y_I; q_IC = (−½, ½, −½, ½) in the order x, y, z, w).
 RigidTransform DefaultExtrinsics();
 
+/// The plausible range of a rig's sizes (an absurd value, 1e9 px or 1e7 Hz, is refused where
+/// it is read, naming the field, rather than flown): image sides up to 65536 px, IMU rates
+/// to 100 kHz, camera rates to 10 kHz (the simulator's own bound, the physics rate, is
+/// lower), a rate of at least 0.01 Hz, a stereo baseline up to 10 m.
+inline constexpr double kMaxImageSide = 65536, kMaxImuRate = 1e5, kMaxCameraRate = 1e4,
+                        kMinRate = 0.01, kMaxBaseline = 10.0;
+
 /// Continuous-time IMU noise (RotorS' ADIS16448 defaults). A sample's white noise has
 /// standard deviation density/√Δt; a bias steps by random_walk·√Δt per sample.
 struct ImuNoise {
@@ -162,8 +169,8 @@ struct RightCamera {
 
   template <typename Archive>
   void Serialize(Archive* a) {
-    a->Visit("width", &camera.width, AtLeast{1});
-    a->Visit("height", &camera.height, AtLeast{1});
+    a->Visit("width", &camera.width, InRange{1, kMaxImageSide});
+    a->Visit("height", &camera.height, InRange{1, kMaxImageSide});
     Packed<4> intrinsics{{&camera.fx, &camera.fy, &camera.cx, &camera.cy}};
     a->Visit("intrinsics", &intrinsics);
     a->Visit("distortion", &distortion);
@@ -251,7 +258,7 @@ struct Calibration {
   template <typename Archive>
   void SerializeSensors(Archive* a) {
     a->Group("imu", [this](auto* g) {
-      g->Visit("rate", &imu_rate, Positive());
+      g->Visit("rate", &imu_rate, InRange{kMinRate, kMaxImuRate});
       g->Visit("gyro_noise_density", &imu_noise.gyro_noise_density, NonNegative());
       g->Visit("gyro_random_walk", &imu_noise.gyro_random_walk, NonNegative());
       g->Visit("accel_noise_density", &imu_noise.accel_noise_density, NonNegative());
@@ -259,12 +266,12 @@ struct Calibration {
       g->Visit("rostopic", &imu_rostopic);
     });
     a->Group("camera", [this](auto* g) {
-      g->Visit("rate", &camera_rate, Positive());
-      g->Visit("width", &camera.width, AtLeast{1});
-      g->Visit("height", &camera.height, AtLeast{1});
+      g->Visit("rate", &camera_rate, InRange{kMinRate, kMaxCameraRate});
+      g->Visit("width", &camera.width, InRange{1, kMaxImageSide});
+      g->Visit("height", &camera.height, InRange{1, kMaxImageSide});
       Packed<4> intrinsics{{&camera.fx, &camera.fy, &camera.cx, &camera.cy}};
       g->Visit("intrinsics", &intrinsics);
-      g->Visit("baseline", &baseline, NonNegative());
+      g->Visit("baseline", &baseline, InRange{0, kMaxBaseline});
       g->Visit("pixel_noise", &pixel_noise, NonNegative());
       g->Visit("model", &camera_model);
       g->Visit("distortion", &distortion);

@@ -610,7 +610,11 @@ TEST(StereoCameraTest, RejectsInvalidOptionsNamingTheField) {
 
 TEST(StereoCameraTest, ThrowsWhenNoLandmarkCanBeSpawned) {
   sensor::Calibration calibration = TestCalibration();
-  calibration.baseline = 1000.0;  // no point at 5–7 m is in both images
+  // A 10 px wide image sees 0.15 m at 7 m: with the cameras 1 m apart, no point at 5–7 m is
+  // in both images (a baseline above 10 m is refused by the rig itself).
+  calibration.camera.width = 10;
+  calibration.camera.cx = 5.0;
+  calibration.baseline = 1.0;
   StereoCameraSimulator camera(calibration, {.landmarks_per_frame = 4, .max_spawn_attempts = 50},
                                0);
   const std::string message = ErrorMessage(
