@@ -89,7 +89,7 @@ if [ "${OAT_SKIP_SANITIZERS:-0}" != 1 ]; then
 
   # Each parser's fuzz target for OAT_FUZZ_SECONDS (15 s) from its seed corpus, under the
   # same sanitizers; a crash leaves its input in build/sanitize/fuzz/ (fuzz/README.md).
-  phase "fuzz targets (4 parsers and journal recovery, 15 s each)"
+  phase "fuzz targets (5 parsers and journal recovery, 15 s each)"
   ctest --test-dir build/sanitize --output-on-failure --parallel "$jobs" -L fuzz
 fi
 phase ""
