@@ -173,6 +173,18 @@ fails_with "the landmark model on a pose rig" "sensor = pose: the landmark model
 printf 'rig:\n  camera: {width: 1000000000}\n' > "$dir/rig_wide.yaml"
 fails_with "an absurd image" "rig: camera.width = 1000000000: must be in [1, 65536]" \
   "$oat" metric "$dir/r3.yaml" --rig "$dir/rig_wide.yaml"
+fails_with "a budget factor below the least cost names the factor" \
+  "--accel-budget-factor 0.01 (accel_budget = the factor x the initial J_knot" \
+  "$oat" optimize --accel-budget-factor 0.01 --random-seed 3 --max-iterations 20 -o "$dir/x.yaml"
+: > "$dir/rig_empty.yaml"
+fails_with "an empty rig file" "rig_empty.yaml: expected a rig file: the section rig:" \
+  "$oat" metric "$dir/r3.yaml" --rig "$dir/rig_empty.yaml"
+printf 'experiment: {trials: 1, landmarks: [10]}\nrig: {sensor: pose}\nmethods:\n  - {name: random, planner: none}\n' \
+  > "$dir/study_pose.yaml"
+fails_with "a study of a pose-sensor rig, refused before it flies" \
+  "rig.sensor (simulation.sensor) = pose: a study flies the stereo camera" \
+  "$oat" experiment "$dir/study_pose.yaml" -o "$dir/study_pose"
+check "and nothing written" test ! -e "$dir/study_pose"
 fails_with "--kalibr without --calibrated" "--kalibr PREFIX needs --calibrated FILE" \
   "$oat" estimate "$dir/ds30" -o "$dir/x.csv" --kalibr "$dir/k"
 printf 'rig:\n  sensor: pose\n' > "$dir/rig_pose.yaml"

@@ -96,8 +96,18 @@ void RunOptimize(OptimizeArgs args, const Context& context) {
                   iteration, objective, violation, Clock(clock.elapsed()).c_str());
     clock.Print(line);
   };
-  const PlanResult plan =
-      PlanTrajectory(options, initial, rig, prior, args.verbose ? SolverProgress{} : progress);
+  const PlanResult plan = [&] {
+    try {
+      return PlanTrajectory(options, initial, rig, prior,
+                            args.verbose ? SolverProgress{} : progress);
+    } catch (const Error& e) {
+      if (args.factor_opt->count() == 0) throw;
+      // The budget the user typed as a factor: say which, and of what.
+      throw Error("--accel-budget-factor " + ToString(args.accel_budget_factor) +
+                  " (accel_budget = the factor x the initial J_knot " +
+                  ToString(KnotAccelerationCost(initial)) + " m^2/s^4): " + e.what());
+    }
+  }();
   clock.Finish();
   std::printf("%s: %s\n", std::string(PlannerMethodName(options.method)).c_str(),
               plan.solver.BriefReport().c_str());

@@ -140,6 +140,13 @@ bool ExperimentOptions::RunsBatch() const {
 
 void ExperimentOptions::Validate() const {
   if (trials < 1) ThrowFieldError("experiment.trials", trials, "must be >= 1");
+  if (simulation.calibration.mode != sensor::SensorMode::kStereo) {
+    // Refused before anything flies: every run is estimated by the MSCKF (and the batch).
+    throw Error(
+        "rig.sensor (simulation.sensor) = " + sensor::SensorModeName(simulation.calibration.mode) +
+        ": a study flies the stereo camera, which its estimators read; pose-sensor "
+        "flights are for oat simulate --sensor pose and oat estimate");
+  }
   if (landmark_levels.empty()) throw Error("experiment.landmarks: must list at least one level");
   std::set<int> levels;
   for (const int n : landmark_levels) {

@@ -261,6 +261,11 @@ Calibration ReadRigFile(const std::string& path) {
   const YAML::Node root = yaml::Parse(text, path);
   if (root.IsMap() && root["format"]) return ParseCalibrationYaml(text, path);
   const std::string where = path + ":";
+  if (!root.IsMap()) {
+    throw Error(path +
+                ": expected a rig file: the section rig: (oat defaults rig prints one) or "
+                "a dataset's calibration.yaml");
+  }
   yaml::CheckKeys(root, where, {"rig"});
   Calibration c;
   ReadYaml(yaml::Require(root, "rig", where), yaml::Field(where, "rig"), &c);
