@@ -41,4 +41,12 @@ void AddExperimentCommand(CLI::App& app, const Context& context);
 void AddDefaultsCommand(CLI::App& app, const Context& context);
 void AddRigCommand(CLI::App& app, const Context& context);
 
+/// The two files of a Kalibr export from their PREFIX (`oat rig export -o`, `oat estimate
+/// --kalibr`): PREFIX-camchain.yaml and PREFIX-imu.yaml. Error naming `flag` for an empty
+/// prefix or one that names a folder.
+struct KalibrPaths {
+  std::string camchain, imu;
+};
+KalibrPaths KalibrPathsOf(const std::string& prefix, const std::string& flag);
+
 }  // namespace oat::cli

@@ -34,25 +34,18 @@ struct EvaluateArgs {
 };
 
 void RunEstimate(EstimateArgs args, const Context& context) {
+  KalibrPaths kalibr;
+  std::vector<Output> outputs{{"-o", &args.output, false, true},
+                              {"--calibrated", &args.calibrated, false, true, true}};
+  if (args.kalibr_given) {
+    kalibr = KalibrPathsOf(args.kalibr, "--kalibr");
+    if (args.calibrated.empty()) throw Error("--kalibr PREFIX needs --calibrated FILE");
+    outputs.push_back({"--kalibr (camchain)", &kalibr.camchain, false, true});
+    outputs.push_back({"--kalibr (imu)", &kalibr.imu});
+  }
   PrepareOutputs(
       {{"dataset", args.dataset, true}, {"--config", args.config_path}, {"--rig", args.rig}},
-      {{"-o", &args.output, false, true}, {"--calibrated", &args.calibrated, false, true, true}});
-  std::string camchain, imu;
-  if (args.kalibr_given) {
-    if (args.kalibr.empty() || args.kalibr.back() == '/') {
-      throw Error("--kalibr = '" + args.kalibr +
-                  "': expected a PREFIX of file names (PREFIX-camchain.yaml, PREFIX-imu.yaml)");
-    }
-    if (args.calibrated.empty()) throw Error("--kalibr PREFIX needs --calibrated FILE");
-    camchain = args.kalibr + "-camchain.yaml";
-    imu = args.kalibr + "-imu.yaml";
-    PrepareOutputs(
-        {{"dataset", args.dataset, true}, {"--config", args.config_path}, {"--rig", args.rig}},
-        {{"-o", &args.output, false, true},
-         {"--calibrated", &args.calibrated, false, true},
-         {"--kalibr (camchain)", &camchain, false, true},
-         {"--kalibr (imu)", &imu}});
-  }
+      outputs);
   estimation::EstimatorOptions options;
   if (!args.config_path.empty()) {
     const YAML::Node root = yaml::ParseFile(args.config_path);
@@ -151,10 +144,10 @@ void RunEstimate(EstimateArgs args, const Context& context) {
     std::printf("wrote %s (the calibrated rig)\n", args.calibrated.c_str());
     if (args.kalibr_given) {
       const sensor::KalibrFiles files = sensor::ExportKalibr(calibrated->rig);
-      WriteResultWithRecord(camchain, files.camchain, context.command_line, record,
-                            {{imu, files.imu}});
-      std::printf("wrote %s and %s (Kalibr's files of the calibrated rig)\n", camchain.c_str(),
-                  imu.c_str());
+      WriteResultWithRecord(kalibr.camchain, files.camchain, context.command_line, record,
+                            {{kalibr.imu, files.imu}});
+      std::printf("wrote %s and %s (Kalibr's files of the calibrated rig)\n",
+                  kalibr.camchain.c_str(), kalibr.imu.c_str());
     }
   }
 }

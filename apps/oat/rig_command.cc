@@ -60,9 +60,7 @@ void RunExport(RigArgs args, const Context& context) {
     throw Error("oat rig export --kalibr: expected one rig file; got " +
                 std::to_string(args.inputs.size()));
   }
-  if (args.output.empty()) throw Error("oat rig export: -o PREFIX is required");
-  std::string camchain = args.output + "-camchain.yaml";
-  std::string imu = args.output + "-imu.yaml";
+  auto [camchain, imu] = KalibrPathsOf(args.output, "-o");
   PrepareOutputs({{"rig", args.inputs[0]}},
                  {{"-o (camchain)", &camchain, false, true}, {"-o (imu)", &imu}});
   sensor::ExportedExtrinsics which;
@@ -85,6 +83,14 @@ void RunExport(RigArgs args, const Context& context) {
 }
 
 }  // namespace
+
+KalibrPaths KalibrPathsOf(const std::string& prefix, const std::string& flag) {
+  if (prefix.empty() || prefix.back() == '/') {
+    throw Error(flag + " = '" + prefix +
+                "': expected a PREFIX of file names (PREFIX-camchain.yaml, PREFIX-imu.yaml)");
+  }
+  return {prefix + "-camchain.yaml", prefix + "-imu.yaml"};
+}
 
 void AddRigCommand(CLI::App& app, const Context& context) {
   CLI::App* rig = app.add_subcommand("rig", "Import a sensor rig from Kalibr, export one to it");

@@ -30,6 +30,19 @@ inline std::string FormatShortest(double value) {
   return out;
 }
 
+/// "[a b c]": a vector's entries (anything with size() and operator[], an Eigen vector among
+/// them) in their shortest exact forms, for messages.
+template <typename Vector>
+std::string FormatVector(const Vector& v) {
+  std::string out = "[";
+  for (decltype(v.size()) i = 0; i < v.size(); ++i) {
+    if (i > 0) out += ' ';
+    AppendShortest(&out, static_cast<double>(v[i]));
+  }
+  out += ']';
+  return out;
+}
+
 /// Appends `values` in their shortest exact forms, separated by `separator`, then a newline:
 /// one row of a CSV (',') or whitespace-separated (' ') file.
 inline void AppendShortestRow(std::string* out, std::initializer_list<double> values,

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "oat/common/error.h"
+#include "oat/common/format.h"
 #include "oat/common/so3.h"
 
 namespace oat::sensor {
@@ -64,25 +65,15 @@ void RightCamera::Validate() const {
 
 namespace {
 
-std::string Vector(const Eigen::VectorXd& v) {
-  std::string out = "[";
-  for (int i = 0; i < v.size(); ++i) {
-    if (i > 0) out += ' ';
-    out += ToString(v[i]);
-  }
-  out += ']';
-  return out;
-}
-
 std::string Intrinsics(const PinholeCamera& c) {
-  return Vector(Eigen::Vector4d(c.fx, c.fy, c.cx, c.cy)) + " (" + std::to_string(c.width) + " x " +
-         std::to_string(c.height) + " px)";
+  return FormatVector(Eigen::Vector4d(c.fx, c.fy, c.cx, c.cy)) + " (" + std::to_string(c.width) +
+         " x " + std::to_string(c.height) + " px)";
 }
 
 void CheckNoDistortion(const std::string& field, const std::optional<Distortion>& d,
                        std::string_view user) {
   if (!d || d->IsIdentity()) return;
-  throw Error(field + " = " + std::string(EnumName(d->model)) + " " + Vector(d->coeffs) +
+  throw Error(field + " = " + std::string(EnumName(d->model)) + " " + FormatVector(d->coeffs) +
               ": lens distortion is read and kept but not yet simulated or undistorted "
               "(issue 31); " +
               std::string(user) +
@@ -114,8 +105,8 @@ void CheckModelledCameras(const Calibration& rig, std::string_view user) {
   const double angle = RotationAngle(Eigen::Quaterniond::Identity(), T.q);
   if (std::abs(T.p.y()) > kStereoOffsetTolerance || std::abs(T.p.z()) > kStereoOffsetTolerance ||
       angle > kStereoRotationTolerance) {
-    throw Error("camera.right: T_C0C1 = p_C0C1 " + Vector(T.p) + " m, q_C0C1 (x y z w) " +
-                Vector(T.q.coeffs()) + " (rotation " + ToString(angle) +
+    throw Error("camera.right: T_C0C1 = p_C0C1 " + FormatVector(T.p) + " m, q_C0C1 (x y z w) " +
+                FormatVector(T.q.coeffs()) + " (rotation " + ToString(angle) +
                 " rad): " + std::string(user) +
                 " models the right camera at (baseline, 0, 0) in the left one with the same "
                 "orientation (y, z within 1e-6 m, rotation within 1e-6 rad); use a rectified "

@@ -17,16 +17,6 @@
 namespace oat::sensor {
 namespace {
 
-std::string Row(const Eigen::VectorXd& v) {
-  std::string out = "[";
-  for (int i = 0; i < v.size(); ++i) {
-    if (i > 0) out += ' ';
-    out += ToString(v[i]);
-  }
-  out += ']';
-  return out;
-}
-
 // ---------------------------------------------------------------------------------------
 // Reading.
 
@@ -150,7 +140,7 @@ KalibrCamera ReadCamera(const YAML::Node& root, const std::string& where, int in
     if (!coeffs) throw Error(coeffs_field + ": missing required key");
     c.distortion.coeffs = yaml::ReadVector(*coeffs, coeffs_field, 4);
     if (c.distortion.model == DistortionModel::kNone && !c.distortion.coeffs.isZero(0.0)) {
-      throw Error(coeffs_field + " = " + Row(c.distortion.coeffs) +
+      throw Error(coeffs_field + " = " + FormatVector(c.distortion.coeffs) +
                   ": must be zeros (or empty) with distortion_model none");
     }
   }
@@ -293,7 +283,7 @@ void ReadImu(const std::string& text, const std::string& source, Calibration* ri
       const std::string field = yaml::Field(where, "T_i_b");
       const Eigen::Matrix4d M = ReadMatrix4(*T, field);
       if (!(M - Eigen::Matrix4d::Identity()).isZero(kTransformOrthonormalityTolerance)) {
-        throw Error(field + " = " + Row(M.row(0).transpose()) +
+        throw Error(field + " = " + FormatVector(M.row(0).transpose()) +
                     " ...: must be the identity "
                     "(within 1e-6): OAT's body frame is the IMU's");
       }
@@ -316,7 +306,7 @@ void ReadImu(const std::string& text, const std::string& source, Calibration* ri
                                            ? Eigen::Matrix3d(Eigen::Matrix3d::Zero())
                                            : Eigen::Matrix3d(Eigen::Matrix3d::Identity());
       if (!(M - expected).isZero(kTransformOrthonormalityTolerance)) {
-        throw Error(field + " = " + Row(M.row(0).transpose()) + " ...: must be " +
+        throw Error(field + " = " + FormatVector(M.row(0).transpose()) + " ...: must be " +
                     (std::string_view(key) == "Tg" ? "zero" : "the identity") +
                     " (within 1e-6): IMU intrinsics (scale, misalignment, g-sensitivity) are "
                     "not modelled");
@@ -403,14 +393,14 @@ RigidTransform TransformFromMatrix(const Eigen::Matrix4d& T, const std::string& 
   }
   const Eigen::Vector4d bottom = T.row(3).transpose();
   if (!(bottom - Eigen::Vector4d(0, 0, 0, 1)).isZero(kTransformOrthonormalityTolerance)) {
-    throw Error(field + "[3] = " + Row(bottom) +
+    throw Error(field + "[3] = " + FormatVector(bottom) +
                 ": the bottom row of a homogeneous transform must be [0 0 0 1]");
   }
   const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
   const double error = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (!(error <= kTransformOrthonormalityTolerance)) {
-    throw Error(field + ": the rotation (rows " + Row(R.row(0).transpose()) + ", " +
-                Row(R.row(1).transpose()) + ", " + Row(R.row(2).transpose()) +
+    throw Error(field + ": the rotation (rows " + FormatVector(R.row(0).transpose()) + ", " +
+                FormatVector(R.row(1).transpose()) + ", " + FormatVector(R.row(2).transpose()) +
                 ") is not orthonormal: max |R^T R - I| = " + ToString(error) +
                 " (tolerance 1e-06)");
   }
@@ -420,7 +410,7 @@ RigidTransform TransformFromMatrix(const Eigen::Matrix4d& T, const std::string& 
   }
   const double offset = T.topRightCorner<3, 1>().norm();
   if (!(offset <= kMaxRigOffset)) {
-    throw Error(field + ": the translation " + Row(T.topRightCorner<3, 1>()) + " is " +
+    throw Error(field + ": the translation " + FormatVector(T.topRightCorner<3, 1>()) + " is " +
                 ToString(offset) + " m long: a rig's sensors lie within 100 m of each other");
   }
   RigidTransform out;
