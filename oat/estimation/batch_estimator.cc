@@ -576,11 +576,11 @@ void SolveProblem(const BatchOptions& options, BatchProblem* problem, BatchSumma
   }
 }
 
-std::vector<Matrix21d> ComputeCovariances(const BatchOptions& options, Parameters* params,
-                                          BatchProblem* problem, BatchSummary* summary) {
+std::vector<EstimateCovariance> ComputeCovariances(const BatchOptions& options, Parameters* params,
+                                                   BatchProblem* problem, BatchSummary* summary) {
   const int n = params->frames();
   double* const extrinsic = params->extrinsic();
-  std::vector<Matrix21d> covariances(static_cast<size_t>(n), Matrix21d::Zero());
+  std::vector<EstimateCovariance> covariances(static_cast<size_t>(n), EstimateCovariance::Zero());
   summary->covariance = options.covariance ? BatchCovariance::kComputed : BatchCovariance::kSkipped;
   if (!options.covariance) return covariances;
   const auto covariance_start = Clock::now();
@@ -611,7 +611,8 @@ std::vector<Matrix21d> ComputeCovariances(const BatchOptions& options, Parameter
         "matrix of " +
         std::to_string(n) +
         " frames): the estimates are written with every covariance entry NaN (σ unknown)");
-    for (Matrix21d& P : covariances) P.setConstant(std::numeric_limits<double>::quiet_NaN());
+    for (EstimateCovariance& P : covariances)
+      P.setConstant(std::numeric_limits<double>::quiet_NaN());
   } else {
     Eigen::Matrix<double, 6, 6, Eigen::RowMajor> extrinsic_cov =
         Eigen::Matrix<double, 6, 6, Eigen::RowMajor>::Zero();
@@ -627,7 +628,7 @@ std::vector<Matrix21d> ComputeCovariances(const BatchOptions& options, Parameter
       covariance.GetCovarianceBlockInTangentSpace(pose, pose, pp.data());
       covariance.GetCovarianceBlockInTangentSpace(pose, sb, ps.data());
       covariance.GetCovarianceBlockInTangentSpace(sb, sb, ss.data());
-      Matrix21d& P = covariances[static_cast<size_t>(k)];
+      EstimateCovariance& P = covariances[static_cast<size_t>(k)];
       P.block<6, 6>(0, 0) = pp;
       P.block<6, 9>(0, 6) = ps;
       P.block<9, 6>(6, 0) = ps.transpose();
@@ -652,7 +653,7 @@ std::vector<Matrix21d> ComputeCovariances(const BatchOptions& options, Parameter
 
 std::vector<EstimateSample> ExtractEstimates(const std::vector<const sensor::FeatureFrame*>& frames,
                                              Parameters* params,
-                                             const std::vector<Matrix21d>& covariances,
+                                             const std::vector<EstimateCovariance>& covariances,
                                              BatchCovariance covariance) {
   std::vector<EstimateSample> estimates(frames.size());
   const Eigen::Vector3d p_IC = PositionOf(params->extrinsic());
@@ -713,7 +714,7 @@ std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const Batch
   summary.observations = batch::AddReprojections(tracks, landmarks, rig, &params, &problem);
 
   batch::SolveProblem(options, &problem, &summary);
-  const std::vector<Matrix21d> covariances =
+  const std::vector<EstimateCovariance> covariances =
       batch::ComputeCovariances(options, &params, &problem, &summary);
   std::vector<EstimateSample> estimates =
       batch::ExtractEstimates(frames, &params, covariances, summary.covariance);

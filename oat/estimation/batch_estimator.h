@@ -128,6 +128,11 @@ namespace oat::estimation {
 struct BatchOptions {
   /// Estimate T_IC; off: T_IC is held at its initial value (and reported with zero σ).
   bool calibrate_extrinsics = true;
+  /// Estimate the camera–IMU time offset t_d (Qin & Shen 2018; docs/math.md §10), shared
+  /// with the MSCKF. Off (and absent, the default): t_d is held at the rig's
+  /// camera.timeshift_cam_imu (0 without one).
+  std::optional<bool> calibrate_time_offset;
+  bool CalibratesTimeOffset() const { return calibrate_time_offset.value_or(false); }
   BatchInitialisation initialisation = BatchInitialisation::kImu;
   /// The pixel σ assumed is calibration.pixel_noise times this (each pixel's σ_i then
   /// follows from its undistortion and blur, feature_model.h).
@@ -176,6 +181,7 @@ struct BatchOptions {
   template <typename Archive>
   void Serialize(Archive* a) {
     a->Visit("calibrate_extrinsics", &calibrate_extrinsics);
+    a->Visit("calibrate_time_offset", &calibrate_time_offset);
     a->Visit("initialisation", &initialisation);
     a->Visit("pixel_noise_scale", &pixel_noise_scale);
     a->Visit("blur_aware", &blur_aware);

@@ -223,15 +223,15 @@ void SolveProblem(const BatchOptions& options, BatchProblem* problem, BatchSumma
 /// summary->covariance and covariance_time [s]: kSkipped (every entry zero) without
 /// options.covariance; kRankDeficient (every entry NaN, and a warning) if
 /// ceres::Covariance refuses the information matrix; else kComputed.
-std::vector<Matrix21d> ComputeCovariances(const BatchOptions& options, Parameters* params,
-                                          BatchProblem* problem, BatchSummary* summary);
+std::vector<EstimateCovariance> ComputeCovariances(const BatchOptions& options, Parameters* params,
+                                                   BatchProblem* problem, BatchSummary* summary);
 
 /// Step 9: frame k's estimate from `params` at frames[k]->t: its state and T_IC, the
 /// quaternions normalised, and covariances[k]. Throws Error if a position, velocity or
 /// p_IC is not finite, or a covariance entry is unless `covariance` is kRankDeficient.
 std::vector<EstimateSample> ExtractEstimates(const std::vector<const sensor::FeatureFrame*>& frames,
                                              Parameters* params,
-                                             const std::vector<Matrix21d>& covariances,
+                                             const std::vector<EstimateCovariance>& covariances,
                                              BatchCovariance covariance);
 
 }  // namespace oat::estimation::batch

@@ -528,12 +528,13 @@ TEST(BatchStepsTest, ASolveThatCannotEvaluateIsAnError) {
 
 /// (JᵀJ)⁻¹ of the tangent Jacobian J = A D, on the columns `keep` (the others held), placed
 /// in the 21 × 21 frame layout: columns 0 … 20 of x are the frame's and T_IC's.
-Matrix21d OracleCovariance(const Eigen::Matrix<double, 30, 24>& A, const std::vector<int>& keep) {
+EstimateCovariance OracleCovariance(const Eigen::Matrix<double, 30, 24>& A,
+                                    const std::vector<int>& keep) {
   const Eigen::Matrix<double, 30, 24> J = A * TangentScale().asDiagonal();
   Eigen::MatrixXd Jk(30, static_cast<int>(keep.size()));
   for (size_t j = 0; j < keep.size(); ++j) Jk.col(static_cast<int>(j)) = J.col(keep[j]);
   const Eigen::MatrixXd inverse = (Jk.transpose() * Jk).inverse();
-  Matrix21d P = Matrix21d::Zero();
+  EstimateCovariance P = EstimateCovariance::Zero();
   for (size_t i = 0; i < keep.size(); ++i) {
     for (size_t j = 0; j < keep.size(); ++j) {
       if (keep[i] < 21 && keep[j] < 21) {
@@ -554,14 +555,15 @@ TEST(BatchStepsTest, CovariancesAreTheInverseInformationOfAKnownJacobian) {
     BatchProblem problem(options, &params);
     AddLinearCost(LinearCost{A, Eigen::Matrix<double, 30, 1>::Zero()}, &params, &problem);
     BatchSummary summary;
-    const std::vector<Matrix21d> P = ComputeCovariances(options, &params, &problem, &summary);
+    const std::vector<EstimateCovariance> P =
+        ComputeCovariances(options, &params, &problem, &summary);
     ASSERT_EQ(summary.covariance, BatchCovariance::kComputed);
     ASSERT_EQ(P.size(), 1u);
     std::vector<int> keep;  // held, T_IC's columns 15 … 20 leave the problem
     for (int j = 0; j < 24; ++j) {
       if (calibrate || j < 15 || j >= 21) keep.push_back(j);
     }
-    const Matrix21d oracle = OracleCovariance(A, keep);
+    const EstimateCovariance oracle = OracleCovariance(A, keep);
     EXPECT_LT((P[0] - oracle).norm(), 1e-9 * oracle.norm()) << calibrate;
     EXPECT_EQ(P[0], P[0].transpose());
     if (!calibrate) {
@@ -581,7 +583,8 @@ TEST(BatchStepsTest, ACovarianceOfKnownRankDeficiencyIsReportedAsNaN) {
   BatchProblem problem(BatchOptions{}, &params);
   AddLinearCost(LinearCost{A, Eigen::Matrix<double, 30, 1>::Zero()}, &params, &problem);
   BatchSummary summary;
-  const std::vector<Matrix21d> P = ComputeCovariances(BatchOptions{}, &params, &problem, &summary);
+  const std::vector<EstimateCovariance> P =
+      ComputeCovariances(BatchOptions{}, &params, &problem, &summary);
   EXPECT_EQ(summary.covariance, BatchCovariance::kRankDeficient);
   ASSERT_EQ(P.size(), 1u);
   EXPECT_TRUE(P[0].array().isNaN().all());
@@ -603,9 +606,10 @@ TEST(BatchStepsTest, ACovarianceOfKnownRankDeficiencyIsReportedAsNaN) {
   BatchOptions skipped;
   skipped.covariance = false;
   BatchSummary summary3;
-  const std::vector<Matrix21d> zero = ComputeCovariances(skipped, &params, &problem, &summary3);
+  const std::vector<EstimateCovariance> zero =
+      ComputeCovariances(skipped, &params, &problem, &summary3);
   EXPECT_EQ(summary3.covariance, BatchCovariance::kSkipped);
-  EXPECT_EQ(zero[0], Matrix21d::Zero());
+  EXPECT_EQ(zero[0], EstimateCovariance::Zero());
   EXPECT_EQ(summary3.covariance_time, 0.0);
 }
 
@@ -624,7 +628,7 @@ TEST(BatchStepsTest, EstimatesAreTheParametersWithUnitQuaternions) {
   }
   Eigen::Map<Eigen::Vector3d>{params.extrinsic()} = Eigen::Vector3d(0.1, 0.2, 0.3);
   Eigen::Map<Eigen::Vector4d>{params.extrinsic() + 3} = Eigen::Vector4d(0, 0, 3, 0);
-  std::vector<Matrix21d> covariances(2, Matrix21d::Identity());
+  std::vector<EstimateCovariance> covariances(2, EstimateCovariance::Identity());
   covariances[1] *= 2.0;
   const std::vector<EstimateSample> e =
       ExtractEstimates(frames, &params, covariances, BatchCovariance::kComputed);
@@ -638,7 +642,8 @@ TEST(BatchStepsTest, EstimatesAreTheParametersWithUnitQuaternions) {
   EXPECT_EQ(e[0].q_IC.coeffs(), Eigen::Vector4d(0, 0, 1, 0));
   EXPECT_EQ(e[1].covariance, covariances[1]);
 
-  std::vector<Matrix21d> unknown(2, Matrix21d::Constant(std::numeric_limits<double>::quiet_NaN()));
+  std::vector<EstimateCovariance> unknown(
+      2, EstimateCovariance::Constant(std::numeric_limits<double>::quiet_NaN()));
   EXPECT_TRUE(Contains(
       ErrorOf([&] { ExtractEstimates(frames, &params, unknown, BatchCovariance::kComputed); }),
       "non-finite estimate at t = 0.5 s"));

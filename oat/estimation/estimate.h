@@ -2,11 +2,12 @@
 
 /// What the estimators start from and what they report (docs/math.md §10).
 ///
-/// Tangent order of every 21-dof covariance here (right perturbations, docs/architecture.md §3):
+/// Tangent order of every 22-dof covariance here (right perturbations, docs/architecture.md §3):
 ///
-///     δ = [δp_WI, δθ_WI, δv_W, δb_g, δb_a, δp_IC, δθ_IC],   q ⊞ δθ = q ⊗ Exp(δθ),
+///     δ = [δp_WI, δθ_WI, δv_W, δb_g, δb_a, δp_IC, δθ_IC, δt_d],   q ⊞ δθ = q ⊗ Exp(δθ),
 ///
-/// the same order as oat/model/visual_inertial_model.h.
+/// the order of oat/model/visual_inertial_model.h with the camera–IMU time offset t_d last
+/// (docs/math.md §1, §10).
 
 #include <yaml-cpp/yaml.h>
 
@@ -22,11 +23,11 @@
 namespace oat::estimation {
 
 /// Dimension of the reported error state and offsets of its blocks.
-inline constexpr int kEstimateDim = 21;
+inline constexpr int kEstimateDim = 22;
 inline constexpr int kOffsetP = 0, kOffsetTheta = 3, kOffsetV = 6, kOffsetBg = 9, kOffsetBa = 12,
-                     kOffsetPic = 15, kOffsetThetaIc = 18;
+                     kOffsetPic = 15, kOffsetThetaIc = 18, kOffsetTimeOffset = 21;
 
-using Matrix21d = Eigen::Matrix<double, kEstimateDim, kEstimateDim>;
+using EstimateCovariance = Eigen::Matrix<double, kEstimateDim, kEstimateDim>;
 
 /// One estimate, reported at each camera (or pose-sensor) time after its update.
 struct EstimateSample {
@@ -38,9 +39,14 @@ struct EstimateSample {
   Eigen::Vector3d b_a = Eigen::Vector3d::Zero();
   Eigen::Vector3d p_IC = Eigen::Vector3d::Zero();
   Eigen::Quaterniond q_IC = Eigen::Quaterniond::Identity();
+  /// The camera–IMU time offset [s]: a frame stamped t was taken at IMU time t + t_d
+  /// (Kalibr's timeshift_cam_imu; docs/math.md §10). Not calibrated, it is the rig's fixed
+  /// value (0 without one).
+  double t_d = 0.0;
   /// Marginal covariance in the tangent order above. With the extrinsics not calibrated
-  /// (fixed T_IC) its p_IC and θ_IC rows and columns are zero.
-  Matrix21d covariance = Matrix21d::Zero();
+  /// (fixed T_IC) its p_IC and θ_IC rows and columns are zero; with the time offset not
+  /// calibrated (fixed t_d), its t_d row and column.
+  EstimateCovariance covariance = EstimateCovariance::Zero();
 };
 
 /// The IMU part of a filter state: pose, velocity and biases (the filter's mean, and the

@@ -13,19 +13,20 @@
 namespace oat::estimation {
 namespace {
 
-constexpr int kMeanColumns = 24;
+constexpr int kMeanColumns = 25;
 constexpr int kSigmaColumns = kEstimateDim;
-constexpr int kCovarianceColumns = kEstimateDim * (kEstimateDim + 1) / 2;  // 231
+constexpr int kCovarianceColumns = kEstimateDim * (kEstimateDim + 1) / 2;  // 253
 constexpr int kColumns = kMeanColumns + kSigmaColumns + kCovarianceColumns;
 
 const char* const kTangentNames[kEstimateDim] = {
-    "px",  "py",  "pz",  "thx", "thy",  "thz",  "vx",   "vy",    "vz",    "bgx",  "bgy",
-    "bgz", "bax", "bay", "baz", "picx", "picy", "picz", "thicx", "thicy", "thicz"};
+    "px",  "py",  "pz",  "thx", "thy",  "thz",  "vx",   "vy",    "vz",    "bgx",   "bgy",
+    "bgz", "bax", "bay", "baz", "picx", "picy", "picz", "thicx", "thicy", "thicz", "td"};
 
 std::vector<std::string> HeaderNames() {
-  std::vector<std::string> names = {"t",   "px",   "py",   "pz",   "qx",   "qy",   "qz",   "qw",
-                                    "vx",  "vy",   "vz",   "bgx",  "bgy",  "bgz",  "bax",  "bay",
-                                    "baz", "picx", "picy", "picz", "qicx", "qicy", "qicz", "qicw"};
+  std::vector<std::string> names = {"t",    "px",   "py",   "pz",   "qx",   "qy",   "qz",
+                                    "qw",   "vx",   "vy",   "vz",   "bgx",  "bgy",  "bgz",
+                                    "bax",  "bay",  "baz",  "picx", "picy", "picz", "qicx",
+                                    "qicy", "qicz", "qicw", "td"};
   for (const char* n : kTangentNames) names.push_back(std::string("sigma_") + n);
   for (int i = 0; i < kEstimateDim; ++i) {
     for (int j = 0; j <= i; ++j)
@@ -69,6 +70,8 @@ std::string EstimatesToCsv(const std::vector<EstimateSample>& estimates) {
     vec(e.b_a);
     vec(e.p_IC);
     quat(e.q_IC);
+    out.push_back(',');
+    AppendShortest(&out, e.t_d);
     // A covariance that is not known (NaN: the batch's rank-deficient case) is left out:
     // its σ and P cells are empty.
     const bool known = e.covariance.allFinite();
@@ -105,6 +108,7 @@ std::vector<EstimateSample> ParseEstimatesCsv(const std::string& text, const std
     e.b_a = csv.Vector3(14);
     e.p_IC = csv.Vector3(17);
     e.q_IC = csv.Quaternion(20);
+    e.t_d = csv.Double(24);
     if (csv.Empty(kMeanColumns)) {
       // No covariance (EstimatesToCsv's empty cells): every σ and P cell must be empty.
       for (int column = kMeanColumns; column < kColumns; ++column) {

@@ -28,6 +28,7 @@ std::vector<EstimateSample> RandomEstimates(int n) {
     e.b_a = 1e-2 * rng.Gaussian<3>();
     e.p_IC = rng.Gaussian<3>();
     e.q_IC = QuaternionExp<double>(Eigen::Vector3d(rng.Gaussian<3>()));
+    e.t_d = 1e-3 * rng.Gaussian();
     // Symmetric, diagonally dominant, with values of every kind of decimal length.
     for (int r = 0; r < kEstimateDim; ++r) {
       for (int c = 0; c <= r; ++c) {
@@ -66,6 +67,7 @@ TEST(EstimateIoTest, RoundTripIsBitExact) {
     EXPECT_EQ(a[i].b_a, b[i].b_a);
     EXPECT_EQ(a[i].p_IC, b[i].p_IC);
     EXPECT_EQ(a[i].q_IC.coeffs(), b[i].q_IC.coeffs());
+    EXPECT_EQ(a[i].t_d, b[i].t_d);
     EXPECT_EQ(a[i].covariance, b[i].covariance);
   }
   EXPECT_EQ(EstimatesToCsv(b), ReadFile(path));  // and writes the same bytes again
@@ -74,13 +76,13 @@ TEST(EstimateIoTest, RoundTripIsBitExact) {
 
 TEST(EstimateIoTest, HeaderNamesMeanTangentSigmasAndTheLowerTriangle) {
   const std::string header = EstimatesCsvHeader();
-  EXPECT_EQ(std::count(header.begin(), header.end(), ',') + 1, 24 + 21 + 231);
-  EXPECT_EQ(header.substr(0, 96),
+  EXPECT_EQ(std::count(header.begin(), header.end(), ',') + 1, 25 + 22 + 253);
+  EXPECT_EQ(header.substr(0, 99),
             "t,px,py,pz,qx,qy,qz,qw,vx,vy,vz,bgx,bgy,bgz,bax,bay,baz,picx,picy,picz,qicx,qicy,qicz,"
-            "qicw,sigma");
-  EXPECT_NE(header.find(",qicw,sigma_px,sigma_py,"), std::string::npos);
-  EXPECT_NE(header.find(",sigma_thicz,P_0_0,P_1_0,P_1_1,P_2_0,"), std::string::npos);
-  EXPECT_EQ(header.substr(header.size() - 15), "P_20_19,P_20_20");
+            "qicw,td,sigma");
+  EXPECT_NE(header.find(",qicw,td,sigma_px,sigma_py,"), std::string::npos);
+  EXPECT_NE(header.find(",sigma_thicz,sigma_td,P_0_0,P_1_0,P_1_1,P_2_0,"), std::string::npos);
+  EXPECT_EQ(header.substr(header.size() - 15), "P_21_20,P_21_21");
 }
 
 TEST(EstimateIoTest, BadFilesGiveFileAndLineErrors) {
@@ -92,7 +94,7 @@ TEST(EstimateIoTest, BadFilesGiveFileAndLineErrors) {
   EXPECT_NE(ParseErrorOf("").find("est.csv:1: header"), std::string::npos);
   // Line 3: a field missing.
   std::string bad = header + row2 + row2.substr(0, row2.rfind(',')) + "\n";
-  EXPECT_NE(ParseErrorOf(bad).find("est.csv:3: has 275 fields: expected 276"), std::string::npos)
+  EXPECT_NE(ParseErrorOf(bad).find("est.csv:3: has 299 fields: expected 300"), std::string::npos)
       << ParseErrorOf(bad);
   // Line 2: not a number / not finite.
   std::string nan_row = row2;
@@ -125,7 +127,7 @@ TEST(EstimateIoTest, BadFilesGiveFileAndLineErrors) {
     if (comma == std::string::npos) break;
     start = comma + 1;
   }
-  fields[24] = "1";
+  fields[25] = "1";  // sigma_px
   std::string rebuilt = header;
   for (std::size_t i = 0; i < fields.size(); ++i) rebuilt += (i ? "," : "") + fields[i];
   EXPECT_NE(ParseErrorOf(rebuilt + "\n").find("est.csv:2: column 'sigma_px' = 1: disagrees"),
@@ -167,7 +169,7 @@ TEST(EstimateIoTest, AnUnknownCovarianceIsWrittenAsEmptyCellsAndReadBackAsNan) {
   std::string half = text;
   const size_t row = half.find('\n', half.find('\n') + 1) + 1;  // the second estimate
   size_t at = row;
-  for (int commas = 0; commas < 24 + 21; ++at) commas += half[at] == ',';
+  for (int commas = 0; commas < 25 + 22; ++at) commas += half[at] == ',';
   half.insert(at, "1");  // P_0_0 of the unknown row
   EXPECT_NE(ParseErrorOf(half).find("column 'P_0_0' is set but sigma_px is empty"),
             std::string::npos)
@@ -179,8 +181,8 @@ TEST(CalibratedRigTest, IsTheLastEstimateWithItsSigmaAndReadsBackAsARig) {
   // the estimate and its largest σ per axis; the file reads back (sensor::ReadRigFile's
   // layout) to the same rig, and its metadata holds σ = sqrt(diag P) and P itself.
   Random rng(5);
-  Eigen::Matrix<double, 21, 21> A;
-  for (int i = 0; i < 21; ++i) A.col(i) = rng.Gaussian<21>();
+  EstimateCovariance A;
+  for (int i = 0; i < kEstimateDim; ++i) A.col(i) = rng.Gaussian<kEstimateDim>();
   EstimateSample e;
   e.t = 5.5;
   e.p_IC = Eigen::Vector3d(0.1, -0.02, 0.003);

@@ -43,6 +43,11 @@ EstimatorRun RunEstimator(const sensor::Dataset& dataset, const EstimatorOptions
   if (run.mode == sensor::SensorMode::kPose && blur && blur->enabled) {
     throw Error("blur_aware.enabled = true: a pose dataset has no pixels to weight");
   }
+  if (run.mode == sensor::SensorMode::kPose && options.msckf.CalibratesTimeOffset()) {
+    throw Error(
+        "calibrate_time_offset = true: the pose EKF does not estimate a time offset (the MSCKF "
+        "and the batch estimator do, from stereo data)");
+  }
   if (options.estimator == EstimatorKind::kBatch) {
     CheckBatchSensor(run.mode);  // before an MSCKF start would fail on pose data
     std::vector<EstimateSample> msckf;
@@ -62,18 +67,20 @@ EstimatorRun RunEstimator(const sensor::Dataset& dataset, const EstimatorOptions
     run.report = run.pose_ekf.BriefReport();
     run.warnings = run.pose_ekf.warnings;
   }
-  // A known time offset is read and kept (Kalibr's round trip), not yet applied: say so,
-  // since the estimate is then as biased as with an unknown one (docs/simulation.md).
+  // A stereo frame has one stamp: the left camera's offset is the one applied.
   const sensor::Calibration& rig = dataset.calibration;
-  for (const auto& [field, shift] :
-       {std::pair{"camera.timeshift_cam_imu", rig.timeshift_cam_imu},
-        std::pair{"camera.right.timeshift_cam_imu",
-                  rig.right ? rig.right->timeshift_cam_imu : std::optional<double>()}}) {
-    if (shift && *shift != 0.0) {
-      run.warnings.push_back(std::string(field) + " = " + ToString(*shift) +
-                             " s is not applied: the estimators take each frame's stamp for the "
-                             "IMU's time (issue 32); shift the stamps by it first");
-    }
+  if (rig.right && rig.right->timeshift_cam_imu &&
+      *rig.right->timeshift_cam_imu != rig.TimeOffset()) {
+    run.warnings.push_back(
+        "camera.right.timeshift_cam_imu = " + ToString(*rig.right->timeshift_cam_imu) +
+        " s differs from the left camera's " + ToString(rig.TimeOffset()) +
+        " s: a stereo frame has one stamp, and the left camera's offset is "
+        "the one applied");
+  }
+  if (run.mode == sensor::SensorMode::kPose && rig.TimeOffset() != 0.0) {
+    run.warnings.push_back("camera.timeshift_cam_imu = " + ToString(rig.TimeOffset()) +
+                           " s is not applied to pose data: the pose EKF takes each pose's stamp "
+                           "for the IMU's time");
   }
   return run;
 }
@@ -123,6 +130,7 @@ EstimatorOptions ReadEstimatorOptions(const YAML::Node& node, std::string_view w
 
 BatchOptions SharedBatchOptions(const MsckfOptions& msckf, BatchOptions batch) {
   batch.calibrate_extrinsics = msckf.calibrate_extrinsics;
+  batch.calibrate_time_offset = msckf.calibrate_time_offset;
   batch.pixel_noise_scale = msckf.pixel_noise_scale;
   batch.blur_aware = msckf.blur_aware;
   batch.prior = msckf.prior;

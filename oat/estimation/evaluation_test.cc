@@ -41,7 +41,7 @@ std::vector<EstimateSample> EstimatesAtTheTruth(double sigma) {
     e.v_W = Eigen::Vector3d(1.0, 0.0, 0.0);
     e.p_IC = TrueExtrinsic().p;
     e.q_IC = TrueExtrinsic().q;
-    e.covariance = sigma * sigma * Matrix21d::Identity();
+    e.covariance = sigma * sigma * EstimateCovariance::Identity();
     out.push_back(e);
   }
   return out;

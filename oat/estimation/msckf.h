@@ -40,6 +40,12 @@ struct MsckfOptions {
   /// Estimate T_IC online (docs/math.md §10). Off: T_IC stays at the initial value and is
   /// not in the state.
   bool calibrate_extrinsics = true;
+  /// Estimate the camera–IMU time offset t_d online (Li & Mourikis 2014; docs/math.md
+  /// §10): each clone is the pose at the frame's stamp plus the estimated t_d. Off (and
+  /// absent, the default, so that a run without it reads and writes as before issue 32):
+  /// t_d is held at the rig's camera.timeshift_cam_imu (0 without one).
+  std::optional<bool> calibrate_time_offset;
+  bool CalibratesTimeOffset() const { return calibrate_time_offset.value_or(false); }
   /// Clones in the sliding window (OpenVINS' 11; docs/math.md §10), at most kMaxClones.
   int max_clones = 11;
   /// The state is 21 + 6 max_clones wide, and a frame's update and marginalisation cost its
@@ -64,6 +70,7 @@ struct MsckfOptions {
   template <typename Archive>
   void Serialize(Archive* a) {
     a->Visit("calibrate_extrinsics", &calibrate_extrinsics);
+    a->Visit("calibrate_time_offset", &calibrate_time_offset);
     a->Visit("max_clones", &max_clones);
     a->Visit("first_estimates_jacobians", &first_estimates_jacobians);
     a->Visit("pixel_noise_scale", &pixel_noise_scale);

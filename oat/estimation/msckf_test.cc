@@ -119,7 +119,7 @@ TEST(MsckfTest, ConvergesTheExtrinsicsFromAPerturbedStartAt400Landmarks) {
     EXPECT_LT(ev.summary.final_q_IC_error, 0.1 * kDegree) << "seed " << seed;
     EXPECT_LT(ev.summary.final_p_IC_error_norm, 0.2 * initial_p) << "seed " << seed;
     // The reported uncertainty shrank with it: σ(p_IC) per axis below 3 mm.
-    const Matrix21d& P = estimates.back().covariance;
+    const EstimateCovariance& P = estimates.back().covariance;
     EXPECT_LT((P.block<3, 3>(kOffsetPic, kOffsetPic).diagonal().maxCoeff()), 9e-6);
     EXPECT_EQ(summary.updates_rejected, 0);
   }
@@ -473,15 +473,19 @@ TEST(MsckfTest, RunEstimatorPicksTheFilterByTheDatasetsSensor) {
   const EstimatorRun b = RunEstimator(pose, {});
   EXPECT_EQ(b.estimates.size(), pose.poses.size());
   EXPECT_TRUE(Contains(b.report, "pose EKF")) << b.report;
-  // A known time offset is kept, not applied (issue 32): the run says so, and estimates as
-  // it would without it.
+  // A known time offset is not applied to pose data: the run says so. Calibrating one is
+  // refused there.
   EXPECT_TRUE(a.warnings.empty());
-  sensor::Dataset shifted = stereo;
+  sensor::Dataset shifted = pose;
   shifted.calibration.timeshift_cam_imu = 0.01;
   const EstimatorRun c = RunEstimator(shifted, {});
   ASSERT_EQ(c.warnings.size(), 1u);
-  EXPECT_TRUE(Contains(c.warnings[0], "camera.timeshift_cam_imu = 0.01 s is not applied"));
-  EXPECT_EQ(c.estimates.back().p_IC, a.estimates.back().p_IC);
+  EXPECT_TRUE(Contains(c.warnings[0], "camera.timeshift_cam_imu = 0.01 s is not applied to pose"));
+  EXPECT_EQ(c.estimates.back().p_IC, b.estimates.back().p_IC);
+  EstimatorOptions td;
+  td.msckf.calibrate_time_offset = true;
+  EXPECT_TRUE(Contains(ErrorOf([&] { RunEstimator(pose, td); }),
+                       "calibrate_time_offset = true: the pose EKF does not estimate"));
   EstimatorOptions bad;
   bad.msckf.max_clones = 1;
   EXPECT_TRUE(Contains(ErrorOf([&] { RunEstimator(stereo, bad); }), "msckf.max_clones = 1"));

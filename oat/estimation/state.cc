@@ -92,8 +92,8 @@ bool State::IsFinite() const {
   return true;
 }
 
-Matrix21d State::Covariance21() const {
-  Matrix21d C = Matrix21d::Zero();
+EstimateCovariance State::MarginalCovariance() const {
+  EstimateCovariance C = EstimateCovariance::Zero();
   const int n = calibrate_extrinsics_ ? kImuDim + kExtrinsicDim : kImuDim;
   C.topLeftCorner(n, n) = P.topLeftCorner(n, n);
   return C;
@@ -109,7 +109,7 @@ EstimateSample State::Estimate() const {
   e.b_a = imu.b_a;
   e.p_IC = T_IC.p;
   e.q_IC = T_IC.q;
-  e.covariance = Covariance21();
+  e.covariance = MarginalCovariance();
   return e;
 }
 

@@ -90,7 +90,7 @@ struct State {
 
   /// The 21 × 21 marginal covariance of [IMU, T_IC] (zero T_IC blocks without the
   /// extrinsic in the state).
-  Matrix21d Covariance21() const;
+  EstimateCovariance MarginalCovariance() const;
   EstimateSample Estimate() const;
 
  private:

@@ -62,6 +62,11 @@ inline constexpr double kMaxImageSide = 65536, kMaxImuRate = 1e5, kMaxCameraRate
 /// An exposure up to 1 s and a line time up to 1 ms (a 1000-row readout of 1 s): beyond
 /// either, the value is in the wrong unit.
 inline constexpr double kMaxExposureTime = 1.0, kMaxLineTime = 1e-3;
+/// A camera–IMU time offset up to 1 s either way (beyond, it is in the wrong unit or the
+/// clocks were never synchronised), its σ from 1e-9 s; the σ assumed when a rig gives none:
+/// 10 ms, OpenVINS' prior on calib_cam_timeoffset.
+inline constexpr double kMaxTimeOffset = 1.0, kMinTimeOffsetStd = 1e-9,
+                        kDefaultTimeOffsetPriorStd = 0.01;
 
 /// Continuous-time IMU noise (RotorS' ADIS16448 defaults). A sample's white noise has
 /// standard deviation density/√Δt; a bias steps by random_walk·√Δt per sample.
@@ -167,7 +172,8 @@ struct RightCamera {
   Distortion distortion;
   RigidTransform T_C0C1{Eigen::Vector3d(0.11, 0.0, 0.0), Eigen::Quaterniond::Identity()};
   std::optional<std::string> rostopic;  ///< kept for the round trip to Kalibr
-  /// Kalibr's cam1 timeshift_cam_imu [s]: kept, not yet used (issue 32).
+  /// Kalibr's cam1 timeshift_cam_imu [s]: kept for the round trip. A stereo frame has one
+  /// stamp in OAT, so the estimators apply the left camera's (and warn when this differs).
   std::optional<double> timeshift_cam_imu;
 
   template <typename Archive>
@@ -179,7 +185,7 @@ struct RightCamera {
     a->Visit("distortion", &distortion);
     a->Visit("p_C0C1", &T_C0C1.p);
     a->Visit("q_C0C1", &T_C0C1.q);
-    a->Visit("timeshift_cam_imu", &timeshift_cam_imu);
+    a->Visit("timeshift_cam_imu", &timeshift_cam_imu, InRange{-kMaxTimeOffset, kMaxTimeOffset});
     a->Visit("rostopic", &rostopic);
   }
   /// Throws Error naming the field (image size, focal lengths > 0, unit q_C0C1).
@@ -222,9 +228,13 @@ struct Calibration {
   std::optional<CameraModel> camera_model;  ///< absent: pinhole
   std::optional<Distortion> distortion;     ///< the left camera's lens; absent: none
   std::optional<RightCamera> right;         ///< the right camera's own description
-  /// Kalibr's timeshift_cam_imu [s] (t_imu = t_cam + shift). Kept for the round trip, not
-  /// yet used: issue 32 adds the time offset to the model.
+  /// Kalibr's timeshift_cam_imu [s] (t_imu = t_cam + shift): the camera–IMU time offset
+  /// t_d, a frame stamped t taken at IMU time t + t_d (docs/math.md §1, §10). The estimators
+  /// apply it (absent: 0), and with calibrate_time_offset start from it as their guess.
   std::optional<double> timeshift_cam_imu;
+  /// σ [s] of timeshift_cam_imu as a guess: t_d's prior in the estimators and the planners
+  /// when they estimate it (absent: kDefaultTimeOffsetPriorStd).
+  std::optional<double> timeshift_prior_std;
   std::optional<std::string> camera_rostopic;  ///< kept for the round trip to Kalibr
   std::optional<std::string> imu_rostopic;     ///< kept for the round trip to Kalibr
   /// The exposure time t_e [s] (absent: 0, an instantaneous exposure). A frame's time stamp
@@ -244,6 +254,12 @@ struct Calibration {
   double prior_std_p_IC = 0.05;                       ///< σ of the initial guess per axis [m]
   double prior_std_q_IC = 0.017453292519943295;       ///< σ per axis [rad] (1°)
 
+  /// The time offset t_d's guess [s]: timeshift_cam_imu, 0 when absent.
+  double TimeOffset() const { return timeshift_cam_imu.value_or(0.0); }
+  /// σ of that guess [s]: timeshift_prior_std, kDefaultTimeOffsetPriorStd when absent.
+  double TimeOffsetPriorStd() const {
+    return timeshift_prior_std.value_or(kDefaultTimeOffsetPriorStd);
+  }
   /// t_e [s], 0 when absent.
   double ExposureTime() const { return exposure_time.value_or(0.0); }
   /// t_r [s], 0 when absent.
@@ -290,7 +306,9 @@ struct Calibration {
       g->Visit("pixel_noise", &pixel_noise, NonNegative());
       g->Visit("model", &camera_model);
       g->Visit("distortion", &distortion);
-      g->Visit("timeshift_cam_imu", &timeshift_cam_imu);
+      g->Visit("timeshift_cam_imu", &timeshift_cam_imu, InRange{-kMaxTimeOffset, kMaxTimeOffset});
+      g->Visit("timeshift_prior_std", &timeshift_prior_std,
+               InRange{kMinTimeOffsetStd, kMaxTimeOffset});
       g->Visit("exposure_time", &exposure_time, InRange{0, kMaxExposureTime});
       g->Visit("line_time", &line_time, InRange{0, kMaxLineTime});
       g->Visit("rostopic", &camera_rostopic);

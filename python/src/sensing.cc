@@ -312,9 +312,9 @@ void BindEstimates(py::module_& m) {
   using estimation::EstimateSample;
   py::class_<Estimates> cls(m, "Estimates",
                             "An estimator's output: one estimate per camera (or pose) time, with "
-                            "its 21 x 21 marginal covariance in the tangent order p_WI, q_WI, v_W, "
-                            "b_g, b_a, p_IC, q_IC (docs/file_formats.md). Array attributes are "
-                            "read-only views.");
+                            "its 22 x 22 marginal covariance in the tangent order p_WI, q_WI, v_W, "
+                            "b_g, b_a, p_IC, q_IC, t_d (docs/file_formats.md). Array attributes "
+                            "are read-only views.");
   const auto samples = [](const Estimates& e) -> const auto& { return e.samples; };
   DefView(cls, "t", samples, &EstimateSample::t, {}, "Times (K,) [s].");
   DefView(cls, "p_WI", samples, &EstimateSample::p_WI, {3}, "Positions (K, 3) [m].");
@@ -325,9 +325,11 @@ void BindEstimates(py::module_& m) {
   DefView(cls, "p_IC", samples, &EstimateSample::p_IC, {3}, "Camera positions in I (K, 3) [m].");
   DefQuaternionView(cls, "q_IC", samples, &EstimateSample::q_IC,
                     "Camera attitudes in I (K, 4), x, y, z, w.");
-  // Eigen stores each 21 x 21 matrix column-major; it is symmetric, so its rows read the same.
-  DefView(cls, "covariance", samples, &EstimateSample::covariance, {21, 21},
-          "Covariances (K, 21, 21).");
+  DefView(cls, "t_d", samples, &EstimateSample::t_d, {},
+          "Camera-IMU time offsets (K,) [s]: a frame stamped t was taken at IMU time t + t_d.");
+  // Eigen stores each 22 x 22 matrix column-major; it is symmetric, so its rows read the same.
+  DefView(cls, "covariance", samples, &EstimateSample::covariance,
+          {estimation::kEstimateDim, estimation::kEstimateDim}, "Covariances (K, 22, 22).");
   cls.def_property_readonly(
          "estimator", [](const Estimates& e) { return e.estimator; },
          "'msckf', 'pose_ekf', 'batch', or 'file' (read from a CSV).")

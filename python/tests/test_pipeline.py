@@ -87,7 +87,7 @@ def test_estimation_and_evaluation_match_the_cli(cli, tmp_path, simulated):
     assert from_files["report"] == evaluation.summary["report"]
     np.testing.assert_array_equal(from_files["final_p_IC_error"], evaluation.summary["final_p_IC_error"])
     assert estimates.estimator == "msckf" and len(estimates) == len(estimates.t)
-    assert estimates.covariance.shape == (len(estimates), 21, 21)
+    assert estimates.covariance.shape == (len(estimates), 22, 22)
     np.testing.assert_array_equal(estimates.covariance[-1], estimates.covariance[-1].T)
     final = evaluation.summary["final_p_IC_error_norm"]
     true_p_IC = np.array(dataset.calibration.extrinsics["true"]["p_IC"])
@@ -280,8 +280,9 @@ def test_views_hold_their_owner_and_read_the_files(tmp_path, simulated):
     columns = table.dtype.names
     rows = np.array(table.tolist())
     got = np.column_stack([estimates.t, estimates.p_WI, estimates.q_WI, estimates.v_W,
-                           estimates.b_g, estimates.b_a, estimates.p_IC, estimates.q_IC])
-    np.testing.assert_array_equal(got, rows[:, :24])
+                           estimates.b_g, estimates.b_a, estimates.p_IC, estimates.q_IC,
+                           estimates.t_d])
+    np.testing.assert_array_equal(got, rows[:, :25])
     # The covariance's lower triangle, P_i_j with j <= i, row by row.
     for i, j in [(0, 0), (4, 1), (16, 15), (20, 3), (20, 20)]:
         k = columns.index(f"P_{i}_{j}")
