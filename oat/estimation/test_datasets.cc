@@ -91,17 +91,26 @@ sensor::Dataset MakeSyntheticDataset(const SyntheticOptions& options) {
 
   // The truth at each frame: an IMU sample's, or the trajectory's between two samples (with
   // the biases of the next sample), added to the ground truth.
-  const long frames = static_cast<long>(std::floor(t_end * calib.camera_rate + 1e-9)) + 1;
+  // With a time offset t_d, frame k is stamped k / rate and taken at k / rate + t_d: the
+  // frames are those whose true time lies in [0, t_end].
+  const double t_d = options.time_offset;
+  const long first_frame =
+      t_d < 0.0 ? static_cast<long>(std::ceil(-t_d * calib.camera_rate - 1e-9)) : 0;
+  const long frames =
+      static_cast<long>(std::floor((t_end - t_d) * calib.camera_rate + 1e-9)) + 1 - first_frame;
   std::vector<sensor::GroundTruthSample> frame_truth;
   std::vector<sensor::GroundTruthSample> between;
   for (long k = 0; k < frames; ++k) {
-    const double sample = static_cast<double>(k) * calib.imu_rate / calib.camera_rate;
+    const double stamp = static_cast<double>(k + first_frame) / calib.camera_rate;
+    const double sample =
+        t_d == 0.0 ? static_cast<double>(k + first_frame) * calib.imu_rate / calib.camera_rate
+                   : (stamp + t_d) * calib.imu_rate;
     const std::size_t i = static_cast<std::size_t>(std::llround(sample));
     if (std::abs(sample - std::round(sample)) < 1e-9 || i >= d.ground_truth.size()) {
       frame_truth.push_back(d.ground_truth[std::min(i, d.ground_truth.size() - 1)]);
       continue;
     }
-    const double t = static_cast<double>(k) / calib.camera_rate;
+    const double t = stamp + t_d;
     const FlatState<double> x = trajectory.StateAt(t);
     const sensor::GroundTruthSample& next = d.ground_truth[std::min(
         static_cast<std::size_t>(std::ceil(sample)), d.ground_truth.size() - 1)];
@@ -132,7 +141,7 @@ sensor::Dataset MakeSyntheticDataset(const SyntheticOptions& options) {
     for (long k = 0; k < frames; ++k) {
       const sensor::GroundTruthSample g = truth_at(k);
       sensor::PoseMeasurement z;
-      z.t = g.t;
+      z.t = t_d == 0.0 ? g.t : static_cast<double>(k + first_frame) / calib.camera_rate;
       z.p_WC = g.p_WI + g.q_WI * calib.T_IC_true.p;
       z.q_WC = (g.q_WI * calib.T_IC_true.q).normalized();
       if (options.pose_noise) {
@@ -191,7 +200,14 @@ sensor::Dataset MakeSyntheticDataset(const SyntheticOptions& options) {
     }
     std::sort(kept.begin(), kept.end());
     sensor::FeatureFrame frame;
-    frame.t = g.t;
+    frame.t = static_cast<double>(k + first_frame) / calib.camera_rate;
+    if (t_d != 0.0) {
+      sensor::FrameTruth truth;
+      truth.t = frame.t;
+      truth.t_true = g.t;
+      truth.time_offset = g.t - frame.t;
+      d.frame_truth.push_back(truth);
+    }
     for (const std::uint64_t id : kept) {
       for (int c = 0; c < 2; ++c) {
         Eigen::Vector2d pixel = c == 0 ? px0[id] : px1[id];

@@ -40,6 +40,11 @@ struct SyntheticOptions {
   Eigen::Vector3d initial_accel_bias = Eigen::Vector3d::Zero();
   /// T_IC_initial = T_IC_true ⊞ N(0, prior σ²) (docs/math.md §10); else the truth.
   bool perturb_extrinsics = true;
+  /// The camera–IMU time offset t_d [s]: frame k, stamped k / camera_rate, is taken (its
+  /// pixels or pose computed) at the true time k / camera_rate + t_d; frames whose true
+  /// time falls outside the IMU's range are left out. Non-zero, the dataset's frame_truth
+  /// records it per frame (as oat/sim's camera_truth.csv).
+  double time_offset = 0.0;
   int num_landmarks = 6000;
   double sphere_radius = 6.0;
   std::uint64_t seed = 1;
