@@ -37,7 +37,8 @@ install(FILES package/oat/__init__.py DESTINATION ${OAT_PYTHON_INSTALL_DIR}/oat)
 # oat.study, the analysis of a study directory (pure Python; docs/experiment_statistics.md),
 # which `oat experiment` runs as `python3 -m oat.study` from this folder or the installed one.
 set(oat_study_modules __init__ __main__ analysis estimator figures files paired paper_figures
-                      plotting prediction procedures report results spearman summary targets)
+                      plotting prediction procedures report results spearman summary targets
+                      time_offset)
 foreach(module IN LISTS oat_study_modules)
   configure_file(package/oat/study/${module}.py ${package_dir}/study/${module}.py COPYONLY)
   install(FILES package/oat/study/${module}.py DESTINATION ${OAT_PYTHON_INSTALL_DIR}/oat/study)

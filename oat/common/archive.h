@@ -166,12 +166,20 @@ struct Below {
 /// `name` + `suffix`, a 3-vector's `name` + x, y, z + `suffix`, each value times `scale`
 /// (for a table in other units than the file: radians in the file, degrees in the table); a
 /// nested record's `name` prefixes its own columns. A field without it is not a column.
+/// A column made WhenRecorded() is in a table only when some record of it sets the field: a
+/// figure that only some studies have (a time offset's) leaves the others' tables as they
+/// were.
 struct Column {
   std::string name;
   std::string suffix;
   double scale = 1.0;
+  bool when_recorded = false;
   explicit Column(std::string name_, std::string suffix_ = "", double scale_ = 1.0)
       : name(std::move(name_)), suffix(std::move(suffix_)), scale(scale_) {}
+  Column WhenRecorded() && {
+    when_recorded = true;
+    return std::move(*this);
+  }
 };
 
 /// The field is not in the record's file: a column the table computes from all records (a

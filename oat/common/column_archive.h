@@ -39,9 +39,16 @@ namespace oat {
 /// Collects the columns of a record: their names, or their cells.
 class ColumnWriter {
  public:
+  /// `when_recorded`, if given, receives each column's Column::when_recorded (a nested
+  /// record's columns inherit their field's).
   ColumnWriter(std::vector<std::string>* names, std::vector<std::string>* cells,
-               std::string prefix = "")
-      : names_(names), cells_(cells), prefix_(std::move(prefix)) {}
+               std::string prefix = "", std::vector<bool>* when_recorded = nullptr,
+               bool inherited = false)
+      : names_(names),
+        cells_(cells),
+        prefix_(std::move(prefix)),
+        when_recorded_(when_recorded),
+        inherited_(inherited) {}
 
   template <typename T, typename... C>
   void Visit(std::string_view, T* value, const C&... tags) {
@@ -56,7 +63,10 @@ class ColumnWriter {
  private:
   template <typename T, typename C>
   void Take(const T& value, const C& tag) {
-    if constexpr (std::is_same_v<C, Column>) Write(value, tag);
+    if constexpr (std::is_same_v<C, Column>) {
+      current_ = inherited_ || tag.when_recorded;
+      Write(value, tag);
+    }
   }
 
   template <typename T>
@@ -66,12 +76,14 @@ class ColumnWriter {
     } else if constexpr (Serializable<T>) {
       // An unset nested record: its columns, every cell empty.
       std::vector<std::string> names;
-      ColumnWriter counter(&names, nullptr, prefix_ + column.name);
+      std::vector<bool> flags;
+      ColumnWriter counter(&names, nullptr, prefix_ + column.name, &flags, current_);
       T inner{};
       inner.Serialize(&counter);
-      for (std::string& name : names) {
-        if (names_ != nullptr) names_->push_back(std::move(name));
+      for (size_t i = 0; i < names.size(); ++i) {
+        if (names_ != nullptr) names_->push_back(std::move(names[i]));
         if (cells_ != nullptr) cells_->emplace_back();
+        if (when_recorded_ != nullptr) when_recorded_->push_back(flags[i]);
       }
     } else {
       WriteEmpty(T{}, column);
@@ -79,7 +91,7 @@ class ColumnWriter {
   }
   template <Serializable T>
   void Write(const T& value, const Column& column) {
-    ColumnWriter nested(names_, cells_, prefix_ + column.name);
+    ColumnWriter nested(names_, cells_, prefix_ + column.name, when_recorded_, current_);
     const_cast<T&>(value).Serialize(&nested);
   }
   void Write(double value, const Column& column) {
@@ -122,11 +134,15 @@ class ColumnWriter {
   void Cell(const std::string& name, std::string cell) {
     if (names_ != nullptr) names_->push_back(prefix_ + name);
     if (cells_ != nullptr) cells_->push_back(std::move(cell));
+    if (when_recorded_ != nullptr) when_recorded_->push_back(current_);
   }
 
   std::vector<std::string>* names_;
   std::vector<std::string>* cells_;
   std::string prefix_;
+  std::vector<bool>* when_recorded_;
+  bool inherited_;
+  bool current_ = false;
 };
 
 /// The column names of a record type, in order.
@@ -136,6 +152,16 @@ std::vector<std::string> ColumnNames(const T& record = T{}) {
   ColumnWriter writer(&names, nullptr);
   const_cast<T&>(record).Serialize(&writer);
   return names;
+}
+
+/// Whether each of ColumnNames's columns is Column::WhenRecorded().
+template <Serializable T>
+std::vector<bool> ColumnsWhenRecorded() {
+  std::vector<bool> flags;
+  T record{};
+  ColumnWriter writer(nullptr, nullptr, "", &flags);
+  record.Serialize(&writer);
+  return flags;
 }
 
 /// The cells of `record`'s row, in ColumnNames's order.

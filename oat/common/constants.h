@@ -13,6 +13,7 @@ inline constexpr double kGravity = 9.81;
 /// One degree in radians, and radians to degrees.
 inline constexpr double kDegree = std::numbers::pi / 180.0;
 inline constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+inline constexpr double kSecondsToMilliseconds = 1e3;
 
 /// Gravity in the world frame, g_W = (0, 0, −9.81) m/s².
 inline Eigen::Vector3d GravityW() { return {0.0, 0.0, -kGravity}; }

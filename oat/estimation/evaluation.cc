@@ -1,6 +1,7 @@
 #include "oat/estimation/evaluation.h"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -20,7 +21,13 @@ std::string EvaluationSummary::BriefReport() const {
                 "mean NEES pose %.3g, T_IC %.3g",
                 samples, rms_position_error, rms_orientation_error, final_p_IC_error_norm,
                 final_q_IC_error, sum_squared_p_IC_error, mean_nees_pose, mean_nees_extrinsics);
-  return line;
+  std::string out = line;
+  if (std::isfinite(mean_nees_t_d)) {
+    std::snprintf(line, sizeof(line), "; final t_d error %.4g ms, mean NEES t_d %.3g",
+                  1e3 * final_t_d_error, mean_nees_t_d);
+    out += line;
+  }
+  return out;
 }
 
 Eigen::Matrix<double, 6, 1> PoseTangentError(const Eigen::Vector3d& p_estimate,
@@ -41,14 +48,30 @@ bool Nees(const Eigen::Matrix<double, 6, 1>& error, const Eigen::Matrix<double, 
   return std::isfinite(*nees);
 }
 
+double TrueTimeOffset(const std::vector<sensor::FrameTruth>& frame_truth, double t) {
+  if (frame_truth.empty()) return 0.0;
+  if (t <= frame_truth.front().t_true) return frame_truth.front().time_offset;
+  if (t >= frame_truth.back().t_true) return frame_truth.back().time_offset;
+  const auto after =
+      std::upper_bound(frame_truth.begin(), frame_truth.end(), t,
+                       [](double time, const sensor::FrameTruth& f) { return time < f.t_true; });
+  const sensor::FrameTruth& b = *after;
+  const sensor::FrameTruth& a = *(after - 1);
+  const double span = b.t_true - a.t_true;
+  if (!(span > 0.0)) return b.time_offset;
+  const double s = (t - a.t_true) / span;
+  return a.time_offset + s * (b.time_offset - a.time_offset);
+}
+
 Evaluation EvaluateEstimates(const std::vector<EstimateSample>& estimates,
                              const std::vector<sensor::GroundTruthSample>& ground_truth,
-                             const sensor::RigidTransform& T_IC_true) {
+                             const sensor::RigidTransform& T_IC_true,
+                             const std::vector<sensor::FrameTruth>& frame_truth) {
   Evaluation out;
   out.samples.reserve(estimates.size());
   EvaluationSummary& s = out.summary;
-  double sum_p2 = 0.0, sum_q2 = 0.0, sum_nees_pose = 0.0, sum_nees_ic = 0.0;
-  int count_pose = 0, count_ic = 0;
+  double sum_p2 = 0.0, sum_q2 = 0.0, sum_nees_pose = 0.0, sum_nees_ic = 0.0, sum_nees_td = 0.0;
+  int count_pose = 0, count_ic = 0, count_td = 0;
   for (const EstimateSample& e : estimates) {
     const sensor::GroundTruthSample g = InterpolateGroundTruth(ground_truth, e.t);
     ErrorSample x;
@@ -78,6 +101,14 @@ Evaluation EvaluateEstimates(const std::vector<EstimateSample>& estimates,
     x.has_nees_extrinsics =
         known && Nees(d_ic, e.covariance.block<6, 6>(kOffsetPic, kOffsetPic), &x.nees_extrinsics);
     if (!x.has_nees_extrinsics) x.nees_extrinsics = 0.0;
+    x.t_d_error = e.t_d - TrueTimeOffset(frame_truth, e.t);
+    const double var_td = e.covariance(kOffsetTimeOffset, kOffsetTimeOffset);
+    x.has_nees_t_d = known && var_td > 0.0;
+    x.nees_t_d = x.has_nees_t_d ? x.t_d_error * x.t_d_error / var_td : 0.0;
+    if (x.has_nees_t_d) {
+      sum_nees_td += x.nees_t_d;
+      ++count_td;
+    }
     sum_p2 += x.position_error.squaredNorm();
     sum_q2 += x.orientation_error * x.orientation_error;
     if (known) {
@@ -103,6 +134,9 @@ Evaluation EvaluateEstimates(const std::vector<EstimateSample>& estimates,
     s.mean_nees_pose =
         count_pose > 0 ? sum_nees_pose / count_pose : std::numeric_limits<double>::quiet_NaN();
     s.mean_nees_extrinsics = count_ic > 0 ? sum_nees_ic / count_ic : 0.0;
+    s.final_t_d_error = last.t_d_error;
+    s.mean_nees_t_d =
+        count_td > 0 ? sum_nees_td / count_td : std::numeric_limits<double>::quiet_NaN();
   }
   return out;
 }
@@ -112,12 +146,14 @@ Evaluation EvaluateEstimates(const std::vector<EstimateSample>& estimates,
   if (dataset.ground_truth.empty()) {
     throw Error("evaluation: the dataset has no ground truth (ground_truth.csv)");
   }
-  return EvaluateEstimates(estimates, dataset.ground_truth, dataset.calibration.T_IC_true);
+  return EvaluateEstimates(estimates, dataset.ground_truth, dataset.calibration.T_IC_true,
+                           dataset.frame_truth);
 }
 
 std::string ErrorsToCsv(const Evaluation& evaluation) {
   std::string out =
-      "t,ex,ey,ez,e_theta,evx,evy,evz,epicx,epicy,epicz,epic,e_theta_ic,nees_pose,nees_ic\n";
+      "t,ex,ey,ez,e_theta,evx,evy,evz,epicx,epicy,epicz,epic,e_theta_ic,nees_pose,nees_ic,etd,"
+      "nees_td\n";
   for (const ErrorSample& x : evaluation.samples) {
     AppendShortest(&out, x.t);
     for (const double v :
@@ -131,6 +167,10 @@ std::string ErrorsToCsv(const Evaluation& evaluation) {
     if (std::isfinite(x.nees_pose)) AppendShortest(&out, x.nees_pose);
     out.push_back(',');
     if (x.has_nees_extrinsics) AppendShortest(&out, x.nees_extrinsics);
+    out.push_back(',');
+    AppendShortest(&out, x.t_d_error);
+    out.push_back(',');
+    if (x.has_nees_t_d) AppendShortest(&out, x.nees_t_d);
     out.push_back('\n');
   }
   return out;

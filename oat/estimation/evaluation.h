@@ -14,6 +14,10 @@
 ///     δ_IC   = [p_IC − p̂_IC ; Log(q̂_ICᵀ ⊗ q_IC)],   NEES_IC   = δᵀ P_IC⁻¹ δ     (6 dof)
 ///
 /// with P_pose, P_IC the (δp, δθ) and (δp_IC, δθ_IC) blocks of the reported covariance.
+/// The time offset: e_td = t̂_d − t_d, with t_d the dataset's (camera_truth.csv's time_offset,
+/// interpolated at the estimate's IMU time over t_true; 0 without that file, as the
+/// simulator flies without one), and NEES_td = e_td² / P_td,td (1 dof) where t_d was
+/// estimated (P_td,td > 0).
 /// For a consistent filter each is χ²(6); over M independent runs the average lies in
 /// AverageNeesBand(M, 6) (chi_squared.h) with 95 % probability.
 ///
@@ -21,6 +25,7 @@
 /// estimates (at the camera rate).
 
 #include <Eigen/Core>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -43,6 +48,10 @@ struct ErrorSample {
   /// False when the T_IC covariance block is not positive definite (T_IC not estimated).
   bool has_nees_extrinsics = false;
   double nees_extrinsics = 0.0;
+  double t_d_error = 0.0;  ///< t̂_d − t_d [s]
+  /// False when t_d was not estimated (its variance 0) or the covariance is not known.
+  bool has_nees_t_d = false;
+  double nees_t_d = 0.0;
 };
 
 struct EvaluationSummary {
@@ -56,6 +65,9 @@ struct EvaluationSummary {
   double sum_squared_p_IC_error = 0.0;  ///< Σ_k ‖e_pIC‖² [m²] (the paper's Table I)
   double mean_nees_pose = 0.0;          ///< over the samples that have it (NaN if none)
   double mean_nees_extrinsics = 0.0;    ///< over the samples that have it
+  double final_t_d_error = 0.0;         ///< t̂_d − t_d of the last estimate [s]
+  /// Over the samples that have one; NaN when t_d was not estimated.
+  double mean_nees_t_d = std::numeric_limits<double>::quiet_NaN();
 
   /// The record `oat.evaluate(...).summary` shows (Python's keys are these).
   template <typename Archive>
@@ -70,9 +82,12 @@ struct EvaluationSummary {
     a->Visit("sum_squared_p_IC_error", &sum_squared_p_IC_error);
     a->Visit("mean_nees_pose", &mean_nees_pose);
     a->Visit("mean_nees_extrinsics", &mean_nees_extrinsics);
+    a->Visit("final_t_d_error", &final_t_d_error);
+    a->Visit("mean_nees_t_d", &mean_nees_t_d);
   }
 
-  /// One line: RMS position and orientation error, final T_IC errors, Σ‖e_pIC‖², NEES.
+  /// One line: RMS position and orientation error, final T_IC errors, Σ‖e_pIC‖², NEES; the
+  /// final t_d error and its NEES where t_d was estimated.
   std::string BriefReport() const;
 };
 
@@ -91,19 +106,25 @@ Eigen::Matrix<double, 6, 1> PoseTangentError(const Eigen::Vector3d& p_estimate,
 bool Nees(const Eigen::Matrix<double, 6, 1>& error, const Eigen::Matrix<double, 6, 6>& covariance,
           double* nees);
 
-/// Errors of every estimate against `ground_truth` and the true extrinsic. Throws Error if
-/// an estimate time lies outside the ground truth's range.
+/// The true time offset at IMU time t: `frame_truth`'s time_offset interpolated linearly over
+/// t_true (the first's before it, the last's after it), 0 if `frame_truth` is empty.
+double TrueTimeOffset(const std::vector<sensor::FrameTruth>& frame_truth, double t);
+
+/// Errors of every estimate against `ground_truth`, the true extrinsic and the true time
+/// offset of `frame_truth` (TrueTimeOffset). Throws Error if an estimate time lies outside
+/// the ground truth's range.
 Evaluation EvaluateEstimates(const std::vector<EstimateSample>& estimates,
                              const std::vector<sensor::GroundTruthSample>& ground_truth,
-                             const sensor::RigidTransform& T_IC_true);
+                             const sensor::RigidTransform& T_IC_true,
+                             const std::vector<sensor::FrameTruth>& frame_truth = {});
 
-/// The same, with the dataset's ground truth and calibration.T_IC_true (Error without
-/// ground truth).
+/// The same, with the dataset's ground truth, calibration.T_IC_true and frame_truth (Error
+/// without ground truth).
 Evaluation EvaluateEstimates(const std::vector<EstimateSample>& estimates,
                              const sensor::Dataset& dataset);
 
 /// CSV of the error samples: t,ex,ey,ez,e_theta,evx,evy,evz,epicx,epicy,epicz,epic,
-/// e_theta_ic,nees_pose,nees_ic (nees_pose and nees_ic empty when not available).
+/// e_theta_ic,nees_pose,nees_ic,etd,nees_td (the NEES empty when not available).
 std::string ErrorsToCsv(const Evaluation& evaluation);
 /// Writes ErrorsToCsv atomically.
 void WriteErrors(const std::string& path, const Evaluation& evaluation);

@@ -156,6 +156,46 @@ TEST(EvaluationTest, NeesOfAKnownErrorIsTheClosedForm) {
   EXPECT_FALSE(Nees(d, Eigen::Matrix<double, 6, 6>::Zero(), &nees));
 }
 
+// Issue 32: the time offset's error is against the camera's truth (camera_truth.csv's
+// time_offset over t_true, linear between frames), its NEES 1-dof where t_d was estimated.
+TEST(EvaluationTest, TheTimeOffsetIsComparedWithTheCamerasTruthAtTheEstimatesTime) {
+  std::vector<sensor::FrameTruth> frames;
+  for (int k = 0; k <= 20; ++k) {
+    sensor::FrameTruth f;
+    f.t_true = 0.1 * k;
+    f.time_offset = 0.005 + 0.001 * f.t_true;  // a drifting clock
+    f.t = f.t_true - f.time_offset;
+    frames.push_back(f);
+  }
+  EXPECT_DOUBLE_EQ(TrueTimeOffset(frames, 1.05), 0.005 + 0.001 * 1.05);
+  EXPECT_DOUBLE_EQ(TrueTimeOffset(frames, -1.0), 0.005);  // held before the first frame
+  EXPECT_DOUBLE_EQ(TrueTimeOffset(frames, 9.0), 0.007);   // and after the last
+  EXPECT_EQ(TrueTimeOffset({}, 1.0), 0.0);                // no camera truth: no offset
+  std::vector<EstimateSample> estimates = EstimatesAtTheTruth(0.01);
+  for (EstimateSample& e : estimates) {
+    e.t_d = TrueTimeOffset(frames, e.t) + 2e-3;
+    e.covariance(kOffsetTimeOffset, kOffsetTimeOffset) = 1e-6;  // σ = 1 ms
+  }
+  const Evaluation ev = EvaluateEstimates(estimates, HandMadeTruth(), TrueExtrinsic(), frames);
+  for (const ErrorSample& x : ev.samples) {
+    EXPECT_NEAR(x.t_d_error, 2e-3, 1e-15);
+    ASSERT_TRUE(x.has_nees_t_d);
+    EXPECT_NEAR(x.nees_t_d, 4.0, 1e-9);
+  }
+  EXPECT_NEAR(ev.summary.final_t_d_error, 2e-3, 1e-15);
+  EXPECT_NEAR(ev.summary.mean_nees_t_d, 4.0, 1e-9);
+  EXPECT_NE(ev.summary.BriefReport().find("final t_d error 2 ms, mean NEES t_d 4"),
+            std::string::npos)
+      << ev.summary.BriefReport();
+  // Held fixed (variance 0): an error, no NEES, and the report says nothing of t_d.
+  for (EstimateSample& e : estimates) e.covariance(kOffsetTimeOffset, kOffsetTimeOffset) = 0.0;
+  const Evaluation fixed = EvaluateEstimates(estimates, HandMadeTruth(), TrueExtrinsic(), frames);
+  EXPECT_FALSE(fixed.samples.back().has_nees_t_d);
+  EXPECT_NEAR(fixed.summary.final_t_d_error, 2e-3, 1e-15);
+  EXPECT_TRUE(std::isnan(fixed.summary.mean_nees_t_d));
+  EXPECT_EQ(fixed.summary.BriefReport().find("t_d"), std::string::npos);
+}
+
 TEST(EvaluationTest, EstimatesOutsideTheTruthAreAnError) {
   std::vector<EstimateSample> estimates = EstimatesAtTheTruth(0.01);
   estimates.back().t = 3.0;
@@ -168,8 +208,10 @@ TEST(EvaluationTest, ErrorsCsvHasOneRowPerEstimate) {
   const Evaluation ev =
       EvaluateEstimates(EstimatesAtTheTruth(0.01), HandMadeTruth(), TrueExtrinsic());
   const std::string csv = ErrorsToCsv(ev);
-  EXPECT_EQ(csv.substr(0, csv.find('\n')),
-            "t,ex,ey,ez,e_theta,evx,evy,evz,epicx,epicy,epicz,epic,e_theta_ic,nees_pose,nees_ic");
+  EXPECT_EQ(
+      csv.substr(0, csv.find('\n')),
+      "t,ex,ey,ez,e_theta,evx,evy,evz,epicx,epicy,epicz,epic,e_theta_ic,nees_pose,nees_ic,etd,"
+      "nees_td");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 11);
   const std::string path =
       (std::filesystem::temp_directory_path() / "oat_estimation_test_errors.csv").string();

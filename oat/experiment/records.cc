@@ -22,7 +22,8 @@ std::optional<Eigen::Vector3d> Finite(const Eigen::Vector3d& value) {
 }
 
 FinalExtrinsics FinalExtrinsics::Of(const estimation::EvaluationSummary& s,
-                                    const estimation::EstimateSample& last) {
+                                    const estimation::EstimateSample& last,
+                                    bool calibrated_time_offset) {
   FinalExtrinsics f;
   f.err_p = s.final_p_IC_error;
   f.err_p_norm = s.final_p_IC_error_norm;
@@ -31,6 +32,11 @@ FinalExtrinsics FinalExtrinsics::Of(const estimation::EvaluationSummary& s,
   if (P.allFinite()) {
     f.sigma_p = Eigen::Vector3d(P.block<3, 3>(15, 15).diagonal().cwiseMax(0.0).cwiseSqrt());
     f.sigma_q = Eigen::Vector3d(P.block<3, 3>(18, 18).diagonal().cwiseMax(0.0).cwiseSqrt());
+  }
+  if (calibrated_time_offset) {
+    f.err_t_d = Finite(s.final_t_d_error);
+    const double var_td = P(estimation::kOffsetTimeOffset, estimation::kOffsetTimeOffset);
+    if (std::isfinite(var_td)) f.sigma_t_d = std::sqrt(std::max(var_td, 0.0));
   }
   return f;
 }
@@ -130,8 +136,27 @@ std::string TableCsv(const std::vector<T>& records) {
     }
     return line + "\n";
   };
-  std::string text = join(ColumnNames<T>());
-  for (const T& record : records) text += join(ColumnCells(record));
+  // A WhenRecorded column that no record sets is left out (column_archive.h).
+  const std::vector<std::string> names = ColumnNames<T>();
+  const std::vector<bool> when_recorded = ColumnsWhenRecorded<T>();
+  std::vector<std::vector<std::string>> rows;
+  rows.reserve(records.size());
+  for (const T& record : records) rows.push_back(ColumnCells(record));
+  std::vector<bool> keep(names.size(), true);
+  for (size_t c = 0; c < names.size(); ++c) {
+    if (!when_recorded[c]) continue;
+    keep[c] = false;
+    for (const std::vector<std::string>& row : rows) keep[c] = keep[c] || !row[c].empty();
+  }
+  const auto kept = [&keep](const std::vector<std::string>& cells) {
+    std::vector<std::string> out;
+    for (size_t c = 0; c < cells.size(); ++c) {
+      if (keep[c]) out.push_back(cells[c]);
+    }
+    return out;
+  };
+  std::string text = join(kept(names));
+  for (const std::vector<std::string>& row : rows) text += join(kept(row));
   return text;
 }
 

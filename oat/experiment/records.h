@@ -43,11 +43,16 @@ struct FinalExtrinsics {
   std::optional<double> err_q_deg;         ///< the attitude error's angle [deg]
   std::optional<Eigen::Vector3d> sigma_p;  ///< the estimator's σ of p_IC per axis [m]
   std::optional<Eigen::Vector3d> sigma_q;  ///< and of θ_IC [rad]; absent: not known
+  /// Where the estimator calibrated the time offset (absent otherwise, and its columns then
+  /// too): t̂_d − t_d [s] and the estimator's σ of t_d [s] (absent when not known).
+  std::optional<double> err_t_d;
+  std::optional<double> sigma_t_d;
 
   /// From an evaluation and the estimate it ends with (its covariance's T_IC blocks: σ are
-  /// left out when that covariance is not finite, a rank-deficient batch covariance).
+  /// left out when that covariance is not finite, a rank-deficient batch covariance); the
+  /// time offset's figures when the estimator calibrated it.
   static FinalExtrinsics Of(const estimation::EvaluationSummary& summary,
-                            const estimation::EstimateSample& last);
+                            const estimation::EstimateSample& last, bool calibrated_time_offset);
 };
 
 /// The landmark model's predicted posterior σ of T_IC after the flight (docs/math.md §13).
@@ -106,6 +111,10 @@ struct BatchRecord {
     a->Visit("final_err_q_deg", &final.err_q_deg, Column("final_err_q_deg"));
     a->Visit("final_sigma_p_IC", &final.sigma_p, Column("final_sigma_p"));
     a->Visit("final_sigma_q_IC", &final.sigma_q);
+    a->Visit("final_err_t_d", &final.err_t_d,
+             Column("final_err_t_d", "_ms", kSecondsToMilliseconds).WhenRecorded());
+    a->Visit("final_sigma_t_d", &final.sigma_t_d,
+             Column("final_sigma_t_d", "_ms", kSecondsToMilliseconds).WhenRecorded());
     a->Visit("iterations", &iterations);
     a->Visit("solve_s", &solve_s);
     a->Visit("covariance_s", &covariance_s);
@@ -134,6 +143,7 @@ struct RunStatus {
   std::optional<double> rms_position_error;    ///< [m]
   std::optional<double> mean_nees_pose;        ///< (absent: no sample had one)
   std::optional<double> mean_nees_extrinsics;  ///< (absent: T_IC not estimated)
+  std::optional<double> mean_nees_t_d;         ///< (absent: t_d not estimated)
   std::optional<double> tracking_rms;          ///< the controller's position RMS [m]
   std::optional<int> saturated_steps;          ///< physics steps with a rotor saturated
   /// What the simulated camera's effects did (absent: none was on; docs/simulation.md).
@@ -169,10 +179,15 @@ struct RunStatus {
     a->Visit("metrics", &metrics, Column("metric_"));
     a->Visit("final_sigma_p_IC", &final.sigma_p, Column("final_sigma_p"));
     a->Visit("final_sigma_q_IC", &final.sigma_q, Column("final_sigma_q", "_deg", kRadToDeg));
+    a->Visit("final_err_t_d", &final.err_t_d,
+             Column("final_err_t_d", "_ms", kSecondsToMilliseconds).WhenRecorded());
+    a->Visit("final_sigma_t_d", &final.sigma_t_d,
+             Column("final_sigma_t_d", "_ms", kSecondsToMilliseconds).WhenRecorded());
     a->Visit("predicted_sigma", &predicted_sigma, Column("predicted_"));
     a->Visit("rms_position_error", &rms_position_error);
     a->Visit("mean_nees_pose", &mean_nees_pose);
     a->Visit("mean_nees_extrinsics", &mean_nees_extrinsics);
+    a->Visit("mean_nees_t_d", &mean_nees_t_d);
     a->Visit("tracking_rms", &tracking_rms);
     a->Visit("saturated_steps", &saturated_steps);
     a->Visit("camera_effects", &camera_effects);

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -70,7 +71,12 @@ RunStatus OkRun() {
 }
 
 TEST(Records, SummaryColumnsAreTheFieldListsAndKeepTheirNamesAndOrder) {
-  EXPECT_EQ(Join(SummaryCsvColumns()), kSummaryHeaderBefore29);
+  // Every column the library may write: issue 29's, and the time offset's (issue 32), which
+  // a table has only where some run recorded them.
+  std::string all = kSummaryHeaderBefore29;
+  all.insert(all.find(",predicted_sigma_px"), ",final_err_t_d_ms,final_sigma_t_d_ms");
+  all += ",batch_final_err_t_d_ms,batch_final_sigma_t_d_ms";
+  EXPECT_EQ(Join(SummaryCsvColumns()), all);
   EXPECT_EQ(Join(MethodsCsvColumns()),
             "name,label,paper,planner,marginal,budget_factor,match_method,match_factor,model");
 }
@@ -169,33 +175,67 @@ TEST(Records, ARunStatusFileReadsBackToTheSameRecord) {
   fs::remove_all(dir);
 }
 
-// What a later issue does to add a per-run quantity (issue 32's time offset, for example):
-// one field, with its Column, in the record's list. The file, its reader and the table's
-// columns follow with no other edit; Python reads the names from oat.summary_columns().
-struct RunStatusWithTimeOffset : RunStatus {
-  std::optional<double> final_err_td_ms;
+// What a later issue does to add a per-run quantity: one field, with its Column, in the
+// record's list. The file, its reader and the table's columns follow with no other edit;
+// Python reads the names from oat.summary_columns().
+struct RunStatusWithANewFigure : RunStatus {
+  std::optional<double> final_err_scale;
 
   template <typename Archive>
   void Serialize(Archive* a) {
     RunStatus::Serialize(a);
-    a->Visit("final_err_td_ms", &final_err_td_ms, Column("final_err_td_ms"));
+    a->Visit("final_err_scale", &final_err_scale, Column("final_err_scale"));
   }
 };
 
 TEST(Records, ANewQuantityIsOneFieldInTheList) {
-  RunStatusWithTimeOffset r;
+  RunStatusWithANewFigure r;
   static_cast<RunStatus&>(r) = OkRun();
-  r.final_err_td_ms = 0.75;
+  r.final_err_scale = 0.75;
   const std::vector<std::string> names = ColumnNames(r);
   ASSERT_EQ(names.size(), SummaryCsvColumns().size() + 1);
-  EXPECT_EQ(names.back(), "final_err_td_ms");
+  EXPECT_EQ(names.back(), "final_err_scale");
   EXPECT_EQ(ColumnCells(r).back(), "0.75");
   const YAML::Node file = WriteYaml(r);
-  EXPECT_EQ(file["final_err_td_ms"].Scalar(), "0.75");
-  RunStatusWithTimeOffset back;
+  EXPECT_EQ(file["final_err_scale"].Scalar(), "0.75");
+  RunStatusWithANewFigure back;
   ReadYaml(file, "run.yaml", &back);
-  EXPECT_EQ(back.final_err_td_ms, 0.75);
+  EXPECT_EQ(back.final_err_scale, 0.75);
   EXPECT_EQ(ColumnCells(back), ColumnCells(r));
+}
+
+// Issue 32: the time offset's columns are in summary.csv only where a run recorded them, so
+// a study that does not calibrate t_d (configs/paper.yaml) writes the table it wrote before;
+// its figures are in milliseconds, in the file in seconds.
+TEST(Records, TheTimeOffsetsColumnsAreInTheTableOnlyWhereARunRecordedThem) {
+  std::vector<RunStatus> rows = {OkRun(), OkRun()};
+  std::string csv = TableCsv(rows);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), kSummaryHeaderBefore29);
+  rows[1].final.err_t_d = -2.5e-4;
+  rows[1].final.sigma_t_d = 1e-4;
+  csv = TableCsv(rows);
+  const std::string header = csv.substr(0, csv.find('\n'));
+  EXPECT_NE(header.find(",final_sigma_qz_deg,final_err_t_d_ms,final_sigma_t_d_ms,predicted_"),
+            std::string::npos)
+      << header;
+  EXPECT_EQ(header.find("batch_final_err_t_d_ms"), std::string::npos) << header;
+  // Row 1 has the cells empty, row 2 the figures in ms; each row as long as the header.
+  std::vector<std::string> lines;
+  for (size_t start = 0; start < csv.size();) {
+    const size_t end = csv.find('\n', start);
+    lines.push_back(csv.substr(start, end - start));
+    start = end + 1;
+  }
+  ASSERT_EQ(lines.size(), 3u);
+  const auto commas = [](const std::string& s) { return std::count(s.begin(), s.end(), ','); };
+  EXPECT_EQ(commas(lines[1]), commas(header));
+  EXPECT_EQ(commas(lines[2]), commas(header));
+  EXPECT_NE(lines[2].find(",-0.25,0.1,"), std::string::npos) << lines[2];
+  const YAML::Node file = WriteYaml(rows[1]);
+  EXPECT_EQ(file["final_err_t_d"].as<double>(), -2.5e-4);
+  RunStatus back;
+  ReadYaml(file, "run.yaml", &back);
+  EXPECT_EQ(back.final.sigma_t_d, 1e-4);
 }
 
 TEST(Records, MethodRowsAreWhatTheStatisticsReadOfAMethod) {

@@ -172,7 +172,8 @@ BatchRecord RunBatchEstimator(const estimation::BatchOptions& options,
     const estimation::Evaluation evaluation = estimation::EvaluateEstimates(estimates, dataset);
     record.status = summary.converged ? "ok" : "not_converged";
     record.covariance = summary.covariance;
-    record.final = FinalExtrinsics::Of(evaluation.summary, estimates.back());
+    record.final =
+        FinalExtrinsics::Of(evaluation.summary, estimates.back(), options.CalibratesTimeOffset());
     record.iterations = summary.iterations;
     record.solve_s = summary.solve_time;
     record.covariance_s = summary.covariance_time;
@@ -268,10 +269,11 @@ void RunOne(const ExperimentOptions& options, const std::string& dir, const RunS
   status.csv_digest = StudyDigest(csv);  // the CSV beside it is this run's (CheckStudyCsv)
   status.acceleration_cost = KnotAccelerationCost(trajectory);
   status.sse_p_IC = SumSquaredError(errors);
-  status.final = FinalExtrinsics::Of(s, estimates.back());
+  status.final = FinalExtrinsics::Of(s, estimates.back(), options.estimator.CalibratesTimeOffset());
   status.rms_position_error = Finite(s.rms_position_error);
   status.mean_nees_pose = Finite(s.mean_nees_pose);
   status.mean_nees_extrinsics = Finite(s.mean_nees_extrinsics);
+  status.mean_nees_t_d = Finite(s.mean_nees_t_d);
   status.metrics = MetricValues::FromVector(metrics);
   status.tracking_rms = Finite(flight.tracking.rms_position_error);
   status.saturated_steps = flight.tracking.saturated_steps;

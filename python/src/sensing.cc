@@ -429,6 +429,8 @@ void BindEvaluation(py::module_& m) {
   DefView(cls, "q_IC_error", samples, &ErrorSample::q_IC_error, {},
           "Extrinsic attitude error angle (K,) [rad].");
   DefView(cls, "nees_pose", samples, &ErrorSample::nees_pose, {}, "NEES of the 6-DoF pose (K,).");
+  DefView(cls, "t_d_error", samples, &ErrorSample::t_d_error, {},
+          "Estimated minus true camera-IMU time offset (K,) [s].");
   cls.def_property_readonly(
          "summary",
          [](const Errors& e) {
@@ -439,7 +441,8 @@ void BindEvaluation(py::module_& m) {
          },
          "samples, RMS position [m] and orientation [rad] errors, final position and T_IC "
          "errors [m, rad], sum of squared p_IC errors [m^2] (the paper's Table I), mean "
-         "NEES of the pose and of T_IC, and report (one line).")
+         "NEES of the pose and of T_IC, the final t_d error [s] and mean NEES of t_d (nan "
+         "where t_d was not estimated), and report (one line).")
       .def_property_readonly(
           "nees_extrinsics",
           [](const Errors& e) {

@@ -10,7 +10,7 @@ neither scipy nor matplotlib):
                  trajectory CSVs), column names from oat.summary_columns() & co., atomic writes
   procedures     bootstrap, Wilcoxon, Holm, Wilson (scipy, statsmodels); MIN_N
   results        the rows of statistics.csv
-  summary, paired, targets, spearman, prediction, estimator
+  summary, paired, targets, spearman, prediction, estimator, time_offset
                  the sections of statistics.csv
   analysis       all sections in order, and the files they go to
   report         the Markdown section of statistics.md and report.md

@@ -10,15 +10,17 @@ from .results import Results, statistics_csv
 from .spearman import spearman_rows
 from .summary import summary_rows
 from .targets import target_rows
+from .time_offset import time_offset_rows
 
 
 def analyse(study, seed, n_resamples):
-    """The rows of statistics.csv: sections summary, paired, target, spearman, prediction and
-    (with batch runs) estimator."""
+    """The rows of statistics.csv: sections summary, paired, target, spearman, prediction,
+    (with batch runs) estimator and (where t_d was calibrated) time_offset."""
     return (summary_rows(study, seed, n_resamples) + paired_rows(study, seed, n_resamples) +
             target_rows(study) + spearman_rows(study, seed, n_resamples) +
             prediction_rows(study, seed, n_resamples) +
-            estimator_rows(study, seed, n_resamples))
+            estimator_rows(study, seed, n_resamples) +
+            time_offset_rows(study, seed, n_resamples))
 
 
 def check(study):

@@ -50,6 +50,10 @@ SUMMARY_COLUMNS = ("trial", "method", "landmarks", "status", "acceleration_cost"
                    "final_err_p_norm", "final_err_q_deg")
 ERROR_AXIS_COLUMNS = tuple(f"final_err_p{a}" for a in AXES)
 BATCH_STATUS, BATCH_ERROR = "batch_status", "batch_final_err_p_norm"
+# The time offset's columns (issue 32), in a directory only when an estimator calibrated t_d:
+# (error, sigma) [ms] of the MSCKF and of the batch estimator.
+TIME_OFFSET_COLUMNS = ("final_err_t_d_ms", "final_sigma_t_d_ms")
+BATCH_TIME_OFFSET_COLUMNS = ("batch_final_err_t_d_ms", "batch_final_sigma_t_d_ms")
 RUN_COLUMNS = ("t",) + tuple(f"err_p{a}" for a in AXES)   # runs/trial_T/<method>_lm<N>.csv
 TRAJECTORY_COLUMNS = ("px", "py", "pz")                    # trajectories/trial_T/<method>.csv
 
@@ -70,7 +74,8 @@ def _check_library_columns():
                                                   "match_factor", "model"),
                                 METHODS_FILE_COLUMNS, "oat.methods_columns()"),
                                (SUMMARY_COLUMNS + ERROR_AXIS_COLUMNS + (BATCH_STATUS,
-                                                                        BATCH_ERROR),
+                                                                        BATCH_ERROR) +
+                                TIME_OFFSET_COLUMNS + BATCH_TIME_OFFSET_COLUMNS,
                                 SUMMARY_FILE_COLUMNS, "oat.summary_columns()")):
         missing = [c for c in needed if c not in have]
         if missing:
@@ -225,6 +230,12 @@ class Run:
     # The batch estimator's final |p_IC error| [m] on the same flight (issue 17's columns
     # batch_status, batch_final_err_p_norm): nan unless it ran and converged.
     batch_err_p: float = NAN
+    # The final t_d error (signed) and sigma [ms] of the MSCKF and of the batch estimator: nan
+    # where it did not calibrate t_d (TIME_OFFSET_COLUMNS).
+    err_t_d: float = NAN
+    sigma_t_d: float = NAN
+    batch_err_t_d: float = NAN
+    batch_sigma_t_d: float = NAN
 
 
 def read_methods(path):
@@ -283,6 +294,8 @@ class Study:
         rows, columns = read_table(path, SUMMARY_COLUMNS)
         self.metric_columns = [c for c in METRIC_COLUMNS if c in columns]
         self.has_sigmas = all(c in columns for c in SIGMA_COLUMNS)
+        self.has_time_offset = any(c in columns for c in TIME_OFFSET_COLUMNS +
+                                   BATCH_TIME_OFFSET_COLUMNS)
         self.runs = {}      # (trial, method, landmarks) -> Run
         self.costs = {}     # (trial, method) -> acceleration cost of its trajectory
         self.failed = []    # (trial, method, landmarks or None)
@@ -330,11 +343,15 @@ class Study:
         err_axes = tuple(metric_value(field(row, c), path, line, c) for c in ERROR_AXIS_COLUMNS)
         sigmas = {c: metric_value(field(row, c), path, line, c) for c in SIGMA_COLUMNS}
         batch = NAN
+        batch_t_d = (NAN, NAN)
         if row.get(BATCH_STATUS) == "ok":
             batch = metric_value(field(row, BATCH_ERROR), path, line, BATCH_ERROR)
+            batch_t_d = tuple(metric_value(field(row, c), path, line, c)
+                              for c in BATCH_TIME_OFFSET_COLUMNS)
+        t_d = tuple(metric_value(field(row, c), path, line, c) for c in TIME_OFFSET_COLUMNS)
         self.runs[key] = Run(numbers["final_err_p_norm"], numbers["final_err_q_deg"],
                              numbers["sse_p_IC"], numbers["acceleration_cost"], metrics,
-                             err_axes, sigmas, batch)
+                             err_axes, sigmas, batch, t_d[0], t_d[1], *batch_t_d)
         self.costs.setdefault((trial, method), numbers["acceleration_cost"])
 
     def ok(self, method, level):

@@ -11,6 +11,7 @@ from .paired import equal_cost_pairs
 from .prediction import PREDICTION_RATIO_TARGET, PREDICTION_RHO_TARGET
 from .procedures import MIN_N, finite, quotient
 from .targets import TARGETS_MM
+from .time_offset import ESTIMATORS, TARGET_MS
 
 BEGIN_MARKER = "<!-- oat-statistics:begin -->"
 END_MARKER = "<!-- oat-statistics:end -->"
@@ -247,6 +248,41 @@ def estimator_table(study, results):
     return lines
 
 
+def time_offset_table(study, results):
+    """The time offset's section, or nothing when no estimator calibrated t_d."""
+    if not any(r.section == "time_offset" for r in results.rows):
+        return []
+    ref = study.reference
+    bare = too_few_trials(study)
+    lines = ["### The camera–IMU time offset", "",
+             "Where the estimators calibrated t_d (docs/estimation.md, \"Time offset\"): the "
+             "median over trials of the final |t_d error| and of the estimator's own σ [ms], the "
+             f"share of runs below {TARGET_MS:g} ms [95 % Wilson CI], and e_A/e_ref, the median "
+             f"paired ratio of the |t_d errors| against {cell(study.label(ref))} (below 1: the "
+             "method calibrates t_d better); p_Holm: two-sided Wilcoxon signed-rank test of the "
+             "log ratio, corrected over the section's comparisons. [95 % bootstrap CI].", "",
+             "| estimator | landmarks | method | n | \\|t_d error\\| [ms] | σ(t_d) [ms] | "
+             f"< {TARGET_MS:g} ms | e_A/e_ref | p_Holm |", "|---|---|---|---|---|---|---|---|---|"]
+    for estimator in ESTIMATORS:
+        for level in study.levels:
+            for m in study.methods:
+                def get(quantity, statistic, other=estimator):
+                    return results.get("time_offset", level, m.name, other, quantity, statistic)
+                error = get("final_err_t_d_ms", "median")
+                if error is None or error.n == 0:
+                    continue
+                versus = get(f"t_d_err_ratio_{estimator}", "median", ref)
+                lines.append("| " + " | ".join([
+                    estimator, str(level), cell(study.label(m.name)), str(error.n),
+                    with_interval(error, bare=bare),
+                    with_interval(get("final_sigma_t_d_ms", "median"), bare=bare),
+                    share_text(get(f"share_below_{TARGET_MS:g}ms", "proportion"), bare=bare),
+                    with_interval(versus, bare=bare) if versus else "–",
+                    f"{p_text(versus.p_holm)} {mark(versus.p_holm)}".rstrip()
+                    if versus and not bare else "–"]) + " |")
+    return lines
+
+
 def spearman_table(study, results):
     lines = ["### Do the metrics predict the error?", ""]
     if not study.metric_columns:
@@ -445,6 +481,9 @@ def statistics_markdown(study, results, seed, n_resamples, figures):
     estimators = estimator_table(study, results)
     if estimators:
         lines += estimators + [""]
+    time_offset = time_offset_table(study, results)
+    if time_offset:
+        lines += time_offset + [""]
     lines += cost_accuracy_paragraphs(study, results) + [""]
     match = matching_lines(study, results)
     if match:
