@@ -97,6 +97,18 @@ ceres::CostFunction* ReprojectionFactor::Create(const sensor::PinholeCamera& cam
       new ReprojectionFactor(camera, baseline, camera_index, pixel, sigma, whitening));
 }
 
+ceres::CostFunction* TimeShiftedReprojectionFactor::Create(const ReprojectionFactor& at_capture,
+                                                           const Eigen::Vector3d& omega_m) {
+  return new ceres::AutoDiffCostFunction<TimeShiftedReprojectionFactor, 2, kPoseSize,
+                                         kSpeedBiasSize, kPoseSize, kLandmarkSize, kTimeOffsetSize>(
+      new TimeShiftedReprojectionFactor(at_capture, omega_m));
+}
+
+ceres::CostFunction* TimeOffsetPriorFactor::Create(double t_d0, double sigma) {
+  return new ceres::AutoDiffCostFunction<TimeOffsetPriorFactor, 1, kTimeOffsetSize>(
+      new TimeOffsetPriorFactor(t_d0, sigma));
+}
+
 ceres::CostFunction* PosePriorFactor::Create(const Eigen::Vector3d& p0,
                                              const Eigen::Quaterniond& q0, double sigma_p,
                                              double sigma_theta) {

@@ -18,6 +18,7 @@
 #include "oat/estimation/chi_squared.h"
 #include "oat/estimation/estimator.h"
 #include "oat/estimation/evaluation.h"
+#include "oat/estimation/feature_model.h"
 #include "oat/estimation/msckf.h"
 #include "oat/estimation/test_datasets.h"
 
@@ -154,6 +155,118 @@ TEST(BatchResidualsTest, EveryResidualsJacobianMatchesCentralDifferences) {
         Eigen::Matrix<double, 9, 1>::Constant(0.1), Eigen::Matrix<double, 9, 1>::Constant(0.2)));
     ExpectGradientsMatch(*cost, {nullptr}, {RandomVector(&rng, 9, 0.1)}, "speed-bias prior");
   }
+}
+
+TEST(BatchResidualsTest, TheTimeShiftedResidualsJacobiansMatchCentralDifferences) {
+  // At t_d = 4 ms, a moving vehicle (v ≠ 0) turning at ~3 rad/s with a gyro bias: the t_d
+  // and speed-and-bias Jacobians are not zero, and are checked with the others.
+  const batch::PoseManifold pose_manifold;
+  const sensor::Calibration rig;
+  const std::vector<double> pose{0.1, -0.2, 0.05, 0, 0, 0.0998, 0.995};
+  const std::vector<double> sb{1.5, -0.8, 0.4, 0.02, -0.01, 0.03, 0.1, 0.2, -0.1};
+  const sensor::RigidTransform T = testing::TrueExtrinsics();
+  const std::vector<double> extrinsic{T.p.x(), T.p.y(), T.p.z(), T.q.x(),
+                                      T.q.y(), T.q.z(), T.q.w()};
+  Eigen::Matrix2d W;
+  W << 1.2, 0.15, -0.1, 0.8;
+  for (const int camera : {0, 1, 2}) {
+    const batch::ReprojectionFactor at_capture(
+        rig.camera, rig.baseline, camera % 2, Eigen::Vector2d(300, 200), 1.0,
+        camera == 2 ? std::optional<Eigen::Matrix2d>(W) : std::nullopt);
+    const std::unique_ptr<ceres::CostFunction> cost(
+        batch::TimeShiftedReprojectionFactor::Create(at_capture, Eigen::Vector3d(0.5, -2.5, 1.5)));
+    ExpectGradientsMatch(*cost, {&pose_manifold, nullptr, &pose_manifold, nullptr, nullptr},
+                         {pose, sb, extrinsic, {5.0, 1.0, 0.5}, {0.004}},
+                         camera == 0   ? "time-shifted reprojection, left"
+                         : camera == 1 ? "time-shifted reprojection, right"
+                                       : "time-shifted reprojection, whitened");
+  }
+  const std::unique_ptr<ceres::CostFunction> prior(
+      batch::TimeOffsetPriorFactor::Create(0.002, 0.01));
+  ExpectGradientsMatch(*prior, {nullptr}, {{0.0051}}, "time-offset prior");
+  // Its value, by hand: (t_d − t_d0) / σ.
+  const batch::TimeOffsetPriorFactor factor(0.002, 0.01);
+  const double t_d = 0.0051;
+  double r = 0.0;
+  ASSERT_TRUE(factor(&t_d, &r));
+  EXPECT_NEAR(r, 0.31, 1e-14);
+}
+
+TEST(BatchResidualsTest, AtZeroTimeOffsetTheShiftedReprojectionIsTheUnshiftedOne) {
+  const sensor::Calibration rig;
+  const std::vector<double> pose{0.1, -0.2, 0.05, 0, 0, 0.0998, 0.995};
+  const std::vector<double> sb{1.5, -0.8, 0.4, 0.02, -0.01, 0.03, 0.1, 0.2, -0.1};
+  const sensor::RigidTransform T = testing::TrueExtrinsics();
+  const std::vector<double> extrinsic{T.p.x(), T.p.y(), T.p.z(), T.q.x(),
+                                      T.q.y(), T.q.z(), T.q.w()};
+  const double landmark[3] = {5.0, 1.0, 0.5}, zero = 0.0;
+  for (const int camera : {0, 1}) {
+    const batch::ReprojectionFactor plain(rig.camera, rig.baseline, camera,
+                                          Eigen::Vector2d(300, 200), 1.0);
+    const batch::TimeShiftedReprojectionFactor shifted(plain, Eigen::Vector3d(0.5, -2.5, 1.5));
+    double a[2], b[2];
+    ASSERT_TRUE(plain(pose.data(), extrinsic.data(), landmark, a));
+    ASSERT_TRUE(shifted(pose.data(), sb.data(), extrinsic.data(), landmark, &zero, b));
+    EXPECT_EQ(a[0], b[0]);
+    EXPECT_EQ(a[1], b[1]);
+  }
+}
+
+/// The largest time-shifted and the RMS unshifted reprojection residual [px, σ = 1] over a
+/// noise-free dataset whose frames are taken t_d after their stamps, each at the truth of
+/// its stamp (state, T_IC, landmarks) with the time-shifted factor given the true t_d.
+std::pair<double, double> ResidualsAtTheTruth(double t_d) {
+  SyntheticOptions o;
+  o.duration = 3.0;
+  o.landmarks_per_frame = 20;
+  o.imu_noise = o.pixel_noise = false;
+  o.time_offset = t_d;
+  const sensor::Dataset d = MakeSyntheticDataset(o);
+  const sensor::Calibration& rig = d.calibration;
+  const sensor::RigidTransform& T = rig.T_IC_true;
+  const std::vector<double> extrinsic{T.p.x(), T.p.y(), T.p.z(), T.q.x(),
+                                      T.q.y(), T.q.z(), T.q.w()};
+  double worst_shifted = 0.0, sum_sq_plain = 0.0;
+  long count = 0;
+  for (const sensor::FeatureFrame& f : d.frames) {
+    const sensor::GroundTruthSample g = InterpolateGroundTruth(d.ground_truth, f.t);
+    const std::vector<double> pose{g.p_WI.x(), g.p_WI.y(), g.p_WI.z(), g.q_WI.x(),
+                                   g.q_WI.y(), g.q_WI.z(), g.q_WI.w()};
+    const std::vector<double> sb{g.v_W.x(), g.v_W.y(), g.v_W.z(), g.b_g.x(), g.b_g.y(),
+                                 g.b_g.z(), g.b_a.x(), g.b_a.y(), g.b_a.z()};
+    const Eigen::Vector3d omega_m = GyroAt(d.imu, f.t);
+    for (const sensor::FeatureObservation& z : f.observations) {
+      EXPECT_EQ(d.landmarks[z.landmark_id].id, z.landmark_id);
+      const Eigen::Vector3d& p_W = d.landmarks[z.landmark_id].p_W;
+      const batch::ReprojectionFactor plain(rig.camera, rig.baseline, z.camera, z.pixel, 1.0);
+      const batch::TimeShiftedReprojectionFactor shifted(plain, omega_m);
+      double a[2] = {0.0, 0.0}, b[2] = {0.0, 0.0};
+      EXPECT_TRUE(plain(pose.data(), extrinsic.data(), p_W.data(), a));
+      EXPECT_TRUE(shifted(pose.data(), sb.data(), extrinsic.data(), p_W.data(), &t_d, b));
+      worst_shifted = std::max(worst_shifted, Eigen::Vector2d(b[0], b[1]).norm());
+      sum_sq_plain += a[0] * a[0] + a[1] * a[1];
+      ++count;
+    }
+  }
+  return {worst_shifted, std::sqrt(sum_sq_plain / static_cast<double>(count))};
+}
+
+TEST(BatchResidualsTest, TheTimeShiftedResidualVanishesAtTheTruthOfTheCaptureTime) {
+  // The oracle is the synthetic dataset's own projection at the true capture time t_k + t_d
+  // (test_datasets.cc, from the trajectory's exact state there). At the truth of the stamp,
+  // the time-shifted residual is left with its neglected terms, ½ a_W t_d² and ½ ω̇ t_d²
+  // (batch_residuals.h): below 0.1 px at 5 ms, and second order, a quarter at half the
+  // offset; the unshifted one is off by the image motion over t_d, first order.
+  const auto [shifted_5, plain_5] = ResidualsAtTheTruth(0.005);
+  const auto [shifted_2, plain_2] = ResidualsAtTheTruth(0.0025);
+  std::printf(
+      "at the truth, t_d = 5 ms: time-shifted residual at most %.4f px, unshifted RMS %.2f px; "
+      "2.5 ms: %.4f px, %.2f px\n",
+      shifted_5, plain_5, shifted_2, plain_2);
+  EXPECT_LT(shifted_5, 0.1);
+  EXPECT_LT(shifted_2, 0.3 * shifted_5);
+  EXPECT_GT(plain_5, 1.0);
+  EXPECT_GT(plain_5, 30.0 * shifted_5);
 }
 
 TEST(BatchResidualsTest, TheImuFactorIsZeroAtThePredictedState) {

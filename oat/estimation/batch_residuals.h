@@ -7,6 +7,8 @@
 ///     speed_bias  double[9]  v_W, b_g, b_a                 tangent the same
 ///     extrinsic   double[7]  p_IC, q_IC                    as pose
 ///     landmark    double[3]  p_W
+///     time_offset double[1]  t_d [s]                       (estimated, or held at a non-zero
+///     value)
 ///
 /// Every residual is whitened (divided by its σ, or multiplied by the square root of its
 /// information matrix), so that the cost is ½ Σ ‖r‖² of the negative log-likelihood.
@@ -28,7 +30,7 @@
 
 namespace oat::estimation::batch {
 
-inline constexpr int kPoseSize = 7, kSpeedBiasSize = 9, kLandmarkSize = 3;
+inline constexpr int kPoseSize = 7, kSpeedBiasSize = 9, kLandmarkSize = 3, kTimeOffsetSize = 1;
 
 /// The unit quaternion (x, y, z, w) with OAT's right perturbation q ⊞ δθ = q ⊗ Exp(δθ)
 /// (Ceres's own quaternion manifolds perturb on the left).
@@ -137,8 +139,17 @@ class ReprojectionFactor {
 
   template <typename T>
   bool operator()(const T* pose, const T* extrinsic, const T* landmark, T* residual) const {
-    const Eigen::Map<const Vector3<T>> p_WI(pose), p_IC(extrinsic), p_W(landmark);
-    const Eigen::Map<const Eigen::Quaternion<T>> q_WI(pose + 3), q_IC(extrinsic + 3);
+    return Project(Eigen::Map<const Vector3<T>>(pose),
+                   Eigen::Map<const Eigen::Quaternion<T>>(pose + 3), extrinsic, landmark, residual);
+  }
+
+  /// The residual at the IMU pose (p_WI, q_WI) of the pixel's capture time (Eigen vector
+  /// and quaternion expressions: a pose block's maps, as operator() passes, or values).
+  template <typename Position, typename Rotation, typename T>
+  bool Project(const Position& p_WI, const Rotation& q_WI, const T* extrinsic, const T* landmark,
+               T* residual) const {
+    const Eigen::Map<const Vector3<T>> p_IC(extrinsic), p_W(landmark);
+    const Eigen::Map<const Eigen::Quaternion<T>> q_IC(extrinsic + 3);
     Vector3<T> p_C =
         q_IC.conjugate() * Vector3<T>(q_WI.conjugate() * Vector3<T>(p_W - p_WI) - p_IC);
     p_C.x() -= T(offset_x_);
@@ -166,6 +177,61 @@ class ReprojectionFactor {
   Eigen::Vector2d pixel_;
   bool anisotropic_;
   Eigen::Matrix2d whitening_;
+};
+
+/// The reprojection of a pixel taken at t_k + t_d, its frame stamped t_k (docs/math.md
+/// §10): frame k's IMU pose carried to the capture time with the frame's velocity and
+/// bias-corrected gyroscope reading ω_m (at t_k), to first order in t_d,
+///
+///     p_WI(t_k + t_d) ≈ p_WI + v_W t_d,   R_WI(t_k + t_d) ≈ R_WI Exp((ω_m − b_g) t_d),
+///
+/// then ReprojectionFactor's residual there. Neglected: ½ a_W t_d² and ½ ω̇ t_d² (at the
+/// tests' 14 m/s² and 5 rad/s² with t_d = 5 ms: 0.18 mm and 6e-5 rad, 0.01 and 0.03 px at
+/// 6 m), and the gyro's white noise times t_d. Blocks: pose, speed_bias, extrinsic,
+/// landmark, time_offset; at t_d = 0 the residual is ReprojectionFactor's.
+class TimeShiftedReprojectionFactor {
+ public:
+  TimeShiftedReprojectionFactor(const ReprojectionFactor& at_capture,
+                                const Eigen::Vector3d& omega_m)
+      : at_capture_(at_capture), omega_m_(omega_m) {}
+
+  template <typename T>
+  bool operator()(const T* pose, const T* sb, const T* extrinsic, const T* landmark,
+                  const T* time_offset, T* residual) const {
+    const Eigen::Map<const Vector3<T>> p_WI(pose), v_W(sb), b_g(sb + 3);
+    const Eigen::Map<const Eigen::Quaternion<T>> q_WI(pose + 3);
+    const T& t_d = time_offset[0];
+    const Vector3<T> p_capture = p_WI + v_W * t_d;
+    const Eigen::Quaternion<T> q_capture =
+        q_WI * QuaternionExp(Vector3<T>((omega_m_.cast<T>() - b_g) * t_d));
+    return at_capture_.Project(p_capture, q_capture, extrinsic, landmark, residual);
+  }
+
+  /// The autodiff cost function (defined in batch_estimator.cc, where it is instantiated once).
+  static ceres::CostFunction* Create(const ReprojectionFactor& at_capture,
+                                     const Eigen::Vector3d& omega_m);
+
+ private:
+  ReprojectionFactor at_capture_;
+  Eigen::Vector3d omega_m_;  ///< [rad/s] the gyroscope's reading at the frame's stamp
+};
+
+/// The prior on the time offset, 1-dof: (t_d − t_d0) / σ.
+class TimeOffsetPriorFactor {
+ public:
+  TimeOffsetPriorFactor(double t_d0, double sigma) : t_d0_(t_d0), inv_sigma_(1.0 / sigma) {}
+
+  template <typename T>
+  bool operator()(const T* time_offset, T* residual) const {
+    residual[0] = (time_offset[0] - T(t_d0_)) * T(inv_sigma_);
+    return true;
+  }
+
+  /// The autodiff cost function (defined in batch_estimator.cc, where it is instantiated once).
+  static ceres::CostFunction* Create(double t_d0, double sigma);
+
+ private:
+  double t_d0_, inv_sigma_;
 };
 
 /// A prior on a pose block, 6-dof: [(p − p₀)/σ_p, Log(q₀⁻¹ q)/σ_θ] (per axis).
