@@ -253,6 +253,7 @@ void CheckInputs(const sensor::Dataset& dataset, const BatchOptions& options,
     check_sigma("extrinsics.prior_std_p_IC", rig.prior_std_p_IC, "T_IC prior");
     check_sigma("extrinsics.prior_std_q_IC", rig.prior_std_q_IC, "T_IC prior");
   }
+  // t_d's guess and its prior σ are bounded by rig.Validate() (σ ≥ kMinTimeOffsetStd > 0).
 }
 
 std::vector<const sensor::FeatureFrame*> SelectFrames(const sensor::Dataset& dataset, double t0) {
@@ -323,6 +324,15 @@ FrameIntervals PreintegrateFrames(const std::vector<sensor::ImuSample>& imu,
                                 ToString(options.gap_noise_inflation));
   }
   return intervals;
+}
+
+std::vector<Eigen::Vector3d> FrameGyroReadings(
+    const std::vector<sensor::ImuSample>& imu,
+    const std::vector<const sensor::FeatureFrame*>& frames) {
+  std::vector<Eigen::Vector3d> gyro;
+  gyro.reserve(frames.size());
+  for (const sensor::FeatureFrame* f : frames) gyro.push_back(GyroAt(imu, f->t));
+  return gyro;
 }
 
 std::vector<Eigen::Vector3d> FrameAngularVelocities(
@@ -401,10 +411,13 @@ ImuState FirstFrameState(const std::vector<sensor::ImuSample>& imu, const Initia
 
 void InitialiseStates(const ImuState& first, const FrameIntervals& intervals,
                       const std::vector<const sensor::FeatureFrame*>& frames,
-                      const InitialState& initial, const BatchOptions& options,
+                      const InitialState& initial, double time_offset, const BatchOptions& options,
                       const std::vector<EstimateSample>* msckf_estimates, Parameters* params) {
   double* const extrinsic = params->extrinsic();
   SetPose(initial.T_IC.p, initial.T_IC.q, extrinsic);
+  // t_d from the rig's value whatever the initialisation (issue 32: the MSCKF's t_d would
+  // only start it closer; from 0 the solve reaches a 5 ms offset in 13 iterations).
+  *params->time_offset() = time_offset;
   ImuState x = first;
   std::map<double, const EstimateSample*> by_time;
   if (options.initialisation == BatchInitialisation::kMsckf) {
@@ -476,6 +489,14 @@ BatchProblem::BatchProblem(const BatchOptions& options, Parameters* params)
   problem_.AddParameterBlock(params->extrinsic(), kPoseSize, &pose_manifold_);
   if (!options.calibrate_extrinsics) problem_.SetParameterBlockConstant(params->extrinsic());
   ordering_->AddElementToGroup(params->extrinsic(), 1);
+  // Held at exactly 0, t_d leaves the problem, and so does every operation on it: the
+  // reprojections are then those of a rig without a time offset, bit for bit.
+  has_time_offset_ = options.CalibratesTimeOffset() || *params->time_offset() != 0.0;
+  if (has_time_offset_) {
+    problem_.AddParameterBlock(params->time_offset(), kTimeOffsetSize);
+    if (!options.CalibratesTimeOffset()) problem_.SetParameterBlockConstant(params->time_offset());
+    ordering_->AddElementToGroup(params->time_offset(), 1);
+  }
 }
 
 void AddPriors(const ImuState& first, const sensor::RigidTransform& T_IC_prior,
@@ -497,6 +518,11 @@ void AddPriors(const ImuState& first, const sensor::RigidTransform& T_IC_prior,
     problem->problem().AddResidualBlock(
         PosePriorFactor::Create(T_IC_prior.p, T_IC_prior.q, rig.prior_std_p_IC, rig.prior_std_q_IC),
         nullptr, params->extrinsic());
+  }
+  if (options.CalibratesTimeOffset()) {
+    problem->problem().AddResidualBlock(
+        TimeOffsetPriorFactor::Create(rig.TimeOffset(), rig.TimeOffsetPriorStd()), nullptr,
+        params->time_offset());
   }
 }
 
@@ -520,15 +546,30 @@ void AddImuFactors(const FrameIntervals& intervals, const sensor::Calibration& r
 }
 
 long AddReprojections(const Tracks& tracks, const std::vector<Landmark>& landmarks,
-                      const sensor::Calibration& rig, Parameters* params, BatchProblem* problem) {
+                      const sensor::Calibration& rig, const std::vector<Eigen::Vector3d>& gyro,
+                      Parameters* params, BatchProblem* problem) {
+  if (problem->has_time_offset() && gyro.size() != static_cast<size_t>(params->frames())) {
+    throw Error("batch estimator: " + std::to_string(gyro.size()) +
+                " gyroscope readings for the time offset's reprojections of " +
+                std::to_string(params->frames()) + " frames");
+  }
   long observations = 0;
   for (size_t i = 0; i < landmarks.size(); ++i) {
     Eigen::Map<Eigen::Vector3d>{params->point(i)} = landmarks[i].p_W;
     for (const Observation& o : tracks.at(landmarks[i].id)) {
-      problem->problem().AddResidualBlock(
-          ReprojectionFactor::Create(rig.camera, rig.baseline, o.camera, o.pixel, o.sigma,
-                                     o.whitening),
-          problem->loss(), params->pose(o.frame), params->extrinsic(), params->point(i));
+      if (problem->has_time_offset()) {
+        const ReprojectionFactor at_capture(rig.camera, rig.baseline, o.camera, o.pixel, o.sigma,
+                                            o.whitening);
+        problem->problem().AddResidualBlock(
+            TimeShiftedReprojectionFactor::Create(at_capture, gyro[static_cast<size_t>(o.frame)]),
+            problem->loss(), params->pose(o.frame), params->sb(o.frame), params->extrinsic(),
+            params->point(i), params->time_offset());
+      } else {
+        problem->problem().AddResidualBlock(
+            ReprojectionFactor::Create(rig.camera, rig.baseline, o.camera, o.pixel, o.sigma,
+                                       o.whitening),
+            problem->loss(), params->pose(o.frame), params->extrinsic(), params->point(i));
+      }
       ++observations;
     }
     problem->ordering()->AddElementToGroup(params->point(i), 0);
@@ -592,6 +633,8 @@ std::vector<EstimateCovariance> ComputeCovariances(const BatchOptions& options, 
                                                    BatchProblem* problem, BatchSummary* summary) {
   const int n = params->frames();
   double* const extrinsic = params->extrinsic();
+  double* const time_offset = params->time_offset();
+  const bool td = options.CalibratesTimeOffset();
   std::vector<EstimateCovariance> covariances(static_cast<size_t>(n), EstimateCovariance::Zero());
   summary->covariance = options.covariance ? BatchCovariance::kComputed : BatchCovariance::kSkipped;
   if (!options.covariance) return covariances;
@@ -613,8 +656,16 @@ std::vector<EstimateCovariance> ComputeCovariances(const BatchOptions& options, 
       pairs.emplace_back(pose, extrinsic);
       pairs.emplace_back(sb, extrinsic);
     }
+    if (td) {
+      pairs.emplace_back(pose, time_offset);
+      pairs.emplace_back(sb, time_offset);
+    }
   }
   if (options.calibrate_extrinsics) pairs.emplace_back(extrinsic, extrinsic);
+  if (td) {
+    if (options.calibrate_extrinsics) pairs.emplace_back(extrinsic, time_offset);
+    pairs.emplace_back(time_offset, time_offset);
+  }
   if (!covariance.Compute(pairs, &problem->problem())) {
     // The estimates stand; their σ is unknown, and said so (NaN, never zero).
     summary->covariance = BatchCovariance::kRankDeficient;
@@ -630,6 +681,15 @@ std::vector<EstimateCovariance> ComputeCovariances(const BatchOptions& options, 
         Eigen::Matrix<double, 6, 6, Eigen::RowMajor>::Zero();
     if (options.calibrate_extrinsics) {
       covariance.GetCovarianceBlockInTangentSpace(extrinsic, extrinsic, extrinsic_cov.data());
+    }
+    // T_IC's and t_d's cross-covariance and t_d's variance, the same in every frame.
+    Eigen::Matrix<double, 6, 1> extrinsic_td = Eigen::Matrix<double, 6, 1>::Zero();
+    double td_td = 0.0;
+    if (td) {
+      if (options.calibrate_extrinsics) {
+        covariance.GetCovarianceBlockInTangentSpace(extrinsic, time_offset, extrinsic_td.data());
+      }
+      covariance.GetCovarianceBlockInTangentSpace(time_offset, time_offset, &td_td);
     }
     for (int k = 0; k < n; ++k) {
       const double* pose = params->pose(k);
@@ -656,6 +716,18 @@ std::vector<EstimateCovariance> ComputeCovariances(const BatchOptions& options, 
         P.block<6, 9>(15, 6) = se.transpose();
         P.block<6, 6>(15, 15) = extrinsic_cov;
       }
+      if (td) {
+        constexpr int t = kOffsetTimeOffset;
+        Eigen::Matrix<double, 6, 1> pt;
+        Eigen::Matrix<double, 9, 1> st;
+        covariance.GetCovarianceBlockInTangentSpace(pose, time_offset, pt.data());
+        covariance.GetCovarianceBlockInTangentSpace(sb, time_offset, st.data());
+        P.block<6, 1>(0, t) = pt;
+        P.block<9, 1>(6, t) = st;
+        P.block<6, 1>(15, t) = extrinsic_td;
+        P.block<1, 21>(t, 0) = P.block<21, 1>(0, t).transpose();
+        P(t, t) = td_td;
+      }
       P = (0.5 * (P + P.transpose())).eval();
     }
   }
@@ -681,8 +753,9 @@ std::vector<EstimateSample> ExtractEstimates(const std::vector<const sensor::Fea
     e.b_a = x.b_a;
     e.p_IC = p_IC;
     e.q_IC = q_IC;
+    e.t_d = *params->time_offset();
     e.covariance = covariances[static_cast<size_t>(k)];
-    if (!e.p_WI.allFinite() || !e.v_W.allFinite() || !e.p_IC.allFinite() ||
+    if (!e.p_WI.allFinite() || !e.v_W.allFinite() || !e.p_IC.allFinite() || !std::isfinite(e.t_d) ||
         (covariance != BatchCovariance::kRankDeficient && !e.covariance.allFinite())) {
       throw Error("batch estimator: non-finite estimate at t = " + ToString(e.t) + " s");
     }
@@ -716,14 +789,19 @@ std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const Batch
   batch::Parameters params(summary.frames, tracks.size());
   const ImuState first =
       batch::FirstFrameState(dataset.imu, initial, frames[0]->t, rig, options.propagation);
-  batch::InitialiseStates(first, intervals, frames, initial, options, msckf_estimates, &params);
+  batch::InitialiseStates(first, intervals, frames, initial, rig.TimeOffset(), options,
+                          msckf_estimates, &params);
   const std::vector<batch::Landmark> landmarks =
       batch::TriangulateLandmarks(tracks, rig, options.triangulation, &params, &summary);
 
   batch::BatchProblem problem(options, &params);
   batch::AddPriors(first, initial.T_IC, rig, options, &params, &problem);
   batch::AddImuFactors(intervals, rig, options.propagation, &params, &problem);
-  summary.observations = batch::AddReprojections(tracks, landmarks, rig, &params, &problem);
+  summary.observations = batch::AddReprojections(tracks, landmarks, rig,
+                                                 problem.has_time_offset()
+                                                     ? batch::FrameGyroReadings(dataset.imu, frames)
+                                                     : std::vector<Eigen::Vector3d>{},
+                                                 &params, &problem);
 
   batch::SolveProblem(options, &problem, &summary);
   const std::vector<EstimateCovariance> covariances =

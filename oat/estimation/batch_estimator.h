@@ -16,22 +16,29 @@
 ///   - per landmark: its position p_W in the world [3] (not an inverse depth: the landmarks
 ///     are metres away, where stereo and the motion triangulate them well, and the Schur
 ///     complement eliminates 3 coordinates as cheaply as 3 inverse-depth ones);
-///   - T_IC (p_IC, q_IC) [7, tangent 6], unless calibrate_extrinsics is off.
+///   - T_IC (p_IC, q_IC) [7, tangent 6], unless calibrate_extrinsics is off;
+///   - the camera–IMU time offset t_d [1] with calibrate_time_offset; off, it is held at the
+///     rig's timeshift_cam_imu, and left out of the problem when that is 0 (the estimates
+///     are then those without a time offset, bit for bit).
 /// Residuals, each whitened by its covariance:
 ///   - the IMU preintegration between consecutive frames, 9-dof (preintegration.h);
 ///   - the bias random walk between them, 6-dof, covariance diag(σ_bg², σ_ba²) Δt;
 ///   - the stereo reprojection of every feature in its camera (C1 at T_C0C1 in C0), 2-dof,
 ///     its ideal pixel and σ_i from the front end (feature_model.h: σ = pixel_noise ·
 ///     pixel_noise_scale without distortion and blur), under the robust loss if one is chosen;
+///     with t_d in the problem, at the pixel's capture time t_k + t_d, frame k's pose carried
+///     there with its velocity and bias-corrected gyroscope reading (batch_residuals.h);
 ///   - the prior of the first frame's state (the MSCKF's: `prior` around the initial state,
 ///     biases around zero) and of T_IC (the calibration's prior_std_* around
-///     T_IC_initial). The first-frame prior fixes the gauge (global position and yaw).
+///     T_IC_initial), and of t_d (σ timeshift_prior_std around timeshift_cam_imu) when it
+///     is estimated. The first-frame prior fixes the gauge (global position and yaw).
 /// Solved by Levenberg–Marquardt with the Schur complement (the landmarks in the first
 /// elimination group), then ceres::Covariance gives the marginal covariance of each
-/// frame's state and of T_IC: the smoothed covariance, given every measurement, where the
-/// MSCKF's is filtered, given those up to the frame.
+/// frame's state, of T_IC and of t_d: the smoothed covariance, given every measurement,
+/// where the MSCKF's is filtered, given those up to the frame.
 ///
-/// The estimate of T_IC is one for the whole recording: every row carries the final value.
+/// The estimates of T_IC and t_d are one for the whole recording: every row carries the final
+/// value.
 ///
 /// Initialisation (BatchInitialisation): from the initial state, integrating the IMU frame
 /// to frame with zero biases and triangulating every landmark from those poses (kImu, the

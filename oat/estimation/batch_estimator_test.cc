@@ -454,6 +454,43 @@ TEST(BatchEstimatorTest, IsConsistentAndNoWorseThanTheMsckfOverTwentyMonteCarloR
   EXPECT_LE(median(batch_errors), median(msckf_errors));
 }
 
+// ---- The camera–IMU time offset t_d (issue 32)
+
+TEST(BatchEstimatorTest, AZeroTimeOffsetGivenOrAbsentGivesTheSameBits) {
+  // Held at exactly 0, t_d leaves the problem: timeshift_cam_imu = 0 and
+  // calibrate_time_offset = false give the estimates of a rig and options without them.
+  SyntheticOptions o;
+  o.duration = 2.0;
+  const sensor::Dataset d = MakeSyntheticDataset(o);
+  ASSERT_FALSE(d.calibration.timeshift_cam_imu.has_value());
+  const InitialState initial = InitialStateFromGroundTruth(d);
+  const std::vector<EstimateSample> absent = RunBatch(d, {}, initial);
+  sensor::Dataset copy = d, zero = d;
+  zero.calibration.timeshift_cam_imu = 0.0;
+  BatchOptions off;
+  off.calibrate_time_offset = false;
+  for (const auto& [dataset, options] :
+       {std::pair{&zero, BatchOptions{}}, std::pair{&copy, off}, std::pair{&zero, off}}) {
+    const std::vector<EstimateSample> given = RunBatch(*dataset, options, initial);
+    ASSERT_EQ(given.size(), absent.size());
+    for (size_t k = 0; k < given.size(); ++k) {
+      EXPECT_EQ(given[k].p_WI, absent[k].p_WI);
+      EXPECT_EQ(given[k].q_WI.coeffs(), absent[k].q_WI.coeffs());
+      EXPECT_EQ(given[k].v_W, absent[k].v_W);
+      EXPECT_EQ(given[k].b_g, absent[k].b_g);
+      EXPECT_EQ(given[k].b_a, absent[k].b_a);
+      EXPECT_EQ(given[k].p_IC, absent[k].p_IC);
+      EXPECT_EQ(given[k].q_IC.coeffs(), absent[k].q_IC.coeffs());
+      EXPECT_EQ(given[k].t_d, 0.0);
+      EXPECT_EQ(given[k].covariance, absent[k].covariance);
+    }
+  }
+  for (const EstimateSample& e : absent) {
+    EXPECT_EQ(e.t_d, 0.0);
+    EXPECT_EQ(e.covariance.row(kOffsetTimeOffset).norm(), 0.0);
+  }
+}
+
 TEST(BatchEstimatorTest, FixedExtrinsicsStayAtTheirInitialValue) {
   SyntheticOptions o;
   o.duration = 2.0;

@@ -10,14 +10,14 @@
 /// 2. PreintegrateFrames: the IMU preintegration between consecutive frames at zero biases,
 ///    and which intervals hold an IMU gap.
 /// 3. BuildTracks: each landmark's observations by frame index, duplicates dropped.
-/// 4. FirstFrameState and InitialiseStates: every frame's state and T_IC, from the initial
+/// 4. FirstFrameState and InitialiseStates: every frame's state, T_IC and t_d, from the initial
 ///    state by IMU integration, or from the MSCKF's estimates.
 /// 5. TriangulateLandmarks: each track's p_W from the initial camera poses; a track that
 ///    triangulation rejects is left out and counted.
 /// 6. BatchProblem, AddPriors, AddImuFactors, AddReprojections: the Ceres problem — its
 ///    parameter blocks, residual blocks and Schur elimination ordering.
 /// 7. SolveProblem: Levenberg–Marquardt, its outcome in the summary.
-/// 8. ComputeCovariances: each frame's 21 × 21 marginal covariance, or the rank-deficient
+/// 8. ComputeCovariances: each frame's 22 × 22 marginal covariance, or the rank-deficient
 ///    status with every entry NaN.
 /// 9. ExtractEstimates: one EstimateSample per frame, checked finite.
 ///
@@ -46,7 +46,8 @@
 namespace oat::estimation::batch {
 
 /// Every parameter block in one allocation, in the layout of batch_residuals.h: per frame
-/// the pose and the speed and biases, then T_IC (as a last pose), then the landmarks. One
+/// the pose and the speed and biases, then T_IC and t_d (in a last frame's pose and speed
+/// and biases), then the landmarks. One
 /// allocation, because Ceres orders blocks by address (within an elimination group, and in
 /// the covariance's columns): separate ones would be ordered differently from run to run,
 /// and so would the sums over them (TheSameInputGivesTheSameBits).
@@ -63,6 +64,7 @@ class Parameters {
   double* pose(int k) { return &x_[static_cast<size_t>(k) * kFrameSize]; }
   double* sb(int k) { return pose(k) + kPoseSize; }
   double* extrinsic() { return pose(frames_); }
+  double* time_offset() { return sb(frames_); }
   double* point(size_t i) {
     return &x_[static_cast<size_t>(frames_ + 1) * kFrameSize + kLandmarkSize * i];
   }
@@ -149,14 +151,16 @@ ImuState FirstFrameState(const std::vector<sensor::ImuSample>& imu, const Initia
                          double t_first, const sensor::Calibration& rig,
                          const PropagatorOptions& options);
 
-/// Step 4b: writes every frame's state and T_IC into `params`. Frame 0 is `first`, frame
-/// k + 1 is frame k's predicted over intervals.preintegrations[k]; T_IC is initial.T_IC.
+/// Step 4b: writes every frame's state, T_IC and t_d into `params`. Frame 0 is `first`,
+/// frame k + 1 is frame k's predicted over intervals.preintegrations[k]; T_IC is
+/// initial.T_IC; t_d is `time_offset` [s] (the rig's TimeOffset(), whatever the
+/// initialisation).
 /// With kMsckf, a frame with an MSCKF estimate at exactly its time takes that estimate
 /// instead (and the next frames are predicted from it), and T_IC is the last estimate's
 /// when calibrate_extrinsics is on (held, T_IC stays at initial.T_IC).
 void InitialiseStates(const ImuState& first, const FrameIntervals& intervals,
                       const std::vector<const sensor::FeatureFrame*>& frames,
-                      const InitialState& initial, const BatchOptions& options,
+                      const InitialState& initial, double time_offset, const BatchOptions& options,
                       const std::vector<EstimateSample>* msckf_estimates, Parameters* params);
 
 /// Step 5: each track triangulated (Triangulate) from its camera poses T_WI · T_IC (·
@@ -169,8 +173,10 @@ std::vector<Landmark> TriangulateLandmarks(const Tracks& tracks, const sensor::C
 /// Step 6: the Ceres problem over `params`, with what must outlive it (the pose manifold
 /// and the robust loss, which it does not own) and the Schur elimination ordering. The
 /// constructor adds each frame's pose (PoseManifold) and speed-and-bias block and T_IC
-/// (constant unless calibrate_extrinsics), all in the second elimination group; the Add*
-/// steps add the residual blocks, AddReprojections the landmarks (the first group).
+/// (constant unless calibrate_extrinsics), and t_d unless it is held at exactly 0 (then
+/// constant unless calibrate_time_offset), all in the second elimination group; the Add*
+/// steps add the residual blocks, AddReprojections the landmarks (the first group). Reads
+/// t_d's value from `params` (InitialiseStates).
 class BatchProblem {
  public:
   BatchProblem(const BatchOptions& options, Parameters* params);
@@ -181,18 +187,22 @@ class BatchProblem {
   const std::shared_ptr<ceres::ParameterBlockOrdering>& ordering() const { return ordering_; }
   /// The reprojections' loss, null for RobustLoss::kNone.
   ceres::LossFunction* loss() const { return loss_.get(); }
+  /// Whether the problem has the t_d block (its reprojections are then time-shifted).
+  bool has_time_offset() const { return has_time_offset_; }
 
  private:
   PoseManifold pose_manifold_;
   std::unique_ptr<ceres::LossFunction> loss_;
   ceres::Problem problem_;
   std::shared_ptr<ceres::ParameterBlockOrdering> ordering_;
+  bool has_time_offset_ = false;
 };
 
 /// Step 6, priors: the first frame's pose (PosePriorFactor, σ prior.position [m] and
 /// prior.orientation [rad]) and speed and biases (SpeedBiasPriorFactor) around `first`,
 /// and, with calibrate_extrinsics, T_IC around T_IC_prior (σ rig.prior_std_p_IC,
-/// prior_std_q_IC). Two residual blocks, three with calibrate_extrinsics.
+/// prior_std_q_IC), and, with calibrate_time_offset, t_d around rig.TimeOffset() (σ
+/// TimeOffsetPriorStd(); TimeOffsetPriorFactor). Two residual blocks, one more with each.
 void AddPriors(const ImuState& first, const sensor::RigidTransform& T_IC_prior,
                const sensor::Calibration& rig, const BatchOptions& options, Parameters* params,
                BatchProblem* problem);
@@ -205,10 +215,17 @@ void AddImuFactors(const FrameIntervals& intervals, const sensor::Calibration& r
 
 /// Step 6, reprojections: writes landmark i's p_W into params->point(i) and adds a
 /// ReprojectionFactor (the observation's σ_i [px], step 3, under the problem's loss) for
-/// each observation of its track. Returns the number added, Σ over `landmarks` of their
-/// tracks' lengths.
+/// each observation of its track, or, when the problem has t_d, a
+/// TimeShiftedReprojectionFactor with gyro[k], the gyroscope's reading at frame k
+/// (FrameGyroReadings; unread without t_d). Returns the number added, Σ over `landmarks` of
+/// their tracks' lengths. Throws Error if the problem has t_d and gyro is not one per frame.
 long AddReprojections(const Tracks& tracks, const std::vector<Landmark>& landmarks,
-                      const sensor::Calibration& rig, Parameters* params, BatchProblem* problem);
+                      const sensor::Calibration& rig, const std::vector<Eigen::Vector3d>& gyro,
+                      Parameters* params, BatchProblem* problem);
+/// Step 6's gyroscope reading [rad/s] at each frame's stamp (GyroAt: linear between samples).
+std::vector<Eigen::Vector3d> FrameGyroReadings(
+    const std::vector<sensor::ImuSample>& imu,
+    const std::vector<const sensor::FeatureFrame*>& frames);
 
 /// Step 7: solves `problem` by Levenberg–Marquardt with the Schur complement (its ordering),
 /// within options' iterations and tolerances. Fills summary->iterations, initial_cost,
@@ -219,16 +236,17 @@ void SolveProblem(const BatchOptions& options, BatchProblem* problem, BatchSumma
 
 /// Step 8: each frame's marginal covariance in the tangent order of estimate.h — pose
 /// [δp δθ], speed and biases [δv δb_g δb_a], T_IC [δp_IC δθ_IC] (zero rows and columns
-/// without calibrate_extrinsics) — symmetrised, at the current `params`. Fills
+/// without calibrate_extrinsics), t_d [δt_d] (zero row and column without
+/// calibrate_time_offset) — symmetrised, at the current `params`. Fills
 /// summary->covariance and covariance_time [s]: kSkipped (every entry zero) without
 /// options.covariance; kRankDeficient (every entry NaN, and a warning) if
 /// ceres::Covariance refuses the information matrix; else kComputed.
 std::vector<EstimateCovariance> ComputeCovariances(const BatchOptions& options, Parameters* params,
                                                    BatchProblem* problem, BatchSummary* summary);
 
-/// Step 9: frame k's estimate from `params` at frames[k]->t: its state and T_IC, the
-/// quaternions normalised, and covariances[k]. Throws Error if a position, velocity or
-/// p_IC is not finite, or a covariance entry is unless `covariance` is kRankDeficient.
+/// Step 9: frame k's estimate from `params` at frames[k]->t: its state, T_IC and t_d, the
+/// quaternions normalised, and covariances[k]. Throws Error if a position, velocity, p_IC
+/// or t_d is not finite, or a covariance entry is unless `covariance` is kRankDeficient.
 std::vector<EstimateSample> ExtractEstimates(const std::vector<const sensor::FeatureFrame*>& frames,
                                              Parameters* params,
                                              const std::vector<EstimateCovariance>& covariances,

@@ -74,6 +74,16 @@ TEST(BatchStepsTest, CheckInputsNamesEverySigmaTheResidualsDivideBy) {
                        "extrinsics.prior_std_q_IC = 0"));
   // Held, T_IC has no prior residual: its σ is not divided by.
   EXPECT_NO_THROW(check_with_zero(&sensor::Calibration::prior_std_p_IC, false));
+  // t_d's guess and σ: the rig's own bounds, which CheckInputs applies (the σ is > 0).
+  sensor::Dataset no_td_sigma = d;
+  no_td_sigma.calibration.timeshift_prior_std = 0.0;
+  EXPECT_TRUE(Contains(ErrorOf([&] { CheckInputs(no_td_sigma, {}, nullptr); }),
+                       "camera.timeshift_prior_std = 0: must be in [1e-09, 1]"));
+  sensor::Dataset nan_td = d;
+  nan_td.calibration.timeshift_cam_imu = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(Contains(ErrorOf([&] { CheckInputs(nan_td, {}, nullptr); }),
+                       "camera.timeshift_cam_imu = nan"))
+      << ErrorOf([&] { CheckInputs(nan_td, {}, nullptr); });
   sensor::Dataset bad = d;
   bad.calibration.imu_noise.accel_random_walk = 0.0;
   EXPECT_TRUE(
@@ -188,7 +198,7 @@ TEST(BatchStepsTest, ImuInitialisationFromTheTruthFollowsTheTruth) {
   BatchSummary summary;
   const FrameIntervals intervals = PreintegrateFrames(d.imu, frames, d.calibration, {}, &summary);
   Parameters params(static_cast<int>(frames.size()), 0);
-  InitialiseStates(at_first, intervals, frames, initial, {}, nullptr, &params);
+  InitialiseStates(at_first, intervals, frames, initial, 0.0, {}, nullptr, &params);
   double worst_p = 0.0, worst_q = 0.0, worst_v = 0.0;
   for (int k = 0; k < params.frames(); ++k) {
     const ImuState x = GetImuState(params.pose(k), params.sb(k));
@@ -226,7 +236,7 @@ TEST(BatchStepsTest, MsckfInitialisationTakesItsEstimatesWhereItHasThem) {
   BatchOptions options;
   options.initialisation = BatchInitialisation::kMsckf;
   Parameters params(static_cast<int>(frames.size()), 0);
-  InitialiseStates(initial.imu, intervals, frames, initial, options, &msckf, &params);
+  InitialiseStates(initial.imu, intervals, frames, initial, 0.0, options, &msckf, &params);
   EXPECT_EQ(PositionOf(params.pose(0)), msckf[0].p_WI);
   EXPECT_EQ(PositionOf(params.pose(3)), msckf[1].p_WI);
   // Between them and after them, predicted from the last estimate: the truth + 1 m.
@@ -237,8 +247,13 @@ TEST(BatchStepsTest, MsckfInitialisationTakesItsEstimatesWhereItHasThem) {
   }
   EXPECT_EQ(PositionOf(params.extrinsic()), msckf.back().p_IC);  // the last estimate's T_IC
   options.calibrate_extrinsics = false;                          // held: its initial value
-  InitialiseStates(initial.imu, intervals, frames, initial, options, &msckf, &params);
+  InitialiseStates(initial.imu, intervals, frames, initial, 0.0, options, &msckf, &params);
   EXPECT_EQ(PositionOf(params.extrinsic()), initial.T_IC.p);
+  // t_d starts from the value given (the rig's), not the MSCKF's, estimated or not.
+  for (EstimateSample& e : msckf) e.t_d = 0.02;
+  options.calibrate_time_offset = true;
+  InitialiseStates(initial.imu, intervals, frames, initial, 0.004, options, &msckf, &params);
+  EXPECT_EQ(*params.time_offset(), 0.004);
 }
 
 // ---- Step 5
@@ -311,7 +326,8 @@ Assembled AssembleSteps(const sensor::Dataset& d, const BatchOptions& options,
   a.tracks = BuildTracks(a.frames, PinholeFrontEnd(d), {}, &a.summary);
   *params = std::make_unique<Parameters>(static_cast<int>(a.frames.size()), a.tracks.size());
   a.first = FirstFrameState(d.imu, initial, a.frames[0]->t, d.calibration, options.propagation);
-  InitialiseStates(a.first, a.intervals, a.frames, initial, options, nullptr, params->get());
+  InitialiseStates(a.first, a.intervals, a.frames, initial, d.calibration.TimeOffset(), options,
+                   nullptr, params->get());
   a.landmarks = TriangulateLandmarks(a.tracks, d.calibration, options.triangulation, params->get(),
                                      &a.summary);
   return a;
@@ -346,8 +362,8 @@ TEST(BatchStepsTest, TheProblemHasTheClosedFormCountsOfBlocksAndResiduals) {
     AddImuFactors(a.intervals, d.calibration, options.propagation, params.get(), &problem);
     EXPECT_EQ(p.NumResidualBlocks(), 2 + c + 2 * (n - 1));
     EXPECT_EQ(p.NumResiduals(), 6 + 9 + 6 * c + (9 + 6) * (n - 1));
-    const long added =
-        AddReprojections(a.tracks, a.landmarks, d.calibration, params.get(), &problem);
+    const long added = AddReprojections(a.tracks, a.landmarks, d.calibration,
+                                        FrameGyroReadings(d.imu, a.frames), params.get(), &problem);
     EXPECT_EQ(added, observations);
     EXPECT_EQ(p.NumParameterBlocks(), 2 * n + 1 + L);
     EXPECT_EQ(p.NumResidualBlocks(), 2 + c + 2 * (n - 1) + observations);
@@ -359,6 +375,75 @@ TEST(BatchStepsTest, TheProblemHasTheClosedFormCountsOfBlocksAndResiduals) {
       EXPECT_EQ(Eigen::Map<const Eigen::Vector3d>(params->point(static_cast<size_t>(i))),
                 a.landmarks[static_cast<size_t>(i)].p_W);
     }
+  }
+}
+
+TEST(BatchStepsTest, TheTimeOffsetBlockIsInTheProblemUnlessHeldAtExactlyZero) {
+  // Held at 0: no t_d block, no prior, the unshifted reprojections (pose, T_IC, landmark).
+  // Held at 5 ms: a constant t_d block, no prior, every reprojection time-shifted (pose, speed
+  // and biases, T_IC, landmark, t_d). Estimated: a variable t_d block and its prior.
+  const sensor::Dataset d = Synthetic(1.5, true);
+  for (const auto& [calibrate, t_d] : {std::pair{false, 0.0}, std::pair{false, 0.005},
+                                       std::pair{true, 0.0}, std::pair{true, 0.005}}) {
+    sensor::Dataset shifted = d;
+    shifted.calibration.timeshift_cam_imu = t_d;
+    BatchOptions options;
+    options.calibrate_time_offset = calibrate;
+    std::unique_ptr<Parameters> params;
+    Assembled a = AssembleSteps(shifted, options, &params);
+    EXPECT_EQ(*params->time_offset(), t_d);
+    const int n = static_cast<int>(a.frames.size());
+    const bool has = calibrate || t_d != 0.0;
+    BatchProblem problem(options, params.get());
+    ceres::Problem& p = problem.problem();
+    EXPECT_EQ(problem.has_time_offset(), has);
+    EXPECT_EQ(p.NumParameterBlocks(), 2 * n + 1 + (has ? 1 : 0));
+    EXPECT_EQ(p.HasParameterBlock(params->time_offset()), has);
+    if (has) {
+      EXPECT_EQ(p.IsParameterBlockConstant(params->time_offset()), !calibrate);
+    }
+    AddPriors(a.first, shifted.calibration.T_IC_initial, shifted.calibration, options, params.get(),
+              &problem);
+    EXPECT_EQ(p.NumResidualBlocks(), 3 + (calibrate ? 1 : 0));
+    const long added =
+        AddReprojections(a.tracks, a.landmarks, shifted.calibration,
+                         FrameGyroReadings(shifted.imu, a.frames), params.get(), &problem);
+    std::vector<ceres::ResidualBlockId> on_pose;
+    p.GetResidualBlocksForParameterBlock(params->pose(1), &on_pose);
+    ASSERT_FALSE(on_pose.empty());
+    for (const ceres::ResidualBlockId id : on_pose) {
+      std::vector<double*> blocks;
+      p.GetParameterBlocksForResidualBlock(id, &blocks);
+      EXPECT_EQ(blocks.size(), has ? 5u : 3u);
+      if (has) {
+        EXPECT_EQ(blocks[1], params->sb(1));
+        EXPECT_EQ(blocks[4], params->time_offset());
+      }
+    }
+    if (has) {
+      std::vector<ceres::ResidualBlockId> on_td;
+      p.GetResidualBlocksForParameterBlock(params->time_offset(), &on_td);
+      EXPECT_EQ(static_cast<long>(on_td.size()), added + (calibrate ? 1 : 0));
+      // The gyroscope readings are one per frame, or the reprojections refuse them.
+      BatchProblem again(options, params.get());
+      EXPECT_TRUE(Contains(ErrorOf([&] {
+                             AddReprojections(a.tracks, a.landmarks, shifted.calibration, {},
+                                              params.get(), &again);
+                           }),
+                           "0 gyroscope readings for the time offset's reprojections of"));
+    }
+  }
+}
+
+TEST(BatchStepsTest, FrameGyroReadingsAreTheGyroscopeAtEachStamp) {
+  const sensor::Dataset d = Synthetic(1.0, false);
+  const std::vector<const sensor::FeatureFrame*> frames = AllFrames(d);
+  const std::vector<Eigen::Vector3d> gyro = FrameGyroReadings(d.imu, frames);
+  ASSERT_EQ(gyro.size(), frames.size());
+  for (size_t k = 0; k < frames.size(); ++k) {
+    // Noise-free and zero biases: the truth's angular velocity at the stamp.
+    EXPECT_LT((gyro[k] - InterpolateGroundTruth(d.ground_truth, frames[k]->t).omega_I).norm(), 1e-9)
+        << k;
   }
 }
 
@@ -613,6 +698,84 @@ TEST(BatchStepsTest, ACovarianceOfKnownRankDeficiencyIsReportedAsNaN) {
   EXPECT_EQ(summary3.covariance_time, 0.0);
 }
 
+/// r = B [x; t_d], x LinearCost's 24 coordinates: t_d coupled with every other block.
+struct TimeOffsetCoupling {
+  Eigen::Matrix<double, 5, 25> B;
+
+  template <typename T>
+  bool operator()(const T* pose, const T* sb, const T* extrinsic, const T* point, const T* t_d,
+                  T* r) const {
+    Eigen::Matrix<T, 25, 1> x;
+    for (int i = 0; i < 6; ++i) x[i] = pose[i];
+    for (int i = 0; i < 9; ++i) x[6 + i] = sb[i];
+    for (int i = 0; i < 6; ++i) x[15 + i] = extrinsic[i];
+    for (int i = 0; i < 3; ++i) x[21 + i] = point[i];
+    x[24] = t_d[0];
+    Eigen::Map<Eigen::Matrix<T, 5, 1>>{r} = B.cast<T>() * x;
+    return true;
+  }
+};
+
+TEST(BatchStepsTest, TheTimeOffsetsCovarianceIsTheInverseInformationOfAKnownJacobian) {
+  // The tangent Jacobian [A D 0; B diag(D, 1)] on [frame, T_IC, landmark, t_d]; its inverse
+  // information on the columns kept, t_d's column placed at 21.
+  const Eigen::Matrix<double, 30, 24> A = RandomA(11);
+  Random rng(12);
+  TimeOffsetCoupling coupling;
+  for (int j = 0; j < 25; ++j) {
+    for (int i = 0; i < 5; ++i) coupling.B(i, j) = rng.Gaussian();
+  }
+  Eigen::Matrix<double, 35, 25> J = Eigen::Matrix<double, 35, 25>::Zero();
+  J.topLeftCorner<30, 24>() = A * TangentScale().asDiagonal();
+  Eigen::Matrix<double, 25, 1> D;
+  D << TangentScale(), 1.0;
+  J.bottomRows<5>() = coupling.B * D.asDiagonal();
+  for (const bool calibrate : {true, false}) {
+    BatchOptions options;
+    options.calibrate_extrinsics = calibrate;
+    options.calibrate_time_offset = true;
+    Parameters params(1, 1);
+    ResetToIdentity(&params);
+    *params.time_offset() = 0.0;
+    BatchProblem problem(options, &params);
+    ASSERT_TRUE(problem.has_time_offset());
+    AddLinearCost(LinearCost{A, Eigen::Matrix<double, 30, 1>::Zero()}, &params, &problem);
+    problem.problem().AddResidualBlock(
+        new ceres::AutoDiffCostFunction<TimeOffsetCoupling, 5, kPoseSize, kSpeedBiasSize, kPoseSize,
+                                        kLandmarkSize, kTimeOffsetSize>(
+            new TimeOffsetCoupling(coupling)),
+        nullptr, params.pose(0), params.sb(0), params.extrinsic(), params.point(0),
+        params.time_offset());
+    BatchSummary summary;
+    const std::vector<EstimateCovariance> P =
+        ComputeCovariances(options, &params, &problem, &summary);
+    ASSERT_EQ(summary.covariance, BatchCovariance::kComputed);
+    std::vector<int> keep;
+    for (int j = 0; j < 25; ++j) {
+      if (calibrate || j < 15 || j >= 21) keep.push_back(j);
+    }
+    Eigen::MatrixXd Jk(35, static_cast<int>(keep.size()));
+    for (size_t j = 0; j < keep.size(); ++j) Jk.col(static_cast<int>(j)) = J.col(keep[j]);
+    const Eigen::MatrixXd inverse = (Jk.transpose() * Jk).inverse();
+    const auto place = [](int j) { return j == 24 ? kOffsetTimeOffset : j; };
+    EstimateCovariance oracle = EstimateCovariance::Zero();
+    for (size_t i = 0; i < keep.size(); ++i) {
+      for (size_t j = 0; j < keep.size(); ++j) {
+        if ((keep[i] < 21 || keep[i] == 24) && (keep[j] < 21 || keep[j] == 24)) {
+          oracle(place(keep[i]), place(keep[j])) =
+              inverse(static_cast<int>(i), static_cast<int>(j));
+        }
+      }
+    }
+    EXPECT_LT((P[0] - oracle).norm(), 1e-9 * oracle.norm()) << calibrate;
+    EXPECT_GT(std::abs(P[0](kOffsetTimeOffset, kOffsetV)), 0.0);
+    EXPECT_EQ(P[0], P[0].transpose());
+    if (!calibrate) {
+      EXPECT_EQ((P[0].block<6, 22>(15, 0).norm()), 0.0);
+    }
+  }
+}
+
 // ---- Step 9
 
 TEST(BatchStepsTest, EstimatesAreTheParametersWithUnitQuaternions) {
@@ -628,6 +791,7 @@ TEST(BatchStepsTest, EstimatesAreTheParametersWithUnitQuaternions) {
   }
   Eigen::Map<Eigen::Vector3d>{params.extrinsic()} = Eigen::Vector3d(0.1, 0.2, 0.3);
   Eigen::Map<Eigen::Vector4d>{params.extrinsic() + 3} = Eigen::Vector4d(0, 0, 3, 0);
+  *params.time_offset() = -0.003;
   std::vector<EstimateCovariance> covariances(2, EstimateCovariance::Identity());
   covariances[1] *= 2.0;
   const std::vector<EstimateSample> e =
@@ -640,6 +804,8 @@ TEST(BatchStepsTest, EstimatesAreTheParametersWithUnitQuaternions) {
   EXPECT_EQ(e[1].b_a, Eigen::Vector3d::Constant(2));
   EXPECT_EQ(e[0].p_IC, Eigen::Vector3d(0.1, 0.2, 0.3));
   EXPECT_EQ(e[0].q_IC.coeffs(), Eigen::Vector4d(0, 0, 1, 0));
+  EXPECT_EQ(e[0].t_d, -0.003);
+  EXPECT_EQ(e[1].t_d, -0.003);
   EXPECT_EQ(e[1].covariance, covariances[1]);
 
   std::vector<EstimateCovariance> unknown(
@@ -648,6 +814,11 @@ TEST(BatchStepsTest, EstimatesAreTheParametersWithUnitQuaternions) {
       ErrorOf([&] { ExtractEstimates(frames, &params, unknown, BatchCovariance::kComputed); }),
       "non-finite estimate at t = 0.5 s"));
   EXPECT_NO_THROW(ExtractEstimates(frames, &params, unknown, BatchCovariance::kRankDeficient));
+  *params.time_offset() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(Contains(
+      ErrorOf([&] { ExtractEstimates(frames, &params, covariances, BatchCovariance::kComputed); }),
+      "non-finite estimate at t = 0.5 s"));
+  *params.time_offset() = 0.0;
   params.sb(1)[0] = std::numeric_limits<double>::infinity();
   EXPECT_TRUE(Contains(
       ErrorOf([&] { ExtractEstimates(frames, &params, covariances, BatchCovariance::kComputed); }),
