@@ -491,6 +491,137 @@ TEST(BatchEstimatorTest, AZeroTimeOffsetGivenOrAbsentGivesTheSameBits) {
   }
 }
 
+/// The Monte Carlo set-up of IsConsistentAndNoWorseThanTheMsckfOverTwentyMonteCarloRuns (3 s,
+/// 40 landmarks, noisy, T_IC from its prior's draw, the initial state and biases drawn from
+/// the prior) with a true time offset `t_d` [s].
+struct TimeOffsetCase {
+  sensor::Dataset dataset;
+  InitialState initial;
+};
+
+TimeOffsetCase MakeTimeOffsetCase(std::uint64_t seed, double t_d, double duration = 3.0) {
+  SyntheticOptions o;
+  o.duration = duration;
+  o.landmarks_per_frame = 40;
+  o.seed = seed;
+  o.time_offset = t_d;
+  const BatchOptions options;
+  Random rng(DeriveSeed(o.seed, "bias"));
+  o.initial_gyro_bias = options.prior.gyro_bias * rng.Gaussian<3>();
+  o.initial_accel_bias = options.prior.accel_bias * rng.Gaussian<3>();
+  TimeOffsetCase c{MakeSyntheticDataset(o), {}};
+  c.initial = testing::PerturbedInitialState(c.dataset, options.prior, o.seed);
+  return c;
+}
+
+TEST(BatchEstimatorTest, AKnownFiveMillisecondOffsetIsRecoveredWithinThreeSigma) {
+  // Frames stamped 5 ms before they were taken, the rig's guess 0 (σ 10 ms), T_IC from its
+  // prior's draw: t_d is found within 3σ, σ a small fraction of the offset, and the same in
+  // every row, with its cross-covariances filled and the covariance symmetric.
+  const double truth = 0.005;
+  const TimeOffsetCase c = MakeTimeOffsetCase(1, truth);
+  ASSERT_FALSE(c.dataset.calibration.timeshift_cam_imu.has_value());
+  BatchOptions options;
+  options.calibrate_time_offset = true;
+  BatchSummary summary;
+  const std::vector<EstimateSample> estimates = RunBatch(c.dataset, options, c.initial, &summary);
+  ASSERT_TRUE(summary.converged) << summary.Status();
+  ASSERT_EQ(summary.covariance, BatchCovariance::kComputed);
+  const EstimateSample& last = estimates.back();
+  const double sigma = std::sqrt(last.covariance(kOffsetTimeOffset, kOffsetTimeOffset));
+  std::printf("t_d = 5 ms: estimated %.4f ms, σ %.4f ms (%.1f σ off); %s\n", 1e3 * last.t_d,
+              1e3 * sigma, std::abs(last.t_d - truth) / sigma, summary.BriefReport().c_str());
+  EXPECT_LT(std::abs(last.t_d - truth), 3.0 * sigma);
+  EXPECT_LT(sigma, 0.1 * truth);
+  EXPECT_GT(sigma, 0.0);
+  for (const EstimateSample& e : estimates) {
+    EXPECT_EQ(e.t_d, last.t_d);
+    EXPECT_EQ(e.covariance(kOffsetTimeOffset, kOffsetTimeOffset), sigma * sigma);
+    EXPECT_EQ(e.covariance, e.covariance.transpose());
+    // Correlated with the pose, the speed and biases and T_IC.
+    EXPECT_GT((e.covariance.block<6, 1>(kOffsetP, kOffsetTimeOffset).norm()), 0.0);
+    EXPECT_GT((e.covariance.block<9, 1>(kOffsetV, kOffsetTimeOffset).norm()), 0.0);
+    EXPECT_GT((e.covariance.block<6, 1>(kOffsetPic, kOffsetTimeOffset).norm()), 0.0);
+    // A covariance: positive definite.
+    EXPECT_EQ(Eigen::LLT<EstimateCovariance>(e.covariance).info(), Eigen::Success);
+  }
+}
+
+TEST(BatchEstimatorTest, TheTimeOffsetIsConsistentAndT_ICIsAsGoodAsWithoutOne) {
+  // Monte Carlo runs (MakeTimeOffsetCase, 2 s flights, seeds 200 …) with t_d = 5 ms,
+  // estimated from the guess 0: the NEES of t_d (1 dof) averaged over 20 runs inside the 95 %
+  // band. On the first 10 seeds, three more batches (no covariance, to save time):
+  //   zero      no offset in the data, t_d held at 0 (the batch without t_d);
+  //   ignored   5 ms, t_d held at 0;
+  //   known     5 ms, t_d held at the true 5 ms (timeshift_cam_imu).
+  // The median final p_IC and q_IC errors estimated and known within 1.5 times zero's,
+  // ignored at least 2.5 times.
+  const int runs = 20, compared = 10;
+  const double truth = 0.005, duration = 2.0;
+  double nees = 0.0;
+  std::vector<double> p_zero, p_estimated, p_ignored, p_known;
+  std::vector<double> q_zero, q_estimated, q_ignored, q_known;
+  BatchOptions estimate;
+  estimate.calibrate_time_offset = true;
+  const auto final_errors = [](const sensor::Dataset& d, const std::vector<EstimateSample>& e,
+                               std::vector<double>* p, std::vector<double>* q) {
+    // (Not EvaluateEstimates, which refuses the zero covariance of covariance: false.)
+    p->push_back((e.back().p_IC - d.calibration.T_IC_true.p).norm());
+    q->push_back(RotationAngle(e.back().q_IC, d.calibration.T_IC_true.q));
+  };
+  for (int run = 0; run < runs; ++run) {
+    const std::uint64_t seed = 200 + static_cast<std::uint64_t>(run);
+    TimeOffsetCase shifted = MakeTimeOffsetCase(seed, truth, duration);
+    BatchSummary summary;
+    const std::vector<EstimateSample> estimated =
+        RunBatch(shifted.dataset, estimate, shifted.initial, &summary);
+    ASSERT_TRUE(summary.converged) << "run " << run << ": " << summary.Status();
+    const EstimateSample& last = estimated.back();
+    nees += (last.t_d - truth) * (last.t_d - truth) /
+            last.covariance(kOffsetTimeOffset, kOffsetTimeOffset) / runs;
+    if (run >= compared) continue;
+    final_errors(shifted.dataset, estimated, &p_estimated, &q_estimated);
+    BatchOptions held;
+    held.covariance = false;
+    const TimeOffsetCase zero = MakeTimeOffsetCase(seed, 0.0, duration);
+    final_errors(zero.dataset, RunBatch(zero.dataset, held, zero.initial), &p_zero, &q_zero);
+    final_errors(shifted.dataset, RunBatch(shifted.dataset, held, shifted.initial), &p_ignored,
+                 &q_ignored);
+    shifted.dataset.calibration.timeshift_cam_imu = truth;
+    held.covariance = run == 0;  // once, for its t_d row and column
+    const std::vector<EstimateSample> known = RunBatch(shifted.dataset, held, shifted.initial);
+    for (const EstimateSample& e : known) {
+      EXPECT_EQ(e.t_d, truth);  // held, and reported with a zero row and column
+      EXPECT_EQ(e.covariance.row(kOffsetTimeOffset).norm(), 0.0);
+      EXPECT_EQ(e.covariance.col(kOffsetTimeOffset).norm(), 0.0);
+      if (run == 0) {
+        EXPECT_GT(e.covariance(kOffsetPic, kOffsetPic), 0.0);
+      }
+    }
+    final_errors(shifted.dataset, known, &p_known, &q_known);
+  }
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  };
+  const NeesBand band = AverageNeesBand(runs, 1);
+  std::printf(
+      "t_d = 5 ms, %.0f s flights: NEES of t_d over %d runs %.2f (band [%.2f, %.2f]); over %d: "
+      "median |p_IC error| zero %.2f mm, estimated %.2f mm, ignored %.2f mm, known %.2f mm; "
+      "median q_IC error zero %.4f°, estimated %.4f°, ignored %.4f°, known %.4f°\n",
+      duration, runs, nees, band.lower, band.upper, compared, 1e3 * median(p_zero),
+      1e3 * median(p_estimated), 1e3 * median(p_ignored), 1e3 * median(p_known),
+      median(q_zero) / kDegree, median(q_estimated) / kDegree, median(q_ignored) / kDegree,
+      median(q_known) / kDegree);
+  EXPECT_TRUE(band.Contains(nees)) << nees;
+  EXPECT_LT(median(p_estimated), 1.5 * median(p_zero));
+  EXPECT_LT(median(p_known), 1.5 * median(p_zero));
+  EXPECT_GT(median(p_ignored), 2.5 * median(p_zero));
+  EXPECT_LT(median(q_estimated), 1.5 * median(q_zero));
+  EXPECT_LT(median(q_known), 1.5 * median(q_zero));
+  EXPECT_GT(median(q_ignored), 2.5 * median(q_zero));
+}
+
 TEST(BatchEstimatorTest, FixedExtrinsicsStayAtTheirInitialValue) {
   SyntheticOptions o;
   o.duration = 2.0;
