@@ -185,9 +185,11 @@ class ReprojectionFactor {
 ///
 ///     p_WI(t_k + t_d) ≈ p_WI + v_W t_d,   R_WI(t_k + t_d) ≈ R_WI Exp((ω_m − b_g) t_d),
 ///
-/// then ReprojectionFactor's residual there. Neglected: ½ a_W t_d² and ½ ω̇ t_d² (at the
-/// tests' 14 m/s² and 5 rad/s² with t_d = 5 ms: 0.18 mm and 6e-5 rad, 0.01 and 0.03 px at
-/// 6 m), and the gyro's white noise times t_d. Blocks: pose, speed_bias, extrinsic,
+/// then ReprojectionFactor's residual there. Exp, not I + [ω t_d]×, whose (ω t_d)²/2 is
+/// 1.1e-4 rad (0.05 px) at 3 rad/s and 5 ms. Neglected: ½ a_W t_d² (0.18 mm at 14 m/s²,
+/// 0.013 px at 6 m), ½ ω̇ t_d² (6e-5 rad at 5 rad/s², 0.03 px) and the gyro's white noise
+/// times t_d (3.4e-5 rad at the rig's σ_g and 400 Hz); on the tests' trajectory at most
+/// 0.06 px at 5 ms, a quarter of it at 2.5 ms. Blocks: pose, speed_bias, extrinsic,
 /// landmark, time_offset; at t_d = 0 the residual is ReprojectionFactor's.
 class TimeShiftedReprojectionFactor {
  public:
