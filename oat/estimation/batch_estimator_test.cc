@@ -18,6 +18,7 @@
 #include "oat/estimation/chi_squared.h"
 #include "oat/estimation/estimator.h"
 #include "oat/estimation/evaluation.h"
+#include "oat/estimation/feature_model.h"
 #include "oat/estimation/msckf.h"
 #include "oat/estimation/test_datasets.h"
 
@@ -154,6 +155,118 @@ TEST(BatchResidualsTest, EveryResidualsJacobianMatchesCentralDifferences) {
         Eigen::Matrix<double, 9, 1>::Constant(0.1), Eigen::Matrix<double, 9, 1>::Constant(0.2)));
     ExpectGradientsMatch(*cost, {nullptr}, {RandomVector(&rng, 9, 0.1)}, "speed-bias prior");
   }
+}
+
+TEST(BatchResidualsTest, TheTimeShiftedResidualsJacobiansMatchCentralDifferences) {
+  // At t_d = 4 ms, a moving vehicle (v ≠ 0) turning at ~3 rad/s with a gyro bias: the t_d
+  // and speed-and-bias Jacobians are not zero, and are checked with the others.
+  const batch::PoseManifold pose_manifold;
+  const sensor::Calibration rig;
+  const std::vector<double> pose{0.1, -0.2, 0.05, 0, 0, 0.0998, 0.995};
+  const std::vector<double> sb{1.5, -0.8, 0.4, 0.02, -0.01, 0.03, 0.1, 0.2, -0.1};
+  const sensor::RigidTransform T = testing::TrueExtrinsics();
+  const std::vector<double> extrinsic{T.p.x(), T.p.y(), T.p.z(), T.q.x(),
+                                      T.q.y(), T.q.z(), T.q.w()};
+  Eigen::Matrix2d W;
+  W << 1.2, 0.15, -0.1, 0.8;
+  for (const int camera : {0, 1, 2}) {
+    const batch::ReprojectionFactor at_capture(
+        rig.camera, rig.baseline, camera % 2, Eigen::Vector2d(300, 200), 1.0,
+        camera == 2 ? std::optional<Eigen::Matrix2d>(W) : std::nullopt);
+    const std::unique_ptr<ceres::CostFunction> cost(
+        batch::TimeShiftedReprojectionFactor::Create(at_capture, Eigen::Vector3d(0.5, -2.5, 1.5)));
+    ExpectGradientsMatch(*cost, {&pose_manifold, nullptr, &pose_manifold, nullptr, nullptr},
+                         {pose, sb, extrinsic, {5.0, 1.0, 0.5}, {0.004}},
+                         camera == 0   ? "time-shifted reprojection, left"
+                         : camera == 1 ? "time-shifted reprojection, right"
+                                       : "time-shifted reprojection, whitened");
+  }
+  const std::unique_ptr<ceres::CostFunction> prior(
+      batch::TimeOffsetPriorFactor::Create(0.002, 0.01));
+  ExpectGradientsMatch(*prior, {nullptr}, {{0.0051}}, "time-offset prior");
+  // Its value, by hand: (t_d − t_d0) / σ.
+  const batch::TimeOffsetPriorFactor factor(0.002, 0.01);
+  const double t_d = 0.0051;
+  double r = 0.0;
+  ASSERT_TRUE(factor(&t_d, &r));
+  EXPECT_NEAR(r, 0.31, 1e-14);
+}
+
+TEST(BatchResidualsTest, AtZeroTimeOffsetTheShiftedReprojectionIsTheUnshiftedOne) {
+  const sensor::Calibration rig;
+  const std::vector<double> pose{0.1, -0.2, 0.05, 0, 0, 0.0998, 0.995};
+  const std::vector<double> sb{1.5, -0.8, 0.4, 0.02, -0.01, 0.03, 0.1, 0.2, -0.1};
+  const sensor::RigidTransform T = testing::TrueExtrinsics();
+  const std::vector<double> extrinsic{T.p.x(), T.p.y(), T.p.z(), T.q.x(),
+                                      T.q.y(), T.q.z(), T.q.w()};
+  const double landmark[3] = {5.0, 1.0, 0.5}, zero = 0.0;
+  for (const int camera : {0, 1}) {
+    const batch::ReprojectionFactor plain(rig.camera, rig.baseline, camera,
+                                          Eigen::Vector2d(300, 200), 1.0);
+    const batch::TimeShiftedReprojectionFactor shifted(plain, Eigen::Vector3d(0.5, -2.5, 1.5));
+    double a[2], b[2];
+    ASSERT_TRUE(plain(pose.data(), extrinsic.data(), landmark, a));
+    ASSERT_TRUE(shifted(pose.data(), sb.data(), extrinsic.data(), landmark, &zero, b));
+    EXPECT_EQ(a[0], b[0]);
+    EXPECT_EQ(a[1], b[1]);
+  }
+}
+
+/// The largest time-shifted and the RMS unshifted reprojection residual [px, σ = 1] over a
+/// noise-free dataset whose frames are taken t_d after their stamps, each at the truth of
+/// its stamp (state, T_IC, landmarks) with the time-shifted factor given the true t_d.
+std::pair<double, double> ResidualsAtTheTruth(double t_d) {
+  SyntheticOptions o;
+  o.duration = 3.0;
+  o.landmarks_per_frame = 20;
+  o.imu_noise = o.pixel_noise = false;
+  o.time_offset = t_d;
+  const sensor::Dataset d = MakeSyntheticDataset(o);
+  const sensor::Calibration& rig = d.calibration;
+  const sensor::RigidTransform& T = rig.T_IC_true;
+  const std::vector<double> extrinsic{T.p.x(), T.p.y(), T.p.z(), T.q.x(),
+                                      T.q.y(), T.q.z(), T.q.w()};
+  double worst_shifted = 0.0, sum_sq_plain = 0.0;
+  long count = 0;
+  for (const sensor::FeatureFrame& f : d.frames) {
+    const sensor::GroundTruthSample g = InterpolateGroundTruth(d.ground_truth, f.t);
+    const std::vector<double> pose{g.p_WI.x(), g.p_WI.y(), g.p_WI.z(), g.q_WI.x(),
+                                   g.q_WI.y(), g.q_WI.z(), g.q_WI.w()};
+    const std::vector<double> sb{g.v_W.x(), g.v_W.y(), g.v_W.z(), g.b_g.x(), g.b_g.y(),
+                                 g.b_g.z(), g.b_a.x(), g.b_a.y(), g.b_a.z()};
+    const Eigen::Vector3d omega_m = GyroAt(d.imu, f.t);
+    for (const sensor::FeatureObservation& z : f.observations) {
+      EXPECT_EQ(d.landmarks[z.landmark_id].id, z.landmark_id);
+      const Eigen::Vector3d& p_W = d.landmarks[z.landmark_id].p_W;
+      const batch::ReprojectionFactor plain(rig.camera, rig.baseline, z.camera, z.pixel, 1.0);
+      const batch::TimeShiftedReprojectionFactor shifted(plain, omega_m);
+      double a[2] = {0.0, 0.0}, b[2] = {0.0, 0.0};
+      EXPECT_TRUE(plain(pose.data(), extrinsic.data(), p_W.data(), a));
+      EXPECT_TRUE(shifted(pose.data(), sb.data(), extrinsic.data(), p_W.data(), &t_d, b));
+      worst_shifted = std::max(worst_shifted, Eigen::Vector2d(b[0], b[1]).norm());
+      sum_sq_plain += a[0] * a[0] + a[1] * a[1];
+      ++count;
+    }
+  }
+  return {worst_shifted, std::sqrt(sum_sq_plain / static_cast<double>(count))};
+}
+
+TEST(BatchResidualsTest, TheTimeShiftedResidualVanishesAtTheTruthOfTheCaptureTime) {
+  // The oracle is the synthetic dataset's own projection at the true capture time t_k + t_d
+  // (test_datasets.cc, from the trajectory's exact state there). At the truth of the stamp,
+  // the time-shifted residual is left with its neglected terms, ½ a_W t_d² and ½ ω̇ t_d²
+  // (batch_residuals.h): below 0.1 px at 5 ms, and second order, a quarter at half the
+  // offset; the unshifted one is off by the image motion over t_d, first order.
+  const auto [shifted_5, plain_5] = ResidualsAtTheTruth(0.005);
+  const auto [shifted_2, plain_2] = ResidualsAtTheTruth(0.0025);
+  std::printf(
+      "at the truth, t_d = 5 ms: time-shifted residual at most %.4f px, unshifted RMS %.2f px; "
+      "2.5 ms: %.4f px, %.2f px\n",
+      shifted_5, plain_5, shifted_2, plain_2);
+  EXPECT_LT(shifted_5, 0.1);
+  EXPECT_LT(shifted_2, 0.3 * shifted_5);
+  EXPECT_GT(plain_5, 1.0);
+  EXPECT_GT(plain_5, 30.0 * shifted_5);
 }
 
 TEST(BatchResidualsTest, TheImuFactorIsZeroAtThePredictedState) {
@@ -339,6 +452,174 @@ TEST(BatchEstimatorTest, IsConsistentAndNoWorseThanTheMsckfOverTwentyMonteCarloR
   EXPECT_TRUE(band.Contains(nees)) << nees;
   EXPECT_TRUE(band.Contains(pose_nees)) << pose_nees;
   EXPECT_LE(median(batch_errors), median(msckf_errors));
+}
+
+// ---- The camera–IMU time offset t_d (issue 32)
+
+TEST(BatchEstimatorTest, AZeroTimeOffsetGivenOrAbsentGivesTheSameBits) {
+  // Held at exactly 0, t_d leaves the problem: timeshift_cam_imu = 0 and
+  // calibrate_time_offset = false give the estimates of a rig and options without them.
+  SyntheticOptions o;
+  o.duration = 2.0;
+  const sensor::Dataset d = MakeSyntheticDataset(o);
+  ASSERT_FALSE(d.calibration.timeshift_cam_imu.has_value());
+  const InitialState initial = InitialStateFromGroundTruth(d);
+  const std::vector<EstimateSample> absent = RunBatch(d, {}, initial);
+  sensor::Dataset copy = d, zero = d;
+  zero.calibration.timeshift_cam_imu = 0.0;
+  BatchOptions off;
+  off.calibrate_time_offset = false;
+  for (const auto& [dataset, options] :
+       {std::pair{&zero, BatchOptions{}}, std::pair{&copy, off}, std::pair{&zero, off}}) {
+    const std::vector<EstimateSample> given = RunBatch(*dataset, options, initial);
+    ASSERT_EQ(given.size(), absent.size());
+    for (size_t k = 0; k < given.size(); ++k) {
+      EXPECT_EQ(given[k].p_WI, absent[k].p_WI);
+      EXPECT_EQ(given[k].q_WI.coeffs(), absent[k].q_WI.coeffs());
+      EXPECT_EQ(given[k].v_W, absent[k].v_W);
+      EXPECT_EQ(given[k].b_g, absent[k].b_g);
+      EXPECT_EQ(given[k].b_a, absent[k].b_a);
+      EXPECT_EQ(given[k].p_IC, absent[k].p_IC);
+      EXPECT_EQ(given[k].q_IC.coeffs(), absent[k].q_IC.coeffs());
+      EXPECT_EQ(given[k].t_d, 0.0);
+      EXPECT_EQ(given[k].covariance, absent[k].covariance);
+    }
+  }
+  for (const EstimateSample& e : absent) {
+    EXPECT_EQ(e.t_d, 0.0);
+    EXPECT_EQ(e.covariance.row(kOffsetTimeOffset).norm(), 0.0);
+  }
+}
+
+/// The Monte Carlo set-up of IsConsistentAndNoWorseThanTheMsckfOverTwentyMonteCarloRuns (3 s,
+/// 40 landmarks, noisy, T_IC from its prior's draw, the initial state and biases drawn from
+/// the prior) with a true time offset `t_d` [s].
+struct TimeOffsetCase {
+  sensor::Dataset dataset;
+  InitialState initial;
+};
+
+TimeOffsetCase MakeTimeOffsetCase(std::uint64_t seed, double t_d, double duration = 3.0) {
+  SyntheticOptions o;
+  o.duration = duration;
+  o.landmarks_per_frame = 40;
+  o.seed = seed;
+  o.time_offset = t_d;
+  const BatchOptions options;
+  Random rng(DeriveSeed(o.seed, "bias"));
+  o.initial_gyro_bias = options.prior.gyro_bias * rng.Gaussian<3>();
+  o.initial_accel_bias = options.prior.accel_bias * rng.Gaussian<3>();
+  TimeOffsetCase c{MakeSyntheticDataset(o), {}};
+  c.initial = testing::PerturbedInitialState(c.dataset, options.prior, o.seed);
+  return c;
+}
+
+TEST(BatchEstimatorTest, AKnownFiveMillisecondOffsetIsRecoveredWithinThreeSigma) {
+  // Frames stamped 5 ms before they were taken, the rig's guess 0 (σ 10 ms), T_IC from its
+  // prior's draw: t_d is found within 3σ, σ a small fraction of the offset, and the same in
+  // every row, with its cross-covariances filled and the covariance symmetric.
+  const double truth = 0.005;
+  const TimeOffsetCase c = MakeTimeOffsetCase(1, truth);
+  ASSERT_FALSE(c.dataset.calibration.timeshift_cam_imu.has_value());
+  BatchOptions options;
+  options.calibrate_time_offset = true;
+  BatchSummary summary;
+  const std::vector<EstimateSample> estimates = RunBatch(c.dataset, options, c.initial, &summary);
+  ASSERT_TRUE(summary.converged) << summary.Status();
+  ASSERT_EQ(summary.covariance, BatchCovariance::kComputed);
+  const EstimateSample& last = estimates.back();
+  const double sigma = std::sqrt(last.covariance(kOffsetTimeOffset, kOffsetTimeOffset));
+  std::printf("t_d = 5 ms: estimated %.4f ms, σ %.4f ms (%.1f σ off); %s\n", 1e3 * last.t_d,
+              1e3 * sigma, std::abs(last.t_d - truth) / sigma, summary.BriefReport().c_str());
+  EXPECT_LT(std::abs(last.t_d - truth), 3.0 * sigma);
+  EXPECT_LT(sigma, 0.1 * truth);
+  EXPECT_GT(sigma, 0.0);
+  for (const EstimateSample& e : estimates) {
+    EXPECT_EQ(e.t_d, last.t_d);
+    EXPECT_EQ(e.covariance(kOffsetTimeOffset, kOffsetTimeOffset), sigma * sigma);
+    EXPECT_EQ(e.covariance, e.covariance.transpose());
+    // Correlated with the pose, the speed and biases and T_IC.
+    EXPECT_GT((e.covariance.block<6, 1>(kOffsetP, kOffsetTimeOffset).norm()), 0.0);
+    EXPECT_GT((e.covariance.block<9, 1>(kOffsetV, kOffsetTimeOffset).norm()), 0.0);
+    EXPECT_GT((e.covariance.block<6, 1>(kOffsetPic, kOffsetTimeOffset).norm()), 0.0);
+    // A covariance: positive definite.
+    EXPECT_EQ(Eigen::LLT<EstimateCovariance>(e.covariance).info(), Eigen::Success);
+  }
+}
+
+TEST(BatchEstimatorTest, TheTimeOffsetIsConsistentAndT_ICIsAsGoodAsWithoutOne) {
+  // Monte Carlo runs (MakeTimeOffsetCase, 2 s flights, seeds 200 …) with t_d = 5 ms,
+  // estimated from the guess 0: the NEES of t_d (1 dof) averaged over 20 runs inside the 95 %
+  // band. On the first 10 seeds, three more batches (no covariance, to save time):
+  //   zero      no offset in the data, t_d held at 0 (the batch without t_d);
+  //   ignored   5 ms, t_d held at 0;
+  //   known     5 ms, t_d held at the true 5 ms (timeshift_cam_imu).
+  // The median final p_IC and q_IC errors estimated and known within 1.5 times zero's,
+  // ignored at least 2.5 times.
+  const int runs = 20, compared = 10;
+  const double truth = 0.005, duration = 2.0;
+  double nees = 0.0;
+  std::vector<double> p_zero, p_estimated, p_ignored, p_known;
+  std::vector<double> q_zero, q_estimated, q_ignored, q_known;
+  BatchOptions estimate;
+  estimate.calibrate_time_offset = true;
+  const auto final_errors = [](const sensor::Dataset& d, const std::vector<EstimateSample>& e,
+                               std::vector<double>* p, std::vector<double>* q) {
+    // (Not EvaluateEstimates, which refuses the zero covariance of covariance: false.)
+    p->push_back((e.back().p_IC - d.calibration.T_IC_true.p).norm());
+    q->push_back(RotationAngle(e.back().q_IC, d.calibration.T_IC_true.q));
+  };
+  for (int run = 0; run < runs; ++run) {
+    const std::uint64_t seed = 200 + static_cast<std::uint64_t>(run);
+    TimeOffsetCase shifted = MakeTimeOffsetCase(seed, truth, duration);
+    BatchSummary summary;
+    const std::vector<EstimateSample> estimated =
+        RunBatch(shifted.dataset, estimate, shifted.initial, &summary);
+    ASSERT_TRUE(summary.converged) << "run " << run << ": " << summary.Status();
+    const EstimateSample& last = estimated.back();
+    nees += (last.t_d - truth) * (last.t_d - truth) /
+            last.covariance(kOffsetTimeOffset, kOffsetTimeOffset) / runs;
+    if (run >= compared) continue;
+    final_errors(shifted.dataset, estimated, &p_estimated, &q_estimated);
+    BatchOptions held;
+    held.covariance = false;
+    const TimeOffsetCase zero = MakeTimeOffsetCase(seed, 0.0, duration);
+    final_errors(zero.dataset, RunBatch(zero.dataset, held, zero.initial), &p_zero, &q_zero);
+    final_errors(shifted.dataset, RunBatch(shifted.dataset, held, shifted.initial), &p_ignored,
+                 &q_ignored);
+    shifted.dataset.calibration.timeshift_cam_imu = truth;
+    held.covariance = run == 0;  // once, for its t_d row and column
+    const std::vector<EstimateSample> known = RunBatch(shifted.dataset, held, shifted.initial);
+    for (const EstimateSample& e : known) {
+      EXPECT_EQ(e.t_d, truth);  // held, and reported with a zero row and column
+      EXPECT_EQ(e.covariance.row(kOffsetTimeOffset).norm(), 0.0);
+      EXPECT_EQ(e.covariance.col(kOffsetTimeOffset).norm(), 0.0);
+      if (run == 0) {
+        EXPECT_GT(e.covariance(kOffsetPic, kOffsetPic), 0.0);
+      }
+    }
+    final_errors(shifted.dataset, known, &p_known, &q_known);
+  }
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  };
+  const NeesBand band = AverageNeesBand(runs, 1);
+  std::printf(
+      "t_d = 5 ms, %.0f s flights: NEES of t_d over %d runs %.2f (band [%.2f, %.2f]); over %d: "
+      "median |p_IC error| zero %.2f mm, estimated %.2f mm, ignored %.2f mm, known %.2f mm; "
+      "median q_IC error zero %.4f°, estimated %.4f°, ignored %.4f°, known %.4f°\n",
+      duration, runs, nees, band.lower, band.upper, compared, 1e3 * median(p_zero),
+      1e3 * median(p_estimated), 1e3 * median(p_ignored), 1e3 * median(p_known),
+      median(q_zero) / kDegree, median(q_estimated) / kDegree, median(q_ignored) / kDegree,
+      median(q_known) / kDegree);
+  EXPECT_TRUE(band.Contains(nees)) << nees;
+  EXPECT_LT(median(p_estimated), 1.5 * median(p_zero));
+  EXPECT_LT(median(p_known), 1.5 * median(p_zero));
+  EXPECT_GT(median(p_ignored), 2.5 * median(p_zero));
+  EXPECT_LT(median(q_estimated), 1.5 * median(q_zero));
+  EXPECT_LT(median(q_known), 1.5 * median(q_zero));
+  EXPECT_GT(median(q_ignored), 2.5 * median(q_zero));
 }
 
 TEST(BatchEstimatorTest, FixedExtrinsicsStayAtTheirInitialValue) {
