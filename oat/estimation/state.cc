@@ -1,5 +1,6 @@
 #include "oat/estimation/state.h"
 
+#include <cmath>
 #include <string>
 
 #include "oat/common/error.h"
@@ -8,8 +9,26 @@
 namespace oat::estimation {
 
 State::State(const InitialState& initial, const PriorStdDevs& prior, double prior_std_p_IC,
-             double prior_std_q_IC, bool calibrate_extrinsics)
-    : t(initial.t), calibrate_extrinsics_(calibrate_extrinsics) {
+             double prior_std_q_IC, bool calibrate_extrinsics, const TimeOffsetSetup& time_offset)
+    : t(initial.t),
+      t_d(time_offset.value),
+      calibrate_extrinsics_(calibrate_extrinsics),
+      calibrate_time_offset_(time_offset.calibrate) {
+  // The rig's validation refuses these already; a state built by hand is checked too, since
+  // a non-finite t_d would move every frame's time.
+  if (!(std::abs(time_offset.value) <= sensor::kMaxTimeOffset)) {
+    ThrowFieldError("camera.timeshift_cam_imu", time_offset.value,
+                    "must be a finite number in [-" + ToString(sensor::kMaxTimeOffset) + ", " +
+                        ToString(sensor::kMaxTimeOffset) + "] s");
+  }
+  if (time_offset.calibrate && !(time_offset.prior_std >= sensor::kMinTimeOffsetStd &&
+                                 time_offset.prior_std <= sensor::kMaxTimeOffset)) {
+    ThrowFieldError("camera.timeshift_prior_std", time_offset.prior_std,
+                    "must be in [" + ToString(sensor::kMinTimeOffsetStd) + ", " +
+                        ToString(sensor::kMaxTimeOffset) +
+                        "] s to calibrate the time offset (to hold it fixed, leave "
+                        "calibrate_time_offset off)");
+  }
   if (calibrate_extrinsics) {
     // A zero σ fixes T_IC: the filter would refuse every correction of it and report a NEES
     // of 0 (docs/estimation.md); fixing it is --fixed-extrinsics' job.
@@ -28,11 +47,13 @@ State::State(const InitialState& initial, const PriorStdDevs& prior, double prio
   T_IC = initial.T_IC;
   T_IC.q.normalize();
   const int n = kImuDim + (calibrate_extrinsics ? kExtrinsicDim : 0);
-  const Eigen::VectorXd sigma = prior.WithExtrinsics(prior_std_p_IC, prior_std_q_IC).head(n);
+  Eigen::VectorXd sigma(clones_offset());
+  sigma.head(n) = prior.WithExtrinsics(prior_std_p_IC, prior_std_q_IC).head(n);
+  if (calibrate_time_offset_) sigma[time_offset_offset()] = time_offset.prior_std;
   P = sigma.array().square().matrix().asDiagonal();
 }
 
-void State::AugmentClone(std::uint64_t frame) {
+void State::AugmentClone(std::uint64_t frame, const Eigen::Vector3d& omega_I) {
   Clone c;
   c.t = t;
   c.frame = frame;
@@ -47,6 +68,19 @@ void State::AugmentClone(std::uint64_t frame) {
   P.block(n, 0, kCloneDim, n) = P.block(0, 0, kCloneDim, n);
   P.block(0, n, n, kCloneDim) = P.block(0, 0, n, kCloneDim);
   P.block<kCloneDim, kCloneDim>(n, n) = P.block<kCloneDim, kCloneDim>(0, 0);
+  if (calibrate_time_offset_) {
+    // The clone's error gains J δt_d (header): first its columns, P_·c += P_·td Jᵀ over all
+    // n + 6 rows, then its rows, P_c· += J P_td·, with P_td,c already updated, which adds
+    // J P_td,pose + J σ_td² Jᵀ to P_cc: together A P Aᵀ for A = [I_pose | J on t_d].
+    Eigen::Matrix<double, kCloneDim, 1> J;
+    J << imu.v_W, omega_I;
+    const int o = time_offset_offset();
+    P.block(0, n, n + kCloneDim, kCloneDim) += P.block(0, o, n + kCloneDim, 1) * J.transpose();
+    P.block(n, 0, kCloneDim, n + kCloneDim) += J * P.block(o, 0, 1, n + kCloneDim);
+    // P_cc's two halves summed in different orders: equal to rounding, made equal bit for bit.
+    const Eigen::Matrix<double, kCloneDim, kCloneDim> P_cc = P.block<kCloneDim, kCloneDim>(n, n);
+    P.block<kCloneDim, kCloneDim>(n, n) = 0.5 * (P_cc + P_cc.transpose());
+  }
 }
 
 void State::MarginalizeOldestClone() {
@@ -71,6 +105,7 @@ void State::Correct(const Eigen::Ref<const Eigen::VectorXd>& dx) {
     T_IC.p += dx.segment<3>(kImuDim);
     T_IC.q = (T_IC.q * QuaternionExp<double>(dx.segment<3>(kImuDim + 3))).normalized();
   }
+  if (calibrate_time_offset_) t_d += dx[time_offset_offset()];
   for (int i = 0; i < num_clones(); ++i) {
     const int o = clone_offset(i);
     clones[i].p_WI += dx.segment<3>(o);
@@ -83,7 +118,8 @@ void State::Symmetrize() { P = 0.5 * (P + P.transpose()).eval(); }
 bool State::IsFinite() const {
   const auto finite = [](const auto& m) { return m.allFinite(); };
   if (!finite(imu.p_WI) || !finite(imu.q_WI.coeffs()) || !finite(imu.v_W) || !finite(imu.b_g) ||
-      !finite(imu.b_a) || !finite(T_IC.p) || !finite(T_IC.q.coeffs()) || !finite(P)) {
+      !finite(imu.b_a) || !finite(T_IC.p) || !finite(T_IC.q.coeffs()) || !std::isfinite(t_d) ||
+      !finite(P)) {
     return false;
   }
   for (const Clone& c : clones) {
@@ -96,6 +132,12 @@ EstimateCovariance State::MarginalCovariance() const {
   EstimateCovariance C = EstimateCovariance::Zero();
   const int n = calibrate_extrinsics_ ? kImuDim + kExtrinsicDim : kImuDim;
   C.topLeftCorner(n, n) = P.topLeftCorner(n, n);
+  if (calibrate_time_offset_) {
+    const int o = time_offset_offset();  // 21, or 15 without the extrinsic
+    C(kOffsetTimeOffset, kOffsetTimeOffset) = P(o, o);
+    C.block(kOffsetTimeOffset, 0, 1, n) = P.block(o, 0, 1, n);
+    C.block(0, kOffsetTimeOffset, n, 1) = P.block(0, o, n, 1);
+  }
   return C;
 }
 
@@ -109,6 +151,7 @@ EstimateSample State::Estimate() const {
   e.b_a = imu.b_a;
   e.p_IC = T_IC.p;
   e.q_IC = T_IC.q;
+  e.t_d = t_d;
   e.covariance = MarginalCovariance();
   return e;
 }

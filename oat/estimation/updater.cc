@@ -190,6 +190,7 @@ void FindTrackSpan(const FeatureTrack& track, const State& state, TrackSpan* spa
 
 WindowPoses::WindowPoses(const State& state, bool first_estimates_jacobians)
     : extrinsic_dim(state.calibrates_extrinsics() ? kExtrinsicDim : 0),
+      time_offset_dim(state.calibrates_time_offset() ? kTimeOffsetDim : 0),
       p_IC(state.T_IC.p),
       R_IC(state.T_IC.q.toRotationMatrix()) {
   const int n = state.num_clones();
@@ -211,6 +212,7 @@ bool FeatureJacobian(const FeatureCameraModel& model, const WindowPoses& poses,
                      FeatureSystem* system) {
   const int e = poses.extrinsic_dim;
   system->extrinsic_dim = e;
+  system->time_offset_dim = poses.time_offset_dim;
   system->first_clone = span.first;
   system->num_clones = span.last - span.first + 1;
   const int cols = system->cols();
@@ -423,7 +425,7 @@ MsckfUpdater::MsckfUpdater(const sensor::Calibration& calibration, const Updater
 UpdateStats MsckfUpdater::Update(const std::vector<const FeatureTrack*>& tracks, State* state) {
   UpdateStats stats;
   if (tracks.empty() || state->clones.empty()) return stats;
-  const int active = state->dim() - kImuDim;  // [15, dim): extrinsic and clones
+  const int active = state->dim() - kImuDim;  // [15, dim): extrinsic, t_d and clones
   const WindowPoses poses(*state, fej_);
   const bool normal_equations = options_.compression == UpdateCompression::kNormalEquations;
   if (normal_equations) {

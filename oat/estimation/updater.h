@@ -26,7 +26,7 @@
 ///    Givens rotations (Qᵀ H_f = [R; 0]): rows 3 … 2n−1 of Qᵀ [H_x r] are
 ///    r_o = H_o δx + n_o, still with unit noise, independent of δp_W.
 /// 5. Compress the accepted features' (H_o, r_o), stacked over the update-active range
-///    [15, dim) (extrinsic and clones), to the information they carry, J = H_oᵀH_o and
+///    [15, dim) (extrinsic, t_d and clones), to the information they carry, J = H_oᵀH_o and
 ///    g = H_oᵀr_o (= RᵀR and Rᵀr̃ for the R factor of the stack's QR):
 ///    - kNormalEquations (default), AccumulateNormalEquations: J and g feature by feature,
 ///      never forming the stack, from H_oᵀH_o = H_xᵀH_x − (Q₁ᵀH_x)ᵀ(Q₁ᵀH_x) (Qᵀ is
@@ -35,7 +35,10 @@
 ///    - kGivensQr, AccumulateGivensQr then QrInformation: every projected row appended to
 ///      a running upper-triangular R (the classic MSCKF QR compression, by Givens
 ///      rotations), then J = RᵀR, g = Rᵀr̃.
-///    Both give the same update to rounding (tested).
+///    Both give the same update to rounding (tested). A pixel does not depend on t_d
+///    directly: t_d enters through the clones, each the pose at its frame's stamp + t̂_d
+///    with t_d's Jacobian in its covariance (State::AugmentClone), so t_d's column of H_o
+///    is zero and the update corrects it through its correlation with the clones.
 /// 6. InformationEkfUpdate: one EKF update, in information form relative to the prior,
 ///    so that the squared conditioning of J is never factorised.
 
@@ -189,7 +192,8 @@ void FindTrackSpan(const FeatureTrack& track, const State& state, TrackSpan* spa
 struct WindowPoses {
   WindowPoses(const State& state, bool first_estimates_jacobians);
 
-  int extrinsic_dim = 0;  ///< 6 with T_IC in the state, else 0
+  int extrinsic_dim = 0;    ///< 6 with T_IC in the state, else 0
+  int time_offset_dim = 0;  ///< 1 with t_d in the state, else 0
   Eigen::Vector3d p_IC;
   Eigen::Matrix3d R_IC;
   std::vector<Eigen::Vector3d> p_WI, p_WI_lin;
@@ -214,13 +218,15 @@ struct ObservationBlocks {
 
 /// One feature's whitened, linearised system r = H_x δx + H_f δp_W + n, n ~ N(0, I) (step
 /// 2), over its local columns [extrinsic (extrinsic_dim) | clones first_clone …
-/// first_clone + num_clones − 1]. It is stored transposed, A = [H_f H_x r]ᵀ (3 + cols() + 1
+/// first_clone + num_clones − 1] (t_d's column, zero, is left out of them and skipped when
+/// they are placed in the active range). It is stored transposed, A = [H_f H_x r]ᵀ (3 + cols() + 1
 /// rows, one column per measurement row), so that the Givens rotations of step 4 act on
 /// contiguous memory; after NullspaceProjectTransposed(A), columns 3 … of rows 3 … hold H_oᵀ
 /// and r_oᵀ. The blocks keep each observation's unprojected rows for the block-sparse gate
 /// (step 3) and normal equations (step 5).
 struct FeatureSystem {
   int extrinsic_dim = 0;
+  int time_offset_dim = 0;  ///< t_d's column in the active range, between extrinsic and clones
   int first_clone = 0;
   int num_clones = 0;
   Eigen::MatrixXd A;
@@ -232,7 +238,7 @@ struct FeatureSystem {
   int dof() const { return rows() - 3; }
   /// The column in the update-active range [15, dim) (offset 15 removed) of the span's
   /// first clone.
-  int active_offset() const { return extrinsic_dim + kCloneDim * first_clone; }
+  int active_offset() const { return extrinsic_dim + time_offset_dim + kCloneDim * first_clone; }
 };
 
 /// Step 2: the FeatureSystem of `track` (its span found by FindTrackSpan) at the point p_W:
