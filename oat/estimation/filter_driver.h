@@ -19,6 +19,16 @@
 /// (counted). Every value fed is checked — the time here, the rest by the updater's Check —
 /// and a bad one throws Error naming it.
 ///
+/// Camera time (an updater whose options declare CalibratesTimeOffset(), the MSCKF): a
+/// frame stamped t was taken at IMU time t + t_d (the rig's camera.timeshift_cam_imu,
+/// docs/math.md §10), so it is processed there, at t + t̂_d with the state's current t̂_d
+/// (the rig's value when held fixed; exactly t when it is 0): it waits in the queue until
+/// the IMU reaches that time, and the state's time, the clone and the estimate are there.
+/// With t_d estimated, t̂_d moves between frames; a frame whose t + t̂_d is not after the
+/// time of the frame before it (t̂_d fell by more than the frames' spacing) is skipped,
+/// counted and warned about rather than clamped to the filter's time: the filter cannot go
+/// back, and a clamped frame would give a second clone and estimate at one time.
+///
 /// An updater (the MeasurementUpdater concept below) is a class that names its options,
 /// measurement and summary types, checks a measurement's values, and updates the state with
 /// one measurement at the state's time. Two exist: StereoFrameUpdater (msckf.h) and
@@ -50,9 +60,10 @@ using FilterProgress = std::function<void(double t, double t_end)>;
 struct FilterSummary {
   long imu_samples = 0;
   long measurements_processed = 0;
-  long measurements_skipped = 0;  ///< before the initial time
-  long updates = 0;               ///< EKF updates applied
-  long updates_rejected = 0;      ///< EKF updates refused (non-finite or negative variance)
+  /// Before the initial time, or (camera frames) behind the filter's time as t̂_d moved.
+  long measurements_skipped = 0;
+  long updates = 0;           ///< EKF updates applied
+  long updates_rejected = 0;  ///< EKF updates refused (non-finite or negative variance)
   long imu_gaps = 0;
   double longest_imu_gap = 0.0;  ///< [s]
   long extrapolations = 0;       ///< measurements reached by holding the last IMU sample
@@ -76,8 +87,11 @@ struct FilterSummary {
 /// - Check(z, where): throws Error naming a bad value of z, prefixed by `where`;
 /// - Update(z, state, summary): processes z with the state propagated to z.t, counting in
 ///   *summary (updates, rejections, warnings);
-/// - optionally SetGyro(ω): given the gyroscope reading at z.t (Propagator::GyroAt) before
-///   each Update.
+/// - optionally SetGyro(ω): given the gyroscope reading at the measurement's time
+///   (Propagator::GyroAt) before each Update;
+/// - optionally Options::CalibratesTimeOffset(): the measurements are camera frames, stamped
+///   on the camera's clock; the driver applies the rig's time offset (header comment) and,
+///   if it returns true, the state estimates it.
 template <typename U>
 concept MeasurementUpdater = std::derived_from<typename U::Summary, FilterSummary> &&
     std::constructible_from<U, const sensor::Calibration&, const typename U::Options&> &&
@@ -112,8 +126,8 @@ class FilterDriver {
   /// sample's) and processes the measurements it reaches.
   void AddImu(const sensor::ImuSample& sample);
   /// Checks the measurement (Error for a non-finite or non-increasing time, or what the
-  /// updater's Check refuses); skips it if it is before the state's time, else queues it and
-  /// processes what the IMU reaches.
+  /// updater's Check refuses); skips it if it is before the initial time (its capture time
+  /// z.t + t̂_d, for camera frames), else queues it and processes what the IMU reaches.
   void AddMeasurement(const Measurement& z);
   /// Processes the measurements still waiting for IMU data.
   void Finish();
@@ -130,6 +144,9 @@ class FilterDriver {
 
  private:
   void ProcessReady(bool finishing);
+  /// The IMU time at which z is processed: z.t + t̂_d (z.t for a filter without a time
+  /// offset, whose state's t_d stays 0).
+  double ProcessingTime(const Measurement& z) const { return z.t + state_.t_d; }
 
   Updater updater_;  // before propagator_, which is built with its FEJ choice
   State state_;
@@ -176,6 +193,21 @@ const sensor::Calibration& ValidatedSetup(const sensor::Calibration& calibration
   return calibration;
 }
 
+/// The time offset of the driver's state: the rig's, applied (and estimated if asked) for an
+/// updater whose options declare CalibratesTimeOffset(); none for the others (a pose
+/// sensor's stamps are the IMU's).
+template <typename Options>
+TimeOffsetSetup TimeOffsetOf(const sensor::Calibration& calibration, const Options& options) {
+  if constexpr (requires {
+                  { options.CalibratesTimeOffset() } -> std::convertible_to<bool>;
+                }) {
+    return {calibration.TimeOffset(), options.CalibratesTimeOffset(),
+            calibration.TimeOffsetPriorStd()};
+  } else {
+    return {};
+  }
+}
+
 }  // namespace internal
 
 template <MeasurementUpdater Updater>
@@ -183,7 +215,7 @@ FilterDriver<Updater>::FilterDriver(const sensor::Calibration& calibration, cons
                                     const InitialState& initial)
     : updater_(internal::ValidatedSetup(calibration, options), options),
       state_(initial, options.prior, calibration.prior_std_p_IC, calibration.prior_std_q_IC,
-             options.calibrate_extrinsics),
+             options.calibrate_extrinsics, internal::TimeOffsetOf(calibration, options)),
       propagator_(calibration, options.propagation, updater_.first_estimates_jacobians()) {
   if (!state_.IsFinite()) {
     throw Error(std::string(Updater::kFilterName) + ": the initial state is not finite");
@@ -216,7 +248,8 @@ void FilterDriver<Updater>::AddMeasurement(const Measurement& z) {
   updater_.Check(z, where);
   ++measurements_added_;
   last_measurement_t_ = z.t;
-  if (z.t < state_.t) {
+  // Before the first measurement is processed, the state's time is the initial time.
+  if (estimates_.empty() && ProcessingTime(z) < state_.t) {
     ++summary_.measurements_skipped;
     return;
   }
@@ -249,12 +282,25 @@ template <MeasurementUpdater Updater>
 void FilterDriver<Updater>::ProcessReady(bool finishing) {
   while (pending_begin_ < pending_.size()) {
     const Measurement& z = pending_[pending_begin_];
-    if (!(finishing || z.t <= state_.t || propagator_.Covers(z.t))) break;
-    propagator_.PropagateTo(z.t, &state_);
-    // An updater that reads the gyroscope at the measurement's time (the blur-aware MSCKF)
-    // declares SetGyro.
+    const double t = ProcessingTime(z);  // with t̂_d as the frames before z left it
+    if (!(finishing || t <= state_.t || propagator_.Covers(t))) break;
+    if (!estimates_.empty() && !(t > state_.t)) {
+      // t̂_d fell by more than the frames' spacing (header comment).
+      ++summary_.measurements_skipped;
+      std::string message(Updater::kMeasurementName);
+      message += " at t = " + ToString(z.t);
+      message += ": skipped, its capture time t + t_d = " + ToString(t);
+      message += " s is not after the filter's time " + ToString(state_.t);
+      message += " s (the estimated t_d fell by more than the frames' spacing)";
+      summary_.Warn(std::move(message));
+      ++pending_begin_;
+      continue;
+    }
+    propagator_.PropagateTo(t, &state_);
+    // An updater that reads the gyroscope at the measurement's time (the blur-aware MSCKF,
+    // and the MSCKF's time-offset Jacobian) declares SetGyro.
     if constexpr (requires(Updater & u) { u.SetGyro(Eigen::Vector3d()); }) {
-      updater_.SetGyro(propagator_.GyroAt(z.t));
+      updater_.SetGyro(propagator_.GyroAt(t));
     }
     updater_.Update(z, &state_, &summary_);
     ++summary_.measurements_processed;

@@ -82,11 +82,11 @@ void CheckFeatureFrame(const sensor::FeatureFrame& frame, const std::string& whe
 void StereoFrameUpdater::Update(const sensor::FeatureFrame& frame, State* state,
                                 MsckfSummary* summary) {
   const std::uint64_t index = next_frame_++;
-  state->AugmentClone(index);
-  const Eigen::Vector3d omega_C =
-      front_end_.blur_aware()
-          ? Eigen::Vector3d(state->T_IC.q.conjugate() * (gyro_ - state->imu.b_g))
-          : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d omega_I = gyro_ - state->imu.b_g;  // at the frame's capture time
+  state->AugmentClone(index, omega_I);
+  const Eigen::Vector3d omega_C = front_end_.blur_aware()
+                                      ? Eigen::Vector3d(state->T_IC.q.conjugate() * omega_I)
+                                      : Eigen::Vector3d::Zero();
   IdealObservation ideal;
   for (const sensor::FeatureObservation& o : frame.observations) {
     FeatureTrack& track = tracks_[o.landmark_id];

@@ -9,7 +9,9 @@
 ///     const auto estimates = oat::estimation::RunMsckf(dataset, options, initial, &summary);
 ///     oat::estimation::WriteEstimates("out/estimates.csv", estimates);
 ///
-/// Per frame (time t_k): propagate to t_k (propagator.h); clone the IMU pose; add the
+/// Per frame (stamp t_k): propagate to its capture time t_k + t̂_d (propagator.h; t_d the
+/// camera–IMU time offset, held at the rig's camera.timeshift_cam_imu or, with
+/// calibrate_time_offset, estimated: state.h); clone the IMU pose; add the
 /// frame's pixels to their tracks (by landmark id); update with every track that ended
 /// (not seen at t_k) and, when the window holds more than max_clones clones, every track
 /// seen in the oldest clone (updater.h); marginalise the oldest clone; report the estimate.
@@ -111,13 +113,14 @@ class StereoFrameUpdater {
   StereoFrameUpdater(const sensor::Calibration& calibration, const MsckfOptions& options);
 
   bool first_estimates_jacobians() const { return first_estimates_jacobians_; }
-  /// The gyroscope reading at the next measurement's time (the driver's, before Update):
-  /// what the blur-aware weighting reads.
+  /// The gyroscope reading at the next frame's capture time (the driver's, before Update):
+  /// what the clone's t_d Jacobian and the blur-aware weighting read.
   void SetGyro(const Eigen::Vector3d& gyro) { gyro_ = gyro; }
   /// Throws Error for a camera index other than 0 / 1 or a non-finite pixel.
   void Check(const sensor::FeatureFrame& frame, const std::string& where) const;
-  /// The frame's update, with `state` propagated to frame.t: each pixel through the front
-  /// end (FeatureModel), with ω_C = R_ICᵀ (gyro − b_g) at the state's estimates.
+  /// The frame's update, with `state` propagated to its capture time frame.t + t̂_d: the
+  /// clone (with its t_d Jacobian, ω_I = gyro − b_g), each pixel through the front end
+  /// (FeatureModel), with ω_C = R_ICᵀ ω_I at the state's estimates.
   void Update(const sensor::FeatureFrame& frame, State* state, MsckfSummary* summary);
 
  private:
