@@ -85,8 +85,9 @@ struct FilterSummary {
 /// - a constructor from the calibration and the options (both already validated);
 /// - first_estimates_jacobians(): whether the propagation uses first estimates;
 /// - Check(z, where): throws Error naming a bad value of z, prefixed by `where`;
-/// - Update(z, state, summary): processes z with the state propagated to z.t, counting in
-///   *summary (updates, rejections, warnings);
+/// - Update(z, state, summary): processes z with the state propagated to its time (z.t, or
+///   z.t + t̂_d for camera frames: header comment), counting in *summary (updates,
+///   rejections, warnings);
 /// - optionally SetGyro(ω): given the gyroscope reading at the measurement's time
 ///   (Propagator::GyroAt) before each Update;
 /// - optionally Options::CalibratesTimeOffset(): the measurements are camera frames, stamped
