@@ -282,6 +282,56 @@ template Eigen::Matrix<LandmarkJet, Eigen::Dynamic, 24> LandmarkObservabilityMat
     const LandmarkWindowState<LandmarkJet>&, const Eigen::Vector3d&, const sensor::RigidTransform&,
     const sensor::PinholeCamera&, double, int);
 
+template <typename T>
+Eigen::Matrix<T, 9, 1> LandmarkFlowTangent(const LandmarkWindowState<T>& x) {
+  Eigen::Matrix<T, 9, 1> f;
+  f.template segment<3>(0) = x.v_W;
+  f.template segment<3>(3) = x.omega;
+  f.template segment<3>(6) = x.R_WI * x.accel + GravityW().cast<T>();
+  return f;
+}
+
+namespace {
+
+// [M_z, M_{p,θ,v} f, M_ℓ]: a Jacobian over [δz, δℓ] (24 columns) with the t_d column
+// inserted at 21. For O it is O_td = L^{i+1}; for the camera series' B it is B f, so that
+// A [B_z, B f, B_ℓ] is O with the time offset.
+template <typename T, typename Derived>
+Eigen::Matrix<T, Eigen::Dynamic, 25> WithTimeOffsetColumn(const Eigen::MatrixBase<Derived>& M,
+                                                          const Eigen::Matrix<T, 9, 1>& f) {
+  Eigen::Matrix<T, Eigen::Dynamic, 25> out(M.rows(), 25);
+  out.template leftCols<21>() = M.template leftCols<21>();
+  out.col(21).noalias() = M.template leftCols<9>() * f;
+  out.template rightCols<3>() = M.template rightCols<3>();
+  return out;
+}
+
+}  // namespace
+
+template <typename T>
+Eigen::Matrix<T, Eigen::Dynamic, 25> LandmarkObservabilityMatrixWithTimeOffset(
+    const LandmarkWindowState<T>& x, const Eigen::Vector3d& p_C, const sensor::RigidTransform& T_IC,
+    const sensor::PinholeCamera& camera, double baseline, int order) {
+  return WithTimeOffsetColumn<T>(
+      LandmarkObservabilityMatrix<T>(x, p_C, T_IC, camera, baseline, order),
+      LandmarkFlowTangent(x));
+}
+
+template Eigen::Matrix<double, 9, 1> LandmarkFlowTangent<double>(
+    const LandmarkWindowState<double>&);
+template Eigen::Matrix<LandmarkJet, 9, 1> LandmarkFlowTangent<LandmarkJet>(
+    const LandmarkWindowState<LandmarkJet>&);
+template Eigen::Matrix<double, Eigen::Dynamic, 25>
+LandmarkObservabilityMatrixWithTimeOffset<double>(const LandmarkWindowState<double>&,
+                                                  const Eigen::Vector3d&,
+                                                  const sensor::RigidTransform&,
+                                                  const sensor::PinholeCamera&, double, int);
+template Eigen::Matrix<LandmarkJet, Eigen::Dynamic, 25>
+LandmarkObservabilityMatrixWithTimeOffset<LandmarkJet>(const LandmarkWindowState<LandmarkJet>&,
+                                                       const Eigen::Vector3d&,
+                                                       const sensor::RigidTransform&,
+                                                       const sensor::PinholeCamera&, double, int);
+
 LandmarkSet RepresentativeLandmarks(const sensor::PinholeCamera& camera,
                                     const LandmarkModelOptions& options) {
   options.Validate();
@@ -319,8 +369,13 @@ LandmarkSet RepresentativeLandmarks(const sensor::PinholeCamera& camera,
 }
 
 LandmarkInformation::LandmarkInformation(const sensor::Calibration& rig,
-                                         const LandmarkModelOptions& options, int order)
-    : camera_(rig.camera), baseline_(rig.baseline), T_IC_(rig.T_IC_initial), order_(order) {
+                                         const LandmarkModelOptions& options, int order,
+                                         bool time_offset)
+    : camera_(rig.camera),
+      baseline_(rig.baseline),
+      T_IC_(rig.T_IC_initial),
+      order_(order),
+      time_offset_(time_offset) {
   options.Validate();
   if (rig.mode != sensor::SensorMode::kStereo) {
     throw Error("sensor = " + sensor::SensorModeName(rig.mode) +
@@ -360,17 +415,19 @@ void LandmarkInformation::SetLandmarks(LandmarkSet landmarks) {
 
 namespace {
 
-// One landmark's marginal information Ĩ and, with `E_out`, the E = [I, −K] of its adjoint.
+// One landmark's marginal information Ĩ and the K of its adjoint's E = [I, −K], over the
+// kStateDim state columns of O (δz, or [δz, t_d]) followed by δℓ.
 struct Marginal {
-  Eigen::MatrixXd information;  // 21 × 21
-  Eigen::MatrixXd K;            // 𝒥_zℓ 𝒥_ℓℓ⁻¹, 21 × 3
-  Eigen::MatrixXd WO;           // W O, rows × 24
+  Eigen::MatrixXd information;  // kStateDim × kStateDim
+  Eigen::MatrixXd K;            // 𝒥_zℓ 𝒥_ℓℓ⁻¹, kStateDim × 3
+  Eigen::MatrixXd WO;           // W O, rows × (kStateDim + 3)
 };
 
+template <int kStateDim>
 Marginal Marginalize(const Eigen::MatrixXd& O, const Eigen::MatrixXd& W, double prior) {
   Marginal m;
   m.WO.noalias() = W * O;
-  Eigen::MatrixXd joint(kTangent, kTangent);
+  Eigen::MatrixXd joint(kStateDim + 3, kStateDim + 3);
   joint.noalias() = O.transpose() * m.WO;
   joint.bottomRightCorner<3, 3>().diagonal().array() += prior;
   const Eigen::LLT<Eigen::Matrix3d> llt(Eigen::Matrix3d(joint.bottomRightCorner<3, 3>()));
@@ -379,9 +436,10 @@ Marginal Marginalize(const Eigen::MatrixXd& O, const Eigen::MatrixXd& W, double 
         "landmark information: a landmark's information is not positive definite (check "
         "landmarks.prior_std and the camera's intrinsics)");
   }
-  m.K = llt.solve(Eigen::Matrix<double, 3, 21>(joint.bottomLeftCorner<3, 21>())).transpose();
-  m.information = joint.topLeftCorner<21, 21>();
-  m.information.noalias() -= m.K * joint.bottomLeftCorner<3, 21>();
+  m.K = llt.solve(Eigen::Matrix<double, 3, kStateDim>(joint.bottomLeftCorner<3, kStateDim>()))
+            .transpose();
+  m.information = joint.topLeftCorner<kStateDim, kStateDim>();
+  m.information.noalias() -= m.K * joint.bottomLeftCorner<3, kStateDim>();
   m.information = 0.5 * (m.information + m.information.transpose()).eval();
   return m;
 }
@@ -390,18 +448,43 @@ Marginal Marginalize(const Eigen::MatrixXd& O, const Eigen::MatrixXd& W, double 
 
 Eigen::MatrixXd LandmarkInformation::Window(const LandmarkWindowState<double>& x,
                                             const Eigen::MatrixXd& coefficients) const {
+  return time_offset_ ? WindowOf<22>(x, coefficients) : WindowOf<21>(x, coefficients);
+}
+
+std::array<double, kLandmarkJetSize> LandmarkInformation::Adjoint(
+    const LandmarkWindowState<LandmarkJet>& x, const Eigen::MatrixXd& coefficients,
+    const Eigen::MatrixXd& I_bar) const {
+  if (I_bar.rows() != state_dim() || I_bar.cols() != state_dim()) {
+    ThrowFieldError("landmark information adjoint (the size of Ī)",
+                    std::to_string(I_bar.rows()) + " × " + std::to_string(I_bar.cols()),
+                    "must be " + std::to_string(state_dim()) + " square");
+  }
+  return time_offset_ ? AdjointOf<22>(x, coefficients, I_bar)
+                      : AdjointOf<21>(x, coefficients, I_bar);
+}
+
+template <int kStateDim>
+Eigen::MatrixXd LandmarkInformation::WindowOf(const LandmarkWindowState<double>& x,
+                                              const Eigen::MatrixXd& coefficients) const {
   const Eigen::MatrixXd W =
       KroneckerWeight(coefficients, pixel_information_ * Eigen::Matrix4d::Identity());
-  Eigen::MatrixXd I = Eigen::MatrixXd::Zero(21, 21);
+  Eigen::MatrixXd I = Eigen::MatrixXd::Zero(kStateDim, kStateDim);
   for (size_t j = 0; j < landmarks_.p_C.size(); ++j) {
-    const Eigen::MatrixXd O = LandmarkObservabilityMatrix<double>(x, landmarks_.p_C[j], T_IC_,
-                                                                  camera_, baseline_, order_);
-    I += landmarks_.weight[j] * Marginalize(O, W, prior_information_).information;
+    Eigen::MatrixXd O;
+    if constexpr (kStateDim == 22) {
+      O = LandmarkObservabilityMatrixWithTimeOffset<double>(x, landmarks_.p_C[j], T_IC_, camera_,
+                                                            baseline_, order_);
+    } else {
+      O = LandmarkObservabilityMatrix<double>(x, landmarks_.p_C[j], T_IC_, camera_, baseline_,
+                                              order_);
+    }
+    I += landmarks_.weight[j] * Marginalize<kStateDim>(O, W, prior_information_).information;
   }
   return I;
 }
 
-std::array<double, kLandmarkJetSize> LandmarkInformation::Adjoint(
+template <int kStateDim>
+std::array<double, kLandmarkJetSize> LandmarkInformation::AdjointOf(
     const LandmarkWindowState<LandmarkJet>& x, const Eigen::MatrixXd& coefficients,
     const Eigen::MatrixXd& I_bar_in) const {
   const Eigen::MatrixXd W =
@@ -418,6 +501,9 @@ std::array<double, kLandmarkJetSize> LandmarkInformation::Adjoint(
       }
     }
   };
+  // With t_d, O = A [B_z, B f, B_ℓ]: the flow tangent f's jets enter through B's t_d column.
+  Eigen::Matrix<LandmarkJet, 9, 1> flow;
+  if constexpr (kStateDim == 22) flow = LandmarkFlowTangent(x);
   for (size_t j = 0; j < landmarks_.p_C.size(); ++j) {
     CheckLandmark(order_, landmarks_.p_C[j]);
     // O = A B: the camera series' Jacobian B in closed form and the division's A, both
@@ -426,18 +512,25 @@ std::array<double, kLandmarkJetSize> LandmarkInformation::Adjoint(
     CheckDepth(series);
     const Eigen::Matrix<LandmarkJet, Eigen::Dynamic, Eigen::Dynamic> A_jet =
         PixelSeriesJacobian(series.c, camera_, baseline_, order_);
+    const auto& B_jet = [&]() -> decltype(auto) {
+      if constexpr (kStateDim == 22) {
+        return WithTimeOffsetColumn<LandmarkJet>(series.B, flow);
+      } else {
+        return (series.B);
+      }
+    }();
     const Eigen::MatrixXd A = A_jet.unaryExpr(value);
-    const Eigen::MatrixXd B = series.B.unaryExpr(value);
+    const Eigen::MatrixXd B = B_jet.unaryExpr(value);
     const Eigen::MatrixXd O = A * B;
-    const Marginal m = Marginalize(O, W, prior_information_);
+    const Marginal m = Marginalize<kStateDim>(O, W, prior_information_);
     // Ō = 2 w W O Eᵀ Ī E with E = [I, −K]: X = (W O Eᵀ) Ī, Ō = 2w [X, −X K].
-    const Eigen::MatrixXd WOEt = m.WO.leftCols(21) - m.WO.rightCols(3) * m.K.transpose();
+    const Eigen::MatrixXd WOEt = m.WO.leftCols(kStateDim) - m.WO.rightCols(3) * m.K.transpose();
     const Eigen::MatrixXd X = 2.0 * landmarks_.weight[j] * (WOEt * I_bar);
-    Eigen::MatrixXd O_bar(O.rows(), kTangent);
-    O_bar.leftCols(21) = X;
+    Eigen::MatrixXd O_bar(O.rows(), kStateDim + 3);
+    O_bar.leftCols(kStateDim) = X;
     O_bar.rightCols(3).noalias() = -X * m.K;
     contract(A_jet, O_bar * B.transpose());
-    contract(series.B, A.transpose() * O_bar);
+    contract(B_jet, A.transpose() * O_bar);
   }
   return g;
 }

@@ -34,6 +34,19 @@
 /// StereoLandmarkModel. Gradients: Ō_j = 2 w_j W O_j Eᵀ Ī E with E = [I₂₁, −𝒥_zℓ 𝒥_ℓℓ⁻¹]
 /// (the envelope identity of the Schur complement, as in metrics.h), contracted with O_j's
 /// derivatives with respect to the motion by jets over the flat outputs.
+///
+/// The camera–IMU time offset t_d (LandmarkInformation's `time_offset`; docs/math.md §13.6):
+/// a frame stamped t is taken at IMU time t + t_d, so the pixels are h(φ_{t+t_d}(z)) and,
+/// at the nominal t_d = 0, ∂L^i/∂t_d = L^{i+1} = (∂L^i/∂δ) f: O gains the column
+///
+///     O_td = O_{p,θ,v} f,   f = [v_W; ω̂; R_WI â + g]   (the flow's tangent at the window start)
+///
+/// between δz and δℓ (O is then 4(r+1) × 25 over [δz, t_d, δℓ]), and I_n is 22 × 22: no
+/// further Taylor order, and O = A [B_z, B f, B_ℓ], so the adjoint reaches f's jets through
+/// B̄'s t_d column (f̄ = (B_{p,θ,v})ᵀ B̄_td, B̄ += B̄_td fᵀ, by the jets of B f). In every
+/// window [δz, t_d] = [−f, 1] is a null vector of I_n: within one window a time shift of the
+/// images is a shift of the unknown state along its flow; t_d is learnt across windows, from
+/// the change of f (E²LOG's sum) or through the IMU's propagation (the interval filter).
 
 #include <Eigen/Core>
 #include <array>
@@ -101,6 +114,18 @@ Eigen::Matrix<T, Eigen::Dynamic, 24> LandmarkObservabilityMatrix(
     const LandmarkWindowState<T>& x, const Eigen::Vector3d& p_C, const sensor::RigidTransform& T_IC,
     const sensor::PinholeCamera& camera, double baseline, int order);
 
+/// f = [v_W; ω̂; R_WI â + g]: the tangent of the constant-input flow at the window start in
+/// the directions (δp, δθ, δv) (the biases, extrinsics and landmark do not move).
+template <typename T>
+Eigen::Matrix<T, 9, 1> LandmarkFlowTangent(const LandmarkWindowState<T>& x);
+
+/// O with the time offset t_d, 4(r+1) × 25 over [δz (21), t_d, δℓ (3)]: LandmarkObservability-
+/// Matrix with the column O_{p,θ,v} f (the pixels' Lie derivatives L¹ … L^{r+1}) inserted at 21.
+template <typename T>
+Eigen::Matrix<T, Eigen::Dynamic, 25> LandmarkObservabilityMatrixWithTimeOffset(
+    const LandmarkWindowState<T>& x, const Eigen::Vector3d& p_C, const sensor::RigidTransform& T_IC,
+    const sensor::PinholeCamera& camera, double baseline, int order);
+
 /// The representative landmarks: positions in the left camera and weights summing to N.
 struct LandmarkSet {
   std::vector<Eigen::Vector3d> p_C;
@@ -116,24 +141,29 @@ class LandmarkInformation {
   /// extrinsics T_IC_initial. Throws Error naming the field for an invalid one. The model
   /// plans with the pinhole approximation: both cameras with the left one's K, no lens
   /// distortion (a rig's distortion and right intrinsics are accepted and not modelled;
-  /// docs/observability.md).
+  /// docs/observability.md). With `time_offset`, the information is over [δz, t_d] (22,
+  /// t_d last); without (the default), over δz (21), exactly as before t_d.
   LandmarkInformation(const sensor::Calibration& rig, const LandmarkModelOptions& options,
-                      int order);
+                      int order, bool time_offset = false);
   /// Replaces the landmarks (for the tests' exact N-landmark sums): each with weight 1 by
   /// default.
   void SetLandmarks(LandmarkSet landmarks);
 
-  /// I_n (21 × 21) for the window's coefficients ((r+1) square: E2logCoefficients or
-  /// IntervalCoefficients of weights.h).
+  /// I_n (state_dim() square) for the window's coefficients ((r+1) square:
+  /// E2logCoefficients or IntervalCoefficients of weights.h).
   Eigen::MatrixXd Window(const LandmarkWindowState<double>& x,
                          const Eigen::MatrixXd& coefficients) const;
-  /// Σ_p ⟨Ī, ∂I_n/∂x_p⟩ for the variables the jets of `x` carry, Ī symmetric 21 × 21.
+  /// Σ_p ⟨Ī, ∂I_n/∂x_p⟩ for the variables the jets of `x` carry, Ī symmetric state_dim()
+  /// square (Error otherwise).
   std::array<double, kLandmarkJetSize> Adjoint(const LandmarkWindowState<LandmarkJet>& x,
                                                const Eigen::MatrixXd& coefficients,
                                                const Eigen::MatrixXd& I_bar) const;
 
   const LandmarkSet& landmarks() const { return landmarks_; }
   int order() const { return order_; }
+  bool time_offset() const { return time_offset_; }
+  /// 21, or 22 with the time offset.
+  int state_dim() const { return time_offset_ ? 22 : 21; }
 
  private:
   sensor::PinholeCamera camera_;
@@ -142,7 +172,16 @@ class LandmarkInformation {
   double prior_information_ = 0.0;  // 1 / σ_ℓ²
   sensor::RigidTransform T_IC_;
   int order_ = 2;
+  bool time_offset_ = false;
   LandmarkSet landmarks_;
+
+  template <int kStateDim>
+  Eigen::MatrixXd WindowOf(const LandmarkWindowState<double>& x,
+                           const Eigen::MatrixXd& coefficients) const;
+  template <int kStateDim>
+  std::array<double, kLandmarkJetSize> AdjointOf(const LandmarkWindowState<LandmarkJet>& x,
+                                                 const Eigen::MatrixXd& coefficients,
+                                                 const Eigen::MatrixXd& I_bar) const;
 };
 
 }  // namespace oat
