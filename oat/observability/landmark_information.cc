@@ -282,12 +282,9 @@ template Eigen::Matrix<LandmarkJet, Eigen::Dynamic, 24> LandmarkObservabilityMat
     const LandmarkWindowState<LandmarkJet>&, const Eigen::Vector3d&, const sensor::RigidTransform&,
     const sensor::PinholeCamera&, double, int);
 
-template <typename T>
-Eigen::Matrix<T, 9, 1> LandmarkFlowTangent(const LandmarkWindowState<T>& x) {
-  Eigen::Matrix<T, 9, 1> f;
-  f.template segment<3>(0) = x.v_W;
-  f.template segment<3>(3) = x.omega;
-  f.template segment<3>(6) = x.R_WI * x.accel + GravityW().cast<T>();
+Eigen::Matrix<double, 9, 1> LandmarkFlowTangent(const LandmarkWindowState<double>& x) {
+  Eigen::Matrix<double, 9, 1> f;
+  f << x.v_W, x.omega, x.R_WI * x.accel + GravityW();
   return f;
 }
 
@@ -317,20 +314,11 @@ Eigen::Matrix<T, Eigen::Dynamic, 25> LandmarkObservabilityMatrixWithTimeOffset(
       LandmarkFlowTangent(x));
 }
 
-template Eigen::Matrix<double, 9, 1> LandmarkFlowTangent<double>(
-    const LandmarkWindowState<double>&);
-template Eigen::Matrix<LandmarkJet, 9, 1> LandmarkFlowTangent<LandmarkJet>(
-    const LandmarkWindowState<LandmarkJet>&);
 template Eigen::Matrix<double, Eigen::Dynamic, 25>
 LandmarkObservabilityMatrixWithTimeOffset<double>(const LandmarkWindowState<double>&,
                                                   const Eigen::Vector3d&,
                                                   const sensor::RigidTransform&,
                                                   const sensor::PinholeCamera&, double, int);
-template Eigen::Matrix<LandmarkJet, Eigen::Dynamic, 25>
-LandmarkObservabilityMatrixWithTimeOffset<LandmarkJet>(const LandmarkWindowState<LandmarkJet>&,
-                                                       const Eigen::Vector3d&,
-                                                       const sensor::RigidTransform&,
-                                                       const sensor::PinholeCamera&, double, int);
 
 LandmarkSet RepresentativeLandmarks(const sensor::PinholeCamera& camera,
                                     const LandmarkModelOptions& options) {
@@ -414,6 +402,30 @@ void LandmarkInformation::SetLandmarks(LandmarkSet landmarks) {
 }
 
 namespace {
+
+LandmarkWindowState<double> ValueOf(const LandmarkWindowState<LandmarkJet>& x) {
+  const auto value = [](const LandmarkJet& e) { return e.a; };
+  return {x.R_WI.unaryExpr(value), x.v_W.unaryExpr(value), x.omega.unaryExpr(value),
+          x.accel.unaryExpr(value)};
+}
+
+// g_p += ⟨f̄, ∂f/∂x_p⟩ for f = [v_W; ω̂; R_WI â + g], from the jets' derivatives of v_W, ω̂,
+// R_WI and â (∂(R â)_i = Σ_k ∂R_ik â_k + R_ik ∂â_k), without jet arithmetic.
+void ContractFlowTangent(const LandmarkWindowState<LandmarkJet>& x,
+                         const Eigen::Matrix<double, 9, 1>& f_bar,
+                         std::array<double, kLandmarkJetSize>* g) {
+  const auto add = [g](const LandmarkJet& e, double bar) {
+    for (int p = 0; p < e.n; ++p) (*g)[p] += bar * e.v[p];
+  };
+  for (int i = 0; i < 3; ++i) {
+    add(x.v_W(i), f_bar(i));
+    add(x.omega(i), f_bar(3 + i));
+    for (int k = 0; k < 3; ++k) {
+      add(x.R_WI(i, k), f_bar(6 + i) * x.accel(k).a);
+      add(x.accel(k), f_bar(6 + i) * x.R_WI(i, k).a);
+    }
+  }
+}
 
 // One landmark's marginal information Ĩ and the K of its adjoint's E = [I, −K], over the
 // kStateDim state columns of O (δz, or [δz, t_d]) followed by δℓ.
@@ -501,9 +513,14 @@ std::array<double, kLandmarkJetSize> LandmarkInformation::AdjointOf(
       }
     }
   };
-  // With t_d, O = A [B_z, B f, B_ℓ]: the flow tangent f's jets enter through B's t_d column.
-  Eigen::Matrix<LandmarkJet, 9, 1> flow;
-  if constexpr (kStateDim == 22) flow = LandmarkFlowTangent(x);
+  // With t_d, O = A B' with B' = [B_z, B f, B_ℓ]; B̄' reaches B and the flow tangent f by
+  // hand (B̄_{p,θ,v} += b̄ fᵀ, f̄ += B_{p,θ,v}ᵀ b̄, b̄ = B̄'s t_d column), so the jets are
+  // those of the path without t_d, and f̄ meets the motion's jets once per window.
+  Eigen::Matrix<double, 9, 1> f, f_bar;
+  if constexpr (kStateDim == 22) {
+    f = LandmarkFlowTangent(ValueOf(x));
+    f_bar.setZero();
+  }
   for (size_t j = 0; j < landmarks_.p_C.size(); ++j) {
     CheckLandmark(order_, landmarks_.p_C[j]);
     // O = A B: the camera series' Jacobian B in closed form and the division's A, both
@@ -512,15 +529,9 @@ std::array<double, kLandmarkJetSize> LandmarkInformation::AdjointOf(
     CheckDepth(series);
     const Eigen::Matrix<LandmarkJet, Eigen::Dynamic, Eigen::Dynamic> A_jet =
         PixelSeriesJacobian(series.c, camera_, baseline_, order_);
-    const auto& B_jet = [&]() -> decltype(auto) {
-      if constexpr (kStateDim == 22) {
-        return WithTimeOffsetColumn<LandmarkJet>(series.B, flow);
-      } else {
-        return (series.B);
-      }
-    }();
     const Eigen::MatrixXd A = A_jet.unaryExpr(value);
-    const Eigen::MatrixXd B = B_jet.unaryExpr(value);
+    Eigen::MatrixXd B = series.B.unaryExpr(value);
+    if constexpr (kStateDim == 22) B = WithTimeOffsetColumn<double>(B, f);
     const Eigen::MatrixXd O = A * B;
     const Marginal m = Marginalize<kStateDim>(O, W, prior_information_);
     // Ō = 2 w W O Eᵀ Ī E with E = [I, −K]: X = (W O Eᵀ) Ī, Ō = 2w [X, −X K].
@@ -530,8 +541,20 @@ std::array<double, kLandmarkJetSize> LandmarkInformation::AdjointOf(
     O_bar.leftCols(kStateDim) = X;
     O_bar.rightCols(3).noalias() = -X * m.K;
     contract(A_jet, O_bar * B.transpose());
-    contract(B_jet, A.transpose() * O_bar);
+    if constexpr (kStateDim == 22) {
+      const Eigen::MatrixXd B_bar_td = A.transpose() * O_bar;
+      const Eigen::VectorXd b_bar = B_bar_td.col(21);
+      Eigen::MatrixXd B_bar(B_bar_td.rows(), kTangent);
+      B_bar.leftCols(21) = B_bar_td.leftCols(21);
+      B_bar.leftCols(9).noalias() += b_bar * f.transpose();
+      B_bar.rightCols(3) = B_bar_td.rightCols(3);
+      f_bar.noalias() += B.leftCols(9).transpose() * b_bar;
+      contract(series.B, B_bar);
+    } else {
+      contract(series.B, A.transpose() * O_bar);
+    }
   }
+  if constexpr (kStateDim == 22) ContractFlowTangent(x, f_bar, &g);
   return g;
 }
 

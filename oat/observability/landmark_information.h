@@ -42,8 +42,9 @@
 ///     O_td = O_{p,θ,v} f,   f = [v_W; ω̂; R_WI â + g]   (the flow's tangent at the window start)
 ///
 /// between δz and δℓ (O is then 4(r+1) × 25 over [δz, t_d, δℓ]), and I_n is 22 × 22: no
-/// further Taylor order, and O = A [B_z, B f, B_ℓ], so the adjoint reaches f's jets through
-/// B̄'s t_d column (f̄ = (B_{p,θ,v})ᵀ B̄_td, B̄ += B̄_td fᵀ, by the jets of B f). In every
+/// further Taylor order. O = A [B_z, B f, B_ℓ], so the adjoint passes B̄'s t_d column b̄ on
+/// to B and f by hand (B̄_{p,θ,v} += b̄ fᵀ, f̄ = B_{p,θ,v}ᵀ b̄) and f̄ to the motion's jets once
+/// per window: the jets are those of the model without t_d. In every
 /// window [δz, t_d] = [−f, 1] is a null vector of I_n: within one window a time shift of the
 /// images is a shift of the unknown state along its flow; t_d is learnt across windows, from
 /// the change of f (E²LOG's sum) or through the IMU's propagation (the interval filter).
@@ -116,8 +117,7 @@ Eigen::Matrix<T, Eigen::Dynamic, 24> LandmarkObservabilityMatrix(
 
 /// f = [v_W; ω̂; R_WI â + g]: the tangent of the constant-input flow at the window start in
 /// the directions (δp, δθ, δv) (the biases, extrinsics and landmark do not move).
-template <typename T>
-Eigen::Matrix<T, 9, 1> LandmarkFlowTangent(const LandmarkWindowState<T>& x);
+Eigen::Matrix<double, 9, 1> LandmarkFlowTangent(const LandmarkWindowState<double>& x);
 
 /// O with the time offset t_d, 4(r+1) × 25 over [δz (21), t_d, δℓ (3)]: LandmarkObservability-
 /// Matrix with the column O_{p,θ,v} f (the pixels' Lie derivatives L¹ … L^{r+1}) inserted at 21.
