@@ -54,6 +54,18 @@ struct VisualInertialModel {
       EuclideanBlock("b_a", kBa, kDba, 3), EuclideanBlock("p_IC", kPic, kDpic, 3),
       QuaternionBlock("q_IC", kQic, kDqic)};
 
+  /// The camera–IMU time offset t_d as the planners' optional 22nd tangent dimension, after
+  /// q_IC (the estimators' order, oat/estimation/estimate.h). It is no coordinate of this
+  /// model's state: with ObservabilityOptions::time_offset the measurement is h(φ_{t_d}(z)),
+  /// linearised at t_d = 0, whose Jacobian column is ∂L^i/∂t_d = L^{i+1} (docs/math.md §2;
+  /// VisualInertialObservabilityMatrix). Coordinate 23 is nominal only (a 24-vector).
+  static constexpr int kDtd = 21;
+  static constexpr int kTangentDimWithTimeOffset = 22;
+  static constexpr StateBlock kTimeOffsetBlock = EuclideanBlock("t_d", kStateDim, kDtd, 1);
+  static constexpr std::array<StateBlock, 8> kBlocksWithTimeOffset{
+      kBlocks[0], kBlocks[1], kBlocks[2], kBlocks[3],
+      kBlocks[4], kBlocks[5], kBlocks[6], kTimeOffsetBlock};
+
   template <typename T>
   using Vec3 = Eigen::Matrix<T, 3, 1>;
 

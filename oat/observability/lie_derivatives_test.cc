@@ -227,6 +227,136 @@ TEST(ObservabilityMatrixTest, WithoutRotationTheCameraOffsetIsUnobservable) {
   EXPECT_GT((O * direction).norm(), 1e-3);
 }
 
+// The VI model with the camera–IMU time offset t_d as a 24th coordinate (22nd tangent
+// dimension), the input held at `u`: the measurement is h(φ_{t_d}(z)), written to first
+// order in t_d, h(z) + t_d L¹(z, u). Its O at t_d = 0 is exactly that of the exact flow (the
+// t_d² terms have no first derivative there), and the generic Taylor-mode route
+// differentiates it along the flow without any of the written-out column's formulas.
+struct ViWithTimeOffset {
+  static constexpr int kStateDim = 24, kTangentDim = 22, kInputDim = 6, kOutputDim = 7,
+                       kNoiseDim = 12;
+  static constexpr std::array<StateBlock, 8> kBlocks = Vi::kBlocksWithTimeOffset;
+  ViInput u;
+
+  template <typename T>
+  Eigen::Matrix<T, 24, 1> Dynamics(const Eigen::Matrix<T, 24, 1>& z,
+                                   const Eigen::Matrix<T, 6, 1>& input) const {
+    Eigen::Matrix<T, 24, 1> z_dot;
+    z_dot.template head<23>() = Vi().Dynamics<T>(z.template head<23>(), input);
+    z_dot(23) = T(0.0);
+    return z_dot;
+  }
+  template <typename T>
+  Eigen::Matrix<T, 7, 1> Measurement(const Eigen::Matrix<T, 24, 1>& z) const {
+    const Eigen::Matrix<T, 23, 1> x = z.template head<23>();
+    const Eigen::Quaternion<T> q(x.template segment<4>(Vi::kQ));
+    const Eigen::Quaternion<T> q_IC(x.template segment<4>(Vi::kQic));
+    const Eigen::Matrix<T, 3, 1> omega = u.head<3>().cast<T>() - x.template segment<3>(Vi::kBg);
+    const Eigen::Quaternion<T> w(T(0), T(0.5) * omega(0), T(0.5) * omega(1), T(0.5) * omega(2));
+    Eigen::Matrix<T, 7, 1> L1;
+    L1.template head<3>() = x.template segment<3>(Vi::kV) +
+                            q.toRotationMatrix() * omega.cross(x.template segment<3>(Vi::kPic));
+    L1.template tail<4>() = (q * w * q_IC).coeffs();
+    return Vi().Measurement<T>(x) + z(23) * L1;
+  }
+};
+static_assert(SystemModel<ViWithTimeOffset>);
+
+VisualInertialO<double> ClosedFormOWithTimeOffset(const ViState& z, const ViInput& u, int order) {
+  const Eigen::Quaterniond q(z.segment<4>(Vi::kQ));
+  const Eigen::Quaterniond q_IC(z.segment<4>(Vi::kQic));
+  const Eigen::Vector3d v = z.segment<3>(Vi::kV);
+  return VisualInertialObservabilityMatrix<double>(
+      q.toRotationMatrix(), q, u.head<3>() - z.segment<3>(Vi::kBg),
+      u.tail<3>() - z.segment<3>(Vi::kBa), z.segment<3>(Vi::kPic), q_IC, order,
+      0x7Fu | kTimeOffsetBit, &v);
+}
+
+TEST(TimeOffsetColumnTest, EqualsTheJetsThroughTheGenericLieDerivativesOfTheShiftedMeasurement) {
+  for (unsigned seed = 0; seed < 5; ++seed) {
+    const ViState z = Normalized(testing::RandomViState(seed));
+    const ViInput u = testing::RandomViInput(seed);
+    const ViWithTimeOffset model{u};
+    Eigen::Matrix<double, 24, 1> z_td;
+    z_td << z, 0.0;  // the nominal t_d = 0
+    for (int r = 0; r <= kMaxLieOrder; ++r) {
+      const Eigen::MatrixXd generic = ObservabilityMatrix(model, z_td, u, r, LieMethod::kGeneric);
+      const Eigen::MatrixXd O = ClosedFormOWithTimeOffset(z, u, r);
+      ASSERT_EQ(O.cols(), 22);
+      ASSERT_EQ(O.rows(), generic.rows());
+      EXPECT_LT((O - generic).cwiseAbs().maxCoeff(), 1e-11 * (1 + generic.norm()))
+          << "seed " << seed << " order " << r << "\n"
+          << O - generic;
+      // The other 21 columns are unchanged by the bit, to the last bit.
+      const VisualInertialO<double> without = ClosedFormO(z, u, r);
+      EXPECT_TRUE(O.leftCols(21) == without) << "order " << r;
+      EXPECT_GT(O.col(Vi::kDtd).norm(), 0.1);
+    }
+  }
+}
+
+// ∂L^i(φ_{t_d} z)/∂t_d at 0, by central differences along the RK4 flow of the dynamics (an
+// oracle that needs no Lie derivative of order above r).
+TEST(TimeOffsetColumnTest, MatchesCentralDifferencesOfTheLieDerivativesAlongTheFlow) {
+  const Vi model;
+  const ViState z = Normalized(testing::RandomViState(11));
+  const ViInput u = testing::RandomViInput(11);
+  for (int r = 0; r <= kMaxLieOrder; ++r) {
+    const auto shifted = [&](double t_d) {
+      LieMatrix<Vi, double> L;
+      LieDerivatives(model, ViFlow(z, u, t_d), u, r, LieMethod::kClosedForm, &L);
+      Eigen::VectorXd stacked(7 * (r + 1));
+      for (int i = 0; i <= r; ++i) stacked.segment<7>(7 * i) = L.col(i);
+      return stacked;
+    };
+    const Eigen::VectorXd fd = oat::testing::NumericDerivative(shifted, 0.0, {.step = 1e-3});
+    const Eigen::VectorXd column = ClosedFormOWithTimeOffset(z, u, r).col(Vi::kDtd);
+    EXPECT_LT((fd - column).norm(), 1e-5 * (1 + column.norm())) << "order " << r;
+  }
+}
+
+TEST(TimeOffsetColumnTest, NeedsTheVelocity) {
+  const ViState z = Normalized(testing::RandomViState(1));
+  const Eigen::Quaterniond q(z.segment<4>(Vi::kQ));
+  EXPECT_THROW(VisualInertialObservabilityMatrix<double>(
+                   q.toRotationMatrix(), q, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                   Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity(), 2, kTimeOffsetBit),
+               Error);
+}
+
+// In a hover (v = 0, ω̂ = 0, R â + g = 0) every L^{i≥1} vanishes, so the t_d column is zero:
+// a camera at rest sees the same image at every time. At constant velocity without rotation
+// (ω̂ = 0, R â + g = 0) it is (v, 0, …, 0): shifting the time is shifting the position,
+// (δp, δt_d) = (−v, 1) is in the null space. Rotation or acceleration removes both.
+TEST(TimeOffsetColumnTest, IsUnobservableInAHoverAndAtConstantVelocity) {
+  ViState z = Normalized(testing::RandomViState(4));
+  ViInput u = testing::RandomViInput(4);
+  const Eigen::Matrix3d R = Eigen::Quaterniond(z.segment<4>(Vi::kQ)).toRotationMatrix();
+  u.head<3>() = z.segment<3>(Vi::kBg);                               // ω̂ = 0
+  u.tail<3>() = z.segment<3>(Vi::kBa) - R.transpose() * GravityW();  // R â + g = 0
+  z.segment<3>(Vi::kV).setZero();                                    // hover
+  for (int r = 0; r <= kMaxLieOrder; ++r) {
+    EXPECT_LT(ClosedFormOWithTimeOffset(z, u, r).col(Vi::kDtd).norm(), 1e-14) << "order " << r;
+  }
+  z.segment<3>(Vi::kV) = Eigen::Vector3d(1.0, -2.0, 0.5);  // constant velocity
+  Eigen::VectorXd null = Eigen::VectorXd::Zero(22);
+  null.segment<3>(Vi::kDp) = -z.segment<3>(Vi::kV);
+  null(Vi::kDtd) = 1.0;
+  for (int r = 0; r <= kMaxLieOrder; ++r) {
+    const Eigen::MatrixXd O = ClosedFormOWithTimeOffset(z, u, r);
+    EXPECT_GT(O.col(Vi::kDtd).norm(), 1.0);
+    EXPECT_LT((O * null).norm(), 1e-13) << "order " << r;
+  }
+  ViInput rotating = u;
+  rotating.head<3>() += Eigen::Vector3d(0.3, -0.2, 0.5);
+  ViInput accelerating = u;
+  accelerating.tail<3>() += Eigen::Vector3d(0.5, 0.0, 0.0);
+  for (const ViInput& moving : {rotating, accelerating}) {
+    const Eigen::MatrixXd O = ClosedFormOWithTimeOffset(z, moving, 2);
+    EXPECT_GT((O * null).norm(), 0.1);
+  }
+}
+
 TEST(ObservabilityMatrixTest, LinearSystemGivesKalmanMatrixAndRank) {
   LinearModel<4, 1, 1> lti;
   // Two decoupled chains; the output sees only the first, so the Kalman rank is 2.

@@ -48,25 +48,40 @@ extern template Eigen::MatrixXd ObservabilityMatrix<VisualInertialModel, double>
 /// what the planners' gradients use (oat/objective). Rows are i·7 + output, as there.
 /// `blocks` selects the tangent blocks to fill (bit b for the block at tangent offset 3b:
 /// p_WI, θ_WI, v_W, b_g, b_a, p_IC, θ_IC); the others are left zero and cost nothing.
+///
+/// Bit 7 (kTimeOffsetBit) adds a 22nd column, the camera–IMU time offset t_d: with a frame
+/// stamped t taken at IMU time t + t_d, the measurement is h(φ_{t_d}(z)), linearised at the
+/// nominal t_d = 0, so the order-i rows of its column are ∂L^i/∂t_d = L^{i+1}:
+///
+///     position  R Ŵ^{i+1} p_IC + [i = 0] v + [i = 1] (g_W + R â) + [i ≥ 2] R Ŵ^{i−1} â,
+///     attitude  q ⊗ w^{i+1} ⊗ q_IC,
+///
+/// (∂h/∂t_d = L¹ = (v + R Ŵ p_IC, q ⊗ w ⊗ q_IC), the camera's velocity). It needs the
+/// velocity `v_W`, the one quantity the other columns do not; without the bit O has 21
+/// columns and is computed exactly as before.
 template <typename T>
-using VisualInertialO = Eigen::Matrix<T, Eigen::Dynamic, VisualInertialModel::kTangentDim, 0,
+using VisualInertialO = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, 0,
                                       VisualInertialModel::kOutputDim*(kMaxLieOrder + 1),
-                                      VisualInertialModel::kTangentDim>;
+                                      VisualInertialModel::kTangentDimWithTimeOffset>;
+/// The `blocks` bit of the t_d column.
+inline constexpr unsigned kTimeOffsetBit = 1u << 7;
 
 template <typename T>
-VisualInertialO<T> VisualInertialObservabilityMatrix(const Eigen::Matrix<T, 3, 3>& R,
-                                                     const Eigen::Quaternion<T>& q,
-                                                     const Eigen::Matrix<T, 3, 1>& omega_hat,
-                                                     const Eigen::Matrix<T, 3, 1>& accel_hat,
-                                                     const Eigen::Vector3d& p_IC,
-                                                     const Eigen::Quaterniond& q_IC, int order,
-                                                     unsigned blocks = 0x7F) {
+VisualInertialO<T> VisualInertialObservabilityMatrix(
+    const Eigen::Matrix<T, 3, 3>& R, const Eigen::Quaternion<T>& q,
+    const Eigen::Matrix<T, 3, 1>& omega_hat, const Eigen::Matrix<T, 3, 1>& accel_hat,
+    const Eigen::Vector3d& p_IC, const Eigen::Quaterniond& q_IC, int order, unsigned blocks = 0x7F,
+    const Eigen::Matrix<T, 3, 1>* v_W = nullptr) {
   using Vi = VisualInertialModel;
   using Vec3 = Eigen::Matrix<T, 3, 1>;
   using Mat3 = Eigen::Matrix<T, 3, 3>;
   using Quat = Eigen::Quaternion<T>;
   if (order < 0 || order > kMaxLieOrder) {
     ThrowFieldError("order", order, "Lie derivative order must be in [0, 4]");
+  }
+  const bool td = (blocks & kTimeOffsetBit) != 0;
+  if (td && v_W == nullptr) {
+    throw Error("VisualInertialObservabilityMatrix: the t_d column needs the velocity v_W");
   }
   const auto pure = [](const Vec3& v) { return Quat(T(0), v(0), v(1), v(2)); };
   // p ⊗ ½e_k = ½ (−p_k, p_w e_k + p_vec × e_k): a signed permutation, no products.
@@ -86,7 +101,8 @@ VisualInertialO<T> VisualInertialObservabilityMatrix(const Eigen::Matrix<T, 3, 3
   const Mat3 W = Skew<T>(omega_hat);
   const Quat w = pure(T(0.5) * omega_hat);
 
-  VisualInertialO<T> O(Vi::kOutputDim * (order + 1), Vi::kTangentDim);
+  VisualInertialO<T> O(Vi::kOutputDim * (order + 1),
+                       td ? Vi::kTangentDimWithTimeOffset : Vi::kTangentDim);
   O.setConstant(T(0.0));
   // Running quantities of order i.
   Vec3 Wp = pc;                       // Ŵ^i p_IC
@@ -133,6 +149,14 @@ VisualInertialO<T> VisualInertialObservabilityMatrix(const Eigen::Matrix<T, 3, 3
       for (int k = 0; k < 3; ++k) {
         O.template block<4, 1>(row + 3, Vi::kDbg + k) = -(q * dw_i[k] * qc).coeffs();
       }
+    }
+    if (td) {  // L^{i+1}, from the running quantities of order i
+      Vec3 position = R * omega_hat.cross(Wp);
+      if (i == 0) position += *v_W;
+      if (i == 1) position += R * Wa + GravityW().cast<T>();
+      if (i >= 2) position += R * omega_hat.cross(Wa);
+      O.template block<3, 1>(row, Vi::kDtd) = position;
+      O.template block<4, 1>(row + 3, Vi::kDtd) = (q * (w_i * w) * qc).coeffs();
     }
     if (i == order) break;
     // Advance to order i + 1.
