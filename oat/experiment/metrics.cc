@@ -70,7 +70,8 @@ std::vector<double> TrajectoryMetrics(const ObservabilityOptions& base,
         double value = std::numeric_limits<double>::quiet_NaN();
         if (report) {
           try {
-            value = EvaluateMetric(report->information, report->selection, metric);
+            value =
+                EvaluateScaledMetric(report->information, report->selection, metric, report->scale);
           } catch (const Error& e) {
             note(std::string(InformationMethodName(method)) + " " +
                      std::string(MetricKindName(kind)) + (marginal ? " (marginal)" : ""),

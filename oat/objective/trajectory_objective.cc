@@ -63,10 +63,13 @@ class Method {
 /// E²LOG (docs/math.md §4): A_Ξ = Σ_n O_nᵀ W_n O_n + I_n; Ō_n = 2 W_n O_n Ḡ, Ī_n = Ḡ (§12.3).
 class E2logMethod final : public Method {
  public:
+  /// `dim`: the model's tangent dimension, 21 or 22.
+  explicit E2logMethod(int dim) : dim_(dim) {}
+
   /// A sub-block's metric reads only its own columns; the marginal reads all.
   std::vector<int> Needed(const std::vector<int>& selection,
                           const MetricOptions& metric) const override {
-    return metric.marginal ? AllColumns(Vi::kTangentDim) : selection;
+    return metric.marginal ? AllColumns(dim_) : selection;
   }
 
   Eigen::MatrixXd Forward(const Eigen::Matrix4Xd& c, const WindowInformation& model,
@@ -109,6 +112,9 @@ class E2logMethod final : public Method {
       }
     }
   }
+
+ private:
+  int dim_;  // the model's tangent dimension
 };
 
 /// The interval information filter (docs/math.md §5) in information form
@@ -117,11 +123,13 @@ class E2logMethod final : public Method {
 /// the transition product and the flatness map's R, ω, c at every IMU step.
 class IntervalFilterMethod final : public Method {
  public:
-  /// `W2`: each window's interval weight (WindowInformation::Weight).
-  IntervalFilterMethod(const sensor::Calibration& rig, const sensor::PriorStdDevs& prior,
+  /// `W2`: each window's interval weight (WindowInformation::Weight); `prior_sigma`: P_0's σ,
+  /// 21, or 22 with t_d.
+  IntervalFilterMethod(const sensor::Calibration& rig, const Eigen::VectorXd& prior_sigma,
                        double window, const FlatTrajectory<double>& layout,
                        std::vector<double> starts, std::vector<Eigen::MatrixXd> W2)
-      : filter_(prior.WithExtrinsics(rig), ImuNoiseIntensity(rig.imu_noise), window, std::move(W2)),
+      : filter_(prior_sigma, ImuNoiseIntensity(rig.imu_noise), window, std::move(W2)),
+        dim_(static_cast<int>(prior_sigma.size())),
         starts_(std::move(starts)),
         dt_(1.0 / rig.imu_rate) {
     const int steps = static_cast<int>(std::round(window * rig.imu_rate));
@@ -134,7 +142,7 @@ class IntervalFilterMethod final : public Method {
   }
 
   std::vector<int> Needed(const std::vector<int>&, const MetricOptions&) const override {
-    return AllColumns(Vi::kTangentDim);
+    return AllColumns(dim_);
   }
 
   Eigen::MatrixXd Forward(const Eigen::Matrix4Xd& c, const WindowInformation& model,
@@ -226,6 +234,7 @@ class IntervalFilterMethod final : public Method {
   }
 
   ImuIntervalFilter filter_;
+  int dim_;  // the model's tangent dimension
   std::vector<double> starts_;
   std::vector<std::vector<SampleWeights>> imu_weights_;  // at t̄_n + kΔt, derivatives 0 … 3
   double dt_;                                            // IMU period
@@ -299,6 +308,45 @@ std::unique_ptr<WindowInformation> LandmarkModel(const ObservabilityOptions& o,
                                                      std::move(coefficients), std::move(scale));
 }
 
+/// A block of the model, t_d included (ObservabilityOptions::Validate has checked the name).
+const StateBlock& ModelBlock(std::string_view name) {
+  return FindBlock(Vi::kBlocksWithTimeOffset, name);
+}
+
+/// The prior σ of every tangent coordinate: the estimator's IMU-state σ, the rig's extrinsic
+/// σ and, with the time offset, the rig's σ of t_d (what B_0 and the prior scales use).
+Eigen::VectorXd PriorSigma(const ObservabilityOptions& o, const sensor::Calibration& rig,
+                           const sensor::PriorStdDevs& prior) {
+  const Eigen::Matrix<double, 21, 1> sigma = prior.WithExtrinsics(rig);
+  if (!o.HasTimeOffset()) return sigma;
+  Eigen::VectorXd with_td(22);
+  with_td << sigma, rig.TimeOffsetPriorStd();
+  return with_td;
+}
+
+/// The metric's scales per selected coordinate (metrics.h): empty (unit), or the prior σ;
+/// absent, prior exactly when the selection names t_d.
+Eigen::VectorXd MetricScales(const ObservabilityOptions& o, const std::vector<int>& selection,
+                             const Eigen::VectorXd& prior_sigma) {
+  bool has_td = false;
+  for (const std::string& name : o.selection) has_td = has_td || name == "t_d";
+  const MetricScale scale =
+      o.metric.scale.value_or(has_td ? MetricScale::kPrior : MetricScale::kUnit);
+  if (scale == MetricScale::kUnit) return {};
+  Eigen::VectorXd s(static_cast<Eigen::Index>(selection.size()));
+  for (size_t p = 0; p < selection.size(); ++p) {
+    const double sigma = prior_sigma(selection[p]);
+    if (!(sigma > 0.0)) {  // the deterministic method allows a zero extrinsic σ
+      const std::string field =
+          selection[p] < 18 ? "extrinsics.prior_std_p_IC" : "extrinsics.prior_std_q_IC";
+      ThrowFieldError("observability rig: " + field, sigma,
+                      "must be > 0 for metric.scale: prior (the metric's scale is the prior σ)");
+    }
+    s(static_cast<Eigen::Index>(p)) = sigma;
+  }
+  return s;
+}
+
 }  // namespace
 
 void ObservabilityOptions::Validate() const {
@@ -320,11 +368,20 @@ void ObservabilityOptions::Validate() const {
   }
   for (const std::string& name : selection) {
     bool known = false;
-    for (const StateBlock& b : Vi::kBlocks) known = known || b.name == name;
+    for (const StateBlock& b : Vi::kBlocksWithTimeOffset) known = known || b.name == name;
     if (!known) {
       throw Error("selection: unknown block '" + name +
-                  "' (p_WI, q_WI, v_W, b_g, b_a, p_IC, q_IC)");
+                  "' (p_WI, q_WI, v_W, b_g, b_a, p_IC, q_IC, t_d)");
     }
+    if (name == "t_d" && !HasTimeOffset()) {
+      throw Error(std::string("selection: block 't_d' needs time_offset: true (time_offset is ") +
+                  (time_offset ? "false" : "absent") + ")");
+    }
+  }
+  if (HasTimeOffset() && model == ObservationModel::kLandmarks) {
+    throw Error(
+        "time_offset = true: not yet available with model: landmarks (its information has no "
+        "t_d column yet); use model: pose");
   }
 }
 
@@ -386,6 +443,7 @@ struct ObservabilityObjective::Impl {
   std::unique_ptr<Method> method;            // E²LOG or the interval filter
   std::vector<int> columns;                  // of the terms, for the metric
   std::vector<int> selection_in_columns;     // where the selection sits among them
+  Eigen::VectorXd scale;                     // the metric's s per selected coordinate
   // A call that finds the workspace in use (another thread evaluating the same objective)
   // works in its own.
   mutable std::mutex workspace_mutex;
@@ -432,19 +490,21 @@ ObservabilityObjective::ObservabilityObjective(ObservabilityOptions options,
                 " s): the metric needs at least one window");
   }
   for (const std::string& name : m.options.selection) {
-    const StateBlock& b = FindBlock(Vi::kBlocks, name);
+    const StateBlock& b = ModelBlock(name);
     for (int i = 0; i < b.tangent_size; ++i) m.selection.push_back(b.tangent_offset + i);
   }
 
   m.model = m.options.model == ObservationModel::kLandmarks
                 ? LandmarkModel(m.options, rig, layout, m.starts)
                 : PoseModel(m.options, rig, nominal, layout, m.starts);
+  const Eigen::VectorXd prior_sigma = PriorSigma(m.options, rig, prior);
+  m.scale = MetricScales(m.options, m.selection, prior_sigma);
   if (m.options.method == InformationMethod::kDeterministic) {
-    m.method = std::make_unique<E2logMethod>();
+    m.method = std::make_unique<E2logMethod>(m.options.TangentDim());
   } else {
     std::vector<Eigen::MatrixXd> W2;
     for (int n = 0; n < m.model->num_windows(); ++n) W2.push_back(m.model->Weight(n));
-    m.method = std::make_unique<IntervalFilterMethod>(rig, prior, m.options.window, layout,
+    m.method = std::make_unique<IntervalFilterMethod>(rig, prior_sigma, m.options.window, layout,
                                                       m.starts, std::move(W2));
   }
   m.columns = m.model->Columns(m.method->Needed(m.selection, m.options.metric));
@@ -474,9 +534,12 @@ double ObservabilityObjective::Evaluate(const Eigen::Matrix4Xd& c,
   Workspace& w = lock.owns_lock() ? m.workspace : own;
   const Eigen::MatrixXd M =
       m.method->Forward(c, *m.model, m.columns, gradient != nullptr, &w, nullptr);
-  if (gradient == nullptr) return EvaluateMetric(M, m.selection_in_columns, m.options.metric);
+  if (gradient == nullptr) {
+    return EvaluateScaledMetric(M, m.selection_in_columns, m.options.metric, m.scale);
+  }
   Eigen::MatrixXd M_bar;
-  const double J = EvaluateMetric(M, m.selection_in_columns, m.options.metric, &M_bar);
+  const double J =
+      EvaluateScaledMetric(M, m.selection_in_columns, m.options.metric, m.scale, &M_bar);
   m.method->Backward(c, *m.model, m.columns, M_bar, &w, gradient);
   return J;
 }
@@ -487,10 +550,11 @@ InformationReport ObservabilityObjective::Report(const Eigen::Matrix4Xd& c) cons
   InformationReport report;
   report.window_starts = m.starts;
   report.selection = m.selection;
+  report.scale = m.scale;
   Workspace w;
-  report.information =
-      m.method->Forward(c, *m.model, AllColumns(Vi::kTangentDim), false, &w, &report.per_window);
-  report.metric = EvaluateMetric(report.information, m.selection, m.options.metric);
+  report.information = m.method->Forward(c, *m.model, AllColumns(m.options.TangentDim()), false, &w,
+                                         &report.per_window);
+  report.metric = EvaluateScaledMetric(report.information, m.selection, m.options.metric, m.scale);
   return report;
 }
 

@@ -94,7 +94,8 @@ struct ObservabilityOptions {
   /// Window length H [s] (the paper's 0.2 s). With the stochastic method, H times the rig's
   /// IMU rate must be an integer.
   double window = 0.2;
-  /// Tangent blocks the metric acts on: any of p_WI, q_WI, v_W, b_g, b_a, p_IC, q_IC.
+  /// Tangent blocks the metric acts on: any of p_WI, q_WI, v_W, b_g, b_a, p_IC, q_IC, and
+  /// t_d with time_offset.
   std::vector<std::string> selection = {"p_IC"};
   /// Which scalar, on the sub-block or the marginal.
   MetricOptions metric;
@@ -102,6 +103,18 @@ struct ObservabilityOptions {
   /// noise: position σ_p per axis, and (σ_θ / 2)² for each of the quaternion output's four
   /// components.
   bool weight_by_measurement_noise = false;
+  /// Beyond the paper (issue 32): the pose model includes the camera–IMU time offset t_d (a
+  /// frame stamped t taken at IMU time t + t_d) as a 22nd state, after q_IC — a nuisance the
+  /// metric's marginal accounts for unless the selection names `t_d` — with the prior σ
+  /// rig.TimeOffsetPriorStd() in the stochastic filter's B_0 (docs/math.md §1, §2). Absent
+  /// (the default, and absent from a written configuration): false, the 21-state model.
+  /// Not yet available with the landmark model.
+  std::optional<bool> time_offset;
+
+  /// time_offset, false when absent.
+  bool HasTimeOffset() const { return time_offset.value_or(false); }
+  /// The tangent dimension of the model: 21, or 22 with the time offset.
+  int TangentDim() const { return HasTimeOffset() ? 22 : 21; }
 
   template <typename Archive>
   void Serialize(Archive* a) {
@@ -113,6 +126,7 @@ struct ObservabilityOptions {
     a->Visit("selection", &selection);
     a->Visit("metric", &metric);
     a->Visit("weight_by_measurement_noise", &weight_by_measurement_noise);
+    a->Visit("time_offset", &time_offset);
   }
   /// Throws Error naming the first invalid field (an unknown or repeated block in
   /// selection, an order outside [0, 4], …). The rig's fields are checked by the objective.
@@ -121,11 +135,12 @@ struct ObservabilityOptions {
 
 /// The full information of a trajectory, for reports.
 struct InformationReport {
-  Eigen::MatrixXd information;              ///< 21 × 21: A_Ξ or B_Ξ
+  Eigen::MatrixXd information;              ///< 21 × 21 (22 × 22 with t_d): A_Ξ or B_Ξ
   std::vector<double> window_starts;        ///< t̄_n
   std::vector<Eigen::MatrixXd> per_window;  ///< Ã_n (deterministic) or B_{n+1} (stochastic)
   std::vector<int> selection;               ///< tangent indices the metric acts on
-  double metric = 0.0;
+  Eigen::VectorXd scale;  ///< the metric's s per selected coordinate; empty: unit (metrics.h)
+  double metric = 0.0;    ///< EvaluateScaledMetric(information, selection, …, scale)
 };
 
 /// `options` as a prediction uses them (docs/math.md §13): the stochastic method, with the

@@ -8,6 +8,7 @@
 #include <Eigen/LU>
 
 #include "oat/common/test_jacobian.h"
+#include "oat/common/yaml_archive.h"
 #include "oat/model/imu_error_dynamics.h"
 #include "oat/model/visual_inertial_model.h"
 #include "oat/objective/test_objective.h"
@@ -128,13 +129,17 @@ struct GradientCase {
   int order = 2;
   bool noise_weighted = false;
   ObservationModel model = ObservationModel::kPose;
+  std::optional<bool> time_offset = std::nullopt;
+  std::optional<MetricScale> scale = std::nullopt;
 };
 
 void PrintTo(const GradientCase& c, std::ostream* os) {
   *os << InformationMethodName(c.method) << " " << MetricKindName(c.kind)
       << (c.marginal ? " marginal" : "") << " of " << c.selection.size()
       << " block(s), r = " << c.order << (c.noise_weighted ? ", R⁻¹-weighted" : "")
-      << (c.model == ObservationModel::kLandmarks ? ", landmark model" : "");
+      << (c.model == ObservationModel::kLandmarks ? ", landmark model" : "")
+      << (c.time_offset.value_or(false) ? ", with t_d" : "")
+      << (c.scale ? std::string(", scale ") + std::string(EnumName(*c.scale)) : "");
 }
 
 class ObjectiveGradientTest : public ::testing::TestWithParam<GradientCase> {};
@@ -152,6 +157,8 @@ TEST_P(ObjectiveGradientTest, MatchesCentralDifferences) {
   options.selection = gc.selection;
   options.order = gc.order;
   options.weight_by_measurement_noise = gc.noise_weighted;
+  options.time_offset = gc.time_offset;
+  options.metric.scale = gc.scale;
   const ObservabilityObjective objective(options, TestRig(), {}, traj);
   Eigen::Matrix4Xd gradient;
   const double J = objective.Evaluate(traj.control_points(), &gradient);
@@ -166,6 +173,7 @@ TEST_P(ObjectiveGradientTest, MatchesCentralDifferences) {
   const double max_gradient = fd.cwiseAbs().maxCoeff();
   EXPECT_GT(max_gradient, 0.0);
   EXPECT_LT(max_error, 1e-5 * max_gradient) << "J = " << J << ", max |∇J| = " << max_gradient;
+  RecordProperty("relative_error", ToString(max_error / max_gradient));
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -209,7 +217,59 @@ INSTANTIATE_TEST_SUITE_P(
                      {"p_IC"},
                      3,
                      false,
-                     ObservationModel::kLandmarks}));
+                     ObservationModel::kLandmarks},
+        // The time offset t_d (issue 32): its column's jets and its velocity term, as a
+        // selected block (prior-scaled) and as a nuisance; the scales without t_d.
+        GradientCase{InformationMethod::kDeterministic,
+                     MetricKind::kTrace,
+                     false,
+                     {"t_d"},
+                     2,
+                     false,
+                     ObservationModel::kPose,
+                     true},
+        GradientCase{InformationMethod::kDeterministic,
+                     MetricKind::kAOptimal,
+                     true,
+                     {"p_IC", "t_d"},
+                     2,
+                     false,
+                     ObservationModel::kPose,
+                     true},
+        GradientCase{InformationMethod::kDeterministic,
+                     MetricKind::kLogDet,
+                     true,
+                     {"p_IC"},
+                     3,
+                     false,
+                     ObservationModel::kPose,
+                     true},
+        GradientCase{InformationMethod::kStochastic,
+                     MetricKind::kAOptimal,
+                     true,
+                     {"p_IC", "q_IC", "t_d"},
+                     2,
+                     true,
+                     ObservationModel::kPose,
+                     true},
+        GradientCase{InformationMethod::kStochastic,
+                     MetricKind::kMinEig,
+                     false,
+                     {"t_d"},
+                     2,
+                     false,
+                     ObservationModel::kPose,
+                     true,
+                     MetricScale::kUnit},
+        GradientCase{InformationMethod::kDeterministic,
+                     MetricKind::kAOptimal,
+                     true,
+                     {"p_IC", "q_IC"},
+                     2,
+                     false,
+                     ObservationModel::kPose,
+                     std::nullopt,
+                     MetricScale::kPrior}));
 
 // The closed-form path (written-out O, structured information-form recursion) against the
 // implementation it replaced (jets through the Lie derivatives, covariance-form
@@ -581,6 +641,242 @@ TEST(LandmarkPrediction, BadOptionsNameTheField) {
   }
   options.landmarks = {};
   EXPECT_THROW(testing::ReferenceObjective(options, TestRig(), {}, traj), Error);
+}
+
+// --- The camera–IMU time offset t_d (issue 32) ---
+
+// O with t_d from parts independent of the written-out O: the generic O (jets through the
+// Taylor-mode Lie derivatives) of the 21 states, and as column 21 the model's closed-form
+// L^{i+1} (∂L^i/∂t_d at t_d = 0; Taylor mode checks that closed form in the observability
+// tests).
+Eigen::MatrixXd GenericOWithTimeOffset(const Eigen::Matrix<double, 23, 1>& z,
+                                       const Eigen::Matrix<double, 6, 1>& u, int order) {
+  const Vi model;
+  Eigen::MatrixXd O(7 * (order + 1), 22);
+  O.leftCols(21) = ObservabilityMatrix(model, z, u, order, LieMethod::kGeneric);
+  LieMatrix<Vi, double> L;
+  LieDerivatives(model, z, u, order + 1, LieMethod::kClosedForm, &L);
+  for (int i = 0; i <= order; ++i) O.block<7, 1>(7 * i, 21) = L.col(i + 1);
+  return O;
+}
+
+// Both methods with t_d against E²LOG summed by hand and the covariance-form recursion of
+// information.h, with Φ and G Q_c Gᵀ padded by t_d's identity and zero rows and σ_td in P_0.
+TEST(TimeOffsetObjectiveTest, EqualsTheGenericModelOfSampledStates) {
+  const FlatTrajectory<double> traj = TestTrajectory();
+  sensor::Calibration rig = TestRig();
+  rig.timeshift_prior_std = 0.004;
+  const Vi model;
+  const double dt = 1.0 / rig.imu_rate;
+  const std::vector<double> starts = WindowStarts(traj.t0(), traj.duration(), 0.2);
+  Eigen::Matrix<double, 12, 12> Qc = Eigen::Matrix<double, 12, 12>::Zero();
+  const sensor::ImuNoise& q = rig.imu_noise;
+  Qc.diagonal() << Eigen::Vector3d::Constant(q.gyro_noise_density * q.gyro_noise_density),
+      Eigen::Vector3d::Constant(q.accel_noise_density * q.accel_noise_density),
+      Eigen::Vector3d::Constant(q.gyro_random_walk * q.gyro_random_walk),
+      Eigen::Vector3d::Constant(q.accel_random_walk * q.accel_random_walk);
+  const Eigen::MatrixXd W1 =
+      KroneckerWeight(E2logCoefficients(2, 0.2), Eigen::MatrixXd::Identity(7, 7));
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(22, 22);
+  std::vector<StochasticWindow> windows;
+  for (size_t n = 0; n < starts.size(); ++n) {
+    std::vector<Eigen::Matrix<double, 23, 1>> zs(80);
+    std::vector<Eigen::Matrix<double, 6, 1>> us(80);
+    for (int k = 0; k < 80; ++k)
+      StateAt(traj, starts[n] + k * dt, rig.T_IC_initial, &zs[k], &us[k]);
+    const Eigen::MatrixXd O = GenericOWithTimeOffset(zs[0], us[0], 2);
+    A += O.transpose() * W1 * O;
+    StochasticWindow w;
+    w.Phi = Eigen::MatrixXd::Identity(22, 22);
+    w.Phi.topLeftCorner(21, 21) = WindowTransition(model, zs, us, dt);
+    Eigen::Matrix<double, 21, 21> F;
+    Eigen::Matrix<double, 21, 12> G;
+    model.ErrorStateJacobians(zs[0], us[0], &F, &G);
+    w.noise = Eigen::MatrixXd::Zero(22, 22);
+    w.noise.topLeftCorner(21, 21) = G * Qc * G.transpose();
+    w.O = O;
+    w.W2 =
+        KroneckerWeight(IntervalCoefficients(2, MeasurementOffsets(10.0, static_cast<int>(n), 0.2)),
+                        Eigen::MatrixXd::Identity(7, 7));
+    windows.push_back(w);
+  }
+  Eigen::VectorXd sigma(22);
+  sigma << sensor::PriorStdDevs{}.WithExtrinsics(rig), 0.004;
+  const Eigen::MatrixXd B = StochasticInformation(
+      windows, Eigen::MatrixXd(sigma.array().square().matrix().asDiagonal()), 0.2);
+
+  ObservabilityOptions options;
+  options.time_offset = true;
+  options.selection = {"p_IC", "t_d"};
+  const InformationReport e2log =
+      ObservabilityObjective(options, rig, {}, traj).Report(traj.control_points());
+  ASSERT_EQ(e2log.information.rows(), 22);
+  EXPECT_LT((e2log.information - A).norm(), 1e-10 * A.norm());
+  RecordProperty("e2log_relative", ToString((e2log.information - A).norm() / A.norm()));
+  EXPECT_GT(A(21, 21), 0.0);
+  options.method = InformationMethod::kStochastic;
+  const InformationReport filter =
+      ObservabilityObjective(options, rig, {}, traj).Report(traj.control_points());
+  ASSERT_EQ(filter.information.rows(), 22);
+  EXPECT_LT((filter.information - B).norm(), 1e-8 * B.norm());
+  RecordProperty("filter_relative", ToString((filter.information - B).norm() / B.norm()));
+  EXPECT_GT(B(21, 21), 1.0 / (0.004 * 0.004));  // the prior and the information of the motion
+  EXPECT_EQ(filter.selection, (std::vector<int>{15, 16, 17, 21}));
+}
+
+// With time_offset absent or false the objective is the 21-state one, to the last bit.
+TEST(TimeOffsetObjectiveTest, AbsentIsBitIdenticalToFalse) {
+  const FlatTrajectory<double> traj = TestTrajectory(6);
+  for (const InformationMethod method :
+       {InformationMethod::kDeterministic, InformationMethod::kStochastic}) {
+    ObservabilityOptions absent;
+    absent.method = method;
+    absent.metric.kind = MetricKind::kAOptimal;
+    absent.metric.marginal = true;
+    absent.selection = {"p_IC", "q_IC"};
+    ObservabilityOptions off = absent;
+    off.time_offset = false;
+    const ObservabilityObjective a(absent, TestRig(), {}, traj), b(off, TestRig(), {}, traj);
+    Eigen::Matrix4Xd g_a, g_b;
+    const double J_a = a.Evaluate(traj.control_points(), &g_a);
+    EXPECT_EQ(J_a, b.Evaluate(traj.control_points(), &g_b));
+    EXPECT_TRUE(g_a == g_b);
+    const InformationReport r = b.Report(traj.control_points());
+    EXPECT_EQ(r.information.rows(), 21);
+    EXPECT_EQ(r.scale.size(), 0);
+    EXPECT_EQ(r.metric, J_a);
+  }
+  // Absent fields stay absent from a written configuration.
+  const YAML::Node written = WriteYaml(ObservabilityOptions{});
+  EXPECT_FALSE(written["time_offset"].IsDefined());
+  EXPECT_FALSE(written["metric"]["scale"].IsDefined());
+  ObservabilityOptions on;
+  on.time_offset = true;
+  on.metric.scale = MetricScale::kPrior;
+  const YAML::Node written_on = WriteYaml(on);
+  EXPECT_EQ(written_on["time_offset"].as<std::string>(), "true");
+  EXPECT_EQ(written_on["metric"]["scale"].as<std::string>(), "prior");
+}
+
+TEST(TimeOffsetObjectiveTest, SelectionNeedsTheOptionAndTheLandmarkModelRefusesIt) {
+  const FlatTrajectory<double> traj = TestTrajectory();
+  const auto error = [&](const ObservabilityOptions& o) {
+    try {
+      ObservabilityObjective(o, TestRig(), {}, traj);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  ObservabilityOptions o;
+  o.selection = {"p_IC", "t_d"};
+  EXPECT_THAT(error(o),
+              ::testing::HasSubstr("selection: block 't_d' needs time_offset: true (time_offset "
+                                   "is absent)"));
+  o.time_offset = false;
+  EXPECT_THAT(error(o), ::testing::HasSubstr("(time_offset is false)"));
+  o.time_offset = true;
+  EXPECT_EQ(error(o), "no error");
+  o.selection = {"t_x"};
+  EXPECT_THAT(error(o), ::testing::HasSubstr("unknown block 't_x' (p_WI, q_WI, v_W, b_g, b_a, "
+                                             "p_IC, q_IC, t_d)"));
+  o.selection = {"p_IC"};
+  o.model = ObservationModel::kLandmarks;
+  EXPECT_THAT(error(o),
+              ::testing::HasSubstr("time_offset = true: not yet available with model: landmarks"));
+  // A prior scale needs a prior: the deterministic method otherwise allows σ = 0.
+  o = {};
+  o.selection = {"p_IC"};
+  o.metric.scale = MetricScale::kPrior;
+  sensor::Calibration rig = TestRig();
+  rig.prior_std_p_IC = 0.0;
+  try {
+    ObservabilityObjective(o, rig, {}, traj);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("extrinsics.prior_std_p_IC = 0: must be > 0 for "
+                                               "metric.scale: prior"));
+  }
+}
+
+// A trajectory through control points on a line: constant velocity v, level, no rotation.
+FlatTrajectory<double> StraightLine(const Eigen::Vector3d& step) {
+  const FlatTrajectory<double> shape = TestTrajectory();
+  Eigen::Matrix4Xd c(4, shape.num_control_points());
+  for (int j = 0; j < c.cols(); ++j) {
+    c.col(j) << Eigen::Vector3d(0.0, 0.0, 1.0) + j * step, 0.3;
+  }
+  return FlatTrajectory<double>(shape.order(), shape.t0(), shape.knot_spacing(), c);
+}
+
+// t_d's marginal information: none in a hover (every L^{i≥1} vanishes) and none at constant
+// velocity (a shift in time is a shift in position), some on a random trajectory.
+TEST(TimeOffsetObjectiveTest, MarginalInformationVanishesInAHoverAndAtConstantVelocity) {
+  ObservabilityOptions options;
+  options.time_offset = true;
+  options.selection = {"t_d"};
+  options.order = 3;
+  MetricOptions sub, marginal;
+  sub.kind = marginal.kind = MetricKind::kTrace;
+  marginal.marginal = true;
+  const std::vector<int> td = {Vi::kDtd};
+  const auto information = [&](const FlatTrajectory<double>& traj) {
+    return ObservabilityObjective(options, TestRig(), {}, traj)
+        .Report(traj.control_points())
+        .information;
+  };
+  const Eigen::MatrixXd hover = information(StraightLine(Eigen::Vector3d::Zero()));
+  EXPECT_LT(EvaluateMetric(hover, td, sub), 1e-20);
+  const Eigen::MatrixXd line = information(StraightLine(Eigen::Vector3d(0.2, -0.1, 0.05)));
+  const double line_sub = EvaluateMetric(line, td, sub);
+  const double line_marginal = EvaluateMetric(line, td, marginal);
+  EXPECT_GT(line_sub, 1.0);  // t_d alone would be: |v|² per window
+  EXPECT_LT(line_marginal, 1e-6 * line_sub) << line_marginal << " of " << line_sub;
+  const Eigen::MatrixXd random = information(TestTrajectory());
+  const double random_sub = EvaluateMetric(random, td, sub);
+  const double random_marginal = EvaluateMetric(random, td, marginal);
+  EXPECT_GT(random_marginal, 1e-3 * random_sub) << random_marginal << " of " << random_sub;
+  RecordProperty("line_marginal_over_sub", ToString(line_marginal / line_sub));
+  RecordProperty("random_marginal_over_sub", ToString(random_marginal / random_sub));
+}
+
+// The prior scale: −Σ σ_p² / s_p² from B_Ξ⁻¹ itself, in [−k, 0) for the stochastic method
+// (no posterior variance exceeds its prior); the default with t_d selected.
+TEST(TimeOffsetObjectiveTest, PriorScaledAOptimalIsTheShareOfEachPriorVarianceLeft) {
+  const FlatTrajectory<double> traj = TestTrajectory();
+  const sensor::Calibration rig = TestRig();
+  ObservabilityOptions options;
+  options.time_offset = true;
+  options.method = InformationMethod::kStochastic;
+  options.selection = {"p_IC", "q_IC", "t_d"};
+  options.weight_by_measurement_noise = true;
+  options.metric.kind = MetricKind::kAOptimal;
+  options.metric.marginal = true;
+  options.metric.log_det_epsilon = 0.0;  // B_Ξ ≥ B_0 is positive definite without them
+  options.metric.marginal_regularization = 0.0;
+  const InformationReport report =
+      ObservabilityObjective(options, rig, {}, traj).Report(traj.control_points());
+  ASSERT_EQ(report.scale.size(), 7);
+  const Eigen::MatrixXd P = report.information.inverse();
+  double expected = 0.0;
+  for (int p = 0; p < 7; ++p) {
+    const double s = p < 3 ? rig.prior_std_p_IC : p < 6 ? rig.prior_std_q_IC : 0.01;
+    EXPECT_EQ(report.scale(p), s);
+    expected -= P(report.selection[p], report.selection[p]) / (s * s);
+  }
+  EXPECT_NEAR(report.metric, expected, 1e-9 * std::abs(expected));
+  RecordProperty("prior_scaled_a_optimal", ToString(report.metric));
+  EXPECT_GT(report.metric, -7.0);
+  EXPECT_LT(report.metric, 0.0);
+  options.metric.scale = MetricScale::kPrior;
+  EXPECT_EQ(ObservabilityObjective(options, rig, {}, traj).Evaluate(traj.control_points()),
+            report.metric);
+  options.metric.scale = MetricScale::kUnit;
+  const double unit =
+      ObservabilityObjective(options, rig, {}, traj).Evaluate(traj.control_points());
+  double unscaled = 0.0;
+  for (const int i : report.selection) unscaled -= P(i, i);
+  EXPECT_NEAR(unit, unscaled, 1e-9 * std::abs(unscaled));
 }
 
 }  // namespace

@@ -11,16 +11,17 @@ namespace {
 
 constexpr int kTangentDim = VisualInertialModel::kTangentDim;
 
-/// The tangent blocks that hold `columns`.
+/// The tangent blocks that hold `columns` (bit 7, kTimeOffsetBit, for t_d's column 21).
 unsigned BlocksOf(const std::vector<int>& columns) {
   unsigned blocks = 0;
   for (const int c : columns) blocks |= 1u << (c / 3);
   return blocks;
 }
 
-bool IsEveryColumn(const std::vector<int>& columns) {
-  if (columns.size() != static_cast<size_t>(kTangentDim)) return false;
-  for (int i = 0; i < kTangentDim; ++i) {
+/// Whether `columns` are 0 … n − 1, every column of an O of n columns.
+bool IsEveryColumn(const std::vector<int>& columns, Eigen::Index n) {
+  if (columns.size() != static_cast<size_t>(n)) return false;
+  for (int i = 0; i < n; ++i) {
     if (columns[i] != i) return false;
   }
   return true;
@@ -32,7 +33,7 @@ template <typename T>
 VisualInertialO<T> ClosedFormO(const FlatState<T>& x, const sensor::RigidTransform& T_IC, int order,
                                unsigned blocks) {
   return VisualInertialObservabilityMatrix<T>(x.R_WI, x.q_WI, x.omega_I, x.a_m, T_IC.p, T_IC.q,
-                                              order, blocks);
+                                              order, blocks, &x.v_W);
 }
 
 }  // namespace
@@ -60,10 +61,13 @@ void PoseWindowInformation::Value(const Eigen::Matrix4Xd& c, int n, const std::v
                                   Factor* O, Matrix* information) const {
   const FlatState<double> x =
       FlatnessMap(FlatOutputs(c, weights_[n], starts_[n]), AngularAcceleration::kSkip);
-  if (IsEveryColumn(columns)) {
-    *O = ClosedFormO(x, T_IC_, order_, BlocksOf(columns));
+  const unsigned blocks = BlocksOf(columns);
+  const Eigen::Index dim =
+      (blocks & kTimeOffsetBit) != 0 ? VisualInertialModel::kTangentDimWithTimeOffset : kTangentDim;
+  if (IsEveryColumn(columns, dim)) {
+    *O = ClosedFormO(x, T_IC_, order_, blocks);
   } else {
-    *O = ClosedFormO(x, T_IC_, order_, BlocksOf(columns))(Eigen::all, columns);
+    *O = ClosedFormO(x, T_IC_, order_, blocks)(Eigen::all, columns);
   }
   information->resize(0, 0);
 }
@@ -77,14 +81,21 @@ void PoseWindowInformation::Adjoint(const Eigen::Matrix4Xd& c, int n,
                               AngularAcceleration::kSkip),
                   T_IC_, order_, BlocksOf(columns));
   std::array<double, 8> d{};
+  std::array<double, kFlatParams> through_v{};  // t_d's column: ∂O(a, t_d)/∂v_a = 1, a < 3
+  bool has_v = false;
   for (size_t k = 0; k < columns.size(); ++k) {
     for (Eigen::Index r = 0; r < O.rows(); ++r) {
       const FlatJet& o = O(r, columns[k]);
       const double w = O_bar(r, static_cast<Eigen::Index>(k));
       for (int p = 0; p < o.n; ++p) d[p] += w * o.v[p];
     }
+    if (columns[k] == VisualInertialModel::kDtd) {
+      has_v = true;
+      for (int a = 0; a < 3; ++a) through_v[3 + a] += O_bar(a, static_cast<Eigen::Index>(k));
+    }
   }
   ChainAttitudeToControlPoints(d, weights_[n], 1.0, gradient);
+  if (has_v) ChainToControlPoints(through_v, weights_[n], 1.0, gradient);
 }
 
 namespace {

@@ -43,9 +43,9 @@ namespace oat {
 class WindowInformation {
  public:
   /// O_n, m(r+1) × |columns| (no heap).
-  using Factor =
-      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0,
-                    ImuIntervalFilter::O::MaxRowsAtCompileTime, VisualInertialModel::kTangentDim>;
+  using Factor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0,
+                               ImuIntervalFilter::O::MaxRowsAtCompileTime,
+                               VisualInertialModel::kTangentDimWithTimeOffset>;
   /// I_n, |columns| square.
   using Matrix = ImuIntervalFilter::Dense;
   /// An adjoint handed in, Ō_n or Ī_n, of either type or a MatrixXd.
@@ -57,8 +57,8 @@ class WindowInformation {
 
   int num_windows() const { return static_cast<int>(starts_.size()); }
 
-  /// The tangent columns (indices 0 … 20) the terms are given over, for a method that needs
-  /// `needed`: `needed` itself, or more.
+  /// The tangent columns (indices 0 … 20, 21 for t_d) the terms are given over, for a method that
+  /// needs `needed`: `needed` itself, or more.
   virtual std::vector<int> Columns(const std::vector<int>& needed) const = 0;
   /// W_n of the factored part, m(r+1) square; 0 × 0 if the model has none.
   virtual const Eigen::MatrixXd& Weight(int n) const = 0;
@@ -79,6 +79,9 @@ class WindowInformation {
 /// The paper's pose measurement (docs/math.md §1, §2): term_n = O_nᵀ W_n O_n with O_n the
 /// written-out observability matrix at the flat state of t̄_n (zero nominal biases, the
 /// nominal T_IC), differentiated with respect to (a, jerk, ψ, ψ̇) by FlatJets (§12.3).
+/// Column 21, if asked for, is the camera–IMU time offset t_d's, ∂L^i/∂t_d = L^{i+1}
+/// (VisualInertialObservabilityMatrix): the one entry of O that depends on the velocity,
+/// linearly (order 0, position rows: + v), whose gradient is chained through v separately.
 class PoseWindowInformation final : public WindowInformation {
  public:
   /// `weights`: W_n per window (E²LOG's W1 in each, or the filter's W2_n), 7(r+1) square.

@@ -40,7 +40,7 @@ Dense Congruence(const Dense& S, const Dense& X) {
 
 }  // namespace
 
-ImuIntervalFilter::ImuIntervalFilter(const Eigen::Matrix<double, kN, 1>& prior_sigma,
+ImuIntervalFilter::ImuIntervalFilter(const Eigen::VectorXd& prior_sigma,
                                      const Eigen::Matrix<double, kImu, 1>& noise, double window,
                                      std::vector<Eigen::MatrixXd> W2) {
   CheckPositive("window", window);
@@ -77,7 +77,12 @@ ImuIntervalFilter::ImuIntervalFilter(const Eigen::Matrix<double, kN, 1>& prior_s
     }
     W2_factor_.emplace_back(L.topRows(rank));
   }
-  for (int i = 0; i < kN; ++i) {
+  if (prior_sigma.size() != kN && prior_sigma.size() != kN + 1) {
+    ThrowFieldError("prior_sigma (size)", prior_sigma.size(),
+                    "must be 21, or 22 with the time offset t_d");
+  }
+  n_ = static_cast<int>(prior_sigma.size());
+  for (int i = 0; i < n_; ++i) {
     if (!(prior_sigma(i) > 0.0) || !std::isfinite(prior_sigma(i))) {
       ThrowFieldError("prior_sigma[" + std::to_string(i) + "]", prior_sigma(i),
                       "must be a finite number > 0");
@@ -115,18 +120,19 @@ ImuIntervalFilter::Matrix ImuIntervalFilter::Information(const std::vector<Windo
       fail("non-finite entries (NaN or inf)");
     }
     const bool has_information = w.information.size() > 0;
-    if (has_information && (w.information.rows() != kN || w.information.cols() != kN)) {
-      fail("the information increment must be 21 x 21");
+    if (has_information && (w.information.rows() != n_ || w.information.cols() != n_)) {
+      fail("the information increment must be " + std::to_string(n_) + " x " + std::to_string(n_));
     }
+    if (w.O_n.rows() > 0 && w.O_n.cols() != n_) fail("O must have one column per state");
     const Dense T = w.T;
     // E = √H Φ S^{1/2}: column j is √(H s_k) Φ[:, k], k = 3 + j; its rows p, θ, v come from
     // T, its rows b_g, b_a are the diagonal √(H s_k) (k ≥ 9), its extrinsic rows zero.
-    Dense E = Dense::Zero(kN, kNoise);
+    Dense E = Dense::Zero(n_, kNoise);
     for (int j = 0; j < kNoise; ++j) {
       E.col(j).head(kMoving) = sqrt_noise_(j) * T.col(3 + j);
       if (3 + j >= kMoving) E(3 + j, j) = sqrt_noise_(j);
     }
-    Dense BE(kN, kNoise);
+    Dense BE(n_, kNoise);
     BE.noalias() = B.leftCols(kImu) * E.topRows(kImu);
     Dense M(kNoise, kNoise);
     M.noalias() = E.topRows(kImu).transpose() * BE.topRows(kImu);
@@ -191,7 +197,7 @@ void ImuIntervalFilter::Backward(const std::vector<Window>& windows, const Tape&
     // B_{n+1} = Ψᵀ Y Ψ, Ψ = Φ⁻¹:  Ȳ = Ψ B̄ Ψᵀ,  Φ̄ = −2 B_{n+1} B̄ Ψᵀ (rows p, θ, v).
     const Dense PsiB = StructuredTimes(s.Psi, B_bar);
     const Dense Y_bar = Symmetrized(StructuredTimes(s.Psi, PsiB.transpose()));
-    Dense X(kMoving, kN);
+    Dense X(kMoving, n_);
     X.noalias() = s.B_next.topRows(kMoving) * B_bar;
     Dense T_bar(kMoving, kImu);
     T_bar.leftCols(kMoving).noalias() = -2.0 * X.leftCols(kImu) * s.Psi.transpose();

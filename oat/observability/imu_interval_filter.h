@@ -32,7 +32,7 @@ namespace oat {
 
 class ImuIntervalFilter {
  public:
-  static constexpr int kN = VisualInertialModel::kTangentDim;  // 21
+  static constexpr int kN = VisualInertialModel::kTangentDim;  // 21, or 22 with t_d
   static constexpr int kImu = 15;                              // p, θ, v, b_g, b_a
   static constexpr int kMoving = 9;                            // p, θ, v
   static constexpr int kNoise = 12;                            // θ, v, b_g, b_a
@@ -41,12 +41,12 @@ class ImuIntervalFilter {
   using Dense = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0,
                               VisualInertialModel::kOutputDim*(kMaxLieOrder + 1),
                               VisualInertialModel::kOutputDim*(kMaxLieOrder + 1)>;
-  using Matrix = Dense;                                     ///< 21 × 21 information matrices
+  using Matrix = Dense;                                     ///< n × n information matrices
   using Transition = Eigen::Matrix<double, kMoving, kImu>;  ///< rows p, θ, v of Φ_n
   using O = VisualInertialO<double>;
 
   /// One window: its transition block T_n and observability matrix O_n, and optionally an
-  /// information increment I_n (21 × 21, empty if none) added to Y with Oᵀ W2 O:
+  /// information increment I_n (n × n, empty if none) added to Y with Oᵀ W2 O:
   /// Y = (P⁺)⁻¹ + Oᵀ W2 O + I_n. A window whose W2 is empty (0 × 0) has no O term (O_n with
   /// 0 rows); the landmark model (landmark_information.h) gives its information this way.
   struct Window {
@@ -55,18 +55,19 @@ class ImuIntervalFilter {
     Dense information;
   };
 
-  /// `prior_sigma`: the 21 σ of P_0 (B_0 = P_0⁻¹); `noise`: the diagonal of G Q_c Gᵀ over
+  /// `prior_sigma`: the n σ of P_0 (B_0 = P_0⁻¹), n = 21, or 22 with the camera–IMU time
+  /// offset t_d last (a state no IMU step moves or perturbs: its rows of Φ_n are the
+  /// identity's, of G zero); `noise`: the diagonal of G Q_c Gᵀ over
   /// the IMU error state (its p entries must be 0); `window`: H [s]; `W2`: each window's
   /// interval weight, m(r+1) square (or 0 × 0: no O term). Throws Error for a non-positive σ or a
   /// negative noise.
-  ImuIntervalFilter(const Eigen::Matrix<double, kN, 1>& prior_sigma,
-                    const Eigen::Matrix<double, kImu, 1>& noise, double window,
-                    std::vector<Eigen::MatrixXd> W2);
+  ImuIntervalFilter(const Eigen::VectorXd& prior_sigma, const Eigen::Matrix<double, kImu, 1>& noise,
+                    double window, std::vector<Eigen::MatrixXd> W2);
 
   /// What Backward() needs of the forward pass, one entry per window.
   struct Step {
     Dense Psi;     ///< the structured 9 × 15 block of Φ⁻¹
-    Dense E;       ///< √H Φ S^{1/2}, 21 × 12
+    Dense E;       ///< √H Φ S^{1/2}, n × 12
     Dense BEMinv;  ///< B E M⁻¹, 21 × 12
     Dense B_plus;  ///< (P⁺)⁻¹
     Dense B_next;  ///< B_{n+1}
@@ -91,6 +92,7 @@ class ImuIntervalFilter {
                 Adjoint* adjoint) const;
 
  private:
+  int n_ = kN;  // the state's tangent dimension, 21 or 22
   Dense B0_;
   Eigen::Matrix<double, kNoise, 1> sqrt_noise_;  // √(H s_k), k = 3 … 14
   std::vector<Dense> W2_factor_;                 // L with W2 = Lᵀ L, one per window

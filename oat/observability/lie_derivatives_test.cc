@@ -273,6 +273,7 @@ VisualInertialO<double> ClosedFormOWithTimeOffset(const ViState& z, const ViInpu
 }
 
 TEST(TimeOffsetColumnTest, EqualsTheJetsThroughTheGenericLieDerivativesOfTheShiftedMeasurement) {
+  double worst = 0.0;
   for (unsigned seed = 0; seed < 5; ++seed) {
     const ViState z = Normalized(testing::RandomViState(seed));
     const ViInput u = testing::RandomViInput(seed);
@@ -287,12 +288,14 @@ TEST(TimeOffsetColumnTest, EqualsTheJetsThroughTheGenericLieDerivativesOfTheShif
       EXPECT_LT((O - generic).cwiseAbs().maxCoeff(), 1e-11 * (1 + generic.norm()))
           << "seed " << seed << " order " << r << "\n"
           << O - generic;
+      worst = std::max(worst, (O - generic).cwiseAbs().maxCoeff() / (1 + generic.norm()));
       // The other 21 columns are unchanged by the bit, to the last bit.
       const VisualInertialO<double> without = ClosedFormO(z, u, r);
       EXPECT_TRUE(O.leftCols(21) == without) << "order " << r;
       EXPECT_GT(O.col(Vi::kDtd).norm(), 0.1);
     }
   }
+  RecordProperty("max_relative_difference", ToString(worst));
 }
 
 // ∂L^i(φ_{t_d} z)/∂t_d at 0, by central differences along the RK4 flow of the dynamics (an
@@ -312,6 +315,8 @@ TEST(TimeOffsetColumnTest, MatchesCentralDifferencesOfTheLieDerivativesAlongTheF
     const Eigen::VectorXd fd = oat::testing::NumericDerivative(shifted, 0.0, {.step = 1e-3});
     const Eigen::VectorXd column = ClosedFormOWithTimeOffset(z, u, r).col(Vi::kDtd);
     EXPECT_LT((fd - column).norm(), 1e-5 * (1 + column.norm())) << "order " << r;
+    RecordProperty("relative_difference_order_" + std::to_string(r),
+                   ToString((fd - column).norm() / (1 + column.norm())));
   }
 }
 

@@ -232,4 +232,27 @@ double EvaluateMetric(const Eigen::MatrixXd& M, const std::vector<int>& selectio
   return J;
 }
 
+double EvaluateScaledMetric(const Eigen::MatrixXd& M, const std::vector<int>& selection,
+                            const MetricOptions& options, const Eigen::VectorXd& scale,
+                            Eigen::MatrixXd* gradient) {
+  if (scale.size() == 0) return EvaluateMetric(M, selection, options, gradient);
+  if (scale.size() != static_cast<Eigen::Index>(selection.size())) {
+    ThrowFieldError(
+        "scale (size)", scale.size(),
+        "must be one per selected coordinate (" + std::to_string(selection.size()) + ")");
+  }
+  Eigen::VectorXd d = Eigen::VectorXd::Ones(M.rows());
+  for (Eigen::Index p = 0; p < scale.size(); ++p) {
+    if (!(scale(p) > 0.0) || !std::isfinite(scale(p))) {
+      ThrowFieldError("scale[" + std::to_string(p) + "]", scale(p), "must be a finite number > 0");
+    }
+    const int index = selection[p];
+    if (index >= 0 && index < M.rows()) d(index) = scale(p);
+  }
+  const Eigen::MatrixXd scaled = d.asDiagonal() * M * d.asDiagonal();
+  const double J = EvaluateMetric(scaled, selection, options, gradient);
+  if (gradient != nullptr) *gradient = d.asDiagonal() * *gradient * d.asDiagonal();
+  return J;
+}
+
 }  // namespace oat

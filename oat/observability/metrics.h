@@ -35,11 +35,21 @@
 /// d(M_SS − M_SR K⁻¹ M_RS) = E dM Eᵀ with E = [I, −F] gives Ḡ = Eᵀ Ḡ_A E; because δ
 /// follows tr(M_RR), where tr(M_RR)/|R| > 1 also Ḡ_RR += (ρ/|R|) ⟨Ḡ_A, F Fᵀ⟩ I
 /// (ρ = marginal_regularization, ∂A/∂δ = F Fᵀ).
+///
+/// Scales (issue 32). A selection may mix units (m, rad, s), which a sum of variances or a
+/// determinant weighs arbitrarily. With per-coordinate scales s_p (selection order) every
+/// metric acts instead on D M D, D = diag(s) on the selected coordinates and 1 elsewhere: the
+/// marginal and the sub-block become D_S A D_S, so a_optimal = −Σ σ_p² / s_p². With s the prior
+/// σ of each coordinate that is the share of each prior's variance left, in no unit. The
+/// gradient is Ḡ_M = D Ḡ' D, Ḡ' that of the metric at D M D. MetricScale says how the objective
+/// (oat/objective/trajectory_objective.h) chooses s.
+///
 /// min_eig and inverse_cond are not differentiable where the extreme eigenvalue is
 /// repeated; there the gradient of one eigenvector's branch is returned. inverse_cond is
 /// 0, with a zero gradient, where λ_k ≤ 0 (no information; the ratio has no limit there).
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -66,6 +76,15 @@ inline MetricKind ParseMetricKind(std::string_view text, std::string_view field 
   return ParseEnum<MetricKind>(text, field);
 }
 
+/// The per-coordinate scales of a metric (header comment): none (s = 1), or each selected
+/// coordinate's prior σ (the rig's extrinsic and time-offset σ, the estimator's IMU-state σ).
+enum class MetricScale { kUnit, kPrior };
+template <>
+struct EnumNames<MetricScale> {
+  static constexpr std::array<std::pair<MetricScale, std::string_view>, 2> kValues{
+      {{MetricScale::kUnit, "unit"}, {MetricScale::kPrior, "prior"}}};
+};
+
 struct MetricOptions {
   /// Which scalar of the selected information.
   MetricKind kind = MetricKind::kTrace;
@@ -80,6 +99,10 @@ struct MetricOptions {
   /// δ = marginal_regularization · max(1, tr(M_RR) / |R|), so that states that are
   /// themselves unobservable do not make the marginal undefined.
   double marginal_regularization = 1e-10;
+  /// unit | prior: the scales s of D M D (header comment). Absent (the default, and absent
+  /// from a written configuration): prior when the selection includes the time offset t_d,
+  /// whose seconds mix with metres and radians, else unit, the metric of before issue 32.
+  std::optional<MetricScale> scale;
 
   template <typename Archive>
   void Serialize(Archive* a) {
@@ -87,6 +110,7 @@ struct MetricOptions {
     a->Visit("marginal", &marginal);
     a->Visit("log_det_epsilon", &log_det_epsilon, NonNegative());
     a->Visit("marginal_regularization", &marginal_regularization, NonNegative());
+    a->Visit("scale", &scale);
   }
   void Validate() const { ValidateFields(*this); }
 };
@@ -102,5 +126,12 @@ Eigen::MatrixXd SelectedInformation(const Eigen::MatrixXd& M, const std::vector<
 /// positive definite, or a_optimal where it is so near singular that J or Ḡ overflows.
 double EvaluateMetric(const Eigen::MatrixXd& M, const std::vector<int>& selection,
                       const MetricOptions& options, Eigen::MatrixXd* gradient = nullptr);
+
+/// The metric of D M D (header comment), `scale` the s_p of the selection (selection order,
+/// each finite and > 0); Ḡ = D Ḡ' D. An empty `scale` is EvaluateMetric(M, …) itself.
+/// (options.scale is the objective's choice of s and is not read here.)
+double EvaluateScaledMetric(const Eigen::MatrixXd& M, const std::vector<int>& selection,
+                            const MetricOptions& options, const Eigen::VectorXd& scale,
+                            Eigen::MatrixXd* gradient = nullptr);
 
 }  // namespace oat

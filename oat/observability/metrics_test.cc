@@ -77,12 +77,14 @@ double MinEigenvalueGap(const Eigen::MatrixXd& A) {
 
 /// Checks ⟨Ḡ, dM⟩ against (J(M + h dM) − J(M − h dM)) / 2h for every dM = E_ij + E_ji
 /// (i ≤ j, row by row: the columns of the check), h = ∛ε · max|M|.
+/// With `scale`, of EvaluateScaledMetric.
 void ExpectGradientMatchesCentralDifferences(const Eigen::MatrixXd& M,
                                              const std::vector<int>& selection,
-                                             const MetricOptions& options) {
+                                             const MetricOptions& options,
+                                             const Eigen::VectorXd& scale = {}) {
   SCOPED_TRACE(Describe(options, selection));
   Eigen::MatrixXd G;
-  EvaluateMetric(M, selection, options, &G);
+  EvaluateScaledMetric(M, selection, options, scale, &G);
   const int n = static_cast<int>(M.rows());
   ASSERT_EQ(G.rows(), n);
   ASSERT_EQ(G.cols(), n);
@@ -105,7 +107,9 @@ void ExpectGradientMatchesCentralDifferences(const Eigen::MatrixXd& M,
     }
     return B;
   };
-  const auto J = [&](const Eigen::MatrixXd& A) { return EvaluateMetric(A, selection, options); };
+  const auto J = [&](const Eigen::MatrixXd& A) {
+    return EvaluateScaledMetric(A, selection, options, scale);
+  };
   EXPECT_TRUE(oat::testing::CheckJacobianOnManifold(
       J, M, plus, analytic, {.absolute = 1e-6, .relative = 1e-6},
       {.step = oat::testing::kCentralDifferenceStep * M.cwiseAbs().maxCoeff()}));
@@ -473,6 +477,56 @@ TEST(MetricGradientTest, AOptimalMatchesCentralDifferencesOnRandomSpdMatrices) {
       }
     }
   }
+}
+
+// Scales (D M D, issue 32): the closed forms −Σ (M⁻¹)_pp / s_p² (marginal a_optimal) and
+// log det A + 2 Σ log s_p, and every kind's gradient D Ḡ' D against central differences.
+TEST(MetricScaleTest, ScaledMetricsMatchTheirClosedForms) {
+  const Eigen::MatrixXd M = RandomSpdMatrix(2, 6, 0.5, 10.0);
+  const std::vector<int> selection = {4, 1, 5};
+  Eigen::VectorXd s(3);
+  s << 0.05, 0.0175, 0.01;
+  const Eigen::MatrixXd P = M.inverse();
+  MetricOptions a_optimal = Options(MetricKind::kAOptimal, true);
+  a_optimal.log_det_epsilon = 0.0;
+  a_optimal.marginal_regularization = 0.0;
+  double expected = 0.0;
+  for (int p = 0; p < 3; ++p) expected -= P(selection[p], selection[p]) / (s(p) * s(p));
+  EXPECT_NEAR(EvaluateScaledMetric(M, selection, a_optimal, s), expected,
+              1e-10 * std::abs(expected));
+  MetricOptions log_det = Options(MetricKind::kLogDet, false);
+  log_det.log_det_epsilon = 0.0;
+  const double unscaled = EvaluateMetric(M, selection, log_det);
+  EXPECT_NEAR(EvaluateScaledMetric(M, selection, log_det, s),
+              unscaled + 2.0 * s.array().log().sum(), 1e-10);
+  // No scale is the unscaled metric, to the bit.
+  EXPECT_EQ(EvaluateScaledMetric(M, selection, a_optimal, Eigen::VectorXd()),
+            EvaluateMetric(M, selection, a_optimal));
+}
+
+TEST(MetricScaleTest, GradientMatchesCentralDifferences) {
+  const Eigen::MatrixXd M = RandomSpdMatrix(5, 6, 0.5, 10.0);
+  Eigen::VectorXd s(2);
+  s << 0.3, 2.5;
+  for (const MetricKind kind : kAllKinds) {
+    for (const bool marginal : {false, true}) {
+      ExpectGradientMatchesCentralDifferences(M, {3, 0}, Options(kind, marginal), s);
+    }
+  }
+}
+
+TEST(MetricScaleTest, BadScalesNameTheField) {
+  const Eigen::MatrixXd M = TestMatrix();
+  ExpectErrorMentioning(
+      [&] {
+        EvaluateScaledMetric(M, {0, 1}, MetricOptions{}, Eigen::Vector3d(1, 1, 1));
+      },
+      {"scale (size) = 3", "one per selected coordinate (2)"});
+  ExpectErrorMentioning(
+      [&] {
+        EvaluateScaledMetric(M, {0, 1}, MetricOptions{}, Eigen::Vector2d(1, -2));
+      },
+      {"scale[1] = -2", "must be a finite number > 0"});
 }
 
 TEST(MetricGradientTest, IsSymmetric) {
