@@ -39,6 +39,7 @@ DisplayUnit UnitOf(std::string_view block) {
   if (block == "q_WI" || block == "q_IC") return {kRadToDeg, "deg"};
   if (block == "v_W") return {1e3, "mm/s"};
   if (block == "b_g") return {kRadToDeg, "deg/s"};
+  if (block == "t_d") return {1e3, "ms"};
   return {1.0, "m/s^2"};  // b_a
 }
 
@@ -72,8 +73,15 @@ std::string ReportJson(const InformationReport& report, const ObservabilityOptio
   out += "  \"metric_kind\": \"" + std::string(MetricKindName(options.metric.kind)) + "\",\n";
   out += std::string("  \"marginal\": ") + (options.metric.marginal ? "true" : "false") + ",\n";
   out += "  \"metric\": " + Number(report.metric) + ",\n";
-  out +=
-      "  \"state_blocks\": [\"p_WI\", \"q_WI\", \"v_W\", \"b_g\", \"b_a\", \"p_IC\", \"q_IC\"],\n";
+  if (report.scale.size() > 0) {  // the metric's D (absent when unit, as before issue 32)
+    out += "  \"metric_scale\": [";
+    for (Eigen::Index i = 0; i < report.scale.size(); ++i) {
+      out += (i ? ", " : "") + Number(report.scale(i));
+    }
+    out += "],\n";
+  }
+  out += "  \"state_blocks\": [\"p_WI\", \"q_WI\", \"v_W\", \"b_g\", \"b_a\", \"p_IC\", \"q_IC\"";
+  out += options.HasTimeOffset() ? ", \"t_d\"],\n" : "],\n";
   out += "  \"selection\": [";
   for (size_t i = 0; i < report.selection.size(); ++i) {
     out += (i ? ", " : "") + std::to_string(report.selection[i]);
@@ -109,7 +117,10 @@ void RunMetric(MetricArgs args, const Context& context) {
   args.observability.Apply(&options);
   if (args.predict) {
     options = PredictionOptions(options);
-    if (args.observability.selection.empty()) options.selection = {"p_IC", "q_IC"};
+    if (args.observability.selection.empty()) {
+      options.selection = {"p_IC", "q_IC"};
+      if (options.HasTimeOffset()) options.selection.push_back("t_d");
+    }
   }
   args.observability.ReadRig(&rig);
   if (args.p_opt->count() > 0)
@@ -147,8 +158,12 @@ void RunMetric(MetricArgs args, const Context& context) {
     for (const std::string& name : options.selection) {
       const DisplayUnit unit = UnitOf(name);
       std::printf("  %-5s", name.c_str());
-      for (const char* axis : {"x", "y", "z"}) {
-        std::printf("  %s %.4g %s", axis, unit.scale * predicted(i++), unit.name);
+      if (name == "t_d") {  // a scalar
+        std::printf("  %.4g %s", unit.scale * predicted(i++), unit.name);
+      } else {
+        for (const char* axis : {"x", "y", "z"}) {
+          std::printf("  %s %.4g %s", axis, unit.scale * predicted(i++), unit.name);
+        }
       }
       std::printf("\n");
     }
@@ -180,8 +195,9 @@ void AddMetricCommand(CLI::App& app, const Context& context) {
   metric->add_option("--method", args->method, "deterministic (default) or stochastic");
   args->observability.Add(metric);
   metric->add_flag("--predict", args->predict,
-                   "Print the predicted posterior sigma of each selected state (mm, deg): the "
-                   "stochastic information with noise weighting; default selection p_IC q_IC");
+                   "Print the predicted posterior sigma of each selected state (mm, deg, ms): the "
+                   "stochastic information with noise weighting; default selection p_IC q_IC "
+                   "(and t_d with --time-offset)");
   args->p_opt =
       metric->add_option("--p-ic", args->p_IC, "Nominal p_IC (x y z) [m]; default the rig's")
           ->expected(3);

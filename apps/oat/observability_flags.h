@@ -11,17 +11,17 @@
 
 namespace oat::cli {
 
-/// --rig, --model, --landmarks, --metric, --marginal, --select, --order and --window: each
-/// overrides what a --config file's observability: and rig: said.
+/// --rig, --model, --landmarks, --metric, --marginal, --metric-scale, --select, --time-offset,
+/// --order and --window: each overrides what a --config file's observability: and rig: said.
 struct ObservabilityFlags {
-  std::string rig, model, metric;
+  std::string rig, model, metric, metric_scale;
   std::vector<std::string> selection;
   int landmarks = 0;
   int order = ObservabilityOptions{}.order;
   double window = ObservabilityOptions{}.window;
-  bool marginal = false;
+  bool marginal = false, time_offset = false;
   CLI::Option *landmarks_opt = nullptr, *marginal_opt = nullptr, *order_opt = nullptr,
-              *window_opt = nullptr;
+              *window_opt = nullptr, *time_offset_opt = nullptr;
 
   /// Registers the flags on `command`.
   void Add(CLI::App* command);

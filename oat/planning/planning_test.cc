@@ -186,6 +186,24 @@ INSTANTIATE_TEST_SUITE_P(Methods, ObservabilityPlannerTest,
                                            PlannerMethod::kStochastic,
                                            PlannerMethod::kMinimumAcceleration));
 
+// A selection with the camera–IMU time offset (issue 32) plans: the prior-scaled a_optimal of
+// the marginal of [p_IC, t_d] improves on the initial guess.
+TEST(PlanningTest, PlansForTheTimeOffset) {
+  PlannerOptions options;
+  options.method = PlannerMethod::kDeterministic;
+  options.solver.max_iterations = 30;
+  options.observability.time_offset = true;
+  options.observability.selection = {"p_IC", "t_d"};
+  options.observability.metric.kind = MetricKind::kAOptimal;
+  options.observability.metric.marginal = true;
+  const FlatTrajectory<double> initial = Initial(3);
+  const PlanResult plan = PlanTrajectory(options, initial, Rig());
+  EXPECT_GT(plan.metric_final, plan.metric_initial) << plan.solver.BriefReport();
+  EXPECT_LE(plan.constraints.max_violation(), 1e-6) << plan.constraints.worst;
+  RecordProperty("metric_initial", ToString(plan.metric_initial));
+  RecordProperty("metric_final", ToString(plan.metric_final));
+}
+
 TEST(PlanningTest, IpoptDerivativeCheckerAgreesWithOurGradients) {
   for (const PlannerMethod method : {PlannerMethod::kDeterministic, PlannerMethod::kStochastic}) {
     PlannerOptions options;

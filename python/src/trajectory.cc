@@ -398,8 +398,10 @@ void BindObservability(py::module_& m) {
           },
           py::arg("control_points") = py::none(),
           "A namespace: metric, information (21 x 21: A_Xi deterministic, B_Xi stochastic; "
-          "tangent order p_WI q_WI v_W b_g b_a p_IC q_IC), selection (its indices), "
-          "window_starts [s] and per_window (n, 21, 21): what `oat metric -o` writes.")
+          "tangent order p_WI q_WI v_W b_g b_a p_IC q_IC, then t_d (22 x 22) with "
+          "time_offset), selection (its indices), "
+          "window_starts [s] and per_window (n, 21, 21) or (n, 22, 22): what `oat metric -o` "
+          "writes.")
       .def_property_readonly("num_windows",
                              [](const Objective& self) { return self.objective.num_windows(); })
       .def_property_readonly("options",
@@ -433,7 +435,8 @@ void BindObservability(py::module_& m) {
       py::arg("prior") = py::none(), py::arg("gradient") = true,
       (std::string("The observability metric of a trajectory, as `oat metric` computes it: a "
                    "namespace with value, gradient ((N, 4) with respect to the control points, "
-                   "or None with gradient=False), information (21 x 21), selection, "
+                   "or None with gradient=False), information (21 x 21, 22 x 22 with time_offset), "
+                   "selection, "
                    "window_starts [s], per_window and num_windows. Keyword arguments are "
                    "ObservabilityOptions fields (method='stochastic', metric={'kind': "
                    "'log_det', 'marginal': True}, selection=['p_IC', 'q_IC'], ...). ") +
