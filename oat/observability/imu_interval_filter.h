@@ -32,7 +32,7 @@ namespace oat {
 
 class ImuIntervalFilter {
  public:
-  static constexpr int kN = VisualInertialModel::kTangentDim;  // 21, or 22 with t_d
+  static constexpr int kN = VisualInertialModel::kTangentDim;  // 21; the state is 22 with t_d
   static constexpr int kImu = 15;                              // p, θ, v, b_g, b_a
   static constexpr int kMoving = 9;                            // p, θ, v
   static constexpr int kNoise = 12;                            // θ, v, b_g, b_a
