@@ -5,6 +5,7 @@
     PYTHONPATH=build/release/python /usr/bin/python3 python/sensitivity.py \
         configs/sensitivity.yaml -o out/sensitivity [--trials N]
         [--effects ideal,blur,...] [--estimator batch [--robust-loss huber]]
+        [--time-offset]
 
 Runs the study of CONFIG once (its plans and its ideal flights: `oat experiment`), then flies
 every run's trajectory again, with the run's own sensor seed and initial guess, once per
@@ -13,9 +14,14 @@ with the study's MSCKF (or, with --estimator batch, the batch estimator under it
 loss), without and with blur-aware weighting (where the rig has an exposure:
 with none the two are the same estimator). Writes OUT/sensitivity.csv (one row per trial,
 method, effect and weighting) and OUT/sensitivity.md (the table: the median final |p_IC| error
-of each method, its paired ratio to the ideal flight, and the paired ratio of the planner to
+of each method, its paired ratio to the ideal flight, and the paired ratio of each planner to
 random, each with a 95 % bootstrap interval, and the Wilcoxon signed-rank p of the planner
 against random).
+
+With --time-offset (issue 32), every flight with a camera-IMU time offset is estimated again
+with t_d calibrated (calibrate_time_offset; the batch then computes its covariance), and a
+second table gives, per effect and method, the median final |t_d error| and sigma [ms] and the
+mean over runs of the final NEES of t_d with its 95 % chi-squared band.
 """
 
 import argparse
@@ -139,6 +145,8 @@ def main():
                              "config's batch section, or none)")
     parser.add_argument("--effects", default=",".join(EFFECTS),
                         help="comma-separated subset of " + ",".join(EFFECTS))
+    parser.add_argument("--time-offset", action="store_true",
+                        help="also estimate t_d where the flight has a time offset (issue 32)")
     args = parser.parse_args()
     effects = args.effects.split(",")
     for e in effects:
@@ -163,8 +171,13 @@ def main():
     rows = []
     for effect in effects:
         section = effect_section(base, realistic, effect)
-        exposure = oat.SimulationOptions(section).to_dict()["camera"].get("exposure_time", 0)
+        resolved = oat.SimulationOptions(section).to_dict()
+        exposure = resolved["camera"].get("exposure_time", 0)
         weightings = [False, True] if exposure else [False]
+        offset = resolved.get("time_offset", {}).get("value", 0.0)
+        variants = [(aware, False) for aware in weightings]
+        if args.time_offset and offset:
+            variants += [(aware, True) for aware in weightings]
         for trial in range(trials):
             for method in methods:
                 run_file = os.path.join(study, "runs", f"trial_{trial}", f"{method}_lm{landmarks}.yaml")
@@ -178,12 +191,14 @@ def main():
                 options = options.replace(seed=run["sensor_seed"], landmarks_per_frame=landmarks,
                                           extrinsics={"initial": run["initial_extrinsics"]})
                 dataset = oat.simulate(plan, options)
-                for aware in weightings:
+                for aware, calibrate_t_d in variants:
                     est_options = dict(estimator)
                     if aware:
                         est_options["blur_aware"] = {"enabled": True}
+                    if calibrate_t_d:
+                        est_options["calibrate_time_offset"] = True
                     if args.estimator == "batch":
-                        batch = dict(est_options.pop("batch", {}), covariance=False)
+                        batch = dict(est_options.pop("batch", {}), covariance=calibrate_t_d)
                         est_options.pop("max_clones", None)  # the MSCKF's
                         est_options.pop("update", None)
                         if args.robust_loss:
@@ -192,20 +207,27 @@ def main():
                                                  options=dict(est_options, batch=batch))
                     else:
                         estimates = oat.estimate(dataset, options=est_options)
-                    if args.estimator == "batch":
+                    t_d_error = t_d_sigma = float("nan")
+                    if args.estimator == "batch" and not calibrate_t_d:
                         # Without its covariance (the slow part) a batch estimate has no NEES
                         # to evaluate: the final error against the true T_IC directly.
                         truth = np.asarray(dataset.calibration.extrinsics["true"]["p_IC"])
                         error = float(np.linalg.norm(np.asarray(estimates.p_IC)[-1] - truth))
                     else:
-                        error = oat.evaluate(estimates, dataset).summary["final_p_IC_error_norm"]
+                        summary = oat.evaluate(estimates, dataset).summary
+                        error = summary["final_p_IC_error_norm"]
+                        if calibrate_t_d:
+                            t_d_error = summary["final_t_d_error"]
+                            t_d_sigma = float(np.sqrt(estimates.covariance[-1][21, 21]))
                     if (effect == "ideal" and args.estimator == "filter" and
                             error != run["final_err_p_norm"]):
                         raise SystemExit(f"{run_file}: the ideal flight again reached {error!r}, "
                                          f"the study {run['final_err_p_norm']!r}: not the same run")
                     effects_summary = dataset.camera_effects or {}
-                    rows.append({"effect": effect, "blur_aware": int(aware), "trial": trial,
+                    rows.append({"effect": effect, "blur_aware": int(aware),
+                                 "t_d_estimated": int(calibrate_t_d), "trial": trial,
                                  "method": method, "final_err_p_norm": error,
+                                 "t_d_error": t_d_error, "t_d_sigma": t_d_sigma,
                                  "median_blur": effects_summary.get("median_blur", 0.0),
                                  "lost_share": effects_summary.get("lost_share", 0.0),
                                  "tracking_rms": dataset.tracking["rms_position_error"]})
@@ -221,50 +243,94 @@ def main():
 
 def write_table(rows, methods, path):
     rng = np.random.default_rng(0)
-    planner, control = methods[-1], methods[0]
+    control, planners = methods[0], methods[1:]
     by = {}
     for r in rows:
-        by[(r["effect"], r["blur_aware"], r["method"], r["trial"])] = r["final_err_p_norm"]
-    ideal = {(m, t): e for (eff, aware, m, t), e in by.items() if eff == "ideal" and not aware}
-    lines = [
-        f"| effect | blur-aware | {control}: blur [px] | median [mm] | ratio to ideal |"
-        f" {planner}: blur [px] | median [mm] | ratio to ideal | {planner} / {control} |"
-        " Wilcoxon p |",
-        "|---|---|---|---|---|---|---|---|---|---|",
-    ]
-    keys = sorted({(eff, aware) for (eff, aware, _, _) in by},
-                  key=lambda k: (list(EFFECTS).index(k[0]), k[1]))
-    for effect, aware in keys:
-        trials = sorted({t for (eff, a, m, t) in by if eff == effect and a == aware})
-        cells = []
-        both = [t for t in trials if (effect, aware, control, t) in by and
-                (effect, aware, planner, t) in by]
-        for method in (control, planner):
-            blur = np.median([r["median_blur"] for r in rows if r["effect"] == effect and
-                              r["blur_aware"] == aware and r["method"] == method])
-            cells.append(f"{blur:.1f}")
-            errors = [by[(effect, aware, method, t)] for t in both]
-            ratios = [by[(effect, aware, method, t)] / ideal[(method, t)] for t in both
-                      if (method, t) in ideal]
-            cells += [summary_cell(errors, rng, scale=1e3), summary_cell(ratios, rng)]
-        paired = [by[(effect, aware, planner, t)] / by[(effect, aware, control, t)] for t in both]
-        cells.append(summary_cell(paired, rng))
-        if len(both) >= 5:
-            p = stats.wilcoxon([by[(effect, aware, planner, t)] for t in both],
-                               [by[(effect, aware, control, t)] for t in both]).pvalue
-            cells.append(f"{p:.2g}")
-        else:
-            cells.append("—")
-        lines.append(f"| {effect} | {'yes' if aware else 'no'} | " + " | ".join(cells) + " |")
-    lines.append("")
-    spread = ("medians with 95 % bootstrap intervals (4000 resamples)" if len(both) >= 5 else
-              "every point shown, below five an interval says nothing")
-    lines.append(f"n = {len(both)} trials: {spread}; blur: the median over runs of a run's median"
-                 f" smear (docs/simulation.md, \"Camera effects\"); ratios are paired per trial;"
-                 f" Wilcoxon signed-rank of {planner} against {control}, two-sided, unadjusted.")
+        by[(r["effect"], r["blur_aware"], r["t_d_estimated"], r["method"], r["trial"])] = (
+            r["final_err_p_norm"])
+    ideal = {(m, t): e for (eff, aware, td, m, t), e in by.items()
+             if eff == "ideal" and not aware and not td}
+    with_t_d = any(r["t_d_estimated"] for r in rows)
+    lines = []
+    for planner in planners:
+        lines += [
+            f"| effect | blur-aware |{' t_d estimated |' if with_t_d else ''} {control}: blur"
+            f" [px] | median [mm] | ratio to ideal | {planner}: blur [px] | median [mm] |"
+            f" ratio to ideal | {planner} / {control} | Wilcoxon p |",
+            "|---|---|" + ("---|" if with_t_d else "") + "---|---|---|---|---|---|---|---|",
+        ]
+        keys = sorted({(eff, aware, td) for (eff, aware, td, _, _) in by},
+                      key=lambda k: (list(EFFECTS).index(k[0]), k[1], k[2]))
+        for effect, aware, td in keys:
+            trials = sorted({t for (eff, a, d, m, t) in by if (eff, a, d) == (effect, aware, td)})
+            cells = []
+            both = [t for t in trials if (effect, aware, td, control, t) in by and
+                    (effect, aware, td, planner, t) in by]
+            for method in (control, planner):
+                blur = np.median([r["median_blur"] for r in rows if r["effect"] == effect and
+                                  r["blur_aware"] == aware and r["t_d_estimated"] == td and
+                                  r["method"] == method])
+                cells.append(f"{blur:.1f}")
+                errors = [by[(effect, aware, td, method, t)] for t in both]
+                ratios = [by[(effect, aware, td, method, t)] / ideal[(method, t)] for t in both
+                          if (method, t) in ideal]
+                cells += [summary_cell(errors, rng, scale=1e3), summary_cell(ratios, rng)]
+            paired = [by[(effect, aware, td, planner, t)] / by[(effect, aware, td, control, t)]
+                      for t in both]
+            cells.append(summary_cell(paired, rng))
+            if len(both) >= 5:
+                p = stats.wilcoxon([by[(effect, aware, td, planner, t)] for t in both],
+                                   [by[(effect, aware, td, control, t)] for t in both]).pvalue
+                cells.append(f"{p:.2g}")
+            else:
+                cells.append("—")
+            flags = f"| {effect} | {'yes' if aware else 'no'} | "
+            if with_t_d:
+                flags += f"{'yes' if td else 'no'} | "
+            lines.append(flags + " | ".join(cells) + " |")
+        lines.append("")
+        spread = ("medians with 95 % bootstrap intervals (4000 resamples)" if len(both) >= 5
+                  else "every point shown, below five an interval says nothing")
+        lines.append(f"n = {len(both)} trials: {spread}; blur: the median over runs of a run's "
+                     f"median smear (docs/simulation.md, \"Camera effects\"); ratios are paired "
+                     f"per trial; Wilcoxon signed-rank of {planner} against {control}, "
+                     f"two-sided, unadjusted.")
+        lines.append("")
+    if with_t_d:
+        lines += time_offset_table(rows, methods, rng)
     with open(path, "w") as f:
         f.write("\n".join(lines) + "\n")
     print("\n".join(lines))
+
+
+def time_offset_table(rows, methods, rng):
+    """Per effect, weighting and method where t_d was estimated: the median final |t_d error|
+    and sigma [ms], the share of runs below 1 ms, and the mean final NEES of t_d (1 dof) with
+    its 95 % band: n NEES ~ chi2(n) for a consistent estimator."""
+    lines = ["| effect | blur-aware | method | n | \\|t_d error\\| [ms] | sigma(t_d) [ms] |"
+             " < 1 ms | mean NEES t_d | 95 % band |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    keys = sorted({(r["effect"], r["blur_aware"]) for r in rows if r["t_d_estimated"]},
+                  key=lambda k: (list(EFFECTS).index(k[0]), k[1]))
+    for effect, aware in keys:
+        for method in methods:
+            runs = [r for r in rows if r["t_d_estimated"] and r["effect"] == effect and
+                    r["blur_aware"] == aware and r["method"] == method]
+            if not runs:
+                continue
+            errors = np.abs([r["t_d_error"] for r in runs])
+            sigmas = np.array([r["t_d_sigma"] for r in runs])
+            nees = (errors / sigmas) ** 2
+            n = len(runs)
+            low, high = stats.chi2.ppf(0.025, n) / n, stats.chi2.ppf(0.975, n) / n
+            lines.append(f"| {effect} | {'yes' if aware else 'no'} | {method} | {n} | "
+                         f"{summary_cell(errors, rng, scale=1e3, digits=3)} | "
+                         f"{summary_cell(sigmas, rng, scale=1e3, digits=3)} | "
+                         f"{np.mean(errors < 1e-3):.2f} | {np.mean(nees):.2f} | "
+                         f"[{low:.2f}, {high:.2f}] |")
+    lines += ["", "The final estimate of each run; NEES = e_td^2 / sigma^2; a consistent "
+              "estimator's mean over n runs lies in the band with 95 % probability."]
+    return lines
 
 
 if __name__ == "__main__":

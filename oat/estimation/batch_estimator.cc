@@ -419,9 +419,12 @@ void InitialiseStates(const ImuState& first, const FrameIntervals& intervals,
   // only start it closer; from 0 the solve reaches a 5 ms offset in 13 iterations).
   *params->time_offset() = time_offset;
   ImuState x = first;
-  std::map<double, const EstimateSample*> by_time;
+  // The MSCKF's estimates by their frame's stamp: an estimate is at the frame's capture time
+  // t + t̂_d on the IMU's clock (exactly t when the MSCKF held t_d at 0), where the state is
+  // within v t̂_d of the batch's frame state at the stamp: close enough to start from.
+  std::map<double, const EstimateSample*> by_stamp;
   if (options.initialisation == BatchInitialisation::kMsckf) {
-    for (const EstimateSample& e : *msckf_estimates) by_time[e.t] = &e;
+    for (const EstimateSample& e : *msckf_estimates) by_stamp[e.t - e.t_d] = &e;
     // Its T_IC only when the batch estimates T_IC too: held, T_IC stays at its initial
     // value.
     if (!msckf_estimates->empty() && options.calibrate_extrinsics) {
@@ -430,8 +433,11 @@ void InitialiseStates(const ImuState& first, const FrameIntervals& intervals,
   }
   for (int k = 0; k < static_cast<int>(frames.size()); ++k) {
     x = k == 0 ? first : intervals.preintegrations[static_cast<size_t>(k - 1)].Predict(x);
-    const auto it = by_time.find(frames[static_cast<size_t>(k)]->t);
-    if (it != by_time.end()) {
+    const double stamp = frames[static_cast<size_t>(k)]->t;
+    // t + t̂_d − t̂_d is the stamp to rounding: the nearest key within 1e-9 s.
+    auto it = by_stamp.lower_bound(stamp - 1e-9);
+    if (it != by_stamp.end() && !(it->first <= stamp + 1e-9)) it = by_stamp.end();
+    if (it != by_stamp.end()) {
       const EstimateSample& e = *it->second;
       x = {e.p_WI, e.q_WI, e.v_W, e.b_g, e.b_a};
     }

@@ -27,7 +27,9 @@
 /// With t_d estimated, t̂_d moves between frames; a frame whose t + t̂_d is not after the
 /// time of the frame before it (t̂_d fell by more than the frames' spacing) is skipped,
 /// counted and warned about rather than clamped to the filter's time: the filter cannot go
-/// back, and a clamped frame would give a second clone and estimate at one time.
+/// back, and a clamped frame would give a second clone and estimate at one time. At the
+/// end of the data, a frame whose stamp the IMU covers but whose t + t̂_d it does not (the
+/// offset carried it past the last sample) is skipped and warned about too.
 ///
 /// An updater (the MeasurementUpdater concept below) is a class that names its options,
 /// measurement and summary types, checks a measurement's values, and updates the state with
@@ -293,6 +295,19 @@ void FilterDriver<Updater>::ProcessReady(bool finishing) {
       message += ": skipped, its capture time t + t_d = " + ToString(t);
       message += " s is not after the filter's time " + ToString(state_.t);
       message += " s (the estimated t_d fell by more than the frames' spacing)";
+      summary_.Warn(std::move(message));
+      ++pending_begin_;
+      continue;
+    }
+    if (finishing && t > z.t && propagator_.Covers(z.t) && !propagator_.Covers(t)) {
+      // The offset carried the frame past the recording's last IMU sample: its estimate would
+      // be extrapolated, at a time the ground truth does not reach either.
+      ++summary_.measurements_skipped;
+      std::string message(Updater::kMeasurementName);
+      message += " at t = " + ToString(z.t);
+      message += ": skipped, its capture time t + t_d = " + ToString(t);
+      message += " s is after the last IMU sample at " + ToString(propagator_.latest_time());
+      message += " s";
       summary_.Warn(std::move(message));
       ++pending_begin_;
       continue;

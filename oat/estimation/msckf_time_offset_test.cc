@@ -270,6 +270,29 @@ TEST(MsckfTimeOffsetTest, AKnownTimeOffsetIsTheStampsShiftedByIt) {
   }
 }
 
+TEST(MsckfTimeOffsetTest, AFrameTheOffsetCarriesPastTheLastImuSampleIsSkipped) {
+  // Frames up to the last IMU sample, a rig that says t_d = 10 ms: the last frame's capture
+  // time is past the recording, so it is skipped (not extrapolated to a time the ground
+  // truth does not reach), warned about, and every estimate can be evaluated.
+  SyntheticOptions o;
+  o.duration = 1.0;
+  o.landmarks_per_frame = 20;
+  sensor::Dataset d = MakeSyntheticDataset(o);
+  ASSERT_EQ(d.frames.back().t, d.imu.back().t);
+  d.calibration.timeshift_cam_imu = 0.01;
+  MsckfSummary summary;
+  const std::vector<EstimateSample> e = RunMsckf(d, {}, InitialStateFromGroundTruth(d), &summary);
+  EXPECT_EQ(summary.measurements_skipped, 1);
+  EXPECT_EQ(e.size(), d.frames.size() - 1);
+  EXPECT_LE(e.back().t, d.imu.back().t);
+  bool warned = false;
+  for (const std::string& w : summary.warnings) {
+    warned = warned || TimeOffsetTextContains(w, "is after the last IMU sample");
+  }
+  EXPECT_TRUE(warned);
+  EXPECT_NO_THROW(EvaluateEstimates(e, d));
+}
+
 TEST(MsckfTimeOffsetTest, FramesWaitUntilTheImuReachesTheirCaptureTime) {
   // A frame stamped t, with t_d = 50 ms, needs the IMU up to t + 50 ms: fed in stamp order
   // (Run), it waits in the queue, and is processed exactly as when every IMU sample came

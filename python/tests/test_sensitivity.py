@@ -37,19 +37,26 @@ def test_the_sensitivity_script_reflies_the_study_and_tabulates(tmp_path):
     config.write_text(text.replace("trials: 20", "trials: 2").replace("[400]", "[20]"))
     done = subprocess.run(
         [sys.executable, os.path.join(ROOT, "python", "sensitivity.py"), str(config), "-o",
-         str(tmp_path / "out"), "--effects", "ideal,blur,time_offset"],
+         str(tmp_path / "out"), "--effects", "ideal,blur,time_offset", "--time-offset"],
         capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     with open(tmp_path / "out" / "sensitivity.csv") as f:
         rows = list(csv.DictReader(f))
-    # 2 trials x 2 methods: ideal, time offset once; blur without and with blur-aware weighting.
-    assert len(rows) == 4 * 4
-    assert {(r["effect"], r["blur_aware"]) for r in rows} == {
-        ("ideal", "0"), ("blur", "0"), ("blur", "1"), ("time_offset", "0")}
+    # 2 trials x 2 methods: ideal once; blur without and with blur-aware weighting; the time
+    # offset with t_d ignored and estimated (--time-offset, issue 32).
+    assert len(rows) == 4 * 5
+    assert {(r["effect"], r["blur_aware"], r["t_d_estimated"]) for r in rows} == {
+        ("ideal", "0", "0"), ("blur", "0", "0"), ("blur", "1", "0"), ("time_offset", "0", "0"),
+        ("time_offset", "0", "1")}
     assert all(float(r["median_blur"]) > 0 for r in rows if r["effect"] == "blur")
+    estimated = [r for r in rows if r["t_d_estimated"] == "1"]
+    assert all(abs(float(r["t_d_error"])) < 5e-3 and float(r["t_d_sigma"]) > 0 for r in estimated)
+    assert all(r["t_d_error"] == "nan" for r in rows if r["t_d_estimated"] == "0")
     table = (tmp_path / "out" / "sensitivity.md").read_text()
-    assert table.count("\n| ") == 4  # four rows under the header
-    assert "| blur | yes |" in table
+    # Five rows under the first header, then the time offset's header and a row per method.
+    assert table.count("\n| ") == 5 + 1 + 2
+    assert "| blur | yes | no |" in table and "| time_offset | no | yes |" in table
+    assert "mean NEES t_d" in table
     assert "n = 2 trials: every point shown" in table  # below n = 5, points, not intervals
     bad = subprocess.run(
         [sys.executable, os.path.join(ROOT, "python", "sensitivity.py"), str(config), "-o",
