@@ -41,6 +41,9 @@ EFFECTS = {
     "blur": [("camera", "exposure_time"), ("blur", None)],
     "rolling_shutter": [("camera", "line_time")],
     "time_offset": [("time_offset", None)],
+    # The preset's 5 ms without its drift (10 us/s): a constant offset, what the estimators
+    # model (issue 32).
+    "time_offset_constant": [("time_offset", "value")],
     "outliers": [("outliers", None)],
     "distortion": [("camera", "distortion")],
     "imu_errors": [("imu_errors", None)],
