@@ -165,6 +165,27 @@ fails_with "a --kalibr folder, not a prefix" "--kalibr = '$dir/': expected a PRE
 fails_with "a calibration with T_IC held fixed" "T_IC was held at its guess" \
   "$oat" estimate "$dir/ds30" -o "$dir/xc.csv" --calibrated "$dir/xc.yaml" --fixed-extrinsics
 check "a refused calibration writes nothing" test ! -e "$dir/xc.csv" -a ! -e "$dir/xc.yaml"
+# Issue 32: a camera 5 ms late, its offset estimated (--time-offset); the calibrated rig and its
+# Kalibr camchain carry it.
+printf 'simulation:\n  time_offset: {value: 0.005}\n' > "$dir/sim_td.yaml"
+check "simulate a time offset" "$oat" simulate "$dir/r3.yaml" --config "$dir/sim_td.yaml" \
+  --landmarks 40 --seed 2 -o "$dir/ds_td"
+check "estimate it" "$oat" estimate "$dir/ds_td" --time-offset -o "$dir/etd.csv" \
+  --calibrated "$dir/td.yaml" --kalibr "$dir/td"
+check "the calibrated rig has t_d" /usr/bin/python3 -c "
+import csv, sys, yaml
+last = list(csv.DictReader(open(sys.argv[1])))[-1]
+rig = yaml.safe_load(open(sys.argv[2]))
+chain = yaml.safe_load(open(sys.argv[3]))
+t_d, sigma = float(last['td']), float(last['sigma_td'])
+assert abs(t_d - 0.005) < max(3 * sigma, 5e-4), (t_d, sigma)
+assert rig['camera']['timeshift_cam_imu'] == t_d, rig['camera']
+assert rig['camera']['timeshift_prior_std'] == sigma == rig['metadata']['sigma_t_d'], rig
+assert chain['cam0']['timeshift_cam_imu'] == t_d, chain['cam0']
+" "$dir/etd.csv" "$dir/td.yaml" "$dir/td-camchain.yaml"
+check "simulate pose data" "$oat" simulate "$dir/r3.yaml" --sensor pose -o "$dir/dp_td"
+fails_with "a time offset on pose data" "calibrate_time_offset = true: the pose EKF does not estimate" \
+  "$oat" estimate "$dir/dp_td" --time-offset -o "$dir/x.csv"
 fails_with "--model pose with --landmarks" "--landmarks 10 is the landmark model's count; --model pose contradicts it" \
   "$oat" metric "$dir/r3.yaml" --model pose --landmarks 10
 printf 'rig:\n  sensor: pose\n' > "$dir/rig_pose_metric.yaml"

@@ -27,6 +27,7 @@ struct EstimateArgs {
   bool kalibr_given = false;
   std::string estimator = "filter";
   bool fixed_extrinsics = false;
+  bool time_offset = false;
 };
 
 struct EvaluateArgs {
@@ -61,6 +62,10 @@ void RunEstimate(EstimateArgs args, const Context& context) {
     options.msckf.calibrate_extrinsics = false;
     options.pose_ekf.calibrate_extrinsics = false;
     options.batch.calibrate_extrinsics = false;
+  }
+  if (args.time_offset) {
+    options.msckf.calibrate_time_offset = true;
+    options.batch.calibrate_time_offset = true;
   }
   sensor::Dataset dataset = sensor::ReadDataset(args.dataset);
   if (!args.rig.empty()) {
@@ -208,6 +213,9 @@ void AddEstimateCommands(CLI::App& app, const Context& context) {
                                         "With --calibrated: also write it as Kalibr's "
                                         "PREFIX-camchain.yaml and PREFIX-imu.yaml");
   cmd->add_flag("--fixed-extrinsics", est->fixed_extrinsics, "Keep T_IC at its initial guess");
+  cmd->add_flag("--time-offset", est->time_offset,
+                "Estimate the camera-IMU time offset t_d from the rig's timeshift_cam_imu "
+                "(estimator: calibrate_time_offset: true; stereo data; docs/estimation.md)");
   cmd->add_option("-o,--output", est->output, "Estimates CSV to write")->required();
   cmd->callback([est, kalibr, &context] {
     est->kalibr_given = kalibr->count() > 0;

@@ -1,6 +1,7 @@
 #include "oat/estimation/estimate.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "oat/common/error.h"
 #include "oat/common/yaml.h"
@@ -89,6 +90,18 @@ CalibratedRig Calibrate(const sensor::Calibration& rig, const EstimateSample& es
   c.rig.T_IC_true = c.rig.T_IC_initial;
   c.rig.prior_std_p_IC = c.sigma_p_IC.maxCoeff();
   c.rig.prior_std_q_IC = c.sigma_q_IC.maxCoeff();
+  // A calibrated time offset becomes the rig's, its σ the prior of the next calibration; one
+  // held fixed stays the rig's own.
+  const double var_td = estimate.covariance(kOffsetTimeOffset, kOffsetTimeOffset);
+  if (var_td > 0.0) {
+    if (!std::isfinite(estimate.t_d) || !std::isfinite(var_td)) {
+      throw Error("calibrated rig: the estimate at t = " + ToString(estimate.t) +
+                  " has a non-finite time offset or variance");
+    }
+    c.sigma_t_d = std::sqrt(var_td);
+    c.rig.timeshift_cam_imu = estimate.t_d;
+    c.rig.timeshift_prior_std = std::max(*c.sigma_t_d, sensor::kMinTimeOffsetStd);
+  }
   return c;
 }
 
@@ -97,8 +110,9 @@ std::string CalibratedRigText(const CalibratedRig& c, const YAML::Node& origin) 
   metadata["generator"] = "oat estimate";
   for (const auto& entry : origin) metadata[entry.first.Scalar()] = entry.second;
   metadata["t"] = yaml::Number(c.t);
-  metadata["sigma_p_IC"] = yaml::VectorNode(c.sigma_p_IC);  // [m] per axis
-  metadata["sigma_q_IC"] = yaml::VectorNode(c.sigma_q_IC);  // [rad] per axis
+  metadata["sigma_p_IC"] = yaml::VectorNode(c.sigma_p_IC);              // [m] per axis
+  metadata["sigma_q_IC"] = yaml::VectorNode(c.sigma_q_IC);              // [rad] per axis
+  if (c.sigma_t_d) metadata["sigma_t_d"] = yaml::Number(*c.sigma_t_d);  // [s]
   YAML::Node covariance(YAML::NodeType::Sequence);
   for (int r = 0; r < 6; ++r)
     covariance.push_back(yaml::VectorNode(c.covariance.row(r).transpose()));

@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -87,16 +88,20 @@ struct CalibratedRig {
   double t = 0.0;                                        ///< the estimate's time [s]
   Eigen::Vector3d sigma_p_IC = Eigen::Vector3d::Zero();  ///< [m] per axis
   Eigen::Vector3d sigma_q_IC = Eigen::Vector3d::Zero();  ///< [rad] per axis
+  /// [s] where the estimator calibrated t_d (then the rig's timeshift_cam_imu is t̂_d and its
+  /// timeshift_prior_std this σ); absent where t_d was held at the rig's value.
+  std::optional<double> sigma_t_d;
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();  ///< of T_IC, SI
 };
 
 /// The calibrated rig of `estimate` (an estimator's last) for `rig` (the one it estimated
-/// with). Throws Error if the estimate's T_IC or covariance is not finite.
+/// with), with the estimated time offset where t_d was calibrated. Throws Error if the
+/// estimate's T_IC, t_d or their covariance is not finite.
 CalibratedRig Calibrate(const sensor::Calibration& rig, const EstimateSample& estimate);
 
 /// Its file: calibration.yaml's layout (what --rig reads), with `metadata:` holding
-/// `generator`, `t`, `sigma_p_IC`, `sigma_q_IC`, `covariance_T_IC` and the keys of `origin`
-/// (the dataset, the estimator).
+/// `generator`, `t`, `sigma_p_IC`, `sigma_q_IC`, (`sigma_t_d`,) `covariance_T_IC` and the
+/// keys of `origin` (the dataset, the estimator).
 std::string CalibratedRigText(const CalibratedRig& calibrated, const YAML::Node& origin);
 
 }  // namespace oat::estimation

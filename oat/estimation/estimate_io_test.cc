@@ -202,6 +202,28 @@ TEST(CalibratedRigTest, IsTheLastEstimateWithItsSigmaAndReadsBackAsARig) {
   EXPECT_EQ(c.rig.prior_std_p_IC, c.sigma_p_IC.maxCoeff());
   EXPECT_EQ(c.rig.prior_std_q_IC, c.sigma_q_IC.maxCoeff());
   EXPECT_EQ(c.covariance, (e.covariance.block<6, 6>(15, 15)));
+  // The time offset was calibrated (its variance > 0): the rig's t_d and its σ are the
+  // estimate's, and read back.
+  e.t_d = 0.0042;
+  const CalibratedRig with_t_d = Calibrate(rig, e);
+  ASSERT_TRUE(with_t_d.sigma_t_d.has_value());
+  EXPECT_DOUBLE_EQ(*with_t_d.sigma_t_d, std::sqrt(e.covariance(21, 21)));
+  EXPECT_EQ(with_t_d.rig.timeshift_cam_imu, 0.0042);
+  EXPECT_EQ(with_t_d.rig.timeshift_prior_std, with_t_d.sigma_t_d);
+  YAML::Node td_metadata;
+  const sensor::Calibration td_back = sensor::ParseCalibrationYaml(
+      CalibratedRigText(with_t_d, YAML::Node()), "calibrated.yaml", &td_metadata);
+  EXPECT_EQ(td_back.TimeOffset(), 0.0042);
+  EXPECT_EQ(td_metadata["sigma_t_d"].as<double>(), *with_t_d.sigma_t_d);
+  // Held (variance 0): the rig keeps its own offset.
+  EstimateSample held = e;
+  held.covariance.row(21).setZero();
+  held.covariance.col(21).setZero();
+  rig.timeshift_cam_imu = 0.001;
+  const CalibratedRig kept = Calibrate(rig, held);
+  EXPECT_FALSE(kept.sigma_t_d.has_value());
+  EXPECT_EQ(kept.rig.timeshift_cam_imu, 0.001);
+  rig.timeshift_cam_imu.reset();
   YAML::Node origin;
   origin["dataset"] = "run7";
   YAML::Node metadata;
