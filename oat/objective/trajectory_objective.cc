@@ -277,7 +277,7 @@ std::unique_ptr<WindowInformation> LandmarkModel(const ObservabilityOptions& o,
                                                  const std::vector<double>& starts) {
   std::optional<LandmarkInformation> landmarks;
   try {
-    landmarks.emplace(rig, o.landmarks, o.order);
+    landmarks.emplace(rig, o.landmarks, o.order, o.HasTimeOffset());
   } catch (const Error& e) {
     throw Error(std::string("observability rig: ") + e.what());
   }
@@ -377,11 +377,6 @@ void ObservabilityOptions::Validate() const {
       throw Error(std::string("selection: block 't_d' needs time_offset: true (time_offset is ") +
                   (time_offset ? "false" : "absent") + ")");
     }
-  }
-  if (HasTimeOffset() && model == ObservationModel::kLandmarks) {
-    throw Error(
-        "time_offset = true: not yet available with model: landmarks (its information has no "
-        "t_d column yet); use model: pose");
   }
 }
 

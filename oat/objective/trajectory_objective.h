@@ -103,12 +103,13 @@ struct ObservabilityOptions {
   /// noise: position σ_p per axis, and (σ_θ / 2)² for each of the quaternion output's four
   /// components.
   bool weight_by_measurement_noise = false;
-  /// Beyond the paper (issue 32): the pose model includes the camera–IMU time offset t_d (a
+  /// Beyond the paper (issue 32): the model includes the camera–IMU time offset t_d (a
   /// frame stamped t taken at IMU time t + t_d) as a 22nd state, after q_IC — a nuisance the
   /// metric's marginal accounts for unless the selection names `t_d` — with the prior σ
-  /// rig.TimeOffsetPriorStd() in the stochastic filter's B_0 (docs/math.md §1, §2). Absent
-  /// (the default, and absent from a written configuration): false, the 21-state model.
-  /// Not yet available with the landmark model.
+  /// rig.TimeOffsetPriorStd() in the stochastic filter's B_0: the pose model's O gains the
+  /// column L^{i+1} (docs/math.md §1, §2), the landmark model's information is over
+  /// [δz, t_d] (§13.6). Absent (the default, and absent from a written configuration):
+  /// false, the 21-state model.
   std::optional<bool> time_offset;
 
   /// time_offset, false when absent.

@@ -269,7 +269,42 @@ INSTANTIATE_TEST_SUITE_P(
                      false,
                      ObservationModel::kPose,
                      std::nullopt,
-                     MetricScale::kPrior}));
+                     MetricScale::kPrior},
+        // The landmark model with t_d (docs/math.md §13.6): 22 × 22 terms through the
+        // adjoint's t_d step, as a selected block and as a nuisance, in both methods.
+        GradientCase{InformationMethod::kDeterministic,
+                     MetricKind::kTrace,
+                     false,
+                     {"t_d"},
+                     2,
+                     false,
+                     ObservationModel::kLandmarks,
+                     true,
+                     MetricScale::kUnit},
+        GradientCase{InformationMethod::kDeterministic,
+                     MetricKind::kAOptimal,
+                     true,
+                     {"p_IC", "t_d"},
+                     2,
+                     false,
+                     ObservationModel::kLandmarks,
+                     true},
+        GradientCase{InformationMethod::kStochastic,
+                     MetricKind::kAOptimal,
+                     true,
+                     {"p_IC", "q_IC", "t_d"},
+                     2,
+                     false,
+                     ObservationModel::kLandmarks,
+                     true},
+        GradientCase{InformationMethod::kStochastic,
+                     MetricKind::kLogDet,
+                     true,
+                     {"p_IC"},
+                     3,
+                     false,
+                     ObservationModel::kLandmarks,
+                     true}));
 
 // The closed-form path (written-out O, structured information-form recursion) against the
 // implementation it replaced (jets through the Lie derivatives, covariance-form
@@ -724,12 +759,18 @@ TEST(TimeOffsetObjectiveTest, EqualsTheGenericModelOfSampledStates) {
   EXPECT_EQ(filter.selection, (std::vector<int>{15, 16, 17, 21}));
 }
 
-// With time_offset absent or false the objective is the 21-state one, to the last bit.
+// With time_offset absent or false the objective is the 21-state one, to the last bit, for
+// both models.
 TEST(TimeOffsetObjectiveTest, AbsentIsBitIdenticalToFalse) {
-  const FlatTrajectory<double> traj = TestTrajectory(6);
-  for (const InformationMethod method :
-       {InformationMethod::kDeterministic, InformationMethod::kStochastic}) {
+  for (const auto& [model, method] :
+       {std::pair{ObservationModel::kPose, InformationMethod::kDeterministic},
+        std::pair{ObservationModel::kPose, InformationMethod::kStochastic},
+        std::pair{ObservationModel::kLandmarks, InformationMethod::kDeterministic},
+        std::pair{ObservationModel::kLandmarks, InformationMethod::kStochastic}}) {
+    const FlatTrajectory<double> traj =
+        model == ObservationModel::kLandmarks ? TestTrajectory(3, 10) : TestTrajectory(6);
     ObservabilityOptions absent;
+    absent.model = model;
     absent.method = method;
     absent.metric.kind = MetricKind::kAOptimal;
     absent.metric.marginal = true;
@@ -758,7 +799,7 @@ TEST(TimeOffsetObjectiveTest, AbsentIsBitIdenticalToFalse) {
   EXPECT_EQ(written_on["metric"]["scale"].as<std::string>(), "prior");
 }
 
-TEST(TimeOffsetObjectiveTest, SelectionNeedsTheOptionAndTheLandmarkModelRefusesIt) {
+TEST(TimeOffsetObjectiveTest, SelectionNeedsTheOption) {
   const FlatTrajectory<double> traj = TestTrajectory();
   const auto error = [&](const ObservabilityOptions& o) {
     try {
@@ -780,10 +821,12 @@ TEST(TimeOffsetObjectiveTest, SelectionNeedsTheOptionAndTheLandmarkModelRefusesI
   o.selection = {"t_x"};
   EXPECT_THAT(error(o), ::testing::HasSubstr("unknown block 't_x' (p_WI, q_WI, v_W, b_g, b_a, "
                                              "p_IC, q_IC, t_d)"));
-  o.selection = {"p_IC"};
+  // The landmark model has t_d too (its 22 × 22 terms are tested below).
+  o.selection = {"p_IC", "t_d"};
   o.model = ObservationModel::kLandmarks;
-  EXPECT_THAT(error(o),
-              ::testing::HasSubstr("time_offset = true: not yet available with model: landmarks"));
+  EXPECT_EQ(error(o), "no error");
+  o.time_offset = std::nullopt;
+  EXPECT_THAT(error(o), ::testing::HasSubstr("(time_offset is absent)"));
   // A prior scale needs a prior: the deterministic method otherwise allows σ = 0.
   o = {};
   o.selection = {"p_IC"};
@@ -797,6 +840,51 @@ TEST(TimeOffsetObjectiveTest, SelectionNeedsTheOptionAndTheLandmarkModelRefusesI
     EXPECT_THAT(e.what(), ::testing::HasSubstr("extrinsics.prior_std_p_IC = 0: must be > 0 for "
                                                "metric.scale: prior"));
   }
+}
+
+// The landmark model's E²LOG terms with t_d, window by window, against the 21-state
+// objective's and the flow's tangent f = (v_W, ω_I, a_W) taken from the spline: a time shift
+// of the images is a shift of the state along its flow, so each 22 × 22 term T_n has the
+// null vector [−f_n, 1] and is [S_n, S_n f_n; f_nᵀ S_n, f_nᵀ S_n f_n] with S_n the 21-state
+// term (its δz block, the same Schur complement). And the sum has t_d information the single
+// windows do not pin: its marginal is positive on a turning trajectory.
+TEST(TimeOffsetObjectiveTest, LandmarkTermsAreTheFlowShiftedTwentyOneStateTerms) {
+  const FlatTrajectory<double> traj = TestTrajectory(3, 10);
+  ObservabilityOptions options;
+  options.model = ObservationModel::kLandmarks;
+  options.selection = {"p_IC"};
+  const InformationReport without =
+      ObservabilityObjective(options, TestRig(), {}, traj).Report(traj.control_points());
+  options.time_offset = true;
+  const InformationReport with =
+      ObservabilityObjective(options, TestRig(), {}, traj).Report(traj.control_points());
+  ASSERT_EQ(with.information.rows(), 22);
+  ASSERT_EQ(with.per_window.size(), without.per_window.size());
+  double worst_block = 0.0, worst_column = 0.0, worst_corner = 0.0;
+  for (size_t n = 0; n < with.per_window.size(); ++n) {
+    const Eigen::MatrixXd& T = with.per_window[n];
+    const Eigen::MatrixXd& S = without.per_window[n];
+    ASSERT_EQ(T.rows(), 22);
+    const FlatState<double> x = traj.StateAt(with.window_starts[n]);
+    Eigen::VectorXd f = Eigen::VectorXd::Zero(21);
+    f << x.v_W, x.omega_I, x.a_W, Eigen::VectorXd::Zero(12);
+    const double size = S.norm();
+    worst_block = std::max(worst_block, (T.topLeftCorner(21, 21) - S).norm() / size);
+    worst_column = std::max(worst_column, (T.col(21).head(21) - S * f).norm() / size);
+    worst_corner = std::max(worst_corner, std::abs(T(21, 21) - f.dot(S * f)) / size);
+  }
+  EXPECT_LT(worst_block, 1e-12);
+  EXPECT_LT(worst_column, 1e-8);
+  EXPECT_LT(worst_corner, 1e-8);
+  RecordProperty("delta_z_block_relative", ToString(worst_block));
+  RecordProperty("t_d_column_relative", ToString(worst_column));
+  RecordProperty("t_d_corner_relative", ToString(worst_corner));
+  MetricOptions marginal;
+  marginal.kind = MetricKind::kTrace;
+  marginal.marginal = true;
+  const double td_marginal = EvaluateMetric(with.information, {Vi::kDtd}, marginal);
+  EXPECT_GT(td_marginal, 1e-6 * with.information(21, 21));
+  RecordProperty("t_d_marginal_over_sub", ToString(td_marginal / with.information(21, 21)));
 }
 
 // A trajectory through control points on a line: constant velocity v, level, no rotation.

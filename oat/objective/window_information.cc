@@ -133,14 +133,14 @@ LandmarkWindowInformation::LandmarkWindowInformation(const FlatTrajectory<double
 }
 
 std::vector<int> LandmarkWindowInformation::Columns(const std::vector<int>&) const {
-  return AllColumns(kTangentDim);
+  return AllColumns(landmarks_.state_dim());
 }
 
 void LandmarkWindowInformation::Value(const Eigen::Matrix4Xd& c, int n, const std::vector<int>&,
                                       Factor* O, Matrix* information) const {
   const FlatState<double> x =
       FlatnessMap(FlatOutputs(c, weights_[n], starts_[n]), AngularAcceleration::kSkip);
-  O->resize(0, kTangentDim);
+  O->resize(0, landmarks_.state_dim());
   *information = scale_[n] * landmarks_.Window(LandmarkState(x), coefficients_[n]);
 }
 

@@ -106,7 +106,8 @@ class PoseWindowInformation final : public WindowInformation {
 /// The stereo landmark model (docs/math.md §13): term_n = s_n I_n, I_n of LandmarkInformation
 /// at the motion of t̄_n with the window's track coefficients, s_n the share of the N
 /// landmarks the window starts; differentiated with respect to (v, a, jerk, ψ, ψ̇) by jets
-/// through the flatness map (§13.3).
+/// through the flatness map (§13.3). Built with a LandmarkInformation that has the time
+/// offset, its terms are 22 × 22 over [δz, t_d] (§13.6).
 class LandmarkWindowInformation final : public WindowInformation {
  public:
   /// Per window: `coefficients` (r+1 square, E2logCoefficients or IntervalCoefficients over
@@ -115,7 +116,8 @@ class LandmarkWindowInformation final : public WindowInformation {
                             LandmarkInformation landmarks,
                             std::vector<Eigen::MatrixXd> coefficients, std::vector<double> scale);
 
-  /// All 21: a Schur complement needs every column.
+  /// All of the landmark information's (21, or 22 with t_d): a Schur complement needs every
+  /// column.
   std::vector<int> Columns(const std::vector<int>& needed) const override;
   const Eigen::MatrixXd& Weight(int) const override { return no_weight_; }
   void Value(const Eigen::Matrix4Xd& c, int n, const std::vector<int>& columns, Factor* O,

@@ -108,13 +108,17 @@ TEST(LandmarkWindowInformation, AdjointMatchesCentralDifferencesOfTheValue) {
   // Orders 1 … 3, those the objective's gradient tests use. At order 0 this check differs by
   // 0.1–0.5 % of the largest entry (measured; LandmarkInformation::Adjoint at r = 0, not
   // this interface): left for its own issue.
-  for (const int order : {1, 2, 3}) {
-    const LandmarkWindowInformation landmarks(
-        traj, starts, LandmarkInformation(testing::TestRig(), options, order),
-        std::vector<Eigen::MatrixXd>(starts.size(), E2logCoefficients(order, 0.4)),
-        std::vector<double>(starts.size(), 0.5));
-    for (const int n : {0, landmarks.num_windows() - 1}) {
-      ExpectAdjointMatchesValue(landmarks, traj, n, AllColumns(21), false, order);
+  // With the time offset, the 22 × 22 terms over [δz, t_d] (docs/math.md §13.6).
+  for (const bool time_offset : {false, true}) {
+    for (const int order : {1, 2, 3}) {
+      const LandmarkWindowInformation landmarks(
+          traj, starts, LandmarkInformation(testing::TestRig(), options, order, time_offset),
+          std::vector<Eigen::MatrixXd>(starts.size(), E2logCoefficients(order, 0.4)),
+          std::vector<double>(starts.size(), 0.5));
+      const int dim = time_offset ? 22 : 21;
+      for (const int n : {0, landmarks.num_windows() - 1}) {
+        ExpectAdjointMatchesValue(landmarks, traj, n, AllColumns(dim), false, order);
+      }
     }
   }
 }
@@ -135,6 +139,17 @@ TEST(LandmarkWindowInformation, GivesADenseTermOnEveryColumn) {
   EXPECT_EQ(O.rows(), 0);
   EXPECT_EQ(I.rows(), 21);
   EXPECT_EQ(I.cols(), 21);
+  // With the time offset: every one of the 22 columns, t_d last.
+  const LandmarkWindowInformation with_td(
+      traj, starts, LandmarkInformation(testing::TestRig(), {}, 2, true),
+      std::vector<Eigen::MatrixXd>(starts.size(), E2logCoefficients(2, 0.4)),
+      std::vector<double>(starts.size(), 0.5));
+  EXPECT_EQ(with_td.Columns({15, 16, 17}), AllColumns(22));
+  with_td.Value(traj.control_points(), 1, AllColumns(22), &O, &I);
+  EXPECT_EQ(O.rows(), 0);
+  EXPECT_EQ(O.cols(), 22);
+  EXPECT_EQ(I.rows(), 22);
+  EXPECT_EQ(I.cols(), 22);
   EXPECT_THROW(LandmarkWindowInformation(traj, starts,
                                          LandmarkInformation(testing::TestRig(), {}, 2), {}, {}),
                Error);
