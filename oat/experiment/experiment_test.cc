@@ -470,6 +470,28 @@ TEST(Runner, TheBatchEstimatorRunsBesideTheMsckfWhenListed) {
   fs::remove_all(dir);
 }
 
+// An MSCKF that calibrates t_d gets the prediction with t_d: its σ(t_d) beside the MSCKF's in
+// the run status and in summary.csv (the column a study without t_d does not have).
+TEST(Runner, ThePredictionHasTheTimeOffsetWhereTheMsckfCalibratesIt) {
+  const fs::path dir = fs::temp_directory_path() / "oat_experiment_test_predicted_t_d";
+  fs::remove_all(dir);
+  ExperimentOptions options = Tiny();
+  options.landmark_levels = {20};
+  options.methods.resize(1);  // random
+  options.estimator.calibrate_time_offset = true;
+  const ExperimentSummary summary = RunExperiment(options, dir.string(), {}, "experiment_test");
+  EXPECT_EQ(summary.failed, 0);
+  const YAML::Node status = yaml::ParseFile((dir / "runs/trial_0/random_lm20.yaml").string());
+  ASSERT_TRUE(status["predicted_sigma"]["t_d"]) << yaml::Emit(status);
+  const double predicted = status["predicted_sigma"]["t_d"].as<double>();
+  EXPECT_GT(predicted, 0.0);
+  EXPECT_LT(predicted, options.simulation.calibration.TimeOffsetPriorStd());
+  EXPECT_TRUE(status["final_sigma_t_d"]);
+  const std::string csv = ReadFile((dir / "summary.csv").string());
+  EXPECT_NE(csv.find(",predicted_sigma_qz_deg,predicted_sigma_t_d_ms,"), std::string::npos) << csv;
+  fs::remove_all(dir);
+}
+
 TEST(Protocol, TheEstimatorsListIsMsckfThenOptionallyBatch) {
   ExperimentOptions o;
   o.estimators = {StudyEstimator::kBatch};
@@ -557,6 +579,56 @@ TEST(Metrics, TrajectoryMetricsSayWhyTheyAreNotFinite) {
     EXPECT_TRUE(std::isfinite(v));
   }
   EXPECT_EQ(why, "");
+}
+
+// The prediction a run records: without the estimator calibrating t_d, the landmark model's
+// 21-state prediction exactly (whatever the planners' time_offset); with it, t_d as a
+// nuisance, which can only widen σ(p_IC, θ_IC) and which, as its prior σ shrinks, gives the
+// 21-state σ back; σ(t_d) itself lies below its prior.
+TEST(Metrics, PredictionHasTheTimeOffsetWhereTheEstimatorCalibratesIt) {
+  RandomTrajectoryOptions random;
+  random.num_control_points = 11;
+  const FlatTrajectory<double> trajectory = GenerateRandomTrajectory(random).trajectory;
+  sensor::Calibration rig;
+  const sensor::PriorStdDevs prior;
+  ObservabilityOptions base;
+  const auto predict = [&](bool time_offset) {
+    return PredictedExtrinsicStdDevs(base, trajectory, rig, prior, 40, 5.0, 7.0, time_offset);
+  };
+  // The prediction as it was computed before issue 32.
+  ObservabilityOptions before = PredictionOptions(base);
+  before.model = ObservationModel::kLandmarks;
+  before.landmarks.per_frame = 40;
+  before.selection = {"p_IC", "q_IC"};
+  const Eigen::VectorXd reference = PredictedStdDevs(
+      ObservabilityObjective(before, rig, prior, trajectory).Report(trajectory.control_points()));
+  const PredictedSigma without = predict(false);
+  ASSERT_TRUE(without.p_IC && without.q_IC);
+  EXPECT_FALSE(without.t_d.has_value());
+  EXPECT_FALSE(without.error.has_value());
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ((*without.p_IC)(i), reference(i));
+    EXPECT_EQ((*without.q_IC)(i), reference(3 + i));
+  }
+  base.time_offset = true;  // a planner's option, not the estimator's
+  EXPECT_EQ(*predict(false).p_IC, *without.p_IC);
+
+  const PredictedSigma with = predict(true);
+  ASSERT_TRUE(with.t_d.has_value());
+  EXPECT_GT(*with.t_d, 0.0);
+  EXPECT_LT(*with.t_d, rig.TimeOffsetPriorStd());
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_GE((*with.p_IC)(i), (*without.p_IC)(i) * (1.0 - 1e-9));
+    EXPECT_GE((*with.q_IC)(i), (*without.q_IC)(i) * (1.0 - 1e-9));
+  }
+  rig.timeshift_prior_std = 1e-7;  // t_d all but known: the 21-state model's
+  const PredictedSigma known = predict(true);
+  EXPECT_LT(((*known.p_IC) - (*without.p_IC)).cwiseQuotient(*without.p_IC).cwiseAbs().maxCoeff(),
+            1e-6);
+  EXPECT_LT(*known.t_d, 1e-7);
+  RecordProperty("sigma_t_d_ms", ToString(1e3 * *with.t_d));
+  RecordProperty("sigma_p_IC_widening",
+                 ToString(((*with.p_IC).cwiseQuotient(*without.p_IC)).maxCoeff() - 1.0));
 }
 
 // A directory written before issue 28 may hold runs recorded ok with `metrics: .nan`: the

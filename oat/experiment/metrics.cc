@@ -26,20 +26,27 @@ const std::vector<std::string>& TrajectoryMetricNames() {
   return names;
 }
 
-Eigen::Matrix<double, 6, 1> PredictedExtrinsicStdDevs(const ObservabilityOptions& base,
-                                                      const FlatTrajectory<double>& trajectory,
-                                                      const sensor::Calibration& rig,
-                                                      const sensor::PriorStdDevs& prior,
-                                                      int landmarks, double min_depth,
-                                                      double max_depth) {
+PredictedSigma PredictedExtrinsicStdDevs(const ObservabilityOptions& base,
+                                         const FlatTrajectory<double>& trajectory,
+                                         const sensor::Calibration& rig,
+                                         const sensor::PriorStdDevs& prior, int landmarks,
+                                         double min_depth, double max_depth, bool time_offset) {
   ObservabilityOptions options = PredictionOptions(base);
   options.model = ObservationModel::kLandmarks;
   options.landmarks.per_frame = landmarks;
   options.landmarks.min_depth = min_depth;
   options.landmarks.max_depth = max_depth;
   options.selection = {"p_IC", "q_IC"};
+  // Absent, not false, without t_d: the configuration the prediction had before issue 32.
+  options.time_offset = time_offset ? std::optional<bool>(true) : std::nullopt;
+  if (time_offset) options.selection.push_back("t_d");
   const ObservabilityObjective objective(options, rig, prior, trajectory);
-  return PredictedStdDevs(objective.Report(trajectory.control_points()));
+  const Eigen::VectorXd sigma = PredictedStdDevs(objective.Report(trajectory.control_points()));
+  PredictedSigma predicted;
+  predicted.p_IC = Eigen::Vector3d(sigma.head<3>());
+  predicted.q_IC = Eigen::Vector3d(sigma.segment<3>(3));
+  if (time_offset) predicted.t_d = sigma(6);
+  return predicted;
 }
 
 std::vector<double> TrajectoryMetrics(const ObservabilityOptions& base,

@@ -44,14 +44,16 @@ std::vector<double> TrajectoryMetrics(const ObservabilityOptions& base,
 /// The landmark model's predicted posterior σ of p_IC (x, y, z) [m] and θ_IC (x, y, z) [rad]
 /// after `trajectory` (docs/math.md §13): PredictionOptions of `base` (its order, window and
 /// landmark grid) with model landmarks, N = `landmarks` per frame and the camera's depth range
-/// [min_depth, max_depth], for the rig's nominal extrinsics. Throws Error where it cannot be
-/// evaluated.
-Eigen::Matrix<double, 6, 1> PredictedExtrinsicStdDevs(const ObservabilityOptions& base,
-                                                      const FlatTrajectory<double>& trajectory,
-                                                      const sensor::Calibration& rig,
-                                                      const sensor::PriorStdDevs& prior,
-                                                      int landmarks, double min_depth,
-                                                      double max_depth);
+/// [min_depth, max_depth], for the rig's nominal extrinsics. With `time_offset` (an estimator
+/// that calibrates t_d) the model has t_d as a nuisance with the prior σ
+/// rig.TimeOffsetPriorStd() (§13.6), and σ(t_d) [s] is returned too; without, the model is
+/// the 21-state one whatever `base.time_offset` says, and t_d is absent. `error` is left
+/// empty; throws Error where the prediction cannot be evaluated.
+PredictedSigma PredictedExtrinsicStdDevs(const ObservabilityOptions& base,
+                                         const FlatTrajectory<double>& trajectory,
+                                         const sensor::Calibration& rig,
+                                         const sensor::PriorStdDevs& prior, int landmarks,
+                                         double min_depth, double max_depth, bool time_offset);
 
 double SumSquaredError(const std::vector<Eigen::Vector3d>& errors);
 

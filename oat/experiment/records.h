@@ -55,16 +55,21 @@ struct FinalExtrinsics {
                             const estimation::EstimateSample& last, bool calibrated_time_offset);
 };
 
-/// The landmark model's predicted posterior σ of T_IC after the flight (docs/math.md §13).
+/// The landmark model's predicted posterior σ of T_IC after the flight (docs/math.md §13)
+/// and, where the estimator calibrated the time offset, of t_d (absent otherwise, and its
+/// column then too).
 struct PredictedSigma {
   std::optional<Eigen::Vector3d> p_IC;  ///< [m]
   std::optional<Eigen::Vector3d> q_IC;  ///< [rad]
+  std::optional<double> t_d;            ///< [s]
   std::optional<std::string> error;     ///< why it could not be evaluated
 
   template <typename Archive>
   void Serialize(Archive* a) {
     a->Visit("p_IC", &p_IC, Column("sigma_p"));
     a->Visit("q_IC", &q_IC, Column("sigma_q", "_deg", kRadToDeg));
+    // Prefixed with the record's "predicted_": predicted_sigma_t_d_ms.
+    a->Visit("t_d", &t_d, Column("sigma_t_d", "_ms", kSecondsToMilliseconds).WhenRecorded());
     a->Visit("error", &error);
   }
 };

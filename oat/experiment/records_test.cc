@@ -75,6 +75,7 @@ TEST(Records, SummaryColumnsAreTheFieldListsAndKeepTheirNamesAndOrder) {
   // a table has only where some run recorded them.
   std::string all = kSummaryHeaderBefore29;
   all.insert(all.find(",predicted_sigma_px"), ",final_err_t_d_ms,final_sigma_t_d_ms");
+  all.insert(all.find(",batch_status"), ",predicted_sigma_t_d_ms");
   all += ",batch_final_err_t_d_ms,batch_final_sigma_t_d_ms";
   EXPECT_EQ(Join(SummaryCsvColumns()), all);
   EXPECT_EQ(Join(MethodsCsvColumns()),
@@ -219,6 +220,7 @@ TEST(Records, TheTimeOffsetsColumnsAreInTheTableOnlyWhereARunRecordedThem) {
             std::string::npos)
       << header;
   EXPECT_EQ(header.find("batch_final_err_t_d_ms"), std::string::npos) << header;
+  EXPECT_EQ(header.find("predicted_sigma_t_d_ms"), std::string::npos) << header;
   // Row 1 has the cells empty, row 2 the figures in ms; each row as long as the header.
   std::vector<std::string> lines;
   for (size_t start = 0; start < csv.size();) {
@@ -236,6 +238,16 @@ TEST(Records, TheTimeOffsetsColumnsAreInTheTableOnlyWhereARunRecordedThem) {
   RunStatus back;
   ReadYaml(file, "run.yaml", &back);
   EXPECT_EQ(back.final.sigma_t_d, 1e-4);
+
+  // The prediction's σ(t_d), where it was predicted: after the predicted T_IC σ, in ms.
+  rows[0].predicted_sigma->t_d = 2.5e-3;
+  csv = TableCsv(rows);
+  const std::string with_prediction = csv.substr(0, csv.find('\n'));
+  EXPECT_NE(with_prediction.find(",predicted_sigma_qz_deg,predicted_sigma_t_d_ms,batch_status"),
+            std::string::npos)
+      << with_prediction;
+  EXPECT_NE(csv.find(",2.5,"), std::string::npos) << csv;
+  EXPECT_EQ(WriteYaml(rows[0])["predicted_sigma"]["t_d"].as<double>(), 2.5e-3);
 }
 
 TEST(Records, MethodRowsAreWhatTheStatisticsReadOfAMethod) {

@@ -232,17 +232,17 @@ void RunOne(const ExperimentOptions& options, const std::string& dir, const RunS
   }
 
   // The landmark model's prediction for this flight (at its landmark count), beside the
-  // filter's own final σ and the error reached (docs/observability.md, "Predicted accuracy").
+  // filter's own final σ and the error reached (docs/observability.md, "Predicted accuracy"):
+  // with t_d where the MSCKF calibrates it.
   PredictedSigma& predicted = status.predicted_sigma.emplace();
   try {
     // The flown sensors (not a method's own planning rig) with the trial's nominal extrinsics.
     sensor::Calibration flown = options.simulation.calibration;
     flown.T_IC_initial = options.InitialExtrinsics(run.trial);
-    const Eigen::Matrix<double, 6, 1> sigma = PredictedExtrinsicStdDevs(
+    predicted = PredictedExtrinsicStdDevs(
         options.observability, trajectory, flown, options.estimator.prior, run.landmarks,
-        sim_options.camera.min_depth, sim_options.camera.max_depth);
-    predicted.p_IC = Eigen::Vector3d(sigma.head<3>());
-    predicted.q_IC = Eigen::Vector3d(sigma.tail<3>());
+        sim_options.camera.min_depth, sim_options.camera.max_depth,
+        options.estimator.CalibratesTimeOffset());
   } catch (const Error& e) {
     predicted.error = e.what();
   }
