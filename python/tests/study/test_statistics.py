@@ -484,6 +484,91 @@ class BatchEstimator(unittest.TestCase):
             shutil.rmtree(tmp)
 
 
+class TimeOffsetPrediction(unittest.TestCase):
+    """The prediction section on t_d (issue 32): a fabricated study whose MSCKF calibrated t_d,
+    with the predicted sigma a known multiple of the MSCKF's and one run without a prediction;
+    and the same directory without the predicted column (an MSCKF calibrating t_d before the
+    prediction had it): no t_d rows, the rest unchanged."""
+    FACTOR = 1.5
+
+    def write(self, directory, predicted):
+        path = os.path.join(directory, "summary.csv")
+        with open(path, newline="") as f:
+            rows = list(csv.DictReader(f))
+        for k, row in enumerate(rows):
+            if row["status"] != "ok":
+                continue
+            sigma = 0.2 + 0.01 * (k % 7)             # [ms]
+            row["final_sigma_t_d_ms"] = repr(sigma)
+            row["final_err_t_d_ms"] = repr((-1) ** k * 0.1 * (1 + k % 5))
+            if predicted:
+                row["predicted_sigma_t_d_ms"] = repr(self.FACTOR * sigma)
+        if predicted:
+            rows[0]["predicted_sigma_t_d_ms"] = ""   # trial 0, random, 4 landmarks
+        with open(path, "w", newline="") as f:
+            writer = csv.DictWriter(f, list(rows[0]), lineterminator="\n")
+            writer.writeheader()
+            writer.writerows(rows)
+        return [r for r in rows if r["status"] == "ok"]
+
+    def test_ratio_medians_and_error(self):
+        tmp = tempfile.mkdtemp(prefix="oat_statistics_t_d_")
+        try:
+            directory = os.path.join(tmp, "exp")
+            fabricate(directory, 6)
+            rows = self.write(directory, predicted=True)
+            result = run_here(directory, "--no-figures", "--resamples", "100")
+            self.assertEqual(result.returncode, 0, result.stderr)
+            stats, _ = read_statistics(directory)
+
+            def get(level, quantity, statistic):
+                return stats[("prediction", str(level), "", "", quantity, statistic)]
+
+            for level in LEVELS:
+                used = [r for r in rows if r["landmarks"] == str(level) and
+                        r["predicted_sigma_t_d_ms"]]
+                ratio = get(level, "sigma_t_d_predicted_over_msckf", "median_range90")
+                for column in ("value", "ci_low", "ci_high"):
+                    self.assertAlmostEqual(float(ratio[column]), self.FACTOR, places=12)
+                self.assertEqual(ratio["n"], str(len(used)))
+                predicted = get(level, "predicted_sigma_t_d_ms", "median")
+                msckf = get(level, "msckf_sigma_t_d_ms", "median")
+                median = float(np.median([float(r["predicted_sigma_t_d_ms"]) for r in used]))
+                self.assertAlmostEqual(float(predicted["value"]), median, delta=1e-4 * median)
+                self.assertAlmostEqual(float(predicted["value"]) / float(msckf["value"]),
+                                       self.FACTOR, delta=1e-4)
+                errors = np.array([float(r["final_err_t_d_ms"]) for r in used])
+                rms_error = math.sqrt(float(np.mean(errors ** 2)))
+                # statistics.csv keeps 5 significant digits.
+                self.assertAlmostEqual(float(get(level, "err_t_d_ms", "rms")["value"]),
+                                       rms_error, delta=1e-4 * rms_error)
+                rms_predicted = math.sqrt(float(np.mean(
+                    [float(r["predicted_sigma_t_d_ms"]) ** 2 for r in used])))
+                self.assertAlmostEqual(
+                    float(get(level, "rms_err_over_rms_predicted_t_d", "ratio")["value"]),
+                    rms_error / rms_predicted, delta=1e-4 * rms_error / rms_predicted)
+                self.assertEqual(float(get(level, "runs_without_t_d_prediction", "count")
+                                       ["value"]), 1.0 if level == 4 else 0.0)
+            md = read(os.path.join(directory, "statistics.md"))
+            self.assertIn("| predicted σ(t_d) / MSCKF σ | 1.5 [1.5, 1.5] |", md)
+            self.assertIn("| median predicted / MSCKF σ(t_d) [ms] |", md)
+
+            # Without the predicted column: the t_d prediction is skipped, p_IC's is as before.
+            drop_column(os.path.join(directory, "summary.csv"), "predicted_sigma_t_d_ms")
+            result = run_here(directory, "--no-figures", "--resamples", "100")
+            self.assertEqual(result.returncode, 0, result.stderr)
+            stats, rows_out = read_statistics(directory)
+            self.assertFalse([r for r in rows_out if r["section"] == "prediction" and
+                              "t_d" in r["quantity"]])
+            self.assertTrue([r for r in rows_out if r["section"] == "time_offset"])
+            self.assertAlmostEqual(
+                float(stats[("prediction", "40", "", "", "sigma_p_predicted_over_msckf",
+                             "median_range90")]["value"]), PREDICTED_OVER_MSCKF["p"], places=4)
+            self.assertNotIn("σ(t_d) / MSCKF σ", read(os.path.join(directory, "statistics.md")))
+        finally:
+            shutil.rmtree(tmp)
+
+
 class EndToEnd(unittest.TestCase):
     """Fabricated directories through the script as a subprocess. All runs are made up front,
     in two rounds of concurrent processes; the tests check their results."""

@@ -54,6 +54,8 @@ BATCH_STATUS, BATCH_ERROR = "batch_status", "batch_final_err_p_norm"
 # (error, sigma) [ms] of the MSCKF and of the batch estimator.
 TIME_OFFSET_COLUMNS = ("final_err_t_d_ms", "final_sigma_t_d_ms")
 BATCH_TIME_OFFSET_COLUMNS = ("batch_final_err_t_d_ms", "batch_final_sigma_t_d_ms")
+# The landmark model's predicted sigma of t_d [ms], where the MSCKF calibrated t_d.
+PREDICTED_TIME_OFFSET_COLUMN = "predicted_sigma_t_d_ms"
 RUN_COLUMNS = ("t",) + tuple(f"err_p{a}" for a in AXES)   # runs/trial_T/<method>_lm<N>.csv
 TRAJECTORY_COLUMNS = ("px", "py", "pz")                    # trajectories/trial_T/<method>.csv
 
@@ -75,7 +77,8 @@ def _check_library_columns():
                                 METHODS_FILE_COLUMNS, "oat.methods_columns()"),
                                (SUMMARY_COLUMNS + ERROR_AXIS_COLUMNS + (BATCH_STATUS,
                                                                         BATCH_ERROR) +
-                                TIME_OFFSET_COLUMNS + BATCH_TIME_OFFSET_COLUMNS,
+                                TIME_OFFSET_COLUMNS + BATCH_TIME_OFFSET_COLUMNS +
+                                (PREDICTED_TIME_OFFSET_COLUMN,),
                                 SUMMARY_FILE_COLUMNS, "oat.summary_columns()")):
         missing = [c for c in needed if c not in have]
         if missing:
@@ -236,6 +239,9 @@ class Run:
     sigma_t_d: float = NAN
     batch_err_t_d: float = NAN
     batch_sigma_t_d: float = NAN
+    # The landmark model's predicted sigma of t_d [ms]: nan where summary.csv has none
+    # (PREDICTED_TIME_OFFSET_COLUMN).
+    predicted_sigma_t_d: float = NAN
 
 
 def read_methods(path):
@@ -296,6 +302,9 @@ class Study:
         self.has_sigmas = all(c in columns for c in SIGMA_COLUMNS)
         self.has_time_offset = any(c in columns for c in TIME_OFFSET_COLUMNS +
                                    BATCH_TIME_OFFSET_COLUMNS)
+        # Both the prediction's and the MSCKF's sigma of t_d: the prediction is validated.
+        self.has_time_offset_prediction = all(c in columns for c in (
+            PREDICTED_TIME_OFFSET_COLUMN, "final_sigma_t_d_ms"))
         self.runs = {}      # (trial, method, landmarks) -> Run
         self.costs = {}     # (trial, method) -> acceleration cost of its trajectory
         self.failed = []    # (trial, method, landmarks or None)
@@ -349,9 +358,12 @@ class Study:
             batch_t_d = tuple(metric_value(field(row, c), path, line, c)
                               for c in BATCH_TIME_OFFSET_COLUMNS)
         t_d = tuple(metric_value(field(row, c), path, line, c) for c in TIME_OFFSET_COLUMNS)
+        predicted_t_d = metric_value(field(row, PREDICTED_TIME_OFFSET_COLUMN), path, line,
+                                     PREDICTED_TIME_OFFSET_COLUMN)
         self.runs[key] = Run(numbers["final_err_p_norm"], numbers["final_err_q_deg"],
                              numbers["sse_p_IC"], numbers["acceleration_cost"], metrics,
-                             err_axes, sigmas, batch, t_d[0], t_d[1], *batch_t_d)
+                             err_axes, sigmas, batch, t_d[0], t_d[1], *batch_t_d,
+                             predicted_t_d)
         self.costs.setdefault((trial, method), numbers["acceleration_cost"])
 
     def ok(self, method, level):

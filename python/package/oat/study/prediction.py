@@ -1,6 +1,7 @@
 """Section `prediction`: the landmark model's predicted sigma against the MSCKF's own final
 sigma and against the error reached, per level, over every run (docs/observability.md,
-"Predicted accuracy")."""
+"Predicted accuracy"): of p_IC and q_IC, and of the time offset t_d where summary.csv has both
+its predicted and its MSCKF sigma (an estimator that calibrated t_d; issue 32)."""
 import math
 
 import numpy as np
@@ -24,12 +25,44 @@ def msckf(run, block, axis):
     return run.sigmas[SIGMA[("final", block, axis)]]
 
 
+def positive(value):
+    return math.isfinite(value) and value > 0
+
+
+def time_offset_rows(level, runs):
+    """t_d's rows at `level` [ms]: the median predicted / MSCKF sigma over the runs that have
+    both (the rest counted), their medians, the RMS t_d error reached and its ratio to the
+    RMS predicted sigma."""
+    usable = [r for r in runs if positive(r.predicted_sigma_t_d) and positive(r.sigma_t_d)
+              and math.isfinite(r.err_t_d)]
+    rows = [estimate_row("prediction", level, "", "", "runs_without_t_d_prediction", "count",
+                         Estimate(float(len(runs) - len(usable)), n=len(runs)))]
+    if not usable:
+        return rows
+    n = len(usable)
+    predicted_t_d = [r.predicted_sigma_t_d for r in usable]
+    msckf_t_d = [r.sigma_t_d for r in usable]
+    errors = [r.err_t_d for r in usable]
+    for quantity, statistic, estimate in (
+            ("sigma_t_d_predicted_over_msckf", "median_range90",
+             median_range([quotient(p, m) for p, m in zip(predicted_t_d, msckf_t_d)])),
+            ("predicted_sigma_t_d_ms", "median", Estimate(float(np.median(predicted_t_d)), n=n)),
+            ("msckf_sigma_t_d_ms", "median", Estimate(float(np.median(msckf_t_d)), n=n)),
+            ("err_t_d_ms", "rms", Estimate(rms(errors), n=n)),
+            ("rms_err_over_rms_predicted_t_d", "ratio",
+             Estimate(quotient(rms(errors), rms(predicted_t_d)), n=n))):
+        rows.append(estimate_row("prediction", level, "", "", quantity, statistic, estimate))
+    return rows
+
+
 def prediction_rows(study, seed, n_resamples):
     rows = []
     if not study.has_sigmas:
         return rows
     for level in study.levels:
         runs = level_runs(study, level)
+        if study.has_time_offset_prediction:
+            rows += time_offset_rows(level, runs)
         # Runs whose twelve σ are all finite and positive (a failed prediction, or an MSCKF
         # that did not estimate the extrinsics, has none); the rest are counted.
         usable = [r for r in runs if all(math.isfinite(r.sigmas[c]) and r.sigmas[c] > 0

@@ -334,7 +334,8 @@ def prediction_table(study, results):
     header = ["", *[f"{lv} landmarks (n = {get(lv, 'predicted_sigma_p', 'spearman_rho').n})"
                     for lv in levels]]
     lines += ["For every run, the landmark model (docs/math.md §13) predicts the posterior σ of "
-              "p_IC and q_IC per axis from the trajectory alone, at the run's landmark count; "
+              "p_IC and q_IC per axis (and of t_d where the MSCKF calibrated it) from the "
+              "trajectory alone, at the run's landmark count; "
               "the MSCKF reports its own final σ; the run reaches an error. Ratios are the "
               "median [5th, 95th percentile] over runs and axes (the 90 % range, not a "
               "confidence interval); ρ is Spearman's with its 95 % bootstrap CI over runs (the "
@@ -360,6 +361,21 @@ def prediction_table(study, results):
         ("median MSCKF σ x / y / z [mm]", lambda lv: axes_cell(lv, "msckf_sigma_p_mm", "median")),
         ("RMS error x / y / z [mm]", lambda lv: axes_cell(lv, "err_p_mm", "rms")),
     ]
+    if any(get(lv, "sigma_t_d_predicted_over_msckf", "median_range90") for lv in levels):
+        # Where the MSCKF calibrated t_d and the prediction has it (issue 32).
+        def pair_cell(level, *quantities):
+            values = [get(level, q, s) for q, s in quantities]
+            return " / ".join(sig(v.value, 3) if v and math.isfinite(v.value) else "–"
+                              for v in values)
+
+        rows += [
+            ("predicted σ(t_d) / MSCKF σ", lambda lv: median_cell(
+                get(lv, "sigma_t_d_predicted_over_msckf", "median_range90"))),
+            ("median predicted / MSCKF σ(t_d) [ms]", lambda lv: pair_cell(
+                lv, ("predicted_sigma_t_d_ms", "median"), ("msckf_sigma_t_d_ms", "median"))),
+            ("RMS t_d error [ms] / its ratio to the RMS predicted σ(t_d)", lambda lv: pair_cell(
+                lv, ("err_t_d_ms", "rms"), ("rms_err_over_rms_predicted_t_d", "ratio"))),
+        ]
     for name, cell_of in rows:
         lines.append("| " + " | ".join([name] + [cell_of(lv) for lv in levels]) + " |")
     lines.append("")
