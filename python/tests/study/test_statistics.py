@@ -552,6 +552,7 @@ class TimeOffsetPrediction(unittest.TestCase):
             md = read(os.path.join(directory, "statistics.md"))
             self.assertIn("| predicted σ(t_d) / MSCKF σ | 1.5 [1.5, 1.5] |", md)
             self.assertIn("| median predicted / MSCKF σ(t_d) [ms] |", md)
+            self.assertIn("median predicted/MSCKF σ(t_d) 1.5, target [0.67, 1.5]: met.", md)
 
             # Without the predicted column: the t_d prediction is skipped, p_IC's is as before.
             drop_column(os.path.join(directory, "summary.csv"), "predicted_sigma_t_d_ms")

@@ -391,6 +391,11 @@ def prediction_table(study, results):
         met = row is not None and lo <= row.value <= hi
         lines.append(f"- {lv} landmarks: median predicted/MSCKF σ(p_IC) {sig(row.value, 3)}, "
                      f"target [{lo}, {hi}]: {'met' if met else '**missed**'}.")
+        t_d = get(lv, "sigma_t_d_predicted_over_msckf", "median_range90")
+        if t_d is not None and math.isfinite(t_d.value):
+            met = lo <= t_d.value <= hi
+            lines.append(f"- {lv} landmarks: median predicted/MSCKF σ(t_d) {sig(t_d.value, 3)}, "
+                         f"target [{lo}, {hi}]: {'met' if met else '**missed**'}.")
     rho = get(400, "predicted_sigma_p", "spearman_rho") if 400 in levels else None
     if rho is not None:
         met = math.isfinite(rho.value) and rho.value >= PREDICTION_RHO_TARGET
