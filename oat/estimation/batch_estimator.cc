@@ -98,10 +98,11 @@ ceres::CostFunction* ReprojectionFactor::Create(const sensor::PinholeCamera& cam
 }
 
 ceres::CostFunction* TimeShiftedReprojectionFactor::Create(const ReprojectionFactor& at_capture,
-                                                           const Eigen::Vector3d& omega_m) {
+                                                           const Eigen::Vector3d& omega_m,
+                                                           double row_shift) {
   return new ceres::AutoDiffCostFunction<TimeShiftedReprojectionFactor, 2, kPoseSize,
                                          kSpeedBiasSize, kPoseSize, kLandmarkSize, kTimeOffsetSize>(
-      new TimeShiftedReprojectionFactor(at_capture, omega_m));
+      new TimeShiftedReprojectionFactor(at_capture, omega_m, row_shift));
 }
 
 ceres::CostFunction* TimeOffsetPriorFactor::Create(double t_d0, double sigma) {
@@ -232,6 +233,7 @@ void CheckInputs(const sensor::Dataset& dataset, const BatchOptions& options,
   rig.Validate();
   CheckBatchSensor(rig.mode);
   sensor::CheckModelledCameras(rig, "the batch estimator");
+  if (options.RollingShutter()) CheckRollingShutter(rig, "the batch estimator");
   if (dataset.imu.empty()) throw Error("the batch estimator needs IMU samples (imu.csv is empty)");
   if (options.initialisation == BatchInitialisation::kMsckf && msckf_estimates == nullptr) {
     throw Error("batch initialisation 'msckf': no MSCKF estimates given");
@@ -381,7 +383,7 @@ Tracks BuildTracks(const std::vector<const sensor::FeatureFrame*>& frames,
         ++blurred;
         continue;
       }
-      track.push_back({k, o.camera, ideal.pixel, ideal.sigma, ideal.whitening});
+      track.push_back({k, o.camera, ideal.pixel, ideal.sigma, ideal.whitening, o.pixel.y()});
     }
   }
   if (summary->duplicate_observations > 0) {
@@ -482,10 +484,11 @@ std::vector<Landmark> TriangulateLandmarks(const Tracks& tracks, const sensor::C
   return landmarks;
 }
 
-BatchProblem::BatchProblem(const BatchOptions& options, Parameters* params)
+BatchProblem::BatchProblem(const BatchOptions& options, Parameters* params, double line_time)
     : loss_(MakeLoss(options)),
       problem_(ProblemOptions()),
-      ordering_(std::make_shared<ceres::ParameterBlockOrdering>()) {
+      ordering_(std::make_shared<ceres::ParameterBlockOrdering>()),
+      line_time_(options.RollingShutter() ? line_time : 0.0) {
   for (int k = 0; k < params->frames(); ++k) {
     problem_.AddParameterBlock(params->pose(k), kPoseSize, &pose_manifold_);
     problem_.AddParameterBlock(params->sb(k), kSpeedBiasSize);
@@ -496,8 +499,10 @@ BatchProblem::BatchProblem(const BatchOptions& options, Parameters* params)
   if (!options.calibrate_extrinsics) problem_.SetParameterBlockConstant(params->extrinsic());
   ordering_->AddElementToGroup(params->extrinsic(), 1);
   // Held at exactly 0, t_d leaves the problem, and so does every operation on it: the
-  // reprojections are then those of a rig without a time offset, bit for bit.
-  has_time_offset_ = options.CalibratesTimeOffset() || *params->time_offset() != 0.0;
+  // reprojections are then those of a rig without a time offset, bit for bit. A rolling
+  // shutter shifts each row by r t_r from t_d, which must then be in the problem even at 0.
+  has_time_offset_ =
+      options.CalibratesTimeOffset() || *params->time_offset() != 0.0 || line_time_ > 0.0;
   if (has_time_offset_) {
     problem_.AddParameterBlock(params->time_offset(), kTimeOffsetSize);
     if (!options.CalibratesTimeOffset()) problem_.SetParameterBlockConstant(params->time_offset());
@@ -567,7 +572,8 @@ long AddReprojections(const Tracks& tracks, const std::vector<Landmark>& landmar
         const ReprojectionFactor at_capture(rig.camera, rig.baseline, o.camera, o.pixel, o.sigma,
                                             o.whitening);
         problem->problem().AddResidualBlock(
-            TimeShiftedReprojectionFactor::Create(at_capture, gyro[static_cast<size_t>(o.frame)]),
+            TimeShiftedReprojectionFactor::Create(at_capture, gyro[static_cast<size_t>(o.frame)],
+                                                  o.row * problem->line_time()),
             problem->loss(), params->pose(o.frame), params->sb(o.frame), params->extrinsic(),
             params->point(i), params->time_offset());
       } else {
@@ -800,7 +806,7 @@ std::vector<EstimateSample> RunBatch(const sensor::Dataset& dataset, const Batch
   const std::vector<batch::Landmark> landmarks =
       batch::TriangulateLandmarks(tracks, rig, options.triangulation, &params, &summary);
 
-  batch::BatchProblem problem(options, &params);
+  batch::BatchProblem problem(options, &params, rig.LineTime());
   batch::AddPriors(first, initial.T_IC, rig, options, &params, &problem);
   batch::AddImuFactors(intervals, rig, options.propagation, &params, &problem);
   summary.observations = batch::AddReprojections(tracks, landmarks, rig,

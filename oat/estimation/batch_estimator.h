@@ -140,6 +140,12 @@ struct BatchOptions {
   /// camera.timeshift_cam_imu (0 without one).
   std::optional<bool> calibrate_time_offset;
   bool CalibratesTimeOffset() const { return calibrate_time_offset.value_or(false); }
+  /// Model the rolling shutter (docs/math.md §10.7): a feature seen at pixel row r is taken
+  /// at the frame's capture time + r · camera.line_time, not at the first row's. On, the rig
+  /// must have a line time > 0 (and the data must be stereo): else Error. Off (and absent,
+  /// the default, absent from a written configuration): every feature at the frame's time.
+  std::optional<bool> rolling_shutter;
+  bool RollingShutter() const { return rolling_shutter.value_or(false); }
   BatchInitialisation initialisation = BatchInitialisation::kImu;
   /// The pixel σ assumed is calibration.pixel_noise times this (each pixel's σ_i then
   /// follows from its undistortion and blur, feature_model.h).
@@ -189,6 +195,7 @@ struct BatchOptions {
   void Serialize(Archive* a) {
     a->Visit("calibrate_extrinsics", &calibrate_extrinsics);
     a->Visit("calibrate_time_offset", &calibrate_time_offset);
+    a->Visit("rolling_shutter", &rolling_shutter);
     a->Visit("initialisation", &initialisation);
     a->Visit("pixel_noise_scale", &pixel_noise_scale);
     a->Visit("blur_aware", &blur_aware);

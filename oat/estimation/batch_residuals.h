@@ -191,31 +191,38 @@ class ReprojectionFactor {
 /// times t_d (3.4e-5 rad at the rig's σ_g and 400 Hz); on the tests' trajectory at most
 /// 0.06 px at 5 ms, a quarter of it at 2.5 ms. Blocks: pose, speed_bias, extrinsic,
 /// landmark, time_offset; at t_d = 0 the residual is ReprojectionFactor's.
+///
+/// A rolling shutter (rolling_shutter: true) exposes the pixel's row r at t_k + t_d + r t_r:
+/// the shift is then s = t_d + row_shift, row_shift = r t_r a constant of the observation
+/// (r the measured, distorted pixel's row: the sensor's row; docs/math.md §10.7), in place
+/// of t_d above. row_shift = 0 (the default) adds an exact zero: the residual is the one
+/// without it, bit for bit.
 class TimeShiftedReprojectionFactor {
  public:
   TimeShiftedReprojectionFactor(const ReprojectionFactor& at_capture,
-                                const Eigen::Vector3d& omega_m)
-      : at_capture_(at_capture), omega_m_(omega_m) {}
+                                const Eigen::Vector3d& omega_m, double row_shift = 0.0)
+      : at_capture_(at_capture), omega_m_(omega_m), row_shift_(row_shift) {}
 
   template <typename T>
   bool operator()(const T* pose, const T* sb, const T* extrinsic, const T* landmark,
                   const T* time_offset, T* residual) const {
     const Eigen::Map<const Vector3<T>> p_WI(pose), v_W(sb), b_g(sb + 3);
     const Eigen::Map<const Eigen::Quaternion<T>> q_WI(pose + 3);
-    const T& t_d = time_offset[0];
-    const Vector3<T> p_capture = p_WI + v_W * t_d;
+    const T shift = time_offset[0] + T(row_shift_);
+    const Vector3<T> p_capture = p_WI + v_W * shift;
     const Eigen::Quaternion<T> q_capture =
-        q_WI * QuaternionExp(Vector3<T>((omega_m_.cast<T>() - b_g) * t_d));
+        q_WI * QuaternionExp(Vector3<T>((omega_m_.cast<T>() - b_g) * shift));
     return at_capture_.Project(p_capture, q_capture, extrinsic, landmark, residual);
   }
 
   /// The autodiff cost function (defined in batch_estimator.cc, where it is instantiated once).
   static ceres::CostFunction* Create(const ReprojectionFactor& at_capture,
-                                     const Eigen::Vector3d& omega_m);
+                                     const Eigen::Vector3d& omega_m, double row_shift = 0.0);
 
  private:
   ReprojectionFactor at_capture_;
   Eigen::Vector3d omega_m_;  ///< [rad/s] the gyroscope's reading at the frame's stamp
+  double row_shift_;         ///< [s] r t_r, the pixel's row's exposure after the first row's
 };
 
 /// The prior on the time offset, 1-dof: (t_d − t_d0) / σ.

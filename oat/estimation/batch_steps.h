@@ -91,6 +91,8 @@ struct Observation {
   Eigen::Vector2d pixel = Eigen::Vector2d::Zero();          ///< [px]
   double sigma = 1.0;                                       ///< [px]
   std::optional<Eigen::Matrix2d> whitening = std::nullopt;  ///< W, WᵀW = Σ⁻¹ (else 1/σ)
+  /// [px] the measured (distorted) pixel's v, the sensor row a rolling shutter exposes it in
+  double row = 0.0;
 };
 
 /// Each landmark's observations in frame order, by landmark id.
@@ -176,10 +178,12 @@ std::vector<Landmark> TriangulateLandmarks(const Tracks& tracks, const sensor::C
 /// (constant unless calibrate_extrinsics), and t_d unless it is held at exactly 0 (then
 /// constant unless calibrate_time_offset), all in the second elimination group; the Add*
 /// steps add the residual blocks, AddReprojections the landmarks (the first group). Reads
-/// t_d's value from `params` (InitialiseStates).
+/// t_d's value from `params` (InitialiseStates). With rolling_shutter, `line_time` [s] is
+/// the rig's t_r (> 0, checked by RunBatch) and the problem has the t_d block (constant
+/// unless calibrate_time_offset, even at 0): each row's reprojection is time-shifted.
 class BatchProblem {
  public:
-  BatchProblem(const BatchOptions& options, Parameters* params);
+  BatchProblem(const BatchOptions& options, Parameters* params, double line_time = 0.0);
   BatchProblem(const BatchProblem&) = delete;
   BatchProblem& operator=(const BatchProblem&) = delete;
 
@@ -189,6 +193,8 @@ class BatchProblem {
   ceres::LossFunction* loss() const { return loss_.get(); }
   /// Whether the problem has the t_d block (its reprojections are then time-shifted).
   bool has_time_offset() const { return has_time_offset_; }
+  /// [s] the per-row time t_r the reprojections add (0 without rolling_shutter).
+  double line_time() const { return line_time_; }
 
  private:
   PoseManifold pose_manifold_;
@@ -196,6 +202,7 @@ class BatchProblem {
   ceres::Problem problem_;
   std::shared_ptr<ceres::ParameterBlockOrdering> ordering_;
   bool has_time_offset_ = false;
+  double line_time_ = 0.0;
 };
 
 /// Step 6, priors: the first frame's pose (PosePriorFactor, σ prior.position [m] and
@@ -217,7 +224,8 @@ void AddImuFactors(const FrameIntervals& intervals, const sensor::Calibration& r
 /// ReprojectionFactor (the observation's σ_i [px], step 3, under the problem's loss) for
 /// each observation of its track, or, when the problem has t_d, a
 /// TimeShiftedReprojectionFactor with gyro[k], the gyroscope's reading at frame k
-/// (FrameGyroReadings; unread without t_d). Returns the number added, Σ over `landmarks` of
+/// (FrameGyroReadings; unread without t_d), shifted by the row's time row · line_time()
+/// besides t_d (rolling_shutter). Returns the number added, Σ over `landmarks` of
 /// their tracks' lengths. Throws Error if the problem has t_d and gyro is not one per frame.
 long AddReprojections(const Tracks& tracks, const std::vector<Landmark>& landmarks,
                       const sensor::Calibration& rig, const std::vector<Eigen::Vector3d>& gyro,

@@ -48,6 +48,11 @@ EstimatorRun RunEstimator(const sensor::Dataset& dataset, const EstimatorOptions
         "calibrate_time_offset = true: the pose EKF does not estimate a time offset (the MSCKF "
         "and the batch estimator do, from stereo data)");
   }
+  if (run.mode == sensor::SensorMode::kPose && options.msckf.RollingShutter()) {
+    throw Error(
+        "rolling_shutter = true: a pose dataset has no pixel rows (the MSCKF and the batch "
+        "estimator model the rolling shutter, from stereo data)");
+  }
   if (options.estimator == EstimatorKind::kBatch) {
     CheckBatchSensor(run.mode);  // before an MSCKF start would fail on pose data
     std::vector<EstimateSample> msckf;
@@ -131,6 +136,7 @@ EstimatorOptions ReadEstimatorOptions(const YAML::Node& node, std::string_view w
 BatchOptions SharedBatchOptions(const MsckfOptions& msckf, BatchOptions batch) {
   batch.calibrate_extrinsics = msckf.calibrate_extrinsics;
   batch.calibrate_time_offset = msckf.calibrate_time_offset;
+  batch.rolling_shutter = msckf.rolling_shutter;
   batch.pixel_noise_scale = msckf.pixel_noise_scale;
   batch.blur_aware = msckf.blur_aware;
   batch.prior = msckf.prior;
@@ -143,6 +149,7 @@ YAML::Node EstimatorSection(const EstimatorOptions& o, sensor::SensorMode mode) 
   MsckfOptions shared = o.msckf;
   if (o.estimator == EstimatorKind::kBatch) {
     shared.calibrate_extrinsics = o.batch.calibrate_extrinsics;
+    shared.rolling_shutter = o.batch.rolling_shutter;
     shared.pixel_noise_scale = o.batch.pixel_noise_scale;
     shared.blur_aware = o.batch.blur_aware;
     shared.prior = o.batch.prior;

@@ -76,14 +76,15 @@ EstimatorRun RunEstimator(const sensor::Dataset& dataset, const EstimatorOptions
 // field with its default): the MSCKF's fields at its top level, `pose_ekf:` and `batch:`
 // beneath, each holding any field of its options but those it shares with the MSCKF
 // (calibrate_extrinsics, prior, propagation, and the batch's calibrate_time_offset,
-// pixel_noise_scale and blur_aware): one run uses
+// rolling_shutter, pixel_noise_scale and blur_aware): one run uses
 // one estimator, so these are given once, at the top, and are written there only; in a
 // sub-section they are an error.
 
 /// The fields the batch estimator shares with the MSCKF, which default to the MSCKF's.
-inline constexpr const char* kBatchSharedKeys[] = {
-    "calibrate_extrinsics", "calibrate_time_offset", "pixel_noise_scale", "blur_aware", "prior",
-    "propagation"};
+inline constexpr const char* kBatchSharedKeys[] = {"calibrate_extrinsics", "calibrate_time_offset",
+                                                   "rolling_shutter",      "pixel_noise_scale",
+                                                   "blur_aware",           "prior",
+                                                   "propagation"};
 /// The fields the pose EKF shares with the MSCKF, likewise.
 inline constexpr const char* kPoseEkfSharedKeys[] = {"calibrate_extrinsics", "prior",
                                                      "propagation"};

@@ -10,6 +10,15 @@
 
 namespace oat::estimation {
 
+void CheckRollingShutter(const sensor::Calibration& rig, std::string_view user) {
+  if (!(rig.LineTime() > 0.0)) {
+    throw Error("rolling_shutter = true: camera.line_time = " + ToString(rig.LineTime()) +
+                " s (a global shutter), so " + std::string(user) +
+                " has no rolling shutter to model; give the rig's line time or turn "
+                "rolling_shutter off");
+  }
+}
+
 void BlurAwareOptions::Validate(const std::string& prefix) const {
   // The simulator's own bounds (sim::BlurOptions): beyond, the value is in the wrong unit,
   // and a gain of 1e308 would whiten every blurred pixel to nothing, silently.

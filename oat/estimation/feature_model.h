@@ -36,6 +36,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "oat/common/archive.h"
@@ -72,6 +73,11 @@ Eigen::Vector2d RotationalImageVelocity(const Eigen::Vector2d& xy, const Eigen::
 /// The gyroscope reading at time t, linear between the samples around it (InputAt) and held
 /// beyond the first and the last; `imu` in time order, not empty.
 Eigen::Vector3d GyroAt(const std::vector<sensor::ImuSample>& imu, double t);
+
+/// With the rolling shutter modelled (rolling_shutter: true), throws Error naming the field
+/// unless the rig has one to model: camera.line_time > 0 (an option that would do nothing).
+/// `user` names the estimator in the message.
+void CheckRollingShutter(const sensor::Calibration& rig, std::string_view user);
 
 /// One observation as the estimators use it.
 struct IdealObservation {

@@ -57,6 +57,7 @@ StereoFrameUpdater::StereoFrameUpdater(const sensor::Calibration& calibration,
                                        const MsckfOptions& options)
     : max_clones_(options.max_clones),
       first_estimates_jacobians_(options.first_estimates_jacobians),
+      line_time_(options.RollingShutter() ? calibration.LineTime() : 0.0),
       front_end_(calibration, PixelSigma(calibration, options),
                  options.blur_aware.value_or(BlurAwareOptions{})),
       updater_(calibration, options.update, options.first_estimates_jacobians) {}
@@ -115,8 +116,9 @@ void StereoFrameUpdater::Update(const sensor::FeatureFrame& frame, State* state,
       ++summary->blurred_observations;
       continue;
     }
-    track.observations.push_back(
-        {index, o.camera, ideal.pixel, 1.0 / ideal.sigma, ideal.whitening});
+    // The row is the measured (distorted) pixel's v: the sensor row that exposed it.
+    track.observations.push_back({index, o.camera, ideal.pixel, 1.0 / ideal.sigma, ideal.whitening,
+                                  o.pixel.y() * line_time_});
     ++summary->observations;
   }
   // Tracks to use now: ended ones, and all seen in the oldest clone of a full window.
@@ -161,6 +163,7 @@ std::vector<EstimateSample> RunMsckf(const sensor::Dataset& dataset, const Msckf
   CheckDatasetFor(dataset, sensor::SensorMode::kStereo, "MSCKF", "RunMsckf",
                   "use RunPoseEkf for pose data");
   sensor::CheckModelledCameras(dataset.calibration, "the MSCKF");
+  if (options.RollingShutter()) CheckRollingShutter(dataset.calibration, "the MSCKF");
   return RunFilter<Msckf>(dataset, options, initial, dataset.frames, summary, progress);
 }
 

@@ -48,6 +48,12 @@ struct MsckfOptions {
   /// t_d is held at the rig's camera.timeshift_cam_imu (0 without one).
   std::optional<bool> calibrate_time_offset;
   bool CalibratesTimeOffset() const { return calibrate_time_offset.value_or(false); }
+  /// Model the rolling shutter (docs/math.md §10.7): a feature seen at pixel row r is taken
+  /// at the frame's capture time + r · camera.line_time, not at the first row's. On, the rig
+  /// must have a line time > 0 (and the data must be stereo): else Error. Off (and absent,
+  /// the default, absent from a written configuration): every feature at the frame's time.
+  std::optional<bool> rolling_shutter;
+  bool RollingShutter() const { return rolling_shutter.value_or(false); }
   /// Clones in the sliding window (OpenVINS' 11; docs/math.md §10), at most kMaxClones.
   int max_clones = 11;
   /// The state is 21 + 6 max_clones wide, and a frame's update and marginalisation cost its
@@ -73,6 +79,7 @@ struct MsckfOptions {
   void Serialize(Archive* a) {
     a->Visit("calibrate_extrinsics", &calibrate_extrinsics);
     a->Visit("calibrate_time_offset", &calibrate_time_offset);
+    a->Visit("rolling_shutter", &rolling_shutter);
     a->Visit("max_clones", &max_clones);
     a->Visit("first_estimates_jacobians", &first_estimates_jacobians);
     a->Visit("pixel_noise_scale", &pixel_noise_scale);
@@ -126,6 +133,7 @@ class StereoFrameUpdater {
  private:
   int max_clones_;
   bool first_estimates_jacobians_;
+  double line_time_;  ///< [s] t_r with rolling_shutter, else 0 (every row at the clone's time)
   FeatureModel front_end_;
   MsckfUpdater updater_;
   Eigen::Vector3d gyro_ = Eigen::Vector3d::Zero();

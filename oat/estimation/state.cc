@@ -61,6 +61,8 @@ void State::AugmentClone(std::uint64_t frame, const Eigen::Vector3d& omega_I) {
   c.q_WI = imu.q_WI;
   c.p_WI_fej = imu_fej.p_WI;
   c.q_WI_fej = imu_fej.q_WI;
+  c.v_W = imu.v_W;
+  c.omega_I = omega_I;
   clones.push_back(c);
   const int n = dim();
   P.conservativeResize(n + kCloneDim, n + kCloneDim);

@@ -61,6 +61,10 @@ struct Clone {
   Eigen::Quaterniond q_WI = Eigen::Quaterniond::Identity();
   Eigen::Vector3d p_WI_fej = Eigen::Vector3d::Zero();  ///< first estimate (at cloning)
   Eigen::Quaterniond q_WI_fej = Eigen::Quaterniond::Identity();
+  /// The velocity v̂_W and the body rate ω̂_I = gyro − b̂_g at cloning, which carry the pose
+  /// to a rolling shutter's later rows (updater.h, WindowPoses): constants, not in the state.
+  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d omega_I = Eigen::Vector3d::Zero();
 };
 
 /// The camera–IMU time offset t_d as a state holds it: fixed at `value`, or estimated from
@@ -117,7 +121,7 @@ struct State {
   /// P_c· = P_pose· + J P_td·, and P_cc = P_pose,pose + J P_td,pose + P_pose,td Jᵀ + J σ_td² Jᵀ.
   /// J is evaluated once, at cloning, at the propagated estimates, which are also the first
   /// estimates (a frame's propagation precedes any update at its time), so FEJ leaves it as
-  /// is. `omega_I` is unused without t_d in the state.
+  /// is. Without t_d in the state `omega_I` only goes into the clone (Clone::omega_I).
   void AugmentClone(std::uint64_t frame, const Eigen::Vector3d& omega_I = Eigen::Vector3d::Zero());
   /// Removes the oldest clone and its rows and columns (marginalisation).
   void MarginalizeOldestClone();

@@ -198,13 +198,24 @@ WindowPoses::WindowPoses(const State& state, bool first_estimates_jacobians)
   p_WI_lin.resize(n);
   R_WI.resize(n);
   R_WI_lin.resize(n);
+  v_W.resize(n);
+  omega_I.resize(n);
   for (int i = 0; i < n; ++i) {
     const Clone& c = state.clones[i];
     p_WI[i] = c.p_WI;
     R_WI[i] = c.q_WI.toRotationMatrix();
     p_WI_lin[i] = first_estimates_jacobians ? c.p_WI_fej : c.p_WI;
     R_WI_lin[i] = first_estimates_jacobians ? c.q_WI_fej.toRotationMatrix() : R_WI[i];
+    v_W[i] = c.v_W;
+    omega_I[i] = c.omega_I;
   }
+}
+
+void WindowPoses::Shifted(int j, double delta, bool linearisation, Eigen::Vector3d* p,
+                          Eigen::Matrix3d* R) const {
+  *p = (linearisation ? p_WI_lin[j] : p_WI[j]) + v_W[j] * delta;
+  *R = (linearisation ? R_WI_lin[j] : R_WI[j]) *
+       QuaternionExp(Eigen::Vector3d(omega_I[j] * delta)).toRotationMatrix();
 }
 
 bool FeatureJacobian(const FeatureCameraModel& model, const WindowPoses& poses,
@@ -226,11 +237,29 @@ bool FeatureJacobian(const FeatureCameraModel& model, const WindowPoses& poses,
     const TrackObservation& o = track.observations[k];
     Eigen::Vector2d predicted, linearized;
     ReprojectionJacobians Jac;
+    bool projected = false;
     // ProjectPoint leaves its outputs unwritten when it fails: refuse before using them.
-    if (!ProjectPoint(model.camera, model.baseline, o.camera, poses.p_WI[j], poses.R_WI[j],
-                      poses.p_IC, poses.R_IC, p_W, &predicted) ||
-        !ProjectPoint(model.camera, model.baseline, o.camera, poses.p_WI_lin[j], poses.R_WI_lin[j],
-                      poses.p_IC, poses.R_IC, p_W, &linearized, &Jac)) {
+    if (o.row_time == 0.0) {
+      projected = ProjectPoint(model.camera, model.baseline, o.camera, poses.p_WI[j], poses.R_WI[j],
+                               poses.p_IC, poses.R_IC, p_W, &predicted) &&
+                  ProjectPoint(model.camera, model.baseline, o.camera, poses.p_WI_lin[j],
+                               poses.R_WI_lin[j], poses.p_IC, poses.R_IC, p_W, &linearized, &Jac);
+    } else {  // a rolling shutter's row: the poses moved by δ (WindowPoses)
+      Eigen::Vector3d p_now, p_lin;
+      Eigen::Matrix3d R_now, R_lin;
+      poses.Shifted(j, o.row_time, false, &p_now, &R_now);
+      poses.Shifted(j, o.row_time, true, &p_lin, &R_lin);
+      projected = ProjectPoint(model.camera, model.baseline, o.camera, p_now, R_now, poses.p_IC,
+                               poses.R_IC, p_W, &predicted) &&
+                  ProjectPoint(model.camera, model.baseline, o.camera, p_lin, R_lin, poses.p_IC,
+                               poses.R_IC, p_W, &linearized, &Jac);
+      if (projected) {
+        const Eigen::Matrix3d E_inv =
+            QuaternionExp(Eigen::Vector3d(-poses.omega_I[j] * o.row_time)).toRotationMatrix();
+        Jac.clone.rightCols<3>() = (Jac.clone.rightCols<3>() * E_inv).eval();
+      }
+    }
+    if (!projected) {
       *system = FeatureSystem();
       return false;
     }
@@ -405,8 +434,11 @@ void CurrentTriangulationViews(const WindowPoses& poses, double baseline, const 
     if (j < 0) continue;
     const TrackObservation& o = track.observations[k];
     TriangulationView v;
-    v.R_WC = poses.R_WI[j] * poses.R_IC;
-    v.p_WC = poses.p_WI[j] + poses.R_WI[j] * poses.p_IC;
+    Eigen::Vector3d p_WI = poses.p_WI[j];
+    Eigen::Matrix3d R_WI = poses.R_WI[j];
+    if (o.row_time != 0.0) poses.Shifted(j, o.row_time, false, &p_WI, &R_WI);
+    v.R_WC = R_WI * poses.R_IC;
+    v.p_WC = p_WI + R_WI * poses.p_IC;
     if (o.camera == 1) v.p_WC += v.R_WC * p_C0C1;
     v.pixel = o.pixel;
     views->push_back(v);

@@ -102,6 +102,9 @@ struct TrackObservation {
   Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
   double inverse_sigma = 1.0;
   std::optional<Eigen::Matrix2d> whitening = std::nullopt;
+  /// [s] δ = r t_r, the time of the pixel's row r after the frame's first (rolling_shutter;
+  /// 0: taken at the clone's time).
+  double row_time = 0.0;
 };
 
 struct FeatureTrack {
@@ -189,8 +192,22 @@ void FindTrackSpan(const FeatureTrack& track, const State& state, TrackSpan* spa
 /// the current estimate (residuals, triangulation) and at the linearisation point (the
 /// first estimate with FEJ, else the current one), and the extrinsic. Rotation matrices
 /// are computed once per update since every observation of every feature uses them.
+///
+/// A rolling shutter's row taken δ after clone j's time (TrackObservation::row_time) sees
+/// the clone's pose moved by the clone's v̂_W and ω̂_I (Clone, at cloning; constants):
+///
+///     p = p_j + v̂_W δ,   R = R_j Exp(ω̂_I δ),
+///
+/// and since R_j Exp(δθ) Exp(ω̂_I δ) = R Exp(Exp(−ω̂_I δ) δθ), an observation's Jacobian in
+/// the clone's (δp, δθ) is the one at the moved pose with its δθ columns times Exp(−ω̂_I δ)
+/// (FeatureJacobian; the same shift of the first estimates with FEJ). Neglected: ½ a δ²
+/// and ½ ω̇ δ² (at 14 ms, 1.4 mm at 14 m/s² and 5e-4 rad at 5 rad/s²).
 struct WindowPoses {
   WindowPoses(const State& state, bool first_estimates_jacobians);
+
+  /// Clone j's pose (current, or at the linearisation point) moved by δ [s], as above.
+  void Shifted(int j, double delta, bool linearisation, Eigen::Vector3d* p,
+               Eigen::Matrix3d* R) const;
 
   int extrinsic_dim = 0;    ///< 6 with T_IC in the state, else 0
   int time_offset_dim = 0;  ///< 1 with t_d in the state, else 0
@@ -198,6 +215,7 @@ struct WindowPoses {
   Eigen::Matrix3d R_IC;
   std::vector<Eigen::Vector3d> p_WI, p_WI_lin;
   std::vector<Eigen::Matrix3d> R_WI, R_WI_lin;
+  std::vector<Eigen::Vector3d> v_W, omega_I;  ///< Clone::v_W, Clone::omega_I
 };
 
 /// The camera model of the feature Jacobians: the left camera and the stereo baseline (each
