@@ -20,7 +20,7 @@ endif()
 oat_test(estimation_test
   SOURCES batch_estimator_test.cc batch_steps_test.cc chi_squared_test.cc estimate_io_test.cc
           estimator_section_test.cc evaluation_test.cc feature_model_test.cc msckf_test.cc
-          msckf_time_offset_test.cc pose_ekf_test.cc
+          msckf_time_offset_test.cc pose_ekf_test.cc rolling_shutter_test.cc
           preintegration_test.cc propagator_test.cc triangulation_test.cc updater_test.cc
   DEPS oat_estimation_test_datasets Ceres::ceres GTest::gmock)
 if(TARGET estimation_test)

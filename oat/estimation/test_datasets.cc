@@ -47,6 +47,7 @@ sensor::Dataset MakeSyntheticDataset(const SyntheticOptions& options) {
   calib.imu_rate = options.imu_rate;
   calib.camera_rate = options.camera_rate;
   calib.T_IC_true = TrueExtrinsics();
+  if (options.line_time > 0.0) calib.line_time = options.line_time;
   calib.T_IC_initial = calib.T_IC_true;
   if (options.perturb_extrinsics) {
     Random rng(DeriveSeed(options.seed, "extrinsics"));
@@ -96,8 +97,9 @@ sensor::Dataset MakeSyntheticDataset(const SyntheticOptions& options) {
   const double t_d = options.time_offset;
   const long first_frame =
       t_d < 0.0 ? static_cast<long>(std::ceil(-t_d * calib.camera_rate - 1e-9)) : 0;
+  const double t_last = t_end - calib.camera.height * options.line_time;  // the frame's first row
   const long frames =
-      static_cast<long>(std::floor((t_end - t_d) * calib.camera_rate + 1e-9)) + 1 - first_frame;
+      static_cast<long>(std::floor((t_last - t_d) * calib.camera_rate + 1e-9)) + 1 - first_frame;
   std::vector<sensor::GroundTruthSample> frame_truth;
   std::vector<sensor::GroundTruthSample> between;
   for (long k = 0; k < frames; ++k) {
@@ -211,6 +213,17 @@ sensor::Dataset MakeSyntheticDataset(const SyntheticOptions& options) {
     for (const std::uint64_t id : kept) {
       for (int c = 0; c < 2; ++c) {
         Eigen::Vector2d pixel = c == 0 ? px0[id] : px1[id];
+        if (options.line_time > 0.0) {
+          // r ← the row of the pixel at t + r t_r: a contraction by |v̇| t_r (≪ 1).
+          for (int step = 0; step < 6; ++step) {
+            const double row = std::clamp(pixel.y(), 0.0, double(calib.camera.height));
+            const FlatState<double> x = trajectory.StateAt(g.t + row * options.line_time);
+            const sensor::RigidTransform T_WC = sensor::RigidTransform{x.p_WI, x.q_WI} *
+                                                calib.T_IC_true *
+                                                (c == 0 ? sensor::RigidTransform{} : T_C0C1);
+            pixel = calib.camera.Project(T_WC.Inverse() * d.landmarks[id].p_W);
+          }
+        }
         if (options.pixel_noise) pixel += calib.pixel_noise * pixel_rng.Gaussian<2>();
         frame.observations.push_back({c, id, pixel});
       }

@@ -45,6 +45,11 @@ struct SyntheticOptions {
   /// time falls outside the IMU's range are left out. Non-zero, the dataset's frame_truth
   /// records it per frame (as oat/sim's camera_truth.csv).
   double time_offset = 0.0;
+  /// The rolling shutter's line time t_r [s] (0: a global shutter): a pixel in row r is
+  /// computed from the pose at the frame's true time + r t_r, r the noise-free pixel's own
+  /// row (a fixed point, as oat/sim's camera). Non-zero, it is the calibration's
+  /// camera.line_time, and frames whose last row falls past the trajectory are left out.
+  double line_time = 0.0;
   int num_landmarks = 6000;
   double sphere_radius = 6.0;
   std::uint64_t seed = 1;
