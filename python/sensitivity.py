@@ -5,7 +5,7 @@
     PYTHONPATH=build/release/python /usr/bin/python3 python/sensitivity.py \
         configs/sensitivity.yaml -o out/sensitivity [--trials N]
         [--effects ideal,blur,...] [--estimator batch [--robust-loss huber]]
-        [--time-offset]
+        [--time-offset] [--rolling-shutter]
 
 Runs the study of CONFIG once (its plans and its ideal flights: `oat experiment`), then flies
 every run's trajectory again, with the run's own sensor seed and initial guess, once per
@@ -22,6 +22,10 @@ With --time-offset (issue 32), every flight with a camera-IMU time offset is est
 with t_d calibrated (calibrate_time_offset; the batch then computes its covariance), and a
 second table gives, per effect and method, the median final |t_d error| and sigma [ms] and the
 mean over runs of the final NEES of t_d with its 95 % chi-squared band.
+
+With --rolling-shutter, every flight with a line time (the rolling_shutter and preset effects)
+is estimated with the rolling shutter modelled (rolling_shutter: true in the estimator
+section); run the script without it for the same table unmodelled.
 """
 
 import argparse
@@ -150,6 +154,9 @@ def main():
                         help="comma-separated subset of " + ",".join(EFFECTS))
     parser.add_argument("--time-offset", action="store_true",
                         help="also estimate t_d where the flight has a time offset (issue 32)")
+    parser.add_argument("--rolling-shutter", action="store_true",
+                        help="model the rolling shutter (rolling_shutter: true) where the "
+                             "flight has a line time")
     args = parser.parse_args()
     effects = args.effects.split(",")
     for e in effects:
@@ -178,6 +185,7 @@ def main():
         exposure = resolved["camera"].get("exposure_time", 0)
         weightings = [False, True] if exposure else [False]
         offset = resolved.get("time_offset", {}).get("value", 0.0)
+        rolling = args.rolling_shutter and resolved["camera"].get("line_time", 0) > 0
         variants = [(aware, False) for aware in weightings]
         if args.time_offset and offset:
             variants += [(aware, True) for aware in weightings]
@@ -200,6 +208,8 @@ def main():
                         est_options["blur_aware"] = {"enabled": True}
                     if calibrate_t_d:
                         est_options["calibrate_time_offset"] = True
+                    if rolling:
+                        est_options["rolling_shutter"] = True
                     if args.estimator == "batch":
                         batch = dict(est_options.pop("batch", {}), covariance=calibrate_t_d)
                         est_options.pop("max_clones", None)  # the MSCKF's
