@@ -21,6 +21,7 @@
 #include "oat/estimation/batch_estimator.h"
 #include "oat/estimation/batch_residuals.h"
 #include "oat/estimation/batch_steps.h"
+#include "oat/estimation/chi_squared.h"
 #include "oat/estimation/estimator.h"
 #include "oat/estimation/evaluation.h"
 #include "oat/estimation/msckf.h"
@@ -422,6 +423,41 @@ TEST(RollingShutterAccuracyTest, TheBatchsExtrinsicIsAsGoodAsAGlobalShuttersWith
         if (on) o.rolling_shutter = true;
         return RunBatch(d, o, InitialStateFromGroundTruth(d));
       }));
+}
+
+TEST(RollingShutterAccuracyTest, BothEstimatorsExtrinsicsAreConsistentOverTwentyRuns) {
+  // The Monte Carlo protocol of msckf_test.cc (3 s, 20 landmarks, noisy; the initial state
+  // and biases drawn from the prior, T_IC's guess from its prior) on rolling-shutter data,
+  // modelled: the final NEES of T_IC (6 dof) averaged over 20 runs inside its 95 % band,
+  // for the MSCKF and the batch (its covariance at the solution).
+  const int runs = 20;
+  double nees_msckf = 0.0, nees_batch = 0.0;
+  for (int run = 0; run < runs; ++run) {
+    const std::uint64_t seed = 700 + static_cast<std::uint64_t>(run);
+    SyntheticOptions o = RollingShutterData(seed, kPresetLineTime, 3.0);
+    o.landmarks_per_frame = 20;
+    MsckfOptions options;
+    options.rolling_shutter = true;
+    Random rng(DeriveSeed(seed, "bias"));
+    o.initial_gyro_bias = options.prior.gyro_bias * rng.Gaussian<3>();
+    o.initial_accel_bias = options.prior.accel_bias * rng.Gaussian<3>();
+    const sensor::Dataset d = MakeSyntheticDataset(o);
+    const InitialState initial = testing::PerturbedInitialState(d, options.prior, seed);
+    const Evaluation msckf = EvaluateEstimates(RunMsckf(d, options, initial), d);
+    const Evaluation batch =
+        EvaluateEstimates(RunBatch(d, SharedBatchOptions(options), initial), d);
+    ASSERT_TRUE(msckf.samples.back().has_nees_extrinsics);
+    ASSERT_TRUE(batch.samples.back().has_nees_extrinsics);
+    nees_msckf += msckf.samples.back().nees_extrinsics / runs;
+    nees_batch += batch.samples.back().nees_extrinsics / runs;
+  }
+  const NeesBand band = AverageNeesBand(runs, 6);
+  std::printf(
+      "rolling shutter modelled, %d runs: final NEES of T_IC, MSCKF %.2f, batch %.2f (band "
+      "[%.2f, %.2f])\n",
+      runs, nees_msckf, nees_batch, band.lower, band.upper);
+  EXPECT_TRUE(band.Contains(nees_msckf)) << nees_msckf;
+  EXPECT_TRUE(band.Contains(nees_batch)) << nees_batch;
 }
 
 }  // namespace
