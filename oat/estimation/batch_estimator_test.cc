@@ -482,7 +482,12 @@ TEST(BatchEstimatorTest, AZeroTimeOffsetGivenOrAbsentGivesTheSameBits) {
       EXPECT_EQ(given[k].p_IC, absent[k].p_IC);
       EXPECT_EQ(given[k].q_IC.coeffs(), absent[k].q_IC.coeffs());
       EXPECT_EQ(given[k].t_d, 0.0);
-      EXPECT_EQ(given[k].covariance, absent[k].covariance);
+      // ceres::Covariance's last bits depend on the process's history (SuiteSparseQR's
+      // blocking follows the allocator: the same run differs in its last bits after other
+      // tests, under valgrind even on main before issue 32), so the covariance is held to
+      // rounding, the estimates to the bit.
+      EXPECT_LE((given[k].covariance - absent[k].covariance).norm(),
+                1e-12 * absent[k].covariance.norm());
     }
   }
   for (const EstimateSample& e : absent) {
