@@ -149,6 +149,7 @@ YAML::Node EstimatorSection(const EstimatorOptions& o, sensor::SensorMode mode) 
   MsckfOptions shared = o.msckf;
   if (o.estimator == EstimatorKind::kBatch) {
     shared.calibrate_extrinsics = o.batch.calibrate_extrinsics;
+    shared.calibrate_time_offset = o.batch.calibrate_time_offset;
     shared.rolling_shutter = o.batch.rolling_shutter;
     shared.pixel_noise_scale = o.batch.pixel_noise_scale;
     shared.blur_aware = o.batch.blur_aware;

@@ -218,5 +218,20 @@ TEST(EstimationConfigTest, BadEstimatorSectionsNameTheField) {
               HasSubstr("estimator.batch.blur_aware: give it in the section itself"));
 }
 
+// A batch run's shared fields are written as the batch has them: the time offset's and the
+// rolling shutter's too (issue 32), so the record reads back to the run that ran.
+TEST(EstimatorSectionTest, ABatchRunsTimeOffsetAndRollingShutterAreTheBatchs) {
+  estimation::EstimatorOptions o;
+  o.estimator = estimation::EstimatorKind::kBatch;
+  o.batch.calibrate_time_offset = true;
+  o.batch.rolling_shutter = true;
+  const YAML::Node node = ToYaml(o, sensor::SensorMode::kStereo);
+  EXPECT_TRUE(node["calibrate_time_offset"].as<bool>());
+  EXPECT_TRUE(node["rolling_shutter"].as<bool>());
+  const estimation::EstimatorOptions back = ReadEstimatorOptions(node, "estimator");
+  EXPECT_TRUE(back.batch.CalibratesTimeOffset());
+  EXPECT_TRUE(back.batch.RollingShutter());
+}
+
 }  // namespace
 }  // namespace oat

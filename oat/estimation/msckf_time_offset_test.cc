@@ -23,36 +23,17 @@
 #include "oat/estimation/propagator.h"
 #include "oat/estimation/state.h"
 #include "oat/estimation/test_datasets.h"
+#include "oat/estimation/test_estimates.h"
 
 namespace oat::estimation {
 namespace {
 
+using testing::ExpectBitIdentical;
 using testing::MakeSyntheticDataset;
 using testing::SyntheticOptions;
 
 bool TimeOffsetTextContains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
-}
-
-/// Every bit of two runs' estimates equal (t_d and its covariance row aside when
-/// `except_time_offset`).
-void ExpectBitIdentical(const std::vector<EstimateSample>& a, const std::vector<EstimateSample>& b,
-                        bool except_time_offset = false) {
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    EXPECT_EQ(a[i].t, b[i].t) << i;
-    EXPECT_EQ(a[i].p_WI, b[i].p_WI) << i;
-    EXPECT_EQ(a[i].q_WI.coeffs(), b[i].q_WI.coeffs()) << i;
-    EXPECT_EQ(a[i].v_W, b[i].v_W) << i;
-    EXPECT_EQ(a[i].b_g, b[i].b_g) << i;
-    EXPECT_EQ(a[i].b_a, b[i].b_a) << i;
-    EXPECT_EQ(a[i].p_IC, b[i].p_IC) << i;
-    EXPECT_EQ(a[i].q_IC.coeffs(), b[i].q_IC.coeffs()) << i;
-    if (!except_time_offset) {
-      EXPECT_EQ(a[i].t_d, b[i].t_d) << i;
-    }
-    EXPECT_EQ(a[i].covariance, b[i].covariance) << i;
-  }
 }
 
 // ---- the clone's t_d Jacobian ----

@@ -26,12 +26,14 @@
 #include "oat/estimation/evaluation.h"
 #include "oat/estimation/msckf.h"
 #include "oat/estimation/test_datasets.h"
+#include "oat/estimation/test_estimates.h"
 #include "oat/estimation/updater.h"
 
 namespace oat::estimation {
 namespace {
 
 using oat::testing::ErrorOf;
+using testing::ExpectBitIdentical;
 using testing::MakeSyntheticDataset;
 using testing::SyntheticOptions;
 
@@ -40,23 +42,6 @@ constexpr double kPresetLineTime = 29.47e-6;
 
 bool RowTextHas(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
-}
-
-void ExpectSameRowEstimates(const std::vector<EstimateSample>& a,
-                            const std::vector<EstimateSample>& b) {
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    EXPECT_EQ(a[i].t, b[i].t) << i;
-    EXPECT_EQ(a[i].p_WI, b[i].p_WI) << i;
-    EXPECT_EQ(a[i].q_WI.coeffs(), b[i].q_WI.coeffs()) << i;
-    EXPECT_EQ(a[i].v_W, b[i].v_W) << i;
-    EXPECT_EQ(a[i].b_g, b[i].b_g) << i;
-    EXPECT_EQ(a[i].b_a, b[i].b_a) << i;
-    EXPECT_EQ(a[i].p_IC, b[i].p_IC) << i;
-    EXPECT_EQ(a[i].q_IC.coeffs(), b[i].q_IC.coeffs()) << i;
-    EXPECT_EQ(a[i].t_d, b[i].t_d) << i;
-    EXPECT_EQ(a[i].covariance, b[i].covariance) << i;
-  }
 }
 
 SyntheticOptions RollingShutterData(std::uint64_t seed, double line_time, double duration) {
@@ -152,11 +137,11 @@ TEST(RollingShutterOptionsTest, OffOrAbsentGivesTheSameBitsAsBefore) {
     MsckfOptions absent, off;
     if (calibrate_td) absent.calibrate_time_offset = off.calibrate_time_offset = true;
     off.rolling_shutter = false;
-    ExpectSameRowEstimates(RunMsckf(d, off, initial), RunMsckf(d, absent, initial));
+    ExpectBitIdentical(RunMsckf(d, off, initial), RunMsckf(d, absent, initial));
   }
   BatchOptions absent, off;
   off.rolling_shutter = false;
-  ExpectSameRowEstimates(RunBatch(d, off, initial), RunBatch(d, absent, initial));
+  ExpectBitIdentical(RunBatch(d, off, initial), RunBatch(d, absent, initial));
   // And on, the estimates differ (the option does something).
   MsckfOptions on;
   on.rolling_shutter = true;
